@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.25)
+project(hyperlayout VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+# Keep debug info small: two cores and many translation units.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(HL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(HL_BUILD_BENCH "Build the benchmarks" ON)
+
+find_package(Threads REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(Protobuf REQUIRED)          # module mode: Debian ships no Protobuf CMake config
+find_package(gRPC CONFIG REQUIRED)
+find_package(RocksDB CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(RapidJSON CONFIG REQUIRED)
+find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+# One folder is one target and one namespace. hl_add_library(NAME DIR DEPS...) globs DIR/*.cc.
+function(hl_add_library name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cc
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/internal/*.cc)
+  if(srcs)
+    add_library(${name} STATIC ${srcs})
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} PUBLIC ${ARGN})
+  else()  # header-only folder
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  endif()
+endfunction()
+
+# core/: the paper's algorithms. Standard library, Abseil, TBB (and RapidJSON in formats) only.
+set(HL_ABSL absl::status absl::statusor absl::strings absl::str_format absl::flat_hash_map
+            absl::flat_hash_set absl::span absl::synchronization absl::time absl::hash)
+hl_add_library(hl_base core/base ${HL_ABSL})
+hl_add_library(hl_geometry core/geometry hl_base)
+hl_add_library(hl_scene core/scene hl_geometry)
+hl_add_library(hl_formats core/formats hl_scene)
+# RapidJSON is header-only in /usr/include (its Debian config defines no target).
+hl_add_library(hl_priors core/priors hl_scene TBB::tbb)
+hl_add_library(hl_layout core/layout hl_priors)
+hl_add_library(hl_eval core/eval hl_scene)
+hl_add_library(hl_render core/render hl_scene)
+hl_add_library(hl_corpus core/corpus hl_scene)
+set(HL_CORE_TARGETS hl_base hl_geometry hl_scene hl_formats hl_priors hl_layout hl_eval hl_render hl_corpus)
+foreach(t ${HL_CORE_TARGETS})
+  # Bit-identical layouts whatever the machine: no fused multiply-add contraction.
+  get_target_property(kind ${t} TYPE)
+  if(NOT kind STREQUAL "INTERFACE_LIBRARY")
+    target_compile_options(${t} PRIVATE -ffp-contract=off)
+  endif()
+endforeach()
+
+add_subdirectory(proto)
+hl_add_library(hl_store store hl_priors hl_proto RocksDB::rocksdb)
+hl_add_library(hl_coordinator coordinator hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
+hl_add_library(hl_worker worker hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
+
+file(GLOB HL_CLI_SRCS CONFIGURE_DEPENDS cli/*.cc)
+add_executable(hyperlayout ${HL_CLI_SRCS})
+target_link_libraries(hyperlayout PRIVATE hl_coordinator hl_worker hl_store hl_layout hl_eval
+                      hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog)
+
+if(HL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

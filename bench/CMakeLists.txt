@@ -1,0 +1,11 @@
+find_package(benchmark CONFIG REQUIRED)
+# One benchmark binary per bench/*_bench.cc.
+file(GLOB HL_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(src ${HL_BENCHES})
+  get_filename_component(stem ${src} NAME_WE)
+  add_executable(hl_${stem} ${src})
+  target_include_directories(hl_${stem} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(hl_${stem} PRIVATE hl_coordinator hl_worker hl_store hl_layout hl_eval
+                        hl_corpus hl_formats benchmark::benchmark)
+  target_compile_definitions(hl_${stem} PRIVATE HL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endforeach()

@@ -1,0 +1,44 @@
+// The layout engine: the paper's section 5 (design 3.6-3.10) as one function over a room.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/priors/prior_source.h"
+#include "core/scene/scene.h"
+
+namespace hl::layout {
+
+// What to do when a group needs a hyper-relation the store does not have (design 3.7).
+enum class HyperMode {
+  kWait,      // report the missing keys (LayoutOutcome::missing_hyper) and produce no layout
+  kFallback,  // sample pairwise priors for that group instead; counted in stats.hyper_fallback
+  kOff,       // never use hyper-relations (ablation)
+};
+
+struct LayoutOptions {
+  HyperMode hyper = HyperMode::kWait;
+  double door_clearance_m = -1;     // <0: the door's width. [m]
+  double window_clearance_m = 0.4;  // depth of a window's block for tall groups. [m]
+  int max_density_level = 5;        // random wall poses at 2^n per metre, n = 0..this
+  double wall_gap_m = 0.0;          // extra gap between a group's back and its wall. [m]
+  double group_gap_m = 0.02;        // clearance between groups. [m]
+};
+
+struct LayoutOutcome {
+  // Valid when missing_hyper is empty (or mode is not kWait).
+  scene::RoomLayout layout;
+  // Hyper-relation keys this room waits for (HyperMode::kWait only), sorted by Encode().
+  std::vector<priors::HyperKey> missing_hyper;
+};
+
+// Lays out `room` with priors from `priors`. Deterministic: the same room, priors version, options
+// and seed give the same layout bit for bit. Thread-safe (shares only `priors`).
+// Errors: InvalidArgument naming the room and field for bad input; store errors pass through.
+// A group with no accepted pose is a result (placed = false, counted in stats), not an error.
+[[nodiscard]] absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room,
+                                                       const priors::PriorSource& priors,
+                                                       const LayoutOptions& options, uint64_t seed);
+
+}  // namespace hl::layout

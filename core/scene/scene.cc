@@ -1,0 +1,174 @@
+#include "core/scene/scene.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "absl/container/flat_hash_set.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+
+namespace hl::scene {
+namespace {
+
+// Lower-cased words of a category: "Coffee_Table" -> {"coffee", "table"}.
+std::vector<std::string> CategoryWords(absl::string_view category) {
+  std::vector<std::string> words;
+  for (absl::string_view w : absl::StrSplit(category, absl::ByAnyChar(" _-/,&"), absl::SkipEmpty())) {
+    words.push_back(absl::AsciiStrToLower(w));
+  }
+  return words;
+}
+
+bool HasWord(const std::vector<std::string>& words, absl::string_view w) {
+  return std::find(words.begin(), words.end(), w) != words.end();
+}
+
+bool IsFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+}  // namespace
+
+Transform Compose(const Transform& parent, const Transform& child) {
+  const Vec2 p = geometry::Rotate({child.x, child.z}, parent.theta);
+  return {parent.x + p.x, parent.y + child.y, parent.z + p.z,
+          geometry::WrapAngle(parent.theta + child.theta)};
+}
+
+Transform Relative(const Transform& frame, const Transform& world) {
+  const Vec2 p = geometry::Rotate({world.x - frame.x, world.z - frame.z}, -frame.theta);
+  return {p.x, world.y - frame.y, p.z, geometry::WrapAngle(world.theta - frame.theta)};
+}
+
+absl::string_view TierName(Tier tier) {
+  switch (tier) {
+    case Tier::kRug: return "rug";
+    case Tier::kFloor: return "floor";
+    case Tier::kSurface: return "surface";
+    case Tier::kWall: return "wall";
+    case Tier::kCeiling: return "ceiling";
+  }
+  return "floor";
+}
+
+std::optional<Tier> ParseTier(absl::string_view name) {
+  const std::string n = absl::AsciiStrToLower(name);
+  if (n == "rug") return Tier::kRug;
+  if (n == "floor") return Tier::kFloor;
+  if (n == "surface") return Tier::kSurface;
+  if (n == "wall") return Tier::kWall;
+  if (n == "ceiling") return Tier::kCeiling;
+  return std::nullopt;
+}
+
+Tier DefaultTierForCategory(absl::string_view category) {
+  const auto w = CategoryWords(category);
+  if (HasWord(w, "rug") || HasWord(w, "carpet") || HasWord(w, "mat")) return Tier::kRug;
+  if (HasWord(w, "ceiling") || HasWord(w, "chandelier") || HasWord(w, "pendant")) return Tier::kCeiling;
+  if (HasWord(w, "picture") || HasWord(w, "painting") || HasWord(w, "mirror") || HasWord(w, "clock") ||
+      HasWord(w, "frame") || HasWord(w, "curtain") || HasWord(w, "hanging") || HasWord(w, "wall")) {
+    return Tier::kWall;
+  }
+  if (HasWord(w, "laptop") || HasWord(w, "computer") || HasWord(w, "monitor") || HasWord(w, "tv") ||
+      HasWord(w, "television") || HasWord(w, "vase") || HasWord(w, "book") || HasWord(w, "books") ||
+      HasWord(w, "keyboard") || HasWord(w, "cup") || HasWord(w, "plant_pot") || HasWord(w, "speaker") ||
+      HasWord(w, "ornament") || HasWord(w, "candle") || HasWord(w, "bowl") ||
+      ((HasWord(w, "lamp") || HasWord(w, "light")) && !HasWord(w, "floor"))) {
+    return Tier::kSurface;
+  }
+  return Tier::kFloor;
+}
+
+bool DefaultDominantForCategory(absl::string_view category) {
+  const auto w = CategoryWords(category);
+  for (absl::string_view d : {"bed", "desk", "table", "sofa", "couch", "dresser"}) {
+    if (HasWord(w, d)) {
+      // "bedside table"/"side table"/"end table" are secondaries despite the word table.
+      if (HasWord(w, "bedside") || HasWord(w, "side") || HasWord(w, "end") || HasWord(w, "night")) {
+        return false;
+      }
+      return true;
+    }
+  }
+  if (HasWord(w, "tv") && HasWord(w, "stand")) return true;
+  if (HasWord(w, "dressing")) return true;
+  if (HasWord(w, "kitchen") && HasWord(w, "cabinet")) return false;
+  return false;
+}
+
+void ModelCatalog::Add(Model model) {
+  std::string id = model.id;
+  models_.insert_or_assign(std::move(id), std::move(model));
+}
+
+const Model* ModelCatalog::Find(absl::string_view id) const {
+  auto it = models_.find(id);
+  return it == models_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> ModelCatalog::SortedIds() const {
+  std::vector<std::string> ids;
+  ids.reserve(models_.size());
+  for (const auto& [id, model] : models_) ids.push_back(id);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+absl::Status ValidateRoom(const Room& room) {
+  auto error = [&](absl::string_view field, absl::string_view what) {
+    return absl::InvalidArgumentError(absl::StrFormat("room '%s': %s: %s", room.id, field, what));
+  };
+  if (room.id.empty()) return absl::InvalidArgumentError("room without id");
+  if (absl::Status s = room.shape.Validate(); !s.ok()) return error("roomShape", s.message());
+  if (room.shape.SignedArea() < 0) return error("roomShape", "polygon is clockwise");
+  if (!std::isfinite(room.height) || room.height <= 0) return error("height", "must be positive");
+  for (size_t i = 0; i < room.openings.size(); ++i) {
+    const Opening& o = room.openings[i];
+    const std::string field = absl::StrFormat("openings[%d] ('%s').bbox", i, o.id);
+    if (!IsFinite(o.box.min) || !IsFinite(o.box.max)) return error(field, "not finite");
+    const Vec3 size = o.box.Size();
+    if (size.x < 0 || size.y < 0 || size.z < 0) return error(field, "negative size");
+  }
+  absl::flat_hash_set<std::string> ids;
+  const double floor_area = room.shape.Area();
+  for (size_t i = 0; i < room.objects.size(); ++i) {
+    const Object& o = room.objects[i];
+    const std::string prefix = absl::StrFormat("objects[%d]", i);
+    if (o.id.empty()) return error(prefix + ".id", "empty");
+    if (!ids.insert(o.id).second) return error(prefix + ".id", absl::StrFormat("duplicate id '%s'", o.id));
+    if (o.model_id.empty()) return error(prefix + ".modelId", "empty");
+    if (!IsFinite(o.scale) || o.scale.x <= 0 || o.scale.y <= 0 || o.scale.z <= 0) {
+      return error(prefix + ".scale", "must be finite and positive");
+    }
+    const Transform& t = o.transform;
+    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) || !std::isfinite(t.theta)) {
+      return error(prefix + ".translate/rotate", "not finite");
+    }
+    if (o.local_bbox) {
+      const Aabb3& b = *o.local_bbox;
+      if (!IsFinite(b.min) || !IsFinite(b.max)) return error(prefix + ".bbox", "not finite");
+      const Vec3 size = b.Size();
+      if (size.x < 0 || size.y < 0 || size.z < 0) return error(prefix + ".bbox", "negative size");
+      const double area = size.x * o.scale.x * size.z * o.scale.z;
+      if (area > floor_area) {
+        return error(prefix + ".bbox", absl::StrFormat("footprint %.2f m^2 exceeds floor area %.2f m^2",
+                                                       area, floor_area));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
+Obb Footprint(const Aabb3& bbox, const Vec3& scale, const Transform& transform) {
+  const Vec3 c = bbox.Center();
+  const Vec2 local{c.x * scale.x, c.z * scale.z};
+  const Vec2 world = geometry::Rotate(local, transform.theta) + Vec2{transform.x, transform.z};
+  const Vec3 size = bbox.Size();
+  return Obb{world, {size.x * scale.x / 2, size.z * scale.z / 2}, transform.theta};
+}
+
+double TopHeight(const Aabb3& bbox, const Vec3& scale, const Transform& transform) {
+  return transform.y + bbox.max.y * scale.y;
+}
+
+}  // namespace hl::scene

@@ -1,0 +1,150 @@
+// The scene model (design 2): models, objects, openings, rooms, and the layout a room receives.
+// Plain value types; immutable once built and safe to share between threads.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/status/status.h"
+#include "core/geometry/geometry.h"
+
+namespace hl::scene {
+
+using geometry::Obb;
+using geometry::Polygon;
+using geometry::Vec2;
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  friend bool operator==(const Vec3&, const Vec3&) = default;
+};
+
+struct Aabb3 {
+  Vec3 min;
+  Vec3 max;
+  Vec3 Size() const { return {max.x - min.x, max.y - min.y, max.z - min.z}; }
+  Vec3 Center() const { return {(min.x + max.x) / 2, (min.y + max.y) / 2, (min.z + max.z) / 2}; }
+  friend bool operator==(const Aabb3&, const Aabb3&) = default;
+};
+
+// Position [m] and rotation about +Y [rad], the design's convention (geometry::Rotate).
+struct Transform {
+  double x = 0, y = 0, z = 0;
+  double theta = 0;
+  friend bool operator==(const Transform&, const Transform&) = default;
+};
+// Composes: `child` given in `parent`'s frame -> world. Positions are not scaled here.
+Transform Compose(const Transform& parent, const Transform& child);
+// Inverse of Compose: `world` expressed in `frame`.
+Transform Relative(const Transform& frame, const Transform& world);
+
+// Which layer an object lives on: collisions are only checked within a tier (design 3.4).
+enum class Tier : int { kRug = 0, kFloor = 1, kSurface = 2, kWall = 3, kCeiling = 4 };
+absl::string_view TierName(Tier tier);
+std::optional<Tier> ParseTier(absl::string_view name);
+
+// One specific furniture model (an "instance" in the paper's sense).
+struct Model {
+  std::string id;
+  std::string category;
+  Aabb3 bbox;  // model space, scale 1 [m]
+  Tier tier = Tier::kFloor;
+  bool dominant = false;  // may lead a coherent group
+};
+
+// Category defaults (case-insensitive, matched on words: "Double_Bed", "coffee table", ...).
+Tier DefaultTierForCategory(absl::string_view category);
+bool DefaultDominantForCategory(absl::string_view category);
+
+// Models by id. Confined to its owner while being filled; immutable (thread-safe reads) after.
+class ModelCatalog {
+ public:
+  // Adds or replaces a model.
+  void Add(Model model);
+  // nullptr when unknown.
+  const Model* Find(absl::string_view id) const;
+  size_t size() const { return models_.size(); }
+  // Model ids in ascending order (deterministic iteration).
+  std::vector<std::string> SortedIds() const;
+
+ private:
+  absl::flat_hash_map<std::string, Model> models_;
+};
+
+// A model placed in a room.
+struct Object {
+  std::string id;        // unique in the room
+  std::string model_id;
+  Vec3 scale{1, 1, 1};
+  Transform transform;
+  // Model-space AABB when the input carries one (SK `bbox` is world-space; readers convert);
+  // used when the catalog does not know the model.
+  std::optional<Aabb3> local_bbox;
+};
+
+enum class OpeningKind { kDoor, kWindow };
+struct Opening {
+  std::string id;
+  OpeningKind kind = OpeningKind::kDoor;
+  Aabb3 box;  // world space [m]
+};
+
+struct Room {
+  std::string id;
+  std::string type;  // "Bedroom", "LivingRoom", ... ("" when unknown)
+  Polygon shape;     // counter-clockwise floor polygon [m]
+  double height = 2.8;  // [m]
+  std::vector<Opening> openings;
+  std::vector<Object> objects;
+};
+
+// Checks the design-2 invariants: valid polygon, finite numbers, positive sizes, unique object ids.
+// Errors are InvalidArgument naming the room and the field ("room 'r1': objects[3].scale: ...").
+absl::Status ValidateRoom(const Room& room);
+
+// World footprint of `object` using model-space box `bbox`: centre of the scaled box rotated and
+// translated, half extents scaled.
+Obb Footprint(const Aabb3& bbox, const Vec3& scale, const Transform& transform);
+// Top of the object above the floor [m].
+double TopHeight(const Aabb3& bbox, const Vec3& scale, const Transform& transform);
+
+// What the layout engine decided for one object.
+struct ObjectLayout {
+  std::string object_id;
+  Transform transform;
+  bool placed = false;
+  int group_id = -1;
+  std::string parent_id;  // its dominant; empty for a group root or a lone object
+  Aabb3 local_bbox;       // the model-space AABB used
+};
+
+// Timing and counts of one room's layout (design 3.10).
+struct LayoutStats {
+  double crowding = 0;  // sum of group footprint areas / floor area
+  int64_t grouping_us = 0;
+  int64_t prior_fetch_us = 0;
+  int64_t sampling_us = 0;
+  int64_t arranging_us = 0;
+  int64_t total_us = 0;
+  int64_t poses_tried = 0;
+  int groups = 0;
+  int groups_discarded = 0;
+  int objects_discarded = 0;
+  int hyper_used = 0;
+  int hyper_missing = 0;
+  int hyper_fallback = 0;  // groups sampled pairwise because a hyper-relation was missing
+};
+
+struct RoomLayout {
+  std::string room_id;
+  int layout_index = 0;
+  uint64_t seed = 0;
+  std::vector<ObjectLayout> objects;  // same order as Room::objects
+  LayoutStats stats;
+};
+
+}  // namespace hl::scene

@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per source folder: tests/<dir>/*_test.cc -> hl_<name>_test linked with DEPS.
+function(hl_add_test name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_helpers.cc)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${name} ${srcs})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+      HL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      HL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+      HL_BINARY="$<TARGET_FILE:hyperlayout>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+hl_add_test(hl_geometry_test core/geometry hl_geometry)
+hl_add_test(hl_scene_test core/scene hl_scene)
+hl_add_test(hl_formats_test core/formats hl_formats)
+hl_add_test(hl_corpus_test core/corpus hl_corpus hl_formats)
+hl_add_test(hl_priors_test core/priors hl_priors hl_formats hl_corpus)
+hl_add_test(hl_layout_test core/layout hl_layout hl_eval hl_formats hl_corpus hl_store)
+hl_add_test(hl_eval_test core/eval hl_eval hl_formats)
+hl_add_test(hl_render_test core/render hl_render)
+hl_add_test(hl_store_test store hl_store hl_formats hl_corpus)
+hl_add_test(hl_coordinator_test coordinator hl_coordinator hl_worker)
+hl_add_test(hl_worker_test worker hl_worker hl_coordinator)
+hl_add_test(hl_cli_test cli hl_formats hl_store)
+hl_add_test(hl_cluster_test cluster hl_coordinator hl_worker hl_formats)
