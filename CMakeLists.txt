@@ -57,9 +57,9 @@ hl_add_library(hl_formats core/formats hl_scene)
 # RapidJSON is header-only in /usr/include (its Debian config defines no target).
 hl_add_library(hl_priors core/priors hl_scene TBB::tbb)
 hl_add_library(hl_layout core/layout hl_priors)
-hl_add_library(hl_eval core/eval hl_scene)
-hl_add_library(hl_render core/render hl_scene)
-hl_add_library(hl_corpus core/corpus hl_scene)
+hl_add_library(hl_eval core/eval hl_scene hl_layout)
+hl_add_library(hl_render core/render hl_scene hl_layout)
+hl_add_library(hl_corpus core/corpus hl_scene hl_formats)
 set(HL_CORE_TARGETS hl_base hl_geometry hl_scene hl_formats hl_priors hl_layout hl_eval hl_render hl_corpus)
 foreach(t ${HL_CORE_TARGETS})
   # Bit-identical layouts whatever the machine: no fused multiply-add contraction.
