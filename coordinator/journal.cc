@@ -1,0 +1,132 @@
+#include "coordinator/journal.h"
+
+#include <cstdlib>
+#include <utility>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "rocksdb/db.h"
+#include "rocksdb/options.h"
+
+namespace hl::coordinator {
+namespace {
+
+absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
+  if (s.ok()) return absl::OkStatus();
+  if (s.IsNotFound()) return absl::NotFoundError(absl::StrCat(what, ": ", s.ToString()));
+  if (s.IsCorruption()) return absl::DataLossError(absl::StrCat(what, ": ", s.ToString()));
+  if (s.IsIOError()) return absl::UnavailableError(absl::StrCat(what, ": ", s.ToString()));
+  return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
+}
+
+class RocksDbJournal final : public Journal {
+ public:
+  explicit RocksDbJournal(std::unique_ptr<rocksdb::DB> db) : db_(std::move(db)) {}
+
+  absl::Status PutJob(const v1::JobRecord& job) override {
+    return Put(absl::StrCat("j/", job.job_id()), job.SerializeAsString());
+  }
+  absl::Status PutRoom(absl::string_view job_id, int room_index, const v1::SubmitRoom& room) override {
+    return Put(absl::StrFormat("r/%s/%010d", job_id, room_index), room.SerializeAsString());
+  }
+  absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) override {
+    return Put(absl::StrFormat("e/%s/%016d", job_id, event.sequence()), event.SerializeAsString());
+  }
+  absl::Status PutAttempts(absl::string_view job_id, int unit, int attempts) override {
+    return Put(absl::StrFormat("a/%s/%010d", job_id, unit), absl::StrCat(attempts));
+  }
+  absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
+    return Put(absl::StrFormat("h/%020d/%s", record.prior_version(), record.key()),
+               record.SerializeAsString());
+  }
+
+  absl::Status Replay(const Visitor& visitor) const override {
+    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions()));
+    for (it->SeekToFirst(); it->Valid(); it->Next()) {
+      std::string key = it->key().ToString();
+      rocksdb::Slice value = it->value();
+      if (absl::StartsWith(key, "j/")) {
+        v1::JobRecord job;
+        if (!job.ParseFromArray(value.data(), value.size())) return Corrupt(key);
+        if (visitor.job) visitor.job(job);
+        continue;
+      }
+      if (absl::StartsWith(key, "h/")) {
+        v1::HyperDoneRecord record;
+        if (!record.ParseFromArray(value.data(), value.size())) return Corrupt(key);
+        if (visitor.hyper) visitor.hyper(record);
+        continue;
+      }
+      // <tag>/<job>/<number>: the job id may contain '/', the number is after the last one.
+      size_t last = key.rfind('/');
+      if (key.size() < 4 || key[1] != '/' || last == std::string::npos || last <= 2) return Corrupt(key);
+      std::string job_id = key.substr(2, last - 2);
+      int64_t number = 0;
+      if (!absl::SimpleAtoi(key.substr(last + 1), &number)) return Corrupt(key);
+      switch (key[0]) {
+        case 'r': {
+          v1::SubmitRoom room;
+          if (!room.ParseFromArray(value.data(), value.size())) return Corrupt(key);
+          if (visitor.room) visitor.room(job_id, static_cast<int>(number), std::move(room));
+          break;
+        }
+        case 'e': {
+          v1::JobEvent event;
+          if (!event.ParseFromArray(value.data(), value.size())) return Corrupt(key);
+          if (visitor.event) visitor.event(job_id, std::move(event));
+          break;
+        }
+        case 'a': {
+          int attempts = 0;
+          if (!absl::SimpleAtoi(value.ToString(), &attempts)) return Corrupt(key);
+          if (visitor.attempts) visitor.attempts(job_id, static_cast<int>(number), attempts);
+          break;
+        }
+        default:
+          return Corrupt(key);
+      }
+    }
+    return FromRocks(it->status(), "journal: replay");
+  }
+
+ private:
+  absl::Status Put(const std::string& key, const std::string& value) {
+    rocksdb::WriteOptions options;
+    options.sync = false;
+    return FromRocks(db_->Put(options, key, value), absl::StrCat("journal: put ", key));
+  }
+  static absl::Status Corrupt(absl::string_view key) {
+    return absl::DataLossError(absl::StrCat("journal: entry '", key, "' cannot be parsed"));
+  }
+
+  std::unique_ptr<rocksdb::DB> db_;
+};
+
+class NullJournal final : public Journal {
+ public:
+  absl::Status PutJob(const v1::JobRecord&) override { return absl::OkStatus(); }
+  absl::Status PutRoom(absl::string_view, int, const v1::SubmitRoom&) override { return absl::OkStatus(); }
+  absl::Status PutEvent(absl::string_view, const v1::JobEvent&) override { return absl::OkStatus(); }
+  absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
+  absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
+  absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }
+};
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir) {
+  rocksdb::Options options;
+  options.create_if_missing = true;
+  options.max_background_jobs = 1;
+  rocksdb::DB* raw = nullptr;
+  rocksdb::Status s = rocksdb::DB::Open(options, dir, &raw);
+  if (!s.ok()) return FromRocks(s, absl::StrCat("journal: open '", dir, "'"));
+  return std::unique_ptr<Journal>(new RocksDbJournal(std::unique_ptr<rocksdb::DB>(raw)));
+}
+
+std::unique_ptr<Journal> NewNullJournal() { return std::make_unique<NullJournal>(); }
+
+}  // namespace hl::coordinator

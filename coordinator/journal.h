@@ -1,0 +1,57 @@
+// The coordinator's journal (design 5, persistence): jobs, their rooms, attempts and durable events,
+// and the generated hyper-relation keys, in the coordinator's own RocksDB (--state DIR), so that a
+// restarted coordinator resumes its unfinished jobs and clients re-attach by sequence number.
+//
+// Keys (bytewise ordered, so a prefix scan returns a job's entries in order):
+//   j/<job>                      JobRecord
+//   r/<job>/<room index:%010d>   SubmitRoom
+//   e/<job>/<sequence:%016d>     JobEvent
+//   a/<job>/<unit:%010d>         attempts used so far (decimal text)
+//   h/<version:%020d>/<key>      HyperDoneRecord
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "hyperlayout/v1/cluster.pb.h"
+#include "hyperlayout/v1/journal.pb.h"
+
+namespace hl::coordinator {
+
+namespace v1 = ::hyperlayout::v1;
+
+// Thread-safe. Writes are not synced to disk one by one (the write-ahead log survives a killed
+// process; a machine crash may lose the last writes, which are then redone).
+class Journal {
+ public:
+  virtual ~Journal() = default;
+
+  [[nodiscard]] virtual absl::Status PutJob(const v1::JobRecord& job) = 0;
+  [[nodiscard]] virtual absl::Status PutRoom(absl::string_view job_id, int room_index,
+                                             const v1::SubmitRoom& room) = 0;
+  [[nodiscard]] virtual absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) = 0;
+  [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit, int attempts) = 0;
+  [[nodiscard]] virtual absl::Status PutHyperDone(const v1::HyperDoneRecord& record) = 0;
+
+  // Replays everything, jobs in id order, each job's rooms, events and attempts in key order.
+  struct Visitor {
+    std::function<void(const v1::JobRecord&)> job;
+    std::function<void(const std::string& job_id, int room_index, v1::SubmitRoom room)> room;
+    std::function<void(const std::string& job_id, v1::JobEvent event)> event;
+    std::function<void(const std::string& job_id, int unit, int attempts)> attempts;
+    std::function<void(const v1::HyperDoneRecord&)> hyper;
+  };
+  [[nodiscard]] virtual absl::Status Replay(const Visitor& visitor) const = 0;
+};
+
+// The RocksDB journal in directory `dir` (created when absent).
+[[nodiscard]] absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir);
+// A journal that keeps nothing: for embedded runs without --state and for tests. Thread-safe.
+std::unique_ptr<Journal> NewNullJournal();
+
+}  // namespace hl::coordinator

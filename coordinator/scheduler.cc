@@ -1,0 +1,841 @@
+#include "coordinator/scheduler.h"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "core/base/random.h"
+#include "spdlog/spdlog.h"
+#include "worker/codec.h"
+
+namespace hl::coordinator {
+
+namespace v1 = ::hyperlayout::v1;
+
+namespace {
+
+// The room behind a unit: room_index = unit / layouts, layout_index = unit % layouts.
+struct UnitRef {
+  int room_index;
+  int layout_index;
+};
+UnitRef RefOf(int unit, int layouts) { return {unit / layouts, unit % layouts}; }
+
+void LogIfError(const absl::Status& status) {
+  if (!status.ok()) spdlog::error("coordinator journal: {}", std::string(status.message()));
+}
+
+}  // namespace
+
+Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal,
+                     SkRenderer render_sk)
+    : options_(std::move(options)), clock_(clock), journal_(journal), render_sk_(std::move(render_sk)) {}
+
+// ---------------------------------------------------------------------------------------------
+// Jobs
+
+absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options) {
+  return CreateJobInternal(options, /*ephemeral=*/false);
+}
+
+absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
+    const v1::JobOptions& options, std::function<void(const v1::RoomResult&)> on_result) {
+  absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/true);
+  if (id.ok()) jobs_[*id]->on_result = std::move(on_result);
+  return id;
+}
+
+absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& options, bool ephemeral) {
+  std::string id = options.job_id();
+  if (id.empty()) {
+    do {
+      id = absl::StrFormat("%s-%d", ephemeral ? "unary" : "job", next_job_number_++);
+    } while (jobs_.contains(id));
+  } else if (jobs_.contains(id)) {
+    return absl::AlreadyExistsError(absl::StrCat("job '", id, "' already exists"));
+  }
+  if (options.layouts_per_room() < 0 || options.layouts_per_room() > 1000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("job '", id, "': options.layouts_per_room: must be in [0, 1000]"));
+  }
+  auto job = std::make_unique<Job>();
+  job->id = id;
+  job->options = options;
+  job->options.set_job_id(id);
+  job->ephemeral = ephemeral;
+  job->layouts = std::max(1, options.layouts_per_room());
+  job->max_attempts = options.max_attempts() > 0 ? options.max_attempts() : options_.max_attempts;
+  job->shard_size = options.shard_size() > 0 ? options.shard_size() : options_.shard_size;
+  job->started = clock_->Now();
+  job->created_unix_ms = absl::ToUnixMillis(absl::Now());
+  job->log = std::make_shared<JobEventLog>();
+  jobs_[id] = std::move(job);
+  if (!ephemeral) {
+    job_order_.push_back(id);
+    JournalJob(*jobs_[id]);
+  }
+  return id;
+}
+
+Scheduler::Job* Scheduler::FindJob(const std::string& id) {
+  auto it = jobs_.find(id);
+  return it == jobs_.end() ? nullptr : it->second.get();
+}
+const Scheduler::Job* Scheduler::FindJob(const std::string& id) const {
+  auto it = jobs_.find(id);
+  return it == jobs_.end() ? nullptr : it->second.get();
+}
+
+absl::Status Scheduler::AddRoom(const std::string& job_id, v1::SubmitRoom room,
+                                const absl::Status& validation) {
+  Job* job = FindJob(job_id);
+  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (job->sealed) {
+    return absl::FailedPreconditionError(absl::StrCat("job '", job_id, "' takes no more rooms"));
+  }
+  if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
+  const int room_index = static_cast<int>(job->rooms.size());
+  if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, room));
+  job->rooms.push_back(std::move(room));
+  std::vector<int> units;
+  for (int l = 0; l < job->layouts; ++l) {
+    job->units.emplace_back();
+    units.push_back(room_index * job->layouts + l);
+  }
+  job->live_dirty = true;
+  if (!validation.ok()) {
+    for (int unit : units) FinishUnit(*job, unit, nullptr, validation);
+    return absl::OkStatus();
+  }
+  if (job->state == v1::JOB_RECEIVING) job->state = v1::JOB_RUNNING;
+  EnqueueUnits(*job, units, /*flush=*/false);
+  Dispatch();
+  return absl::OkStatus();
+}
+
+absl::Status Scheduler::SealJob(const std::string& job_id) {
+  Job* job = FindJob(job_id);
+  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (job->sealed) return absl::OkStatus();
+  job->sealed = true;
+  if (job->state == v1::JOB_RECEIVING) job->state = v1::JOB_RUNNING;
+  FlushOpenShard(*job, /*all=*/true);
+  if (!job->ephemeral) JournalJob(*job);
+  MaybeFinishJob(*job);
+  Dispatch();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
+  Job* job = FindJob(job_id);
+  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (job->state == v1::JOB_DONE || job->state == v1::JOB_CANCELLED || job->state == v1::JOB_FAILED) {
+    return StatusOf(*job);
+  }
+  job->state = v1::JOB_CANCELLED;
+  job->sealed = true;
+  job->open_shard.clear();
+  std::vector<uint64_t> live(job->tasks.begin(), job->tasks.end());
+  std::sort(live.begin(), live.end());
+  for (uint64_t id : live) {
+    auto it = tasks_.find(id);
+    if (it == tasks_.end()) continue;
+    if (it->second.worker != 0) {
+      auto w = workers_.find(it->second.worker);
+      if (w != workers_.end()) {
+        v1::CoordinatorMessage message;
+        message.add_cancels()->set_task_id(id);
+        w->second.link->Send(std::move(message));
+      }
+    }
+    RemoveTask(id);
+  }
+  v1::JobEvent event;
+  auto* summary = event.mutable_summary();
+  summary->set_state(v1::JOB_CANCELLED);
+  *summary->mutable_progress() = ProgressOf(*job);
+  *summary->mutable_stats() = job->stats.Snapshot();
+  summary->set_hyper_generated(job->hyper_generated);
+  summary->set_rooms_waited_for_hyper(job->rooms_waited);
+  summary->set_wall_seconds(absl::ToDoubleSeconds(clock_->Now() - job->started));
+  summary->set_message("cancelled");
+  event.set_sequence(job->log->last_sequence() + 1);
+  if (!job->ephemeral) {
+    LogIfError(journal_->PutEvent(job->id, event));
+    JournalJob(*job);
+  }
+  job->log->Append(std::move(event));
+  v1::JobStatus status = StatusOf(*job);
+  if (job->ephemeral) jobs_.erase(job_id);
+  return status;
+}
+
+v1::Progress Scheduler::ProgressOf(const Job& job) const {
+  v1::Progress p;
+  p.set_units_total(static_cast<int64_t>(job.units.size()));
+  p.set_units_done(job.done);
+  p.set_units_failed(job.failed);
+  p.set_hyper_tasks(job.hyper_generated);
+  p.set_reassignments(job.reassignments);
+  return p;
+}
+
+v1::JobStatus Scheduler::StatusOf(const Job& job) const {
+  v1::JobStatus s;
+  s.set_job_id(job.id);
+  s.set_state(job.state);
+  *s.mutable_options() = job.options;
+  *s.mutable_progress() = ProgressOf(job);
+  s.set_last_sequence(job.log->last_sequence());
+  s.set_hyper_generated(job.hyper_generated);
+  s.set_rooms_waited_for_hyper(job.rooms_waited);
+  return s;
+}
+
+absl::StatusOr<v1::JobStatus> Scheduler::GetJob(const std::string& job_id) const {
+  const Job* job = FindJob(job_id);
+  if (!job || job->ephemeral) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  return StatusOf(*job);
+}
+
+std::vector<v1::JobStatus> Scheduler::ListJobs() const {
+  std::vector<v1::JobStatus> out;
+  for (const auto& id : job_order_) {
+    if (const Job* job = FindJob(id)) out.push_back(StatusOf(*job));
+  }
+  return out;
+}
+
+absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::string& job_id) const {
+  const Job* job = FindJob(job_id);
+  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  return job->log;
+}
+
+void Scheduler::JournalJob(const Job& job) {
+  v1::JobRecord record;
+  record.set_job_id(job.id);
+  *record.mutable_options() = job.options;
+  record.set_state(job.state);
+  record.set_sealed(job.sealed);
+  record.set_rooms(static_cast<int>(job.rooms.size()));
+  record.set_created_unix_ms(job.created_unix_ms);
+  record.set_hyper_generated(job.hyper_generated);
+  record.set_rooms_waited_for_hyper(job.rooms_waited);
+  record.set_prior_version(prior_version_);
+  LogIfError(journal_->PutJob(record));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tasks and dispatch
+
+void Scheduler::EnqueueUnits(Job& job, const std::vector<int>& units, bool flush) {
+  for (int unit : units) {
+    job.units[unit].state = UnitState::kOpen;
+    job.open_shard.push_back(unit);
+  }
+  FlushOpenShard(job, flush);
+}
+
+void Scheduler::FlushOpenShard(Job& job, bool all) {
+  const size_t shard = static_cast<size_t>(job.shard_size);
+  size_t begin = 0;
+  while (job.open_shard.size() - begin >= shard || (all && begin < job.open_shard.size())) {
+    size_t end = std::min(job.open_shard.size(), begin + shard);
+    std::vector<int> units(job.open_shard.begin() + begin, job.open_shard.begin() + end);
+    for (int u : units) job.units[u].state = UnitState::kQueued;
+    NewTask(TaskKind::kShard, job.id, std::move(units), /*front=*/false);
+    begin = end;
+  }
+  job.open_shard.erase(job.open_shard.begin(), job.open_shard.begin() + begin);
+}
+
+uint64_t Scheduler::NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units, bool front) {
+  Task task;
+  task.id = next_task_id_++;
+  task.kind = kind;
+  task.job_id = job_id;
+  task.units = std::move(units);
+  if (kind == TaskKind::kShard) {
+    Job* job = FindJob(job_id);
+    int attempts = 0;
+    for (int u : task.units) attempts = std::max(attempts, job->units[u].attempts);
+    task.attempt = attempts + 1;
+    job->tasks.insert(task.id);
+  }
+  const uint64_t id = task.id;
+  tasks_[id] = std::move(task);
+  if (front) {
+    ready_.push_front(id);
+  } else {
+    ready_.push_back(id);
+  }
+  return id;
+}
+
+bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
+  out->set_task_id(task.id);
+  out->set_attempt(task.attempt);
+  switch (task.kind) {
+    case TaskKind::kNoop:
+      out->mutable_noop();
+      return true;
+    case TaskKind::kHyper: {
+      auto it = hyper_.find(task.hyper_key);
+      if (it == hyper_.end()) return false;
+      auto* hyper = out->mutable_hyper();
+      worker::HyperKeyToProto(it->second.key, hyper->mutable_key());
+      hyper->set_prior_version(prior_version_);
+      hyper->set_seed(base::HashCombine(base::HashString(it->second.key.Encode()), prior_version_));
+      return true;
+    }
+    case TaskKind::kShard: {
+      const Job* job = FindJob(task.job_id);
+      if (!job) return false;
+      auto* shard = out->mutable_shard();
+      shard->set_job_id(job->id);
+      *shard->mutable_layout() = job->options.layout();
+      for (int unit : task.units) {
+        UnitRef ref = RefOf(unit, job->layouts);
+        const v1::Room& room = job->rooms[ref.room_index].room();
+        auto* u = shard->add_units();
+        u->set_unit(unit);
+        u->set_layout_index(ref.layout_index);
+        u->set_seed(base::SeedFor(job->options.seed(), room.id(), ref.layout_index));
+        *u->mutable_room() = room;
+        u->mutable_room()->clear_sk_json();  // the worker needs the structured room only
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
+void Scheduler::Dispatch() {
+  if (ready_.empty() || worker_order_.empty()) return;
+  std::map<WorkerId, v1::CoordinatorMessage> batches;  // ordered: deterministic send order
+  const absl::Time now = clock_->Now();
+  while (!ready_.empty()) {
+    // The next worker with a credit, round robin from where the last dispatch stopped.
+    Worker* chosen = nullptr;
+    for (size_t i = 0; i < worker_order_.size(); ++i) {
+      size_t k = (next_worker_ + i) % worker_order_.size();
+      Worker& w = workers_[worker_order_[k]];
+      if (w.credits > 0) {
+        chosen = &w;
+        next_worker_ = k + 1;
+        break;
+      }
+    }
+    if (!chosen) break;
+    uint64_t id = ready_.front();
+    ready_.pop_front();
+    auto it = tasks_.find(id);
+    if (it == tasks_.end() || it->second.worker != 0) continue;  // stale entry
+    Task& task = it->second;
+    v1::Task* out = batches[chosen->id].add_tasks();
+    if (!FillTask(task, out)) {
+      batches[chosen->id].mutable_tasks()->RemoveLast();
+      RemoveTask(id);
+      continue;
+    }
+    task.worker = chosen->id;
+    task.lease_deadline = now + options_.lease;
+    chosen->tasks.insert(id);
+    --chosen->credits;
+    ++tasks_dispatched_;
+  }
+  for (auto& [worker_id, message] : batches) {
+    if (message.tasks_size() == 0) continue;
+    workers_[worker_id].link->Send(std::move(message));
+  }
+}
+
+void Scheduler::RemoveTask(uint64_t task_id) {
+  auto it = tasks_.find(task_id);
+  if (it == tasks_.end()) return;
+  if (it->second.worker != 0) {
+    auto w = workers_.find(it->second.worker);
+    if (w != workers_.end()) w->second.tasks.erase(task_id);
+  }
+  if (Job* job = FindJob(it->second.job_id)) job->tasks.erase(task_id);
+  tasks_.erase(it);
+}
+
+void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
+  auto it = tasks_.find(task_id);
+  if (it == tasks_.end()) return;
+  Task task = it->second;
+  RemoveTask(task_id);
+  ++reassignments_;
+  switch (task.kind) {
+    case TaskKind::kNoop:
+      NewTask(TaskKind::kNoop, "", {}, /*front=*/true);
+      return;
+    case TaskKind::kHyper: {
+      auto h = hyper_.find(task.hyper_key);
+      if (h == hyper_.end()) return;
+      HyperEntry& entry = h->second;
+      if (++entry.attempts >= options_.max_attempts) {
+        entry.state = HyperState::kFailed;
+        entry.error = absl::UnavailableError(absl::StrCat("hyper-relation '", entry.key.Encode(),
+                                                          "': generation gave up after ",
+                                                          entry.attempts, " attempts (", why, ")"));
+        ReleaseHyperWaiters(entry);
+        return;
+      }
+      uint64_t id = NewTask(TaskKind::kHyper, "", {}, /*front=*/true);
+      tasks_[id].hyper_key = task.hyper_key;
+      tasks_[id].attempt = entry.attempts + 1;
+      return;
+    }
+    case TaskKind::kShard: {
+      Job* job = FindJob(task.job_id);
+      if (!job) return;
+      ++job->reassignments;
+      job->live_dirty = true;
+      std::vector<int> retry;
+      for (int unit : task.units) {
+        Unit& u = job->units[unit];
+        if (u.state == UnitState::kDone) continue;
+        ++u.attempts;
+        if (!job->ephemeral) LogIfError(journal_->PutAttempts(job->id, unit, u.attempts));
+        if (u.attempts >= job->max_attempts) {
+          const auto& room = job->rooms[RefOf(unit, job->layouts).room_index].room();
+          FinishUnit(*job, unit, nullptr,
+                     absl::UnavailableError(absl::StrCat("room '", room.id(), "': gave up after ",
+                                                         u.attempts, " attempts (", why, ")")));
+        } else {
+          retry.push_back(unit);
+        }
+      }
+      if (!retry.empty()) EnqueueUnits(*job, retry, /*flush=*/true);
+      MaybeFinishJob(*job);
+      return;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Workers
+
+void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int credits,
+                                std::shared_ptr<WorkerLink> link) {
+  Worker& w = workers_[id];
+  w.id = id;
+  w.name = hello.worker_id();
+  w.credits = std::max(0, credits);
+  w.last_seen = clock_->Now();
+  w.link = std::move(link);
+  worker_order_.push_back(id);
+  v1::CoordinatorMessage welcome;
+  welcome.mutable_welcome()->set_worker_id(hello.worker_id());
+  welcome.mutable_welcome()->set_store_address(options_.store_address);
+  welcome.mutable_welcome()->set_prior_version(prior_version_);
+  welcome.mutable_welcome()->set_heartbeat_interval_ms(absl::ToInt64Milliseconds(options_.heartbeat_interval));
+  w.link->Send(std::move(welcome));
+  Dispatch();
+}
+
+void Scheduler::WorkerCredits(WorkerId id, int credits) {
+  auto it = workers_.find(id);
+  if (it == workers_.end() || credits <= 0) return;
+  it->second.credits += credits;
+  it->second.last_seen = clock_->Now();
+  Dispatch();
+}
+
+void Scheduler::WorkerHeartbeat(WorkerId id, const v1::Heartbeat& heartbeat) {
+  auto it = workers_.find(id);
+  if (it == workers_.end()) return;
+  it->second.last_seen = clock_->Now();
+}
+
+int Scheduler::TasksHeldBy(WorkerId id) const {
+  auto it = workers_.find(id);
+  return it == workers_.end() ? -1 : static_cast<int>(it->second.tasks.size());
+}
+
+void Scheduler::WorkerDisconnected(WorkerId id) {
+  auto it = workers_.find(id);
+  if (it == workers_.end()) return;
+  std::vector<uint64_t> held(it->second.tasks.begin(), it->second.tasks.end());
+  std::sort(held.begin(), held.end());
+  workers_.erase(it);
+  worker_order_.erase(std::remove(worker_order_.begin(), worker_order_.end(), id), worker_order_.end());
+  for (uint64_t task_id : held) FailAssignment(task_id, "worker lost");
+  Dispatch();
+}
+
+void Scheduler::WorkerResult(WorkerId id, const v1::TaskResult& result) {
+  if (auto w = workers_.find(id); w != workers_.end()) w->second.last_seen = clock_->Now();
+  auto it = tasks_.find(result.task_id());
+  // Unknown: the task's lease expired and it was re-queued under a new id (or its job went).
+  if (it == tasks_.end() || it->second.worker != id) return;
+  Task task = it->second;
+  RemoveTask(task.id);
+  switch (task.kind) {
+    case TaskKind::kNoop:
+      ++noop_completed_;
+      break;
+    case TaskKind::kHyper:
+      HandleHyperResult(task, result);
+      break;
+    case TaskKind::kShard: {
+      Job* job = FindJob(task.job_id);
+      if (!job) break;
+      absl::flat_hash_set<int> in_task(task.units.begin(), task.units.end());
+      absl::flat_hash_set<int> answered;
+      for (const auto& outcome : result.units()) {
+        if (!in_task.contains(outcome.unit()) || !answered.insert(outcome.unit()).second) continue;
+        HandleUnitOutcome(*job, outcome);
+      }
+      // Units the worker did not answer (it stopped early): back to the queue.
+      std::vector<int> missing;
+      for (int unit : task.units) {
+        if (!answered.contains(unit) && job->units[unit].state == UnitState::kQueued) {
+          missing.push_back(unit);
+        }
+      }
+      if (!missing.empty()) {
+        if (!result.has_error()) {
+          EnqueueUnits(*job, missing, /*flush=*/true);
+        } else {
+          for (int unit : missing) FinishUnit(*job, unit, nullptr, worker::ErrorInfoToStatus(result.error()));
+        }
+      }
+      FlushOpenShard(*job, /*all=*/true);
+      MaybeFinishJob(*job);
+      break;
+    }
+  }
+  Dispatch();
+}
+
+void Scheduler::HandleUnitOutcome(Job& job, const v1::UnitOutcome& outcome) {
+  const int unit = outcome.unit();
+  Unit& u = job.units[unit];
+  if (u.state == UnitState::kDone) return;  // dedupe by (room, layout index)
+  if (outcome.has_layout() && outcome.missing_hyper_size() == 0) {
+    FinishUnit(job, unit, &outcome.layout(), absl::OkStatus());
+    return;
+  }
+  if (outcome.has_error()) {
+    FinishUnit(job, unit, nullptr, worker::ErrorInfoToStatus(outcome.error()));
+    return;
+  }
+  const auto& room = job.rooms[RefOf(unit, job.layouts).room_index].room();
+  if (outcome.missing_hyper_size() == 0) {
+    FinishUnit(job, unit, nullptr,
+               absl::InternalError(absl::StrCat("room '", room.id(), "': worker returned no layout")));
+    return;
+  }
+  // The room waits for a generation task of every key it misses (one per key cluster-wide).
+  if (++u.hyper_waits > job.max_attempts) {
+    FinishUnit(job, unit, nullptr,
+               absl::UnavailableError(absl::StrCat("room '", room.id(), "': hyper-relation '",
+                                                   worker::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
+                                                   "' still missing after ", job.max_attempts,
+                                                   " generations")));
+    return;
+  }
+  if (u.hyper_waits == 1 && RefOf(unit, job.layouts).layout_index == 0) ++job.rooms_waited;
+  u.state = UnitState::kWaitingHyper;
+  u.pending_keys = 0;
+  for (const auto& key_proto : outcome.missing_hyper()) {
+    priors::HyperKey key = worker::HyperKeyFromProto(key_proto);
+    std::string entry_key = HyperEntryKey(key.Encode());
+    auto [it, inserted] = hyper_.try_emplace(entry_key);
+    HyperEntry& entry = it->second;
+    if (inserted) {
+      entry.key = key;
+      uint64_t id = NewTask(TaskKind::kHyper, "", {}, /*front=*/true);
+      tasks_[id].hyper_key = entry_key;
+      ++hyper_tasks_created_;
+      ++job.hyper_generated;
+    }
+    switch (entry.state) {
+      case HyperState::kPending:
+        entry.waiters.emplace_back(job.id, unit);
+        ++u.pending_keys;
+        break;
+      case HyperState::kFailed:
+        FinishUnit(job, unit, nullptr, entry.error);
+        return;
+      case HyperState::kDone:
+        break;  // generated meanwhile: the retry below will find it
+    }
+  }
+  if (u.pending_keys == 0) EnqueueUnits(job, {unit}, /*flush=*/false);
+}
+
+void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result) {
+  auto it = hyper_.find(task.hyper_key);
+  if (it == hyper_.end()) return;
+  HyperEntry& entry = it->second;
+  if (entry.state != HyperState::kPending) return;
+  if (result.has_error()) {
+    entry.state = HyperState::kFailed;
+    entry.error = worker::ErrorInfoToStatus(result.error());
+  } else {
+    entry.state = HyperState::kDone;
+  }
+  v1::HyperDoneRecord record;
+  record.set_prior_version(prior_version_);
+  record.set_key(entry.key.Encode());
+  record.set_ok(entry.state == HyperState::kDone);
+  record.set_error(std::string(entry.error.message()));
+  LogIfError(journal_->PutHyperDone(record));
+  ReleaseHyperWaiters(entry);
+}
+
+void Scheduler::ReleaseHyperWaiters(HyperEntry& entry) {
+  std::vector<std::pair<std::string, int>> waiters;
+  waiters.swap(entry.waiters);
+  std::vector<Job*> touched;
+  for (const auto& [job_id, unit] : waiters) {
+    Job* job = FindJob(job_id);
+    if (!job || job->state == v1::JOB_CANCELLED) continue;
+    Unit& u = job->units[unit];
+    if (u.state != UnitState::kWaitingHyper) continue;
+    if (entry.state == HyperState::kFailed) {
+      FinishUnit(*job, unit, nullptr, entry.error);
+    } else if (--u.pending_keys == 0) {
+      EnqueueUnits(*job, {unit}, /*flush=*/false);
+    }
+    if (std::find(touched.begin(), touched.end(), job) == touched.end()) touched.push_back(job);
+  }
+  for (Job* job : touched) {
+    FlushOpenShard(*job, /*all=*/true);
+    MaybeFinishJob(*job);
+  }
+}
+
+std::string Scheduler::HyperEntryKey(const std::string& encoded) const {
+  return absl::StrCat(prior_version_, "/", encoded);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Results
+
+void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout, const absl::Status& error) {
+  Unit& u = job.units[unit];
+  if (u.state == UnitState::kDone) return;
+  u.state = UnitState::kDone;
+  UnitRef ref = RefOf(unit, job.layouts);
+  const v1::SubmitRoom& room = job.rooms[ref.room_index];
+  v1::JobEvent event;
+  v1::RoomResult* result = event.mutable_room();
+  result->set_room_id(room.room().id());
+  result->set_layout_index(ref.layout_index);
+  result->set_file(room.file());
+  result->set_room_index(ref.room_index);
+  result->set_attempts(u.attempts + 1);
+  absl::Status status = error;
+  if (status.ok() && layout) {
+    *result->mutable_layout() = *layout;
+    if (render_sk_ && !room.room().sk_json().empty()) {
+      absl::StatusOr<std::string> sk = render_sk_(room, *layout);
+      if (sk.ok()) {
+        result->set_sk_json(*std::move(sk));
+      } else {
+        status = sk.status();
+        result->clear_layout();
+      }
+    }
+  }
+  if (!status.ok()) {
+    worker::StatusToErrorInfo(status, result->mutable_error());
+    ++job.failed;
+    job.stats.Add(0, false, 0, 0);
+  } else {
+    ++job.done;
+    const auto& s = layout->stats();
+    job.stats.Add(s.crowding(), true, s.objects_discarded(), static_cast<double>(s.total_us()) / 1000.0);
+  }
+  job.live_dirty = true;
+  if (job.ephemeral) {
+    if (job.on_result) job.on_result(*result);
+    return;
+  }
+  // Journal first, then publish: a client never sees a sequence number the journal lacks.
+  event.set_sequence(job.log->last_sequence() + 1);
+  LogIfError(journal_->PutEvent(job.id, event));
+  job.log->Append(std::move(event));
+}
+
+void Scheduler::MaybeFinishJob(Job& job) {
+  if (!job.sealed || job.state != v1::JOB_RUNNING) return;
+  if (job.done + job.failed < static_cast<int64_t>(job.units.size())) return;
+  job.state = v1::JOB_DONE;
+  if (job.ephemeral) {
+    jobs_.erase(job.id);
+    return;
+  }
+  v1::JobEvent event;
+  auto* summary = event.mutable_summary();
+  summary->set_state(v1::JOB_DONE);
+  *summary->mutable_progress() = ProgressOf(job);
+  *summary->mutable_stats() = job.stats.Snapshot();
+  summary->set_hyper_generated(job.hyper_generated);
+  summary->set_rooms_waited_for_hyper(job.rooms_waited);
+  summary->set_wall_seconds(absl::ToDoubleSeconds(clock_->Now() - job.started));
+  job.log->SetLive(summary->progress(), summary->stats());
+  event.set_sequence(job.log->last_sequence() + 1);
+  LogIfError(journal_->PutEvent(job.id, event));
+  JournalJob(job);
+  job.log->Append(std::move(event));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Time
+
+void Scheduler::Tick() {
+  const absl::Time now = clock_->Now();
+  std::vector<WorkerId> silent;
+  for (WorkerId id : worker_order_) {
+    if (now - workers_[id].last_seen > options_.heartbeat_timeout) silent.push_back(id);
+  }
+  for (WorkerId id : silent) {
+    spdlog::warn("coordinator: worker {} missed its heartbeats; re-assigning its tasks", workers_[id].name);
+    workers_[id].link->Close();
+    WorkerDisconnected(id);
+  }
+  std::vector<uint64_t> expired;
+  for (const auto& [id, task] : tasks_) {
+    if (task.worker != 0 && task.lease_deadline < now) expired.push_back(id);
+  }
+  std::sort(expired.begin(), expired.end());
+  for (uint64_t id : expired) {
+    WorkerId holder = tasks_[id].worker;
+    if (auto w = workers_.find(holder); w != workers_.end()) {
+      v1::CoordinatorMessage message;
+      message.add_cancels()->set_task_id(id);
+      w->second.link->Send(std::move(message));
+    }
+    FailAssignment(id, "lease expired");
+  }
+  Dispatch();
+}
+
+void Scheduler::PublishLive() {
+  for (const auto& id : job_order_) {
+    Job* job = FindJob(id);
+    if (!job || !job->live_dirty || job->state != v1::JOB_RUNNING) continue;
+    job->live_dirty = false;
+    job->log->SetLive(ProgressOf(*job), job->stats.Snapshot());
+  }
+}
+
+void Scheduler::AddNoopTasks(int count) {
+  for (int i = 0; i < count; ++i) NewTask(TaskKind::kNoop, "", {}, /*front=*/false);
+  Dispatch();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Recovery
+
+absl::Status Scheduler::Recover() {
+  std::map<std::string, v1::JobRecord> records;
+  std::map<std::string, std::map<int, v1::SubmitRoom>> rooms;
+  std::map<std::string, std::vector<v1::JobEvent>> events;
+  std::map<std::string, std::map<int, int>> attempts;
+  std::vector<v1::HyperDoneRecord> hyper;
+  Journal::Visitor visitor;
+  visitor.job = [&](const v1::JobRecord& r) { records[r.job_id()] = r; };
+  visitor.room = [&](const std::string& job, int index, v1::SubmitRoom room) {
+    rooms[job][index] = std::move(room);
+  };
+  visitor.event = [&](const std::string& job, v1::JobEvent e) { events[job].push_back(std::move(e)); };
+  visitor.attempts = [&](const std::string& job, int unit, int n) { attempts[job][unit] = n; };
+  visitor.hyper = [&](const v1::HyperDoneRecord& r) { hyper.push_back(r); };
+  absl::Status replay = journal_->Replay(visitor);
+  if (!replay.ok()) return replay;
+
+  for (const auto& r : hyper) {
+    if (r.prior_version() != prior_version_) continue;
+    HyperEntry& entry = hyper_[HyperEntryKey(r.key())];
+    size_t bar = r.key().find('|');
+    std::vector<std::string> secondaries;
+    if (bar != std::string::npos && bar + 1 < r.key().size()) {
+      secondaries = absl::StrSplit(r.key().substr(bar + 1), ',');
+    }
+    entry.key = priors::HyperKey::Make(r.key().substr(0, bar), std::move(secondaries));
+    entry.state = r.ok() ? HyperState::kDone : HyperState::kFailed;
+    if (!r.ok()) entry.error = absl::UnavailableError(r.error());
+  }
+
+  // Jobs resume in creation order.
+  std::vector<const v1::JobRecord*> ordered;
+  for (const auto& [id, r] : records) ordered.push_back(&r);
+  std::stable_sort(ordered.begin(), ordered.end(), [](const auto* a, const auto* b) {
+    return a->created_unix_ms() < b->created_unix_ms();
+  });
+  for (const v1::JobRecord* record : ordered) {
+    auto job = std::make_unique<Job>();
+    job->id = record->job_id();
+    job->options = record->options();
+    job->state = record->state();
+    job->sealed = true;  // a submission cut by the restart keeps the rooms that reached the journal
+    job->layouts = std::max(1, job->options.layouts_per_room());
+    job->max_attempts = job->options.max_attempts() > 0 ? job->options.max_attempts() : options_.max_attempts;
+    job->shard_size = job->options.shard_size() > 0 ? job->options.shard_size() : options_.shard_size;
+    job->hyper_generated = record->hyper_generated();
+    job->rooms_waited = record->rooms_waited_for_hyper();
+    job->created_unix_ms = record->created_unix_ms();
+    job->started = clock_->Now();
+    job->log = std::make_shared<JobEventLog>();
+    for (auto& [index, room] : rooms[job->id]) {
+      if (index != static_cast<int>(job->rooms.size())) break;  // a gap: keep the prefix
+      job->rooms.push_back(std::move(room));
+    }
+    job->units.resize(job->rooms.size() * job->layouts);
+    for (const auto& [unit, n] : attempts[job->id]) {
+      if (unit < static_cast<int>(job->units.size())) job->units[unit].attempts = n;
+    }
+    bool finished = false;
+    for (auto& e : events[job->id]) {
+      if (e.has_room()) {
+        int unit = e.room().room_index() * job->layouts + e.room().layout_index();
+        if (unit >= 0 && unit < static_cast<int>(job->units.size()) &&
+            job->units[unit].state != UnitState::kDone) {
+          job->units[unit].state = UnitState::kDone;
+          if (e.room().has_error()) {
+            ++job->failed;
+            job->stats.Add(0, false, 0, 0);
+          } else {
+            ++job->done;
+            const auto& s = e.room().layout().stats();
+            job->stats.Add(s.crowding(), true, s.objects_discarded(), s.total_us() / 1000.0);
+          }
+        }
+      }
+      if (e.has_summary()) finished = true;
+      job->log->Restore(std::move(e));
+    }
+    if (finished) {
+      if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) job->state = v1::JOB_DONE;
+    } else if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) {
+      job->state = v1::JOB_RUNNING;
+    }
+    const std::string id = job->id;
+    job_order_.push_back(id);
+    Job& ref = *job;
+    jobs_[id] = std::move(job);
+    if (ref.state != v1::JOB_RUNNING) continue;
+    std::vector<int> pending;
+    for (int unit = 0; unit < static_cast<int>(ref.units.size()); ++unit) {
+      if (ref.units[unit].state != UnitState::kDone) pending.push_back(unit);
+    }
+    spdlog::info("coordinator: resuming job {} ({} of {} units left)", id, pending.size(), ref.units.size());
+    JournalJob(ref);
+    EnqueueUnits(ref, pending, /*flush=*/true);
+    MaybeFinishJob(ref);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace hl::coordinator

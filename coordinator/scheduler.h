@@ -1,0 +1,223 @@
+// The coordinator's scheduling state machine (design 5): jobs split into shard tasks of room units
+// and hyper-relation generation tasks, credit-based dispatch to workers, leases and heartbeats,
+// re-assignment, max_attempts, dedupe of results by (room, layout index), one generation task per
+// missing hyper-relation key and prior version, stats by crowding degree, and the journal.
+//
+// A room unit is one (room, layout index) of a job: unit = room_index * layouts_per_room +
+// layout_index. Every unit ends with exactly one RoomResult event (a layout or an error), whatever
+// happens to workers; results arriving for a unit that already has one are dropped.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "coordinator/clock.h"
+#include "coordinator/crowding_stats.h"
+#include "coordinator/job_event_log.h"
+#include "coordinator/journal.h"
+#include "core/priors/prior_types.h"
+#include "hyperlayout/v1/cluster.pb.h"
+#include "hyperlayout/v1/worker.pb.h"
+
+namespace hl::coordinator {
+
+struct SchedulerOptions {
+  int shard_size = 16;                                       // room units per shard task
+  int max_attempts = 3;                                      // assignments of a unit before it fails
+  absl::Duration lease = absl::Seconds(60);                  // a task's lease from assignment
+  absl::Duration heartbeat_timeout = absl::Seconds(3);       // silence after which a worker is dead
+  absl::Duration heartbeat_interval = absl::Milliseconds(250);  // asked of workers
+  std::string store_address;  // told to workers; empty: the coordinator's own server
+};
+
+// A worker connection as the scheduler sees it. Implementations are thread-safe and must not
+// block (the scheduler calls them on its executor).
+class WorkerLink {
+ public:
+  virtual ~WorkerLink() = default;
+  virtual void Send(hyperlayout::v1::CoordinatorMessage message) = 0;
+  // Ends the connection (the worker was declared dead).
+  virtual void Close() = 0;
+};
+
+// Renders the SK-format JSON of a laid-out room (empty when the room was not submitted as SK).
+using SkRenderer = std::function<absl::StatusOr<std::string>(const hyperlayout::v1::SubmitRoom& room,
+                                                             const hyperlayout::v1::RoomLayout& layout)>;
+
+using WorkerId = uint64_t;
+
+// Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
+class Scheduler {
+ public:
+  Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal, SkRenderer render_sk);
+
+  void set_prior_version(uint64_t version) { prior_version_ = version; }
+  uint64_t prior_version() const { return prior_version_; }
+
+  // Reloads jobs, results and generated hyper keys from the journal and re-queues every unit of an
+  // unfinished job that has no result. Call once, before anything else.
+  [[nodiscard]] absl::Status Recover();
+
+  // --- Jobs (client API) ---
+  // Creates a job (an id is assigned when options.job_id is empty). AlreadyExists for a used id.
+  [[nodiscard]] absl::StatusOr<std::string> CreateJob(const hyperlayout::v1::JobOptions& options);
+  // Ephemeral jobs are neither journalled nor listed; `on_result` sees each result (unary calls).
+  [[nodiscard]] absl::StatusOr<std::string> CreateEphemeralJob(
+      const hyperlayout::v1::JobOptions& options,
+      std::function<void(const hyperlayout::v1::RoomResult&)> on_result);
+  // Adds a room; when `validation` is not OK every unit of the room gets that error as its result.
+  [[nodiscard]] absl::Status AddRoom(const std::string& job_id, hyperlayout::v1::SubmitRoom room,
+                                     const absl::Status& validation);
+  // No more rooms: the last partial shard is queued.
+  [[nodiscard]] absl::Status SealJob(const std::string& job_id);
+  [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> CancelJob(const std::string& job_id);
+  [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> GetJob(const std::string& job_id) const;
+  std::vector<hyperlayout::v1::JobStatus> ListJobs() const;
+  [[nodiscard]] absl::StatusOr<std::shared_ptr<JobEventLog>> EventLog(const std::string& job_id) const;
+
+  // --- Workers (worker protocol) ---
+  void WorkerConnected(WorkerId id, const hyperlayout::v1::WorkerHello& hello, int credits,
+                       std::shared_ptr<WorkerLink> link);
+  void WorkerCredits(WorkerId id, int credits);
+  void WorkerHeartbeat(WorkerId id, const hyperlayout::v1::Heartbeat& heartbeat);
+  void WorkerResult(WorkerId id, const hyperlayout::v1::TaskResult& result);
+  // The stream ended: its tasks are re-queued (or fail after max_attempts).
+  void WorkerDisconnected(WorkerId id);
+
+  // Expires leases and silent workers. Call periodically (the coordinator does every 100 ms).
+  void Tick();
+  // Pushes progress and stats snapshots of running jobs to their event logs (every second).
+  void PublishLive();
+
+  // --- Dispatch benchmark ---
+  // Queues `count` no-op tasks; noop_completed() counts their results.
+  void AddNoopTasks(int count);
+  int64_t noop_completed() const { return noop_completed_; }
+
+  // Counters for tests and benchmarks.
+  int64_t tasks_dispatched() const { return tasks_dispatched_; }
+  int64_t hyper_tasks_created() const { return hyper_tasks_created_; }
+  int64_t reassignments() const { return reassignments_; }
+  size_t workers() const { return workers_.size(); }
+  // Tasks currently held by worker `id` (assigned and not finished), -1 when unknown.
+  int TasksHeldBy(WorkerId id) const;
+
+ private:
+  enum class UnitState { kOpen, kQueued, kWaitingHyper, kDone };
+  struct Unit {
+    UnitState state = UnitState::kOpen;
+    int attempts = 0;     // failed assignments (worker lost, lease expired)
+    int hyper_waits = 0;  // times this unit was sent back for missing hyper-relations
+    int pending_keys = 0;
+  };
+  struct Job {
+    std::string id;
+    hyperlayout::v1::JobOptions options;
+    hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
+    bool sealed = false;
+    bool ephemeral = false;
+    int layouts = 1;
+    int max_attempts = 3;
+    int shard_size = 16;
+    std::vector<hyperlayout::v1::SubmitRoom> rooms;
+    std::vector<Unit> units;
+    std::vector<int> open_shard;  // units not yet in a task
+    int64_t done = 0;
+    int64_t failed = 0;
+    int64_t hyper_generated = 0;
+    int64_t rooms_waited = 0;
+    int64_t reassignments = 0;
+    int64_t created_unix_ms = 0;
+    absl::Time started;
+    CrowdingStats stats;
+    std::shared_ptr<JobEventLog> log;
+    absl::flat_hash_set<uint64_t> tasks;  // its live task ids
+    std::function<void(const hyperlayout::v1::RoomResult&)> on_result;
+    bool live_dirty = true;
+  };
+  enum class TaskKind { kShard, kHyper, kNoop };
+  struct Task {
+    uint64_t id = 0;
+    TaskKind kind = TaskKind::kShard;
+    std::string job_id;
+    std::vector<int> units;
+    std::string hyper_key;  // HyperKey::Encode()
+    int attempt = 1;        // which assignment this is
+    WorkerId worker = 0;    // 0: queued
+    absl::Time lease_deadline;
+  };
+  enum class HyperState { kPending, kDone, kFailed };
+  struct HyperEntry {
+    priors::HyperKey key;
+    HyperState state = HyperState::kPending;
+    int attempts = 0;
+    absl::Status error;
+    std::vector<std::pair<std::string, int>> waiters;  // (job id, unit)
+  };
+  struct Worker {
+    WorkerId id = 0;
+    std::string name;
+    int credits = 0;
+    absl::flat_hash_set<uint64_t> tasks;
+    absl::Time last_seen;
+    std::shared_ptr<WorkerLink> link;
+  };
+
+  absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options, bool ephemeral);
+  Job* FindJob(const std::string& id);
+  const Job* FindJob(const std::string& id) const;
+  hyperlayout::v1::JobStatus StatusOf(const Job& job) const;
+  hyperlayout::v1::Progress ProgressOf(const Job& job) const;
+  void JournalJob(const Job& job);
+
+  // Moves units into the job's open shard; full shards (all when `flush`) become queued tasks.
+  void EnqueueUnits(Job& job, const std::vector<int>& units, bool flush);
+  void FlushOpenShard(Job& job, bool all);
+  uint64_t NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units, bool front);
+  void Dispatch();
+  bool FillTask(const Task& task, hyperlayout::v1::Task* out) const;
+  // The assignment of `task_id` failed (worker lost, lease expired): units retry or fail.
+  void FailAssignment(uint64_t task_id, const char* why);
+  void RemoveTask(uint64_t task_id);
+
+  void HandleUnitOutcome(Job& job, const hyperlayout::v1::UnitOutcome& outcome);
+  void FinishUnit(Job& job, int unit, const hyperlayout::v1::RoomLayout* layout,
+                  const absl::Status& error);
+  void HandleHyperResult(const Task& task, const hyperlayout::v1::TaskResult& result);
+  void ReleaseHyperWaiters(HyperEntry& entry);
+  void MaybeFinishJob(Job& job);
+  std::string HyperEntryKey(const std::string& encoded) const;
+
+  SchedulerOptions options_;
+  const Clock* clock_;
+  Journal* journal_;
+  SkRenderer render_sk_;
+  uint64_t prior_version_ = 0;
+
+  absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
+  std::vector<std::string> job_order_;  // creation order, for ListJobs
+  absl::flat_hash_map<uint64_t, Task> tasks_;
+  std::deque<uint64_t> ready_;  // queued task ids (stale ids are skipped)
+  absl::flat_hash_map<std::string, HyperEntry> hyper_;  // by HyperEntryKey
+  absl::flat_hash_map<WorkerId, Worker> workers_;
+  std::vector<WorkerId> worker_order_;  // connection order: deterministic dispatch
+  size_t next_worker_ = 0;
+  uint64_t next_task_id_ = 1;
+  uint64_t next_job_number_ = 1;
+
+  int64_t tasks_dispatched_ = 0;
+  int64_t hyper_tasks_created_ = 0;
+  int64_t reassignments_ = 0;
+  int64_t noop_completed_ = 0;
+};
+
+}  // namespace hl::coordinator

@@ -1,0 +1,151 @@
+#include "core/formats/internal/json.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "rapidjson/error/en.h"
+#include "rapidjson/stringbuffer.h"
+#include "rapidjson/writer.h"
+
+namespace hl::formats::internal {
+
+absl::StatusOr<std::string> ReadTextFile(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return absl::NotFoundError(absl::StrCat("cannot open '", path, "'"));
+  std::string text;
+  char buffer[1 << 16];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0) text.append(buffer, n);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed) return absl::InternalError(absl::StrCat("cannot read '", path, "'"));
+  return text;
+}
+
+absl::Status WriteTextFile(const std::string& path, absl::string_view text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (f == nullptr) return absl::InternalError(absl::StrCat("cannot create '", path, "'"));
+  const size_t written = std::fwrite(text.data(), 1, text.size(), f);
+  const bool closed = std::fclose(f) == 0;
+  if (written != text.size() || !closed) {
+    return absl::InternalError(absl::StrCat("cannot write '", path, "'"));
+  }
+  return absl::OkStatus();
+}
+
+std::string Basename(absl::string_view path) {
+  const size_t slash = path.find_last_of('/');
+  return std::string(slash == absl::string_view::npos ? path : path.substr(slash + 1));
+}
+
+absl::Status ParseJson(absl::string_view text, absl::string_view context, rapidjson::Document& doc) {
+  doc.Parse<kParseFlags>(text.data(), text.size());
+  if (doc.HasParseError()) {
+    return absl::InvalidArgumentError(absl::StrFormat("%s: invalid JSON at offset %d: %s", context,
+                                                      doc.GetErrorOffset(),
+                                                      rapidjson::GetParseError_En(doc.GetParseError())));
+  }
+  return absl::OkStatus();
+}
+
+std::string ToJson(const JsonValue& value) {
+  rapidjson::StringBuffer buffer;
+  rapidjson::Writer<rapidjson::StringBuffer> writer(buffer);
+  value.Accept(writer);
+  return std::string(buffer.GetString(), buffer.GetSize());
+}
+
+absl::Status FieldError(absl::string_view prefix, absl::string_view field, absl::string_view what) {
+  return absl::InvalidArgumentError(absl::StrCat(prefix, ": ", field, ": ", what));
+}
+
+const JsonValue* FindMember(const JsonValue& obj, const char* name) {
+  if (!obj.IsObject()) return nullptr;
+  auto it = obj.FindMember(name);
+  if (it == obj.MemberEnd() || it->value.IsNull()) return nullptr;
+  return &it->value;
+}
+
+absl::StatusOr<double> ReadFinite(const JsonValue* v, absl::string_view prefix,
+                                  absl::string_view field) {
+  if (v == nullptr) return FieldError(prefix, field, "missing");
+  if (!v->IsNumber()) return FieldError(prefix, field, "not a number");
+  const double d = v->GetDouble();
+  if (!std::isfinite(d)) return FieldError(prefix, field, "not finite");
+  return d;
+}
+
+absl::StatusOr<scene::Vec3> ReadVec3(const JsonValue* v, absl::string_view prefix,
+                                     absl::string_view field) {
+  if (v == nullptr) return FieldError(prefix, field, "missing");
+  if (!v->IsArray() || v->Size() != 3) {
+    return FieldError(prefix, field, "expected an array of 3 numbers");
+  }
+  double out[3];
+  for (rapidjson::SizeType i = 0; i < 3; ++i) {
+    const JsonValue& e = (*v)[i];
+    if (!e.IsNumber()) return FieldError(prefix, field, absl::StrFormat("[%d] is not a number", i));
+    out[i] = e.GetDouble();
+    if (!std::isfinite(out[i])) return FieldError(prefix, field, absl::StrFormat("[%d] is not finite", i));
+  }
+  return scene::Vec3{out[0], out[1], out[2]};
+}
+
+absl::StatusOr<scene::Aabb3> ReadAabb3(const JsonValue* v, absl::string_view prefix,
+                                       absl::string_view field) {
+  if (v == nullptr) return FieldError(prefix, field, "missing");
+  if (!v->IsObject()) return FieldError(prefix, field, "expected {\"min\": [..], \"max\": [..]}");
+  scene::Aabb3 box;
+  const std::string min_field = absl::StrCat(field, ".min");
+  const std::string max_field = absl::StrCat(field, ".max");
+  auto min = ReadVec3(FindMember(*v, "min"), prefix, min_field);
+  if (!min.ok()) return min.status();
+  auto max = ReadVec3(FindMember(*v, "max"), prefix, max_field);
+  if (!max.ok()) return max.status();
+  box.min = *min;
+  box.max = *max;
+  if (box.min.x > box.max.x || box.min.y > box.max.y || box.min.z > box.max.z) {
+    return FieldError(prefix, field, "min exceeds max (negative size)");
+  }
+  return box;
+}
+
+absl::StatusOr<std::string> ReadString(const JsonValue* v, absl::string_view prefix,
+                                       absl::string_view field) {
+  if (v == nullptr) return FieldError(prefix, field, "missing");
+  if (!v->IsString()) return FieldError(prefix, field, "not a string");
+  return std::string(v->GetString(), v->GetStringLength());
+}
+
+JsonValue MakeString(absl::string_view s, JsonAllocator& alloc) {
+  return JsonValue(s.data(), static_cast<rapidjson::SizeType>(s.size()), alloc);
+}
+
+JsonValue MakeVec3(const scene::Vec3& v, JsonAllocator& alloc) {
+  JsonValue a(rapidjson::kArrayType);
+  a.Reserve(3, alloc);
+  a.PushBack(v.x, alloc).PushBack(v.y, alloc).PushBack(v.z, alloc);
+  return a;
+}
+
+JsonValue MakeAabb3(const scene::Aabb3& box, JsonAllocator& alloc) {
+  JsonValue o(rapidjson::kObjectType);
+  o.AddMember("min", MakeVec3(box.min, alloc), alloc);
+  o.AddMember("max", MakeVec3(box.max, alloc), alloc);
+  return o;
+}
+
+void SetMember(JsonValue& obj, const char* name, JsonValue value, JsonAllocator& alloc) {
+  auto it = obj.FindMember(name);
+  if (it != obj.MemberEnd()) {
+    it->value = std::move(value);
+  } else {
+    obj.AddMember(JsonValue(name, alloc), std::move(value), alloc);
+  }
+}
+
+}  // namespace hl::formats::internal

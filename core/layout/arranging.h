@@ -1,0 +1,56 @@
+// Geometric arranging (design 3.8, the paper's Algorithm 1): coherent groups, simplified to
+// rectangles with a height, are placed along the room's walls; doors and windows are blocks.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "absl/types/span.h"
+#include "core/base/random.h"
+#include "core/geometry/geometry.h"
+#include "core/layout/engine.h"
+#include "core/priors/prior_types.h"
+#include "core/scene/scene.h"
+
+namespace hl::layout {
+
+// A coherent group as the arranger sees it, in the group frame (root at the origin facing +Z, the
+// group's back towards -Z).
+struct GroupShape {
+  geometry::Aabb2 footprint;  // AABB of the floor members' footprints: what must not overlap
+  geometry::Aabb2 extent;     // AABB of every member on the floor (rugs included): stays in the room
+  double height = 0;          // top of the tallest member [m]
+  bool floor_layer = true;    // false for a rug-only group: it only avoids other rugs
+  const priors::WallPriors* wall = nullptr;  // lifting/orientation samples; nullptr: flush, facing in
+};
+
+// A wall-tier object: hung with its back on a wall at height `bottom`.
+struct WallObjectShape {
+  double width = 0;   // along the wall [m]
+  double depth = 0;   // away from the wall [m]
+  double bottom = 0;  // [m] above the floor
+  double top = 0;     // [m]
+};
+
+// Where a placed group ended up (world frame).
+struct PlacedGroup {
+  scene::Transform pose;    // group frame -> world (y = 0)
+  geometry::Obb footprint;  // world footprint
+  int wall = -1;            // the wall its back is against
+};
+
+struct ArrangeResult {
+  std::vector<std::optional<PlacedGroup>> groups;             // same order as the input groups
+  // Per wall object: its footprint centre (x, z), its bottom (y) and its facing (theta).
+  std::vector<std::optional<scene::Transform>> wall_objects;
+  int64_t poses_tried = 0;
+};
+
+// Places `groups` (largest footprint first) and then `wall_objects` in `room`. Never fails: a group
+// or wall object with no accepted pose is nullopt. Deterministic for a given rng state.
+ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<const GroupShape> groups,
+                            absl::Span<const WallObjectShape> wall_objects, const LayoutOptions& options,
+                            base::Rng& rng);
+
+}  // namespace hl::layout

@@ -1,0 +1,222 @@
+// In-group sampling and bad input, through LayoutRoom.
+#include "core/layout/engine.h"
+
+#include <cmath>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/core/layout/layout_test_helpers.h"
+
+namespace hl::layout {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::FakePriors;
+using testing::MakeModel;
+using testing::Obj;
+using testing::RectRoom;
+
+constexpr double kPi = geometry::kPi;
+
+bool SamePose(const scene::Transform& a, const scene::Transform& b) {
+  return std::abs(a.x - b.x) < 1e-9 && std::abs(a.y - b.y) < 1e-9 && std::abs(a.z - b.z) < 1e-9 &&
+         std::abs(geometry::WrapAngle(a.theta - b.theta)) < 1e-9;
+}
+
+class EngineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    priors_.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true));
+    priors_.AddModel(MakeModel("chair", "chair", 0.5, 0.9, 0.5));
+    priors_.AddModel(MakeModel("lamp", "lamp", 0.2, 0.4, 0.2, scene::Tier::kSurface));
+    priors_.AddModel(MakeModel("table", "table", 1.6, 0.75, 0.9, scene::Tier::kFloor, true));
+    priors_.AddPairwise("desk", "chair", {{0.1, 0, 0.6, kPi}, {-0.2, 0, 0.55, kPi}});
+    priors_.AddPairwise("desk", "lamp", {{-0.45, 0.75, -0.1, 0}, {0.45, 0.75, -0.1, 0}});
+    // Six seats around a table; two chains.
+    priors_.AddPairwise("table", "chair", {{-0.4, 0, 0.7, kPi}, {0.4, 0, 0.7, kPi}, {-0.4, 0, -0.7, 0},
+                                           {0.4, 0, -0.7, 0}, {-1.1, 0, 0, kPi / 2}, {1.1, 0, 0, -kPi / 2}});
+    priors_.AddChains("table", "chair", {{0, 1, 2, 3, 4, 5}, {5, 4, 3, 2}});
+  }
+
+  scene::Transform Rel(const scene::RoomLayout& l, int parent, int child) const {
+    return scene::Relative(l.objects[parent].transform, l.objects[child].transform);
+  }
+
+  FakePriors priors_;
+  LayoutOptions options_;
+};
+
+TEST_F(EngineTest, OneChildTakesOnePairwisePrior) {
+  scene::Room room = RectRoom("r", 4, 4);
+  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const auto& l = out->layout;
+    ASSERT_TRUE(l.objects[0].placed && l.objects[1].placed);
+    EXPECT_EQ(l.objects[1].parent_id, "d");
+    EXPECT_EQ(l.objects[0].group_id, l.objects[1].group_id);
+    const scene::Transform rel = Rel(l, 0, 1);
+    EXPECT_TRUE(SamePose(rel, {0.1, 0, 0.6, kPi}) || SamePose(rel, {-0.2, 0, 0.55, kPi}));
+  }
+}
+
+TEST_F(EngineTest, RelativePositionScalesWithTheParent) {
+  scene::Room room = RectRoom("r", 6, 6);
+  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  room.objects[0].scale = {2, 1, 2};
+  auto out = LayoutRoom(room, priors_, options_, 3);
+  ASSERT_TRUE(out.ok()) << out.status();
+  const scene::Transform rel = Rel(out->layout, 0, 1);
+  EXPECT_TRUE(SamePose(rel, {0.2, 0, 1.2, kPi}) || SamePose(rel, {-0.4, 0, 1.1, kPi}));
+}
+
+TEST_F(EngineTest, CopiesFollowTheFirstEntriesOfAPatternChain) {
+  scene::Room room = RectRoom("r", 5, 5);
+  room.objects = {Obj("t", "table"), Obj("c1", "chair"), Obj("c2", "chair"), Obj("c3", "chair"),
+                  Obj("c4", "chair")};
+  const auto poses = priors_.GetPairwise("table", "chair").value()->poses;
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    std::vector<int> used;
+    for (int c = 1; c <= 4; ++c) {
+      const scene::Transform rel = Rel(out->layout, 0, c);
+      int index = -1;
+      for (size_t k = 0; k < poses.size(); ++k) {
+        if (SamePose(rel, poses[k])) index = static_cast<int>(k);
+      }
+      used.push_back(index);
+    }
+    EXPECT_TRUE(used == (std::vector<int>{0, 1, 2, 3}) || used == (std::vector<int>{5, 4, 3, 2}))
+        << "seed " << seed;
+  }
+}
+
+TEST_F(EngineTest, DistinctChildrenUseTheHyperRelation) {
+  priors::HyperRelation h;
+  h.key = priors::HyperKey::Make("desk", {"lamp", "chair"});
+  h.priors = {{1, 0}};  // key order: chair, lamp
+  priors_.AddHyper(h);
+  scene::Room room = RectRoom("r", 4, 4);
+  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  auto out = LayoutRoom(room, priors_, options_, 9);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->layout.stats.hyper_used, 1);
+  EXPECT_TRUE(SamePose(Rel(out->layout, 0, 2), {-0.2, 0, 0.55, kPi}));
+  EXPECT_TRUE(SamePose(Rel(out->layout, 0, 1), {-0.45, 0.75, -0.1, 0}));
+  EXPECT_NEAR(out->layout.objects[1].transform.y, 0.75, 1e-12);  // on the desk
+}
+
+TEST_F(EngineTest, MissingHyperRelationIsReportedInWaitMode) {
+  scene::Room room = RectRoom("r", 4, 4);
+  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  auto out = LayoutRoom(room, priors_, options_, 9);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->missing_hyper.size(), 1u);
+  EXPECT_EQ(out->missing_hyper[0].Encode(), "desk|chair,lamp");
+  EXPECT_EQ(out->layout.stats.hyper_missing, 1);
+  EXPECT_TRUE(out->layout.objects.empty());
+}
+
+TEST_F(EngineTest, FallbackSamplesPairwiseAndSaysSo) {
+  scene::Room room = RectRoom("r", 4, 4);
+  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  options_.hyper = HyperMode::kFallback;
+  auto out = LayoutRoom(room, priors_, options_, 9);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_TRUE(out->missing_hyper.empty());
+  EXPECT_EQ(out->layout.stats.hyper_fallback, 1);
+  for (const auto& o : out->layout.objects) EXPECT_TRUE(o.placed);
+}
+
+TEST_F(EngineTest, OffModeNeverReadsHyperRelations) {
+  scene::Room room = RectRoom("r", 4, 4);
+  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  options_.hyper = HyperMode::kOff;
+  auto out = LayoutRoom(room, priors_, options_, 9);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(priors_.hyper_reads(), 0);
+  EXPECT_EQ(out->layout.stats.hyper_used + out->layout.stats.hyper_fallback, 0);
+}
+
+TEST_F(EngineTest, RoomWithoutFurnitureIsAnEmptyLayout) {
+  const scene::Room room = RectRoom("empty", 3, 3);
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_TRUE(out->layout.objects.empty());
+  EXPECT_EQ(out->layout.stats.crowding, 0);
+  EXPECT_EQ(out->layout.room_id, "empty");
+}
+
+TEST_F(EngineTest, SelfCrossingPolygonIsInvalidArgument) {
+  scene::Room room;
+  room.id = "bowtie";
+  room.shape = geometry::Polygon({{0, 0}, {3, 3}, {3, 0}, {0, 3}});
+  room.objects = {Obj("d", "desk")};
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(out.status().message()), HasSubstr("bowtie"));
+}
+
+TEST_F(EngineTest, NanIsInvalidArgument) {
+  scene::Room room = RectRoom("nan", 3, 3);
+  room.objects = {Obj("d", "desk")};
+  room.objects[0].transform.x = std::nan("");
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(out.status().message()), HasSubstr("objects[0]"));
+}
+
+TEST_F(EngineTest, ObjectLargerThanTheRoomIsInvalidArgument) {
+  priors_.AddModel(MakeModel("huge", "wardrobe", 5, 2, 5));
+  scene::Room room = RectRoom("small", 2, 2);
+  room.objects = {Obj("h", "huge")};
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_FALSE(out.ok());
+  EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(out.status().message()), HasSubstr("larger than the room"));
+}
+
+TEST_F(EngineTest, UnknownModelWithoutBoxIsInvalidArgument) {
+  scene::Room room = RectRoom("r", 3, 3);
+  room.objects = {Obj("x", "nowhere")};
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_FALSE(out.ok());
+  EXPECT_THAT(std::string(out.status().message()), HasSubstr("nowhere"));
+}
+
+TEST_F(EngineTest, UnknownModelUsesTheObjectsOwnBox) {
+  scene::Room room = RectRoom("r", 3, 3);
+  room.objects = {Obj("x", "nowhere")};
+  room.objects[0].local_bbox = scene::Aabb3{{-0.3, 0, -0.2}, {0.3, 1, 0.2}};
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_TRUE(out->layout.objects[0].placed);
+  EXPECT_EQ(out->layout.objects[0].local_bbox, *room.objects[0].local_bbox);
+}
+
+TEST_F(EngineTest, TwoCopiesOfASelfRelatedModelAreTwoGroups) {
+  priors_.AddPairwise("table", "table", {{0, 0, 1.2, 0}});
+  scene::Room room = RectRoom("r", 5, 5);
+  room.objects = {Obj("t1", "table"), Obj("t2", "table")};
+  auto out = LayoutRoom(room, priors_, options_, 4);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->layout.stats.groups, 2);
+  EXPECT_NE(out->layout.objects[0].group_id, out->layout.objects[1].group_id);
+  EXPECT_TRUE(out->layout.objects[0].placed && out->layout.objects[1].placed);
+}
+
+TEST_F(EngineTest, CrowdingIsFootprintOverFloorArea) {
+  scene::Room room = RectRoom("r", 4, 3);
+  room.objects = {Obj("t", "table")};
+  auto out = LayoutRoom(room, priors_, options_, 4);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_NEAR(out->layout.stats.crowding, 1.6 * 0.9 / 12, 1e-12);
+}
+
+}  // namespace
+}  // namespace hl::layout

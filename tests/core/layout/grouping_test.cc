@@ -1,0 +1,104 @@
+#include "core/layout/grouping.h"
+
+#include <gtest/gtest.h>
+
+namespace hl::layout {
+namespace {
+
+GroupingNode Node(const std::string& model, const std::string& category, bool dominant, double area = 1) {
+  return {model, category, dominant, true, area};
+}
+
+TEST(CoherentGroupingTest, TwoBedsWithPriorsForEachOtherStayTwoGroups) {
+  const std::vector<GroupingNode> nodes = {Node("bedA", "bed", true, 4), Node("bedB", "bed", true, 4)};
+  const std::vector<GroupingEdge> edges = {{0, 1, 1}, {1, 0, 1}};
+  base::Rng rng(7);
+  const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+  EXPECT_EQ(g.parent[0], -1);
+  EXPECT_EQ(g.parent[1], -1);
+  EXPECT_EQ(g.groups.size(), 2u);
+}
+
+TEST(CoherentGroupingTest, CopiesOfASelfRelatedModelAreSeparateGroups) {
+  const std::vector<GroupingNode> nodes = {Node("table", "table", true), Node("table", "table", true)};
+  const std::vector<GroupingEdge> edges = {{0, 1, 2}, {1, 0, 2}};
+  base::Rng rng(1);
+  const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+  EXPECT_EQ(g.groups.size(), 2u);
+}
+
+TEST(CoherentGroupingTest, HierarchyCoffeeTableTvStandTv) {
+  // 0 coffee table -> TV stand, sofa, rug; 1 TV stand -> TV and a prior back to the coffee table.
+  const std::vector<GroupingNode> nodes = {Node("ct", "coffee table", true, 0.7),
+                                           Node("stand", "tv stand", true, 0.8), Node("tv", "tv", false),
+                                           Node("sofa", "sofa", true, 1.8), Node("rug", "rug", false)};
+  const std::vector<GroupingEdge> edges = {{0, 1, 1}, {0, 3, 1}, {0, 4, 1}, {1, 2, 1}, {1, 0, 1}};
+  base::Rng rng(3);
+  const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+  EXPECT_EQ(g.parent[0], -1);
+  EXPECT_EQ(g.parent[1], 0);
+  EXPECT_EQ(g.parent[2], 1);
+  EXPECT_EQ(g.parent[3], 0);
+  ASSERT_EQ(g.groups.size(), 1u);
+  EXPECT_EQ(g.groups[0].members, (std::vector<int>{0, 1, 3, 4, 2}));
+}
+
+TEST(CoherentGroupingTest, CapacityLimitsCopiesPerDominant) {
+  // One table taking at most 4 chairs; 6 chairs: 4 join, 2 stay alone.
+  std::vector<GroupingNode> nodes = {Node("table", "dining table", true)};
+  std::vector<GroupingEdge> edges;
+  for (int i = 1; i <= 6; ++i) {
+    nodes.push_back(Node("chair", "chair", false));
+    edges.push_back({0, i, 4});
+  }
+  base::Rng rng(11);
+  const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+  EXPECT_EQ(g.children[0].size(), 4u);
+  EXPECT_EQ(g.groups.size(), 3u);
+}
+
+TEST(CoherentGroupingTest, OnePerDistinctModelWithoutChains) {
+  // Two identical lamps, capacity 1 each at one desk: only one joins.
+  const std::vector<GroupingNode> nodes = {Node("desk", "desk", true), Node("lamp", "lamp", false),
+                                           Node("lamp", "lamp", false), Node("chair", "chair", false)};
+  const std::vector<GroupingEdge> edges = {{0, 1, 1}, {0, 2, 1}, {0, 3, 1}};
+  base::Rng rng(5);
+  const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+  EXPECT_EQ(g.children[0].size(), 2u);
+  EXPECT_EQ(g.groups.size(), 2u);
+}
+
+TEST(CoherentGroupingTest, RandomChoiceAmongDominantsIsSeededAndBalancedByCapacity) {
+  // Two tables with capacity 2 each and 4 chairs: every seed gives 2 + 2, seeds differ in who goes where.
+  std::vector<GroupingNode> nodes = {Node("t1", "table", true), Node("t2", "table", true)};
+  std::vector<GroupingEdge> edges;
+  for (int i = 2; i < 6; ++i) {
+    nodes.push_back(Node("chair", "chair", false));
+    edges.push_back({0, i, 2});
+    edges.push_back({1, i, 2});
+  }
+  std::vector<std::vector<int>> seen;
+  for (uint64_t seed = 0; seed < 16; ++seed) {
+    base::Rng rng(seed), again(seed);
+    const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+    const Grouping h = BuildCoherentGroups(nodes, edges, again);
+    EXPECT_EQ(g.parent, h.parent);
+    EXPECT_EQ(g.children[0].size(), 2u);
+    EXPECT_EQ(g.children[1].size(), 2u);
+    if (std::find(seen.begin(), seen.end(), g.parent) == seen.end()) seen.push_back(g.parent);
+  }
+  EXPECT_GT(seen.size(), 1u);
+}
+
+TEST(CoherentGroupingTest, NonGroupableObjectsStayAlone) {
+  std::vector<GroupingNode> nodes = {Node("bed", "bed", true), Node("pic", "picture", false)};
+  nodes[1].groupable = false;
+  const std::vector<GroupingEdge> edges = {{0, 1, 1}};
+  base::Rng rng(2);
+  const Grouping g = BuildCoherentGroups(nodes, edges, rng);
+  EXPECT_EQ(g.parent[1], -1);
+  EXPECT_EQ(g.groups.size(), 2u);
+}
+
+}  // namespace
+}  // namespace hl::layout

@@ -1,0 +1,231 @@
+#include "core/priors/dpc.h"
+
+#include <cmath>
+#include <vector>
+
+#include "core/base/random.h"
+#include "core/geometry/geometry.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/core/priors/priors_test_helpers.h"
+
+namespace hl::priors {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::ElementsAreArray;
+using testing::GaussianCluster;
+
+std::vector<RelativePose> OnXAxis(const std::vector<double>& xs) {
+  std::vector<RelativePose> poses;
+  for (double x : xs) poses.push_back({x, 0, 0, 0});
+  return poses;
+}
+
+// Thirteen samples on the x axis, all distances exact in binary:
+//   A = {0, 0.125, 0.375, 0.625} (indices 0-3), B = {3, 3.25, 3.5, 3.75} (4-7),
+//   C = {6, 6.25, 6.5} (8-10), two outliers 10 (11) and 14 (12).
+// M = 13 * 12 / 2 = 78 pairs; ceil(0.015 * 78) = ceil(1.17) = 2, so d_c is the 2nd smallest
+// distance. The smallest is 0.125 (0-1); next come seven 0.25s (1-2, 2-3, 4-5, 5-6, 6-7, 8-9,
+// 9-10): d_c = 0.25 (taking the smallest instead would give 0.125).
+// rho = # others within 0.25:
+//   0:{1}=1  1:{0,2}=2  2:{1,3}=2  3:{2}=1  4:{5}=1  5:{4,6}=2  6:{5,7}=2  7:{6}=1
+//   8:{9}=1  9:{8,10}=2  10:{9}=1  11:0  12:0
+// Rank (rho desc, index asc): 1 2 5 6 9 0 3 4 7 8 10 11 12.
+// delta = distance to the nearest higher-ranked sample:
+//   1 (top): farthest = 14 - 0.125 = 13.875;  2: to 1 = 0.25;  5: to 2 = 3.25 - 0.375 = 2.875;
+//   6: to 5 = 0.25;  9: to 6 = 6.25 - 3.5 = 2.75;  0: to 1 = 0.125;  3: to 2 = 0.25;
+//   4: to 5 = 0.25;  7: to 6 = 0.25;  8: to 9 = 0.25;  10: to 9 = 0.25;
+//   11: to 10 = 10 - 6.5 = 3.5;  12: to 11 = 4.
+// rho_min = max(2, 0.02 * 13) = 2, delta_min = 2 d_c = 0.5: noise = {11, 12} only (5 and 9 are
+// far from denser samples but dense themselves: cluster centres stay).
+const std::vector<double> kHandXs = {0,   0.125, 0.375, 0.625, 3,   3.25, 3.5,
+                                     3.75, 6,     6.25,  6.5,   10,  14};
+
+TEST(DpcTest, PinsHandComputedRhoDeltaAndCutoff) {
+  const DpcResult r = RunDpc(OnXAxis(kHandXs), DpcOptions{});
+  EXPECT_TRUE(r.exact);
+  EXPECT_DOUBLE_EQ(r.d_c, 0.25);
+  EXPECT_THAT(r.rho, ElementsAre(1, 2, 2, 1, 1, 2, 2, 1, 1, 2, 1, 0, 0));
+  EXPECT_THAT(r.delta, ElementsAre(0.125, 13.875, 0.25, 0.25, 0.25, 2.875, 0.25, 0.25, 0.25, 2.75,
+                                   0.25, 3.5, 4.0));
+  EXPECT_THAT(r.noise, ElementsAre(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1));
+  EXPECT_DOUBLE_EQ(r.rho_min, 2);
+  EXPECT_DOUBLE_EQ(r.delta_min, 0.5);
+  EXPECT_EQ(r.kept, 11u);
+  EXPECT_EQ(r.removed, 2u);
+}
+
+TEST(DpcTest, GridPathReproducesHandComputedValues) {
+  DpcOptions options;
+  options.exact_max_samples = 0;  // force the grid path
+  const DpcResult r = RunDpc(OnXAxis(kHandXs), options);
+  EXPECT_FALSE(r.exact);
+  // 10^6 sampled ordered pairs: the smallest pair is 1/78 = 1.28 % of them, below the 1.5 %
+  // quantile, so the estimate lands on 0.25 as well.
+  EXPECT_DOUBLE_EQ(r.d_c, 0.25);
+  EXPECT_THAT(r.rho, ElementsAre(1, 2, 2, 1, 1, 2, 2, 1, 1, 2, 1, 0, 0));
+  EXPECT_THAT(r.delta, ElementsAre(0.125, 13.875, 0.25, 0.25, 0.25, 2.875, 0.25, 0.25, 0.25, 2.75,
+                                   0.25, 3.5, 4.0));
+  EXPECT_THAT(r.noise, ElementsAre(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1));
+}
+
+TEST(DpcTest, ThresholdOverridesAreUsed) {
+  DpcOptions options;
+  options.rho_min = 3;      // now every sample but the 2s may be noise...
+  options.delta_min = 3.0;  // ...but only 11 and 12 are farther than 3 from a denser sample
+  const DpcResult r = RunDpc(OnXAxis(kHandXs), options);
+  EXPECT_THAT(r.noise, ElementsAre(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1));
+  options.delta_min = 2.5;  // 5 (2.875) and 9 (2.75) now qualify too: rho 2 < 3
+  EXPECT_THAT(RunDpc(OnXAxis(kHandXs), options).noise,
+              ElementsAre(0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1));
+}
+
+TEST(DpcTest, PoseDistanceWrapsTheAngleAndWeightsIt) {
+  const RelativePose a{0, 0, 0, geometry::kPi - 0.1};
+  const RelativePose b{0, 0, 0, -geometry::kPi + 0.1};
+  EXPECT_NEAR(PoseDistance(a, b, 1.0), 0.2, 1e-12);
+  EXPECT_NEAR(PoseDistance(a, b, 2.0), 0.4, 1e-12);
+  EXPECT_NEAR(PoseDistance({1, 2, 3, 0}, {4, 6, 3, 0}, 1.0), 5.0, 1e-12);
+}
+
+TEST(DpcTest, TinyInputsAreNeverNoise) {
+  EXPECT_EQ(RunDpc({}, DpcOptions{}).kept, 0u);
+  const DpcResult one = RunDpc(OnXAxis({1.0}), DpcOptions{});
+  EXPECT_THAT(one.noise, ElementsAre(0));
+  EXPECT_EQ(one.kept, 1u);
+}
+
+TEST(DpcTest, DuplicatesBeyondTheQuantileFallBackToSmallestPositiveDistance) {
+  // 10 copies of one pose and 4 others: 45 of 91 pairs are 0, so the 1.5 % quantile is 0.
+  std::vector<double> xs(10, 1.0);
+  for (double x : {2.0, 2.5, 4.0, 8.0}) xs.push_back(x);
+  const DpcResult r = RunDpc(OnXAxis(xs), DpcOptions{});
+  EXPECT_DOUBLE_EQ(r.d_c, 0.5);
+}
+
+// Three 4D Gaussian clusters plus 5 % uniform outliers.
+struct Labelled {
+  std::vector<RelativePose> poses;
+  std::vector<uint8_t> outlier;
+};
+
+Labelled ClustersWithOutliers(size_t inliers, uint64_t seed) {
+  base::Rng rng(seed);
+  Labelled out;
+  const RelativePose centres[3] = {{0, 0, 0.8, 0}, {0.9, 0, -0.2, 1.6}, {-1.0, 0.4, 0, -2.5}};
+  for (size_t c = 0; c < 3; ++c) {
+    for (const RelativePose& p : GaussianCluster(rng, centres[c], 0.06, inliers / 3)) {
+      out.poses.push_back(p);
+      out.outlier.push_back(0);
+    }
+  }
+  const size_t outliers = out.poses.size() / 19;  // 5 % of the total
+  for (size_t i = 0; i < outliers; ++i) {
+    out.poses.push_back({rng.Uniform(-3, 3), rng.Uniform(-1, 2), rng.Uniform(-3, 3),
+                         rng.Uniform(-geometry::kPi, geometry::kPi)});
+    out.outlier.push_back(1);
+  }
+  // Interleave so that indices carry no label information.
+  base::Rng shuffle(seed + 1);
+  std::vector<size_t> order(out.poses.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  shuffle.Shuffle(order);
+  Labelled mixed;
+  for (size_t i : order) {
+    mixed.poses.push_back(out.poses[i]);
+    mixed.outlier.push_back(out.outlier[i]);
+  }
+  return mixed;
+}
+
+void ExpectSeparatesOutliers(const Labelled& data, const DpcResult& r) {
+  size_t outliers = 0, outliers_removed = 0, inliers = 0, inliers_removed = 0;
+  for (size_t i = 0; i < data.poses.size(); ++i) {
+    if (data.outlier[i]) {
+      ++outliers;
+      outliers_removed += r.noise[i];
+    } else {
+      ++inliers;
+      inliers_removed += r.noise[i];
+    }
+  }
+  EXPECT_GE(outliers_removed, 0.95 * outliers) << outliers_removed << " of " << outliers;
+  EXPECT_LE(inliers_removed, 0.05 * inliers) << inliers_removed << " of " << inliers;
+}
+
+TEST(DpcTest, RemovesUniformOutliersAroundGaussianClustersExact) {
+  const Labelled data = ClustersWithOutliers(1800, 7);
+  const DpcResult r = RunDpc(data.poses, DpcOptions{});
+  ASSERT_TRUE(r.exact);
+  ExpectSeparatesOutliers(data, r);
+}
+
+TEST(DpcTest, RemovesUniformOutliersAroundGaussianClustersApproximate) {
+  const Labelled data = ClustersWithOutliers(6000, 11);
+  const DpcResult r = RunDpc(data.poses, DpcOptions{});
+  ASSERT_FALSE(r.exact);
+  ExpectSeparatesOutliers(data, r);
+}
+
+TEST(DpcTest, ExactAndApproximateAgreeOnFiveThousandSamples) {
+  const Labelled data = ClustersWithOutliers(4750, 3);
+  ASSERT_EQ(data.poses.size(), 5000u);
+  DpcOptions exact_options;
+  exact_options.exact_max_samples = 5000;
+  DpcOptions grid_options;
+  grid_options.exact_max_samples = 0;
+  const DpcResult exact = RunDpc(data.poses, exact_options);
+  const DpcResult grid = RunDpc(data.poses, grid_options);
+  ASSERT_TRUE(exact.exact);
+  ASSERT_FALSE(grid.exact);
+  EXPECT_NEAR(grid.d_c, exact.d_c, 0.02 * exact.d_c);
+  double rho_error = 0, rho_total = 0;
+  size_t mask_differs = 0;
+  for (size_t i = 0; i < data.poses.size(); ++i) {
+    rho_error += std::abs(static_cast<double>(grid.rho[i]) - exact.rho[i]);
+    rho_total += exact.rho[i];
+    mask_differs += grid.noise[i] != exact.noise[i];
+  }
+  EXPECT_LT(rho_error / rho_total, 0.03);
+  EXPECT_LE(mask_differs, data.poses.size() / 200);  // <= 0.5 %
+}
+
+TEST(DpcTest, GridPathMatchesExactForTheSameCutoff) {
+  // With a cutoff estimate that equals the exact one, the grid must reproduce rho and delta bit
+  // for bit: it only chooses which samples to compare. Many duplicates pin d_c in both paths.
+  base::Rng rng(5);
+  std::vector<RelativePose> poses;
+  for (int i = 0; i < 300; ++i) {
+    const double x = static_cast<double>(rng.Below(12)) * 0.25;
+    const double z = static_cast<double>(rng.Below(12)) * 0.25;
+    const double t = static_cast<double>(rng.Below(8)) * 0.75 - 3.0;
+    poses.push_back({x, 0, z, t});
+  }
+  DpcOptions grid_options;
+  grid_options.exact_max_samples = 0;
+  const DpcResult exact = RunDpc(poses, DpcOptions{});
+  const DpcResult grid = RunDpc(poses, grid_options);
+  ASSERT_EQ(exact.d_c, grid.d_c);
+  EXPECT_THAT(grid.rho, ElementsAreArray(exact.rho));
+  EXPECT_THAT(grid.delta, ElementsAreArray(exact.delta));
+}
+
+TEST(DpcTest, DenoisePairwiseKeepsOrderAndCounts) {
+  PairwisePriors raw;
+  raw.dominant = "desk";
+  raw.secondary = "chair";
+  raw.poses = OnXAxis(kHandXs);
+  raw.samples_kept = static_cast<uint32_t>(raw.poses.size());
+  raw.samples_removed = 3;  // e.g. removed by an earlier stage
+  const PairwisePriors out = DenoisePairwise(raw, DpcOptions{});
+  EXPECT_EQ(out.dominant, "desk");
+  EXPECT_EQ(out.secondary, "chair");
+  ASSERT_EQ(out.poses.size(), 11u);
+  for (size_t i = 0; i < 11; ++i) EXPECT_EQ(out.poses[i].x, kHandXs[i]);
+  EXPECT_EQ(out.samples_kept, 11u);
+  EXPECT_EQ(out.samples_removed, 5u);
+}
+
+}  // namespace
+}  // namespace hl::priors

@@ -1,0 +1,20 @@
+// Hand-built priors for the store tests.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/priors/prior_types.h"
+#include "core/scene/scene.h"
+
+namespace hl::store::testing {
+
+scene::Model MakeModel(const std::string& id, const std::string& category, double half_x,
+                       double half_z, bool dominant);
+// `n` poses on a line, pose i at x = 0.1 i, z = -0.5, theta = 0.01 i.
+priors::PairwisePriors MakePairwise(const std::string& dominant, const std::string& secondary,
+                                    int n, uint32_t removed = 0);
+priors::PatternChains MakeChains(const std::string& dominant, const std::string& secondary);
+priors::WallPriors MakeWall(const std::string& model, int n);
+
+}  // namespace hl::store::testing
