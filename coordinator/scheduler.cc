@@ -396,23 +396,7 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
       Job* job = FindJob(task.job_id);
       if (!job) return;
       ++job->reassignments;
-      job->live_dirty = true;
-      std::vector<int> retry;
-      for (int unit : task.units) {
-        Unit& u = job->units[unit];
-        if (u.state == UnitState::kDone) continue;
-        ++u.attempts;
-        if (!job->ephemeral) LogIfError(journal_->PutAttempts(job->id, unit, u.attempts));
-        if (u.attempts >= job->max_attempts) {
-          const auto& room = job->rooms[RefOf(unit, job->layouts).room_index].room();
-          FinishUnit(*job, unit, nullptr,
-                     absl::UnavailableError(absl::StrCat("room '", room.id(), "': gave up after ",
-                                                         u.attempts, " attempts (", why, ")")));
-        } else {
-          retry.push_back(unit);
-        }
-      }
-      if (!retry.empty()) EnqueueUnits(*job, retry, /*flush=*/true);
+      RetryUnits(*job, task.units, why);
       MaybeFinishJob(*job);
       return;
     }
@@ -421,6 +405,31 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
 
 // ---------------------------------------------------------------------------------------------
 // Workers
+
+bool Scheduler::IsRetriable(const absl::Status& status) {
+  return absl::IsUnavailable(status) || absl::IsResourceExhausted(status) || absl::IsCancelled(status) ||
+         absl::IsAborted(status);
+}
+
+void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why) {
+  job.live_dirty = true;
+  std::vector<int> retry;
+  for (int unit : units) {
+    Unit& u = job.units[unit];
+    if (u.state == UnitState::kDone) continue;
+    ++u.attempts;
+    if (!job.ephemeral) LogIfError(journal_->PutAttempts(job.id, unit, u.attempts));
+    if (u.attempts >= job.max_attempts) {
+      const auto& room = job.rooms[RefOf(unit, job.layouts).room_index].room();
+      FinishUnit(job, unit, nullptr,
+                 absl::UnavailableError(absl::StrCat("room '", room.id(), "': gave up after ",
+                                                     u.attempts, " attempts (", why, ")")));
+    } else {
+      retry.push_back(unit);
+    }
+  }
+  if (!retry.empty()) EnqueueUnits(job, retry, /*flush=*/true);
+}
 
 void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int credits,
                                 std::shared_ptr<WorkerLink> link) {
@@ -501,10 +510,13 @@ void Scheduler::WorkerResult(WorkerId id, const v1::TaskResult& result) {
         }
       }
       if (!missing.empty()) {
+        const absl::Status error = worker::ErrorInfoToStatus(result.error());
         if (!result.has_error()) {
           EnqueueUnits(*job, missing, /*flush=*/true);
+        } else if (IsRetriable(error)) {
+          RetryUnits(*job, missing, std::string(error.message()));
         } else {
-          for (int unit : missing) FinishUnit(*job, unit, nullptr, worker::ErrorInfoToStatus(result.error()));
+          for (int unit : missing) FinishUnit(*job, unit, nullptr, error);
         }
       }
       FlushOpenShard(*job, /*all=*/true);

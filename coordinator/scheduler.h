@@ -188,6 +188,9 @@ class Scheduler {
   // The assignment of `task_id` failed (worker lost, lease expired): units retry or fail.
   void FailAssignment(uint64_t task_id, const char* why);
   void RemoveTask(uint64_t task_id);
+  // Counts a failed assignment for each unit not done: re-queued, or an error after max_attempts.
+  void RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why);
+  static bool IsRetriable(const absl::Status& status);
 
   void HandleUnitOutcome(Job& job, const hyperlayout::v1::UnitOutcome& outcome);
   void FinishUnit(Job& job, int unit, const hyperlayout::v1::RoomLayout* layout,

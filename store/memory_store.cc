@@ -1,6 +1,7 @@
 // The in-memory fake of PriorStore. Entries live in ordered maps keyed exactly like the RocksDB
 // store's keys (internal/keys.h), so both iterate in the same order and isolate versions the same
 // way.
+#include <algorithm>
 #include <atomic>
 #include <map>
 
@@ -78,6 +79,12 @@ class MemoryStore final : public PriorStore {
     meta_[meta.version] = meta;
     version_.store(meta.version, std::memory_order_release);
     return absl::OkStatus();
+  }
+
+  absl::StatusOr<uint64_t> AllocateVersion() override {
+    absl::MutexLock lock(&mu_);
+    allocated_ = std::max(allocated_, version()) + 1;
+    return allocated_;
   }
 
   absl::Status Write(const WriteBatch& batch) override {
@@ -171,6 +178,7 @@ class MemoryStore final : public PriorStore {
   Table<priors::HyperRelation> hyper_ ABSL_GUARDED_BY(mu_);
   Table<priors::WallPriors> walls_ ABSL_GUARDED_BY(mu_);
   std::map<uint64_t, StoreMeta> meta_ ABSL_GUARDED_BY(mu_);
+  uint64_t allocated_ ABSL_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace

@@ -84,6 +84,11 @@ class PriorStore : public priors::PriorSource, public priors::PriorSink {
   // non-zero.
   [[nodiscard]] virtual absl::Status PutMeta(const StoreMeta& meta) = 0;
 
+  // Reserves a fresh version for a new learning run: 1 + the highest version ever reserved or
+  // published in this store, persisted before it is returned, so a run that died half-way never
+  // shares its version (and its leftover entries) with the next one.
+  [[nodiscard]] virtual absl::StatusOr<uint64_t> AllocateVersion() = 0;
+
   // Writes every entry of `batch` under batch.version (0: the current version), atomically.
   // Entries with the same key replace each other.
   [[nodiscard]] virtual absl::Status Write(const WriteBatch& batch) = 0;

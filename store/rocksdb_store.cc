@@ -1,11 +1,13 @@
 #include "store/rocksdb_store.h"
 
+#include <algorithm>
 #include <atomic>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
 #include "core/base/status_macros.h"
 #include "rocksdb/cache.h"
 #include "rocksdb/db.h"
@@ -24,6 +26,7 @@ namespace {
 enum Family : int { kModels = 0, kPairwise, kChains, kHyper, kWall, kMeta, kFamilyCount };
 
 constexpr char kCurrentVersionKey[] = "current_version";
+constexpr char kAllocatedVersionKey[] = "allocated_version";
 constexpr char kMetaSuffix[] = "meta";
 
 absl::Status FromRocks(const rocksdb::Status& s, absl::string_view context) {
@@ -195,6 +198,23 @@ class RocksDbStore final : public PriorStore {
     return absl::OkStatus();
   }
 
+  absl::StatusOr<uint64_t> AllocateVersion() override {
+    HL_RETURN_IF_ERROR(CheckWritable());
+    absl::MutexLock lock(&allocate_mu_);
+    std::string value;
+    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kAllocatedVersionKey, &value);
+    uint64_t allocated = 0;
+    if (!s.IsNotFound()) {
+      HL_RETURN_IF_ERROR(FromRocks(s, path_));
+      allocated = VersionOfKey(value);
+    }
+    const uint64_t next = std::max(allocated, version()) + 1;
+    HL_RETURN_IF_ERROR(FromRocks(db_->Put(SyncedWrite(), handles_[kMeta], kAllocatedVersionKey,
+                                          internal::VersionPrefix(next)),
+                                 path_));
+    return next;
+  }
+
   absl::Status Write(const WriteBatch& batch) override {
     HL_RETURN_IF_ERROR(CheckWritable());
     HL_RETURN_IF_ERROR(internal::ValidateBatch(batch));
@@ -331,6 +351,7 @@ class RocksDbStore final : public PriorStore {
   const std::string path_;
   const bool read_only_;
   std::atomic<uint64_t> version_{0};
+  absl::Mutex allocate_mu_;  // serialises AllocateVersion's read-modify-write
   std::unique_ptr<rocksdb::DB> db_;
   std::vector<rocksdb::ColumnFamilyHandle*> handles_;  // indexed by Family; owned, destroyed first
 };

@@ -77,6 +77,15 @@ struct SkScene {
 [[nodiscard]] absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
                                                        absl::Span<const scene::RoomLayout> layouts);
 
+// An SK-format document for `rooms` (the form of ../shared/data/reference/frames/*.json plus
+// furniture): per room id, roomTypes, bbox (floor bounds, y from 0 to the height), roomShape,
+// roomNorm/roomOrient (inward normal and its angle per edge), objList (openings as Door/Window
+// entries, then the furniture with world bbox from the catalog model or local_bbox, coarseSemantic
+// = the model's category, rotate [0, theta, 0]) and blockList (the openings). ParseSkScene reads
+// it back with the same ids, poses, openings and shape. Deterministic.
+std::string WriteSkDocument(absl::Span<const scene::Room> rooms, const scene::ModelCatalog& catalog,
+                            absl::string_view origin);
+
 // Yaw (rotation about +Y, design convention) of the Three.js Euler XYZ rotation `rotate`.
 double YawFromEulerXyz(const scene::Vec3& rotate);
 // Model-space AABB of an object whose world-space AABB is `world` (see the header comment).

@@ -105,6 +105,9 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
         }
         ++counters.hyper_used;
         sampled = true;
+      } else if (*hyper != nullptr) {
+        // Generated, but no hyper-prior fits these children together: pairwise it is.
+        ++counters.hyper_fallback;
       } else if (mode == HyperMode::kWait) {
         ++counters.hyper_missing;
         if (std::find(missing.begin(), missing.end(), key) == missing.end()) missing.push_back(std::move(key));

@@ -250,6 +250,19 @@ TEST_P(PriorStoreTest, MetaRoundTripAndVersionZeroRejected) {
   EXPECT_EQ(store_->version(), 3u);
 }
 
+TEST_P(PriorStoreTest, AllocateVersionNeverRepeatsAndPassesTheCurrentVersion) {
+  auto first = store_->AllocateVersion();
+  auto second = store_->AllocateVersion();  // the first run "died" unpublished
+  ASSERT_TRUE(first.ok() && second.ok());
+  EXPECT_EQ(*first, 1u);
+  EXPECT_EQ(*second, 2u);
+  ASSERT_TRUE(store_->PutMeta({10, "", ""}).ok());
+  auto third = store_->AllocateVersion();
+  ASSERT_TRUE(third.ok());
+  EXPECT_EQ(*third, 11u);
+  EXPECT_EQ(store_->version(), 10u);  // allocating does not publish
+}
+
 TEST_P(PriorStoreTest, VisitorsWalkInKeyOrderAndFilterByDominant) {
   WriteBatch batch;
   batch.pairwise = {MakePairwise("b", "y", 1), MakePairwise("a", "z", 2), MakePairwise("a", "y", 3)};
@@ -373,6 +386,14 @@ TEST_F(RocksDbStoreTest, EntriesAndVersionPersistAcrossReopen) {
     h.key = priors::HyperKey::Make("desk", {"chair", "lamp"});
     h.priors = {{1, 2}};
     ASSERT_TRUE(store->PutHyper(h).ok());
+    ASSERT_TRUE(store->AllocateVersion().ok());  // 6, never published
+  }
+  {
+    auto store = OpenRocks(dir_);
+    ASSERT_NE(store, nullptr);
+    auto next = store->AllocateVersion();
+    ASSERT_TRUE(next.ok());
+    EXPECT_EQ(*next, 7u);
   }
   RocksDbStoreOptions options;
   options.read_only = true;

@@ -107,12 +107,14 @@ TEST_F(ArrangingTest, WallPriorsLiftTheGroupOffTheWall) {
   auto out = LayoutRoom(room, priors_, options_, 2);
   ASSERT_TRUE(out.ok()) << out.status();
   const geometry::Obb box = LaidOutFootprint(room, out->layout, 0);
+  // Distance from the back's midpoint to the wall behind it (the room is axis-aligned, 4 m x 4 m).
+  const geometry::Vec2 z = box.AxisZ();
+  const geometry::Vec2 back = box.center - z * box.half.z;
   double nearest = 1e9;
-  for (const auto& c : box.Corners()) {
-    for (size_t e = 0; e < room.shape.size(); ++e) {
-      nearest = std::min(nearest, geometry::DistanceToSegment(c, room.shape.EdgeStart(e), room.shape.EdgeEnd(e)));
-    }
-  }
+  if (z.z > 0.99) nearest = back.z;
+  if (z.z < -0.99) nearest = 4 - back.z;
+  if (z.x > 0.99) nearest = back.x;
+  if (z.x < -0.99) nearest = 4 - back.x;
   EXPECT_NEAR(nearest, 0.5, 1e-4);
 }
 

@@ -72,13 +72,17 @@ TEST(DpcTest, GridPathReproducesHandComputedValues) {
 
 TEST(DpcTest, ThresholdOverridesAreUsed) {
   DpcOptions options;
-  options.rho_min = 3;      // now every sample but the 2s may be noise...
-  options.delta_min = 3.0;  // ...but only 11 and 12 are farther than 3 from a denser sample
+  // rho_min 3: every sample is sparse enough; delta_min 3: only the top-ranked sample (13.875)
+  // and the two outliers are far enough from a denser one.
+  options.rho_min = 3;
+  options.delta_min = 3.0;
   const DpcResult r = RunDpc(OnXAxis(kHandXs), options);
-  EXPECT_THAT(r.noise, ElementsAre(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1));
-  options.delta_min = 2.5;  // 5 (2.875) and 9 (2.75) now qualify too: rho 2 < 3
+  EXPECT_DOUBLE_EQ(r.rho_min, 3);
+  EXPECT_DOUBLE_EQ(r.delta_min, 3);
+  EXPECT_THAT(r.noise, ElementsAre(0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1));
+  options.delta_min = 2.5;  // 5 (2.875) and 9 (2.75) now qualify too
   EXPECT_THAT(RunDpc(OnXAxis(kHandXs), options).noise,
-              ElementsAre(0, 0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1));
+              ElementsAre(0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1));
 }
 
 TEST(DpcTest, PoseDistanceWrapsTheAngleAndWeightsIt) {
@@ -110,17 +114,19 @@ struct Labelled {
   std::vector<uint8_t> outlier;
 };
 
-Labelled ClustersWithOutliers(size_t inliers, uint64_t seed) {
+Labelled ClustersWithOutliers(size_t total, uint64_t seed) {
   base::Rng rng(seed);
   Labelled out;
   const RelativePose centres[3] = {{0, 0, 0.8, 0}, {0.9, 0, -0.2, 1.6}, {-1.0, 0.4, 0, -2.5}};
+  const size_t outliers = total / 20;  // 5 %
+  const size_t inliers = total - outliers;
   for (size_t c = 0; c < 3; ++c) {
-    for (const RelativePose& p : GaussianCluster(rng, centres[c], 0.06, inliers / 3)) {
+    const size_t count = inliers / 3 + (c < inliers % 3 ? 1 : 0);
+    for (const RelativePose& p : GaussianCluster(rng, centres[c], 0.06, count)) {
       out.poses.push_back(p);
       out.outlier.push_back(0);
     }
   }
-  const size_t outliers = out.poses.size() / 19;  // 5 % of the total
   for (size_t i = 0; i < outliers; ++i) {
     out.poses.push_back({rng.Uniform(-3, 3), rng.Uniform(-1, 2), rng.Uniform(-3, 3),
                          rng.Uniform(-geometry::kPi, geometry::kPi)});
@@ -155,7 +161,7 @@ void ExpectSeparatesOutliers(const Labelled& data, const DpcResult& r) {
 }
 
 TEST(DpcTest, RemovesUniformOutliersAroundGaussianClustersExact) {
-  const Labelled data = ClustersWithOutliers(1800, 7);
+  const Labelled data = ClustersWithOutliers(2000, 7);
   const DpcResult r = RunDpc(data.poses, DpcOptions{});
   ASSERT_TRUE(r.exact);
   ExpectSeparatesOutliers(data, r);
@@ -169,7 +175,7 @@ TEST(DpcTest, RemovesUniformOutliersAroundGaussianClustersApproximate) {
 }
 
 TEST(DpcTest, ExactAndApproximateAgreeOnFiveThousandSamples) {
-  const Labelled data = ClustersWithOutliers(4750, 3);
+  const Labelled data = ClustersWithOutliers(5000, 3);
   ASSERT_EQ(data.poses.size(), 5000u);
   DpcOptions exact_options;
   exact_options.exact_max_samples = 5000;
@@ -192,23 +198,27 @@ TEST(DpcTest, ExactAndApproximateAgreeOnFiveThousandSamples) {
 }
 
 TEST(DpcTest, GridPathMatchesExactForTheSameCutoff) {
-  // With a cutoff estimate that equals the exact one, the grid must reproduce rho and delta bit
-  // for bit: it only chooses which samples to compare. Many duplicates pin d_c in both paths.
+  // When both paths settle on the same d_c, the grid must reproduce rho and delta bit for bit: it
+  // only chooses which samples to compare. 300 samples on 32 lattice points: about 3 % of the
+  // pairs are duplicates, so the 1.5 % quantile is 0 in both paths and both fall back to the
+  // smallest positive distance, the lattice step 0.25.
   base::Rng rng(5);
   std::vector<RelativePose> poses;
   for (int i = 0; i < 300; ++i) {
-    const double x = static_cast<double>(rng.Below(12)) * 0.25;
-    const double z = static_cast<double>(rng.Below(12)) * 0.25;
-    const double t = static_cast<double>(rng.Below(8)) * 0.75 - 3.0;
+    const double x = static_cast<double>(rng.Below(4)) * 0.25;
+    const double z = static_cast<double>(rng.Below(4)) * 0.25;
+    const double t = static_cast<double>(rng.Below(2)) * 1.5;
     poses.push_back({x, 0, z, t});
   }
   DpcOptions grid_options;
   grid_options.exact_max_samples = 0;
   const DpcResult exact = RunDpc(poses, DpcOptions{});
   const DpcResult grid = RunDpc(poses, grid_options);
-  ASSERT_EQ(exact.d_c, grid.d_c);
+  ASSERT_EQ(exact.d_c, 0.25);
+  ASSERT_EQ(grid.d_c, 0.25);
   EXPECT_THAT(grid.rho, ElementsAreArray(exact.rho));
   EXPECT_THAT(grid.delta, ElementsAreArray(exact.delta));
+  EXPECT_THAT(grid.noise, ElementsAreArray(exact.noise));
 }
 
 TEST(DpcTest, DenoisePairwiseKeepsOrderAndCounts) {

@@ -113,7 +113,9 @@ TEST_F(HyperRelationTest, NoSameTierOverlapsWhileTiersMayOverlap) {
     EXPECT_TRUE(chairs == std::make_pair(0u, 2u) || chairs == std::make_pair(0u, 4u) ||
                 chairs == std::make_pair(2u, 3u) || chairs == std::make_pair(3u, 4u))
         << h[0] << "," << h[1];
-    if (h[2] == 2) EXPECT_EQ(h[3], 0u);
+    if (h[2] == 2) {
+      EXPECT_EQ(h[3], 0u);
+    }
   }
 }
 

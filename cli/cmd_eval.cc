@@ -1,0 +1,52 @@
+// `hyperlayout eval`: the quality metrics of design 7 for the layouts `hyperlayout layout` wrote.
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "absl/strings/str_format.h"
+#include "cli/command.h"
+#include "core/eval/eval_files.h"
+#include "core/formats/catalog_json.h"
+
+namespace hl::cli {
+namespace {
+
+struct EvalFlags {
+  std::string in;
+  std::string out;
+  std::string models;
+  bool json = false;
+};
+
+int RunEval(const EvalFlags& flags) {
+  std::optional<formats::CatalogReadResult> catalog;
+  if (!flags.models.empty()) {
+    absl::StatusOr<formats::CatalogReadResult> read = formats::ReadModelCatalog(flags.models);
+    if (!read.ok()) {
+      absl::FPrintF(stderr, "eval: %s\n", read.status().ToString());
+      return 1;
+    }
+    catalog = *std::move(read);
+  }
+  absl::StatusOr<eval::EvalReport> report =
+      eval::EvaluateFiles(flags.in, flags.out, catalog ? &catalog->catalog : nullptr);
+  if (!report.ok()) {
+    absl::FPrintF(stderr, "eval: %s\n", report.status().ToString());
+    return 1;
+  }
+  absl::PrintF("%s", flags.json ? eval::ReportJson(*report) + "\n" : eval::ReportText(*report));
+  return report->errors.empty() ? 0 : 2;
+}
+
+HL_REGISTER_COMMAND("eval", 45, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<EvalFlags>();
+  CLI::App* sub = app.add_subcommand("eval", "Quality metrics of layouts (design 7)");
+  sub->add_option("--in", flags->in, "The input rooms: SK-format file or folder")->required();
+  sub->add_option("--out", flags->out, "The layout output directory (as written by `layout`)")->required();
+  sub->add_option("--models", flags->models, "Model catalog JSON (tiers and categories)");
+  sub->add_flag("--json", flags->json, "Print JSON");
+  sub->callback([flags, &exit_code] { exit_code = RunEval(*flags); });
+});
+
+}  // namespace
+}  // namespace hl::cli

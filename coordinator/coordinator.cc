@@ -1,0 +1,104 @@
+#include "coordinator/coordinator.h"
+
+#include <utility>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include "absl/strings/str_cat.h"
+#include "core/formats/sk_format.h"
+#include "spdlog/spdlog.h"
+#include "worker/codec.h"
+
+namespace hl::coordinator {
+
+absl::StatusOr<std::string> RenderSkRoom(const hyperlayout::v1::SubmitRoom& room,
+                                         const hyperlayout::v1::RoomLayout& layout) {
+  return formats::WriteSkRoom(room.room().sk_json(), worker::RoomLayoutFromProto(layout));
+}
+
+void EnableHealthAndReflection() {
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+}
+
+Coordinator::Coordinator(CoordinatorOptions options) : options_(std::move(options)) {}
+
+absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptions options) {
+  std::unique_ptr<Coordinator> c(new Coordinator(std::move(options)));
+  if (c->options_.state_dir.empty()) {
+    c->journal_ = NewNullJournal();
+  } else {
+    absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(c->options_.state_dir);
+    if (!journal.ok()) return journal.status();
+    c->journal_ = *std::move(journal);
+  }
+  c->scheduler_ = std::make_unique<Scheduler>(c->options_.scheduler, &c->clock_, c->journal_.get(),
+                                              &RenderSkRoom);
+  c->scheduler_->set_prior_version(c->options_.prior_version);
+  absl::Status recovered = c->scheduler_->Recover();
+  if (!recovered.ok()) return recovered;
+  c->executor_ = std::make_unique<SerialExecutor>();
+  c->layout_service_ =
+      std::make_unique<LayoutServiceImpl>(c->scheduler_.get(), c->executor_.get(), c->options_.service);
+  c->worker_service_ = std::make_unique<WorkerServiceImpl>(c->scheduler_.get(), c->executor_.get());
+
+  EnableHealthAndReflection();
+  grpc::ServerBuilder builder;
+  if (!c->options_.listen.empty()) {
+    builder.AddListeningPort(c->options_.listen, grpc::InsecureServerCredentials(), &c->port_);
+  }
+  builder.SetMaxReceiveMessageSize(c->options_.max_message_bytes);
+  builder.SetMaxSendMessageSize(c->options_.max_message_bytes);
+  // Keep sync-server threads for the long-lived streams (one per worker and per event stream).
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 4);
+  builder.RegisterService(c->layout_service_.get());
+  builder.RegisterService(c->worker_service_.get());
+  for (grpc::Service* s : c->options_.extra_services) builder.RegisterService(s);
+  c->server_ = builder.BuildAndStart();
+  if (!c->server_) {
+    return absl::UnavailableError(absl::StrCat("coordinator: cannot listen on '", c->options_.listen, "'"));
+  }
+  if (!c->options_.listen.empty() && c->port_ == 0) {
+    return absl::UnavailableError(absl::StrCat("coordinator: cannot bind '", c->options_.listen, "'"));
+  }
+  c->timer_ = std::thread([raw = c.get()] { raw->TimerLoop(); });
+  return c;
+}
+
+Coordinator::~Coordinator() { Shutdown(); }
+
+std::shared_ptr<grpc::Channel> Coordinator::InProcessChannel() {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(options_.max_message_bytes);
+  args.SetMaxSendMessageSize(options_.max_message_bytes);
+  return server_->InProcessChannel(args);
+}
+
+void Coordinator::WithScheduler(const std::function<void(Scheduler&)>& fn) {
+  executor_->RunSync([&] { fn(*scheduler_); });
+}
+
+void Coordinator::TimerLoop() {
+  absl::Time next_live = absl::Now() + absl::Seconds(1);
+  while (!stop_.WaitForNotificationWithTimeout(options_.tick)) {
+    executor_->Post([this] { scheduler_->Tick(); });
+    if (absl::Now() >= next_live) {
+      next_live = absl::Now() + absl::Seconds(1);
+      executor_->Post([this] { scheduler_->PublishLive(); });
+    }
+  }
+}
+
+void Coordinator::Shutdown() {
+  if (!stop_.HasBeenNotified()) stop_.Notify();
+  if (timer_.joinable()) timer_.join();
+  if (server_) {
+    server_->Shutdown(absl::ToChronoTime(absl::Now() + absl::Milliseconds(500)));
+  }
+  if (executor_) executor_->Shutdown();
+}
+
+void Coordinator::Wait() { stop_.WaitForNotification(); }
+
+}  // namespace hl::coordinator

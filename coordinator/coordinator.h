@@ -1,0 +1,80 @@
+// The coordinator process (design 5): the scheduler on its serial executor, its journal, and one
+// gRPC server with the client API, the worker protocol, health checking, reflection, and (hosted
+// by default) the prior store service.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/status/statusor.h"
+#include "absl/synchronization/notification.h"
+#include "absl/time/time.h"
+#include "coordinator/clock.h"
+#include "coordinator/journal.h"
+#include "coordinator/scheduler.h"
+#include "coordinator/serial_executor.h"
+#include "coordinator/services.h"
+
+namespace hl::coordinator {
+
+struct CoordinatorOptions {
+  std::string listen = "127.0.0.1:0";  // host:port; port 0 lets the OS choose
+  std::string state_dir;               // the journal's RocksDB; empty: nothing survives a restart
+  uint64_t prior_version = 0;          // the store's current version (hyper keys are per version)
+  SchedulerOptions scheduler;
+  ServiceOptions service;
+  int max_message_bytes = 64 << 20;  // gRPC receive limit per message. [bytes]
+  absl::Duration tick = absl::Milliseconds(100);  // lease and heartbeat checks
+  // More services on the same server, not owned (e.g. the prior store service); each must outlive
+  // the coordinator.
+  std::vector<grpc::Service*> extra_services;
+};
+
+// Thread-safe.
+class Coordinator {
+ public:
+  // Opens the journal, recovers unfinished jobs, and starts serving.
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<Coordinator>> Start(CoordinatorOptions options);
+  ~Coordinator();
+
+  // The bound TCP port (0 when listening on none).
+  int port() const { return port_; }
+  // A channel to this server that bypasses the network (embedded mode).
+  std::shared_ptr<grpc::Channel> InProcessChannel();
+  // Runs `fn` on the scheduler's executor and waits for it (tests, benchmarks).
+  void WithScheduler(const std::function<void(Scheduler&)>& fn);
+  // Stops serving (in-flight calls are cancelled) and the timers. Idempotent.
+  void Shutdown();
+  // Blocks until Shutdown() is called from another thread.
+  void Wait();
+
+ private:
+  explicit Coordinator(CoordinatorOptions options);
+  void TimerLoop();
+
+  CoordinatorOptions options_;
+  RealClock clock_;
+  std::unique_ptr<Journal> journal_;
+  std::unique_ptr<Scheduler> scheduler_;
+  std::unique_ptr<SerialExecutor> executor_;
+  std::unique_ptr<LayoutServiceImpl> layout_service_;
+  std::unique_ptr<WorkerServiceImpl> worker_service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  absl::Notification stop_;
+  std::thread timer_;
+};
+
+// The SK-format JSON of a laid-out room (formats::WriteSkRoom over the room's sk_json).
+absl::StatusOr<std::string> RenderSkRoom(const hyperlayout::v1::SubmitRoom& room,
+                                         const hyperlayout::v1::RoomLayout& layout);
+
+// Health checking and reflection for a server about to be built (every server of the project).
+void EnableHealthAndReflection();
+
+}  // namespace hl::coordinator

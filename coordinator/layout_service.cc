@@ -1,0 +1,219 @@
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
+#include "coordinator/room_intake.h"
+#include "coordinator/services.h"
+#include "worker/codec.h"
+
+namespace hl::coordinator {
+
+grpc::Status ToGrpc(const absl::Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
+}
+
+namespace {
+
+// Runs `fn` on the executor and returns its value.
+template <typename T, typename Fn>
+T OnExecutor(SerialExecutor* executor, Fn fn) {
+  std::optional<T> out;
+  executor->RunSync([&] { out.emplace(fn()); });
+  if (!out) return T(absl::UnavailableError("coordinator is shutting down"));
+  return *std::move(out);
+}
+
+}  // namespace
+
+grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
+                                          grpc::ServerReader<v1::SubmitJobRequest>* reader,
+                                          v1::SubmitJobResponse* response) {
+  v1::SubmitJobRequest request;
+  if (!reader->Read(&request)) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "SubmitJob: the stream carried no options");
+  }
+  if (!request.has_options()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "SubmitJob: the first message must carry the job's options");
+  }
+  const v1::JobOptions options = request.options();
+  // A server-side dataset is read before the job exists, so a bad path creates no job.
+  std::vector<v1::SubmitRoom> dataset_rooms;
+  std::vector<absl::Status> dataset_errors;
+  if (!options.dataset_path().empty()) {
+    absl::StatusOr<Dataset> dataset = ReadDataset(options.dataset_path());
+    if (!dataset.ok()) return ToGrpc(dataset.status());
+    dataset_rooms = DatasetRooms(*dataset, &dataset_errors);
+  }
+  absl::StatusOr<std::string> job_id = OnExecutor<absl::StatusOr<std::string>>(
+      executor_, [&] { return scheduler_->CreateJob(options); });
+  if (!job_id.ok()) return ToGrpc(job_id.status());
+  response->set_job_id(*job_id);
+  int accepted = 0;
+  auto add = [&](v1::SubmitRoom room, absl::Status validation) {
+    ++accepted;
+    executor_->Post([this, id = *job_id, room = std::move(room), validation]() mutable {
+      absl::Status s = scheduler_->AddRoom(id, std::move(room), validation);
+      (void)s;  // NotFound/FailedPrecondition only after a cancel: the room is dropped with the job
+    });
+  };
+  for (size_t i = 0; i < dataset_rooms.size(); ++i) {
+    absl::Status validation = dataset_errors[i];
+    if (validation.ok()) validation = NormalizeRoom(&dataset_rooms[i], options_.max_room_bytes);
+    add(std::move(dataset_rooms[i]), validation);
+  }
+  grpc::Status stream_status = grpc::Status::OK;
+  while (reader->Read(&request)) {
+    if (!request.has_room()) {
+      stream_status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                   absl::StrCat("job '", *job_id, "': message ", accepted + 2,
+                                                " carries no room (options come first, once)"));
+      break;
+    }
+    v1::SubmitRoom room = std::move(*request.mutable_room());
+    absl::Status validation = NormalizeRoom(&room, options_.max_room_bytes);
+    add(std::move(room), validation);
+  }
+  if (context->IsCancelled() && stream_status.ok()) {
+    stream_status = grpc::Status(grpc::StatusCode::CANCELLED, "SubmitJob: the client went away");
+  }
+  // The rooms received so far form the job either way: they go on.
+  absl::Status sealed =
+      OnExecutor<absl::Status>(executor_, [&] { return scheduler_->SealJob(*job_id); });
+  response->set_rooms_accepted(accepted);
+  if (!stream_status.ok()) return stream_status;
+  return ToGrpc(sealed);
+}
+
+grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
+                                                const v1::StreamJobEventsRequest* request,
+                                                grpc::ServerWriter<v1::JobEvent>* writer) {
+  absl::StatusOr<std::shared_ptr<JobEventLog>> log =
+      OnExecutor<absl::StatusOr<std::shared_ptr<JobEventLog>>>(
+          executor_, [&] { return scheduler_->EventLog(request->job_id()); });
+  if (!log.ok()) return ToGrpc(log.status());
+  uint64_t next = std::max<uint64_t>(1, request->from_sequence());
+  uint64_t live_sent = 0;
+  absl::Time last_live = absl::InfinitePast();
+  while (!context->IsCancelled()) {
+    bool closed = (*log)->closed();  // read before the events: a closed log has them all
+    std::vector<v1::JobEvent> events = (*log)->Read(next, 256);
+    for (auto& event : events) {
+      next = event.sequence() + 1;
+      if (!writer->Write(event)) return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+    }
+    if (events.size() == 256) continue;
+    if (closed) return grpc::Status::OK;
+    const absl::Time now = absl::Now();
+    v1::Progress progress;
+    v1::StatsSnapshot stats;
+    uint64_t live = (*log)->Live(&progress, &stats);
+    if (live != live_sent && now - last_live >= options_.live_interval) {
+      v1::JobEvent p;
+      *p.mutable_progress() = progress;
+      v1::JobEvent s;
+      *s.mutable_stats() = std::move(stats);
+      if (!writer->Write(p) || !writer->Write(s)) {
+        return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+      }
+      live_sent = live;
+      last_live = now;
+    }
+    (*log)->Wait(next - 1, live_sent, options_.live_interval);
+  }
+  return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+}
+
+grpc::Status LayoutServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobRequest* request,
+                                       v1::JobStatus* response) {
+  absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(
+      executor_, [&] { return scheduler_->GetJob(request->job_id()); });
+  if (!status.ok()) return ToGrpc(status.status());
+  *response = *std::move(status);
+  return grpc::Status::OK;
+}
+
+grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
+                                         v1::ListJobsResponse* response) {
+  std::vector<v1::JobStatus> jobs;
+  executor_->RunSync([&] { jobs = scheduler_->ListJobs(); });
+  for (auto& job : jobs) *response->add_jobs() = std::move(job);
+  return grpc::Status::OK;
+}
+
+grpc::Status LayoutServiceImpl::CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* request,
+                                          v1::JobStatus* response) {
+  absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(
+      executor_, [&] { return scheduler_->CancelJob(request->job_id()); });
+  if (!status.ok()) return ToGrpc(status.status());
+  *response = *std::move(status);
+  return grpc::Status::OK;
+}
+
+grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
+                                           const v1::LayoutRoomRequest* request,
+                                           v1::LayoutRoomResponse* response) {
+  v1::SubmitRoom room;
+  *room.mutable_room() = request->room();
+  absl::Status valid = NormalizeRoom(&room, options_.max_room_bytes);
+  if (!valid.ok()) return ToGrpc(valid);
+
+  struct Waiter {
+    absl::Mutex mu;
+    std::optional<v1::RoomResult> result ABSL_GUARDED_BY(mu);
+  };
+  auto waiter = std::make_shared<Waiter>();
+  v1::JobOptions options;
+  options.set_seed(request->seed());
+  options.set_layouts_per_room(request->layout_index() + 1);
+  *options.mutable_layout() = request->layout();
+  const int wanted = request->layout_index();
+  absl::StatusOr<std::string> job_id = OnExecutor<absl::StatusOr<std::string>>(executor_, [&] {
+    absl::StatusOr<std::string> id =
+        scheduler_->CreateEphemeralJob(options, [waiter, wanted](const v1::RoomResult& r) {
+          if (r.layout_index() != wanted) return;
+          absl::MutexLock lock(&waiter->mu);
+          waiter->result = r;
+        });
+    if (!id.ok()) return id;
+    absl::Status added = scheduler_->AddRoom(*id, room, absl::OkStatus());
+    if (added.ok()) added = scheduler_->SealJob(*id);
+    if (!added.ok()) return absl::StatusOr<std::string>(added);
+    return id;
+  });
+  if (!job_id.ok()) return ToGrpc(job_id.status());
+
+  // Wait for the result, the call's deadline or the client's cancellation, in short slices.
+  std::optional<v1::RoomResult> result;
+  while (true) {
+    {
+      absl::MutexLock lock(&waiter->mu);
+      auto has_result = [](Waiter* w) ABSL_NO_THREAD_SAFETY_ANALYSIS { return w->result.has_value(); };
+      waiter->mu.AwaitWithTimeout(absl::Condition(+has_result, waiter.get()), absl::Milliseconds(20));
+      if (waiter->result) {
+        result = std::move(waiter->result);
+        break;
+      }
+    }
+    const bool expired = absl::FromChrono(context->deadline()) <= absl::Now();
+    if (expired || context->IsCancelled()) {
+      executor_->Post([this, id = *job_id] { (void)scheduler_->CancelJob(id); });
+      if (expired) {
+        return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                            absl::StrCat("room '", room.room().id(), "': deadline exceeded"));
+      }
+      return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+    }
+  }
+  if (result->has_error()) return ToGrpc(worker::ErrorInfoToStatus(result->error()));
+  // Units of lower layout indices of this ephemeral job are not needed: cancel the remainder.
+  if (wanted > 0) executor_->Post([this, id = *job_id] { (void)scheduler_->CancelJob(id); });
+  *response->mutable_layout() = result->layout();
+  response->set_sk_json(result->sk_json());
+  return grpc::Status::OK;
+}
+
+}  // namespace hl::coordinator

@@ -1,0 +1,122 @@
+#include <deque>
+#include <thread>
+#include <utility>
+
+#include "absl/synchronization/mutex.h"
+#include "coordinator/services.h"
+#include "spdlog/spdlog.h"
+
+namespace hl::coordinator {
+namespace {
+
+// The down half of one worker stream: the scheduler queues messages without blocking, a writer
+// thread sends them. Thread-safe.
+class StreamLink final : public WorkerLink {
+ public:
+  StreamLink(grpc::ServerContext* context,
+             grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream)
+      : context_(context), stream_(stream), writer_([this] { WriteLoop(); }) {}
+
+  ~StreamLink() override { Stop(); }
+
+  void Send(v1::CoordinatorMessage message) override {
+    absl::MutexLock lock(&mu_);
+    if (!stopped_) queue_.push_back(std::move(message));
+  }
+
+  void Close() override { context_->TryCancel(); }
+
+  // Ends the writer thread. Called by the stream handler before it returns.
+  void Stop() {
+    {
+      absl::MutexLock lock(&mu_);
+      stopped_ = true;
+    }
+    if (writer_.joinable()) writer_.join();
+  }
+
+ private:
+  bool HasWork() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopped_ || !queue_.empty(); }
+
+  void WriteLoop() {
+    std::deque<v1::CoordinatorMessage> batch;
+    while (true) {
+      {
+        absl::MutexLock lock(&mu_);
+        mu_.Await(absl::Condition(this, &StreamLink::HasWork));
+        if (stopped_) return;
+        batch.swap(queue_);
+      }
+      // Several queued dispatches travel as one message.
+      v1::CoordinatorMessage merged;
+      for (auto& m : batch) {
+        if (m.has_welcome()) {
+          if (merged.has_welcome() || merged.tasks_size() || merged.cancels_size()) {
+            if (!stream_->Write(merged)) return Fail();
+            merged.Clear();
+          }
+          *merged.mutable_welcome() = m.welcome();
+        }
+        for (auto& t : *m.mutable_tasks()) *merged.add_tasks() = std::move(t);
+        for (auto& c : *m.mutable_cancels()) *merged.add_cancels() = std::move(c);
+      }
+      batch.clear();
+      if (!stream_->Write(merged)) return Fail();
+    }
+  }
+
+  void Fail() { context_->TryCancel(); }
+
+  grpc::ServerContext* const context_;
+  grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* const stream_;
+  absl::Mutex mu_;
+  std::deque<v1::CoordinatorMessage> queue_ ABSL_GUARDED_BY(mu_);
+  bool stopped_ ABSL_GUARDED_BY(mu_) = false;
+  std::thread writer_;
+};
+
+}  // namespace
+
+grpc::Status WorkerServiceImpl::Connect(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) {
+  v1::WorkerMessage message;
+  if (!stream->Read(&message)) return grpc::Status(grpc::StatusCode::CANCELLED, "no hello");
+  if (!message.has_hello() || message.hello().slots() <= 0) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "worker stream: the first message must be a hello with slots > 0");
+  }
+  const WorkerId id = next_id_++;
+  auto link = std::make_shared<StreamLink>(context, stream);
+  spdlog::info("coordinator: worker {} connected ({} slots, {} prefetch)", message.hello().worker_id(),
+               message.hello().slots(), message.hello().prefetch());
+  executor_->Post([this, id, hello = message.hello(), credits = message.credits(), link] {
+    scheduler_->WorkerConnected(id, hello, credits, link);
+  });
+  while (stream->Read(&message)) {
+    const int credits = message.credits();
+    switch (message.kind_case()) {
+      case v1::WorkerMessage::kResult:
+        executor_->Post([this, id, result = std::move(*message.mutable_result()), credits] {
+          scheduler_->WorkerResult(id, result);
+          scheduler_->WorkerCredits(id, credits);
+        });
+        break;
+      case v1::WorkerMessage::kHeartbeat:
+        executor_->Post([this, id, heartbeat = message.heartbeat(), credits] {
+          scheduler_->WorkerHeartbeat(id, heartbeat);
+          scheduler_->WorkerCredits(id, credits);
+        });
+        break;
+      default:
+        if (credits > 0) executor_->Post([this, id, credits] { scheduler_->WorkerCredits(id, credits); });
+        break;
+    }
+  }
+  executor_->Post([this, id] { scheduler_->WorkerDisconnected(id); });
+  spdlog::info("coordinator: worker stream {} ended", id);
+  link->Stop();
+  return grpc::Status::OK;
+}
+
+}  // namespace hl::coordinator

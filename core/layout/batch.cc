@@ -1,0 +1,225 @@
+#include "core/layout/batch.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "core/base/random.h"
+#include "core/base/status_macros.h"
+#include "core/layout/openings.h"
+#include "core/render/svg.h"
+
+namespace hl::layout {
+namespace {
+
+namespace fs = std::filesystem;
+
+absl::Status WriteText(const fs::path& path, absl::string_view text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  out.close();
+  if (!out) return absl::UnavailableError(absl::StrCat("cannot write '", path.string(), "'"));
+  return absl::OkStatus();
+}
+
+std::string Sanitize(absl::string_view s) {
+  std::string out(s);
+  for (char& c : out) {
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                      c == '_' || c == '-';
+    if (!keep) c = '_';
+  }
+  return out;
+}
+
+std::string Stem(absl::string_view file_name) {
+  const std::string name(file_name);
+  const size_t dot = name.rfind('.');
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+
+}  // namespace
+
+uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version) {
+  return base::HashCombine(base::HashString(key.Encode()), prior_version);
+}
+
+absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(const scene::Room& room, const priors::PriorSource& source,
+                                                      priors::PriorSink* sink, const LayoutOptions& options,
+                                                      const priors::HyperOptions& hyper_options, uint64_t seed) {
+  HL_ASSIGN_OR_RETURN(LayoutOutcome outcome, LayoutRoom(room, source, options, seed));
+  if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
+  if (sink != nullptr) {
+    for (const priors::HyperKey& key : outcome.missing_hyper) {
+      HL_ASSIGN_OR_RETURN(priors::HyperRelation relation,
+                          priors::GenerateHyperRelation(key, source, hyper_options,
+                                                        HyperSeed(key, source.version())));
+      relation.prior_version = source.version();
+      HL_RETURN_IF_ERROR(sink->PutHyper(relation));
+    }
+    HL_ASSIGN_OR_RETURN(outcome, LayoutRoom(room, source, options, seed));
+    if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
+  }
+  std::vector<std::string> keys;
+  for (const auto& k : outcome.missing_hyper) keys.push_back(k.Encode());
+  return absl::FailedPreconditionError(absl::StrFormat("room '%s': hyper-relations missing: %s", room.id,
+                                                       absl::StrJoin(keys, " ")));
+}
+
+absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return absl::NotFoundError(absl::StrCat("input '", path, "' does not exist"));
+  std::vector<std::string> files;
+  if (fs::is_directory(path, ec)) {
+    for (const auto& e : fs::directory_iterator(path, ec)) {
+      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
+    }
+    std::sort(files.begin(), files.end());
+  } else {
+    files.push_back(path);
+  }
+  return files;
+}
+
+std::string LayoutFileName(absl::string_view file_name, int layout_index, int layouts_per_room) {
+  if (layouts_per_room <= 1) return std::string(file_name);
+  return absl::StrCat(Stem(file_name), "_", layout_index, ".json");
+}
+
+std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id, int layout_index,
+                            int layouts_per_room) {
+  std::string stem = Stem(file_name);
+  if (layouts_per_room > 1) absl::StrAppend(&stem, "_", layout_index);
+  return Sanitize(absl::StrCat(stem, "_", room_id)) + ".svg";
+}
+
+std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
+                          const priors::PriorSource& source, const LayoutOptions& options) {
+  std::vector<render::Clearance> clearances;
+  for (const OpeningBlock& b : MakeOpeningBlocks(room, options.door_clearance_m, options.window_clearance_m)) {
+    clearances.push_back({b.box, b.kind == scene::OpeningKind::kDoor});
+  }
+  std::vector<std::string> labels;
+  for (const scene::Object& o : room.objects) {
+    absl::StatusOr<std::shared_ptr<const scene::Model>> model = source.GetModel(o.model_id);
+    const bool named = model.ok() && *model != nullptr && !(*model)->category.empty();
+    labels.push_back(named ? (*model)->category : o.model_id);
+  }
+  return render::RenderSvg(room, layout, clearances, labels);
+}
+
+absl::Status WriteFileOutputs(const formats::SkScene& scene, absl::Span<const scene::RoomLayout> layouts,
+                              int layout_index, int layouts_per_room, const priors::PriorSource& source,
+                              const LayoutOptions& options, const std::string& out_dir, bool previews) {
+  const fs::path layouts_dir = fs::path(out_dir) / "layouts";
+  const fs::path previews_dir = fs::path(out_dir) / "previews";
+  std::error_code ec;
+  fs::create_directories(layouts_dir, ec);
+  if (previews) fs::create_directories(previews_dir, ec);
+  HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
+  HL_RETURN_IF_ERROR(WriteText(layouts_dir / LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
+  if (!previews) return absl::OkStatus();
+  for (const scene::RoomLayout& layout : layouts) {
+    for (const auto& room : scene.rooms) {
+      if (!room.ok() || room->room.id != layout.room_id) continue;
+      HL_RETURN_IF_ERROR(WriteText(
+          previews_dir / PreviewFileName(scene.file_name, layout.room_id, layout_index, layouts_per_room),
+          RenderPreview(room->room, layout, source, options)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<BatchReport> LayoutInputs(const std::string& input, const priors::PriorSource& source,
+                                         priors::PriorSink* sink, const BatchOptions& options,
+                                         const std::string& out_dir) {
+  HL_ASSIGN_OR_RETURN(std::vector<std::string> paths, ListSkInputs(input));
+  const int per_room = std::max(1, options.layouts_per_room);
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+
+  std::vector<absl::StatusOr<formats::SkScene>> scenes(paths.size(), absl::UnknownError("not read"));
+  arena.execute([&] {
+    tbb::parallel_for(size_t{0}, paths.size(), [&](size_t i) { scenes[i] = formats::ReadSkFile(paths[i]); });
+  });
+
+  // One task per (file, room, layout index); results land in their own slot.
+  struct Task {
+    size_t file;
+    size_t room;
+    int index;
+  };
+  std::vector<Task> tasks;
+  for (size_t f = 0; f < scenes.size(); ++f) {
+    if (!scenes[f].ok()) continue;
+    for (size_t r = 0; r < scenes[f]->rooms.size(); ++r) {
+      for (int k = 0; k < per_room; ++k) tasks.push_back({f, r, k});
+    }
+  }
+  std::vector<absl::StatusOr<scene::RoomLayout>> results(tasks.size(), absl::UnknownError("not run"));
+  arena.execute([&] {
+    tbb::parallel_for(size_t{0}, tasks.size(), [&](size_t t) {
+      const Task& task = tasks[t];
+      const auto& room_or = scenes[task.file]->rooms[task.room];
+      if (!room_or.ok()) {
+        results[t] = room_or.status();
+        return;
+      }
+      const scene::Room& room = room_or->room;
+      results[t] = LayoutRoomInProcess(room, source, sink, options.layout, options.hyper,
+                                       base::SeedFor(options.seed, room.id, task.index));
+      if (results[t].ok()) results[t]->layout_index = task.index;
+    });
+  });
+
+  BatchReport report;
+  report.files = static_cast<int>(paths.size());
+  // Records and outputs per file, in order.
+  size_t t = 0;
+  for (size_t f = 0; f < scenes.size(); ++f) {
+    const std::string file = fs::path(paths[f]).filename().string();
+    if (!scenes[f].ok()) {
+      report.records.push_back({file, "", 0, false, std::string(scenes[f].status().message()), 0, {}});
+      continue;
+    }
+    const formats::SkScene& scene = *scenes[f];
+    if (scene.rooms.empty()) {
+      report.records.push_back(
+          {file, "", 0, false, absl::StrFormat("file '%s': rooms: empty room list", file), 0, {}});
+    }
+    std::vector<std::vector<scene::RoomLayout>> by_index(per_room);
+    for (; t < tasks.size() && tasks[t].file == f; ++t) {
+      const Task& task = tasks[t];
+      const auto& room_or = scene.rooms[task.room];
+      RoomRecord record;
+      record.file = file;
+      record.layout_index = task.index;
+      if (room_or.ok()) {
+        record.room_id = room_or->room.id;
+        record.objects = static_cast<int>(room_or->room.objects.size());
+      }
+      if (results[t].ok()) {
+        record.ok = true;
+        record.stats = results[t]->stats;
+        by_index[task.index].push_back(*results[t]);
+      } else {
+        record.error = std::string(results[t].status().message());
+      }
+      report.records.push_back(std::move(record));
+    }
+    for (int k = 0; k < per_room; ++k) {
+      HL_RETURN_IF_ERROR(
+          WriteFileOutputs(scene, by_index[k], k, per_room, source, options.layout, out_dir, options.previews));
+    }
+  }
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  HL_RETURN_IF_ERROR(WriteText(fs::path(out_dir) / "stats.json", StatsJson(report.records)));
+  return report;
+}
+
+}  // namespace hl::layout

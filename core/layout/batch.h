@@ -1,0 +1,76 @@
+// Laying out a batch of SK-format rooms and writing the outputs of design 6: layouts/, previews/
+// and stats.json. `hyperlayout layout` runs it in one process; the cluster reuses the per-room and
+// per-file pieces so its outputs are byte-identical (timing aside).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/types/span.h"
+#include "core/formats/sk_format.h"
+#include "core/layout/crowding_stats.h"
+#include "core/layout/engine.h"
+#include "core/priors/hyper_relation.h"
+#include "core/priors/prior_source.h"
+
+namespace hl::layout {
+
+struct BatchOptions {
+  LayoutOptions layout;
+  uint64_t seed = 1;          // job seed; room seed = base::SeedFor(seed, room id, layout index)
+  int layouts_per_room = 1;   // N >= 1 layouts per room
+  int threads = 0;            // TBB threads; 0: all cores
+  bool previews = true;       // write previews/*.svg
+  priors::HyperOptions hyper;  // generation of missing hyper-relations (HyperMode::kWait)
+};
+
+// The seed a missing hyper-relation is generated with, in-process or by a cluster task: depends on
+// the key and the prior version only, so every worker generates the same relation.
+uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version);
+
+// LayoutRoom; in HyperMode::kWait with a `sink`, every missing hyper-relation is generated
+// (GenerateHyperRelation with HyperSeed), stored with sink->PutHyper and the room retried, so the
+// result is the one the cluster gives after its generation tasks. Without a sink, missing keys are
+// an error (FailedPrecondition naming the room and the keys). `source` must see what `sink` writes.
+[[nodiscard]] absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(
+    const scene::Room& room, const priors::PriorSource& source, priors::PriorSink* sink,
+    const LayoutOptions& options, const priors::HyperOptions& hyper_options, uint64_t seed);
+
+// Input files of `path`: the file itself, or the *.json files of a folder sorted by name.
+// NotFound when `path` does not exist.
+[[nodiscard]] absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path);
+
+// Output names: layouts/<file name> for one layout per room, else layouts/<stem>_<k>.json; previews/
+// <stem>[_<k>]_<room id>.svg (characters outside [A-Za-z0-9._-] become '_').
+std::string LayoutFileName(absl::string_view file_name, int layout_index, int layouts_per_room);
+std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id, int layout_index,
+                            int layouts_per_room);
+
+// The preview of one laid-out room: clearances from `options`, labels from the catalog categories.
+std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
+                          const priors::PriorSource& source, const LayoutOptions& options);
+
+// Writes `out_dir`/layouts/<LayoutFileName> (formats::WriteSkScene with `layouts`, rooms without a
+// layout unchanged) and, when `previews`, one SVG per layout. Creates the folders.
+[[nodiscard]] absl::Status WriteFileOutputs(const formats::SkScene& scene,
+                                            absl::Span<const scene::RoomLayout> layouts, int layout_index,
+                                            int layouts_per_room, const priors::PriorSource& source,
+                                            const LayoutOptions& options, const std::string& out_dir,
+                                            bool previews);
+
+struct BatchReport {
+  std::vector<RoomRecord> records;  // file order, room order, layout index; unreadable files too
+  int files = 0;
+};
+
+// Lays out every room of `input` (file or folder) on `options.threads` TBB threads, writes the
+// outputs and `out_dir`/stats.json. Errors: NotFound for a missing input, I/O errors writing
+// outputs; bad files and rooms are records with ok = false, the others go on.
+[[nodiscard]] absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
+                                                       const priors::PriorSource& source,
+                                                       priors::PriorSink* sink, const BatchOptions& options,
+                                                       const std::string& out_dir);
+
+}  // namespace hl::layout

@@ -1,0 +1,45 @@
+// Stats by crowding degree (design 3.10 and 5): per bucket of width 0.1, rooms, rooms ok, objects
+// discarded and latency percentiles. Shared by `hyperlayout layout` and the coordinator so both
+// write the same stats.json.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "absl/types/span.h"
+#include "core/scene/scene.h"
+
+namespace hl::layout {
+
+// One laid-out (or failed) room, as the stats see it.
+struct RoomRecord {
+  std::string file;     // input file name ("" for rooms that came without one)
+  std::string room_id;
+  int layout_index = 0;
+  bool ok = false;      // a layout was produced (objects may still be discarded)
+  std::string error;    // why not, when !ok
+  int objects = 0;      // objects in the room
+  scene::LayoutStats stats;
+};
+
+struct CrowdingBucket {
+  double crowding_lo = 0;  // [lo, lo + width)
+  double crowding_hi = 0;
+  int rooms = 0;
+  int rooms_ok = 0;  // laid out with every object placed
+  int objects_discarded = 0;
+  double p50_ms = 0, p90_ms = 0, p99_ms = 0, max_ms = 0;  // engine time per room (stats.total_us)
+};
+
+// Buckets of `width` over the rooms that produced a layout (failed rooms have no crowding degree),
+// ascending, empty buckets left out. Percentiles are nearest-rank.
+std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> records, double width = 0.1);
+
+// Nearest-rank percentile (q in [0, 1]) of `values` (copied and sorted). 0 for none.
+double Percentile(std::vector<double> values, double q);
+
+// stats.json: totals, the buckets and one entry per room (records in the given order). With
+// `with_timing` false every time field is written as 0, so two runs compare byte for byte.
+std::string StatsJson(absl::Span<const RoomRecord> records, bool with_timing = true);
+
+}  // namespace hl::layout

@@ -1,0 +1,189 @@
+#include "store/store_service.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "core/base/status_macros.h"
+#include "store/grpc_util.h"
+#include "store/record_convert.h"
+
+namespace hl::store {
+namespace {
+
+template <typename T>
+absl::StatusOr<std::shared_ptr<const T>> Shared(absl::StatusOr<T> value) {
+  if (!value.ok()) return value.status();
+  return std::make_shared<const T>(std::move(value).value());
+}
+
+}  // namespace
+
+hyperlayout::v1::RoomPriorsResponse ToProto(const RoomPriors& bundle) {
+  hyperlayout::v1::RoomPriorsResponse out;
+  out.set_version(bundle.version);
+  for (const auto& m : bundle.models) *out.add_models() = ToRecord(*m);
+  for (const auto& id : bundle.model_ids) {
+    const bool found = std::any_of(bundle.models.begin(), bundle.models.end(),
+                                   [&](const auto& m) { return m->id == id; });
+    if (!found) out.add_missing_models(id);
+  }
+  for (const auto& [dominant, secondaries] : bundle.secondaries) {
+    auto* list = out.add_secondaries();
+    list->set_dominant(dominant);
+    for (const auto& s : *secondaries) list->add_secondaries(s);
+  }
+  for (const auto& p : bundle.pairwise) *out.add_pairwise() = ToRecord(*p);
+  for (const auto& c : bundle.chains) *out.add_chains() = ToRecord(*c);
+  for (const auto& w : bundle.walls) *out.add_walls() = ToRecord(*w);
+  for (const auto& h : bundle.hyper) *out.add_hyper() = ToRecord(*h);
+  return out;
+}
+
+absl::StatusOr<RoomPriors> FromProto(const hyperlayout::v1::RoomPriorsResponse& message) {
+  RoomPriors out;
+  out.version = message.version();
+  for (const auto& m : message.models()) {
+    HL_ASSIGN_OR_RETURN(auto model, Shared(FromRecord(m)));
+    out.model_ids.push_back(model->id);
+    out.models.push_back(std::move(model));
+  }
+  out.model_ids.insert(out.model_ids.end(), message.missing_models().begin(),
+                       message.missing_models().end());
+  std::sort(out.model_ids.begin(), out.model_ids.end());
+  for (const auto& list : message.secondaries()) {
+    out.secondaries.emplace_back(list.dominant(), std::make_shared<const std::vector<std::string>>(
+                                                      list.secondaries().begin(), list.secondaries().end()));
+  }
+  for (const auto& p : message.pairwise()) {
+    HL_ASSIGN_OR_RETURN(auto value, Shared(FromRecord(p)));
+    out.pairwise.push_back(std::move(value));
+  }
+  for (const auto& c : message.chains()) {
+    HL_ASSIGN_OR_RETURN(auto value, Shared(FromRecord(c)));
+    out.chains.push_back(std::move(value));
+  }
+  for (const auto& w : message.walls()) {
+    HL_ASSIGN_OR_RETURN(auto value, Shared(FromRecord(w)));
+    out.walls.push_back(std::move(value));
+  }
+  for (const auto& h : message.hyper()) {
+    HL_ASSIGN_OR_RETURN(auto value, Shared(FromRecord(h)));
+    out.hyper.push_back(std::move(value));
+  }
+  return out;
+}
+
+absl::Status StoreServiceImpl::CheckVersion(uint64_t requested) const {
+  const uint64_t served = store_->version();
+  if (requested != 0 && requested != served) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("prior version ", requested, " requested, the store serves ", served));
+  }
+  return absl::OkStatus();
+}
+
+grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext*, const hyperlayout::v1::GetInfoRequest*,
+                                       hyperlayout::v1::StoreInfo* out) {
+  auto stats = store_->Stats();
+  if (!stats.ok()) return ToGrpcStatus(stats.status());
+  out->set_version(stats->meta.version);
+  out->set_learn_params(stats->meta.learn_params);
+  out->set_corpus_digest(stats->meta.corpus_digest);
+  out->set_models(stats->models);
+  out->set_pairwise(stats->pairwise);
+  out->set_chains(stats->chains);
+  out->set_hyper(stats->hyper);
+  out->set_wall(stats->wall);
+  out->set_pairwise_samples(stats->pairwise_samples);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetModel(grpc::ServerContext*,
+                                        const hyperlayout::v1::GetModelRequest* request,
+                                        hyperlayout::v1::GetModelResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  auto model = store_->GetModel(request->model_id());
+  if (!model.ok()) return ToGrpcStatus(model.status());
+  out->set_found(*model != nullptr);
+  if (*model) *out->mutable_model() = ToRecord(**model);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetSecondaries(grpc::ServerContext*,
+                                              const hyperlayout::v1::GetSecondariesRequest* request,
+                                              hyperlayout::v1::GetSecondariesResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  auto list = store_->GetSecondaries(request->dominant());
+  if (!list.ok()) return ToGrpcStatus(list.status());
+  if (*list) {
+    for (const auto& s : **list) out->add_secondaries(s);
+  }
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetPairwise(grpc::ServerContext*,
+                                           const hyperlayout::v1::GetPairRequest* request,
+                                           hyperlayout::v1::GetPairwiseResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  auto p = store_->GetPairwise(request->dominant(), request->secondary());
+  if (!p.ok()) return ToGrpcStatus(p.status());
+  out->set_found(*p != nullptr);
+  if (*p) *out->mutable_pairwise() = ToRecord(**p);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetChains(grpc::ServerContext*,
+                                         const hyperlayout::v1::GetPairRequest* request,
+                                         hyperlayout::v1::GetChainsResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  auto c = store_->GetChains(request->dominant(), request->secondary());
+  if (!c.ok()) return ToGrpcStatus(c.status());
+  out->set_found(*c != nullptr);
+  if (*c) *out->mutable_chains() = ToRecord(**c);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetHyper(grpc::ServerContext*,
+                                        const hyperlayout::v1::GetHyperRequest* request,
+                                        hyperlayout::v1::GetHyperResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  auto h = store_->GetHyper(FromMessage(request->key()));
+  if (!h.ok()) return ToGrpcStatus(h.status());
+  out->set_found(*h != nullptr);
+  if (*h) *out->mutable_hyper() = ToRecord(**h);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetWall(grpc::ServerContext*,
+                                       const hyperlayout::v1::GetWallRequest* request,
+                                       hyperlayout::v1::GetWallResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  auto w = store_->GetWall(request->model_id());
+  if (!w.ok()) return ToGrpcStatus(w.status());
+  out->set_found(*w != nullptr);
+  if (*w) *out->mutable_wall() = ToRecord(**w);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::GetRoomPriors(grpc::ServerContext*,
+                                             const hyperlayout::v1::GetRoomPriorsRequest* request,
+                                             hyperlayout::v1::RoomPriorsResponse* out) {
+  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  std::vector<std::string> ids(request->model_ids().begin(), request->model_ids().end());
+  std::vector<priors::HyperKey> keys;
+  for (const auto& k : request->hyper_keys()) keys.push_back(FromMessage(k));
+  auto bundle = FetchRoomPriors(*store_, ids, keys);
+  if (!bundle.ok()) return ToGrpcStatus(bundle.status());
+  *out = ToProto(*bundle);
+  return grpc::Status::OK;
+}
+
+grpc::Status StoreServiceImpl::PutHyper(grpc::ServerContext*,
+                                        const hyperlayout::v1::PutHyperRequest* request,
+                                        hyperlayout::v1::PutHyperResponse*) {
+  auto relation = FromRecord(request->hyper());
+  if (!relation.ok()) return ToGrpcStatus(relation.status());
+  return ToGrpcStatus(store_->PutHyper(*relation));
+}
+
+}  // namespace hl::store

@@ -1,0 +1,109 @@
+// The prior store's gRPC service (proto/hyperlayout/v1/store.proto) and its client. The service is
+// a thin adapter: convert the proto, call PriorStore, convert back, map absl::Status 1:1.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "absl/types/span.h"
+#include "core/priors/prior_source.h"
+#include "hyperlayout/v1/store.grpc.pb.h"
+#include "store/prior_store.h"
+#include "store/room_priors.h"
+
+namespace hl::store {
+
+// Serves `store` (not owned, must outlive the service). Thread-safe: gRPC calls it from many
+// threads and PriorStore is thread-safe. A request whose version is neither 0 nor the store's
+// current version fails with FAILED_PRECONDITION.
+class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Service {
+ public:
+  explicit StoreServiceImpl(PriorStore* store) : store_(store) {}
+
+  grpc::Status GetInfo(grpc::ServerContext*, const hyperlayout::v1::GetInfoRequest*,
+                       hyperlayout::v1::StoreInfo*) override;
+  grpc::Status GetModel(grpc::ServerContext*, const hyperlayout::v1::GetModelRequest*,
+                        hyperlayout::v1::GetModelResponse*) override;
+  grpc::Status GetSecondaries(grpc::ServerContext*, const hyperlayout::v1::GetSecondariesRequest*,
+                              hyperlayout::v1::GetSecondariesResponse*) override;
+  grpc::Status GetPairwise(grpc::ServerContext*, const hyperlayout::v1::GetPairRequest*,
+                           hyperlayout::v1::GetPairwiseResponse*) override;
+  grpc::Status GetChains(grpc::ServerContext*, const hyperlayout::v1::GetPairRequest*,
+                         hyperlayout::v1::GetChainsResponse*) override;
+  grpc::Status GetHyper(grpc::ServerContext*, const hyperlayout::v1::GetHyperRequest*,
+                        hyperlayout::v1::GetHyperResponse*) override;
+  grpc::Status GetWall(grpc::ServerContext*, const hyperlayout::v1::GetWallRequest*,
+                       hyperlayout::v1::GetWallResponse*) override;
+  grpc::Status GetRoomPriors(grpc::ServerContext*, const hyperlayout::v1::GetRoomPriorsRequest*,
+                             hyperlayout::v1::RoomPriorsResponse*) override;
+  grpc::Status PutHyper(grpc::ServerContext*, const hyperlayout::v1::PutHyperRequest*,
+                        hyperlayout::v1::PutHyperResponse*) override;
+
+ private:
+  absl::Status CheckVersion(uint64_t requested) const;
+
+  PriorStore* const store_;
+};
+
+struct RemoteOptions {
+  absl::Duration timeout = absl::Seconds(10);  // per call deadline
+};
+
+// What GetInfo reports.
+struct RemoteStoreInfo {
+  StoreMeta meta;
+  uint64_t models = 0, pairwise = 0, chains = 0, hyper = 0, wall = 0, pairwise_samples = 0;
+};
+
+// A PriorSource (and PriorSink for generated hyper-relations) over a PriorStoreService channel.
+// Pinned to the version the server served at Connect: if the server moves to another version,
+// calls fail with FailedPrecondition rather than mixing versions. Thread-safe; no caching (put a
+// CachingPriorSource in front).
+class RemotePriorSource final : public priors::PriorSource, public priors::PriorSink {
+ public:
+  // Asks the server for its version (GetInfo). Errors: the RPC's status.
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<RemotePriorSource>> Connect(
+      std::shared_ptr<grpc::ChannelInterface> channel, RemoteOptions options = {});
+
+  uint64_t version() const override { return version_; }
+  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
+      absl::string_view model_id) const override;
+  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
+      absl::string_view dominant) const override;
+  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
+      absl::string_view dominant, absl::string_view secondary) const override;
+  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
+      absl::string_view dominant, absl::string_view secondary) const override;
+  absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
+      const priors::HyperKey& key) const override;
+  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
+      absl::string_view dominant) const override;
+
+  // The fast path: one RPC for everything a room needs (see RoomPriors).
+  [[nodiscard]] absl::StatusOr<RoomPriors> GetRoomPriors(
+      absl::Span<const std::string> model_ids,
+      absl::Span<const priors::HyperKey> hyper_keys = {}) const;
+
+  // prior_version 0 is sent as this source's version.
+  [[nodiscard]] absl::Status PutHyper(const priors::HyperRelation& relation) override;
+
+  [[nodiscard]] absl::StatusOr<RemoteStoreInfo> GetInfo() const;
+
+ private:
+  RemotePriorSource(std::unique_ptr<hyperlayout::v1::PriorStoreService::Stub> stub,
+                    RemoteOptions options, uint64_t version)
+      : stub_(std::move(stub)), options_(options), version_(version) {}
+
+  std::unique_ptr<hyperlayout::v1::PriorStoreService::Stub> stub_;
+  const RemoteOptions options_;
+  const uint64_t version_;
+};
+
+// Bundle <-> message, shared by the service and the client.
+hyperlayout::v1::RoomPriorsResponse ToProto(const RoomPriors& bundle);
+[[nodiscard]] absl::StatusOr<RoomPriors> FromProto(const hyperlayout::v1::RoomPriorsResponse& message);
+
+}  // namespace hl::store

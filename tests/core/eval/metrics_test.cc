@@ -1,0 +1,127 @@
+#include "core/eval/metrics.h"
+
+#include <gtest/gtest.h>
+
+namespace hl::eval {
+namespace {
+
+class MetricsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Add("box", "cabinet", 1.0, 1.0, 1.0, scene::Tier::kFloor);
+    Add("tall", "wardrobe", 1.0, 2.0, 0.6, scene::Tier::kFloor);
+    Add("low", "bench", 1.0, 0.4, 0.4, scene::Tier::kFloor);
+    Add("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor);
+    Add("chair", "chair", 0.5, 0.9, 0.5, scene::Tier::kFloor);
+    Add("wall", "divider", 0.1, 2.0, 4.0, scene::Tier::kFloor);
+    room_.id = "r";
+    room_.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
+  }
+  void Add(const std::string& id, const std::string& category, double w, double h, double d, scene::Tier tier) {
+    catalog_.Add({id, category, {{-w / 2, 0, -d / 2}, {w / 2, h, d / 2}}, tier, false});
+  }
+  // Places model `model` at (x, z) turned by theta, in group `group` with parent `parent`.
+  void Put(const std::string& model, double x, double z, int group, const std::string& parent = "",
+           double theta = 0) {
+    scene::Object o;
+    o.id = "o" + std::to_string(room_.objects.size());
+    o.model_id = model;
+    room_.objects.push_back(o);
+    scene::ObjectLayout ol;
+    ol.object_id = o.id;
+    ol.transform = {x, 0, z, theta};
+    ol.placed = true;
+    ol.group_id = group;
+    ol.parent_id = parent;
+    ol.local_bbox = catalog_.Find(model)->bbox;
+    layout_.objects.push_back(ol);
+  }
+  RoomMetrics Eval() const { return EvaluateRoom(room_, layout_, &catalog_); }
+
+  scene::ModelCatalog catalog_;
+  scene::Room room_;
+  scene::RoomLayout layout_;
+};
+
+TEST_F(MetricsTest, ObjectHalfOutsideIsOutOfBoundsWithinTolerance) {
+  Put("box", 0.5, 2, 0);    // touching the wall: inside
+  Put("box", 0.49, 0.8, 1);  // 1 cm over the wall: within the 2 cm tolerance
+  Put("box", 3.9, 3, 2);    // 0.4 m outside
+  const RoomMetrics m = Eval();
+  EXPECT_EQ(m.placed, 3);
+  EXPECT_EQ(m.oob, 1);
+}
+
+TEST_F(MetricsTest, CollisionsAreSplitByKind) {
+  Put("box", 1, 1, 0);
+  Put("box", 1.5, 1.2, 1);          // overlaps object 0: between groups
+  Put("box", 3, 3, 2);
+  Put("low", 3.2, 2.9, 2, "o2");    // child of o2 overlapping it: parent-child
+  Put("low", 3.3, 3.1, 2, "o2");    // sibling of o3, overlapping it
+  const RoomMetrics m = Eval();
+  EXPECT_EQ(m.col_between_groups, 1);
+  EXPECT_EQ(m.col_parent_child, 2);  // o3 and o4 both overlap their parent o2
+  EXPECT_EQ(m.col_siblings, 1);
+  EXPECT_EQ(m.col_objects, 5);
+  const TotalMetrics t = Summarize(std::vector<RoomMetrics>{m});
+  EXPECT_DOUBLE_EQ(t.col_scene, 1.0);
+  EXPECT_DOUBLE_EQ(t.col_obj, 1.0);
+  EXPECT_EQ(t.sibling_collisions, 1);
+}
+
+TEST_F(MetricsTest, SeatTuckedUnderItsDeskIsNoCollision) {
+  Put("desk", 2, 0.3, 0);
+  Put("chair", 2, 0.6, 0, "o0", geometry::kPi);
+  const RoomMetrics m = Eval();
+  EXPECT_EQ(m.col_objects, 0);
+}
+
+TEST_F(MetricsTest, SeparatedHeightsDoNotCollide) {
+  Put("box", 1, 1, 0);
+  Put("box", 1.2, 1, 1);
+  layout_.objects[1].transform.y = 1.0;  // stacked exactly on top: no vertical overlap
+  const RoomMetrics m = EvaluateRoom(room_, layout_, &catalog_);
+  EXPECT_EQ(m.col_objects, 0);
+}
+
+TEST_F(MetricsTest, DoorBlockAndReach) {
+  room_.openings = {{"d", scene::OpeningKind::kDoor, {{1.5, 0, -0.05}, {2.5, 2.0, 0.05}}}};
+  Put("box", 3.4, 3.4, 0);
+  RoomMetrics m = Eval();
+  EXPECT_EQ(m.doors, 1);
+  EXPECT_EQ(m.doors_blocked, 0);
+  EXPECT_EQ(m.doors_reached, 1);
+  Put("box", 2.0, 0.9, 1);  // inside the 1 m deep clearance
+  m = Eval();
+  EXPECT_EQ(m.doors_blocked, 1);
+}
+
+TEST_F(MetricsTest, OnlyTallObjectsBlockWindows) {
+  room_.openings = {{"w", scene::OpeningKind::kWindow, {{0.5, 0.9, -0.05}, {3.5, 2.1, 0.05}}}};
+  Put("low", 1, 0.2, 0);
+  Put("tall", 3, 0.3, 1);
+  const RoomMetrics m = Eval();
+  EXPECT_EQ(m.win_block, 1);
+}
+
+TEST_F(MetricsTest, WalkableAreaSplitByADivider) {
+  RoomMetrics m = Eval();
+  EXPECT_DOUBLE_EQ(m.walkable, 1.0);
+  Put("wall", 1.0, 2, 0);  // wall-to-wall divider at x = 1: free strips of 0.8 m and 2.8 m
+  m = Eval();
+  EXPECT_GT(m.walkable, 0.7);
+  EXPECT_LT(m.walkable, 0.85);
+}
+
+TEST_F(MetricsTest, UnplacedObjectsCountOnlyAsNotPlaced) {
+  Put("box", 3.9, 3.9, 0);
+  layout_.objects[0].placed = false;
+  const RoomMetrics m = Eval();
+  EXPECT_EQ(m.furniture, 1);
+  EXPECT_EQ(m.placed, 0);
+  EXPECT_EQ(m.oob, 0);
+  EXPECT_DOUBLE_EQ(Summarize(std::vector<RoomMetrics>{m}).placed, 0.0);
+}
+
+}  // namespace
+}  // namespace hl::eval

@@ -1,0 +1,111 @@
+#include "worker/task_runner.h"
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "core/layout/engine.h"
+#include "worker/codec.h"
+
+namespace hl::worker {
+namespace {
+
+void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* result) {
+  const layout::LayoutOptions options = LayoutOptionsFromProto(shard.layout());
+  for (const auto& unit : shard.units()) {
+    v1::UnitOutcome* out = result->add_units();
+    out->set_unit(unit.unit());
+    absl::StatusOr<scene::Room> room = RoomFromProto(unit.room());
+    if (!room.ok()) {
+      StatusToErrorInfo(room.status(), out->mutable_error());
+      continue;
+    }
+    priors.Prefetch(*room);
+    absl::StatusOr<layout::LayoutOutcome> outcome =
+        layout::LayoutRoom(*room, priors.source(), options, unit.seed());
+    if (!outcome.ok()) {
+      StatusToErrorInfo(outcome.status(), out->mutable_error());
+      continue;
+    }
+    if (!outcome->missing_hyper.empty()) {
+      for (const auto& key : outcome->missing_hyper) HyperKeyToProto(key, out->add_missing_hyper());
+      continue;
+    }
+    outcome->layout.layout_index = unit.layout_index();
+    RoomLayoutToProto(outcome->layout, out->mutable_layout());
+  }
+}
+
+absl::Status RunHyper(const v1::HyperTask& task, PriorAccess& priors, const priors::HyperOptions& hyper) {
+  const priors::HyperKey key = HyperKeyFromProto(task.key());
+  absl::StatusOr<priors::HyperRelation> relation =
+      priors::GenerateHyperRelation(key, priors.source(), hyper, task.seed());
+  if (!relation.ok()) return relation.status();
+  relation->prior_version = task.prior_version();
+  return priors.PutHyper(*relation);
+}
+
+}  // namespace
+
+v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors, const priors::HyperOptions& hyper) {
+  const absl::Time start = absl::Now();
+  v1::TaskResult result;
+  result.set_task_id(task.task_id());
+  switch (task.kind_case()) {
+    case v1::Task::kShard:
+      RunShard(task.shard(), priors, &result);
+      break;
+    case v1::Task::kHyper: {
+      absl::Status s = RunHyper(task.hyper(), priors, hyper);
+      if (!s.ok()) StatusToErrorInfo(s, result.mutable_error());
+      break;
+    }
+    case v1::Task::kNoop:
+      break;
+    default:
+      StatusToErrorInfo(absl::InvalidArgumentError(absl::StrCat("task ", task.task_id(), ": no kind")),
+                        result.mutable_error());
+  }
+  result.set_run_us(absl::ToInt64Microseconds(absl::Now() - start));
+  return result;
+}
+
+TaskRunner::TaskRunner(int slots, priors::HyperOptions hyper)
+    : slots_(std::max(1, slots)), hyper_(hyper), arena_(std::max(1, slots), /*reserved_for_masters=*/0) {}
+
+TaskRunner::~TaskRunner() { Drain(); }
+
+void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
+                        std::function<void(v1::TaskResult)> done) {
+  ++pending_;
+  arena_.enqueue([this, task = std::move(task), priors = std::move(priors), done = std::move(done)] {
+    bool cancelled;
+    {
+      absl::MutexLock lock(&mu_);
+      cancelled = cancelled_.erase(task.task_id()) > 0;
+    }
+    v1::TaskResult result;
+    if (cancelled || !priors) {
+      result.set_task_id(task.task_id());
+      StatusToErrorInfo(absl::CancelledError(absl::StrCat("task ", task.task_id(), " cancelled")),
+                        result.mutable_error());
+    } else {
+      ++running_;
+      result = RunTask(task, *priors, hyper_);
+      --running_;
+    }
+    done(std::move(result));
+    --pending_;
+  });
+}
+
+void TaskRunner::Cancel(uint64_t task_id) {
+  absl::MutexLock lock(&mu_);
+  cancelled_.insert(task_id);
+}
+
+void TaskRunner::Drain() {
+  while (pending_.load() > 0) absl::SleepFor(absl::Milliseconds(1));
+}
+
+}  // namespace hl::worker
