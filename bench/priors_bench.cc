@@ -85,11 +85,20 @@ const LearnedPriors& DefaultLearned() {
 void BM_LearnDefaultCorpus(benchmark::State& state) {
   const corpus::Corpus& c = DefaultCorpus();
   LearnReport report;
+  size_t largest = 0;
+  double sum_k2 = 0;
   for (auto _ : state) {
     LearnedPriors learned = LearnPriors(c.rooms, c.catalog, LearnOptions{});
     report = learned.report;
+    for (const PairwisePriors& p : learned.pairwise) {
+      const size_t k = p.poses.size() + p.samples_removed;
+      largest = std::max(largest, k);
+      sum_k2 += static_cast<double>(k) * static_cast<double>(k);
+    }
     benchmark::DoNotOptimize(learned.pairwise.data());
   }
+  state.counters["largest_pair_K"] = static_cast<double>(largest);
+  state.counters["sum_K2"] = sum_k2;
   state.counters["rooms"] = static_cast<double>(report.rooms);
   state.counters["rooms_per_s"] = static_cast<double>(report.rooms) / report.total_s;
   state.counters["budget_60s_ratio"] = report.total_s / 60.0;

@@ -42,11 +42,10 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
   const v1::JobOptions options = request.options();
   // A server-side dataset is read before the job exists, so a bad path creates no job.
   std::vector<v1::SubmitRoom> dataset_rooms;
-  std::vector<absl::Status> dataset_errors;
   if (!options.dataset_path().empty()) {
     absl::StatusOr<Dataset> dataset = ReadDataset(options.dataset_path());
     if (!dataset.ok()) return ToGrpc(dataset.status());
-    dataset_rooms = DatasetRooms(*dataset, &dataset_errors);
+    dataset_rooms = DatasetRooms(*dataset);
   }
   absl::StatusOr<std::string> job_id = OnExecutor<absl::StatusOr<std::string>>(
       executor_, [&] { return scheduler_->CreateJob(options); });
@@ -61,8 +60,7 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
     });
   };
   for (size_t i = 0; i < dataset_rooms.size(); ++i) {
-    absl::Status validation = dataset_errors[i];
-    if (validation.ok()) validation = NormalizeRoom(&dataset_rooms[i], options_.max_room_bytes);
+    absl::Status validation = NormalizeRoom(&dataset_rooms[i], options_.max_room_bytes);
     add(std::move(dataset_rooms[i]), validation);
   }
   grpc::Status stream_status = grpc::Status::OK;

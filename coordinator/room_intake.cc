@@ -6,6 +6,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/layout/batch.h"
 #include "worker/codec.h"
 
 namespace hl::coordinator {
@@ -34,50 +35,26 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, size_t max_room_bytes) {
 }
 
 absl::StatusOr<Dataset> ReadDataset(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  std::vector<std::string> files;
-  if (fs::is_directory(path, ec)) {
-    for (const std::string& dir : {path, (fs::path(path) / "rooms").string()}) {
-      if (!fs::is_directory(dir, ec)) continue;
-      std::vector<std::string> here;
-      for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        const std::string name = entry.path().filename().string();
-        if (entry.is_regular_file() && absl::EndsWith(name, ".json") && name != "models.json") {
-          here.push_back(entry.path().string());
-        }
-      }
-      std::sort(here.begin(), here.end());
-      files.insert(files.end(), here.begin(), here.end());
-    }
-  } else if (fs::is_regular_file(path, ec)) {
-    files.push_back(path);
-  } else {
-    return absl::NotFoundError(absl::StrCat("dataset '", path, "': no such file or folder"));
-  }
+  absl::StatusOr<std::vector<std::string>> paths = layout::ListSkInputs(path);
+  if (!paths.ok()) return paths.status();
   Dataset dataset;
-  for (const auto& file : files) {
-    absl::StatusOr<formats::SkScene> scene = formats::ReadSkFile(file);
-    if (!scene.ok()) return scene.status();
-    dataset.scenes.push_back(*std::move(scene));
+  for (const auto& file : *paths) {
+    dataset.files.push_back(std::filesystem::path(file).filename().string());
+    dataset.scenes.push_back(formats::ReadSkFile(file));
   }
   return dataset;
 }
 
-std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, std::vector<absl::Status>* errors) {
+std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset) {
   std::vector<v1::SubmitRoom> out;
-  for (const auto& scene : dataset.scenes) {
-    for (size_t i = 0; i < scene.rooms.size(); ++i) {
+  for (size_t f = 0; f < dataset.scenes.size(); ++f) {
+    if (!dataset.scenes[f].ok()) continue;
+    for (const auto& room : dataset.scenes[f]->rooms) {
+      if (!room.ok()) continue;
       v1::SubmitRoom submit;
-      submit.set_file(scene.file_name);
-      if (scene.rooms[i].ok()) {
-        worker::RoomToProto(scene.rooms[i]->room, submit.mutable_room());
-        submit.mutable_room()->set_sk_json(scene.rooms[i]->source_json);
-        errors->push_back(absl::OkStatus());
-      } else {
-        submit.mutable_room()->set_id(absl::StrCat(scene.file_name, "#", i));
-        errors->push_back(scene.rooms[i].status());
-      }
+      submit.set_file(dataset.files[f]);
+      worker::RoomToProto(room->room, submit.mutable_room());
+      submit.mutable_room()->set_sk_json(room->source_json);
       out.push_back(std::move(submit));
     }
   }

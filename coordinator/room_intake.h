@@ -20,17 +20,17 @@ namespace v1 = ::hyperlayout::v1;
 // room (and file) and the field otherwise. Thread-safe (pure).
 [[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, size_t max_room_bytes);
 
-// An SK-format file, or a folder of them (its *.json files and those of its rooms/ subfolder,
-// by file name; models.json is a catalog, not a scene, and skipped). Rooms that fail to parse are
-// kept as errors so that their results say why.
+// The SK-format inputs of `path` as `hyperlayout layout` reads them (layout::ListSkInputs: the file,
+// or a folder's *.json files by name). A file that cannot be read stays as its error, a room that
+// cannot be parsed as its error inside the scene, so that their results say why.
 struct Dataset {
-  std::vector<formats::SkScene> scenes;  // in file order
+  std::vector<std::string> files;                        // file names (no folder)
+  std::vector<absl::StatusOr<formats::SkScene>> scenes;  // scenes[i] read from files[i]
 };
 [[nodiscard]] absl::StatusOr<Dataset> ReadDataset(const std::string& path);
 
-// The rooms of `dataset` as submissions (sk_json and file set, structured fields filled). A room
-// that failed to parse becomes a submission with an id only, and its error in `errors` (same
-// index; OK for good rooms).
-std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, std::vector<absl::Status>* errors);
+// The parseable rooms of `dataset` as submissions (sk_json, file and structured fields set), in
+// file order then room order.
+std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset);
 
 }  // namespace hl::coordinator

@@ -8,6 +8,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/base/random.h"
+#include "core/layout/batch.h"
 #include "spdlog/spdlog.h"
 #include "worker/codec.h"
 
@@ -23,6 +24,22 @@ struct UnitRef {
   int layout_index;
 };
 UnitRef RefOf(int unit, int layouts) { return {unit / layouts, unit % layouts}; }
+
+}  // namespace
+
+layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
+  layout::RoomRecord record;
+  record.file = result.file();
+  record.room_id = result.room_id();
+  record.layout_index = result.layout_index();
+  record.ok = !result.has_error();
+  record.error = result.error().message();
+  record.objects = objects;
+  if (record.ok) record.stats = worker::RoomLayoutFromProto(result.layout()).stats;
+  return record;
+}
+
+namespace {
 
 void LogIfError(const absl::Status& status) {
   if (!status.ok()) spdlog::error("coordinator journal: {}", std::string(status.message()));
@@ -289,7 +306,7 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
       auto* hyper = out->mutable_hyper();
       worker::HyperKeyToProto(it->second.key, hyper->mutable_key());
       hyper->set_prior_version(prior_version_);
-      hyper->set_seed(base::HashCombine(base::HashString(it->second.key.Encode()), prior_version_));
+      hyper->set_seed(layout::HyperSeed(it->second.key, prior_version_));
       return true;
     }
     case TaskKind::kShard: {
@@ -662,12 +679,10 @@ void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout, con
   if (!status.ok()) {
     worker::StatusToErrorInfo(status, result->mutable_error());
     ++job.failed;
-    job.stats.Add(0, false, 0, 0);
   } else {
     ++job.done;
-    const auto& s = layout->stats();
-    job.stats.Add(s.crowding(), true, s.objects_discarded(), static_cast<double>(s.total_us()) / 1000.0);
   }
+  job.stats.Add(RecordOf(*result, room.room().objects_size()));
   job.live_dirty = true;
   if (job.ephemeral) {
     if (job.on_result) job.on_result(*result);
@@ -817,12 +832,13 @@ absl::Status Scheduler::Recover() {
           job->units[unit].state = UnitState::kDone;
           if (e.room().has_error()) {
             ++job->failed;
-            job->stats.Add(0, false, 0, 0);
           } else {
             ++job->done;
-            const auto& s = e.room().layout().stats();
-            job->stats.Add(s.crowding(), true, s.objects_discarded(), s.total_us() / 1000.0);
           }
+          const int room_index = e.room().room_index();
+          job->stats.Add(RecordOf(e.room(), room_index < static_cast<int>(job->rooms.size())
+                                                ? job->rooms[room_index].room().objects_size()
+                                                : 0));
         }
       }
       if (e.has_summary()) finished = true;

@@ -55,6 +55,9 @@ using SkRenderer = std::function<absl::StatusOr<std::string>(const hyperlayout::
 
 using WorkerId = uint64_t;
 
+// The stats record of one result (`objects`: the room's object count).
+layout::RoomRecord RecordOf(const hyperlayout::v1::RoomResult& result, int objects);
+
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 class Scheduler {
  public:

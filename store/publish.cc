@@ -2,52 +2,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/base/status_macros.h"
+#include "store/internal/batch_writer.h"
 
 namespace hl::store {
-namespace {
-
-// Accumulates entries and writes them in bounded batches.
-class BatchWriter {
- public:
-  BatchWriter(PriorStore& store, uint64_t version, const PublishOptions& options)
-      : store_(store), options_(options) {
-    batch_.version = version;
-  }
-
-  absl::Status Added(size_t poses) {
-    poses_ += poses;
-    if (batch_.size() >= options_.batch_entries || poses_ >= options_.max_batch_poses) return Flush();
-    return absl::OkStatus();
-  }
-
-  absl::Status Flush() {
-    if (batch_.size() == 0) return absl::OkStatus();
-    HL_RETURN_IF_ERROR(store_.Write(batch_));
-    ++batches_;
-    batch_.Clear();
-    poses_ = 0;
-    return absl::OkStatus();
-  }
-
-  WriteBatch& batch() { return batch_; }
-  size_t batches() const { return batches_; }
-
- private:
-  PriorStore& store_;
-  const PublishOptions& options_;
-  WriteBatch batch_;
-  size_t poses_ = 0;
-  size_t batches_ = 0;
-};
-
-}  // namespace
 
 absl::StatusOr<PublishReport> PublishLearnedPriors(PriorStore& store,
                                                    const priors::LearnedPriors& learned,
                                                    const scene::ModelCatalog& catalog,
                                                    const PublishOptions& options) {
   HL_ASSIGN_OR_RETURN(const uint64_t version, store.AllocateVersion());
-  BatchWriter writer(store, version, options);
+  internal::BatchWriter writer(store, version, options.batch_entries, options.max_batch_poses);
   PublishReport report;
   for (const auto& id : catalog.SortedIds()) {
     writer.batch().models.push_back(*catalog.Find(id));

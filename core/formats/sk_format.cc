@@ -129,7 +129,8 @@ absl::StatusOr<scene::Object> ParseFurniture(const JsonValue& e, absl::string_vi
   object.transform.z = t.z;
   if (const JsonValue* rotate = FindMember(e, "rotate")) {
     HL_ASSIGN_OR_RETURN(const Vec3 r, internal::ReadVec3(rotate, prefix, absl::StrCat(field, ".rotate")));
-    object.transform.theta = YawFromEulerXyz(r);
+    // A plain yaw is taken as is (bit for bit); other forms go through the rotation matrix.
+    object.transform.theta = r.x == 0 && r.z == 0 ? geometry::WrapAngle(r.y) : YawFromEulerXyz(r);
   } else if (const JsonValue* orient = FindMember(e, "orient")) {
     HL_ASSIGN_OR_RETURN(const double o, internal::ReadFinite(orient, prefix, absl::StrCat(field, ".orient")));
     object.transform.theta = geometry::WrapAngle(o);
@@ -208,9 +209,11 @@ absl::StatusOr<scene::Room> ParseRoomValue(const JsonValue& value, absl::string_
   if (const JsonValue* wall = FindMember(value, "coarseWallHeight")) {
     HL_ASSIGN_OR_RETURN(room.height, internal::ReadFinite(wall, prefix, "coarseWallHeight"));
   }
+  // The room's bbox is informative only: empty rooms carry an inverted "no box" sentinel.
   if (const JsonValue* bbox = FindMember(value, "bbox")) {
-    HL_ASSIGN_OR_RETURN(const Aabb3 box, internal::ReadAabb3(bbox, prefix, "bbox"));
-    if (box.max.y - box.min.y > 0) room.height = box.max.y - box.min.y;
+    HL_ASSIGN_OR_RETURN(const Vec3 min, internal::ReadVec3(FindMember(*bbox, "min"), prefix, "bbox.min"));
+    HL_ASSIGN_OR_RETURN(const Vec3 max, internal::ReadVec3(FindMember(*bbox, "max"), prefix, "bbox.max"));
+    if (max.y - min.y > 0) room.height = max.y - min.y;
   }
 
   auto add_opening = [&](scene::Opening opening) {

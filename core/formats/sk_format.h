@@ -5,19 +5,22 @@
 // - A file is one document {"rooms": [room, ...], "coarseWallHeight": h, ...}.
 // - room.roomShape = [[x, z], ...] is the floor polygon; it is made counter-clockwise and checked
 //   with geometry::Polygon::Validate.
-// - room.id names the room (missing: "<file stem>_<index>"); room.roomTypes[0] is Room::type.
-// - Room::height: room.bbox max.y - min.y when positive, else the document's coarseWallHeight,
-//   else 2.8 m.
+// - room.id names the room (missing: "<file stem>_<index>", written back under "id");
+//   room.roomTypes[0] is Room::type.
+// - Room::height: room.bbox max.y - min.y when positive (empty rooms carry an inverted sentinel
+//   box), else the room's or the document's coarseWallHeight, else 2.8 m.
 // - objList entries with coarseSemantic (or format) "Door"/"Window" are openings (their world
 //   `bbox`); so are such entries of blockList (deduplicated by id, then by box). Other blockList
 //   entries are kept in the JSON but not modelled. Every other objList entry is furniture.
 // - Furniture: modelId (required), translate (required), rotate (Euler XYZ as in Three.js; the yaw
 //   of the rotated local x axis is theta, so [pi, a, pi] gives pi - a; without rotate, `orient`),
-//   scale (default 1). A missing id becomes "<roomId>/<objList index>" (and is written out under
-//   "id"). The object's `bbox` is world space: local_bbox is derived by moving its centre into the
-//   model frame (undo translate, rotation, scale) and solving the rotated-box extents
+//   scale (default 1); a rotate of [0, a, 0] gives theta = a bit for bit. A missing id becomes
+//   "<roomId>/<objList index>" (written out under "id"). The object's `bbox` is world space:
+//   local_bbox is derived by moving its centre into the model frame (undo translate, rotation,
+//   scale) and solving the rotated-box extents
 //   e_x = |cos t| h_x + |sin t| h_z, e_z = |sin t| h_x + |cos t| h_z; within 0.1 of 45 degrees
 //   (|cos 2t| < 0.1) the system is ill-conditioned and the box is taken square in plan.
+// - Openings without an id get "<roomId>/objList[i]" (or blockList[i]).
 // - Errors are InvalidArgument "file 'x.json': room 'r': objList[3].translate: ...". One bad room
 //   is a per-room error; the others still parse.
 //
@@ -59,8 +62,9 @@ struct SkScene {
 // Reads `path`; the file name is its basename.
 [[nodiscard]] absl::StatusOr<SkScene> ReadSkFile(const std::string& path);
 
-// Parses one room object (as in SkRoom::source_json). `context` prefixes errors, e.g.
-// "file 'x.json'" or "request 7"; it may be empty.
+// Parses one room object (as in SkRoom::source_json; its "id" is required here). `context`
+// prefixes errors, e.g. "file 'x.json'" or "request 7"; it may be empty. The height defaults to
+// the room's own coarseWallHeight, else 2.8 m.
 [[nodiscard]] absl::StatusOr<scene::Room> ParseSkRoom(absl::string_view room_json,
                                                       absl::string_view context);
 

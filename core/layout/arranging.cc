@@ -34,6 +34,9 @@ struct Placed {
   double height = 0;
   bool floor_layer = true;
   int wall = -1;
+  bool has_rug = false;
+  Obb rug;
+  Aabb2 rug_bounds;
 };
 
 struct Block {
@@ -144,7 +147,13 @@ class Arranger {
   }
 
   void AddPlaced(const PlacedGroup& p, const GroupShape& g) {
-    placed_.push_back({p.footprint, p.footprint.Bounds(), g.height, g.floor_layer, p.wall});
+    Placed placed{p.footprint, p.footprint.Bounds(), g.height, g.floor_layer, p.wall};
+    if (g.has_rug) {
+      placed.has_rug = true;
+      placed.rug = ToWorld(g.rug, p.pose);
+      placed.rug_bounds = placed.rug.Bounds();
+    }
+    placed_.push_back(placed);
   }
 
  private:
@@ -197,6 +206,14 @@ class Arranger {
       if (p.floor_layer != g.floor_layer) continue;
       if (!geometry::Overlaps(fb, p.bounds, options_.group_gap_m)) continue;
       if (geometry::Overlaps(result.footprint, p.box, options_.group_gap_m)) return std::nullopt;
+    }
+    if (g.has_rug) {
+      const Obb rug = ToWorld(g.rug, result.pose);
+      const Aabb2 rb = rug.Bounds();
+      for (const Placed& p : placed_) {
+        if (!p.has_rug || !geometry::Overlaps(rb, p.rug_bounds)) continue;
+        if (geometry::Overlaps(rug, p.rug)) return std::nullopt;
+      }
     }
     if (g.floor_layer) {
       for (const Block& b : blocks_) {

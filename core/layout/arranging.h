@@ -22,6 +22,8 @@ struct GroupShape {
   geometry::Aabb2 extent;     // AABB of every member on the floor (rugs included): stays in the room
   double height = 0;          // top of the tallest member [m]
   bool floor_layer = true;    // false for a rug-only group: it only avoids other rugs
+  bool has_rug = false;       // rug members: their AABB must not overlap other groups' rugs
+  geometry::Aabb2 rug;
   const priors::WallPriors* wall = nullptr;  // lifting/orientation samples; nullptr: flush, facing in
 };
 

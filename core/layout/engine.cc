@@ -178,6 +178,10 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       have_extent = true;
       s.height = std::max(s.height, scene::TopHeight(resolved[m].bbox, o.scale, local[m]));
       const int t = static_cast<int>(resolved[m].tier);
+      if (resolved[m].tier == scene::Tier::kRug) {
+        s.rug = s.has_rug ? Union(s.rug, b) : b;
+        s.has_rug = true;
+      }
       if (t == collide_tier || (collide_tier == 99 && t == static_cast<int>(scene::Tier::kRug))) {
         s.footprint = have_footprint ? Union(s.footprint, b) : b;
         have_footprint = true;

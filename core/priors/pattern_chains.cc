@@ -15,14 +15,17 @@ namespace {
 // Row-major K x K bit matrix: bit (i, j) set when priors i and j cannot both be in one chain.
 class ConflictMatrix {
  public:
-  explicit ConflictMatrix(size_t k) : k_(k), words_((k + 63) / 64), bits_(k * words_, 0) {}
+  explicit ConflictMatrix(size_t k) : words_((k + 63) / 64), bits_(k * words_, 0) {}
 
   size_t words() const { return words_; }
   const uint64_t* Row(size_t i) const { return bits_.data() + i * words_; }
   void Set(size_t i, size_t j) { bits_[i * words_ + j / 64] |= uint64_t{1} << (j % 64); }
+  void CopyRow(const ConflictMatrix& from, size_t i) {
+    std::copy(from.Row(i), from.Row(i) + words_, bits_.data() + i * words_);
+  }
+  bool Get(size_t i, size_t j) const { return (bits_[i * words_ + j / 64] >> (j % 64)) & 1; }
 
  private:
-  size_t k_;
   size_t words_;
   std::vector<uint64_t> bits_;
 };
@@ -55,17 +58,23 @@ PatternChains BuildPatternChains(const PairwisePriors& priors, const scene::Mode
   std::vector<internal::PriorFootprint> footprints(k);
   for (size_t i = 0; i < k; ++i) footprints[i] = internal::FootprintAt(secondary, priors.poses[i]);
 
-  // Each row is written by one task only, which fills both halves of the symmetric matrix.
-  ConflictMatrix conflicts(k);
+  // Upper triangle first (each row written by one task), then the full matrix, each row reading
+  // its lower half from the finished upper one: exactly symmetric, each pair tested once.
+  ConflictMatrix upper(k);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, k, 32), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
+      for (size_t j = i + 1; j < k; ++j) {
+        if (internal::Collide(footprints[i], footprints[j], options.chain_gap_m)) upper.Set(i, j);
+      }
+    }
+  });
+  ConflictMatrix conflicts(k);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, k, 64), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      conflicts.CopyRow(upper, i);
       conflicts.Set(i, i);
-      for (size_t j = 0; j < k; ++j) {
-        // Tested in index order so that the matrix is exactly symmetric.
-        const size_t lo = std::min(i, j), hi = std::max(i, j);
-        if (j != i && internal::Collide(footprints[lo], footprints[hi], options.chain_gap_m)) {
-          conflicts.Set(i, j);
-        }
+      for (size_t j = 0; j < i; ++j) {
+        if (upper.Get(j, i)) conflicts.Set(i, j);
       }
     }
   });

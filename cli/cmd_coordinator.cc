@@ -1,0 +1,154 @@
+// `hyperlayout coordinator` (the cluster's job manager, hosting the prior store service unless
+// pointed at a standalone one) and `hyperlayout store` (a standalone prior store server).
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/str_format.h"
+#include "cli/command.h"
+#include "coordinator/coordinator.h"
+#include "coordinator/process.h"
+#include "spdlog/spdlog.h"
+#include "store/grpc_util.h"
+#include "store/rocksdb_store.h"
+#include "store/store_service.h"
+
+namespace hl::cli {
+namespace {
+
+struct CoordinatorFlags {
+  std::string listen = "127.0.0.1:7070";
+  std::string state;
+  std::string store;
+  std::string store_addr;
+  std::string port_file;
+  int shard_size = 16;
+  int max_attempts = 3;
+  double lease_s = 60;
+  int heartbeat_timeout_ms = 3000;
+  int heartbeat_interval_ms = 250;
+};
+
+int RunCoordinator(const CoordinatorFlags& flags) {
+  coordinator::BlockTerminationSignals();
+  coordinator::CoordinatorOptions options;
+  options.listen = flags.listen;
+  options.state_dir = flags.state;
+  options.scheduler.shard_size = flags.shard_size;
+  options.scheduler.max_attempts = flags.max_attempts;
+  options.scheduler.lease = absl::Seconds(flags.lease_s);
+  options.scheduler.heartbeat_timeout = absl::Milliseconds(flags.heartbeat_timeout_ms);
+  options.scheduler.heartbeat_interval = absl::Milliseconds(flags.heartbeat_interval_ms);
+
+  std::unique_ptr<store::PriorStore> prior_store;
+  std::unique_ptr<store::StoreServiceImpl> store_service;
+  if (flags.store_addr.empty()) {
+    if (flags.store.empty()) {
+      absl::FPrintF(stderr, "coordinator: --store DIR (embedded store) or --store-addr ADDR is required\n");
+      return 1;
+    }
+    absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(flags.store);
+    if (!opened.ok()) {
+      absl::FPrintF(stderr, "coordinator: %s\n", opened.status().ToString());
+      return 1;
+    }
+    prior_store = *std::move(opened);
+    store_service = std::make_unique<store::StoreServiceImpl>(prior_store.get());
+    options.extra_services.push_back(store_service.get());
+    options.prior_version = prior_store->version();
+  } else {
+    auto channel = grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
+    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote = store::RemotePriorSource::Connect(channel);
+    if (!remote.ok()) {
+      absl::FPrintF(stderr, "coordinator: store at %s: %s\n", flags.store_addr, remote.status().ToString());
+      return 1;
+    }
+    options.prior_version = (*remote)->version();
+    options.scheduler.store_address = flags.store_addr;
+  }
+  absl::StatusOr<std::unique_ptr<coordinator::Coordinator>> started =
+      coordinator::Coordinator::Start(std::move(options));
+  if (!started.ok()) {
+    absl::FPrintF(stderr, "coordinator: %s\n", started.status().ToString());
+    return 1;
+  }
+  absl::Status announced =
+      coordinator::AnnounceListening("coordinator", flags.listen, (*started)->port(), flags.port_file);
+  if (!announced.ok()) {
+    absl::FPrintF(stderr, "coordinator: %s\n", announced.ToString());
+    return 1;
+  }
+  int signal = coordinator::WaitForTerminationSignal();
+  spdlog::info("coordinator: signal {}, shutting down", signal);
+  (*started)->Shutdown();
+  return 0;
+}
+
+struct StoreFlags {
+  std::string listen = "127.0.0.1:7071";
+  std::string store;
+  std::string port_file;
+};
+
+int RunStoreServer(const StoreFlags& flags) {
+  coordinator::BlockTerminationSignals();
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(flags.store);
+  if (!opened.ok()) {
+    absl::FPrintF(stderr, "store: %s\n", opened.status().ToString());
+    return 1;
+  }
+  store::StoreServiceImpl service(opened->get());
+  store::EnableHealthAndReflection();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(flags.listen, grpc::InsecureServerCredentials(), &port);
+  builder.SetMaxReceiveMessageSize(64 << 20);
+  builder.SetMaxSendMessageSize(64 << 20);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    absl::FPrintF(stderr, "store: cannot listen on '%s'\n", flags.listen);
+    return 1;
+  }
+  absl::Status announced = coordinator::AnnounceListening("store", flags.listen, port, flags.port_file);
+  if (!announced.ok()) {
+    absl::FPrintF(stderr, "store: %s\n", announced.ToString());
+    return 1;
+  }
+  coordinator::WaitForTerminationSignal();
+  server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
+  return 0;
+}
+
+HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<CoordinatorFlags>();
+  CLI::App* sub = app.add_subcommand("coordinator", "Run the cluster's coordinator (jobs, workers, prior store)");
+  sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
+  sub->add_option("--state", flags->state, "Journal directory (RocksDB): jobs survive a restart");
+  sub->add_option("--store", flags->store, "Prior store directory (RocksDB) served to workers");
+  sub->add_option("--store-addr", flags->store_addr, "A standalone store server instead of --store");
+  sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");
+  sub->add_option("--shard-size", flags->shard_size, "Rooms per shard task")->check(CLI::PositiveNumber);
+  sub->add_option("--max-attempts", flags->max_attempts, "Assignments of a room before it fails")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--lease-s", flags->lease_s, "Task lease [s]")->check(CLI::PositiveNumber);
+  sub->add_option("--heartbeat-timeout-ms", flags->heartbeat_timeout_ms, "Worker silence before re-assignment [ms]")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--heartbeat-interval-ms", flags->heartbeat_interval_ms, "Heartbeat period asked of workers [ms]")
+      ->check(CLI::PositiveNumber);
+  sub->callback([flags, &exit_code] { exit_code = RunCoordinator(*flags); });
+});
+
+HL_REGISTER_COMMAND("store", 61, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<StoreFlags>();
+  CLI::App* sub = app.add_subcommand("store", "Serve a prior store to a cluster (standalone store server)");
+  sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
+  sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
+  sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");
+  sub->callback([flags, &exit_code] { exit_code = RunStoreServer(*flags); });
+});
+
+}  // namespace
+}  // namespace hl::cli

@@ -1,0 +1,131 @@
+// `hyperlayout submit`: sends SK-format rooms to a coordinator (or re-attaches to a job) and writes
+// the same files as `hyperlayout layout` as the layouts arrive.
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/str_format.h"
+#include "cli/command.h"
+#include "coordinator/job_client.h"
+#include "coordinator/room_intake.h"
+#include "store/caching_prior_source.h"
+#include "store/store_service.h"
+
+namespace hl::cli {
+namespace {
+
+struct SubmitFlags {
+  std::string coordinator = "127.0.0.1:7070";
+  std::string store_addr;
+  std::string in;
+  std::string out = "out";
+  uint64_t seed = 1;
+  std::string job;
+  uint64_t from = 0;
+  int layouts_per_room = 1;
+  std::string hyper = "wait";
+  bool server_side = false;
+  bool no_previews = false;
+  bool print_events = false;
+};
+
+int RunSubmit(const SubmitFlags& flags) {
+  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(flags.in);
+  if (!dataset.ok()) {
+    absl::FPrintF(stderr, "submit: %s\n", dataset.status().ToString());
+    return 1;
+  }
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(64 << 20);
+  args.SetMaxSendMessageSize(64 << 20);
+  auto channel = grpc::CreateCustomChannel(flags.coordinator, grpc::InsecureChannelCredentials(), args);
+
+  // Previews are labelled with catalog categories from the store the cluster uses.
+  std::unique_ptr<store::RemotePriorSource> remote;
+  std::unique_ptr<store::CachingPriorSource> cached;
+  if (!flags.no_previews) {
+    auto store_channel = flags.store_addr.empty()
+                             ? channel
+                             : grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
+    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> connected =
+        store::RemotePriorSource::Connect(store_channel);
+    if (connected.ok()) {
+      remote = *std::move(connected);
+      cached = std::make_unique<store::CachingPriorSource>(remote.get());
+    } else {
+      absl::FPrintF(stderr, "submit: no previews (prior store: %s)\n", connected.status().ToString());
+    }
+  }
+
+  coordinator::JobClientOptions options;
+  options.job.set_seed(flags.seed);
+  options.job.set_layouts_per_room(flags.layouts_per_room);
+  if (flags.hyper == "fallback") {
+    options.job.mutable_layout()->set_hyper(hyperlayout::v1::HYPER_FALLBACK);
+  } else if (flags.hyper == "off") {
+    options.job.mutable_layout()->set_hyper(hyperlayout::v1::HYPER_OFF);
+  } else {
+    options.job.mutable_layout()->set_hyper(hyperlayout::v1::HYPER_WAIT);
+  }
+  if (flags.server_side) options.job.set_dataset_path(flags.in);
+  options.job_id = flags.job;
+  options.from_sequence = flags.from;
+  options.out_dir = flags.out;
+  options.previews = !flags.no_previews && cached != nullptr;
+  options.progress_bar = isatty(STDERR_FILENO) != 0;
+  options.print_events = flags.print_events;
+  options.on_job_id = [](const std::string& id) {
+    absl::PrintF("job %s\n", id);
+    std::fflush(stdout);
+  };
+  absl::StatusOr<coordinator::JobClientReport> report =
+      coordinator::RunJobClient(channel, *dataset, cached.get(), options);
+  if (!report.ok()) {
+    absl::FPrintF(stderr, "submit: %s\n", report.status().ToString());
+    return 1;
+  }
+  int ok = 0, discarded = 0, objects = 0;
+  for (const layout::RoomRecord& r : report->records) {
+    objects += r.objects;
+    if (r.ok) {
+      ++ok;
+      discarded += r.stats.objects_discarded;
+    } else {
+      absl::FPrintF(stderr, "submit: %s\n", r.error);
+    }
+  }
+  absl::PrintF(
+      "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d hyper-relations "
+      "generated, %.3f s -> %s\n",
+      report->job_id, report->records.size(), report->records.size() - ok, objects, discarded, report->received,
+      report->summary.hyper_generated(), report->seconds, flags.out);
+  absl::PrintF("%s", coordinator::CrowdingTable(layout::BucketByCrowding(report->records)));
+  return ok == static_cast<int>(report->records.size()) ? 0 : 2;
+}
+
+HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<SubmitFlags>();
+  CLI::App* sub = app.add_subcommand("submit", "Lay out SK-format rooms on a cluster and write the results");
+  sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
+  sub->add_option("--store-addr", flags->store_addr, "Prior store for preview labels (default: the coordinator)");
+  sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
+  sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)");
+  sub->add_option("--seed", flags->seed, "Job seed");
+  sub->add_option("--job", flags->job, "Re-attach to this job instead of submitting");
+  sub->add_option("--from", flags->from, "Re-attach from this event sequence number (default: after the last saved)");
+  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")->check(CLI::PositiveNumber);
+  sub->add_option("--hyper", flags->hyper, "Missing hyper-relations: wait (generate), fallback, off")
+      ->check(CLI::IsMember({"wait", "fallback", "off"}));
+  sub->add_flag("--server-side", flags->server_side, "The coordinator reads --in from its own file system");
+  sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
+  sub->add_flag("--print-events", flags->print_events, "Print one line per room result");
+  sub->callback([flags, &exit_code] { exit_code = RunSubmit(*flags); });
+});
+
+}  // namespace
+}  // namespace hl::cli

@@ -1,0 +1,51 @@
+// `hyperlayout worker`: runs tasks of a coordinator until SIGINT/SIGTERM.
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/command.h"
+#include "coordinator/process.h"
+#include "spdlog/spdlog.h"
+#include "worker/worker.h"
+
+namespace hl::cli {
+namespace {
+
+struct WorkerFlags {
+  std::string coordinator = "127.0.0.1:7070";
+  int slots = 0;
+  int prefetch = -1;
+  int cache_mb = 256;
+  std::string id;
+};
+
+int RunWorker(const WorkerFlags& flags) {
+  coordinator::BlockTerminationSignals();
+  worker::WorkerOptions options;
+  options.coordinator = flags.coordinator;
+  options.slots = flags.slots;
+  options.prefetch = flags.prefetch;
+  options.cache_bytes = static_cast<size_t>(flags.cache_mb) << 20;
+  options.worker_id = flags.id;
+  worker::Worker worker(std::move(options));
+  worker.Start();
+  int signal = coordinator::WaitForTerminationSignal();
+  spdlog::info("worker {}: signal {}, stopping", worker.id(), signal);
+  worker.Stop();
+  return 0;
+}
+
+HL_REGISTER_COMMAND("worker", 62, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<WorkerFlags>();
+  CLI::App* sub = app.add_subcommand("worker", "Run layout tasks for a coordinator");
+  sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
+  sub->add_option("--slots", flags->slots, "Tasks run at once (0: one per core)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--prefetch", flags->prefetch, "Tasks queued beyond the slots (-1: as many as slots)");
+  sub->add_option("--cache-mb", flags->cache_mb, "Prior cache bound [MiB]")->check(CLI::PositiveNumber);
+  sub->add_option("--id", flags->id, "Worker id in logs (default: host-pid)");
+  sub->callback([flags, &exit_code] { exit_code = RunWorker(*flags); });
+});
+
+}  // namespace
+}  // namespace hl::cli

@@ -1,0 +1,345 @@
+#include "coordinator/job_client.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <utility>
+
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "coordinator/scheduler.h"
+#include "core/base/status_macros.h"
+#include "core/layout/batch.h"
+#include "hyperlayout/v1/cluster.grpc.pb.h"
+#include "store/prior_store.h"
+#include "worker/codec.h"
+
+namespace hl::coordinator {
+
+namespace v1 = ::hyperlayout::v1;
+namespace fs = std::filesystem;
+
+namespace {
+
+absl::Status FromGrpc(const grpc::Status& s) {
+  return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
+}
+
+std::string SafeName(absl::string_view id) {
+  std::string out(id);
+  for (char& c : out) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
+  }
+  return out;
+}
+
+// The events file of a job: length-delimited JobEvent messages, appended as they arrive.
+class EventsFile {
+ public:
+  static std::string PathFor(const std::string& out_dir, const std::string& job_id) {
+    return (fs::path(out_dir) / ".submit" / (SafeName(job_id) + ".events")).string();
+  }
+
+  static std::vector<v1::JobEvent> Load(const std::string& path) {
+    std::vector<v1::JobEvent> events;
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return events;
+    std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    google::protobuf::io::ArrayInputStream array(data.data(), static_cast<int>(data.size()));
+    google::protobuf::io::CodedInputStream coded(&array);
+    coded.SetTotalBytesLimit(INT32_MAX);
+    while (true) {
+      uint32_t size = 0;
+      if (!coded.ReadVarint32(&size)) break;
+      std::string bytes;
+      if (!coded.ReadString(&bytes, static_cast<int>(size))) break;  // a torn last record
+      v1::JobEvent event;
+      if (!event.ParseFromString(bytes)) break;
+      events.push_back(std::move(event));
+    }
+    return events;
+  }
+
+  absl::Status Open(const std::string& path) {
+    std::error_code ec;
+    fs::create_directories(fs::path(path).parent_path(), ec);
+    out_.open(path, std::ios::binary | std::ios::app);
+    if (!out_) return absl::UnavailableError(absl::StrCat("cannot write '", path, "'"));
+    return absl::OkStatus();
+  }
+
+  void Append(const v1::JobEvent& event) {
+    if (!out_) return;
+    std::string bytes = event.SerializeAsString();
+    std::string header;
+    {
+      google::protobuf::io::StringOutputStream s(&header);
+      google::protobuf::io::CodedOutputStream coded(&s);
+      coded.WriteVarint32(static_cast<uint32_t>(bytes.size()));
+    }
+    out_ << header << bytes;
+    out_.flush();
+  }
+
+ private:
+  std::ofstream out_;
+};
+
+// Where each submission index of the dataset sits, and what is known of each (file, layout).
+class OutputAssembler {
+ public:
+  OutputAssembler(const Dataset& dataset, int per_room, const priors::PriorSource* source,
+                  const layout::LayoutOptions& options, std::string out_dir, bool previews)
+      : dataset_(dataset), per_room_(per_room), options_(options), out_dir_(std::move(out_dir)),
+        previews_(previews && source != nullptr) {
+    static const auto* empty = store::NewMemoryStore().release();
+    source_ = source ? source : empty;
+    for (size_t f = 0; f < dataset.scenes.size(); ++f) {
+      if (!dataset.scenes[f].ok()) continue;
+      int parseable = 0;
+      for (size_t r = 0; r < dataset.scenes[f]->rooms.size(); ++r) {
+        if (!dataset.scenes[f]->rooms[r].ok()) continue;
+        positions_.push_back({f, r});
+        ++parseable;
+      }
+      expected_[f] = parseable;
+    }
+  }
+
+  size_t submissions() const { return positions_.size(); }
+
+  // Files with no room to wait for are written at once, as `hyperlayout layout` does.
+  absl::Status WriteEmptyFiles() {
+    if (out_dir_.empty()) return absl::OkStatus();
+    for (const auto& [f, n] : expected_) {
+      if (n != 0) continue;
+      for (int k = 0; k < per_room_; ++k) HL_RETURN_IF_ERROR(WriteFile(f, k));
+    }
+    return absl::OkStatus();
+  }
+
+  // Takes one room result; writes the file once all its rooms have results for that layout.
+  absl::Status Add(const v1::RoomResult& result) {
+    const int index = result.room_index();
+    if (index < 0 || index >= static_cast<int>(positions_.size())) return absl::OkStatus();
+    const auto key = std::make_pair(index, result.layout_index());
+    if (!results_.emplace(key, result).second) return absl::OkStatus();  // already have it
+    const size_t f = positions_[index].first;
+    int& count = counts_[{f, result.layout_index()}];
+    ++count;
+    if (count == expected_[f] && !out_dir_.empty()) return WriteFile(f, result.layout_index());
+    return absl::OkStatus();
+  }
+
+  size_t received() const { return results_.size(); }
+
+  // Every (room, layout) of the dataset in input order, as layout::LayoutInputs lists them.
+  std::vector<layout::RoomRecord> Records() const {
+    std::vector<layout::RoomRecord> records;
+    int index = 0;
+    for (size_t f = 0; f < dataset_.scenes.size(); ++f) {
+      const std::string& file = dataset_.files[f];
+      if (!dataset_.scenes[f].ok()) {
+        records.push_back({file, "", 0, false, std::string(dataset_.scenes[f].status().message()), 0, {}});
+        continue;
+      }
+      const formats::SkScene& scene = *dataset_.scenes[f];
+      if (scene.rooms.empty()) {
+        records.push_back({file, "", 0, false, absl::StrFormat("file '%s': rooms: empty room list", file), 0, {}});
+      }
+      for (const auto& room : scene.rooms) {
+        for (int k = 0; k < per_room_; ++k) {
+          layout::RoomRecord record;
+          record.file = file;
+          record.layout_index = k;
+          if (!room.ok()) {
+            record.error = std::string(room.status().message());
+          } else {
+            auto it = results_.find({index, k});
+            if (it != results_.end()) {
+              record = RecordOf(it->second, static_cast<int>(room->room.objects.size()));
+              record.file = file;
+            } else {
+              record.room_id = room->room.id;
+              record.objects = static_cast<int>(room->room.objects.size());
+              record.error = "no result";
+            }
+          }
+          records.push_back(std::move(record));
+        }
+        if (room.ok()) ++index;
+      }
+    }
+    return records;
+  }
+
+ private:
+  absl::Status WriteFile(size_t f, int k) {
+    const formats::SkScene& scene = *dataset_.scenes[f];
+    std::vector<scene::RoomLayout> layouts;
+    for (size_t i = 0; i < positions_.size(); ++i) {
+      if (positions_[i].first != f) continue;
+      auto it = results_.find({static_cast<int>(i), k});
+      if (it == results_.end() || it->second.has_error()) continue;
+      scene::RoomLayout layout = worker::RoomLayoutFromProto(it->second.layout());
+      layout.layout_index = k;
+      layouts.push_back(std::move(layout));
+    }
+    return layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_, options_, out_dir_, previews_);
+  }
+
+  const Dataset& dataset_;
+  const int per_room_;
+  const priors::PriorSource* source_ = nullptr;
+  const layout::LayoutOptions options_;
+  const std::string out_dir_;
+  const bool previews_;
+  std::vector<std::pair<size_t, size_t>> positions_;  // submission index -> (file, room)
+  std::map<size_t, int> expected_;                     // file -> parseable rooms
+  std::map<std::pair<size_t, int>, int> counts_;       // (file, layout) -> results
+  std::map<std::pair<int, int>, v1::RoomResult> results_;
+};
+
+void DrawBar(int64_t done, int64_t total, double seconds) {
+  const int width = 40;
+  const double share = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+  const int filled = static_cast<int>(share * width);
+  std::string bar(filled, '#');
+  bar.resize(width, ' ');
+  absl::FPrintF(stderr, "\r[%s] %d/%d rooms  %.1f rooms/s ", bar, done, total,
+                seconds > 0 ? static_cast<double>(done) / seconds : 0.0);
+}
+
+}  // namespace
+
+absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel, const Dataset& dataset,
+                                             const priors::PriorSource* previews_source,
+                                             const JobClientOptions& options) {
+  const absl::Time start = absl::Now();
+  auto stub = v1::LayoutService::NewStub(channel);
+  JobClientReport report;
+  v1::JobOptions job_options = options.job;
+
+  if (options.job_id.empty()) {
+    // Submit: options first, then every parseable room (its SK text; the server parses it).
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest request;
+    *request.mutable_options() = job_options;
+    bool ok = writer->Write(request);
+    if (job_options.dataset_path().empty()) {
+      for (v1::SubmitRoom& room : DatasetRooms(dataset)) {
+        if (!ok) break;
+        v1::SubmitJobRequest r;
+        v1::SubmitRoom* out = r.mutable_room();
+        out->set_file(room.file());
+        out->mutable_room()->set_id(room.room().id());
+        out->mutable_room()->set_sk_json(std::move(*room.mutable_room()->mutable_sk_json()));
+        ok = writer->Write(r);
+      }
+    }
+    writer->WritesDone();
+    grpc::Status status = writer->Finish();
+    if (!status.ok()) return FromGrpc(status);
+    report.job_id = response.job_id();
+  } else {
+    report.job_id = options.job_id;
+    grpc::ClientContext context;
+    v1::GetJobRequest request;
+    request.set_job_id(report.job_id);
+    v1::JobStatus status;
+    grpc::Status s = stub->GetJob(&context, request, &status);
+    if (!s.ok()) return FromGrpc(s);
+    job_options = status.options();
+  }
+  if (options.on_job_id) options.on_job_id(report.job_id);
+
+  const int per_room = std::max(1, job_options.layouts_per_room());
+  OutputAssembler outputs(dataset, per_room, previews_source,
+                          worker::LayoutOptionsFromProto(job_options.layout()), options.out_dir,
+                          options.previews);
+  HL_RETURN_IF_ERROR(outputs.WriteEmptyFiles());
+
+  // What earlier runs of this client received for the job.
+  EventsFile events_file;
+  uint64_t from = options.from_sequence;
+  if (!options.out_dir.empty()) {
+    const std::string path = EventsFile::PathFor(options.out_dir, report.job_id);
+    if (options.job_id.empty()) {
+      std::error_code ec;
+      fs::remove(path, ec);  // a new job of the same id: nothing earlier belongs to it
+    }
+    uint64_t saved = 0;
+    for (const auto& e : EventsFile::Load(path)) {
+      if (e.has_room()) HL_RETURN_IF_ERROR(outputs.Add(e.room()));
+      saved = std::max(saved, e.sequence());
+    }
+    if (from == 0) from = saved + 1;
+    HL_RETURN_IF_ERROR(events_file.Open(path));
+  }
+  if (from == 0) from = 1;
+
+  grpc::ClientContext context;
+  v1::StreamJobEventsRequest request;
+  request.set_job_id(report.job_id);
+  request.set_from_sequence(from);
+  auto reader = stub->StreamJobEvents(&context, request);
+  v1::JobEvent event;
+  const int64_t total = static_cast<int64_t>(outputs.submissions()) * per_room;
+  while (reader->Read(&event)) {
+    if (event.has_room()) {
+      ++report.received;
+      report.last_sequence = event.sequence();
+      events_file.Append(event);
+      HL_RETURN_IF_ERROR(outputs.Add(event.room()));
+      if (options.print_events) {
+        absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(), event.room().layout_index(),
+                     event.room().has_error() ? "error" : "ok");
+        std::fflush(stdout);
+      }
+      if (options.progress_bar) {
+        DrawBar(static_cast<int64_t>(outputs.received()), total, absl::ToDoubleSeconds(absl::Now() - start));
+      }
+    } else if (event.has_summary()) {
+      report.last_sequence = event.sequence();
+      report.finished = true;
+      report.summary = event.summary();
+    }
+  }
+  grpc::Status status = reader->Finish();
+  if (options.progress_bar) absl::FPrintF(stderr, "\n");
+  if (!status.ok()) return FromGrpc(status);
+  if (!report.finished) return absl::UnavailableError(absl::StrCat("job '", report.job_id, "': stream ended early"));
+  report.records = outputs.Records();
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(options.out_dir, ec);
+    std::ofstream out(fs::path(options.out_dir) / "stats.json", std::ios::binary | std::ios::trunc);
+    out << layout::StatsJson(report.records);
+    if (!out) return absl::UnavailableError(absl::StrCat("cannot write '", options.out_dir, "/stats.json'"));
+  }
+  report.seconds = absl::ToDoubleSeconds(absl::Now() - start);
+  return report;
+}
+
+std::string CrowdingTable(const std::vector<layout::CrowdingBucket>& buckets) {
+  std::string out = absl::StrFormat("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms", "ok", "discarded",
+                                    "p50 ms", "p90 ms", "p99 ms", "max ms");
+  for (const auto& b : buckets) {
+    absl::StrAppendFormat(&out, "[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n", b.crowding_lo,
+                          b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms, b.p99_ms,
+                          b.max_ms);
+  }
+  return out;
+}
+
+}  // namespace hl::coordinator

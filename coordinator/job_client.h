@@ -1,0 +1,59 @@
+// A client of the coordinator's LayoutService that submits a dataset (or re-attaches to a job),
+// receives its events and writes what `hyperlayout layout` writes for the same input: layouts/,
+// previews/ and stats.json (core/layout/batch.h pieces, so the files are the same, timing aside).
+// Used by `hyperlayout submit` and `hyperlayout run`.
+//
+// The client keeps what it received in <out>/.submit/<job>.events (length-delimited JobEvent
+// protos), so a client re-attached after a coordinator restart resumes from the next sequence
+// number and still writes files whose rooms arrived in two runs.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/status/statusor.h"
+#include "coordinator/room_intake.h"
+#include "core/layout/crowding_stats.h"
+#include "core/priors/prior_source.h"
+#include "hyperlayout/v1/cluster.pb.h"
+
+namespace hl::coordinator {
+
+struct JobClientOptions {
+  hyperlayout::v1::JobOptions job;  // for a new job (job.dataset_path: the server reads the input)
+  std::string job_id;               // non-empty: re-attach to this job instead of submitting
+  uint64_t from_sequence = 0;       // 0: after the last event saved in out_dir, else from 1
+  std::string out_dir;              // empty: write nothing
+  bool previews = true;
+  bool progress_bar = false;  // redraw a bar on stderr
+  bool print_events = false;  // one line per room result on stdout ("room <seq> <id> <k> ok|error")
+  std::function<void(const std::string& job_id)> on_job_id;  // as soon as the id is known
+};
+
+struct JobClientReport {
+  std::string job_id;
+  bool finished = false;  // the summary arrived
+  hyperlayout::v1::JobSummary summary;
+  std::vector<layout::RoomRecord> records;  // every (room, layout) of the dataset, in input order
+  int64_t received = 0;  // room results received by this run (not loaded from out_dir)
+  uint64_t last_sequence = 0;
+  double seconds = 0;
+};
+
+// Runs the job to its summary. `previews_source` labels previews (catalog categories); null
+// writes no previews. Errors: the RPCs' statuses (UNAVAILABLE when the coordinator goes away: the
+// report so far is lost, re-attach with job_id), I/O errors writing outputs.
+[[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel,
+                                                           const Dataset& dataset,
+                                                           const priors::PriorSource* previews_source,
+                                                           const JobClientOptions& options);
+
+// The table `hyperlayout layout` prints: one line per crowding bucket.
+std::string CrowdingTable(const std::vector<layout::CrowdingBucket>& buckets);
+
+}  // namespace hl::coordinator

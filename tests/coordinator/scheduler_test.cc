@@ -1,0 +1,443 @@
+// The scheduling state machine with a fake clock and fake worker links: credits, leases,
+// heartbeats, re-assignment, max_attempts, dedupe by (room, layout index), one generation task per
+// missing hyper-relation key, and recovery from the journal.
+#include "coordinator/scheduler.h"
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace hl::coordinator {
+namespace {
+
+namespace v1 = ::hyperlayout::v1;
+using ::testing::SizeIs;
+
+class FakeClock final : public Clock {
+ public:
+  absl::Time Now() const override { return now_; }
+  void Advance(absl::Duration d) { now_ += d; }
+
+ private:
+  absl::Time now_ = absl::FromUnixSeconds(1'000'000);
+};
+
+// Records what the scheduler sends to one worker.
+class FakeLink final : public WorkerLink {
+ public:
+  void Send(v1::CoordinatorMessage message) override {
+    for (const auto& t : message.tasks()) tasks.push_back(t);
+    for (const auto& c : message.cancels()) cancels.push_back(c.task_id());
+  }
+  void Close() override { closed = true; }
+
+  // Tasks received and not yet taken by the test.
+  std::vector<v1::Task> Take() {
+    std::vector<v1::Task> out;
+    out.swap(tasks);
+    return out;
+  }
+
+  std::vector<v1::Task> tasks;
+  std::vector<uint64_t> cancels;
+  bool closed = false;
+};
+
+v1::SubmitRoom MakeRoom(const std::string& id) {
+  v1::SubmitRoom room;
+  room.mutable_room()->set_id(id);
+  for (auto [x, z] : {std::pair{0.0, 0.0}, {4.0, 0.0}, {4.0, 4.0}, {0.0, 4.0}}) {
+    auto* p = room.mutable_room()->add_shape();
+    p->set_x(x);
+    p->set_z(z);
+  }
+  return room;
+}
+
+// A worker's answer to a shard task: a layout for every unit.
+v1::TaskResult LayoutAll(const v1::Task& task, double crowding = 0.25) {
+  v1::TaskResult result;
+  result.set_task_id(task.task_id());
+  for (const auto& unit : task.shard().units()) {
+    auto* out = result.add_units();
+    out->set_unit(unit.unit());
+    out->mutable_layout()->set_room_id(unit.room().id());
+    out->mutable_layout()->set_layout_index(unit.layout_index());
+    out->mutable_layout()->set_seed(unit.seed());
+    out->mutable_layout()->mutable_stats()->set_crowding(crowding);
+    out->mutable_layout()->mutable_stats()->set_total_us(500);
+  }
+  return result;
+}
+
+v1::TaskResult MissingHyper(const v1::Task& task, const std::string& dominant,
+                            const std::vector<std::string>& secondaries) {
+  v1::TaskResult result;
+  result.set_task_id(task.task_id());
+  for (const auto& unit : task.shard().units()) {
+    auto* out = result.add_units();
+    out->set_unit(unit.unit());
+    auto* key = out->add_missing_hyper();
+    key->set_dominant(dominant);
+    for (const auto& s : secondaries) key->add_secondaries(s);
+  }
+  return result;
+}
+
+class SchedulerTest : public ::testing::Test {
+ protected:
+  void SetUp() override { Make(NewNullJournal()); }
+
+  void Make(std::unique_ptr<Journal> journal) {
+    journal_ = std::move(journal);
+    options_.shard_size = 2;
+    options_.max_attempts = 3;
+    options_.lease = absl::Seconds(10);
+    options_.heartbeat_timeout = absl::Seconds(2);
+    scheduler_ = std::make_unique<Scheduler>(options_, &clock_, journal_.get(), nullptr);
+    scheduler_->set_prior_version(7);
+  }
+
+  FakeLink* Connect(WorkerId id, int credits) {
+    auto link = std::make_shared<FakeLink>();
+    links_[id] = link;
+    v1::WorkerHello hello;
+    hello.set_worker_id(absl::StrCat("w", id));
+    hello.set_slots(credits);
+    scheduler_->WorkerConnected(id, hello, credits, link);
+    return link.get();
+  }
+
+  std::string Submit(int rooms, int layouts = 1) {
+    v1::JobOptions options;
+    options.set_seed(5);
+    options.set_layouts_per_room(layouts);
+    absl::StatusOr<std::string> id = scheduler_->CreateJob(options);
+    EXPECT_TRUE(id.ok()) << id.status();
+    for (int i = 0; i < rooms; ++i) {
+      EXPECT_TRUE(scheduler_->AddRoom(*id, MakeRoom(absl::StrCat("room", i)), absl::OkStatus()).ok());
+    }
+    EXPECT_TRUE(scheduler_->SealJob(*id).ok());
+    return *id;
+  }
+
+  std::vector<v1::JobEvent> Events(const std::string& job) {
+    absl::StatusOr<std::shared_ptr<JobEventLog>> log = scheduler_->EventLog(job);
+    EXPECT_TRUE(log.ok());
+    return (*log)->Read(1, 1 << 20);
+  }
+
+  // (room id, layout index) -> how many results it got.
+  absl::flat_hash_map<std::string, int> ResultCounts(const std::string& job) {
+    absl::flat_hash_map<std::string, int> counts;
+    for (const auto& e : Events(job)) {
+      if (e.has_room()) ++counts[absl::StrCat(e.room().room_id(), "#", e.room().layout_index())];
+    }
+    return counts;
+  }
+
+  // Answers every task the link holds with layouts, returning one credit each.
+  void Complete(WorkerId id) {
+    for (const auto& task : links_[id]->Take()) {
+      scheduler_->WorkerResult(id, LayoutAll(task));
+      scheduler_->WorkerCredits(id, 1);
+    }
+  }
+
+  FakeClock clock_;
+  SchedulerOptions options_;
+  std::unique_ptr<Journal> journal_;
+  std::unique_ptr<Scheduler> scheduler_;
+  absl::flat_hash_map<WorkerId, std::shared_ptr<FakeLink>> links_;
+};
+
+TEST_F(SchedulerTest, ShardsJobIntoTasksOfShardSizeUnits) {
+  FakeLink* link = Connect(1, 10);
+  Submit(5);
+  std::vector<v1::Task> tasks = link->Take();
+  ASSERT_THAT(tasks, SizeIs(3));  // 2 + 2 + 1 rooms
+  EXPECT_EQ(tasks[0].shard().units_size(), 2);
+  EXPECT_EQ(tasks[1].shard().units_size(), 2);
+  EXPECT_EQ(tasks[2].shard().units_size(), 1);
+  EXPECT_EQ(tasks[0].shard().units(0).room().id(), "room0");
+}
+
+TEST_F(SchedulerTest, NeverSendsMoreTasksThanCredits) {
+  FakeLink* link = Connect(1, 2);
+  const std::string job = Submit(10);  // 5 tasks
+  std::vector<v1::Task> first = link->Take();
+  EXPECT_THAT(first, SizeIs(2));
+  EXPECT_EQ(scheduler_->TasksHeldBy(1), 2);
+  // A result alone grants nothing: only credits open the window again.
+  scheduler_->WorkerResult(1, LayoutAll(first[0]));
+  EXPECT_THAT(link->Take(), SizeIs(0));
+  scheduler_->WorkerCredits(1, 1);
+  EXPECT_THAT(link->Take(), SizeIs(1));
+}
+
+TEST_F(SchedulerTest, EveryRoomGetsExactlyOneResultAndTheJobFinishes) {
+  Connect(1, 3);
+  Connect(2, 3);
+  const std::string job = Submit(9, /*layouts=*/2);
+  for (int round = 0; round < 20; ++round) {
+    Complete(1);
+    Complete(2);
+  }
+  absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
+  EXPECT_EQ(counts.size(), 18u);
+  for (const auto& [unit, n] : counts) EXPECT_EQ(n, 1) << unit;
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->state(), v1::JOB_DONE);
+  EXPECT_TRUE(Events(job).back().has_summary());
+}
+
+TEST_F(SchedulerTest, SilentWorkerTasksAreReassigned) {
+  FakeLink* a = Connect(1, 2);
+  FakeLink* b = Connect(2, 0);  // no credit yet: everything goes to a
+  const std::string job = Submit(4);
+  ASSERT_THAT(a->Take(), SizeIs(2));
+  // b keeps heartbeating, a falls silent.
+  clock_.Advance(absl::Seconds(1));
+  scheduler_->WorkerHeartbeat(2, {});
+  clock_.Advance(absl::Seconds(1.5));
+  scheduler_->WorkerHeartbeat(2, {});
+  scheduler_->WorkerCredits(2, 4);
+  scheduler_->Tick();
+  EXPECT_TRUE(a->closed);
+  EXPECT_EQ(scheduler_->workers(), 1u);
+  std::vector<v1::Task> moved = b->Take();
+  ASSERT_THAT(moved, SizeIs(2));
+  EXPECT_EQ(moved[0].attempt(), 2);
+  for (const auto& t : moved) scheduler_->WorkerResult(2, LayoutAll(t));
+  EXPECT_EQ(ResultCounts(job).size(), 4u);
+  EXPECT_EQ(scheduler_->reassignments(), 2);
+}
+
+TEST_F(SchedulerTest, ExpiredLeaseIsReassignedAndTheLateResultIsDropped) {
+  FakeLink* a = Connect(1, 1);
+  const std::string job = Submit(2);  // one task
+  std::vector<v1::Task> held = a->Take();
+  ASSERT_THAT(held, SizeIs(1));
+  FakeLink* b = Connect(2, 1);
+  // a heartbeats but never finishes; the lease runs out.
+  for (int i = 0; i < 11; ++i) {
+    clock_.Advance(absl::Seconds(1));
+    scheduler_->WorkerHeartbeat(1, {});
+    scheduler_->WorkerHeartbeat(2, {});
+    scheduler_->Tick();
+  }
+  EXPECT_THAT(a->cancels, ::testing::ElementsAre(held[0].task_id()));
+  std::vector<v1::Task> again = b->Take();
+  ASSERT_THAT(again, SizeIs(1));
+  EXPECT_NE(again[0].task_id(), held[0].task_id());
+  // Both answer: the rooms still get one result each.
+  scheduler_->WorkerResult(1, LayoutAll(held[0]));
+  scheduler_->WorkerResult(2, LayoutAll(again[0]));
+  absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
+  EXPECT_EQ(counts.size(), 2u);
+  for (const auto& [unit, n] : counts) EXPECT_EQ(n, 1) << unit;
+}
+
+TEST_F(SchedulerTest, DuplicateOutcomesOfOneUnitCountOnce) {
+  FakeLink* a = Connect(1, 1);
+  const std::string job = Submit(1);
+  std::vector<v1::Task> held = a->Take();
+  ASSERT_THAT(held, SizeIs(1));
+  v1::TaskResult result = LayoutAll(held[0]);
+  *result.add_units() = result.units(0);  // the same unit twice in one result
+  scheduler_->WorkerResult(1, result);
+  scheduler_->WorkerResult(1, result);  // and the whole result again
+  EXPECT_EQ(ResultCounts(job)["room0#0"], 1);
+}
+
+TEST_F(SchedulerTest, RoomFailsAfterMaxAttempts) {
+  const std::string job = Submit(1);
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    FakeLink* link = Connect(attempt, 1);
+    std::vector<v1::Task> held = link->Take();
+    ASSERT_THAT(held, SizeIs(1)) << "attempt " << attempt;
+    EXPECT_EQ(held[0].attempt(), attempt);
+    scheduler_->WorkerDisconnected(attempt);
+  }
+  std::vector<v1::JobEvent> events = Events(job);
+  ASSERT_THAT(events, SizeIs(2));
+  ASSERT_TRUE(events[0].has_room());
+  EXPECT_EQ(events[0].room().error().code(), static_cast<int>(absl::StatusCode::kUnavailable));
+  EXPECT_THAT(events[0].room().error().message(), ::testing::HasSubstr("room 'room0'"));
+  EXPECT_THAT(events[0].room().error().message(), ::testing::HasSubstr("3 attempts"));
+  EXPECT_TRUE(events[1].has_summary());
+  // No task is left for a fourth worker.
+  FakeLink* late = Connect(9, 5);
+  EXPECT_THAT(late->Take(), SizeIs(0));
+}
+
+TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
+  FakeLink* link = Connect(1, 100);
+  const std::string job = Submit(8);  // 4 shards, all need the same key
+  std::vector<v1::Task> shards = link->Take();
+  ASSERT_THAT(shards, SizeIs(4));
+  for (const auto& t : shards) scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
+  std::vector<v1::Task> hyper = link->Take();
+  ASSERT_THAT(hyper, SizeIs(1));
+  ASSERT_TRUE(hyper[0].has_hyper());
+  EXPECT_EQ(hyper[0].hyper().key().dominant(), "bed");
+  EXPECT_EQ(hyper[0].hyper().prior_version(), 7u);
+  EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
+  // A second job needing the key while it is generated waits for the same task.
+  const std::string job2 = Submit(2);
+  for (const auto& t : link->Take()) scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
+  EXPECT_THAT(link->Take(), SizeIs(0));
+  EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
+  // Generated: every waiting room is queued again (8 + 2 rooms, shards of 2).
+  v1::TaskResult done;
+  done.set_task_id(hyper[0].task_id());
+  scheduler_->WorkerResult(1, done);
+  std::vector<v1::Task> retried = link->Take();
+  int units = 0;
+  for (const auto& t : retried) {
+    units += t.shard().units_size();
+    scheduler_->WorkerResult(1, LayoutAll(t));
+  }
+  EXPECT_EQ(units, 10);
+  EXPECT_EQ(ResultCounts(job).size(), 8u);
+  EXPECT_EQ(ResultCounts(job2).size(), 2u);
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->hyper_generated(), 1);
+  EXPECT_EQ(status->rooms_waited_for_hyper(), 8);
+  EXPECT_EQ(status->state(), v1::JOB_DONE);
+  // A later job that misses the key again (a stale cache) does not generate it twice.
+  const std::string job3 = Submit(2);
+  for (const auto& t : link->Take()) scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
+  EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
+}
+
+TEST_F(SchedulerTest, FailedGenerationFailsItsWaiters) {
+  FakeLink* link = Connect(1, 100);
+  const std::string job = Submit(2);
+  for (const auto& t : link->Take()) scheduler_->WorkerResult(1, MissingHyper(t, "desk", {"chair", "lamp"}));
+  std::vector<v1::Task> hyper = link->Take();
+  ASSERT_THAT(hyper, SizeIs(1));
+  v1::TaskResult failed;
+  failed.set_task_id(hyper[0].task_id());
+  failed.mutable_error()->set_code(static_cast<int>(absl::StatusCode::kNotFound));
+  failed.mutable_error()->set_message("hyper-relation 'desk|chair,lamp': member 'lamp' has no priors");
+  scheduler_->WorkerResult(1, failed);
+  std::vector<v1::JobEvent> events = Events(job);
+  ASSERT_THAT(events, SizeIs(3));
+  EXPECT_EQ(events[0].room().error().code(), static_cast<int>(absl::StatusCode::kNotFound));
+  EXPECT_TRUE(events[2].has_summary());
+}
+
+TEST_F(SchedulerTest, InvalidRoomGetsItsErrorAndTheOthersGoOn) {
+  FakeLink* link = Connect(1, 10);
+  v1::JobOptions options;
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(options);
+  ASSERT_TRUE(job.ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, MakeRoom("good0"), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_
+                  ->AddRoom(*job, MakeRoom("bad"),
+                            absl::InvalidArgumentError("room 'bad': shape: fewer than 3 vertices"))
+                  .ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, MakeRoom("good1"), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->SealJob(*job).ok());
+  Complete(1);
+  std::vector<v1::JobEvent> events = Events(*job);
+  ASSERT_THAT(events, SizeIs(4));
+  int errors = 0;
+  for (const auto& e : events) {
+    if (e.has_room() && e.room().has_error()) {
+      ++errors;
+      EXPECT_EQ(e.room().room_id(), "bad");
+      EXPECT_EQ(e.room().error().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
+    }
+  }
+  EXPECT_EQ(errors, 1);
+  EXPECT_EQ(link->Take().size(), 0u);
+}
+
+TEST_F(SchedulerTest, UnknownJobIsNotFound) {
+  EXPECT_TRUE(absl::IsNotFound(scheduler_->GetJob("nope").status()));
+  EXPECT_TRUE(absl::IsNotFound(scheduler_->CancelJob("nope").status()));
+  EXPECT_TRUE(absl::IsNotFound(scheduler_->EventLog("nope").status()));
+}
+
+TEST_F(SchedulerTest, CancelStopsDispatchAndTellsWorkers) {
+  FakeLink* link = Connect(1, 1);
+  const std::string job = Submit(6);
+  std::vector<v1::Task> held = link->Take();
+  ASSERT_THAT(held, SizeIs(1));
+  absl::StatusOr<v1::JobStatus> status = scheduler_->CancelJob(job);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->state(), v1::JOB_CANCELLED);
+  EXPECT_THAT(link->cancels, ::testing::ElementsAre(held[0].task_id()));
+  scheduler_->WorkerCredits(1, 5);
+  EXPECT_THAT(link->Take(), SizeIs(0));
+}
+
+TEST_F(SchedulerTest, RecoversUnfinishedJobFromTheJournal) {
+  const std::string dir = ::testing::TempDir() + "/scheduler_journal_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::remove_all(dir);
+  absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(journal.ok()) << journal.status();
+  Make(*std::move(journal));
+  FakeLink* link = Connect(1, 1);
+  const std::string job = Submit(6);  // 3 tasks
+  std::vector<v1::Task> first = link->Take();
+  ASSERT_THAT(first, SizeIs(1));
+  scheduler_->WorkerResult(1, LayoutAll(first[0]));  // 2 rooms done
+  ASSERT_EQ(ResultCounts(job).size(), 2u);
+
+  // Restart: a fresh scheduler on the same journal.
+  scheduler_.reset();
+  journal_.reset();
+  journal = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(journal.ok()) << journal.status();
+  Make(*std::move(journal));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->state(), v1::JOB_RUNNING);
+  EXPECT_EQ(status->last_sequence(), 2u);
+  EXPECT_EQ(status->progress().units_done(), 2);
+  FakeLink* fresh = Connect(2, 10);
+  std::vector<v1::Task> rest = fresh->Take();
+  int units = 0;
+  for (const auto& t : rest) {
+    units += t.shard().units_size();
+    scheduler_->WorkerResult(2, LayoutAll(t));
+  }
+  EXPECT_EQ(units, 4);
+  absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
+  EXPECT_EQ(counts.size(), 6u);
+  for (const auto& [unit, n] : counts) EXPECT_EQ(n, 1) << unit;
+  EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+}
+
+TEST_F(SchedulerTest, NoopTasksAreDispatchedAndCounted) {
+  FakeLink* link = Connect(1, 4);
+  scheduler_->AddNoopTasks(10);
+  int rounds = 0;
+  while (scheduler_->noop_completed() < 10 && rounds++ < 10) {
+    for (const auto& t : link->Take()) {
+      EXPECT_TRUE(t.has_noop());
+      v1::TaskResult r;
+      r.set_task_id(t.task_id());
+      scheduler_->WorkerResult(1, r);
+      scheduler_->WorkerCredits(1, 1);
+    }
+  }
+  EXPECT_EQ(scheduler_->noop_completed(), 10);
+  EXPECT_EQ(scheduler_->tasks_dispatched(), 10);
+}
+
+}  // namespace
+}  // namespace hl::coordinator

@@ -1,0 +1,183 @@
+// Every reader rejects bad input with InvalidArgument naming the file, room and field; one bad
+// room or entry never stops the rest.
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "absl/strings/str_replace.h"
+#include "core/formats/catalog_json.h"
+#include "core/formats/sk_format.h"
+
+namespace hl::formats {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+// Two rooms; `$BAD` is spliced into the second room's first furniture entry.
+std::string TwoRooms(const std::string& bad_entry) {
+  const std::string good = R"({"id": "good", "roomTypes": ["Bedroom"],
+      "roomShape": [[0, 0], [4, 0], [4, 3], [0, 3]],
+      "objList": [{"id": "bed", "modelId": "m1", "translate": [2, 0, 1.5], "rotate": [0, 0, 0]}]})";
+  const std::string bad = R"({"id": "bad", "roomShape": [[0, 0], [4, 0], [4, 3], [0, 3]],
+      "objList": [{"id": "door", "coarseSemantic": "Door", "bbox": {"min": [0, 0, 1], "max": [0.1, 2, 2]}},
+                  {"id": "chair", "modelId": "m2", "translate": [1, 0, 1]}, $BAD]})";
+  return "{\"rooms\": [" + good + ", " + absl::StrReplaceAll(bad, {{"$BAD", bad_entry}}) + "]}";
+}
+
+void ExpectSecondRoomError(const std::string& doc, const std::string& field, const std::string& what) {
+  absl::StatusOr<SkScene> scene = ParseSkScene(doc, "house.json");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  ASSERT_EQ(scene->rooms.size(), 2u);
+  ASSERT_TRUE(scene->rooms[0].ok()) << scene->rooms[0].status();
+  EXPECT_EQ(scene->rooms[0]->room.objects.size(), 1u);
+  ASSERT_FALSE(scene->rooms[1].ok());
+  const absl::Status& s = scene->rooms[1].status();
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(s.message()),
+              AllOf(HasSubstr("file 'house.json'"), HasSubstr("room 'bad'"), HasSubstr(field), HasSubstr(what)));
+}
+
+TEST(SkBadInputTest, TruncatedJsonNamesTheFile) {
+  const std::string doc = TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2]})");
+  absl::StatusOr<SkScene> scene = ParseSkScene(doc.substr(0, doc.size() / 2), "house.json");
+  EXPECT_EQ(scene.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(scene.status().message()), AllOf(HasSubstr("house.json"), HasSubstr("invalid JSON")));
+}
+
+TEST(SkBadInputTest, DocumentMustBeAnObjectWithRooms) {
+  EXPECT_THAT(std::string(ParseSkScene("[1, 2]", "a.json").status().message()), HasSubstr("not a JSON object"));
+  EXPECT_THAT(std::string(ParseSkScene("{\"x\": 1}", "a.json").status().message()), HasSubstr("rooms: missing"));
+}
+
+TEST(SkBadInputTest, NanIsRejectedWithItsField) {
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, NaN, 2]})"), "objList[2].translate",
+                        "not finite");
+}
+
+TEST(SkBadInputTest, InfinityInScaleIsRejected) {
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "scale": [1, Infinity, 1]})"),
+                        "objList[2].scale", "not finite");
+}
+
+TEST(SkBadInputTest, NonNumberIsRejected) {
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, "0", 2]})"), "objList[2].translate",
+                        "not a number");
+}
+
+TEST(SkBadInputTest, MissingFieldsAreNamed) {
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3"})"), "objList[2].translate", "missing");
+  ExpectSecondRoomError(TwoRooms(R"({"translate": [1, 0, 2]})"), "objList[2].modelId", "missing");
+  ExpectSecondRoomError(TwoRooms(R"({"coarseSemantic": "Window"})"), "objList[2].bbox", "missing");
+}
+
+TEST(SkBadInputTest, NegativeScaleAndInvertedBoxAreRejected) {
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "scale": [1, -1, 1]})"),
+                        "objList[2].scale", "positive");
+  ExpectSecondRoomError(
+      TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "bbox": {"min": [2, 0, 0], "max": [1, 1, 1]}})"),
+      "objList[2].bbox", "negative size");
+}
+
+TEST(SkBadInputTest, DuplicateObjectIdIsRejected) {
+  ExpectSecondRoomError(TwoRooms(R"({"id": "chair", "modelId": "m3", "translate": [1, 0, 2]})"), "objects[1].id",
+                        "duplicate");
+}
+
+TEST(SkBadInputTest, SelfCrossingPolygonIsRejected) {
+  const std::string doc = R"({"rooms": [
+      {"id": "ok", "roomShape": [[0, 0], [3, 0], [3, 3], [0, 3]]},
+      {"id": "bowtie", "roomShape": [[0, 0], [2, 2], [2, 0], [0, 2]]},
+      {"id": "short", "roomShape": [[0, 0], [2, 2]]},
+      {"id": "nan", "roomShape": [[0, 0], [2, NaN], [2, 2]]}]})";
+  absl::StatusOr<SkScene> scene = ParseSkScene(doc, "shapes.json");
+  ASSERT_TRUE(scene.ok());
+  EXPECT_TRUE(scene->rooms[0].ok());
+  EXPECT_THAT(std::string(scene->rooms[1].status().message()),
+              AllOf(HasSubstr("file 'shapes.json': room 'bowtie': roomShape"), HasSubstr("crosses itself")));
+  EXPECT_THAT(std::string(scene->rooms[2].status().message()), HasSubstr("room 'short': roomShape"));
+  EXPECT_THAT(std::string(scene->rooms[3].status().message()),
+              AllOf(HasSubstr("room 'nan': roomShape[1]"), HasSubstr("not finite")));
+}
+
+TEST(SkBadInputTest, MissingRoomShapeIsNamed) {
+  const std::string doc = R"({"rooms": [{"id": "r1"}, {"id": "r2", "roomShape": [[0,0],[1,0],[1,1]]}]})";
+  absl::StatusOr<SkScene> scene = ParseSkScene(doc, "x.json");
+  ASSERT_TRUE(scene.ok());
+  EXPECT_EQ(std::string(scene->rooms[0].status().message()), "file 'x.json': room 'r1': roomShape: missing");
+  EXPECT_TRUE(scene->rooms[1].ok());
+}
+
+TEST(SkBadInputTest, ClockwiseShapeIsMadeCounterClockwise) {
+  absl::StatusOr<scene::Room> room =
+      ParseSkRoom(R"({"id": "cw", "roomShape": [[0, 0], [0, 3], [3, 3], [3, 0]]})", "");
+  ASSERT_TRUE(room.ok()) << room.status();
+  EXPECT_GT(room->shape.SignedArea(), 0);
+}
+
+TEST(SkBadInputTest, SingleRoomParserNamesContext) {
+  absl::StatusOr<scene::Room> room = ParseSkRoom(R"({"id": "r", "roomShape": [[0, 0], [1, 0], [1, 1]],
+      "objList": [{"modelId": "m", "translate": [0, 0, null]}]})", "request 7");
+  EXPECT_THAT(std::string(room.status().message()), HasSubstr("request 7: room 'r': objList[0].translate"));
+  EXPECT_EQ(ParseSkRoom("{\"id\": ", "request 8").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(SkBadInputTest, MissingFileIsNotFound) {
+  EXPECT_EQ(ReadSkFile("/nonexistent/x.json").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(CatalogJsonTest, ReadsReferenceCatalog) {
+  absl::StatusOr<CatalogReadResult> result =
+      ReadModelCatalog(std::string(HL_SHARED_DIR) + "/data/reference/models.json");
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->catalog.size() + result->errors.size(), 12541u);
+  const scene::Model* bed = result->catalog.Find("5366");
+  ASSERT_NE(bed, nullptr);
+  EXPECT_EQ(bed->category, "Bed");
+  EXPECT_TRUE(bed->dominant);
+  EXPECT_NEAR(bed->bbox.max.x, 0.8822, 1e-12);
+}
+
+TEST(CatalogJsonTest, BadEntriesAreReportedAndSkipped) {
+  const std::string text = R"({
+      "a": {"category": "Bed", "bbox": {"min": [-1, 0, -1], "max": [1, 1, 1]}},
+      "b": {"category": "Chair", "bbox": {"min": [-1, 0, -1], "max": [1, NaN, 1]}},
+      "c": {"bbox": {"min": [-1, 0, -1], "max": [1, 1, 1]}},
+      "d": {"category": "Lamp", "bbox": {"min": [-1, 0, -1], "max": [1, 1, 1]}, "tier": "sky"},
+      "e": {"category": "rug", "bbox": {"min": [-1, 0, -1], "max": [1, 0.01, 1]}, "tier": "floor", "dominant": true},
+      "f": {"category": "Chair", "bbox": {"min": [-1, 0], "max": [1, 1, 1]}}})";
+  absl::StatusOr<CatalogReadResult> result = ParseModelCatalog(text, "models.json");
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->catalog.size(), 2u);
+  ASSERT_EQ(result->errors.size(), 4u);
+  EXPECT_THAT(std::string(result->errors[0].message()),
+              AllOf(HasSubstr("file 'models.json': model 'b'"), HasSubstr("bbox.max"), HasSubstr("not finite")));
+  EXPECT_THAT(std::string(result->errors[1].message()), HasSubstr("model 'c': category: missing"));
+  EXPECT_THAT(std::string(result->errors[2].message()), HasSubstr("model 'd': tier: unknown tier 'sky'"));
+  EXPECT_THAT(std::string(result->errors[3].message()), HasSubstr("model 'f': bbox.min"));
+  // Overrides win over category defaults.
+  const scene::Model* e = result->catalog.Find("e");
+  EXPECT_EQ(e->tier, scene::Tier::kFloor);
+  EXPECT_TRUE(e->dominant);
+  EXPECT_EQ(result->catalog.Find("a")->tier, scene::Tier::kFloor);
+  EXPECT_EQ(ParseModelCatalog("{\"a\": ", "m.json").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(CatalogJsonTest, WriteReadRoundTripIsExactAndSorted) {
+  scene::ModelCatalog catalog;
+  catalog.Add({"z9", "sofa", {{-1.1, 0, -0.45}, {1.1, 0.8, 0.45}}, scene::Tier::kFloor, true});
+  catalog.Add({"a1", "picture", {{-0.4, 0, -0.015}, {0.4, 0.6, 0.015}}, scene::Tier::kWall, false});
+  const std::string text = WriteModelCatalog(catalog);
+  EXPECT_LT(text.find("\"a1\""), text.find("\"z9\""));
+  absl::StatusOr<CatalogReadResult> back = ParseModelCatalog(text, "w.json");
+  ASSERT_TRUE(back.ok());
+  EXPECT_TRUE(back->errors.empty());
+  EXPECT_EQ(back->catalog.Find("a1")->bbox, catalog.Find("a1")->bbox);
+  EXPECT_EQ(back->catalog.Find("a1")->tier, scene::Tier::kWall);
+  EXPECT_TRUE(back->catalog.Find("z9")->dominant);
+  EXPECT_EQ(WriteModelCatalog(back->catalog), text);
+}
+
+}  // namespace
+}  // namespace hl::formats

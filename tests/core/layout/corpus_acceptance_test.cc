@@ -1,0 +1,91 @@
+// Issue 4's acceptance test on a smaller set: corpus rooms re-laid out with priors learnt from a
+// disjoint corpus (another seed), checked with the design-7 metrics.
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "core/base/random.h"
+#include "core/corpus/corpus.h"
+#include "core/eval/metrics.h"
+#include "core/layout/batch.h"
+#include "core/priors/learn.h"
+#include "store/prior_store.h"
+
+namespace hl::layout {
+namespace {
+
+constexpr int kLearnRooms = 600;
+constexpr int kTestRooms = 200;
+
+std::unique_ptr<store::PriorStore> StoreFromCorpus(const corpus::Corpus& c) {
+  const priors::LearnedPriors learned = priors::LearnPriors(c.rooms, c.catalog, priors::LearnOptions{});
+  store::WriteBatch batch;
+  batch.version = 1;
+  for (const std::string& id : c.catalog.SortedIds()) batch.models.push_back(*c.catalog.Find(id));
+  batch.pairwise = learned.pairwise;
+  batch.chains = learned.chains;
+  batch.walls = learned.wall;
+  auto s = store::NewMemoryStore();
+  EXPECT_TRUE(s->Write(batch).ok());
+  EXPECT_TRUE(s->PutMeta({1, "corpus seed 101", ""}).ok());
+  return s;
+}
+
+struct LayoutRun {
+  std::vector<eval::RoomMetrics> metrics;
+  std::vector<double> crowding;
+  int hyper_used = 0;
+};
+
+LayoutRun LayOut(const corpus::Corpus& rooms, store::PriorStore& s, HyperMode mode) {
+  LayoutRun run;
+  LayoutOptions options;
+  options.hyper = mode;
+  for (const scene::Room& room : rooms.rooms) {
+    absl::StatusOr<scene::RoomLayout> layout =
+        LayoutRoomInProcess(room, s, &s, options, priors::HyperOptions{}, base::SeedFor(7, room.id, 0));
+    EXPECT_TRUE(layout.ok()) << layout.status();
+    if (!layout.ok()) continue;
+    run.metrics.push_back(eval::EvaluateRoom(room, *layout, &rooms.catalog));
+    run.crowding.push_back(layout->stats.crowding);
+    run.hyper_used += layout->stats.hyper_used;
+  }
+  return run;
+}
+
+TEST(CorpusAcceptanceTest, ReLayoutWithPriorsFromADisjointCorpus) {
+  const corpus::Corpus learn_corpus = corpus::GenerateCorpus({kLearnRooms, 101});
+  const corpus::Corpus test_corpus = corpus::GenerateCorpus({kTestRooms, 202});
+  std::unique_ptr<store::PriorStore> s = StoreFromCorpus(learn_corpus);
+
+  const LayoutRun with_hyper = LayOut(test_corpus, *s, HyperMode::kWait);
+  ASSERT_EQ(with_hyper.metrics.size(), test_corpus.rooms.size());
+  EXPECT_GT(with_hyper.hyper_used, 0);
+  int furniture = 0, placed = 0;
+  for (size_t i = 0; i < with_hyper.metrics.size(); ++i) {
+    const eval::RoomMetrics& m = with_hyper.metrics[i];
+    EXPECT_EQ(m.oob, 0) << m.room_id;
+    EXPECT_EQ(m.col_between_groups, 0) << m.room_id;
+    EXPECT_EQ(m.doors_blocked, 0) << m.room_id;
+    if (with_hyper.crowding[i] < 0.35) {
+      furniture += m.furniture;
+      placed += m.placed;
+    }
+  }
+  ASSERT_GT(furniture, 0);
+  const double placed_share = static_cast<double>(placed) / furniture;
+  EXPECT_GE(placed_share, 0.98);
+
+  const LayoutRun off = LayOut(test_corpus, *s, HyperMode::kOff);
+  const eval::TotalMetrics hyper_total = eval::Summarize(with_hyper.metrics);
+  const eval::TotalMetrics off_total = eval::Summarize(off.metrics);
+  EXPECT_GT(off_total.sibling_collisions, 0);
+  EXPECT_LE(hyper_total.sibling_collisions * 5, off_total.sibling_collisions);
+  std::printf("placed (crowding < 0.35) %.4f; sibling collisions: hyper %d, off %d; col_scene siblings "
+              "%.3f vs %.3f\n",
+              placed_share, hyper_total.sibling_collisions, off_total.sibling_collisions,
+              hyper_total.col_scene_siblings, off_total.col_scene_siblings);
+}
+
+}  // namespace
+}  // namespace hl::layout

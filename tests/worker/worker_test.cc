@@ -1,0 +1,244 @@
+// The worker's credit logic (never more than slots + prefetch tasks held), its task runner against
+// the engine, and its reconnection when the coordinator's stream breaks.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/synchronization/mutex.h"
+#include "absl/synchronization/notification.h"
+#include "absl/time/clock.h"
+#include "core/layout/engine.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "hyperlayout/v1/worker.grpc.pb.h"
+#include "store/prior_store.h"
+#include "worker/codec.h"
+#include "worker/credit_window.h"
+#include "worker/task_runner.h"
+#include "worker/worker.h"
+
+namespace hl::worker {
+namespace {
+
+namespace v1 = ::hyperlayout::v1;
+
+TEST(CreditWindowTest, GrantsSlotsPlusPrefetchAndRefusesBeyond) {
+  CreditWindow window(2, 1);
+  EXPECT_EQ(window.Reset(), 3);
+  EXPECT_TRUE(window.Accept());
+  EXPECT_TRUE(window.Accept());
+  EXPECT_TRUE(window.Accept());
+  EXPECT_FALSE(window.Accept());
+  EXPECT_EQ(window.held(), 3);
+  EXPECT_EQ(window.Release(), 1);
+  EXPECT_TRUE(window.Accept());
+  EXPECT_FALSE(window.Accept());
+}
+
+TEST(CreditWindowTest, ReleaseWithoutTasksGrantsNothingAndResetForgetsHeldTasks) {
+  CreditWindow window(1, 0);
+  EXPECT_EQ(window.Release(), 0);
+  EXPECT_TRUE(window.Accept());
+  EXPECT_EQ(window.Reset(), 1);  // a new connection: tasks of the old one do not count
+  EXPECT_EQ(window.held(), 0);
+  EXPECT_TRUE(window.Accept());
+}
+
+// A room with one table on a 4 m x 3 m floor.
+scene::Room SmallRoom() {
+  scene::Room room;
+  room.id = "tiny";
+  room.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 3}, {0, 3}});
+  scene::Object table;
+  table.id = "tiny_0";
+  table.model_id = "table-1";
+  table.transform = {2, 0, 1.5, 0};
+  room.objects.push_back(table);
+  return room;
+}
+
+std::unique_ptr<store::PriorStore> StoreWithTable() {
+  auto store = store::NewMemoryStore();
+  store::StoreMeta meta;
+  meta.version = 1;
+  EXPECT_TRUE(store->PutMeta(meta).ok());
+  scene::Model table;
+  table.id = "table-1";
+  table.category = "table";
+  table.bbox = {{-0.6, 0, -0.4}, {0.6, 0.75, 0.4}};
+  table.dominant = true;
+  EXPECT_TRUE(store->PutModel(table).ok());
+  return store;
+}
+
+TEST(TaskRunnerTest, ShardUnitsGetTheEnginesLayout) {
+  auto store = StoreWithTable();
+  LocalPriorAccess access(store.get(), store.get());
+  v1::Task task;
+  task.set_task_id(4);
+  auto* unit = task.mutable_shard()->add_units();
+  unit->set_unit(3);
+  unit->set_layout_index(0);
+  unit->set_seed(99);
+  RoomToProto(SmallRoom(), unit->mutable_room());
+  v1::TaskResult result = RunTask(task, access, {});
+  ASSERT_EQ(result.units_size(), 1);
+  EXPECT_EQ(result.units(0).unit(), 3);
+  ASSERT_TRUE(result.units(0).has_layout()) << result.units(0).error().message();
+
+  absl::StatusOr<layout::LayoutOutcome> direct = layout::LayoutRoom(SmallRoom(), *store, {}, 99);
+  ASSERT_TRUE(direct.ok());
+  v1::RoomLayout expected;
+  RoomLayoutToProto(direct->layout, &expected);
+  // Same layout bit for bit, timing aside.
+  v1::RoomLayout got = result.units(0).layout();
+  expected.mutable_stats()->clear_grouping_us();
+  expected.mutable_stats()->clear_prior_fetch_us();
+  expected.mutable_stats()->clear_sampling_us();
+  expected.mutable_stats()->clear_arranging_us();
+  expected.mutable_stats()->clear_total_us();
+  got.mutable_stats()->clear_grouping_us();
+  got.mutable_stats()->clear_prior_fetch_us();
+  got.mutable_stats()->clear_sampling_us();
+  got.mutable_stats()->clear_arranging_us();
+  got.mutable_stats()->clear_total_us();
+  EXPECT_EQ(got.SerializeAsString(), expected.SerializeAsString());
+}
+
+TEST(TaskRunnerTest, BadRoomIsAPerUnitErrorNamingTheRoom) {
+  auto store = StoreWithTable();
+  LocalPriorAccess access(store.get(), store.get());
+  v1::Task task;
+  task.set_task_id(1);
+  auto* bad = task.mutable_shard()->add_units();
+  bad->set_unit(0);
+  bad->mutable_room()->set_id("broken");  // no shape
+  auto* good = task.mutable_shard()->add_units();
+  good->set_unit(1);
+  RoomToProto(SmallRoom(), good->mutable_room());
+  v1::TaskResult result = RunTask(task, access, {});
+  ASSERT_EQ(result.units_size(), 2);
+  EXPECT_EQ(result.units(0).error().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
+  EXPECT_THAT(result.units(0).error().message(), ::testing::HasSubstr("broken"));
+  EXPECT_TRUE(result.units(1).has_layout());
+}
+
+// A coordinator that ignores the credit protocol: it sends `flood` tasks at once and records what
+// the worker answers.
+class FloodingCoordinator final : public v1::WorkerService::Service {
+ public:
+  explicit FloodingCoordinator(int flood) : flood_(flood) {}
+
+  grpc::Status Connect(grpc::ServerContext* context,
+                       grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) override {
+    v1::WorkerMessage message;
+    if (!stream->Read(&message) || !message.has_hello()) return grpc::Status::CANCELLED;
+    {
+      absl::MutexLock lock(&mu_);
+      ++connections_;
+      initial_credits_ = message.credits();
+    }
+    v1::CoordinatorMessage down;
+    down.mutable_welcome()->set_heartbeat_interval_ms(50);
+    for (int i = 0; i < flood_; ++i) down.add_tasks()->set_task_id(next_id_++);
+    for (auto& t : *down.mutable_tasks()) t.mutable_noop();
+    stream->Write(down);
+    while (stream->Read(&message)) {
+      absl::MutexLock lock(&mu_);
+      credits_returned_ += message.credits();
+      if (message.has_result()) {
+        if (message.result().error().code() == static_cast<int>(absl::StatusCode::kResourceExhausted)) {
+          ++refused_;
+        } else {
+          ++completed_;
+        }
+      }
+      if (drop_after_first_ && completed_ + refused_ == flood_) return grpc::Status::CANCELLED;
+    }
+    return grpc::Status::OK;
+  }
+
+  void WaitForAnswers(int n) {
+    absl::MutexLock lock(&mu_);
+    auto answered = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return refused_ + completed_ >= n; };
+    mu_.AwaitWithTimeout(absl::Condition(&answered), absl::Seconds(10));
+  }
+  void WaitForConnections(int n) {
+    absl::MutexLock lock(&mu_);
+    auto connected = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return connections_ >= n; };
+    mu_.AwaitWithTimeout(absl::Condition(&connected), absl::Seconds(10));
+  }
+
+  absl::Mutex mu_;
+  int flood_;
+  uint64_t next_id_ = 1;
+  int connections_ ABSL_GUARDED_BY(mu_) = 0;
+  int initial_credits_ ABSL_GUARDED_BY(mu_) = 0;
+  int credits_returned_ ABSL_GUARDED_BY(mu_) = 0;
+  int refused_ ABSL_GUARDED_BY(mu_) = 0;
+  int completed_ ABSL_GUARDED_BY(mu_) = 0;
+  bool drop_after_first_ = false;
+};
+
+struct FakeServer {
+  explicit FakeServer(grpc::Service* service) {
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(service);
+    server = builder.BuildAndStart();
+  }
+  ~FakeServer() { server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(200)); }
+  std::unique_ptr<grpc::Server> server;
+  int port = 0;
+};
+
+WorkerOptions OptionsFor(int port, store::PriorStore* store) {
+  WorkerOptions options;
+  options.coordinator = "127.0.0.1:" + std::to_string(port);
+  options.slots = 1;
+  options.prefetch = 1;
+  options.backoff_initial = absl::Milliseconds(20);
+  options.backoff_max = absl::Milliseconds(100);
+  options.prior_access = [store](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+    return std::unique_ptr<PriorAccess>(new LocalPriorAccess(store, store));
+  };
+  return options;
+}
+
+TEST(WorkerTest, RefusesTasksBeyondItsCredits) {
+  auto store = StoreWithTable();
+  FloodingCoordinator coordinator(/*flood=*/6);
+  FakeServer server(&coordinator);
+  ASSERT_NE(server.port, 0);
+  Worker worker(OptionsFor(server.port, store.get()));
+  worker.Start();
+  coordinator.WaitForAnswers(6);
+  worker.Stop();
+  absl::MutexLock lock(&coordinator.mu_);
+  EXPECT_EQ(coordinator.initial_credits_, 2);  // 1 slot + 1 prefetch
+  // With two credits outstanding at most two tasks are held; four come straight back refused.
+  // A refusal grants no credit; each task run grants one.
+  EXPECT_GE(coordinator.refused_, 4);
+  EXPECT_EQ(coordinator.refused_ + coordinator.completed_, 6);
+  EXPECT_EQ(coordinator.credits_returned_, coordinator.completed_);
+}
+
+TEST(WorkerTest, ReconnectsWhenTheStreamBreaks) {
+  auto store = StoreWithTable();
+  FloodingCoordinator coordinator(/*flood=*/1);
+  coordinator.drop_after_first_ = true;  // ends every stream once its task is answered
+  FakeServer server(&coordinator);
+  ASSERT_NE(server.port, 0);
+  Worker worker(OptionsFor(server.port, store.get()));
+  worker.Start();
+  coordinator.WaitForConnections(3);
+  worker.Stop();
+  absl::MutexLock lock(&coordinator.mu_);
+  EXPECT_GE(coordinator.connections_, 3);
+  EXPECT_EQ(coordinator.initial_credits_, 2);  // every new stream starts with a full window
+}
+
+}  // namespace
+}  // namespace hl::worker
