@@ -53,7 +53,7 @@ set(HL_ABSL absl::status absl::statusor absl::strings absl::str_format absl::fla
 hl_add_library(hl_base core/base ${HL_ABSL})
 hl_add_library(hl_geometry core/geometry hl_base)
 hl_add_library(hl_scene core/scene hl_geometry)
-hl_add_library(hl_formats core/formats hl_scene)
+hl_add_library(hl_formats core/formats hl_scene hl_priors)  # hl_priors: prior value types for the reference-prior import
 # RapidJSON is header-only in /usr/include (its Debian config defines no target).
 hl_add_library(hl_priors core/priors hl_scene TBB::tbb)
 hl_add_library(hl_layout core/layout hl_priors hl_formats hl_render)

@@ -36,8 +36,8 @@ std::vector<RelativePose> SeatSamples(size_t k, uint64_t seed) {
   out.reserve(k);
   for (size_t i = 0; i < k; ++i) {
     if (i % 20 == 19) {
-      out.push_back({rng.Uniform(-3, 3), 0, rng.Uniform(-3, 3),
-                     rng.Uniform(-geometry::kPi, geometry::kPi)});
+      out.push_back(
+          {rng.Uniform(-3, 3), 0, rng.Uniform(-3, 3), rng.Uniform(-geometry::kPi, geometry::kPi)});
       continue;
     }
     const RelativePose& s = seats[rng.Below(6)];

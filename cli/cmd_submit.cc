@@ -101,9 +101,10 @@ int RunSubmit(const SubmitFlags& flags) {
   }
   absl::PrintF(
       "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d hyper-relations "
-      "generated, %.3f s -> %s\n",
+      "generated (%d rooms waited for them), %d reassignments, %.3f s -> %s\n",
       report->job_id, report->records.size(), report->records.size() - ok, objects, discarded, report->received,
-      report->summary.hyper_generated(), report->seconds, flags.out);
+      report->summary.hyper_generated(), report->summary.rooms_waited_for_hyper(),
+      report->summary.progress().reassignments(), report->seconds, flags.out);
   absl::PrintF("%s", coordinator::CrowdingTable(layout::BucketByCrowding(report->records)));
   return ok == static_cast<int>(report->records.size()) ? 0 : 2;
 }

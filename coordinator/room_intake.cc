@@ -23,6 +23,9 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, size_t max_room_bytes) {
     std::string context = submit->file().empty() ? "" : absl::StrCat("file '", submit->file(), "'");
     absl::StatusOr<scene::Room> parsed = formats::ParseSkRoom(room->sk_json(), context);
     if (!parsed.ok()) return parsed.status();
+    // The id the client read (formats::ParseSkScene names id-less rooms after their file) wins, so
+    // seeds and output files match `hyperlayout layout`'s.
+    if (!room->id().empty()) parsed->id = room->id();
     worker::RoomToProto(*parsed, room);
     return absl::OkStatus();
   }

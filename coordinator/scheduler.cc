@@ -666,7 +666,8 @@ void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout, con
   absl::Status status = error;
   if (status.ok() && layout) {
     *result->mutable_layout() = *layout;
-    if (render_sk_ && !room.room().sk_json().empty()) {
+    const bool want_sk = job.ephemeral || job.options.include_sk_json();
+    if (want_sk && render_sk_ && !room.room().sk_json().empty()) {
       absl::StatusOr<std::string> sk = render_sk_(room, *layout);
       if (sk.ok()) {
         result->set_sk_json(*std::move(sk));

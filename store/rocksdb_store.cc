@@ -194,6 +194,9 @@ class RocksDbStore final : public PriorStore {
     HL_RETURN_IF_ERROR(FromRocks(
         batch.Put(handles_[kMeta], kCurrentVersionKey, internal::VersionPrefix(meta.version)), path_));
     HL_RETURN_IF_ERROR(FromRocks(db_->Write(SyncedWrite(), &batch), path_));
+    // A published version is read far more than written: move it from the memtables and WAL into
+    // table files, so later opens (read-only ones included) need not replay the log.
+    HL_RETURN_IF_ERROR(FromRocks(db_->Flush(rocksdb::FlushOptions(), handles_), path_));
     version_.store(meta.version, std::memory_order_release);
     return absl::OkStatus();
   }

@@ -265,9 +265,9 @@ class Arranger {
 
 }  // namespace
 
-ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<const GroupShape> groups,
+ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<GroupShape> groups,
                             absl::Span<const WallObjectShape> wall_objects, const LayoutOptions& options,
-                            base::Rng& rng) {
+                            base::Rng& rng, const Resampler& resample) {
   ArrangeResult result;
   result.groups.resize(groups.size());
   result.wall_objects.resize(wall_objects.size());
@@ -279,9 +279,13 @@ ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<const GroupShape
     return groups[a].footprint.Area() > groups[b].footprint.Area();
   });
   for (int i : order) {
-    if (auto placed = arranger.PlaceGroup(groups[i], result.poses_tried)) {
-      arranger.AddPlaced(*placed, groups[i]);
-      result.groups[i] = *placed;
+    for (int attempt = 0;; ++attempt) {
+      if (auto placed = arranger.PlaceGroup(groups[i], result.poses_tried)) {
+        arranger.AddPlaced(*placed, groups[i]);
+        result.groups[i] = *placed;
+        break;
+      }
+      if (attempt >= options.max_resamples || !resample || !resample(i, groups[i])) break;
     }
   }
   for (size_t i = 0; i < wall_objects.size(); ++i) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -49,10 +50,15 @@ struct ArrangeResult {
   int64_t poses_tried = 0;
 };
 
+// Called when group `group` found no pose: may replace `shape` by another in-group sample and return
+// true to have it tried again (at most LayoutOptions::max_resamples times per group).
+using Resampler = std::function<bool(int group, GroupShape& shape)>;
+
 // Places `groups` (largest footprint first) and then `wall_objects` in `room`. Never fails: a group
-// or wall object with no accepted pose is nullopt. Deterministic for a given rng state.
-ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<const GroupShape> groups,
+// or wall object with no accepted pose is nullopt. Deterministic for a given rng state (and a
+// deterministic `resample`). `groups` may be changed by `resample`.
+ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<GroupShape> groups,
                             absl::Span<const WallObjectShape> wall_objects, const LayoutOptions& options,
-                            base::Rng& rng);
+                            base::Rng& rng, const Resampler& resample = nullptr);
 
 }  // namespace hl::layout

@@ -109,9 +109,11 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
                             priors.GetPairwise(am, bm));
         if (pairwise == nullptr || pairwise->poses.empty()) continue;
         HL_ASSIGN_OR_RETURN(std::shared_ptr<const priors::PatternChains> chains, priors.GetChains(am, bm));
-        edge_priors.push_back({am, bm, std::move(pairwise), std::move(chains)});
+        const bool coherent = PriorCoherence(*pairwise) >= options.min_coherence;
+        edge_priors.push_back({am, bm, std::move(pairwise), std::move(chains), coherent});
         e = static_cast<int>(edge_priors.size()) - 1;
       }
+      if (!edge_priors[e].coherent) continue;
       const auto& chains = edge_priors[e].chains;
       const uint32_t capacity = chains != nullptr ? std::max<uint32_t>(1, chains->Capacity()) : 1;
       edges.push_back({static_cast<int>(a), static_cast<int>(b), capacity});
@@ -158,19 +160,16 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
             [](const priors::HyperKey& a, const priors::HyperKey& b) { return a.Encode() < b.Encode(); });
 
   // Group shapes and the crowding degree.
-  std::vector<GroupShape> shapes(floor_groups.size());
-  std::vector<std::shared_ptr<const priors::WallPriors>> wall_priors(floor_groups.size());
-  double footprint_sum = 0;
-  for (size_t k = 0; k < floor_groups.size(); ++k) {
-    const CoherentGroup& group = grouping.groups[floor_groups[k]];
-    GroupShape& s = shapes[k];
-    bool have_extent = false;
+  auto shape_of = [&](const CoherentGroup& group, GroupShape& s) {
+    const priors::WallPriors* wall = s.wall;
+    s = GroupShape{};
+    s.wall = wall;
     int collide_tier = 99;  // the lowest non-rug tier among members: floor, else surface
     for (int m : group.members) {
       const scene::Tier t = resolved[m].tier;
       if (t != scene::Tier::kRug) collide_tier = std::min(collide_tier, static_cast<int>(t));
     }
-    bool have_footprint = false;
+    bool have_extent = false, have_footprint = false;
     for (int m : group.members) {
       const scene::Object& o = room.objects[m];
       const geometry::Aabb2 b = scene::Footprint(resolved[m].bbox, o.scale, local[m]).Bounds();
@@ -188,9 +187,16 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       }
     }
     s.floor_layer = collide_tier != 99;
+  };
+  std::vector<GroupShape> shapes(floor_groups.size());
+  std::vector<std::shared_ptr<const priors::WallPriors>> wall_priors(floor_groups.size());
+  double footprint_sum = 0;
+  for (size_t k = 0; k < floor_groups.size(); ++k) {
+    const CoherentGroup& group = grouping.groups[floor_groups[k]];
     HL_ASSIGN_OR_RETURN(wall_priors[k], priors.GetWall(room.objects[group.root].model_id));
-    s.wall = wall_priors[k].get();
-    footprint_sum += s.footprint.Area();
+    shapes[k].wall = wall_priors[k].get();
+    shape_of(group, shapes[k]);
+    footprint_sum += shapes[k].footprint.Area();
   }
   stats.crowding = footprint_sum / room.shape.Area();
 
@@ -216,7 +222,23 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     s.bottom = y + bottom_offset;
     s.top = s.bottom + height;
   }
-  const ArrangeResult arranged = ArrangeGroups(room, shapes, hung, options, arrange_rng);
+  // A group that does not fit gets another in-group sample (its own stream, so the other groups'
+  // draws do not change).
+  base::Rng resample_rng = root_rng.Fork(4);
+  absl::Status resample_status;
+  std::vector<priors::HyperKey> no_keys;
+  const Resampler resample = [&](int k, GroupShape& shape) {
+    const CoherentGroup& group = grouping.groups[floor_groups[k]];
+    if (group.members.size() < 2 || !resample_status.ok()) return false;
+    SampleCounters ignored;
+    resample_status = SampleGroup(group, grouping, sample_nodes, edge_priors, priors, options.hyper,
+                                  resample_rng, local, no_keys, ignored);
+    if (!resample_status.ok()) return false;
+    shape_of(group, shape);
+    return true;
+  };
+  const ArrangeResult arranged = ArrangeGroups(room, absl::MakeSpan(shapes), hung, options, arrange_rng, resample);
+  HL_RETURN_IF_ERROR(resample_status);
   stats.arranging_us = MicrosSince(phase);
   stats.poses_tried = arranged.poses_tried;
 

@@ -24,6 +24,13 @@ struct LayoutOptions {
   int max_density_level = 5;        // random wall poses at 2^n per metre, n = 0..this
   double wall_gap_m = 0.0;          // extra gap between a group's back and its wall. [m]
   double group_gap_m = 0.02;        // clearance between groups. [m]
+  // A group that finds no pose is re-sampled in-group (another hyper-prior, chain or pairwise
+  // draw, so another footprint) and tried again up to this many times before it is discarded.
+  int max_resamples = 4;
+  // Objects group only along relations at least this coherent (PriorCoherence, 0..1): priors
+  // learnt from co-occurrence also relate objects that merely share rooms, and grouping those
+  // would glue a wardrobe to the bed. 0 groups along every prior.
+  double min_coherence = 0.5;
 };
 
 struct LayoutOutcome {

@@ -1,6 +1,7 @@
 #include "core/layout/grouping.h"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 
 #include "absl/strings/ascii.h"
@@ -17,6 +18,26 @@ bool RanksAbove(absl::Span<const GroupingNode> nodes, const std::vector<int>& de
 }
 
 }  // namespace
+
+double PriorCoherence(const priors::PairwisePriors& priors) {
+  const size_t k = std::min<size_t>(priors.poses.size(), 256);
+  if (k == 0) return 0;
+  std::vector<std::tuple<int64_t, int64_t, int64_t>> cells(k);
+  for (size_t i = 0; i < k; ++i) {
+    const priors::RelativePose& p = priors.poses[i];
+    cells[i] = {static_cast<int64_t>(std::floor(p.x / 0.25)), static_cast<int64_t>(std::floor(p.z / 0.25)),
+                static_cast<int64_t>(std::lround(p.theta / (geometry::kPi / 4))) % 8};
+  }
+  std::sort(cells.begin(), cells.end());
+  size_t dense = 0;
+  for (size_t i = 0; i < k;) {
+    size_t j = i;
+    while (j < k && cells[j] == cells[i]) ++j;
+    if (j - i >= 3) dense += j - i;
+    i = j;
+  }
+  return static_cast<double>(dense) / static_cast<double>(k);
+}
 
 Grouping BuildCoherentGroups(absl::Span<const GroupingNode> nodes, absl::Span<const GroupingEdge> edges,
                              base::Rng& rng) {

@@ -7,6 +7,7 @@
 
 #include "absl/types/span.h"
 #include "core/base/random.h"
+#include "core/priors/prior_types.h"
 
 namespace hl::layout {
 
@@ -41,6 +42,12 @@ struct Grouping {
   std::vector<CoherentGroup> groups;       // ordered by root index
   std::vector<int> group_of;               // per object
 };
+
+// How consistently P_ab places b: the share of its poses that fall in a cell (0.25 m x 0.25 m x
+// pi/4) holding at least 3 of them. Relations a designer repeats (nightstands by the bed, chairs at
+// the table, a TV stand across the coffee table) are near 1; two objects that merely share rooms
+// (a wardrobe and a bed) are near 0. At most the first 256 poses are used. O(K log K).
+double PriorCoherence(const priors::PairwisePriors& priors);
 
 // Assigns each secondary exactly one dominant, chosen with `rng` among the candidates with spare
 // capacity, so that the result is a forest. Between two dominant-capable objects an edge is used only

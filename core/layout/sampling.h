@@ -21,6 +21,7 @@ struct EdgePriors {
   std::string child_model;
   std::shared_ptr<const priors::PairwisePriors> pairwise;  // non-null, non-empty poses
   std::shared_ptr<const priors::PatternChains> chains;     // may be null
+  bool coherent = true;  // PriorCoherence >= LayoutOptions::min_coherence: used for grouping
 };
 
 // What the sampler needs per object.

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "core/priors/internal/dpc_internal.h"
 #include "tbb/blocked_range.h"
+#include "tbb/enumerable_thread_specific.h"
 #include "tbb/parallel_for.h"
 
 namespace hl::priors {
@@ -47,57 +49,98 @@ using internal::Point4;
 // Index of unordered pair (i, j), i < j, in row-major upper-triangle order.
 size_t PairIndex(size_t i, size_t j, size_t k) { return i * (2 * k - i - 1) / 2 + (j - i - 1); }
 
-// Exact path: all K (K-1) / 2 distances.
+// Calls fn(i, j, d) for every pair i < j, rows spread over TBB tasks.
+template <typename Fn>
+void ForEachPair(const std::vector<Point4>& points, double w, Fn&& fn) {
+  const size_t k = points.size();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, k - 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      for (size_t j = i + 1; j < k; ++j) fn(i, j, Distance4(points[i], points[j], w));
+    }
+  });
+}
+
+// The position-th smallest (1-based) of all pair distances, exactly. Selection runs on the
+// distances rounded to float (half the memory of doubles; rounding is monotonic), then a second
+// pass picks the exact double among those that round to the selected float.
+double ExactPairQuantile(const std::vector<Point4>& points, double w, size_t position) {
+  const size_t k = points.size();
+  const size_t m = k * (k - 1) / 2;
+  std::vector<float> rounded(m);
+  ForEachPair(points, w, [&](size_t i, size_t j, double d) {
+    rounded[PairIndex(i, j, k)] = static_cast<float>(d);
+  });
+  std::nth_element(rounded.begin(), rounded.begin() + (position - 1), rounded.end());
+  const float selected = rounded[position - 1];
+  rounded = {};
+  tbb::enumerable_thread_specific<std::pair<size_t, std::vector<double>>> local;
+  ForEachPair(points, w, [&](size_t, size_t, double d) {
+    const float f = static_cast<float>(d);
+    if (f < selected) {
+      ++local.local().first;
+    } else if (f == selected) {
+      local.local().second.push_back(d);
+    }
+  });
+  size_t below = 0;
+  std::vector<double> ties;
+  for (auto& [count, values] : local) {
+    below += count;
+    ties.insert(ties.end(), values.begin(), values.end());
+  }
+  std::sort(ties.begin(), ties.end());
+  return ties[position - 1 - below];
+}
+
+// Exact path over all K (K-1) / 2 pairs. rho and delta are accumulated per thread over the upper
+// triangle and combined with + and min, which do not depend on the order, so the result is the
+// same for any thread count.
 void RunDpcExact(const std::vector<Point4>& points, const DpcOptions& options, DpcResult* result) {
   const size_t k = points.size();
   const double w = options.w_theta;
   const size_t m = k * (k - 1) / 2;
-  std::vector<double> distances(m);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k - 1), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      double* row = distances.data() + PairIndex(i, i + 1, k);
-      for (size_t j = i + 1; j < k; ++j) row[j - i - 1] = Distance4(points[i], points[j], w);
-    }
-  });
   const double wanted = std::ceil(options.dc_quantile * static_cast<double>(m));
   const size_t position = std::clamp<size_t>(wanted < 1 ? 1 : static_cast<size_t>(wanted), 1, m);
-  std::nth_element(distances.begin(), distances.begin() + (position - 1), distances.end());
-  double d_c = distances[position - 1];
+  double d_c = ExactPairQuantile(points, w, position);
   if (d_c == 0) {
-    double smallest = std::numeric_limits<double>::infinity();
-    for (double d : distances) {
-      if (d > 0) smallest = std::min(smallest, d);
-    }
-    d_c = std::isfinite(smallest) ? smallest : 0;
+    tbb::enumerable_thread_specific<double> smallest(std::numeric_limits<double>::infinity());
+    ForEachPair(points, w, [&](size_t, size_t, double d) {
+      if (d > 0) smallest.local() = std::min(smallest.local(), d);
+    });
+    const double s = smallest.combine([](double a, double b) { return std::min(a, b); });
+    d_c = std::isfinite(s) ? s : 0;
   }
-  distances = {};
   result->d_c = d_c;
 
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      uint32_t count = 0;
-      for (size_t j = 0; j < k; ++j) {
-        if (j != i && Distance4(points[i], points[j], w) <= d_c) ++count;
-      }
-      result->rho[i] = count;
+  tbb::enumerable_thread_specific<std::vector<uint32_t>> local_rho(
+      [k] { return std::vector<uint32_t>(k, 0); });
+  ForEachPair(points, w, [&](size_t i, size_t j, double d) {
+    if (d <= d_c) {
+      std::vector<uint32_t>& rho = local_rho.local();
+      ++rho[i];
+      ++rho[j];
     }
   });
+  for (const std::vector<uint32_t>& part : local_rho) {
+    for (size_t i = 0; i < k; ++i) result->rho[i] += part[i];
+  }
 
   std::vector<uint32_t> rank, order;
   internal::RankByDensity(result->rho, &rank, &order);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      if (rank[i] == 0) {
-        result->delta[i] = internal::FarthestDistance(points, static_cast<uint32_t>(i), w);
-        continue;
-      }
-      double best = std::numeric_limits<double>::infinity();
-      for (size_t j = 0; j < k; ++j) {
-        if (rank[j] < rank[i]) best = std::min(best, Distance4(points[i], points[j], w));
-      }
-      result->delta[i] = best;
-    }
+  const double inf = std::numeric_limits<double>::infinity();
+  tbb::enumerable_thread_specific<std::vector<double>> local_delta(
+      [k, inf] { return std::vector<double>(k, inf); });
+  ForEachPair(points, w, [&](size_t i, size_t j, double d) {
+    // Ranks are distinct: exactly one of the two outranks the other.
+    const size_t lower = rank[j] < rank[i] ? i : j;
+    std::vector<double>& delta = local_delta.local();
+    delta[lower] = std::min(delta[lower], d);
   });
+  std::fill(result->delta.begin(), result->delta.end(), inf);
+  for (const std::vector<double>& part : local_delta) {
+    for (size_t i = 0; i < k; ++i) result->delta[i] = std::min(result->delta[i], part[i]);
+  }
+  result->delta[order[0]] = internal::FarthestDistance(points, order[0], w);
 }
 
 }  // namespace
@@ -125,13 +168,13 @@ DpcResult RunDpc(absl::Span<const RelativePose> samples, const DpcOptions& optio
     internal::RunDpcGrid(points, options, &result);
   }
 
-  result.rho_min = options.rho_min >= 0 ? options.rho_min
-                                        : std::max(2.0, 0.02 * static_cast<double>(k));
+  result.rho_min =
+      options.rho_min >= 0 ? options.rho_min : std::max(2.0, 0.02 * static_cast<double>(k));
   result.delta_min = options.delta_min >= 0 ? options.delta_min : 2 * result.d_c;
   result.removed = 0;
   for (size_t i = 0; i < k; ++i) {
-    const bool noise = static_cast<double>(result.rho[i]) < result.rho_min &&
-                       result.delta[i] > result.delta_min;
+    const bool noise =
+        static_cast<double>(result.rho[i]) < result.rho_min && result.delta[i] > result.delta_min;
     result.noise[i] = noise ? 1 : 0;
     result.removed += noise ? 1 : 0;
   }

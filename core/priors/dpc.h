@@ -1,7 +1,7 @@
 // Density peak clustering (Rodriguez & Laio, Science 2014) used as the paper's noise filter for
-// pairwise priors (paper section 4.1, design 3.2). A relative pose is noise when it lies in a sparse
-// region (low rho) far from any denser sample (high delta); every other sample, cluster centre or
-// ordinary point, stays a prior.
+// pairwise priors (paper section 4.1, design 3.2). A relative pose is noise when it lies in a
+// sparse region (low rho) far from any denser sample (high delta); every other sample, cluster
+// centre or ordinary point, stays a prior.
 //
 // Pure functions over value types; safe to call from many threads at once (each call may use TBB
 // internally and its result does not depend on the number of threads).

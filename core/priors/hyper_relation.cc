@@ -30,21 +30,21 @@ absl::Status ValidateKey(const HyperKey& key, const HyperOptions& options) {
         absl::StrFormat("hyper-relation '%s': secondaries: not sorted", key.Encode()));
   }
   if (options.hyper_attempts < 1) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "hyper-relation '%s': hyper_attempts: %d < 1", key.Encode(), options.hyper_attempts));
+    return absl::InvalidArgumentError(absl::StrFormat("hyper-relation '%s': hyper_attempts: %d < 1",
+                                                      key.Encode(), options.hyper_attempts));
   }
   return absl::OkStatus();
 }
 
 absl::Status MissingPairwise(const HyperKey& key, absl::string_view member) {
-  return absl::NotFoundError(
-      absl::StrFormat("hyper-relation '%s': no pairwise priors for secondary '%s' with dominant '%s'",
-                      key.Encode(), member, key.dominant));
+  return absl::NotFoundError(absl::StrFormat(
+      "hyper-relation '%s': no pairwise priors for secondary '%s' with dominant '%s'", key.Encode(),
+      member, key.dominant));
 }
 
 absl::Status MissingModel(const HyperKey& key, absl::string_view member) {
-  return absl::NotFoundError(absl::StrFormat("hyper-relation '%s': unknown model '%s'",
-                                             key.Encode(), member));
+  return absl::NotFoundError(
+      absl::StrFormat("hyper-relation '%s': unknown model '%s'", key.Encode(), member));
 }
 
 // `distinct[d]` holds the priors of the d-th distinct model of the (sorted) key.
@@ -151,8 +151,7 @@ absl::StatusOr<HyperRelation> GenerateHyperRelation(const HyperKey& key,
   return Generate(key, distinct, prior_version, options, seed);
 }
 
-absl::StatusOr<HyperRelation> GenerateHyperRelation(const HyperKey& key,
-                                                    const PriorSource& source,
+absl::StatusOr<HyperRelation> GenerateHyperRelation(const HyperKey& key, const PriorSource& source,
                                                     const HyperOptions& options, uint64_t seed) {
   HL_RETURN_IF_ERROR(ValidateKey(key, options));
   // Keeps the fetched values alive while Generate reads them.

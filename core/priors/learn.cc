@@ -27,7 +27,8 @@ double Lap(absl::Time& start) {
 }
 
 uint64_t PairSeed(uint64_t seed, const PairwisePriors& pair) {
-  return base::HashCombine(seed, base::HashString(absl::StrCat(pair.dominant, "|", pair.secondary)));
+  return base::HashCombine(seed,
+                           base::HashString(absl::StrCat(pair.dominant, "|", pair.secondary)));
 }
 
 }  // namespace
@@ -109,9 +110,9 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
                         const PairwisePriors& pair = out.pairwise[i];
                         // Present: extraction only pairs objects with catalog models.
                         const scene::Model* secondary = catalog.Find(pair.secondary);
-                        out.chains[i] = BuildPatternChains(
-                            pair, *secondary, chain_options,
-                            base::HashCombine(PairSeed(options.seed, pair), 1));
+                        out.chains[i] =
+                            BuildPatternChains(pair, *secondary, chain_options,
+                                               base::HashCombine(PairSeed(options.seed, pair), 1));
                       }
                     });
   for (const PatternChains& c : out.chains) report.chains += c.chains.size();

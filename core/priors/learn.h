@@ -28,8 +28,8 @@ struct LearnOptions {
 };
 
 struct LearnReport {
-  size_t rooms = 0;          // rooms given
-  size_t rooms_invalid = 0;  // rejected by scene::ValidateRoom and skipped
+  size_t rooms = 0;                      // rooms given
+  size_t rooms_invalid = 0;              // rejected by scene::ValidateRoom and skipped
   std::vector<std::string> room_errors;  // the first 16 validation messages
   size_t objects = 0;                    // objects of the valid rooms
   size_t objects_unknown_model = 0;      // skipped: model not in the catalog

@@ -24,6 +24,7 @@ std::vector<uint64_t> LayOutAll(const std::vector<scene::Room>& rooms, const Fak
     tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
       LayoutOptions options;
       options.hyper = HyperMode::kFallback;
+      options.min_coherence = 0;  // hand-made priors: one pose per spot
       auto out = LayoutRoom(rooms[i], priors, options, base::SeedFor(job_seed, rooms[i].id, 0));
       hashes[i] = out.ok() ? testing::HashLayout(out->layout) : 0;
     });

@@ -27,6 +27,7 @@ bool SamePose(const scene::Transform& a, const scene::Transform& b) {
 class EngineTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    options_.min_coherence = 0;  // the hand-made priors hold one pose per spot
     priors_.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true));
     priors_.AddModel(MakeModel("chair", "chair", 0.5, 0.9, 0.5));
     priors_.AddModel(MakeModel("lamp", "lamp", 0.2, 0.4, 0.2, scene::Tier::kSurface));
@@ -208,6 +209,20 @@ TEST_F(EngineTest, TwoCopiesOfASelfRelatedModelAreTwoGroups) {
   EXPECT_EQ(out->layout.stats.groups, 2);
   EXPECT_NE(out->layout.objects[0].group_id, out->layout.objects[1].group_id);
   EXPECT_TRUE(out->layout.objects[0].placed && out->layout.objects[1].placed);
+}
+
+TEST_F(EngineTest, IncoherentPriorsDoNotGroup) {
+  // Desk -> chair with poses scattered over the room: no coherent relation, two groups.
+  std::vector<scene::Transform> scattered;
+  for (int i = 0; i < 20; ++i) scattered.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
+  priors_.AddPairwise("desk", "chair", scattered);
+  options_.min_coherence = 0.5;
+  scene::Room room = RectRoom("r", 5, 5);
+  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->layout.stats.groups, 2);
+  EXPECT_TRUE(out->layout.objects[1].parent_id.empty());
 }
 
 TEST_F(EngineTest, CrowdingIsFootprintOverFloorArea) {

@@ -100,5 +100,18 @@ TEST(CoherentGroupingTest, NonGroupableObjectsStayAlone) {
   EXPECT_EQ(g.groups.size(), 2u);
 }
 
+TEST(PriorCoherenceTest, RepeatedSpotsAreCoherentScatteredPosesAreNot) {
+  priors::PairwisePriors nightstands;
+  for (int i = 0; i < 10; ++i) {
+    const double noise = 0.01 * (i % 3);
+    nightstands.poses.push_back({(i % 2 ? 1.1 : -1.1) + noise, 0, -0.75 - noise, 0});
+  }
+  EXPECT_DOUBLE_EQ(PriorCoherence(nightstands), 1.0);
+  priors::PairwisePriors scattered;
+  for (int i = 0; i < 20; ++i) scattered.poses.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
+  EXPECT_LT(PriorCoherence(scattered), 0.2);
+  EXPECT_EQ(PriorCoherence(priors::PairwisePriors{}), 0.0);
+}
+
 }  // namespace
 }  // namespace hl::layout

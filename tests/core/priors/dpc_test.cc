@@ -39,8 +39,8 @@ std::vector<RelativePose> OnXAxis(const std::vector<double>& xs) {
 //   11: to 10 = 10 - 6.5 = 3.5;  12: to 11 = 4.
 // rho_min = max(2, 0.02 * 13) = 2, delta_min = 2 d_c = 0.5: noise = {11, 12} only (5 and 9 are
 // far from denser samples but dense themselves: cluster centres stay).
-const std::vector<double> kHandXs = {0,   0.125, 0.375, 0.625, 3,   3.25, 3.5,
-                                     3.75, 6,     6.25,  6.5,   10,  14};
+const std::vector<double> kHandXs = {0,    0.125, 0.375, 0.625, 3,  3.25, 3.5,
+                                     3.75, 6,     6.25,  6.5,   10, 14};
 
 TEST(DpcTest, PinsHandComputedRhoDeltaAndCutoff) {
   const DpcResult r = RunDpc(OnXAxis(kHandXs), DpcOptions{});

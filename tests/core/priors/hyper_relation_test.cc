@@ -32,8 +32,11 @@ class HyperRelationTest : public ::testing::Test {
     catalog_.Add(MakeModel("laptop", Tier::kSurface, false, 0.35, 0.03, 0.25));
     catalog_.Add(MakeModel("lamp", Tier::kSurface, false, 0.2, 0.4, 0.2));
     catalog_.Add(MakeModel("sofa", Tier::kFloor, false, 2.0, 0.8, 0.9));
-    Add("chair", {{-0.3, 0, 0.6, kPi}, {0, 0, 0.6, kPi}, {0.3, 0, 0.6, kPi},
-                  {-0.3, 0, 0.3, kPi}, {0.3, 0, 0.3, kPi}});
+    Add("chair", {{-0.3, 0, 0.6, kPi},
+                  {0, 0, 0.6, kPi},
+                  {0.3, 0, 0.6, kPi},
+                  {-0.3, 0, 0.3, kPi},
+                  {0.3, 0, 0.3, kPi}});
     Add("rug", {{0, 0, 0.3, 0}, {0.1, 0, 0.35, 0}});
     Add("laptop", {{-0.3, 0.75, 0.2, 0}, {0, 0.75, 0.2, 0}, {0.3, 0.75, 0.2, 0}});
     Add("lamp", {{-0.55, 0.75, 0, 0}, {0.55, 0.75, 0, 0}, {0.3, 0.75, 0.2, 0}});
@@ -57,8 +60,7 @@ class HyperRelationTest : public ::testing::Test {
   }
 
   geometry::Obb FootprintOf(const std::string& member, uint32_t index) const {
-    return scene::Footprint(catalog_.Find(member)->bbox, {1, 1, 1},
-                            Pairwise(member).poses[index]);
+    return scene::Footprint(catalog_.Find(member)->bbox, {1, 1, 1}, Pairwise(member).poses[index]);
   }
 
   absl::StatusOr<HyperRelation> Generate(const HyperKey& key, uint64_t seed) const {
@@ -70,8 +72,7 @@ class HyperRelationTest : public ::testing::Test {
   std::vector<PairwisePriors> pairwise_;
 };
 
-const HyperKey kDeskKey =
-    HyperKey::Make("desk", {"rug", "laptop", "chair", "lamp", "chair"});
+const HyperKey kDeskKey = HyperKey::Make("desk", {"rug", "laptop", "chair", "lamp", "chair"});
 
 TEST_F(HyperRelationTest, NoSameTierOverlapsWhileTiersMayOverlap) {
   ASSERT_THAT(kDeskKey.secondaries,
@@ -94,8 +95,8 @@ TEST_F(HyperRelationTest, NoSameTierOverlapsWhileTiersMayOverlap) {
       for (size_t b = a + 1; b < h.size(); ++b) {
         const std::string& ma = kDeskKey.secondaries[a];
         const std::string& mb = kDeskKey.secondaries[b];
-        const bool overlap = geometry::Overlaps(FootprintOf(ma, h[a]), FootprintOf(mb, h[b]),
-                                                gap - 1e-9);
+        const bool overlap =
+            geometry::Overlaps(FootprintOf(ma, h[a]), FootprintOf(mb, h[b]), gap - 1e-9);
         if (catalog_.Find(ma)->tier == catalog_.Find(mb)->tier) {
           EXPECT_FALSE(overlap) << ma << "[" << h[a] << "] vs " << mb << "[" << h[b] << "]";
         }
@@ -132,7 +133,8 @@ TEST_F(HyperRelationTest, ResultIsSortedUniqueAndDeterministic) {
 
 TEST_F(HyperRelationTest, MultisetThatDoesNotFitGivesAnEmptyRelation) {
   // Three chairs: only two of the five chair priors can coexist.
-  absl::StatusOr<HyperRelation> r = Generate(HyperKey::Make("desk", {"chair", "chair", "chair"}), 3);
+  absl::StatusOr<HyperRelation> r =
+      Generate(HyperKey::Make("desk", {"chair", "chair", "chair"}), 3);
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_TRUE(r->priors.empty());
 }
@@ -178,8 +180,8 @@ class VectorSource : public PriorSource {
     if (it == pairwise_.end()) return nullptr;
     return it->second;
   }
-  absl::StatusOr<std::shared_ptr<const PatternChains>> GetChains(
-      absl::string_view, absl::string_view) const override {
+  absl::StatusOr<std::shared_ptr<const PatternChains>> GetChains(absl::string_view,
+                                                                 absl::string_view) const override {
     return nullptr;
   }
   absl::StatusOr<std::shared_ptr<const HyperRelation>> GetHyper(const HyperKey&) const override {
@@ -203,11 +205,11 @@ TEST_F(HyperRelationTest, PriorSourceOverloadMatchesDirectInputs) {
   ASSERT_TRUE(direct.ok());
   EXPECT_EQ(via_source->priors, direct->priors);
   EXPECT_EQ(via_source->prior_version, 11u);
-  EXPECT_EQ(GenerateHyperRelation(HyperKey::Make("desk", {"chair", "sofa"}), source,
-                                  HyperOptions{}, 1)
-                .status()
-                .code(),
-            absl::StatusCode::kNotFound);
+  EXPECT_EQ(
+      GenerateHyperRelation(HyperKey::Make("desk", {"chair", "sofa"}), source, HyperOptions{}, 1)
+          .status()
+          .code(),
+      absl::StatusCode::kNotFound);
 }
 
 }  // namespace

@@ -25,8 +25,8 @@ PairwisePriors DiningChairs() {
   PairwisePriors p;
   p.dominant = "table";
   p.secondary = "chair";
-  const RelativePose seats[6] = {{-0.4, 0, 0.75, kPi}, {0.4, 0, 0.75, kPi},
-                                 {-0.4, 0, -0.75, 0},  {0.4, 0, -0.75, 0},
+  const RelativePose seats[6] = {{-0.4, 0, 0.75, kPi},  {0.4, 0, 0.75, kPi},
+                                 {-0.4, 0, -0.75, 0},   {0.4, 0, -0.75, 0},
                                  {1.1, 0, 0, -kPi / 2}, {-1.1, 0, 0, kPi / 2}};
   base::Rng rng(17);
   for (int copy = 0; copy < 4; ++copy) {

@@ -37,8 +37,7 @@ TEST(RelativePosesTest, PoseInTheDominantsFrameScaledPerAxis) {
   // to world -z), scaled 2x along its x. The chair 1 m towards world +z is 1 m along local -x:
   // (-1, 0) before scaling, (-0.5, 0) after; it faces world -x: theta = wrap(-pi/2 - pi/2) = pi.
   // The lamp stands 0.75 m up, 0.5 m towards world +x: local (0, 0.5).
-  scene::Object desk =
-      MakeObject("d", "desk", 1, 2, kPi / 2, 0, scene::Vec3{2, 1.5, 1});
+  scene::Object desk = MakeObject("d", "desk", 1, 2, kPi / 2, 0, scene::Vec3{2, 1.5, 1});
   const RelativePose chair = RelativePoseOf(desk, MakeObject("c", "chair", 1, 3, -kPi / 2));
   EXPECT_NEAR(chair.x, -0.5, 1e-12);
   EXPECT_NEAR(chair.y, 0, 1e-12);
@@ -57,8 +56,8 @@ TEST(RelativePosesTest, ExtractsPairsFromAHandMadeRoom) {
       MakeObject("desk1", "desk", 2, 2, 0),
       MakeObject("chair1", "chair", 2, 2.6, kPi),  // in front of the desk
       MakeObject("lamp1", "lamp", 2.4, 2, 0, 0.75),
-      MakeObject("bed1", "bed", 4.5, 2, 0),         // 2.5 m away: a pair both ways
-      MakeObject("far", "chair", 7.5, 5.5, 0),      // > 3 m from both dominants
+      MakeObject("bed1", "bed", 4.5, 2, 0),           // 2.5 m away: a pair both ways
+      MakeObject("far", "chair", 7.5, 5.5, 0),        // > 3 m from both dominants
       MakeObject("ghost", "unknown_model", 2, 3, 0),  // not in the catalog
   };
   const scene::ModelCatalog catalog = Catalog();

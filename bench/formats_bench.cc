@@ -1,0 +1,151 @@
+// Formats and corpus throughput (issue 2): SK-format read rate (MB/s) over corpus room files, from
+// memory and from disk, the reference demo house, layout write-back, and corpus generation
+// (rooms/s).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/corpus/corpus.h"
+#include "core/formats/sk_format.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A 500-room corpus written once per process into a temporary folder.
+struct CorpusFiles {
+  fs::path dir;
+  std::vector<fs::path> paths;
+  std::vector<std::string> texts;
+  int64_t bytes = 0;
+
+  CorpusFiles() {
+    dir = fs::temp_directory_path() / ("hl_formats_bench_corpus_" + std::to_string(::getpid()));
+    const hl::corpus::Corpus corpus = hl::corpus::GenerateCorpus({.rooms = 500, .seed = 1});
+    if (!hl::corpus::WriteCorpus(corpus, dir.string()).ok()) std::abort();
+    for (const auto& e : fs::directory_iterator(dir / "rooms")) paths.push_back(e.path());
+    std::sort(paths.begin(), paths.end());
+    for (const auto& p : paths) {
+      texts.push_back(Slurp(p));
+      bytes += static_cast<int64_t>(texts.back().size());
+    }
+  }
+  ~CorpusFiles() { fs::remove_all(dir); }
+};
+
+const CorpusFiles& Files() {
+  static CorpusFiles* files = new CorpusFiles();
+  return *files;
+}
+
+void BM_ParseSkCorpusFromMemory(benchmark::State& state) {
+  const CorpusFiles& files = Files();
+  size_t rooms = 0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < files.texts.size(); ++i) {
+      auto scene = hl::formats::ParseSkScene(files.texts[i], files.paths[i].filename().string());
+      if (!scene.ok()) state.SkipWithError("parse failed");
+      rooms += scene->rooms.size();
+      benchmark::DoNotOptimize(scene);
+    }
+  }
+  state.SetBytesProcessed(state.iterations() * files.bytes);
+  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(rooms), benchmark::Counter::kIsRate);
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * files.bytes) / 1e6,
+                                              benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ParseSkCorpusFromMemory)->Unit(benchmark::kMillisecond);
+
+void BM_ReadSkCorpusFiles(benchmark::State& state) {
+  const CorpusFiles& files = Files();
+  for (auto _ : state) {
+    for (const fs::path& p : files.paths) {
+      auto scene = hl::formats::ReadSkFile(p.string());
+      if (!scene.ok()) state.SkipWithError("read failed");
+      benchmark::DoNotOptimize(scene);
+    }
+  }
+  state.SetBytesProcessed(state.iterations() * files.bytes);
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * files.bytes) / 1e6,
+                                              benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReadSkCorpusFiles)->Unit(benchmark::kMillisecond);
+
+void BM_ParseReferenceDemoHouse(benchmark::State& state) {
+  const std::string text = Slurp(fs::path(HL_SHARED_DIR) / "data/reference/scenes/demo.json");
+  for (auto _ : state) {
+    auto scene = hl::formats::ParseSkScene(text, "demo.json");
+    benchmark::DoNotOptimize(scene);
+  }
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * text.size()) / 1e6,
+                                              benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ParseReferenceDemoHouse)->Unit(benchmark::kMicrosecond);
+
+void BM_WriteSkRoomLayout(benchmark::State& state) {
+  const CorpusFiles& files = Files();
+  std::vector<hl::formats::SkRoom> rooms;
+  for (size_t i = 0; i < 100; ++i) rooms.push_back(*hl::formats::ParseSkScene(files.texts[i], "x.json")->rooms[0]);
+  std::vector<hl::scene::RoomLayout> layouts;
+  for (const auto& r : rooms) {
+    hl::scene::RoomLayout layout;
+    layout.room_id = r.room.id;
+    for (const auto& o : r.room.objects) {
+      hl::scene::Transform t = o.transform;
+      t.x += 0.1;
+      layout.objects.push_back({o.id, t, true, 0, "", *o.local_bbox});
+    }
+    layouts.push_back(std::move(layout));
+  }
+  int64_t bytes = 0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < rooms.size(); ++i) {
+      auto out = hl::formats::WriteSkRoom(rooms[i].source_json, layouts[i]);
+      bytes += static_cast<int64_t>(out->size());
+      benchmark::DoNotOptimize(out);
+    }
+  }
+  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(state.iterations() * rooms.size()),
+                                                 benchmark::Counter::kIsRate);
+  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_WriteSkRoomLayout)->Unit(benchmark::kMillisecond);
+
+void BM_GenerateCorpus(benchmark::State& state) {
+  const int rooms = static_cast<int>(state.range(0));
+  uint64_t seed = 1;
+  for (auto _ : state) {
+    auto corpus = hl::corpus::GenerateCorpus({.rooms = rooms, .seed = seed++});
+    benchmark::DoNotOptimize(corpus);
+  }
+  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(state.iterations() * rooms),
+                                                 benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GenerateCorpus)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+void BM_WriteCorpus(benchmark::State& state) {
+  const hl::corpus::Corpus corpus = hl::corpus::GenerateCorpus({.rooms = 1000, .seed = 1});
+  const fs::path dir = fs::temp_directory_path() / ("hl_formats_bench_write_" + std::to_string(::getpid()));
+  for (auto _ : state) {
+    if (!hl::corpus::WriteCorpus(corpus, dir.string()).ok()) state.SkipWithError("write failed");
+  }
+  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(state.iterations() * corpus.rooms.size()),
+                                                 benchmark::Counter::kIsRate);
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_WriteCorpus)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,324 @@
+// `hyperlayout bench`: cluster throughput against the engine alone (design 9). Figures: rooms/s of
+// the engine in this process, of the embedded cluster, and of a multi-process cluster on loopback
+// with 1 and 2 workers, latency by crowding bucket, and the coordinator's dispatch rate with no-op
+// tasks. Ratios are against the engine-alone baseline measured in the same run.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/grpcpp.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
+#include "absl/time/clock.h"
+#include "cli/command.h"
+#include "coordinator/embedded.h"
+#include "coordinator/job_client.h"
+#include "coordinator/room_intake.h"
+#include "core/base/random.h"
+#include "core/corpus/corpus.h"
+#include "core/layout/batch.h"
+#include "core/priors/learn.h"
+#include "store/caching_prior_source.h"
+#include "store/publish.h"
+#include "store/rocksdb_store.h"
+
+namespace hl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BenchFlags {
+  int rooms = 2000;
+  std::string dir;  // empty: a folder under the system temp directory
+  int noop_tasks = 100000;
+  bool skip_processes = false;
+};
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string SelfExe() {
+  std::error_code ec;
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("hyperlayout") : p.string();
+}
+
+// A `hyperlayout` child process; SIGTERM and reaped on destruction.
+struct ChildProcess {
+  pid_t pid = -1;
+  ChildProcess(const std::vector<std::string>& args, const std::string& log) {
+    std::vector<std::string> all = {SelfExe()};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid = fork();
+    if (pid == 0) {
+      FILE* f = std::fopen(log.c_str(), "w");
+      if (f) {
+        dup2(fileno(f), 1);
+        dup2(fileno(f), 2);
+      }
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+  }
+  ~ChildProcess() {
+    if (pid <= 0) return;
+    kill(pid, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 500; ++i) {
+      if (waitpid(pid, &status, WNOHANG) == pid) return;
+      absl::SleepFor(absl::Milliseconds(10));
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+  }
+};
+
+int WaitPort(const std::string& path) {
+  for (int i = 0; i < 2000; ++i) {
+    std::ifstream in(path);
+    int port = 0;
+    if (in >> port && port > 0) return port;
+    absl::SleepFor(absl::Milliseconds(10));
+  }
+  return 0;
+}
+
+struct Figure {
+  std::string name;
+  double rooms_per_s = 0;
+  double seconds = 0;
+};
+
+int RunBench(const BenchFlags& flags) {
+  const std::string dir =
+      flags.dir.empty() ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-bench-", getpid())).string() : flags.dir;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  const std::string corpus_dir = dir + "/corpus";
+  const std::string store_dir = dir + "/store";
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+
+  // Corpus and priors.
+  auto t0 = std::chrono::steady_clock::now();
+  corpus::CorpusOptions corpus_options;
+  corpus_options.rooms = flags.rooms;
+  const corpus::Corpus corpus = corpus::GenerateCorpus(corpus_options);
+  if (absl::Status s = corpus::WriteCorpus(corpus, corpus_dir); !s.ok()) {
+    absl::FPrintF(stderr, "bench: %s\n", s.ToString());
+    return 1;
+  }
+  std::unique_ptr<store::PriorStore> prior_store;
+  {
+    absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(store_dir);
+    if (!opened.ok()) {
+      absl::FPrintF(stderr, "bench: %s\n", opened.status().ToString());
+      return 1;
+    }
+    prior_store = *std::move(opened);
+  }
+  const priors::LearnedPriors learned = priors::LearnPriors(corpus.rooms, corpus.catalog, {});
+  if (auto r = store::PublishLearnedPriors(*prior_store, learned, corpus.catalog); !r.ok()) {
+    absl::FPrintF(stderr, "bench: %s\n", r.status().ToString());
+    return 1;
+  }
+  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(corpus_dir + "/rooms");
+  if (!dataset.ok()) {
+    absl::FPrintF(stderr, "bench: %s\n", dataset.status().ToString());
+    return 1;
+  }
+  std::vector<scene::Room> rooms;
+  for (const auto& scene : dataset->scenes) {
+    if (!scene.ok()) continue;
+    for (const auto& r : scene->rooms) {
+      if (r.ok()) rooms.push_back(r->room);
+    }
+  }
+  absl::PrintF("bench: %d rooms, priors learnt in %.2f s, %d cores\n", rooms.size(), Seconds(t0), cores);
+  std::fflush(stdout);
+
+  // Warm-up: generates every missing hyper-relation once, so all runs below see the same store.
+  const uint64_t seed = 1;
+  const layout::LayoutOptions layout_options;
+  {
+    const store::CachingPriorSource cached(prior_store.get());
+    tbb::task_arena arena(cores);
+    arena.execute([&] {
+      tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
+        (void)layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
+                                          base::SeedFor(seed, rooms[i].id, 0));
+      });
+    });
+  }
+
+  std::vector<Figure> figures;
+  // 1. The engine alone: every core, priors cached in this process.
+  {
+    const store::CachingPriorSource cached(prior_store.get());
+    tbb::task_arena arena(cores);
+    auto start = std::chrono::steady_clock::now();
+    arena.execute([&] {
+      tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
+        (void)layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
+                                          base::SeedFor(seed, rooms[i].id, 0));
+      });
+    });
+    const double s = Seconds(start);
+    figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), rooms.size() / s, s});
+  }
+
+  // 2. The embedded cluster: one worker per core over in-process channels.
+  std::vector<layout::CrowdingBucket> buckets;
+  {
+    coordinator::EmbeddedOptions options;
+    absl::StatusOr<std::unique_ptr<coordinator::EmbeddedCluster>> cluster =
+        coordinator::EmbeddedCluster::Start(prior_store.get(), options);
+    if (!cluster.ok()) {
+      absl::FPrintF(stderr, "bench: %s\n", cluster.status().ToString());
+      return 1;
+    }
+    coordinator::JobClientOptions client;
+    client.job.set_seed(seed);
+    auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<coordinator::JobClientReport> report =
+        coordinator::RunJobClient((*cluster)->channel(), *dataset, nullptr, client);
+    const double s = Seconds(start);
+    if (!report.ok()) {
+      absl::FPrintF(stderr, "bench: embedded: %s\n", report.status().ToString());
+      return 1;
+    }
+    figures.push_back({absl::StrFormat("embedded cluster (%d workers)", (*cluster)->workers()), rooms.size() / s, s});
+    buckets = layout::BucketByCrowding(report->records);
+  }
+
+  // 3. The coordinator's dispatch rate: no-op tasks to in-process workers.
+  double dispatch_per_s = 0;
+  {
+    coordinator::CoordinatorOptions options;
+    options.listen = "";
+    absl::StatusOr<std::unique_ptr<coordinator::Coordinator>> started = coordinator::Coordinator::Start(options);
+    if (!started.ok()) {
+      absl::FPrintF(stderr, "bench: %s\n", started.status().ToString());
+      return 1;
+    }
+    coordinator::Coordinator* c = started->get();
+    std::vector<std::unique_ptr<worker::Worker>> workers;
+    for (int i = 0; i < cores; ++i) {
+      worker::WorkerOptions w;
+      w.channel_factory = [c] { return c->InProcessChannel(); };
+      w.slots = 1;
+      w.prefetch = 512;
+      w.worker_id = absl::StrCat("noop-", i);
+      w.prior_access = [](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<worker::PriorAccess>> {
+        static auto* empty = store::NewMemoryStore().release();
+        return std::unique_ptr<worker::PriorAccess>(new worker::LocalPriorAccess(empty, empty));
+      };
+      workers.push_back(std::make_unique<worker::Worker>(std::move(w)));
+      workers.back()->Start();
+    }
+    size_t registered = 0;
+    for (int i = 0; i < 500 && static_cast<int>(registered) < cores; ++i) {
+      c->WithScheduler([&](coordinator::Scheduler& s) { registered = s.workers(); });
+      absl::SleepFor(absl::Milliseconds(10));
+    }
+    auto start = std::chrono::steady_clock::now();
+    c->WithScheduler([&](coordinator::Scheduler& s) { s.AddNoopTasks(flags.noop_tasks); });
+    int64_t done = 0;
+    while (done < flags.noop_tasks && Seconds(start) < 60) {
+      absl::SleepFor(absl::Milliseconds(5));
+      c->WithScheduler([&](coordinator::Scheduler& s) { done = s.noop_completed(); });
+    }
+    const double s = Seconds(start);
+    dispatch_per_s = done / s;
+    for (auto& w : workers) w->Stop();
+    c->Shutdown();
+  }
+
+  // 4. Multi-process clusters on loopback: the store goes to the coordinator process.
+  prior_store.reset();
+  if (!flags.skip_processes) {
+    for (int n : {1, 2}) {
+      const std::string port_file = absl::StrCat(dir, "/port-", n);
+      ChildProcess coordinator({"coordinator", "--listen", "127.0.0.1:0", "--store", store_dir, "--port-file",
+                                port_file},
+                               absl::StrCat(dir, "/coordinator-", n, ".log"));
+      const int port = WaitPort(port_file);
+      if (port == 0) {
+        absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%d.log)\n", dir, n);
+        return 1;
+      }
+      std::vector<std::unique_ptr<ChildProcess>> workers;
+      for (int i = 0; i < n; ++i) {
+        workers.push_back(std::make_unique<ChildProcess>(
+            std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port), "--slots", "1"},
+            absl::StrCat(dir, "/worker-", n, "-", i, ".log")));
+      }
+      grpc::ChannelArguments args;
+      args.SetMaxReceiveMessageSize(64 << 20);
+      args.SetMaxSendMessageSize(64 << 20);
+      auto channel =
+          grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials(), args);
+      // Wait until the workers are connected: a tiny job they must run.
+      coordinator::JobClientOptions client;
+      client.job.set_seed(seed);
+      auto start = std::chrono::steady_clock::now();
+      absl::StatusOr<coordinator::JobClientReport> report =
+          coordinator::RunJobClient(channel, *dataset, nullptr, client);
+      const double s = Seconds(start);
+      if (!report.ok()) {
+        absl::FPrintF(stderr, "bench: %d-worker cluster: %s\n", n, report.status().ToString());
+        return 1;
+      }
+      figures.push_back({absl::StrFormat("loopback cluster, %d worker%s x 1 slot", n, n > 1 ? "s" : ""),
+                         rooms.size() / s, s});
+    }
+  }
+
+  const double base = figures[0].rooms_per_s;
+  absl::PrintF("\n%-40s %12s %10s %10s\n", "configuration", "rooms/s", "seconds", "ratio");
+  for (const auto& f : figures) {
+    absl::PrintF("%-40s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds, f.rooms_per_s / base);
+  }
+  absl::PrintF("\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n", dispatch_per_s,
+               flags.noop_tasks, cores);
+  absl::PrintF("\nlatency by crowding degree (embedded cluster, engine time per room):\n%s",
+               coordinator::CrowdingTable(buckets));
+  const double embedded_ratio = figures[1].rooms_per_s / base;
+  absl::PrintF("\nbudgets: embedded cluster >= 0.80 x engine: %.2f %s; dispatch >= 20000 tasks/s: %.0f %s\n",
+               embedded_ratio, embedded_ratio >= 0.8 ? "PASS" : "FAIL", dispatch_per_s,
+               dispatch_per_s >= 20000 ? "PASS" : "FAIL");
+  if (flags.dir.empty()) fs::remove_all(dir, ec);
+  return 0;
+}
+
+HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<BenchFlags>();
+  CLI::App* sub = app.add_subcommand("bench", "Cluster throughput against the engine alone, and dispatch rate");
+  sub->add_option("--rooms", flags->rooms, "Corpus rooms to lay out")->check(CLI::PositiveNumber);
+  sub->add_option("--dir", flags->dir, "Work directory (default: a temporary one, removed after)");
+  sub->add_option("--noop-tasks", flags->noop_tasks, "No-op tasks for the dispatch figure")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--skip-processes", flags->skip_processes, "Leave out the multi-process clusters");
+  sub->callback([flags, &exit_code] { exit_code = RunBench(*flags); });
+});
+
+}  // namespace
+}  // namespace hl::cli

@@ -1,0 +1,530 @@
+#include "core/formats/front_house.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/base/status_macros.h"
+#include "core/formats/internal/json.h"
+#include "core/formats/sk_format.h"
+
+namespace hl::formats {
+namespace {
+
+using geometry::Vec2;
+using internal::FieldError;
+using internal::FindMember;
+using internal::JsonValue;
+using scene::Vec3;
+
+constexpr double kDefaultHeight = 2.8;  // [m] when the room has no wall or ceiling mesh
+
+struct Quaternion {
+  double x = 0, y = 0, z = 0, w = 1;
+};
+
+Vec3 RotateByQuaternion(const Quaternion& q, const Vec3& v) {
+  // v' = v + 2w (q x v) + 2 q x (q x v)
+  const Vec3 u{q.x, q.y, q.z};
+  auto cross = [](const Vec3& a, const Vec3& b) {
+    return Vec3{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  };
+  const Vec3 t = cross(u, v);
+  const Vec3 t2 = cross(u, t);
+  return {v.x + 2 * (q.w * t.x + t2.x), v.y + 2 * (q.w * t.y + t2.y), v.z + 2 * (q.w * t.z + t2.z)};
+}
+
+std::string Stem(absl::string_view name) {
+  std::string s(name);
+  if (absl::EndsWith(s, ".json")) s.resize(s.size() - 5);
+  return s;
+}
+
+std::string Lower(absl::string_view s) { return absl::AsciiStrToLower(s); }
+
+enum class MeshRole { kFloor, kDoor, kWindow, kOther };
+
+MeshRole RoleOfMeshType(absl::string_view type) {
+  if (type.empty() || type == "Floor") return MeshRole::kFloor;
+  if (type == "Door" || type == "Hole" || type == "Pocket") return MeshRole::kDoor;
+  if (type == "Window" || type == "BayWindow") return MeshRole::kWindow;
+  return MeshRole::kOther;
+}
+
+struct Furniture {
+  std::string uid;
+  std::string jid;
+  std::string category;
+  std::optional<scene::Aabb3> bbox;  // model space
+};
+
+// Size of a furniture entry: [x, y, z] extents or {"min", "max"}.
+std::optional<scene::Aabb3> FurnitureBox(const JsonValue& e) {
+  for (const char* field : {"bbox", "size"}) {
+    const JsonValue* v = FindMember(e, field);
+    if (v == nullptr) continue;
+    if (v->IsArray() && v->Size() == 3) {
+      absl::StatusOr<Vec3> s = internal::ReadVec3(v, "", field);
+      if (s.ok() && s->x > 0 && s->y > 0 && s->z > 0) {
+        return scene::Aabb3{{-s->x / 2, 0, -s->z / 2}, {s->x / 2, s->y, s->z / 2}};
+      }
+    } else if (v->IsObject()) {
+      absl::StatusOr<scene::Aabb3> b = internal::ReadAabb3(v, "", field);
+      if (b.ok()) return *b;
+    }
+  }
+  return std::nullopt;
+}
+
+absl::StatusOr<Quaternion> ReadQuaternion(const JsonValue* v, absl::string_view prefix, absl::string_view field) {
+  Quaternion q;
+  if (v == nullptr) return q;
+  if (!v->IsArray() || v->Size() != 4) return FieldError(prefix, field, "expected a quaternion [x, y, z, w]");
+  double c[4];
+  for (rapidjson::SizeType i = 0; i < 4; ++i) {
+    if (!(*v)[i].IsNumber() || !std::isfinite((*v)[i].GetDouble())) {
+      return FieldError(prefix, field, absl::StrFormat("[%d] is not a finite number", i));
+    }
+    c[i] = (*v)[i].GetDouble();
+  }
+  const double n = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2] + c[3] * c[3]);
+  if (n < 1e-9) return FieldError(prefix, field, "zero quaternion");
+  return Quaternion{c[0] / n, c[1] / n, c[2] / n, c[3] / n};
+}
+
+// World vertices of a mesh placed by a child.
+absl::StatusOr<std::vector<Vec3>> MeshVertices(const JsonValue& mesh, const Quaternion& q, const Vec3& scale,
+                                               const Vec3& pos, absl::string_view prefix,
+                                               absl::string_view field) {
+  std::vector<Vec3> out;
+  const JsonValue* xyz = FindMember(mesh, "xyz");
+  if (xyz == nullptr) return out;
+  if (!xyz->IsArray() || xyz->Size() % 3 != 0) {
+    return FieldError(prefix, absl::StrCat(field, ".xyz"), "expected 3 numbers per vertex");
+  }
+  out.reserve(xyz->Size() / 3);
+  for (rapidjson::SizeType i = 0; i < xyz->Size(); i += 3) {
+    double c[3];
+    for (int k = 0; k < 3; ++k) {
+      const JsonValue& n = (*xyz)[i + k];
+      if (!n.IsNumber() || !std::isfinite(n.GetDouble())) {
+        return FieldError(prefix, absl::StrFormat("%s.xyz[%d]", field, i + k), "not a finite number");
+      }
+      c[k] = n.GetDouble();
+    }
+    const Vec3 r = RotateByQuaternion(q, {c[0] * scale.x, c[1] * scale.y, c[2] * scale.z});
+    out.push_back({r.x + pos.x, r.y + pos.y, r.z + pos.z});
+  }
+  return out;
+}
+
+scene::Aabb3 BoundsOf(const std::vector<Vec3>& points) {
+  scene::Aabb3 b{points[0], points[0]};
+  for (const Vec3& p : points) {
+    b.min = {std::min(b.min.x, p.x), std::min(b.min.y, p.y), std::min(b.min.z, p.z)};
+    b.max = {std::max(b.max.x, p.x), std::max(b.max.y, p.y), std::max(b.max.z, p.z)};
+  }
+  return b;
+}
+
+bool IsOpeningCategory(absl::string_view category, scene::OpeningKind& kind) {
+  const std::string c = Lower(category);
+  if (absl::StrContains(c, "window")) {
+    kind = scene::OpeningKind::kWindow;
+    return true;
+  }
+  if (absl::StrContains(c, "door")) {
+    kind = scene::OpeningKind::kDoor;
+    return true;
+  }
+  return false;
+}
+
+struct HouseIndex {
+  absl::flat_hash_map<std::string, Furniture> furniture;
+  absl::flat_hash_map<std::string, const JsonValue*> meshes;
+};
+
+absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& room_id, const std::string& context,
+                                      const HouseIndex& index, const FrontOptions& options,
+                                      int& furniture_count) {
+  const std::string prefix = absl::StrFormat("%s: room '%s'", context, room_id);
+  scene::Room room;
+  room.id = room_id;
+  if (const JsonValue* type = FindMember(r, "type"); type != nullptr && type->IsString()) {
+    room.type = type->GetString();
+  }
+  const JsonValue* children = FindMember(r, "children");
+  if (children != nullptr && !children->IsArray()) return FieldError(prefix, "children", "not an array");
+  std::vector<std::array<Vec2, 3>> floor;
+  double top = 0;
+  absl::flat_hash_map<std::string, int> used_ids;
+  furniture_count = 0;
+  const rapidjson::SizeType n = children == nullptr ? 0 : children->Size();
+  for (rapidjson::SizeType i = 0; i < n; ++i) {
+    const JsonValue& c = (*children)[i];
+    const std::string field = absl::StrFormat("children[%d]", i);
+    if (!c.IsObject()) return FieldError(prefix, field, "not an object");
+    HL_ASSIGN_OR_RETURN(const std::string ref, internal::ReadString(FindMember(c, "ref"), prefix, field + ".ref"));
+    Vec3 pos, scale{1, 1, 1};
+    if (const JsonValue* v = FindMember(c, "pos")) {
+      HL_ASSIGN_OR_RETURN(pos, internal::ReadVec3(v, prefix, field + ".pos"));
+    }
+    if (const JsonValue* v = FindMember(c, "scale")) {
+      HL_ASSIGN_OR_RETURN(scale, internal::ReadVec3(v, prefix, field + ".scale"));
+    }
+    for (double s : {scale.x, scale.y, scale.z}) {
+      if (s < options.min_child_scale || s > options.max_child_scale) {
+        return FieldError(prefix, field + ".scale",
+                          absl::StrFormat("%g outside [%g, %g]", s, options.min_child_scale, options.max_child_scale));
+      }
+    }
+    HL_ASSIGN_OR_RETURN(const Quaternion q, ReadQuaternion(FindMember(c, "rot"), prefix, field + ".rot"));
+
+    if (auto f = index.furniture.find(ref); f != index.furniture.end()) {
+      const Furniture& furniture = f->second;
+      if (!furniture.bbox) continue;  // reported in catalog_errors
+      scene::Transform t{pos.x, pos.y, pos.z, YawFromQuaternion(q.x, q.y, q.z, q.w)};
+      scene::OpeningKind kind;
+      if (IsOpeningCategory(furniture.category, kind)) {
+        scene::Opening opening;
+        opening.id = absl::StrCat(room_id, "/", field);
+        opening.kind = kind;
+        opening.box = WorldBbox(*furniture.bbox, scale, t);
+        room.openings.push_back(opening);
+        continue;
+      }
+      scene::Object object;
+      std::string id = absl::StrCat(room_id, "/", i);
+      if (const JsonValue* iid = FindMember(c, "instanceid"); iid != nullptr && iid->IsString() &&
+                                                              iid->GetStringLength() > 0) {
+        id = iid->GetString();
+      }
+      if (int& seen = used_ids[id]; seen++ > 0) id = absl::StrCat(id, "#", seen - 1);
+      object.id = id;
+      object.model_id = furniture.jid;
+      object.scale = scale;
+      object.transform = t;
+      object.local_bbox = furniture.bbox;
+      room.objects.push_back(std::move(object));
+      ++furniture_count;
+      continue;
+    }
+    auto m = index.meshes.find(ref);
+    if (m == index.meshes.end()) continue;  // refers to an invalid or unknown entry
+    const JsonValue& mesh = *m->second;
+    const JsonValue* type_v = FindMember(mesh, "type");
+    const std::string type = type_v != nullptr && type_v->IsString() ? type_v->GetString() : "";
+    const std::string mesh_field = absl::StrFormat("mesh '%s'", ref);
+    HL_ASSIGN_OR_RETURN(std::vector<Vec3> verts, MeshVertices(mesh, q, scale, pos, prefix, mesh_field));
+    if (verts.empty()) continue;
+    switch (RoleOfMeshType(type)) {
+      case MeshRole::kFloor: {
+        const JsonValue* faces = FindMember(mesh, "faces");
+        if (faces == nullptr || !faces->IsArray() || faces->Size() % 3 != 0) {
+          return FieldError(prefix, mesh_field + ".faces", "expected 3 indices per triangle");
+        }
+        for (rapidjson::SizeType k = 0; k < faces->Size(); k += 3) {
+          std::array<Vec2, 3> tri;
+          for (int j = 0; j < 3; ++j) {
+            const JsonValue& idx = (*faces)[k + j];
+            if (!idx.IsUint() || idx.GetUint() >= verts.size()) {
+              return FieldError(prefix, absl::StrFormat("%s.faces[%d]", mesh_field, k + j), "index out of range");
+            }
+            const Vec3& p = verts[idx.GetUint()];
+            tri[j] = {p.x, p.z};
+          }
+          floor.push_back(tri);
+        }
+        break;
+      }
+      case MeshRole::kDoor:
+      case MeshRole::kWindow: {
+        scene::Opening opening;
+        opening.id = absl::StrCat(room_id, "/", ref);
+        opening.kind = RoleOfMeshType(type) == MeshRole::kDoor ? scene::OpeningKind::kDoor
+                                                                : scene::OpeningKind::kWindow;
+        opening.box = BoundsOf(verts);
+        room.openings.push_back(opening);
+        break;
+      }
+      case MeshRole::kOther:
+        for (const Vec3& p : verts) top = std::max(top, p.y);
+        break;
+    }
+  }
+  if (floor.empty()) return FieldError(prefix, "children", "no Floor mesh");
+  absl::StatusOr<geometry::Polygon> shape = OuterBoundary(floor, options.weld_m);
+  if (!shape.ok()) return FieldError(prefix, "floor", shape.status().message());
+  room.shape = *std::move(shape);
+  room.height = top > 1.0 ? top : kDefaultHeight;
+  if (absl::Status s = scene::ValidateRoom(room); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(context, ": ", s.message()));
+  }
+  return room;
+}
+
+}  // namespace
+
+double YawFromQuaternion(double x, double y, double z, double w) {
+  // The rotated local x axis is (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)); the design's rotation
+  // sends (1, 0) to (cos t, -sin t).
+  return geometry::WrapAngle(std::atan2(-2 * (x * z - w * y), 1 - 2 * (y * y + z * z)));
+}
+
+absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2, 3>> triangles, double weld_m) {
+  // Weld vertices on a grid of `weld_m`.
+  std::vector<Vec2> verts;
+  absl::flat_hash_map<std::pair<int64_t, int64_t>, int> ids;
+  auto vertex = [&](Vec2 p) {
+    const std::pair<int64_t, int64_t> key{std::llround(p.x / weld_m), std::llround(p.z / weld_m)};
+    auto [it, inserted] = ids.emplace(key, static_cast<int>(verts.size()));
+    if (inserted) verts.push_back(p);
+    return it->second;
+  };
+  std::vector<std::array<int, 3>> tris;
+  for (const auto& t : triangles) {
+    std::array<int, 3> v{vertex(t[0]), vertex(t[1]), vertex(t[2])};
+    if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
+    const double area = geometry::Cross(verts[v[1]] - verts[v[0]], verts[v[2]] - verts[v[0]]);
+    if (std::abs(area) < weld_m * weld_m) continue;
+    if (area < 0) std::swap(v[1], v[2]);
+    tris.push_back(v);
+  }
+  if (tris.empty()) return absl::InvalidArgumentError("no non-degenerate triangle");
+  // Directed edges, split where another vertex lies on them; opposite copies cancel.
+  std::map<std::pair<int, int>, int> net;  // (low, high) -> +1 per low->high, -1 per high->low
+  auto add_edge = [&](int a, int b) {
+    if (a < b) ++net[{a, b}]; else --net[{b, a}];
+  };
+  for (const auto& t : tris) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      const Vec2 pa = verts[a], d = verts[b] - verts[a];
+      const double len2 = geometry::Dot(d, d);
+      std::vector<std::pair<double, int>> on_edge;
+      for (int v = 0; v < static_cast<int>(verts.size()); ++v) {
+        if (v == a || v == b) continue;
+        const double s = geometry::Dot(verts[v] - pa, d) / len2;
+        if (s <= 0 || s >= 1) continue;
+        if (geometry::DistanceToSegment(verts[v], pa, verts[b]) < weld_m / 2) on_edge.push_back({s, v});
+      }
+      std::sort(on_edge.begin(), on_edge.end());
+      int from = a;
+      for (const auto& [s, v] : on_edge) {
+        add_edge(from, v);
+        from = v;
+      }
+      add_edge(from, b);
+    }
+  }
+  std::vector<std::pair<int, int>> edges;  // boundary, directed
+  for (const auto& [key, count] : net) {
+    if (count > 0) edges.push_back({key.first, key.second});
+    if (count < 0) edges.push_back({key.second, key.first});
+  }
+  std::vector<std::vector<int>> outgoing(verts.size());
+  for (int e = 0; e < static_cast<int>(edges.size()); ++e) outgoing[edges[e].first].push_back(e);
+  std::vector<bool> used(edges.size(), false);
+  std::vector<Vec2> best;
+  double best_area = 0;
+  for (int start = 0; start < static_cast<int>(edges.size()); ++start) {
+    if (used[start]) continue;
+    used[start] = true;
+    std::vector<int> loop = {edges[start].first};
+    int cur = edges[start].second;
+    bool closed = false;
+    while (true) {
+      if (cur == edges[start].first) {
+        closed = true;
+        break;
+      }
+      loop.push_back(cur);
+      int next = -1;
+      for (int e : outgoing[cur]) {
+        if (!used[e]) {
+          next = e;
+          break;
+        }
+      }
+      if (next < 0) break;
+      used[next] = true;
+      cur = edges[next].second;
+    }
+    if (!closed || loop.size() < 3) continue;
+    std::vector<Vec2> points;
+    for (int v : loop) points.push_back(verts[v]);
+    const double area = geometry::Polygon(points).SignedArea();
+    if (area > best_area) {
+      best_area = area;
+      best = std::move(points);
+    }
+  }
+  if (best.empty()) return absl::InvalidArgumentError("the floor triangles have no closed outer boundary");
+  // Drop collinear vertices (and spikes) until none is left.
+  bool changed = true;
+  while (changed && best.size() > 3) {
+    changed = false;
+    for (size_t i = 0; i < best.size() && best.size() > 3; ++i) {
+      const Vec2 prev = best[(i + best.size() - 1) % best.size()];
+      const Vec2 next = best[(i + 1) % best.size()];
+      const Vec2 a = best[i] - prev, b = next - best[i];
+      const double la = geometry::Length(a), lb = geometry::Length(b);
+      if (la < weld_m || lb < weld_m || std::abs(geometry::Cross(a, b)) <= 1e-4 * la * lb) {
+        best.erase(best.begin() + i);
+        changed = true;
+        --i;
+      }
+    }
+  }
+  geometry::Polygon polygon = geometry::Polygon(std::move(best)).CounterClockwise();
+  HL_RETURN_IF_ERROR(polygon.Validate());
+  return polygon;
+}
+
+absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text, absl::string_view name) {
+  const std::string context = absl::StrFormat("file '%s'", name);
+  rapidjson::Document doc;
+  HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
+  FrontModelInfo info;
+  auto text_of = [](const JsonValue* v) -> std::string {
+    if (v == nullptr) return "";
+    if (v->IsString()) return v->GetString();
+    if (v->IsInt64()) return absl::StrCat(v->GetInt64());
+    return "";
+  };
+  if (doc.IsArray()) {
+    for (const JsonValue& e : doc.GetArray()) {
+      const std::string id = text_of(FindMember(e, "model_id"));
+      if (id.empty()) continue;
+      FrontModelEntry entry;
+      entry.category = text_of(FindMember(e, "category"));
+      if (entry.category.empty()) entry.category = text_of(FindMember(e, "super-category"));
+      info.models[id] = std::move(entry);
+    }
+    return info;
+  }
+  if (!doc.IsObject()) return absl::InvalidArgumentError(absl::StrCat(context, ": neither a list nor a dict"));
+  for (auto it = doc.MemberBegin(); it != doc.MemberEnd(); ++it) {
+    const JsonValue& e = it->value;
+    if (!e.IsObject()) continue;
+    FrontModelEntry entry;
+    entry.category = text_of(FindMember(e, "category"));
+    if (entry.category.empty()) entry.category = text_of(FindMember(e, "category_id"));
+    if (const JsonValue* box = FindMember(e, "boundingBox")) {
+      const JsonValue* x = FindMember(*box, "xLen");
+      const JsonValue* y = FindMember(*box, "yLen");
+      const JsonValue* z = FindMember(*box, "zLen");
+      if (x && y && z && x->IsNumber() && y->IsNumber() && z->IsNumber() && x->GetDouble() > 0 &&
+          y->GetDouble() > 0 && z->GetDouble() > 0 && std::isfinite(x->GetDouble() + y->GetDouble() + z->GetDouble())) {
+        entry.size = Vec3{x->GetDouble() / 100, y->GetDouble() / 100, z->GetDouble() / 100};
+      }
+    }
+    info.models[std::string(it->name.GetString(), it->name.GetStringLength())] = std::move(entry);
+  }
+  return info;
+}
+
+absl::StatusOr<FrontModelInfo> ReadFrontModelInfo(const std::string& path) {
+  HL_ASSIGN_OR_RETURN(const std::string text, internal::ReadTextFile(path));
+  return ParseFrontModelInfo(text, internal::Basename(path));
+}
+
+absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::string_view name,
+                                           const FrontModelInfo* model_info, const FrontOptions& options) {
+  const std::string context = absl::StrFormat("file '%s'", name);
+  rapidjson::Document doc;
+  HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
+  if (!doc.IsObject()) return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
+  const JsonValue* scene_v = FindMember(doc, "scene");
+  const JsonValue* rooms = scene_v == nullptr ? nullptr : FindMember(*scene_v, "room");
+  if (rooms == nullptr) return FieldError(context, "scene.room", "missing");
+  if (!rooms->IsArray()) return FieldError(context, "scene.room", "not an array");
+
+  FrontHouse house;
+  const JsonValue* uid = FindMember(doc, "uid");
+  house.house_id = uid != nullptr && uid->IsString() ? uid->GetString() : Stem(name);
+  HouseIndex index;
+  if (const JsonValue* list = FindMember(doc, "furniture"); list != nullptr && list->IsArray()) {
+    for (rapidjson::SizeType i = 0; i < list->Size(); ++i) {
+      const JsonValue& e = (*list)[i];
+      const JsonValue* valid = FindMember(e, "valid");
+      if (valid != nullptr && !(valid->IsBool() && valid->GetBool())) continue;
+      const JsonValue* fuid = FindMember(e, "uid");
+      const JsonValue* jid = FindMember(e, "jid");
+      if (fuid == nullptr || !fuid->IsString() || jid == nullptr || !jid->IsString()) {
+        house.catalog_errors.push_back(FieldError(context, absl::StrFormat("furniture[%d]", i), "uid/jid missing"));
+        continue;
+      }
+      Furniture f;
+      f.uid = fuid->GetString();
+      f.jid = jid->GetString();
+      f.bbox = FurnitureBox(e);
+      const FrontModelEntry* info = nullptr;
+      if (model_info != nullptr) {
+        if (auto it = model_info->models.find(f.jid); it != model_info->models.end()) info = &it->second;
+      }
+      if (info != nullptr && !info->category.empty()) {
+        f.category = info->category;
+      } else if (const JsonValue* c = FindMember(e, "category"); c != nullptr && c->IsString()) {
+        f.category = c->GetString();
+      } else {
+        f.category = "unknown";
+      }
+      if (!f.bbox && info != nullptr && info->size) {
+        const Vec3& s = *info->size;
+        f.bbox = scene::Aabb3{{-s.x / 2, 0, -s.z / 2}, {s.x / 2, s.y, s.z / 2}};
+      }
+      if (!f.bbox) {
+        house.catalog_errors.push_back(FieldError(
+            context, absl::StrFormat("furniture[%d] ('%s', model '%s')", i, f.uid, f.jid),
+            "no size (bbox, size or model_info boundingBox)"));
+      } else if (house.catalog.Find(f.jid) == nullptr) {
+        scene::OpeningKind kind;
+        if (!IsOpeningCategory(f.category, kind)) {
+          house.catalog.Add({f.jid, f.category, *f.bbox, scene::DefaultTierForCategory(f.category),
+                             scene::DefaultDominantForCategory(f.category)});
+        }
+      }
+      index.furniture[f.uid] = std::move(f);
+    }
+  }
+  if (const JsonValue* list = FindMember(doc, "mesh"); list != nullptr && list->IsArray()) {
+    for (const JsonValue& m : list->GetArray()) {
+      const JsonValue* muid = FindMember(m, "uid");
+      if (muid != nullptr && muid->IsString()) index.meshes[muid->GetString()] = &m;
+    }
+  }
+  for (rapidjson::SizeType i = 0; i < rooms->Size(); ++i) {
+    const JsonValue& r = (*rooms)[i];
+    std::string room_id = absl::StrFormat("room%d", i);
+    if (const JsonValue* iid = FindMember(r, "instanceid"); iid != nullptr && iid->IsString()) {
+      room_id = iid->GetString();
+    }
+    if (!r.IsObject()) {
+      house.rooms.push_back(FieldError(context, absl::StrFormat("scene.room[%d]", i), "not an object"));
+      continue;
+    }
+    int furniture = 0;
+    absl::StatusOr<scene::Room> room = ParseRoom(r, room_id, context, index, options, furniture);
+    if (room.ok() && furniture < options.min_furniture) {
+      house.skipped.push_back({room_id, absl::StrFormat("%d furniture item(s), fewer than %d", furniture,
+                                                        options.min_furniture)});
+      continue;
+    }
+    house.rooms.push_back(std::move(room));
+  }
+  return house;
+}
+
+absl::StatusOr<FrontHouse> ReadFrontHouse(const std::string& path, const FrontModelInfo* model_info,
+                                          const FrontOptions& options) {
+  HL_ASSIGN_OR_RETURN(const std::string text, internal::ReadTextFile(path));
+  return ParseFrontHouse(text, internal::Basename(path), model_info, options);
+}
+
+}  // namespace hl::formats

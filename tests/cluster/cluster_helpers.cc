@@ -1,0 +1,164 @@
+#include "tests/cluster/cluster_helpers.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "core/corpus/corpus.h"
+#include "core/priors/learn.h"
+#include "gtest/gtest.h"
+#include "store/publish.h"
+#include "store/rocksdb_store.h"
+
+namespace hl::cluster_test {
+
+namespace fs = std::filesystem;
+
+Child::Child(std::vector<std::string> args, const std::string& log_prefix)
+    : out_(log_prefix + ".out"), err_(log_prefix + ".err") {
+  args.insert(args.begin(), HL_BINARY);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_ = fork();
+  if (pid_ == 0) {
+    int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(out, 1);
+    dup2(err, 2);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+}
+
+Child::~Child() {
+  if (running()) {
+    Signal(SIGKILL);
+    Wait(absl::Seconds(10));
+  }
+}
+
+void Child::Signal(int signal) {
+  if (pid_ > 0 && !reaped_) kill(pid_, signal);
+}
+
+bool Child::running() {
+  if (pid_ <= 0 || reaped_) return false;
+  int status = 0;
+  pid_t r = waitpid(pid_, &status, WNOHANG);
+  if (r == pid_) {
+    reaped_ = true;
+    status_ = status;
+    return false;
+  }
+  return true;
+}
+
+int Child::Wait(absl::Duration timeout) {
+  const absl::Time deadline = absl::Now() + timeout;
+  while (running()) {
+    if (absl::Now() > deadline) return -1;
+    absl::SleepFor(absl::Milliseconds(10));
+  }
+  if (WIFEXITED(status_)) return WEXITSTATUS(status_);
+  if (WIFSIGNALED(status_)) return 128 + WTERMSIG(status_);
+  return -1;
+}
+
+std::string Child::Stdout() const { return ReadFile(out_); }
+std::string Child::Stderr() const { return ReadFile(err_); }
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string TestDir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  return dir;
+}
+
+void MakeCorpusAndStore(int rooms, const std::string& dir, const std::string& store_dir) {
+  corpus::CorpusOptions options;
+  options.rooms = rooms;
+  options.seed = 1;
+  const corpus::Corpus corpus = corpus::GenerateCorpus(options);
+  ASSERT_TRUE(corpus::WriteCorpus(corpus, dir).ok());
+  const priors::LearnedPriors learned = priors::LearnPriors(corpus.rooms, corpus.catalog, {});
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_dir);
+  ASSERT_TRUE(store.ok()) << store.status();
+  absl::StatusOr<store::PublishReport> report = store::PublishLearnedPriors(**store, learned, corpus.catalog);
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_GT(report->pairwise, 0u);
+}
+
+void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(fs::path(corpus_dir) / "rooms")) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  fs::create_directories(dir);
+  for (int i = 0; i < count && i < static_cast<int>(files.size()); ++i) {
+    fs::copy_file(files[i], fs::path(dir) / files[i].filename(), fs::copy_options::overwrite_existing);
+  }
+}
+
+int ReadPortFile(const std::string& path, absl::Duration timeout) {
+  const absl::Time deadline = absl::Now() + timeout;
+  while (absl::Now() < deadline) {
+    int port = 0;
+    std::string text = ReadFile(path);
+    if (!text.empty() && absl::SimpleAtoi(absl::StripAsciiWhitespace(text), &port) && port > 0) return port;
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  return 0;
+}
+
+std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(const std::string& stdout_text) {
+  std::multimap<std::pair<std::string, int>, ReceivedRoom> out;
+  for (absl::string_view line : absl::StrSplit(stdout_text, '\n')) {
+    std::vector<std::string> f = absl::StrSplit(line, ' ');
+    if (f.size() != 5 || f[0] != "room") continue;
+    uint64_t seq = 0;
+    int index = 0;
+    if (!absl::SimpleAtoi(f[1], &seq) || !absl::SimpleAtoi(f[3], &index)) continue;
+    out.insert({{f[2], index}, {seq, f[4] == "ok"}});
+  }
+  return out;
+}
+
+bool WaitForResults(const std::string& stdout_path, int rooms, absl::Duration timeout) {
+  const absl::Time deadline = absl::Now() + timeout;
+  while (absl::Now() < deadline) {
+    if (static_cast<int>(ParseReceived(ReadFile(stdout_path)).size()) >= rooms) return true;
+    absl::SleepFor(absl::Milliseconds(5));
+  }
+  return false;
+}
+
+std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_dir) {
+  static const std::regex timing("\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":-?[0-9]+");
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(out_dir) / "layouts", ec)) {
+    out[e.path().filename().string()] = std::regex_replace(ReadFile(e.path().string()), timing, "\"$1\":0");
+  }
+  return out;
+}
+
+}  // namespace hl::cluster_test

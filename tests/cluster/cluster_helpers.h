@@ -1,0 +1,71 @@
+// Helpers of the cluster tests: `hyperlayout` child processes on loopback ports chosen by the OS,
+// a learnt prior store per test, and reading what a client received.
+#pragma once
+
+#include <sys/types.h>
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/time/time.h"
+
+namespace hl::cluster_test {
+
+// A child process running HL_BINARY with `args`, stdout and stderr to files. Killed (SIGKILL) and
+// reaped on destruction if still running.
+class Child {
+ public:
+  Child(std::vector<std::string> args, const std::string& log_prefix);
+  ~Child();
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  pid_t pid() const { return pid_; }
+  void Signal(int signal);
+  // Waits for the exit; returns the exit code (128 + signal when killed), -1 on timeout.
+  int Wait(absl::Duration timeout = absl::Seconds(30));
+  bool running();
+  std::string Stdout() const;
+  std::string Stderr() const;
+  const std::string& stdout_path() const { return out_; }
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = -1;
+  bool reaped_ = false;
+  std::string out_;
+  std::string err_;
+};
+
+// A fresh directory for one test (removed first when present).
+std::string TestDir(const std::string& name);
+
+// Writes a corpus of `rooms` rooms (seed 1) to `dir` (models.json, rooms/*.json) and learns its
+// priors into a RocksDB store at `store_dir`, in this process.
+void MakeCorpusAndStore(int rooms, const std::string& dir, const std::string& store_dir);
+
+// Copies the first `count` room files of `corpus_dir`/rooms into `dir` (sorted by name).
+void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir);
+
+// Polls `path` until it holds a port number; 0 after `timeout`.
+int ReadPortFile(const std::string& path, absl::Duration timeout = absl::Seconds(20));
+
+// Lines "room <seq> <room id> <layout index> ok|error" a `submit --print-events` printed:
+// (room id, layout index) -> sequence numbers (more than one: a duplicate).
+struct ReceivedRoom {
+  uint64_t sequence;
+  bool ok;
+};
+std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(const std::string& stdout_text);
+
+// Polls until `stdout_path` has at least `rooms` result lines; false on timeout.
+bool WaitForResults(const std::string& stdout_path, int rooms, absl::Duration timeout = absl::Seconds(30));
+
+// The files of `dir`/layouts with the layout stats' timing fields removed: name -> content.
+std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_dir);
+
+std::string ReadFile(const std::string& path);
+
+}  // namespace hl::cluster_test

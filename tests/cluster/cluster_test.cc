@@ -1,0 +1,353 @@
+// The cluster as users run it: `hyperlayout coordinator`, `worker` and `submit` processes on
+// loopback ports chosen by the OS. Workers and the coordinator are killed mid-job; the client must
+// still receive every room exactly once, with the layouts `hyperlayout layout` writes.
+#include <signal.h>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "hyperlayout/v1/cluster.grpc.pb.h"
+#include "store/rocksdb_store.h"
+#include "tests/cluster/cluster_helpers.h"
+
+namespace hl::cluster_test {
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = ::hyperlayout::v1;
+using ::testing::HasSubstr;
+
+class ClusterTest : public ::testing::Test {
+ protected:
+  // A corpus of `corpus_rooms` rooms with its priors, and the first `input_rooms` as the job.
+  void Prepare(int corpus_rooms, int input_rooms) {
+    dir_ = TestDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    store_ = dir_ + "/store";
+    in_ = dir_ + "/in";
+    MakeCorpusAndStore(corpus_rooms, dir_ + "/corpus", store_);
+    CopyRooms(dir_ + "/corpus", input_rooms, in_);
+  }
+
+  // Starts the coordinator (port 0 the first time, then the same port) and returns its port.
+  int StartCoordinator(int port = 0, std::vector<std::string> extra = {}) {
+    const std::string port_file = dir_ + "/coordinator.port";
+    fs::remove(port_file);
+    std::vector<std::string> args = {"coordinator", "--listen", absl::StrCat("127.0.0.1:", port), "--state",
+                                     dir_ + "/state", "--store", store_, "--port-file", port_file,
+                                     "--heartbeat-timeout-ms", "600", "--heartbeat-interval-ms", "100"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    coordinator_ = std::make_unique<Child>(args, absl::StrCat(dir_, "/coordinator", ++coordinator_runs_));
+    const int bound = ReadPortFile(port_file);
+    EXPECT_GT(bound, 0) << coordinator_->Stderr();
+    return bound;
+  }
+
+  void StartWorkers(int n, int port) {
+    for (int i = 0; i < n; ++i) {
+      workers_.push_back(std::make_unique<Child>(
+          std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port), "--slots", "1",
+                                   "--prefetch", "1", "--id", absl::StrCat("w", i)},
+          absl::StrCat(dir_, "/worker", i)));
+    }
+  }
+
+  std::unique_ptr<Child> Submit(int port, const std::string& out, std::vector<std::string> extra,
+                                const std::string& log) {
+    std::vector<std::string> args = {"submit", "--coordinator", absl::StrCat("127.0.0.1:", port), "--in", in_,
+                                     "--out", out, "--seed", "7", "--print-events", "--no-previews"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return std::make_unique<Child>(args, dir_ + "/" + log);
+  }
+
+  void StopCluster() {
+    for (auto& w : workers_) w->Signal(SIGTERM);
+    for (auto& w : workers_) w->Wait(absl::Seconds(10));
+    if (coordinator_) {
+      coordinator_->Signal(SIGTERM);
+      EXPECT_EQ(coordinator_->Wait(absl::Seconds(10)), 0) << coordinator_->Stderr();
+    }
+  }
+
+  // `hyperlayout layout` on the same input, priors and seed (the store must not be open elsewhere).
+  std::string SingleProcessLayouts(std::vector<std::string> extra) {
+    const std::string out = dir_ + "/single";
+    std::vector<std::string> args = {"layout", "--store", store_, "--in", in_, "--out", out, "--seed", "7",
+                                     "--no-previews"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Child layout(args, dir_ + "/layout");
+    EXPECT_EQ(layout.Wait(absl::Seconds(60)), 0) << layout.Stderr();
+    return out;
+  }
+
+  static int64_t NumberAfter(const std::string& text, const std::string& pattern) {
+    std::smatch m;
+    if (!std::regex_search(text, m, std::regex(pattern))) return -1;
+    int64_t v = -1;
+    return absl::SimpleAtoi(m[1].str(), &v) ? v : -1;
+  }
+
+  std::string dir_, store_, in_;
+  std::unique_ptr<Child> coordinator_;
+  int coordinator_runs_ = 0;
+  std::vector<std::unique_ptr<Child>> workers_;
+};
+
+TEST_F(ClusterTest, KilledWorkerLosesNoRoomAndLayoutsEqualSingleProcess) {
+  Prepare(300, 200);
+  const int port = StartCoordinator(0, {"--shard-size", "4"});
+  ASSERT_GT(port, 0);
+  StartWorkers(3, port);
+  const std::string out = dir_ + "/cluster";
+  auto submit = Submit(port, out, {"--layouts-per-room", "3"}, "submit");
+  ASSERT_TRUE(WaitForResults(submit->stdout_path(), 30)) << submit->Stderr();
+  workers_[1]->Signal(SIGKILL);
+  ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
+  const std::string printed = submit->Stdout();
+
+  // Every (room, layout index) exactly once.
+  auto received = ParseReceived(printed);
+  EXPECT_EQ(received.size(), 600u);
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : received) {
+    ++counts[key];
+    EXPECT_TRUE(r.ok) << key.first;
+  }
+  EXPECT_EQ(counts.size(), 600u);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  // The killed worker held tasks: they were re-assigned.
+  EXPECT_GE(NumberAfter(printed, "([0-9]+) reassignments"), 1) << printed;
+  StopCluster();
+
+  const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
+  const std::map<std::string, std::string> single =
+      LayoutsWithoutTiming(SingleProcessLayouts({"--layouts-per-room", "3"}));
+  ASSERT_EQ(cluster.size(), 600u);  // 200 files x 3 layouts
+  ASSERT_EQ(cluster.size(), single.size());
+  for (const auto& [name, text] : single) {
+    auto it = cluster.find(name);
+    ASSERT_NE(it, cluster.end()) << name;
+    EXPECT_EQ(it->second, text) << name;
+  }
+  // stats.json carries the same rooms in the same order.
+  EXPECT_EQ(std::regex_replace(ReadFile(out + "/stats.json"), std::regex("[0-9.]+"), "N"),
+            std::regex_replace(ReadFile(dir_ + "/single/stats.json"), std::regex("[0-9.]+"), "N"));
+}
+
+TEST_F(ClusterTest, RestartedCoordinatorResumesAndReattachedClientGetsTheRest) {
+  Prepare(300, 150);
+  const int port = StartCoordinator(0, {"--shard-size", "2"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  const std::string out = dir_ + "/cluster";
+  auto first = Submit(port, out, {"--layouts-per-room", "4"}, "submit1");
+  ASSERT_TRUE(WaitForResults(first->stdout_path(), 40)) << first->Stderr();
+  coordinator_->Signal(SIGKILL);
+  EXPECT_NE(first->Wait(absl::Seconds(30)), 0);  // its stream broke
+  const std::string printed1 = first->Stdout();
+  std::smatch job;
+  ASSERT_TRUE(std::regex_search(printed1, job, std::regex("job ([^\\s]+)"))) << printed1;
+  auto before = ParseReceived(printed1);
+  ASSERT_GE(before.size(), 40u);
+  ASSERT_LT(before.size(), 600u) << "the job finished before the coordinator was killed";
+
+  ASSERT_EQ(StartCoordinator(port, {"--shard-size", "2"}), port);
+  auto second = Submit(port, out, {"--job", job[1].str()}, "submit2");
+  ASSERT_EQ(second->Wait(absl::Seconds(60)), 0) << second->Stderr();
+  auto after = ParseReceived(second->Stdout());
+
+  // The two runs together received every unit once: the re-attached client got all the rest.
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : before) ++counts[key];
+  for (const auto& [key, r] : after) ++counts[key];
+  EXPECT_EQ(counts.size(), 600u);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  EXPECT_EQ(before.size() + after.size(), 600u);
+  EXPECT_EQ(LayoutsWithoutTiming(out).size(), 600u);
+  StopCluster();
+}
+
+TEST_F(ClusterTest, EachMissingHyperRelationIsGeneratedOnce) {
+  Prepare(300, 150);
+  const int port = StartCoordinator(0, {"--shard-size", "4"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  auto submit = Submit(port, dir_ + "/cluster", {}, "submit");
+  ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
+  const std::string printed = submit->Stdout();
+  const int64_t generated = NumberAfter(printed, "([0-9]+) hyper-relations generated");
+  const int64_t waited = NumberAfter(printed, "([0-9]+) rooms waited for them");
+  StopCluster();
+  ASSERT_GT(generated, 0) << printed;
+  // Many rooms needed the same keys, yet each key got one task: the store holds one relation per
+  // task (two tasks for one key would have written one entry).
+  EXPECT_GT(waited, generated) << printed;
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_);
+  ASSERT_TRUE(store.ok()) << store.status();
+  absl::StatusOr<store::StoreStats> stats = (*store)->Stats();
+  ASSERT_TRUE(stats.ok());
+  EXPECT_EQ(static_cast<int64_t>(stats->hyper), generated);
+}
+
+TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {
+  Prepare(300, 3);
+  const int port = StartCoordinator();
+  ASSERT_GT(port, 0);
+  StartWorkers(1, port);
+  const std::string stubs = dir_ + "/py";
+  fs::create_directories(stubs);
+  const std::string proto_dir = std::string(HL_SOURCE_DIR) + "/proto";
+  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out", stubs,
+                "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
+                proto_dir + "/hyperlayout/v1/cluster.proto"},
+               dir_ + "/protoc");
+  ASSERT_EQ(protoc.Wait(absl::Seconds(60)), 0) << protoc.Stderr();
+  std::vector<fs::path> rooms;
+  for (const auto& e : fs::directory_iterator(in_)) rooms.push_back(e.path());
+  std::sort(rooms.begin(), rooms.end());
+  Child client({"/usr/bin/python3", std::string(HL_SOURCE_DIR) + "/tests/cluster/layout_room_client.py",
+                "--address", absl::StrCat("127.0.0.1:", port), "--stubs", stubs, "--room", rooms[0].string()},
+               dir_ + "/python");
+  EXPECT_EQ(client.Wait(absl::Seconds(60)), 0) << client.Stdout() << client.Stderr();
+  EXPECT_THAT(client.Stdout(), HasSubstr("layout ok"));
+  EXPECT_THAT(client.Stdout(), HasSubstr("invalid argument ok"));
+  StopCluster();
+}
+
+TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
+  Prepare(300, 2);
+  const int port = StartCoordinator();
+  ASSERT_GT(port, 0);
+  StartWorkers(1, port);
+  grpc::ChannelArguments args;
+  args.SetMaxSendMessageSize(64 << 20);
+  auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials(), args);
+  auto stub = v1::LayoutService::NewStub(channel);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(in_)) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  // The corpus writes one room per document: {"rooms": [room], ...}; take the room object.
+  auto room_json = [](const fs::path& file) {
+    const std::string doc = ReadFile(file.string());
+    const size_t open = doc.find('[', doc.find("\"rooms\""));
+    int depth = 0;
+    size_t i = open + 1;
+    const size_t begin = doc.find('{', i);
+    for (i = begin; i < doc.size(); ++i) {
+      if (doc[i] == '{') ++depth;
+      if (doc[i] == '}' && --depth == 0) break;
+    }
+    return doc.substr(begin, i - begin + 1);
+  };
+
+  {  // Malformed room: INVALID_ARGUMENT naming the room and the field.
+    grpc::ClientContext context;
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("bad-room");
+    request.mutable_room()->add_shape()->set_x(1);
+    request.mutable_room()->add_shape()->set_z(1);
+    v1::LayoutRoomResponse response;
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(s.error_message(), HasSubstr("bad-room"));
+    EXPECT_THAT(s.error_message(), HasSubstr("shape"));
+  }
+  {  // Oversize room: RESOURCE_EXHAUSTED.
+    grpc::ClientContext context;
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("huge");
+    request.mutable_room()->set_sk_json(std::string(5 << 20, ' '));
+    v1::LayoutRoomResponse response;
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_THAT(s.error_message(), HasSubstr("huge"));
+  }
+  {  // Unknown job id: NOT_FOUND from every call that names one.
+    grpc::ClientContext c1, c2, c3;
+    v1::GetJobRequest get;
+    get.set_job_id("no-such-job");
+    v1::JobStatus status;
+    EXPECT_EQ(stub->GetJob(&c1, get, &status).error_code(), grpc::StatusCode::NOT_FOUND);
+    v1::CancelJobRequest cancel;
+    cancel.set_job_id("no-such-job");
+    EXPECT_EQ(stub->CancelJob(&c2, cancel, &status).error_code(), grpc::StatusCode::NOT_FOUND);
+    v1::StreamJobEventsRequest events;
+    events.set_job_id("no-such-job");
+    auto reader = stub->StreamJobEvents(&c3, events);
+    v1::JobEvent e;
+    while (reader->Read(&e)) {
+    }
+    grpc::Status s = reader->Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_THAT(s.error_message(), HasSubstr("no-such-job"));
+  }
+  {  // A good room through the unary call, with a deadline.
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("ok-room");
+    request.mutable_room()->set_sk_json(room_json(files[0]));
+    v1::LayoutRoomResponse response;
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    EXPECT_GT(response.layout().objects_size(), 0);
+    EXPECT_FALSE(response.sk_json().empty());
+  }
+  {  // One job: good, malformed, oversize, good. Each bad room gets its own error event.
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("mixed");
+    ASSERT_TRUE(writer->Write(options));
+    auto add = [&](const std::string& id, const std::string& json) {
+      v1::SubmitJobRequest r;
+      r.mutable_room()->mutable_room()->set_id(id);
+      r.mutable_room()->mutable_room()->set_sk_json(json);
+      r.mutable_room()->set_file(id + ".json");
+      ASSERT_TRUE(writer->Write(r));
+    };
+    add("good-a", room_json(files[0]));
+    add("malformed", "{\"id\": \"malformed\", \"objList\": []}");
+    add("oversize", std::string(5 << 20, ' '));
+    add("good-b", room_json(files[1]));
+    writer->WritesDone();
+    grpc::Status s = writer->Finish();
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(response.rooms_accepted(), 4);
+
+    grpc::ClientContext events_context;
+    v1::StreamJobEventsRequest events;
+    events.set_job_id("mixed");
+    auto reader = stub->StreamJobEvents(&events_context, events);
+    std::map<std::string, v1::RoomResult> results;
+    bool summary = false;
+    v1::JobEvent e;
+    while (reader->Read(&e)) {
+      if (e.has_room()) results[e.room().file()] = e.room();
+      summary |= e.has_summary();
+    }
+    EXPECT_TRUE(reader->Finish().ok());
+    EXPECT_TRUE(summary);
+    ASSERT_EQ(results.size(), 4u);
+    EXPECT_FALSE(results["good-a.json"].has_error()) << results["good-a.json"].error().message();
+    EXPECT_FALSE(results["good-b.json"].has_error()) << results["good-b.json"].error().message();
+    EXPECT_EQ(results["malformed.json"].error().code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+    EXPECT_THAT(results["malformed.json"].error().message(), HasSubstr("malformed"));
+    EXPECT_THAT(results["malformed.json"].error().message(), HasSubstr("roomShape"));
+    EXPECT_EQ(results["oversize.json"].error().code(), static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
+  }
+  StopCluster();
+}
+
+}  // namespace
+}  // namespace hl::cluster_test

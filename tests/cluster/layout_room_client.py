@@ -1,0 +1,58 @@
+"""A client that is not ours: Python stubs generated from proto/hyperlayout/v1 call LayoutRoom.
+
+Usage: layout_room_client.py --address HOST:PORT --stubs DIR --room SK_FILE
+Lays out the first room of SK_FILE (sent as its SK-format JSON), then a structured room with a
+broken polygon, which must come back INVALID_ARGUMENT. Exits non-zero on any surprise.
+"""
+import argparse
+import json
+import sys
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--address", required=True)
+    parser.add_argument("--stubs", required=True)
+    parser.add_argument("--room", required=True)
+    args = parser.parse_args()
+    sys.path.insert(0, args.stubs)
+    import grpc
+    from hyperlayout.v1 import cluster_pb2, cluster_pb2_grpc, scene_pb2
+
+    with open(args.room) as f:
+        document = json.load(f)
+    room_json = document["rooms"][0]
+    channel = grpc.insecure_channel(args.address)
+    stub = cluster_pb2_grpc.LayoutServiceStub(channel)
+
+    request = cluster_pb2.LayoutRoomRequest(
+        room=scene_pb2.Room(id=room_json.get("id", "python-room"), sk_json=json.dumps(room_json)),
+        seed=3)
+    response = stub.LayoutRoom(request, timeout=30)
+    placed = sum(1 for o in response.layout.objects if o.placed)
+    if not response.layout.objects or not response.sk_json:
+        print("empty layout")
+        return 1
+    laid_out = json.loads(response.sk_json)
+    if "layoutStats" not in laid_out:
+        print("sk_json without layoutStats")
+        return 1
+    print("layout ok: room %s, %d of %d objects placed, crowding %.3f" %
+          (response.layout.room_id, placed, len(response.layout.objects), response.layout.stats.crowding))
+
+    broken = scene_pb2.Room(id="python-broken", height=2.8,
+                            shape=[scene_pb2.Point2(x=0, z=0), scene_pb2.Point2(x=1, z=0)])
+    try:
+        stub.LayoutRoom(cluster_pb2.LayoutRoomRequest(room=broken), timeout=30)
+        print("broken room was accepted")
+        return 1
+    except grpc.RpcError as error:
+        if error.code() != grpc.StatusCode.INVALID_ARGUMENT or "python-broken" not in error.details():
+            print("unexpected status: %s %s" % (error.code(), error.details()))
+            return 1
+        print("invalid argument ok: %s" % error.details())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
