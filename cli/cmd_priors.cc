@@ -1,4 +1,6 @@
 // `hyperlayout priors import|stats|dump`: manage a prior store (design 4).
+#include <chrono>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -7,19 +9,84 @@
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "core/base/status_macros.h"
+#include "core/formats/catalog_json.h"
+#include "core/formats/reference_priors.h"
 #include "rapidjson/stringbuffer.h"
 #include "rapidjson/writer.h"
+#include "store/reference_import.h"
 #include "store/rocksdb_store.h"
 
 namespace hl::cli {
 namespace {
+
+struct ImportFlags {
+  std::string from;
+  std::string models;
+  std::string store;
+  bool denoise = false;
+};
 
 struct PriorsFlags {
   std::string store;
   bool json = false;
   std::string dominant;
   bool models = false;
+  ImportFlags import;
 };
+
+// Exit codes: 0 everything imported, 2 imported with some entries skipped, 1 nothing imported.
+int RunImport(const ImportFlags& flags) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<formats::CatalogReadResult> catalog = formats::ReadModelCatalog(flags.models);
+  if (!catalog.ok()) {
+    absl::FPrintF(stderr, "priors import: %s\n", catalog.status().ToString());
+    return 1;
+  }
+  for (const auto& e : catalog->errors) absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
+  absl::StatusOr<formats::ReferencePriors> read = formats::ReadReferencePriors(flags.from);
+  if (!read.ok()) {
+    absl::FPrintF(stderr, "priors import: %s\n", read.status().ToString());
+    return 1;
+  }
+  for (const auto& e : read->errors) absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
+
+  store::RocksDbStoreOptions store_options;
+  store_options.create_if_missing = true;
+  auto opened = store::OpenRocksDbStore(flags.store, store_options);
+  if (!opened.ok()) {
+    absl::FPrintF(stderr, "priors import: %s\n", opened.status().ToString());
+    return 1;
+  }
+  store::ImportInput input;
+  input.pairwise = std::move(read->pairwise);
+  input.chains = std::move(read->chains);
+  input.hyper = std::move(read->hyper);
+  store::ImportOptions options;
+  options.denoise = flags.denoise;
+  options.learn_params = absl::StrFormat("import denoise=%d", flags.denoise ? 1 : 0);
+  std::error_code ec;
+  const auto source = std::filesystem::absolute(flags.from, ec);
+  options.corpus_digest = "reference:" + (ec ? flags.from : source.lexically_normal().string());
+  absl::StatusOr<store::ImportReport> report = store::ImportPriors(**opened, catalog->catalog, input, options);
+  if (!report.ok()) {
+    absl::FPrintF(stderr, "priors import: %s\n", report.status().ToString());
+    return 1;
+  }
+  for (const auto& e : report->errors) absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const size_t skipped = catalog->errors.size() + static_cast<size_t>(read->skipped) + report->skipped;
+  absl::PrintF("priors import: %s -> %s, prior version %d\n", flags.from, flags.store, report->meta.version);
+  absl::PrintF("  models     %8d\n", report->models);
+  absl::PrintF("  pairwise   %8d pairs, %d samples, %d kept, %d removed%s\n", report->pairwise,
+               report->samples, report->samples_kept, report->samples_removed,
+               flags.denoise ? " (DPC)" : "");
+  absl::PrintF("  chains     %8d imported, %d built\n", report->chains_imported, report->chains_built);
+  absl::PrintF("  hyper      %8d\n", report->hyper);
+  absl::PrintF("  skipped    %8d (catalog %d, prior files %d, import checks %d)\n", skipped,
+               catalog->errors.size(), read->skipped, report->skipped);
+  absl::PrintF("  time       %.3f s\n", seconds);
+  return skipped == 0 ? 0 : 2;
+}
 
 absl::StatusOr<std::unique_ptr<store::PriorStore>> OpenForReading(const std::string& path) {
   store::RocksDbStoreOptions options;
@@ -163,6 +230,13 @@ HL_REGISTER_COMMAND("priors", 30, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<PriorsFlags>();
   CLI::App* priors = app.add_subcommand("priors", "Manage a prior store: import, stats, dump");
   priors->require_subcommand(1);
+
+  CLI::App* import = priors->add_subcommand("import", "Import reference priors (pos-orient-3 format)");
+  import->add_option("--from", flags->import.from, "Reference prior folder (<dominant>.json, ...)")->required();
+  import->add_option("--models", flags->import.models, "Model catalog JSON (models.json form)")->required();
+  import->add_option("--store", flags->import.store, "Prior store directory (created if missing)")->required();
+  import->add_flag("--denoise", flags->import.denoise, "Run DPC on the imported samples (default: keep all)");
+  import->callback([flags, &exit_code] { exit_code = RunImport(flags->import); });
 
   CLI::App* stats = priors->add_subcommand("stats", "Counts of the store's current version");
   stats->add_option("--store", flags->store, "Prior store directory")->required();

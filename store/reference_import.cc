@@ -152,7 +152,13 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
 
   for (size_t i = 0; i < input.hyper.size(); ++i) {
     const priors::HyperRelation& raw = input.hyper[i];
-    const std::string file = FileOf(input.hyper_files, i, "hyper/" + raw.key.Encode() + ".json");
+    std::string members_name;
+    for (size_t m = 0; m < raw.key.secondaries.size(); ++m) {
+      if (m > 0 && raw.key.secondaries[m] == raw.key.secondaries[m - 1]) continue;
+      absl::StrAppend(&members_name, members_name.empty() ? "" : "_", raw.key.secondaries[m]);
+    }
+    const std::string file =
+        FileOf(input.hyper_files, i, absl::StrCat("hyper/", raw.key.dominant, "-", members_name, ".json"));
     std::optional<std::string> bad;
     std::vector<const ImportedPair*> members;
     if (catalog.Find(raw.key.dominant) == nullptr) {

@@ -22,19 +22,28 @@ bool RanksAbove(absl::Span<const GroupingNode> nodes, const std::vector<int>& de
 double PriorCoherence(const priors::PairwisePriors& priors) {
   const size_t k = std::min<size_t>(priors.poses.size(), 256);
   if (k == 0) return 0;
-  std::vector<std::tuple<int64_t, int64_t, int64_t>> cells(k);
+  using Cell = std::tuple<int64_t, int64_t, int64_t>;  // (x, z, theta) bins
+  std::vector<Cell> cells(k);
   for (size_t i = 0; i < k; ++i) {
     const priors::RelativePose& p = priors.poses[i];
+    const int64_t turn = std::lround(p.theta / (geometry::kPi / 4));
     cells[i] = {static_cast<int64_t>(std::floor(p.x / 0.25)), static_cast<int64_t>(std::floor(p.z / 0.25)),
-                static_cast<int64_t>(std::lround(p.theta / (geometry::kPi / 4))) % 8};
+                ((turn % 8) + 8) % 8};
   }
-  std::sort(cells.begin(), cells.end());
+  std::vector<Cell> sorted = cells;
+  std::sort(sorted.begin(), sorted.end());
+  // A pose is in a dense spot when its cell and the 8 around it (same heading) hold >= 3 poses.
   size_t dense = 0;
-  for (size_t i = 0; i < k;) {
-    size_t j = i;
-    while (j < k && cells[j] == cells[i]) ++j;
-    if (j - i >= 3) dense += j - i;
-    i = j;
+  for (const Cell& c : cells) {
+    size_t around = 0;
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dz = -1; dz <= 1; ++dz) {
+        const Cell n{std::get<0>(c) + dx, std::get<1>(c) + dz, std::get<2>(c)};
+        const auto range = std::equal_range(sorted.begin(), sorted.end(), n);
+        around += static_cast<size_t>(range.second - range.first);
+      }
+    }
+    if (around >= 3) ++dense;
   }
   return static_cast<double>(dense) / static_cast<double>(k);
 }

@@ -43,8 +43,8 @@ struct Grouping {
   std::vector<int> group_of;               // per object
 };
 
-// How consistently P_ab places b: the share of its poses that fall in a cell (0.25 m x 0.25 m x
-// pi/4) holding at least 3 of them. Relations a designer repeats (nightstands by the bed, chairs at
+// How consistently P_ab places b: the share of its poses with at least 3 poses (itself included)
+// in its 0.25 m cell and the 8 around it, with the same heading to pi/4. Relations a designer repeats (nightstands by the bed, chairs at
 // the table, a TV stand across the coffee table) are near 1; two objects that merely share rooms
 // (a wardrobe and a bed) are near 0. At most the first 256 poses are used. O(K log K).
 double PriorCoherence(const priors::PairwisePriors& priors);

@@ -33,6 +33,17 @@ void RankByDensity(const std::vector<uint32_t>& rho, std::vector<uint32_t>* rank
   for (size_t pos = 0; pos < k; ++pos) (*rank)[(*order)[pos]] = static_cast<uint32_t>(pos);
 }
 
+size_t CutoffPosition(size_t k, size_t pairs, const DpcOptions& options) {
+  const double all_pairs = static_cast<double>(k) * static_cast<double>(k - 1) / 2;
+  const double share = static_cast<double>(pairs) / all_pairs;
+  const double by_quantile = std::ceil(options.dc_quantile * static_cast<double>(pairs));
+  // Mean rho = 2 (pairs within d_c) / K.
+  const double by_density =
+      std::ceil(std::max(0.0, options.min_mean_neighbours) * static_cast<double>(k) / 2 * share);
+  const double wanted = std::max({1.0, by_quantile, by_density});
+  return std::min(pairs, static_cast<size_t>(wanted));
+}
+
 double FarthestDistance(const std::vector<Point4>& points, uint32_t k, double w_theta) {
   double best = 0;
   for (const Point4& p : points) best = std::max(best, Distance4(points[k], p, w_theta));
@@ -99,9 +110,7 @@ void RunDpcExact(const std::vector<Point4>& points, const DpcOptions& options, D
   const size_t k = points.size();
   const double w = options.w_theta;
   const size_t m = k * (k - 1) / 2;
-  const double wanted = std::ceil(options.dc_quantile * static_cast<double>(m));
-  const size_t position = std::clamp<size_t>(wanted < 1 ? 1 : static_cast<size_t>(wanted), 1, m);
-  double d_c = ExactPairQuantile(points, w, position);
+  double d_c = ExactPairQuantile(points, w, internal::CutoffPosition(k, m, options));
   if (d_c == 0) {
     tbb::enumerable_thread_specific<double> smallest(std::numeric_limits<double>::infinity());
     ForEachPair(points, w, [&](size_t, size_t, double d) {

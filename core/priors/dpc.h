@@ -21,6 +21,11 @@ struct DpcOptions {
   // d_c is this quantile of all pairwise distances taken in ascending order (the paper's
   // "0.015 K^2-th" distance). [fraction]
   double dc_quantile = 0.015;
+  // Small-K floor: d_c is at least the distance at which samples have this many neighbours on
+  // average (mean rho), the floor of rho_min's default. The quantile alone gives mean rho =
+  // 0.015 (K - 1), under 2 for K < 135, where nearly every sample would look isolated and be
+  // removed; from K = 135 on the paper's rule applies unchanged. 0: the quantile alone. [samples]
+  double min_mean_neighbours = 2.0;
   // A sample can be noise only when rho < rho_min. <0: max(2, 2 % of K). [samples]
   double rho_min = -1;
   // A sample can be noise only when delta > delta_min. <0: 2 d_c. [m]
@@ -53,9 +58,10 @@ double PoseDistance(const RelativePose& a, const RelativePose& b, double w_theta
 // Runs DPC over `samples`.
 //
 // d_c: over the M = K (K-1) / 2 unordered pairs sorted ascending, the distance at 1-based position
-//   ceil(dc_quantile * M) (clamped to [1, M]). Should that distance be 0 (more than the quantile of
-//   the samples are exact duplicates), d_c is the smallest positive distance instead, so that the
-//   density of the distinct samples stays defined.
+//   max(ceil(dc_quantile * M), ceil(min_mean_neighbours * K / 2)), clamped to [1, M] (the
+//   approximate path takes the same shares of its sampled pairs). Should that distance be 0 (more
+//   than that share of the pairs are exact duplicates), d_c is the smallest positive distance
+//   instead, so that the density of the distinct samples stays defined.
 // Rank: sample j outranks k when rho_j > rho_k, or rho_j == rho_k and j < k (the order of the
 //   original DPC code's stable sort by decreasing rho). delta_k is the distance to the nearest
 //   sample that outranks k; for the top-ranked sample it is its largest distance to any sample.

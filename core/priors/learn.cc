@@ -83,6 +83,7 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
                         dpc.w_theta = options.w_theta;
                         dpc.rho_min = options.rho_min;
                         dpc.delta_min = options.delta_min;
+                        dpc.min_mean_neighbours = options.min_mean_neighbours;
                         dpc.seed = PairSeed(options.seed, raw.pairs[i]);
                         denoised[i] = DenoisePairwise(raw.pairs[i], dpc);
                       }

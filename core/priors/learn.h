@@ -22,6 +22,7 @@ struct LearnOptions {
   double w_theta = 1.0;              // angle weight of the DPC distance. [m/rad]
   double rho_min = -1;               // DPC noise density threshold. <0: max(2, 2 % of K). [samples]
   double delta_min = -1;             // DPC noise distance threshold. <0: 2 d_c. [m]
+  double min_mean_neighbours = 2.0;  // DPC small-K floor of d_c (DpcOptions). [samples]
   double chain_gap_m = 0.05;         // clearance between copies in a pattern chain. [m]
   size_t max_wall_samples = 256;     // per dominant model; 0 keeps all. [samples]
   uint64_t seed = 0;                 // seeds DPC pair sampling, chains and wall subsampling

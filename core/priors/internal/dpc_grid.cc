@@ -141,9 +141,7 @@ double EstimateCutoff(const std::vector<Point4>& points, const DpcOptions& optio
     if (j >= i) ++j;
     distances[s] = Distance4(points[i], points[j], options.w_theta);
   }
-  const double wanted = std::ceil(options.dc_quantile * static_cast<double>(pairs));
-  const size_t position =
-      std::clamp<size_t>(wanted < 1 ? 1 : static_cast<size_t>(wanted), 1, pairs);
+  const size_t position = CutoffPosition(k, pairs, options);
   std::nth_element(distances.begin(), distances.begin() + (position - 1), distances.end());
   double d_c = distances[position - 1];
   if (d_c == 0) {

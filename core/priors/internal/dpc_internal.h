@@ -33,6 +33,11 @@ inline double Distance4(const Point4& a, const Point4& b, double w_theta) {
   return std::sqrt(dx * dx + dy * dy + dz * dz + dt * dt);
 }
 
+// 1-based position of d_c among `pairs` distances ascending, drawn from the K (K-1) / 2 pairs of
+// k samples (all of them in exact mode): ceil(dc_quantile * pairs), raised to the position at
+// which the samples have min_mean_neighbours neighbours on average, clamped to [1, pairs].
+size_t CutoffPosition(size_t k, size_t pairs, const DpcOptions& options);
+
 // rank[k] = position of sample k in the order "rho descending, index ascending"; order is the
 // inverse permutation (order[0] is the top-ranked sample).
 void RankByDensity(const std::vector<uint32_t>& rho, std::vector<uint32_t>* rank,

@@ -1,7 +1,6 @@
 // Issue 4's acceptance test on a smaller set: corpus rooms re-laid out with priors learnt from a
 // disjoint corpus (another seed), checked with the design-7 metrics.
 #include <memory>
-#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -48,15 +47,6 @@ LayoutRun LayOut(const corpus::Corpus& rooms, store::PriorStore& s, HyperMode mo
     EXPECT_TRUE(layout.ok()) << layout.status();
     if (!layout.ok()) continue;
     run.metrics.push_back(eval::EvaluateRoom(room, *layout, &rooms.catalog));
-    if (getenv("HL_DEBUG_DISCARDS") && layout->stats.objects_discarded > 0) {
-      std::string what;
-      for (size_t i = 0; i < room.objects.size(); ++i) {
-        const auto* m = rooms.catalog.Find(room.objects[i].model_id);
-        what += (layout->objects[i].placed ? " " : " !") + m->category + "/g" + std::to_string(layout->objects[i].group_id);
-      }
-      { std::ofstream f("/tmp/dbg_" + room.id + ".svg"); f << RenderPreview(room, *layout, s, options); }
-      std::printf("%s crowd %.2f area %.1f verts %zu doors %zu:%s\n", room.id.c_str(), layout->stats.crowding, room.shape.Area(), room.shape.size(), room.openings.size(), what.c_str());
-    }
     run.crowding.push_back(layout->stats.crowding);
     run.hyper_used += layout->stats.hyper_used;
   }

@@ -12,6 +12,7 @@
 namespace hl::priors {
 namespace {
 
+using geometry::kPi;
 using ::testing::ElementsAre;
 using ::testing::ElementsAreArray;
 using testing::GaussianCluster;
@@ -42,8 +43,15 @@ std::vector<RelativePose> OnXAxis(const std::vector<double>& xs) {
 const std::vector<double> kHandXs = {0,    0.125, 0.375, 0.625, 3,  3.25, 3.5,
                                      3.75, 6,     6.25,  6.5,   10, 14};
 
+// The paper's rule alone (no small-K floor).
+DpcOptions PaperRule() {
+  DpcOptions options;
+  options.min_mean_neighbours = 0;
+  return options;
+}
+
 TEST(DpcTest, PinsHandComputedRhoDeltaAndCutoff) {
-  const DpcResult r = RunDpc(OnXAxis(kHandXs), DpcOptions{});
+  const DpcResult r = RunDpc(OnXAxis(kHandXs), PaperRule());
   EXPECT_TRUE(r.exact);
   EXPECT_DOUBLE_EQ(r.d_c, 0.25);
   EXPECT_THAT(r.rho, ElementsAre(1, 2, 2, 1, 1, 2, 2, 1, 1, 2, 1, 0, 0));
@@ -57,7 +65,7 @@ TEST(DpcTest, PinsHandComputedRhoDeltaAndCutoff) {
 }
 
 TEST(DpcTest, GridPathReproducesHandComputedValues) {
-  DpcOptions options;
+  DpcOptions options = PaperRule();
   options.exact_max_samples = 0;  // force the grid path
   const DpcResult r = RunDpc(OnXAxis(kHandXs), options);
   EXPECT_FALSE(r.exact);
@@ -71,7 +79,7 @@ TEST(DpcTest, GridPathReproducesHandComputedValues) {
 }
 
 TEST(DpcTest, ThresholdOverridesAreUsed) {
-  DpcOptions options;
+  DpcOptions options = PaperRule();
   // rho_min 3: every sample is sparse enough; delta_min 3: only the top-ranked sample (13.875)
   // and the two outliers are far enough from a denser one.
   options.rho_min = 3;
@@ -83,6 +91,37 @@ TEST(DpcTest, ThresholdOverridesAreUsed) {
   options.delta_min = 2.5;  // 5 (2.875) and 9 (2.75) now qualify too
   EXPECT_THAT(RunDpc(OnXAxis(kHandXs), options).noise,
               ElementsAre(0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1));
+}
+
+// The same thirteen samples with the default small-K floor: mean rho >= 2 needs
+// ceil(2 * 13 / 2) = 13 pairs within d_c. Ascending: 0.125 (1), seven 0.25s (2-8), 0.375 (0-2:
+// 9), four 0.5s (1-3, 4-6, 5-7, 8-10: 10-13), so d_c = 0.5.
+// rho within 0.5: 0:{1,2}=2 1:{0,2,3}=3 2:{0,1,3}=3 3:{1,2}=2 4:{5,6}=2 5:{4,6,7}=3 6:{4,5,7}=3
+//   7:{5,6}=2 8:{9,10}=2 9:{8,10}=2 10:{8,9}=2 11:0 12:0.
+// Rank: 1 2 5 6 0 3 4 7 8 9 10 11 12. delta: 1: 13.875; 2: 0.25; 5: 3.25 - 0.375 = 2.875;
+//   6: 0.25; 0: 0.125; 3, 4, 7: 0.25; 8: to 7 = 6 - 3.75 = 2.25; 9, 10: 0.25; 11: 3.5; 12: 4.
+// delta_min = 1: noise = {11, 12}.
+TEST(DpcTest, SmallSetsUseTheMeanNeighbourFloor) {
+  const DpcResult r = RunDpc(OnXAxis(kHandXs), DpcOptions{});
+  EXPECT_DOUBLE_EQ(r.d_c, 0.5);
+  EXPECT_THAT(r.rho, ElementsAre(2, 3, 3, 2, 2, 3, 3, 2, 2, 2, 2, 0, 0));
+  EXPECT_THAT(r.delta, ElementsAre(0.125, 13.875, 0.25, 0.25, 0.25, 2.875, 0.25, 0.25, 2.25, 0.25,
+                                   0.25, 3.5, 4.0));
+  EXPECT_THAT(r.noise, ElementsAre(0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1));
+  EXPECT_DOUBLE_EQ(r.delta_min, 1.0);
+}
+
+TEST(DpcTest, MeanNeighbourFloorKeepsASmallTightCluster) {
+  // 30 samples of one seat with 2.5 cm noise and one outlier 1 m away. The bare 1.5 % quantile
+  // (position ceil(6.5) = 7 of 465) leaves most samples isolated; the floor keeps the seat.
+  base::Rng rng(23);
+  std::vector<RelativePose> poses = GaussianCluster(rng, {0, 0, 0.6, 3.1}, 0.025, 30);
+  poses.push_back({1.0, 0, 0.6, 3.1});
+  const DpcResult floor = RunDpc(poses, DpcOptions{});
+  EXPECT_EQ(floor.noise.back(), 1);
+  EXPECT_LE(floor.removed, 3u);
+  const DpcResult bare = RunDpc(poses, PaperRule());
+  EXPECT_GT(bare.removed, floor.removed);
 }
 
 TEST(DpcTest, PoseDistanceWrapsTheAngleAndWeightsIt) {
@@ -199,26 +238,38 @@ TEST(DpcTest, ExactAndApproximateAgreeOnFiveThousandSamples) {
 
 TEST(DpcTest, GridPathMatchesExactForTheSameCutoff) {
   // When both paths settle on the same d_c, the grid must reproduce rho and delta bit for bit: it
-  // only chooses which samples to compare. 300 samples on 32 lattice points: about 3 % of the
-  // pairs are duplicates, so the 1.5 % quantile is 0 in both paths and both fall back to the
-  // smallest positive distance, the lattice step 0.25.
+  // only chooses which samples to compare. 300 samples on 27 lattice points (x, z in steps of
+  // 0.25; angle -(pi - 0.1), pi - 0.1 or 1.5): about 3.7 % of the pairs are duplicates, so the
+  // 1.5 % quantile is 0 in both paths and both fall back to the smallest positive distance, 0.2
+  // across the angle wrap, which the grid must find through its periodic angle axis.
   base::Rng rng(5);
+  const double angles[3] = {-(kPi - 0.1), kPi - 0.1, 1.5};
   std::vector<RelativePose> poses;
   for (int i = 0; i < 300; ++i) {
-    const double x = static_cast<double>(rng.Below(4)) * 0.25;
-    const double z = static_cast<double>(rng.Below(4)) * 0.25;
-    const double t = static_cast<double>(rng.Below(2)) * 1.5;
-    poses.push_back({x, 0, z, t});
+    const double x = static_cast<double>(rng.Below(3)) * 0.25;
+    const double z = static_cast<double>(rng.Below(3)) * 0.25;
+    poses.push_back({x, 0, z, angles[rng.Below(3)]});
   }
   DpcOptions grid_options;
   grid_options.exact_max_samples = 0;
   const DpcResult exact = RunDpc(poses, DpcOptions{});
   const DpcResult grid = RunDpc(poses, grid_options);
-  ASSERT_EQ(exact.d_c, 0.25);
-  ASSERT_EQ(grid.d_c, 0.25);
+  EXPECT_NEAR(exact.d_c, 0.2, 1e-12);
+  ASSERT_EQ(grid.d_c, exact.d_c);
   EXPECT_THAT(grid.rho, ElementsAreArray(exact.rho));
   EXPECT_THAT(grid.delta, ElementsAreArray(exact.delta));
   EXPECT_THAT(grid.noise, ElementsAreArray(exact.noise));
+  // Wrap neighbours are counted: a sample at pi - 0.1 sees its duplicates and those at -(pi - 0.1).
+  for (size_t i = 0; i < poses.size(); ++i) {
+    if (poses[i].theta != kPi - 0.1) continue;
+    uint32_t expected = 0;
+    for (size_t j = 0; j < poses.size(); ++j) {
+      if (j != i && poses[j].x == poses[i].x && poses[j].z == poses[i].z && poses[j].theta != 1.5) {
+        ++expected;
+      }
+    }
+    EXPECT_EQ(grid.rho[i], expected);
+  }
 }
 
 TEST(DpcTest, DenoisePairwiseKeepsOrderAndCounts) {
