@@ -123,12 +123,16 @@ void BM_LearnDefaultCorpus(benchmark::State& state) {
 }
 BENCHMARK(BM_LearnDefaultCorpus)->Iterations(1)->Unit(benchmark::kSecond);
 
-// A key of `members` secondaries around the dominant with the most distinct secondaries: its
-// best-supported secondaries, floor tier first (those collide), in key order.
+// A key of `members` secondaries around the dominant with the most distinct non-dominant
+// secondaries: its best-supported ones, floor tier first (those collide).
 HyperKey BusiestKey(const LearnedPriors& learned, const scene::ModelCatalog& catalog,
                     size_t members) {
+  // Secondaries that may lead a group themselves (a bed near a dressing table) are left out: the
+  // key should look like a real group.
   std::map<std::string, std::vector<const PairwisePriors*>> by_dominant;
-  for (const PairwisePriors& p : learned.pairwise) by_dominant[p.dominant].push_back(&p);
+  for (const PairwisePriors& p : learned.pairwise) {
+    if (!catalog.Find(p.secondary)->dominant) by_dominant[p.dominant].push_back(&p);
+  }
   const std::vector<const PairwisePriors*>* best = nullptr;
   std::string dominant;
   for (const auto& [d, list] : by_dominant) {

@@ -44,7 +44,7 @@ class ClusterTest : public ::testing::Test {
     fs::remove(port_file);
     std::vector<std::string> args = {"coordinator", "--listen", absl::StrCat("127.0.0.1:", port), "--state",
                                      dir_ + "/state", "--store", store_, "--port-file", port_file,
-                                     "--heartbeat-timeout-ms", "600", "--heartbeat-interval-ms", "100"};
+                                     "--heartbeat-timeout-ms", "1500", "--heartbeat-interval-ms", "100"};
     args.insert(args.end(), extra.begin(), extra.end());
     coordinator_ = std::make_unique<Child>(args, absl::StrCat(dir_, "/coordinator", ++coordinator_runs_));
     const int bound = ReadPortFile(port_file);

@@ -121,6 +121,23 @@ TEST_F(CorpusTest, RoomsMeetTheAcceptanceBar) {
   EXPECT_GE(static_cast<double>(objects) / corpus().rooms.size(), 5.0);
 }
 
+TEST_F(CorpusTest, AlmostEveryRoomHasItsMainGroup) {
+  const std::map<std::string, std::set<std::string>> main = {
+      {"Bedroom", {"double_bed", "single_bed"}}, {"LivingRoom", {"sofa"}}, {"DiningRoom", {"dining_table"}},
+      {"Study", {"desk"}}, {"Kitchen", {"kitchen_cabinet"}}, {"Bathroom", {"bathroom_vanity"}}};
+  std::map<std::string, int> rooms, with_main;
+  for (const scene::Room& room : corpus().rooms) {
+    ++rooms[room.type];
+    for (const scene::Object& o : room.objects) {
+      if (main.at(room.type).contains(corpus().catalog.Find(o.model_id)->category)) {
+        ++with_main[room.type];
+        break;
+      }
+    }
+  }
+  for (const auto& [type, n] : rooms) EXPECT_GE(with_main[type], 0.95 * n) << type;
+}
+
 TEST_F(CorpusTest, GroundTruthIsPlausible) {
   const scene::ModelCatalog& catalog = corpus().catalog;
   int checked = 0;

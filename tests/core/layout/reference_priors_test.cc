@@ -1,5 +1,6 @@
 // Issue 4's acceptance test with the reference system's real priors: its empty room frames
 // furnished with reference models that have priors, laid out and checked with the design-7 metrics.
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -100,6 +101,7 @@ TEST_F(ReferencePriorsTest, DeskWithChairComputerAndLamp) {
   const auto metrics = FurnishFrames({"107", "335", "189", "419"}, rooms, placed);
   ASSERT_EQ(rooms, 100);
   ExpectPlausible(metrics);
+  std::printf("desk 107 group placed in %d of %d frames\n", placed, rooms);
   EXPECT_GE(placed, 95);  // the desk group fits nearly every frame
 }
 
@@ -108,6 +110,7 @@ TEST_F(ReferencePriorsTest, TvStandWithTelevisionAndSofa) {
   const auto metrics = FurnishFrames({"117", "112", "167"}, rooms, placed);
   ASSERT_EQ(rooms, 100);
   ExpectPlausible(metrics);
+  std::printf("tv stand 117 group placed in %d of %d frames\n", placed, rooms);
   EXPECT_GE(placed, 50);
 }
 

@@ -1,0 +1,147 @@
+// The single-process batch: outputs of design 6, bad input per room, byte-identical reruns.
+#include "core/layout/batch.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/formats/sk_format.h"
+#include "store/prior_store.h"
+#include "tests/core/layout/layout_test_helpers.h"
+
+namespace hl::layout {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::MakeModel;
+using testing::Obj;
+
+constexpr double kPi = geometry::kPi;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void Spit(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+class BatchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("hl_batch_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "in");
+    store_ = store::NewMemoryStore();
+    store::WriteBatch batch;
+    batch.version = 1;
+    for (auto m : {MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true),
+                   MakeModel("chair", "chair", 0.5, 0.9, 0.5),
+                   MakeModel("lamp", "table lamp", 0.2, 0.4, 0.2, scene::Tier::kSurface),
+                   MakeModel("shelf", "bookshelf", 1.0, 2.0, 0.4)}) {
+      catalog_.Add(m);
+      batch.models.push_back(m);
+    }
+    priors::PairwisePriors chair{"desk", "chair", {}, 0, 0};
+    priors::PairwisePriors lamp{"desk", "lamp", {}, 0, 0};
+    for (int i = 0; i < 6; ++i) {
+      chair.poses.push_back({0.01 * i, 0, 0.5, kPi});
+      lamp.poses.push_back({-0.4 + 0.01 * i, 0.75, -0.1, 0});
+    }
+    batch.pairwise = {chair, lamp};
+    ASSERT_TRUE(store_->Write(batch).ok());
+    ASSERT_TRUE(store_->PutMeta({1, "test", ""}).ok());
+
+    scene::Room study = testing::RectRoom("study", 3.5, 3);
+    study.openings = {testing::Door("door", 0.3, -0.05, 1.2, 0.05)};
+    study.objects = {Obj("d", "desk"), Obj("c", "chair"), Obj("l", "lamp"), Obj("s", "shelf")};
+    const scene::Room empty = testing::RectRoom("bare", 3, 3);
+    Spit(dir_ / "in" / "a.json", formats::WriteSkDocument({study, empty}, catalog_, "test"));
+    Spit(dir_ / "in" / "b_empty.json", "{\"rooms\": []}");
+    std::string bad = formats::WriteSkDocument({study}, catalog_, "test");
+    const size_t at = bad.find("\"translate\":[");
+    bad = bad.substr(0, at) + "\"translate\":[NaN," + bad.substr(bad.find(',', at + 13) + 1);
+    Spit(dir_ / "in" / "c_nan.json", bad);
+    Spit(dir_ / "in" / "d_broken.json", "{\"rooms\": [");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path dir_;
+  scene::ModelCatalog catalog_;
+  std::unique_ptr<store::PriorStore> store_;
+};
+
+TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
+  BatchOptions options;
+  options.threads = 2;
+  absl::StatusOr<BatchReport> report = LayoutInputs((dir_ / "in").string(), *store_, store_.get(), options,
+                                                    (dir_ / "out").string());
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->files, 4);
+  std::map<std::string, const RoomRecord*> by_key;
+  for (const auto& r : report->records) by_key[r.file + "/" + r.room_id] = &r;
+  ASSERT_TRUE(by_key.count("a.json/study"));
+  EXPECT_TRUE(by_key["a.json/study"]->ok) << by_key["a.json/study"]->error;
+  EXPECT_EQ(by_key["a.json/study"]->stats.hyper_used, 1);  // generated in-process, then used
+  ASSERT_TRUE(by_key.count("a.json/bare"));
+  EXPECT_TRUE(by_key["a.json/bare"]->ok);
+  ASSERT_TRUE(by_key.count("b_empty.json/"));
+  EXPECT_THAT(by_key["b_empty.json/"]->error, HasSubstr("empty room list"));
+  ASSERT_TRUE(by_key.count("c_nan.json/"));
+  EXPECT_FALSE(by_key["c_nan.json/"]->ok);
+  EXPECT_THAT(by_key["c_nan.json/"]->error, HasSubstr("translate"));
+  ASSERT_TRUE(by_key.count("d_broken.json/"));
+  EXPECT_FALSE(by_key["d_broken.json/"]->ok);
+
+  // The generated hyper-relation is in the store.
+  auto hyper = store_->GetHyper(priors::HyperKey::Make("desk", {"chair", "lamp"}));
+  ASSERT_TRUE(hyper.ok());
+  EXPECT_NE(*hyper, nullptr);
+
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "layouts" / "a.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "layouts" / "c_nan.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "previews" / "a_study.svg"));
+  const std::string layout = Slurp(dir_ / "out" / "layouts" / "a.json");
+  EXPECT_THAT(layout, HasSubstr("\"placed\":true"));
+  EXPECT_THAT(layout, HasSubstr("\"parentId\":\"d\""));
+  EXPECT_THAT(layout, HasSubstr("layoutStats"));
+  const std::string stats = Slurp(dir_ / "out" / "stats.json");
+  EXPECT_THAT(stats, HasSubstr("\"buckets\":[{\"crowding_lo\":0"));
+  EXPECT_THAT(stats, HasSubstr("\"room\":\"study\""));
+}
+
+TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPerRoom) {
+  BatchOptions options;
+  options.layouts_per_room = 2;
+  options.threads = 1;
+  ASSERT_TRUE(LayoutInputs((dir_ / "in" / "a.json").string(), *store_, store_.get(), options,
+                           (dir_ / "one").string())
+                  .ok());
+  options.threads = 2;
+  absl::StatusOr<BatchReport> two = LayoutInputs((dir_ / "in" / "a.json").string(), *store_, store_.get(),
+                                                 options, (dir_ / "two").string());
+  ASSERT_TRUE(two.ok());
+  for (const char* name : {"a_0.json", "a_1.json"}) {
+    const std::string a = Slurp(dir_ / "one" / "layouts" / name);
+    ASSERT_FALSE(a.empty()) << name;
+    EXPECT_EQ(a, Slurp(dir_ / "two" / "layouts" / name)) << name;
+  }
+  EXPECT_NE(Slurp(dir_ / "one" / "layouts" / "a_0.json"), Slurp(dir_ / "one" / "layouts" / "a_1.json"));
+  EXPECT_TRUE(fs::exists(dir_ / "two" / "previews" / "a_1_study.svg"));
+  EXPECT_EQ(StatsJson(two->records, false), StatsJson(two->records, false));
+}
+
+}  // namespace
+}  // namespace hl::layout
