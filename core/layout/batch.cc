@@ -212,8 +212,14 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input, const priors:
       report.records.push_back(std::move(record));
     }
     for (int k = 0; k < per_room; ++k) {
-      HL_RETURN_IF_ERROR(
-          WriteFileOutputs(scene, by_index[k], k, per_room, source, options.layout, out_dir, options.previews));
+      const absl::Status written =
+          WriteFileOutputs(scene, by_index[k], k, per_room, source, options.layout, out_dir, options.previews);
+      if (written.code() == absl::StatusCode::kInvalidArgument) {
+        // The document cannot be written back (e.g. a NaN it was read with): a per-file result.
+        report.records.push_back({file, "", k, false, std::string(written.message()), 0, {}});
+      } else if (!written.ok()) {
+        return written;
+      }
     }
   }
   std::error_code ec;

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -29,6 +30,12 @@ std::string Slurp(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The layout file without its timing fields (the only part allowed to differ between runs).
+std::string WithoutTiming(std::string json) {
+  static const std::regex timing("\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":[0-9]+");
+  return std::regex_replace(json, timing, "");
 }
 
 void Spit(const fs::path& p, const std::string& text) {
@@ -71,7 +78,7 @@ class BatchTest : public ::testing::Test {
     Spit(dir_ / "in" / "a.json", formats::WriteSkDocument({study, empty}, catalog_, "test"));
     Spit(dir_ / "in" / "b_empty.json", "{\"rooms\": []}");
     std::string bad = formats::WriteSkDocument({study}, catalog_, "test");
-    const size_t at = bad.find("\"translate\":[");
+    const size_t at = bad.find("\"translate\":[", bad.find("\"modelId\":\"desk\""));
     bad = bad.substr(0, at) + "\"translate\":[NaN," + bad.substr(bad.find(',', at + 13) + 1);
     Spit(dir_ / "in" / "c_nan.json", bad);
     Spit(dir_ / "in" / "d_broken.json", "{\"rooms\": [");
@@ -99,9 +106,15 @@ TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
   EXPECT_TRUE(by_key["a.json/bare"]->ok);
   ASSERT_TRUE(by_key.count("b_empty.json/"));
   EXPECT_THAT(by_key["b_empty.json/"]->error, HasSubstr("empty room list"));
-  ASSERT_TRUE(by_key.count("c_nan.json/"));
-  EXPECT_FALSE(by_key["c_nan.json/"]->ok);
-  EXPECT_THAT(by_key["c_nan.json/"]->error, HasSubstr("translate"));
+  // The desk's translate holds a NaN: the room is rejected with its field named.
+  bool nan_reported = false;
+  for (const auto& r : report->records) {
+    if (r.file == "c_nan.json" && !r.ok) {
+      nan_reported = true;
+      EXPECT_THAT(r.error, HasSubstr("translate"));
+    }
+  }
+  EXPECT_TRUE(nan_reported);
   ASSERT_TRUE(by_key.count("d_broken.json/"));
   EXPECT_FALSE(by_key["d_broken.json/"]->ok);
 
@@ -111,7 +124,6 @@ TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
   EXPECT_NE(*hyper, nullptr);
 
   EXPECT_TRUE(fs::exists(dir_ / "out" / "layouts" / "a.json"));
-  EXPECT_TRUE(fs::exists(dir_ / "out" / "layouts" / "c_nan.json"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "previews" / "a_study.svg"));
   const std::string layout = Slurp(dir_ / "out" / "layouts" / "a.json");
   EXPECT_THAT(layout, HasSubstr("\"placed\":true"));
@@ -134,9 +146,9 @@ TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPe
                                                  options, (dir_ / "two").string());
   ASSERT_TRUE(two.ok());
   for (const char* name : {"a_0.json", "a_1.json"}) {
-    const std::string a = Slurp(dir_ / "one" / "layouts" / name);
+    const std::string a = WithoutTiming(Slurp(dir_ / "one" / "layouts" / name));
     ASSERT_FALSE(a.empty()) << name;
-    EXPECT_EQ(a, Slurp(dir_ / "two" / "layouts" / name)) << name;
+    EXPECT_EQ(a, WithoutTiming(Slurp(dir_ / "two" / "layouts" / name))) << name;
   }
   EXPECT_NE(Slurp(dir_ / "one" / "layouts" / "a_0.json"), Slurp(dir_ / "one" / "layouts" / "a_1.json"));
   EXPECT_TRUE(fs::exists(dir_ / "two" / "previews" / "a_1_study.svg"));
