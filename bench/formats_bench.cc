@@ -61,9 +61,10 @@ void BM_ParseSkCorpusFromMemory(benchmark::State& state) {
     }
   }
   state.SetBytesProcessed(state.iterations() * files.bytes);
-  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(rooms), benchmark::Counter::kIsRate);
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * files.bytes) / 1e6,
-                                              benchmark::Counter::kIsRate);
+  state.counters["rooms/s"] =
+      benchmark::Counter(static_cast<double>(rooms), benchmark::Counter::kIsRate);
+  state.counters["MB/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * files.bytes) / 1e6, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ParseSkCorpusFromMemory)->Unit(benchmark::kMillisecond);
 
@@ -77,8 +78,8 @@ void BM_ReadSkCorpusFiles(benchmark::State& state) {
     }
   }
   state.SetBytesProcessed(state.iterations() * files.bytes);
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * files.bytes) / 1e6,
-                                              benchmark::Counter::kIsRate);
+  state.counters["MB/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * files.bytes) / 1e6, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ReadSkCorpusFiles)->Unit(benchmark::kMillisecond);
 
@@ -88,15 +89,16 @@ void BM_ParseReferenceDemoHouse(benchmark::State& state) {
     auto scene = hl::formats::ParseSkScene(text, "demo.json");
     benchmark::DoNotOptimize(scene);
   }
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(state.iterations() * text.size()) / 1e6,
-                                              benchmark::Counter::kIsRate);
+  state.counters["MB/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * text.size()) / 1e6, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ParseReferenceDemoHouse)->Unit(benchmark::kMicrosecond);
 
 void BM_WriteSkRoomLayout(benchmark::State& state) {
   const CorpusFiles& files = Files();
   std::vector<hl::formats::SkRoom> rooms;
-  for (size_t i = 0; i < 100; ++i) rooms.push_back(*hl::formats::ParseSkScene(files.texts[i], "x.json")->rooms[0]);
+  for (size_t i = 0; i < 100; ++i)
+    rooms.push_back(*hl::formats::ParseSkScene(files.texts[i], "x.json")->rooms[0]);
   std::vector<hl::scene::RoomLayout> layouts;
   for (const auto& r : rooms) {
     hl::scene::RoomLayout layout;
@@ -116,9 +118,10 @@ void BM_WriteSkRoomLayout(benchmark::State& state) {
       benchmark::DoNotOptimize(out);
     }
   }
-  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(state.iterations() * rooms.size()),
-                                                 benchmark::Counter::kIsRate);
-  state.counters["MB/s"] = benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kIsRate);
+  state.counters["rooms/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * rooms.size()), benchmark::Counter::kIsRate);
+  state.counters["MB/s"] =
+      benchmark::Counter(static_cast<double>(bytes) / 1e6, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_WriteSkRoomLayout)->Unit(benchmark::kMillisecond);
 
@@ -136,12 +139,13 @@ BENCHMARK(BM_GenerateCorpus)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 void BM_WriteCorpus(benchmark::State& state) {
   const hl::corpus::Corpus corpus = hl::corpus::GenerateCorpus({.rooms = 1000, .seed = 1});
-  const fs::path dir = fs::temp_directory_path() / ("hl_formats_bench_write_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("hl_formats_bench_write_" + std::to_string(::getpid()));
   for (auto _ : state) {
     if (!hl::corpus::WriteCorpus(corpus, dir.string()).ok()) state.SkipWithError("write failed");
   }
-  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(state.iterations() * corpus.rooms.size()),
-                                                 benchmark::Counter::kIsRate);
+  state.counters["rooms/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * corpus.rooms.size()), benchmark::Counter::kIsRate);
   fs::remove_all(dir);
 }
 BENCHMARK(BM_WriteCorpus)->Unit(benchmark::kMillisecond);

@@ -18,9 +18,12 @@
 
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
+#include "core/formats/catalog_json.h"
+#include "core/formats/reference_priors.h"
 #include "core/priors/learn.h"
 #include "store/caching_prior_source.h"
 #include "store/publish.h"
+#include "store/reference_import.h"
 #include "store/rocksdb_store.h"
 #include "store/room_priors.h"
 #include "store/store_service.h"
@@ -143,6 +146,70 @@ void BM_ColdRoomFetch20Objects(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(f.room.size());
 }
 BENCHMARK(BM_ColdRoomFetch20Objects)->UseManualTime()->Iterations(30)->Unit(benchmark::kMillisecond);
+
+// The reference system's priors (pos-orient-3: three dominants with up to 1,500 poses per pair),
+// imported as they are; the room holds the three dominants and their 17 distinct secondaries.
+struct ReferenceFixture {
+  std::string dir;
+  std::vector<std::string> room;
+  size_t poses = 0;
+};
+
+const ReferenceFixture& GetReferenceFixture() {
+  static const ReferenceFixture* fixture = [] {
+    auto* f = new ReferenceFixture;
+    f->dir = (std::filesystem::temp_directory_path() / ("hl_store_bench_ref_" + std::to_string(::getpid()))).string();
+    std::filesystem::remove_all(f->dir);
+    const std::string shared = HL_SHARED_DIR;
+    auto catalog = formats::ReadModelCatalog(shared + "/data/reference/models.json");
+    auto read = formats::ReadReferencePriors(shared + "/data/reference/priors/pos-orient-3");
+    auto store = OpenRocksDbStore(f->dir);
+    if (!catalog.ok() || !read.ok() || !store.ok()) {
+      std::fprintf(stderr, "store_bench: cannot read the reference priors under %s\n", shared.c_str());
+      std::abort();
+    }
+    ImportInput input;
+    input.pairwise = read->pairwise;
+    std::vector<std::string> ids;
+    for (const auto& p : read->pairwise) {
+      ids.push_back(p.dominant);
+      ids.push_back(p.secondary);
+      f->poses += p.poses.size();
+    }
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    ids.resize(std::min<size_t>(ids.size(), 20));
+    f->room = ids;
+    if (!ImportPriors(**store, catalog->catalog, input, {}).ok()) std::abort();
+    std::atexit([] { std::filesystem::remove_all(GetReferenceFixture().dir); });
+    return f;
+  }();
+  return *fixture;
+}
+
+void BM_ColdRoomFetchReferencePriors(benchmark::State& state) {
+  const ReferenceFixture& f = GetReferenceFixture();
+  std::vector<double> fetch;
+  size_t poses = 0;
+  for (auto _ : state) {
+    auto store = OpenReadOnly(f.dir);
+    const auto t0 = Clock::now();
+    auto bundle = FetchRoomPriors(*store, f.room);
+    fetch.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    if (!bundle.ok()) {
+      state.SkipWithError("fetch failed");
+      break;
+    }
+    poses = 0;
+    for (const auto& p : bundle->pairwise) poses += p->poses.size();
+    state.SetIterationTime(fetch.back());
+  }
+  Percentiles(state, fetch, 1e3, "ms");
+  state.counters["budget_ms"] = 5;
+  state.counters["objects"] = static_cast<double>(f.room.size());
+  state.counters["poses_fetched"] = static_cast<double>(poses);
+}
+BENCHMARK(BM_ColdRoomFetchReferencePriors)->UseManualTime()->Iterations(20)->Unit(benchmark::kMillisecond);
 
 void BM_WarmRoomFetch20Objects(benchmark::State& state) {
   const Fixture& f = GetFixture();

@@ -45,6 +45,7 @@ struct BenchFlags {
   int rooms = 2000;
   std::string dir;  // empty: a folder under the system temp directory
   int noop_tasks = 100000;
+  int rounds = 2;
   bool skip_processes = false;
 };
 
@@ -169,9 +170,8 @@ int RunBench(const BenchFlags& flags) {
     });
   }
 
-  std::vector<Figure> figures;
-  // 1. The engine alone: every core, priors cached in this process.
-  {
+  // 1. The engine alone: every core, priors cached in this process. Returns rooms/s.
+  auto engine_alone = [&]() -> double {
     const store::CachingPriorSource cached(prior_store.get());
     tbb::task_arena arena(cores);
     auto start = std::chrono::steady_clock::now();
@@ -181,20 +181,21 @@ int RunBench(const BenchFlags& flags) {
                                           base::SeedFor(seed, rooms[i].id, 0));
       });
     });
-    const double s = Seconds(start);
-    figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), rooms.size() / s, s});
-  }
-
-  // 2. The embedded cluster: one worker per core over in-process channels.
+    return rooms.size() / Seconds(start);
+  };
+  // 2. The embedded cluster: one worker per core over in-process channels, the client's stream of
+  // rooms included. Returns rooms/s (0 on error).
   std::vector<layout::CrowdingBucket> buckets;
-  {
+  int embedded_workers = 0;
+  auto embedded = [&]() -> double {
     coordinator::EmbeddedOptions options;
     absl::StatusOr<std::unique_ptr<coordinator::EmbeddedCluster>> cluster =
         coordinator::EmbeddedCluster::Start(prior_store.get(), options);
     if (!cluster.ok()) {
       absl::FPrintF(stderr, "bench: %s\n", cluster.status().ToString());
-      return 1;
+      return 0;
     }
+    embedded_workers = (*cluster)->workers();
     coordinator::JobClientOptions client;
     client.job.set_seed(seed);
     auto start = std::chrono::steady_clock::now();
@@ -203,11 +204,22 @@ int RunBench(const BenchFlags& flags) {
     const double s = Seconds(start);
     if (!report.ok()) {
       absl::FPrintF(stderr, "bench: embedded: %s\n", report.status().ToString());
-      return 1;
+      return 0;
     }
-    figures.push_back({absl::StrFormat("embedded cluster (%d workers)", (*cluster)->workers()), rooms.size() / s, s});
     buckets = layout::BucketByCrowding(report->records);
+    return rooms.size() / s;
+  };
+  // Alternating rounds, best of each: the machine's other load hits both alike.
+  double engine_best = 0, embedded_best = 0;
+  for (int round = 0; round < flags.rounds; ++round) {
+    engine_best = std::max(engine_best, engine_alone());
+    embedded_best = std::max(embedded_best, embedded());
   }
+  if (embedded_best == 0) return 1;
+  std::vector<Figure> figures;
+  figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_best, rooms.size() / engine_best});
+  figures.push_back({absl::StrFormat("embedded cluster (%d workers)", embedded_workers), embedded_best,
+                     rooms.size() / embedded_best});
 
   // 3. The coordinator's dispatch rate: no-op tasks to in-process workers.
   double dispatch_per_s = 0;
@@ -315,6 +327,8 @@ HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
   sub->add_option("--rooms", flags->rooms, "Corpus rooms to lay out")->check(CLI::PositiveNumber);
   sub->add_option("--dir", flags->dir, "Work directory (default: a temporary one, removed after)");
   sub->add_option("--noop-tasks", flags->noop_tasks, "No-op tasks for the dispatch figure")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--rounds", flags->rounds, "Alternating engine/embedded rounds (best of each)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--skip-processes", flags->skip_processes, "Leave out the multi-process clusters");
   sub->callback([flags, &exit_code] { exit_code = RunBench(*flags); });

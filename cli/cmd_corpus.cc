@@ -1,11 +1,10 @@
 // `hyperlayout corpus`: generates the default synthetic designer corpus (design 8) and writes it
 // as SK-format room files plus models.json.
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <map>
 #include <set>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -43,17 +42,20 @@ int RunCorpus(const CorpusFlags& flags) {
     if (room.shape.size() > 4) ++l_shaped;
     for (const scene::Object& o : room.objects) {
       models.insert(o.model_id);
-      if (const scene::Model* m = generated.catalog.Find(o.model_id)) categories.insert(m->category);
+      if (const scene::Model* m = generated.catalog.Find(o.model_id))
+        categories.insert(m->category);
     }
   }
   const double gen_s = std::chrono::duration<double>(generated_at - start).count();
   const double write_s = std::chrono::duration<double>(written_at - generated_at).count();
-  absl::PrintF("corpus: %d rooms (seed %d) -> %s/rooms/*.json, %s/models.json\n", generated.rooms.size(),
-               flags.seed, flags.out, flags.out);
+  absl::PrintF("corpus: %d rooms (seed %d) -> %s/rooms/*.json, %s/models.json\n",
+               generated.rooms.size(), flags.seed, flags.out, flags.out);
   for (const auto& [type, count] : per_type) absl::PrintF("  %-12s %6d rooms\n", type, count);
   absl::PrintF("  L-shaped     %6d rooms\n", l_shaped);
-  absl::PrintF("  objects      %6d (%.2f per room), openings %d\n", objects,
-               generated.rooms.empty() ? 0.0 : static_cast<double>(objects) / generated.rooms.size(), openings);
+  absl::PrintF(
+      "  objects      %6d (%.2f per room), openings %d\n", objects,
+      generated.rooms.empty() ? 0.0 : static_cast<double>(objects) / generated.rooms.size(),
+      openings);
   absl::PrintF("  models       %6d used of %d in the catalog, %d categories\n", models.size(),
                generated.catalog.size(), categories.size());
   absl::PrintF("  time         generate %.3f s (%.0f rooms/s), write %.3f s\n", gen_s,
@@ -63,7 +65,8 @@ int RunCorpus(const CorpusFlags& flags) {
 
 HL_REGISTER_COMMAND("corpus", 10, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<CorpusFlags>();
-  CLI::App* sub = app.add_subcommand("corpus", "Generate the synthetic designer corpus (SK-format rooms + models.json)");
+  CLI::App* sub = app.add_subcommand(
+      "corpus", "Generate the synthetic designer corpus (SK-format rooms + models.json)");
   sub->add_option("--rooms", flags->rooms, "Number of rooms")->check(CLI::Range(1, 10000000));
   sub->add_option("--seed", flags->seed, "Random seed (same seed, same bytes)");
   sub->add_option("--out", flags->out, "Output folder")->capture_default_str();

@@ -12,9 +12,11 @@
 
 namespace hl::coordinator {
 
-absl::StatusOr<std::string> RenderSkRoom(const hyperlayout::v1::SubmitRoom& room,
-                                         const hyperlayout::v1::RoomLayout& layout) {
-  return formats::WriteSkRoom(room.room().sk_json(), worker::RoomLayoutFromProto(layout));
+absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout) {
+  scene::RoomLayout core = worker::RoomLayoutFromProto(layout);
+  // The submitted id may rename the room (NormalizeRoom): match objects, not the JSON's own id.
+  core.room_id.clear();
+  return formats::WriteSkRoom(sk_json, core);
 }
 
 void EnableHealthAndReflection() {

@@ -71,8 +71,7 @@ class Coordinator {
 };
 
 // The SK-format JSON of a laid-out room (formats::WriteSkRoom over the room's sk_json).
-absl::StatusOr<std::string> RenderSkRoom(const hyperlayout::v1::SubmitRoom& room,
-                                         const hyperlayout::v1::RoomLayout& layout);
+absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout);
 
 // Health checking and reflection for a server about to be built (every server of the project).
 void EnableHealthAndReflection();

@@ -229,7 +229,7 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   v1::JobOptions job_options = options.job;
 
   if (options.job_id.empty()) {
-    // Submit: options first, then every parseable room (its SK text; the server parses it).
+    // Submit: options first, then every parseable room.
     grpc::ClientContext context;
     v1::SubmitJobResponse response;
     auto writer = stub->SubmitJob(&context, &response);
@@ -239,11 +239,9 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
     if (job_options.dataset_path().empty()) {
       for (v1::SubmitRoom& room : DatasetRooms(dataset)) {
         if (!ok) break;
+        // Structured (validated by the server as is) plus the SK text results are written into.
         v1::SubmitJobRequest r;
-        v1::SubmitRoom* out = r.mutable_room();
-        out->set_file(room.file());
-        out->mutable_room()->set_id(room.room().id());
-        out->mutable_room()->set_sk_json(std::move(*room.mutable_room()->mutable_sk_json()));
+        *r.mutable_room() = std::move(room);
         ok = writer->Write(r);
       }
     }

@@ -19,7 +19,9 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, size_t max_room_bytes) {
                                                      " bytes exceeds the limit of ", max_room_bytes,
                                                      " bytes per room"));
   }
-  if (!room->sk_json().empty()) {
+  // A room with structured fields is validated as such (its sk_json, if any, is only the text
+  // results are written into); one given as SK text only is parsed.
+  if (!room->sk_json().empty() && room->shape_size() == 0) {
     std::string context = submit->file().empty() ? "" : absl::StrCat("file '", submit->file(), "'");
     absl::StatusOr<scene::Room> parsed = formats::ParseSkRoom(room->sk_json(), context);
     if (!parsed.ok()) return parsed.status();

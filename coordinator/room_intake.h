@@ -15,7 +15,8 @@ namespace hl::coordinator {
 
 namespace v1 = ::hyperlayout::v1;
 
-// Checks one submitted room and fills its structured fields from sk_json when it has one.
+// Checks one submitted room. A room with structured fields (a shape) is validated as given; one
+// with sk_json only is parsed and its structured fields filled.
 // ResourceExhausted when the room's encoding exceeds max_room_bytes; InvalidArgument naming the
 // room (and file) and the field otherwise. Thread-safe (pure).
 [[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, size_t max_room_bytes);

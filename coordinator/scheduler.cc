@@ -35,7 +35,22 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
   record.ok = !result.has_error();
   record.error = result.error().message();
   record.objects = objects;
-  if (record.ok) record.stats = worker::RoomLayoutFromProto(result.layout()).stats;
+  if (record.ok) {
+    const auto& s = result.layout().stats();
+    record.stats.crowding = s.crowding();
+    record.stats.grouping_us = s.grouping_us();
+    record.stats.prior_fetch_us = s.prior_fetch_us();
+    record.stats.sampling_us = s.sampling_us();
+    record.stats.arranging_us = s.arranging_us();
+    record.stats.total_us = s.total_us();
+    record.stats.poses_tried = s.poses_tried();
+    record.stats.groups = s.groups();
+    record.stats.groups_discarded = s.groups_discarded();
+    record.stats.objects_discarded = s.objects_discarded();
+    record.stats.hyper_used = s.hyper_used();
+    record.stats.hyper_missing = s.hyper_missing();
+    record.stats.hyper_fallback = s.hyper_fallback();
+  }
   return record;
 }
 
@@ -116,6 +131,9 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, v1::SubmitRoom room,
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
   const int room_index = static_cast<int>(job->rooms.size());
   if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, room));
+  // Tasks carry the structured room only; the SK text stays here for rendering results.
+  job->sk_json.push_back(std::move(*room.mutable_room()->mutable_sk_json()));
+  room.mutable_room()->clear_sk_json();
   job->rooms.push_back(std::move(room));
   std::vector<int> units;
   for (int l = 0; l < job->layouts; ++l) {
@@ -323,7 +341,6 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
         u->set_layout_index(ref.layout_index);
         u->set_seed(base::SeedFor(job->options.seed(), room.id(), ref.layout_index));
         *u->mutable_room() = room;
-        u->mutable_room()->clear_sk_json();  // the worker needs the structured room only
       }
       return true;
     }
@@ -468,8 +485,8 @@ void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int c
 
 void Scheduler::WorkerCredits(WorkerId id, int credits) {
   auto it = workers_.find(id);
-  if (it == workers_.end() || credits <= 0) return;
-  it->second.credits += credits;
+  if (it == workers_.end()) return;
+  it->second.credits += std::max(0, credits);
   it->second.last_seen = clock_->Now();
   Dispatch();
 }
@@ -667,8 +684,9 @@ void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout, con
   if (status.ok() && layout) {
     *result->mutable_layout() = *layout;
     const bool want_sk = job.ephemeral || job.options.include_sk_json();
-    if (want_sk && render_sk_ && !room.room().sk_json().empty()) {
-      absl::StatusOr<std::string> sk = render_sk_(room, *layout);
+    const std::string& sk_json = job.sk_json[ref.room_index];
+    if (want_sk && render_sk_ && !sk_json.empty()) {
+      absl::StatusOr<std::string> sk = render_sk_(sk_json, *layout);
       if (sk.ok()) {
         result->set_sk_json(*std::move(sk));
       } else {
@@ -818,6 +836,8 @@ absl::Status Scheduler::Recover() {
     job->log = std::make_shared<JobEventLog>();
     for (auto& [index, room] : rooms[job->id]) {
       if (index != static_cast<int>(job->rooms.size())) break;  // a gap: keep the prefix
+      job->sk_json.push_back(std::move(*room.mutable_room()->mutable_sk_json()));
+      room.mutable_room()->clear_sk_json();
       job->rooms.push_back(std::move(room));
     }
     job->units.resize(job->rooms.size() * job->layouts);

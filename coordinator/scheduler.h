@@ -49,8 +49,8 @@ class WorkerLink {
   virtual void Close() = 0;
 };
 
-// Renders the SK-format JSON of a laid-out room (empty when the room was not submitted as SK).
-using SkRenderer = std::function<absl::StatusOr<std::string>(const hyperlayout::v1::SubmitRoom& room,
+// Renders the SK-format JSON of a laid-out room from the room's submitted SK text.
+using SkRenderer = std::function<absl::StatusOr<std::string>(const std::string& sk_json,
                                                              const hyperlayout::v1::RoomLayout& layout)>;
 
 using WorkerId = uint64_t;
@@ -131,7 +131,8 @@ class Scheduler {
     int layouts = 1;
     int max_attempts = 3;
     int shard_size = 16;
-    std::vector<hyperlayout::v1::SubmitRoom> rooms;
+    std::vector<hyperlayout::v1::SubmitRoom> rooms;  // without sk_json (moved to sk_json below)
+    std::vector<std::string> sk_json;
     std::vector<Unit> units;
     std::vector<int> open_shard;  // units not yet in a task
     int64_t done = 0;

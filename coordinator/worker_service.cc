@@ -94,24 +94,13 @@ grpc::Status WorkerServiceImpl::Connect(
     scheduler_->WorkerConnected(id, hello, credits, link);
   });
   while (stream->Read(&message)) {
-    const int credits = message.credits();
-    switch (message.kind_case()) {
-      case v1::WorkerMessage::kResult:
-        executor_->Post([this, id, result = std::move(*message.mutable_result()), credits] {
-          scheduler_->WorkerResult(id, result);
-          scheduler_->WorkerCredits(id, credits);
-        });
-        break;
-      case v1::WorkerMessage::kHeartbeat:
-        executor_->Post([this, id, heartbeat = message.heartbeat(), credits] {
-          scheduler_->WorkerHeartbeat(id, heartbeat);
-          scheduler_->WorkerCredits(id, credits);
-        });
-        break;
-      default:
-        if (credits > 0) executor_->Post([this, id, credits] { scheduler_->WorkerCredits(id, credits); });
-        break;
-    }
+    // One closure per message, whatever it carries: results first, then the credits they return.
+    executor_->Post([this, id, message = std::move(message)] {
+      if (message.has_heartbeat()) scheduler_->WorkerHeartbeat(id, message.heartbeat());
+      for (const auto& result : message.results()) scheduler_->WorkerResult(id, result);
+      scheduler_->WorkerCredits(id, message.credits());
+    });
+    message = v1::WorkerMessage();
   }
   executor_->Post([this, id] { scheduler_->WorkerDisconnected(id); });
   spdlog::info("coordinator: worker stream {} ended", id);

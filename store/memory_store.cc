@@ -87,6 +87,21 @@ class MemoryStore final : public PriorStore {
     return allocated_;
   }
 
+  absl::Status DropVersionsBelow(uint64_t v) override {
+    if (version() < v) {
+      return absl::FailedPreconditionError("DropVersionsBelow: would drop the current version");
+    }
+    const std::string end = internal::VersionPrefix(v);
+    absl::MutexLock lock(&mu_);
+    models_.erase(models_.begin(), models_.lower_bound(end));
+    pairwise_.erase(pairwise_.begin(), pairwise_.lower_bound(end));
+    chains_.erase(chains_.begin(), chains_.lower_bound(end));
+    hyper_.erase(hyper_.begin(), hyper_.lower_bound(end));
+    walls_.erase(walls_.begin(), walls_.lower_bound(end));
+    meta_.erase(meta_.begin(), meta_.lower_bound(v));
+    return absl::OkStatus();
+  }
+
   absl::Status Write(const WriteBatch& batch) override {
     HL_RETURN_IF_ERROR(internal::ValidateBatch(batch));
     const uint64_t v = batch.version != 0 ? batch.version : version();

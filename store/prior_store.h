@@ -89,6 +89,10 @@ class PriorStore : public priors::PriorSource, public priors::PriorSink {
   // shares its version (and its leftover entries) with the next one.
   [[nodiscard]] virtual absl::StatusOr<uint64_t> AllocateVersion() = 0;
 
+  // Deletes every entry of the versions below `version` (older versions are never served again
+  // once a newer one is published). The current version must not be below `version`.
+  [[nodiscard]] virtual absl::Status DropVersionsBelow(uint64_t version) = 0;
+
   // Writes every entry of `batch` under batch.version (0: the current version), atomically.
   // Entries with the same key replace each other.
   [[nodiscard]] virtual absl::Status Write(const WriteBatch& batch) = 0;

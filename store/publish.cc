@@ -39,6 +39,7 @@ absl::StatusOr<PublishReport> PublishLearnedPriors(PriorStore& store,
   report.batches = writer.batches();
   report.meta = {version, options.learn_params, options.corpus_digest};
   HL_RETURN_IF_ERROR(store.PutMeta(report.meta));
+  HL_RETURN_IF_ERROR(store.DropVersionsBelow(version));
   return report;
 }
 

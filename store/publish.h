@@ -4,7 +4,9 @@
 // reserved), writes the catalog, pairwise priors, pattern chains and wall priors under it in
 // batches, and publishes it last with PutMeta. Readers switch from the previous version to the new
 // one at that single write; a run that fails half-way leaves the previous version serving and its
-// partial entries unreachable. Hyper-relations start empty in every version (generated on demand).
+// partial entries unreachable (the next run's publication deletes them with every older version:
+// a store serves only its current version). Hyper-relations start empty in every version
+// (generated on demand).
 #pragma once
 
 #include <cstddef>

@@ -208,6 +208,7 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
   HL_RETURN_IF_ERROR(writer.Flush());
   report.meta = {version, options.learn_params, options.corpus_digest};
   HL_RETURN_IF_ERROR(store.PutMeta(report.meta));
+  HL_RETURN_IF_ERROR(store.DropVersionsBelow(version));
   return report;
 }
 

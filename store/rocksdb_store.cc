@@ -218,6 +218,23 @@ class RocksDbStore final : public PriorStore {
     return next;
   }
 
+  absl::Status DropVersionsBelow(uint64_t v) override {
+    HL_RETURN_IF_ERROR(CheckWritable());
+    if (version() < v) {
+      return absl::FailedPreconditionError(
+          absl::StrCat(path_, ": DropVersionsBelow: would drop the current version"));
+    }
+    // Every versioned key starts with its 8-byte big-endian version, so [0, v) is one key range
+    // per family. The meta family's unversioned keys ("current_version", ...) start with a letter
+    // and lie above any version prefix in use.
+    const std::string begin = internal::VersionPrefix(0);
+    const std::string end = internal::VersionPrefix(v);
+    for (auto* handle : handles_) {
+      HL_RETURN_IF_ERROR(FromRocks(db_->DeleteRange(rocksdb::WriteOptions(), handle, begin, end), path_));
+    }
+    return absl::OkStatus();
+  }
+
   absl::Status Write(const WriteBatch& batch) override {
     HL_RETURN_IF_ERROR(CheckWritable());
     HL_RETURN_IF_ERROR(internal::ValidateBatch(batch));

@@ -1,6 +1,10 @@
 #include "worker/task_runner.h"
 
+#include <memory>
+#include <thread>
 #include <utility>
+
+#include <tbb/global_control.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -70,10 +74,52 @@ v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors, const priors::
   return result;
 }
 
-TaskRunner::TaskRunner(int slots, priors::HyperOptions hyper)
-    : slots_(std::max(1, slots)), hyper_(hyper), arena_(std::max(1, slots), /*reserved_for_masters=*/0) {}
+namespace {
 
-TaskRunner::~TaskRunner() { Drain(); }
+// TBB's worker threads are process-wide, one fewer than the cores by default; arenas without a
+// master slot (ours) only get those. Every runner's slots must be served at once, whatever the
+// number of runners in the process (embedded mode has one per core), so the limit is raised to
+// the sum of the slots while they exist.
+class ThreadBudget {
+ public:
+  static ThreadBudget& Get() {
+    static auto* budget = new ThreadBudget();
+    return *budget;
+  }
+  void Add(int slots) {
+    absl::MutexLock lock(&mu_);
+    total_ += slots;
+    Apply();
+  }
+  void Remove(int slots) {
+    absl::MutexLock lock(&mu_);
+    total_ -= slots;
+    Apply();
+  }
+
+ private:
+  void Apply() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    control_.reset();  // the smallest active limit wins: drop the old one first
+    const int wanted = std::max<int>(total_ + 1, static_cast<int>(std::thread::hardware_concurrency()));
+    control_ = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, wanted);
+  }
+
+  absl::Mutex mu_;
+  int total_ ABSL_GUARDED_BY(mu_) = 0;
+  std::unique_ptr<tbb::global_control> control_ ABSL_GUARDED_BY(mu_);
+};
+
+}  // namespace
+
+TaskRunner::TaskRunner(int slots, priors::HyperOptions hyper)
+    : slots_(std::max(1, slots)), hyper_(hyper), arena_(std::max(1, slots), /*reserved_for_masters=*/0) {
+  ThreadBudget::Get().Add(slots_);
+}
+
+TaskRunner::~TaskRunner() {
+  Drain();
+  ThreadBudget::Get().Remove(slots_);
+}
 
 void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
                         std::function<void(v1::TaskResult)> done) {

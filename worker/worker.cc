@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "spdlog/spdlog.h"
@@ -26,18 +27,22 @@ std::string DefaultId(const std::string& id) {
   return absl::StrCat(host, "-", getpid(), "-", counter++);
 }
 
-// What one connection shares between its reader, its heartbeat thread and the task callbacks.
+// What one connection shares between its reader, its writer and the task callbacks. Results and
+// credits queue in the outbox; the writer sends everything queued as one message, with a heartbeat
+// when one is due.
 struct SessionState {
   SessionState(int slots, int prefetch) : window(slots, prefetch) {}
   absl::Mutex mu;
-  grpc::ClientReaderWriter<v1::WorkerMessage, v1::CoordinatorMessage>* stream ABSL_GUARDED_BY(mu) = nullptr;
   bool alive ABSL_GUARDED_BY(mu) = true;
   CreditWindow window ABSL_GUARDED_BY(mu);
+  std::vector<v1::TaskResult> outbox ABSL_GUARDED_BY(mu);
+  int credits ABSL_GUARDED_BY(mu) = 0;
 
-  // Writes `message` unless the stream has ended. False when the write failed.
-  bool Write(const v1::WorkerMessage& message) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
-    if (!alive || !stream) return false;
-    return stream->Write(message);
+  bool HasOutput() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) { return !alive || !outbox.empty() || credits > 0; }
+  // A task left the worker: its result and its credit go up with the next message.
+  void Finish(v1::TaskResult result) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
+    outbox.push_back(std::move(result));
+    credits += window.Release();
   }
 };
 
@@ -102,32 +107,44 @@ void Worker::Session() {
   }
   auto stream = stub->Connect(&context);
   auto state = std::make_shared<SessionState>(runner_.slots(), options_.prefetch);
-  bool hello_ok;
+  v1::WorkerMessage hello;
+  hello.mutable_hello()->set_worker_id(id_);
+  hello.mutable_hello()->set_slots(runner_.slots());
+  hello.mutable_hello()->set_prefetch(options_.prefetch);
+  hello.mutable_hello()->set_build("hyperlayout 0.1.0");
   {
     absl::MutexLock lock(&state->mu);
-    state->stream = stream.get();
-    v1::WorkerMessage hello;
-    hello.mutable_hello()->set_worker_id(id_);
-    hello.mutable_hello()->set_slots(runner_.slots());
-    hello.mutable_hello()->set_prefetch(options_.prefetch);
-    hello.mutable_hello()->set_build("hyperlayout 0.1.0");
     hello.set_credits(state->window.Reset());
-    hello_ok = state->Write(hello);
   }
+  const bool hello_ok = stream->Write(hello);
   std::shared_ptr<PriorAccess> access;
   std::atomic<int64_t> heartbeat_ms{250};
-  absl::Notification session_over;
-  std::thread heartbeat;
+  std::thread writer;
   if (hello_ok) {
-    heartbeat = std::thread([&, state] {
-      while (!session_over.WaitForNotificationWithTimeout(absl::Milliseconds(heartbeat_ms.load()))) {
+    writer = std::thread([&, state] {
+      absl::Time last_heartbeat = absl::Now();
+      while (true) {
         v1::WorkerMessage message;
-        auto* hb = message.mutable_heartbeat();
-        hb->set_running(runner_.running());
-        hb->set_queued(runner_.pending() - runner_.running());
-        if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access)) *hb->mutable_cache() = a->counters();
-        absl::MutexLock lock(&state->mu);
-        if (!state->Write(message)) break;
+        {
+          absl::MutexLock lock(&state->mu);
+          state->mu.AwaitWithTimeout(absl::Condition(state.get(), &SessionState::HasOutput),
+                                     absl::Milliseconds(heartbeat_ms.load()));
+          if (!state->alive) return;
+          for (auto& r : state->outbox) *message.add_results() = std::move(r);
+          state->outbox.clear();
+          message.set_credits(state->credits);
+          state->credits = 0;
+        }
+        if (absl::Now() - last_heartbeat >= absl::Milliseconds(heartbeat_ms.load())) {
+          last_heartbeat = absl::Now();
+          auto* hb = message.mutable_heartbeat();
+          hb->set_running(runner_.running());
+          hb->set_queued(runner_.pending() - runner_.running());
+          if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access)) *hb->mutable_cache() = a->counters();
+        }
+        if (message.results_size() == 0 && message.credits() == 0 && !message.has_heartbeat()) continue;
+        // Only this thread writes after the hello, so the write needs no lock.
+        if (!stream->Write(message)) return;
       }
     });
     v1::CoordinatorMessage message;
@@ -152,27 +169,27 @@ void Worker::Session() {
       }
       for (const auto& cancel : message.cancels()) runner_.Cancel(cancel.task_id());
       for (auto& task : *message.mutable_tasks()) {
-        bool accepted;
-        {
-          absl::MutexLock lock(&state->mu);
-          accepted = state->window.Accept();
-          if (!accepted) {
-            // More tasks than credits: refuse this one at once; the coordinator re-queues it.
-            v1::WorkerMessage refusal;
-            refusal.mutable_result()->set_task_id(task.task_id());
-            StatusToErrorInfo(absl::ResourceExhaustedError("worker: task beyond the credits granted"),
-                              refusal.mutable_result()->mutable_error());
-            state->Write(refusal);
-          }
+        absl::MutexLock lock(&state->mu);
+        if (!state->window.Accept()) {
+          // More tasks than credits: refuse this one at once (no credit); the coordinator re-queues it.
+          v1::TaskResult refusal;
+          refusal.set_task_id(task.task_id());
+          StatusToErrorInfo(absl::ResourceExhaustedError("worker: task beyond the credits granted"),
+                            refusal.mutable_error());
+          state->outbox.push_back(std::move(refusal));
+          continue;
         }
-        if (!accepted) continue;
+        if (task.has_noop()) {  // needs no slot: answered here
+          ++tasks_done_;
+          v1::TaskResult done;
+          done.set_task_id(task.task_id());
+          state->Finish(std::move(done));
+          continue;
+        }
         runner_.Submit(std::move(task), std::atomic_load(&access), [this, state](v1::TaskResult result) {
           ++tasks_done_;
-          v1::WorkerMessage out;
-          *out.mutable_result() = std::move(result);
           absl::MutexLock lock(&state->mu);
-          out.set_credits(state->window.Release());
-          state->Write(out);
+          state->Finish(std::move(result));
         });
       }
     }
@@ -180,10 +197,8 @@ void Worker::Session() {
   {
     absl::MutexLock lock(&state->mu);
     state->alive = false;
-    state->stream = nullptr;
   }
-  session_over.Notify();
-  if (heartbeat.joinable()) heartbeat.join();
+  if (writer.joinable()) writer.join();
   grpc::Status status = stream->Finish();
   {
     absl::MutexLock lock(&context_mu_);

@@ -34,14 +34,17 @@ absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir) {
   const fs::path rooms_dir = root / "rooms";
   std::error_code ec;
   fs::create_directories(rooms_dir, ec);
-  if (ec) return absl::InternalError(absl::StrCat("cannot create '", rooms_dir.string(), "': ", ec.message()));
+  if (ec)
+    return absl::InternalError(
+        absl::StrCat("cannot create '", rooms_dir.string(), "': ", ec.message()));
   absl::flat_hash_set<std::string> names;
   for (const scene::Room& room : corpus.rooms) {
     const std::string name = absl::StrCat(room.id, ".json");
     if (!names.insert(name).second) {
       return absl::InvalidArgumentError(absl::StrCat("two rooms with id '", room.id, "'"));
     }
-    HL_RETURN_IF_ERROR(WriteFile(rooms_dir / name, formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
+    HL_RETURN_IF_ERROR(
+        WriteFile(rooms_dir / name, formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
   }
   // Remove room files of an earlier, different corpus in the same folder.
   for (const fs::directory_entry& entry : fs::directory_iterator(rooms_dir, ec)) {
@@ -65,9 +68,12 @@ absl::StatusOr<Corpus> ReadCorpus(const std::string& dir) {
   std::vector<std::string> files;
   for (const fs::directory_entry& entry : fs::directory_iterator(rooms_dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file() && absl::EndsWith(name, ".json")) files.push_back(entry.path().string());
+    if (entry.is_regular_file() && absl::EndsWith(name, ".json"))
+      files.push_back(entry.path().string());
   }
-  if (ec) return absl::NotFoundError(absl::StrCat("cannot list '", rooms_dir.string(), "': ", ec.message()));
+  if (ec)
+    return absl::NotFoundError(
+        absl::StrCat("cannot list '", rooms_dir.string(), "': ", ec.message()));
   std::sort(files.begin(), files.end());
   for (const std::string& file : files) {
     absl::StatusOr<formats::SkScene> scene = formats::ReadSkFile(file);

@@ -38,12 +38,12 @@ struct RoomSpec {
 };
 
 constexpr RoomSpec kRoomSpecs[internal::kNumRoomTypes] = {
-    {3.2, 5.0, 3.2, 4.8, 0.35, 0.25},    // bedroom
-    {4.2, 7.0, 3.8, 5.6, 0.35, 0.20},    // living room
-    {3.4, 5.2, 3.0, 4.6, 0.35, 0.15},    // dining room
-    {2.8, 4.2, 2.6, 4.0, 0.35, 0.15},    // study
-    {2.6, 4.5, 2.4, 4.0, 0.25, 0.125},   // kitchen
-    {2.0, 3.2, 1.8, 3.0, 0.0, 0.125},    // bathroom
+    {3.2, 5.0, 3.2, 4.8, 0.35, 0.25},   // bedroom
+    {4.2, 7.0, 3.8, 5.6, 0.35, 0.20},   // living room
+    {3.4, 5.2, 3.0, 4.6, 0.35, 0.15},   // dining room
+    {2.8, 4.2, 2.6, 4.0, 0.35, 0.15},   // study
+    {2.6, 4.5, 2.4, 4.0, 0.25, 0.125},  // kitchen
+    {2.0, 3.2, 1.8, 3.0, 0.0, 0.125},   // bathroom
 };
 
 Member At(const Model* model, double x, double z, double theta = 0, double y = 0) {
@@ -84,7 +84,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
       const bool right = both || !left;
       for (double side : {-1.0, 1.0}) {
         if ((side < 0 && !left) || (side > 0 && !right)) continue;
-        g.members.push_back(At(ns, side * (W(bed) / 2 + gap + W(ns) / 2), -D(bed) / 2 + D(ns) / 2 + 0.03));
+        g.members.push_back(
+            At(ns, side * (W(bed) / 2 + gap + W(ns) / 2), -D(bed) / 2 + D(ns) / 2 + 0.03));
         if (Chance(rng, 0.75)) {
           g.members.push_back(On(m(kTableLamp), static_cast<int>(g.members.size()) - 1, 0, -0.02));
         }
@@ -93,7 +94,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
         const Model* rug = m(kRug);
         g.members.push_back(At(rug, 0, D(bed) / 2 - D(rug) / 2 + 0.4 + 0.3 * s.gap_b));
       }
-      if (Chance(rng, 0.35)) g.members.push_back(At(m(kBedBench), 0, D(bed) / 2 + 0.06 + D(m(kBedBench)) / 2));
+      if (Chance(rng, 0.35))
+        g.members.push_back(At(m(kBedBench), 0, D(bed) / 2 + 0.06 + D(m(kBedBench)) / 2));
       if (Chance(rng, 0.6)) g.members.push_back(At(m(kPicture), 0, 0, 0, H(bed) + 0.3));
       groups.push_back(std::move(g));
       if (Chance(rng, 0.8)) groups.push_back(Lone(m(kWardrobe), 0.01));
@@ -101,7 +103,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
         GroupPlan d;
         const Model* table = m(kDressingTable);
         d.members.push_back(At(table, 0, 0));
-        d.members.push_back(At(m(kDressingStool), 0, D(table) / 2 + D(m(kDressingStool)) / 2 - 0.12, kPi));
+        d.members.push_back(
+            At(m(kDressingStool), 0, D(table) / 2 + D(m(kDressingStool)) / 2 - 0.12, kPi));
         if (Chance(rng, 0.7)) d.members.push_back(At(m(kMirror), 0, 0, 0, 1.15));
         d.lift_max = 0.01;
         groups.push_back(std::move(d));
@@ -127,14 +130,18 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
       if (Chance(rng, 0.5)) {
         const Model* st = m(kSideTable);
         for (double side : {-1.0, 1.0}) {
-          g.members.push_back(At(st, side * (W(sofa) / 2 + 0.05 + W(st) / 2), -D(sofa) / 2 + D(st) / 2 + 0.05));
-          if (Chance(rng, 0.7)) g.members.push_back(On(m(kTableLamp), static_cast<int>(g.members.size()) - 1, 0, 0));
+          g.members.push_back(
+              At(st, side * (W(sofa) / 2 + 0.05 + W(st) / 2), -D(sofa) / 2 + D(st) / 2 + 0.05));
+          if (Chance(rng, 0.7))
+            g.members.push_back(On(m(kTableLamp), static_cast<int>(g.members.size()) - 1, 0, 0));
         }
       }
       if (Chance(rng, 0.85)) {
         const Model* tv_stand = m(kTvStand);
-        g.members.push_back(At(tv_stand, 0, z_ct + D(ct) / 2 + 0.95 + 0.25 * s.gap_b + D(tv_stand) / 2, kPi));
-        if (Chance(rng, 0.9)) g.members.push_back(On(m(kTv), static_cast<int>(g.members.size()) - 1, 0, 0.03));
+        g.members.push_back(
+            At(tv_stand, 0, z_ct + D(ct) / 2 + 0.95 + 0.25 * s.gap_b + D(tv_stand) / 2, kPi));
+        if (Chance(rng, 0.9))
+          g.members.push_back(On(m(kTv), static_cast<int>(g.members.size()) - 1, 0, 0.03));
       }
       if (Chance(rng, 0.5)) g.members.push_back(At(m(kPicture), 0, 0, 0, 1.3));
       g.lift_max = 0.08;
@@ -155,12 +162,14 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
       for (double side : {-1.0, 1.0}) {
         for (int k = 0; k < per_side; ++k) {
           const double x = (k - (per_side - 1) / 2.0) * W(table) / per_side;
-          g.members.push_back(At(chair, x, side * (D(table) / 2 + D(chair) / 2 - tuck), side > 0 ? kPi : 0));
+          g.members.push_back(
+              At(chair, x, side * (D(table) / 2 + D(chair) / 2 - tuck), side > 0 ? kPi : 0));
         }
       }
       if (s.variant == 1 && Chance(rng, 0.8)) {
         for (double side : {-1.0, 1.0}) {
-          g.members.push_back(At(chair, side * (W(table) / 2 + D(chair) / 2 - tuck), 0, -side * kPi / 2));
+          g.members.push_back(
+              At(chair, side * (W(table) / 2 + D(chair) / 2 - tuck), 0, -side * kPi / 2));
         }
       }
       if (Chance(rng, 0.6)) g.members.push_back(At(m(kRug), 0, 0));
@@ -179,7 +188,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
       g.members.push_back(At(desk, 0, 0));
       if (Chance(rng, 0.95)) {
         const Model* chair = m(kOfficeChair);
-        g.members.push_back(At(chair, 0.05 * s.gap_b, D(desk) / 2 + D(chair) / 2 - (0.15 + 0.1 * s.gap_a), kPi));
+        g.members.push_back(
+            At(chair, 0.05 * s.gap_b, D(desk) / 2 + D(chair) / 2 - (0.15 + 0.1 * s.gap_a), kPi));
       }
       if (Chance(rng, 0.75)) {
         const Model* laptop = m(kLaptop);
@@ -187,7 +197,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
       }
       if (Chance(rng, 0.7)) {
         const Model* lamp = m(kTableLamp);
-        g.members.push_back(On(lamp, 0, W(desk) / 2 - W(lamp) / 2 - 0.05, -D(desk) / 2 + D(lamp) / 2 + 0.05));
+        g.members.push_back(
+            On(lamp, 0, W(desk) / 2 - W(lamp) / 2 - 0.05, -D(desk) / 2 + D(lamp) / 2 + 0.05));
       }
       if (Chance(rng, 0.6)) g.members.push_back(At(m(kPicture), 0, 0, 0, 1.35));
       g.lift_max = 0.03;
@@ -206,7 +217,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
       if (Chance(rng, 0.85)) {
         const Model* fridge = m(kFridge);
         const double side = s.variant == 1 ? 1.0 : -1.0;
-        g.members.push_back(At(fridge, side * (W(cabinet) / 2 + 0.03 + W(fridge) / 2), -D(cabinet) / 2 + D(fridge) / 2 + 0.01));
+        g.members.push_back(At(fridge, side * (W(cabinet) / 2 + 0.03 + W(fridge) / 2),
+                               -D(cabinet) / 2 + D(fridge) / 2 + 0.01));
       }
       if (Chance(rng, 0.3)) g.members.push_back(On(m(kVase), 0, W(cabinet) / 4, 0));
       g.lift_max = 0.01;
@@ -220,7 +232,8 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
         for (double side : {-1.0, 1.0}) {
           for (int k = 0; k < per_side; ++k) {
             const double x = per_side == 1 ? 0 : (k - 0.5) * W(table) / 2;
-            t.members.push_back(At(stool, x, side * (D(table) / 2 + D(stool) / 2 - 0.08), side > 0 ? kPi : 0));
+            t.members.push_back(
+                At(stool, x, side * (D(table) / 2 + D(stool) / 2 - 0.08), side > 0 ? kPi : 0));
           }
         }
         t.lift_min = 0.3;
@@ -302,7 +315,8 @@ void AddOpenings(RoomType type, RoomBuilder& builder, base::Rng& rng) {
     if (bath) {
       try_add(scene::OpeningKind::kWindow, 0.6, 1.3, 1.9);
     } else {
-      try_add(scene::OpeningKind::kWindow, Round2(rng.Uniform(0.8, 1.8)), Round2(rng.Uniform(0.8, 0.95)), 2.1);
+      try_add(scene::OpeningKind::kWindow, Round2(rng.Uniform(0.8, 1.8)),
+              Round2(rng.Uniform(0.8, 0.95)), 2.1);
     }
   }
 }
@@ -326,7 +340,8 @@ scene::Room GenerateRoom(const std::string& id, RoomType type, int style, base::
     std::vector<GroupPlan> groups = PlanGroups(type, s, rng);
     const bool main_placed = builder.PlaceGroup(groups[0], rng, kPlacementAttempts);
     if (main_placed || attempt + 1 >= kRoomAttempts) {
-      for (size_t g = 1; g < groups.size(); ++g) builder.PlaceGroup(groups[g], rng, kPlacementAttempts);
+      for (size_t g = 1; g < groups.size(); ++g)
+        builder.PlaceGroup(groups[g], rng, kPlacementAttempts);
       return std::move(builder).Finish();
     }
   }
@@ -337,7 +352,8 @@ scene::Room GenerateRoom(const std::string& id, RoomType type, int style, base::
 const std::vector<std::string>& CorpusRoomTypes() {
   static const auto* types = [] {
     auto* v = new std::vector<std::string>();
-    for (int t = 0; t < internal::kNumRoomTypes; ++t) v->push_back(internal::RoomTypeName(static_cast<RoomType>(t)));
+    for (int t = 0; t < internal::kNumRoomTypes; ++t)
+      v->push_back(internal::RoomTypeName(static_cast<RoomType>(t)));
     return v;
   }();
   return *types;

@@ -17,7 +17,8 @@ absl::StatusOr<scene::Model> ParseEntry(const std::string& id, const JsonValue& 
   if (!v.IsObject()) return absl::InvalidArgumentError(absl::StrCat(prefix, ": not an object"));
   scene::Model model;
   model.id = id;
-  HL_ASSIGN_OR_RETURN(model.category, internal::ReadString(FindMember(v, "category"), prefix, "category"));
+  HL_ASSIGN_OR_RETURN(model.category,
+                      internal::ReadString(FindMember(v, "category"), prefix, "category"));
   HL_ASSIGN_OR_RETURN(model.bbox, internal::ReadAabb3(FindMember(v, "bbox"), prefix, "bbox"));
   model.tier = scene::DefaultTierForCategory(model.category);
   model.dominant = scene::DefaultDominantForCategory(model.category);
@@ -25,7 +26,9 @@ absl::StatusOr<scene::Model> ParseEntry(const std::string& id, const JsonValue& 
     HL_ASSIGN_OR_RETURN(const std::string name, internal::ReadString(tier, prefix, "tier"));
     const std::optional<scene::Tier> parsed = scene::ParseTier(name);
     if (!parsed) {
-      return FieldError(prefix, "tier", absl::StrFormat("unknown tier '%s' (rug|floor|surface|wall|ceiling)", name));
+      return FieldError(
+          prefix, "tier",
+          absl::StrFormat("unknown tier '%s' (rug|floor|surface|wall|ceiling)", name));
     }
     model.tier = *parsed;
   }
@@ -38,11 +41,13 @@ absl::StatusOr<scene::Model> ParseEntry(const std::string& id, const JsonValue& 
 
 }  // namespace
 
-absl::StatusOr<CatalogReadResult> ParseModelCatalog(absl::string_view json_text, absl::string_view name) {
+absl::StatusOr<CatalogReadResult> ParseModelCatalog(absl::string_view json_text,
+                                                    absl::string_view name) {
   const std::string context = absl::StrFormat("file '%s'", name);
   rapidjson::Document doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
-  if (!doc.IsObject()) return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
+  if (!doc.IsObject())
+    return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
   CatalogReadResult result;
   for (auto it = doc.MemberBegin(); it != doc.MemberEnd(); ++it) {
     const std::string id(it->name.GetString(), it->name.GetStringLength());

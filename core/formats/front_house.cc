@@ -80,10 +80,12 @@ std::optional<scene::Aabb3> FurnitureBox(const JsonValue& e) {
   return std::nullopt;
 }
 
-absl::StatusOr<Quaternion> ReadQuaternion(const JsonValue* v, absl::string_view prefix, absl::string_view field) {
+absl::StatusOr<Quaternion> ReadQuaternion(const JsonValue* v, absl::string_view prefix,
+                                          absl::string_view field) {
   Quaternion q;
   if (v == nullptr) return q;
-  if (!v->IsArray() || v->Size() != 4) return FieldError(prefix, field, "expected a quaternion [x, y, z, w]");
+  if (!v->IsArray() || v->Size() != 4)
+    return FieldError(prefix, field, "expected a quaternion [x, y, z, w]");
   double c[4];
   for (rapidjson::SizeType i = 0; i < 4; ++i) {
     if (!(*v)[i].IsNumber() || !std::isfinite((*v)[i].GetDouble())) {
@@ -97,9 +99,9 @@ absl::StatusOr<Quaternion> ReadQuaternion(const JsonValue* v, absl::string_view 
 }
 
 // World vertices of a mesh placed by a child.
-absl::StatusOr<std::vector<Vec3>> MeshVertices(const JsonValue& mesh, const Quaternion& q, const Vec3& scale,
-                                               const Vec3& pos, absl::string_view prefix,
-                                               absl::string_view field) {
+absl::StatusOr<std::vector<Vec3>> MeshVertices(const JsonValue& mesh, const Quaternion& q,
+                                               const Vec3& scale, const Vec3& pos,
+                                               absl::string_view prefix, absl::string_view field) {
   std::vector<Vec3> out;
   const JsonValue* xyz = FindMember(mesh, "xyz");
   if (xyz == nullptr) return out;
@@ -112,7 +114,8 @@ absl::StatusOr<std::vector<Vec3>> MeshVertices(const JsonValue& mesh, const Quat
     for (int k = 0; k < 3; ++k) {
       const JsonValue& n = (*xyz)[i + k];
       if (!n.IsNumber() || !std::isfinite(n.GetDouble())) {
-        return FieldError(prefix, absl::StrFormat("%s.xyz[%d]", field, i + k), "not a finite number");
+        return FieldError(prefix, absl::StrFormat("%s.xyz[%d]", field, i + k),
+                          "not a finite number");
       }
       c[k] = n.GetDouble();
     }
@@ -149,9 +152,9 @@ struct HouseIndex {
   absl::flat_hash_map<std::string, const JsonValue*> meshes;
 };
 
-absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& room_id, const std::string& context,
-                                      const HouseIndex& index, const FrontOptions& options,
-                                      int& furniture_count) {
+absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& room_id,
+                                      const std::string& context, const HouseIndex& index,
+                                      const FrontOptions& options, int& furniture_count) {
   const std::string prefix = absl::StrFormat("%s: room '%s'", context, room_id);
   scene::Room room;
   room.id = room_id;
@@ -159,7 +162,8 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
     room.type = type->GetString();
   }
   const JsonValue* children = FindMember(r, "children");
-  if (children != nullptr && !children->IsArray()) return FieldError(prefix, "children", "not an array");
+  if (children != nullptr && !children->IsArray())
+    return FieldError(prefix, "children", "not an array");
   std::vector<std::array<Vec2, 3>> floor;
   double top = 0;
   absl::flat_hash_map<std::string, int> used_ids;
@@ -169,7 +173,8 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
     const JsonValue& c = (*children)[i];
     const std::string field = absl::StrFormat("children[%d]", i);
     if (!c.IsObject()) return FieldError(prefix, field, "not an object");
-    HL_ASSIGN_OR_RETURN(const std::string ref, internal::ReadString(FindMember(c, "ref"), prefix, field + ".ref"));
+    HL_ASSIGN_OR_RETURN(const std::string ref,
+                        internal::ReadString(FindMember(c, "ref"), prefix, field + ".ref"));
     Vec3 pos, scale{1, 1, 1};
     if (const JsonValue* v = FindMember(c, "pos")) {
       HL_ASSIGN_OR_RETURN(pos, internal::ReadVec3(v, prefix, field + ".pos"));
@@ -180,10 +185,12 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
     for (double s : {scale.x, scale.y, scale.z}) {
       if (s < options.min_child_scale || s > options.max_child_scale) {
         return FieldError(prefix, field + ".scale",
-                          absl::StrFormat("%g outside [%g, %g]", s, options.min_child_scale, options.max_child_scale));
+                          absl::StrFormat("%g outside [%g, %g]", s, options.min_child_scale,
+                                          options.max_child_scale));
       }
     }
-    HL_ASSIGN_OR_RETURN(const Quaternion q, ReadQuaternion(FindMember(c, "rot"), prefix, field + ".rot"));
+    HL_ASSIGN_OR_RETURN(const Quaternion q,
+                        ReadQuaternion(FindMember(c, "rot"), prefix, field + ".rot"));
 
     if (auto f = index.furniture.find(ref); f != index.furniture.end()) {
       const Furniture& furniture = f->second;
@@ -200,8 +207,8 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
       }
       scene::Object object;
       std::string id = absl::StrCat(room_id, "/", i);
-      if (const JsonValue* iid = FindMember(c, "instanceid"); iid != nullptr && iid->IsString() &&
-                                                              iid->GetStringLength() > 0) {
+      if (const JsonValue* iid = FindMember(c, "instanceid");
+          iid != nullptr && iid->IsString() && iid->GetStringLength() > 0) {
         id = iid->GetString();
       }
       if (int& seen = used_ids[id]; seen++ > 0) id = absl::StrCat(id, "#", seen - 1);
@@ -220,7 +227,8 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
     const JsonValue* type_v = FindMember(mesh, "type");
     const std::string type = type_v != nullptr && type_v->IsString() ? type_v->GetString() : "";
     const std::string mesh_field = absl::StrFormat("mesh '%s'", ref);
-    HL_ASSIGN_OR_RETURN(std::vector<Vec3> verts, MeshVertices(mesh, q, scale, pos, prefix, mesh_field));
+    HL_ASSIGN_OR_RETURN(std::vector<Vec3> verts,
+                        MeshVertices(mesh, q, scale, pos, prefix, mesh_field));
     if (verts.empty()) continue;
     switch (RoleOfMeshType(type)) {
       case MeshRole::kFloor: {
@@ -233,7 +241,8 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
           for (int j = 0; j < 3; ++j) {
             const JsonValue& idx = (*faces)[k + j];
             if (!idx.IsUint() || idx.GetUint() >= verts.size()) {
-              return FieldError(prefix, absl::StrFormat("%s.faces[%d]", mesh_field, k + j), "index out of range");
+              return FieldError(prefix, absl::StrFormat("%s.faces[%d]", mesh_field, k + j),
+                                "index out of range");
             }
             const Vec3& p = verts[idx.GetUint()];
             tri[j] = {p.x, p.z};
@@ -247,7 +256,7 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
         scene::Opening opening;
         opening.id = absl::StrCat(room_id, "/", ref);
         opening.kind = RoleOfMeshType(type) == MeshRole::kDoor ? scene::OpeningKind::kDoor
-                                                                : scene::OpeningKind::kWindow;
+                                                               : scene::OpeningKind::kWindow;
         opening.box = BoundsOf(verts);
         room.openings.push_back(opening);
         break;
@@ -276,7 +285,8 @@ double YawFromQuaternion(double x, double y, double z, double w) {
   return geometry::WrapAngle(std::atan2(-2 * (x * z - w * y), 1 - 2 * (y * y + z * z)));
 }
 
-absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2, 3>> triangles, double weld_m) {
+absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2, 3>> triangles,
+                                                double weld_m) {
   // Weld vertices on a grid of `weld_m`.
   std::vector<Vec2> verts;
   absl::flat_hash_map<std::pair<int64_t, int64_t>, int> ids;
@@ -299,7 +309,10 @@ absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2
   // Directed edges, split where another vertex lies on them; opposite copies cancel.
   std::map<std::pair<int, int>, int> net;  // (low, high) -> +1 per low->high, -1 per high->low
   auto add_edge = [&](int a, int b) {
-    if (a < b) ++net[{a, b}]; else --net[{b, a}];
+    if (a < b)
+      ++net[{a, b}];
+    else
+      --net[{b, a}];
   };
   for (const auto& t : tris) {
     for (int k = 0; k < 3; ++k) {
@@ -311,7 +324,8 @@ absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2
         if (v == a || v == b) continue;
         const double s = geometry::Dot(verts[v] - pa, d) / len2;
         if (s <= 0 || s >= 1) continue;
-        if (geometry::DistanceToSegment(verts[v], pa, verts[b]) < weld_m / 2) on_edge.push_back({s, v});
+        if (geometry::DistanceToSegment(verts[v], pa, verts[b]) < weld_m / 2)
+          on_edge.push_back({s, v});
       }
       std::sort(on_edge.begin(), on_edge.end());
       int from = a;
@@ -364,7 +378,8 @@ absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2
       best = std::move(points);
     }
   }
-  if (best.empty()) return absl::InvalidArgumentError("the floor triangles have no closed outer boundary");
+  if (best.empty())
+    return absl::InvalidArgumentError("the floor triangles have no closed outer boundary");
   // Drop collinear vertices (and spikes) until none is left.
   bool changed = true;
   while (changed && best.size() > 3) {
@@ -386,7 +401,8 @@ absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2
   return polygon;
 }
 
-absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text, absl::string_view name) {
+absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text,
+                                                   absl::string_view name) {
   const std::string context = absl::StrFormat("file '%s'", name);
   rapidjson::Document doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
@@ -408,7 +424,8 @@ absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text, 
     }
     return info;
   }
-  if (!doc.IsObject()) return absl::InvalidArgumentError(absl::StrCat(context, ": neither a list nor a dict"));
+  if (!doc.IsObject())
+    return absl::InvalidArgumentError(absl::StrCat(context, ": neither a list nor a dict"));
   for (auto it = doc.MemberBegin(); it != doc.MemberEnd(); ++it) {
     const JsonValue& e = it->value;
     if (!e.IsObject()) continue;
@@ -420,7 +437,8 @@ absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text, 
       const JsonValue* y = FindMember(*box, "yLen");
       const JsonValue* z = FindMember(*box, "zLen");
       if (x && y && z && x->IsNumber() && y->IsNumber() && z->IsNumber() && x->GetDouble() > 0 &&
-          y->GetDouble() > 0 && z->GetDouble() > 0 && std::isfinite(x->GetDouble() + y->GetDouble() + z->GetDouble())) {
+          y->GetDouble() > 0 && z->GetDouble() > 0 &&
+          std::isfinite(x->GetDouble() + y->GetDouble() + z->GetDouble())) {
         entry.size = Vec3{x->GetDouble() / 100, y->GetDouble() / 100, z->GetDouble() / 100};
       }
     }
@@ -435,11 +453,13 @@ absl::StatusOr<FrontModelInfo> ReadFrontModelInfo(const std::string& path) {
 }
 
 absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::string_view name,
-                                           const FrontModelInfo* model_info, const FrontOptions& options) {
+                                           const FrontModelInfo* model_info,
+                                           const FrontOptions& options) {
   const std::string context = absl::StrFormat("file '%s'", name);
   rapidjson::Document doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
-  if (!doc.IsObject()) return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
+  if (!doc.IsObject())
+    return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
   const JsonValue* scene_v = FindMember(doc, "scene");
   const JsonValue* rooms = scene_v == nullptr ? nullptr : FindMember(*scene_v, "room");
   if (rooms == nullptr) return FieldError(context, "scene.room", "missing");
@@ -457,7 +477,8 @@ absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::st
       const JsonValue* fuid = FindMember(e, "uid");
       const JsonValue* jid = FindMember(e, "jid");
       if (fuid == nullptr || !fuid->IsString() || jid == nullptr || !jid->IsString()) {
-        house.catalog_errors.push_back(FieldError(context, absl::StrFormat("furniture[%d]", i), "uid/jid missing"));
+        house.catalog_errors.push_back(
+            FieldError(context, absl::StrFormat("furniture[%d]", i), "uid/jid missing"));
         continue;
       }
       Furniture f;
@@ -466,7 +487,8 @@ absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::st
       f.bbox = FurnitureBox(e);
       const FrontModelEntry* info = nullptr;
       if (model_info != nullptr) {
-        if (auto it = model_info->models.find(f.jid); it != model_info->models.end()) info = &it->second;
+        if (auto it = model_info->models.find(f.jid); it != model_info->models.end())
+          info = &it->second;
       }
       if (info != nullptr && !info->category.empty()) {
         f.category = info->category;
@@ -506,14 +528,15 @@ absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::st
       room_id = iid->GetString();
     }
     if (!r.IsObject()) {
-      house.rooms.push_back(FieldError(context, absl::StrFormat("scene.room[%d]", i), "not an object"));
+      house.rooms.push_back(
+          FieldError(context, absl::StrFormat("scene.room[%d]", i), "not an object"));
       continue;
     }
     int furniture = 0;
     absl::StatusOr<scene::Room> room = ParseRoom(r, room_id, context, index, options, furniture);
     if (room.ok() && furniture < options.min_furniture) {
-      house.skipped.push_back({room_id, absl::StrFormat("%d furniture item(s), fewer than %d", furniture,
-                                                        options.min_furniture)});
+      house.skipped.push_back({room_id, absl::StrFormat("%d furniture item(s), fewer than %d",
+                                                        furniture, options.min_furniture)});
       continue;
     }
     house.rooms.push_back(std::move(room));

@@ -71,7 +71,7 @@ struct FrontHouse {
   // Rooms that passed the filters, in scene.room order: the room or why it was rejected.
   std::vector<absl::StatusOr<scene::Room>> rooms;
   std::vector<FrontSkippedRoom> skipped;
-  scene::ModelCatalog catalog;              // the furniture models the rooms use
+  scene::ModelCatalog catalog;               // the furniture models the rooms use
   std::vector<absl::Status> catalog_errors;  // furniture without a usable size, ...
 };
 

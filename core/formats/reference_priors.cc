@@ -104,7 +104,8 @@ class Importer {
     }
   }
 
-  const priors::PairwisePriors* Find(const std::string& dominant, const std::string& secondary) const {
+  const priors::PairwisePriors* Find(const std::string& dominant,
+                                     const std::string& secondary) const {
     auto it = pairs_.find({dominant, secondary});
     return it == pairs_.end() ? nullptr : &out_.pairwise[it->second];
   }
@@ -114,7 +115,8 @@ class Importer {
     if (!v.IsArray()) return "not a list of prior indices";
     for (const JsonValue& i : v.GetArray()) {
       if (!i.IsUint()) return "an index is not a non-negative integer";
-      if (i.GetUint() >= limit) return absl::StrFormat("index %d out of range (%d priors)", i.GetUint(), limit);
+      if (i.GetUint() >= limit)
+        return absl::StrFormat("index %d out of range (%d priors)", i.GetUint(), limit);
       out.push_back(i.GetUint());
     }
     return "";
@@ -179,7 +181,8 @@ class Importer {
         }
         std::vector<uint32_t>& indices = members[secondary];
         error = ReadIndices(it->value, pair->poses.size(), indices);
-        if (error.empty() && indices.empty()) error = absl::StrFormat("no index for '%s'", secondary);
+        if (error.empty() && indices.empty())
+          error = absl::StrFormat("no index for '%s'", secondary);
         if (!error.empty()) error = absl::StrFormat("'%s': %s", secondary, error);
       }
       if (!error.empty()) {
@@ -199,7 +202,9 @@ class Importer {
         relation.key = std::move(key);
         have_key = true;
       } else if (!(key == relation.key)) {
-        Error(f.name, entry, absl::StrFormat("members %s differ from the file's %s", key.Encode(), relation.key.Encode()));
+        Error(f.name, entry,
+              absl::StrFormat("members %s differ from the file's %s", key.Encode(),
+                              relation.key.Encode()));
         continue;
       }
       relation.priors.push_back(std::move(prior));
@@ -217,7 +222,8 @@ class Importer {
 
 absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return absl::NotFoundError(absl::StrCat("no prior folder '", dir, "'"));
+  if (!fs::is_directory(dir, ec))
+    return absl::NotFoundError(absl::StrCat("no prior folder '", dir, "'"));
   ReferencePriors out;
   Importer importer(out);
   std::vector<Loaded> chain_files;

@@ -46,10 +46,12 @@ JsonValue ObjectEntry(const scene::Object& o, const scene::ModelCatalog& catalog
   e.AddMember("id", MakeString(o.id, alloc), alloc);
   e.AddMember("type", "Object", alloc);
   e.AddMember("modelId", MakeString(o.model_id, alloc), alloc);
-  e.AddMember("coarseSemantic", MakeString(model != nullptr ? model->category : "unknown", alloc), alloc);
+  e.AddMember("coarseSemantic", MakeString(model != nullptr ? model->category : "unknown", alloc),
+              alloc);
   const std::optional<scene::Aabb3> local =
       model != nullptr ? std::optional<scene::Aabb3>(model->bbox) : o.local_bbox;
-  if (local) e.AddMember("bbox", internal::MakeAabb3(WorldBbox(*local, o.scale, o.transform), alloc), alloc);
+  if (local)
+    e.AddMember("bbox", internal::MakeAabb3(WorldBbox(*local, o.scale, o.transform), alloc), alloc);
   const scene::Transform& t = o.transform;
   e.AddMember("translate", MakeVec3({t.x, t.y, t.z}, alloc), alloc);
   e.AddMember("scale", MakeVec3(o.scale, alloc), alloc);
@@ -84,14 +86,18 @@ std::string WriteSkDocument(absl::Span<const scene::Room> rooms, const scene::Mo
 
     JsonValue r(rapidjson::kObjectType);
     r.AddMember("id", MakeString(room.id, alloc), alloc);
-    r.AddMember("modelId", MakeString(absl::StrCat(room.type.empty() ? "Room" : room.type, "-", room.id), alloc), alloc);
+    r.AddMember(
+        "modelId",
+        MakeString(absl::StrCat(room.type.empty() ? "Room" : room.type, "-", room.id), alloc),
+        alloc);
     JsonValue types(rapidjson::kArrayType);
     if (!room.type.empty()) types.PushBack(MakeString(room.type, alloc), alloc);
     r.AddMember("roomTypes", types, alloc);
     r.AddMember("bbox", internal::MakeAabb3(bounds, alloc), alloc);
     r.AddMember("origin", MakeString(origin, alloc), alloc);
     r.AddMember("roomId", index, alloc);
-    JsonValue shape(rapidjson::kArrayType), norms(rapidjson::kArrayType), orients(rapidjson::kArrayType);
+    JsonValue shape(rapidjson::kArrayType), norms(rapidjson::kArrayType),
+        orients(rapidjson::kArrayType);
     for (size_t i = 0; i < room.shape.size(); ++i) {
       const geometry::Vec2 v = room.shape.vertices()[i];
       const geometry::Vec2 n = room.shape.InwardNormal(i);
@@ -107,14 +113,16 @@ std::string WriteSkDocument(absl::Span<const scene::Room> rooms, const scene::Mo
       objects.PushBack(OpeningEntry(o, index, alloc), alloc);
       blocks.PushBack(OpeningEntry(o, index, alloc), alloc);
     }
-    for (const scene::Object& o : room.objects) objects.PushBack(ObjectEntry(o, catalog, index, alloc), alloc);
+    for (const scene::Object& o : room.objects)
+      objects.PushBack(ObjectEntry(o, catalog, index, alloc), alloc);
     r.AddMember("objList", objects, alloc);
     r.AddMember("blockList", blocks, alloc);
     room_list.PushBack(r, alloc);
   }
   if (rooms.empty()) all = scene::Aabb3{};
   doc.AddMember("origin", MakeString(origin, alloc), alloc);
-  doc.AddMember("id", MakeString(rooms.size() == 1 ? absl::string_view(rooms[0].id) : origin, alloc), alloc);
+  doc.AddMember(
+      "id", MakeString(rooms.size() == 1 ? absl::string_view(rooms[0].id) : origin, alloc), alloc);
   doc.AddMember("bbox", internal::MakeAabb3(all, alloc), alloc);
   doc.AddMember("up", MakeVec3({0, 1, 0}, alloc), alloc);
   doc.AddMember("front", MakeVec3({0, 0, 1}, alloc), alloc);

@@ -43,7 +43,9 @@ Mat3 EulerXyzMatrix(const Vec3& e) {
   const double c = std::cos(e.y), d = std::sin(e.y);
   const double f_cos = std::cos(e.z), f = std::sin(e.z);
   const double ae = a * f_cos, af = a * f, be = b * f_cos, bf = b * f;
-  return Mat3{{{c * f_cos, -c * f, d}, {af + be * d, ae - bf * d, -b * c}, {bf - ae * d, be + af * d, a * c}}};
+  return Mat3{{{c * f_cos, -c * f, d},
+               {af + be * d, ae - bf * d, -b * c},
+               {bf - ae * d, be + af * d, a * c}}};
 }
 
 // Three.js Euler.setFromRotationMatrix for order XYZ.
@@ -105,7 +107,8 @@ absl::StatusOr<std::string> EntryId(const JsonValue& entry, absl::string_view pr
                                     absl::string_view field, std::string fallback) {
   const JsonValue* v = FindMember(entry, "id");
   if (v == nullptr) return fallback;
-  if (v->IsString() && v->GetStringLength() > 0) return std::string(v->GetString(), v->GetStringLength());
+  if (v->IsString() && v->GetStringLength() > 0)
+    return std::string(v->GetString(), v->GetStringLength());
   if (v->IsInt64()) return absl::StrCat(v->GetInt64());
   return FieldError(prefix, absl::StrCat(field, ".id"), "not a non-empty string");
 }
@@ -119,41 +122,47 @@ absl::StatusOr<scene::Object> ParseFurniture(const JsonValue& e, absl::string_vi
                                              absl::string_view field, std::string id) {
   scene::Object object;
   object.id = std::move(id);
-  HL_ASSIGN_OR_RETURN(object.model_id,
-                      internal::ReadString(FindMember(e, "modelId"), prefix, absl::StrCat(field, ".modelId")));
+  HL_ASSIGN_OR_RETURN(object.model_id, internal::ReadString(FindMember(e, "modelId"), prefix,
+                                                            absl::StrCat(field, ".modelId")));
   if (object.model_id.empty()) return FieldError(prefix, absl::StrCat(field, ".modelId"), "empty");
-  HL_ASSIGN_OR_RETURN(const Vec3 t,
-                      internal::ReadVec3(FindMember(e, "translate"), prefix, absl::StrCat(field, ".translate")));
+  HL_ASSIGN_OR_RETURN(const Vec3 t, internal::ReadVec3(FindMember(e, "translate"), prefix,
+                                                       absl::StrCat(field, ".translate")));
   object.transform.x = t.x;
   object.transform.y = t.y;
   object.transform.z = t.z;
   if (const JsonValue* rotate = FindMember(e, "rotate")) {
-    HL_ASSIGN_OR_RETURN(const Vec3 r, internal::ReadVec3(rotate, prefix, absl::StrCat(field, ".rotate")));
+    HL_ASSIGN_OR_RETURN(const Vec3 r,
+                        internal::ReadVec3(rotate, prefix, absl::StrCat(field, ".rotate")));
     // A plain yaw is taken as is (bit for bit); other forms go through the rotation matrix.
     object.transform.theta = r.x == 0 && r.z == 0 ? geometry::WrapAngle(r.y) : YawFromEulerXyz(r);
   } else if (const JsonValue* orient = FindMember(e, "orient")) {
-    HL_ASSIGN_OR_RETURN(const double o, internal::ReadFinite(orient, prefix, absl::StrCat(field, ".orient")));
+    HL_ASSIGN_OR_RETURN(const double o,
+                        internal::ReadFinite(orient, prefix, absl::StrCat(field, ".orient")));
     object.transform.theta = geometry::WrapAngle(o);
   }
   if (const JsonValue* scale = FindMember(e, "scale")) {
-    HL_ASSIGN_OR_RETURN(object.scale, internal::ReadVec3(scale, prefix, absl::StrCat(field, ".scale")));
+    HL_ASSIGN_OR_RETURN(object.scale,
+                        internal::ReadVec3(scale, prefix, absl::StrCat(field, ".scale")));
     if (object.scale.x <= 0 || object.scale.y <= 0 || object.scale.z <= 0) {
       return FieldError(prefix, absl::StrCat(field, ".scale"), "must be positive");
     }
   }
   if (const JsonValue* bbox = FindMember(e, "bbox")) {
-    HL_ASSIGN_OR_RETURN(const Aabb3 world, internal::ReadAabb3(bbox, prefix, absl::StrCat(field, ".bbox")));
+    HL_ASSIGN_OR_RETURN(const Aabb3 world,
+                        internal::ReadAabb3(bbox, prefix, absl::StrCat(field, ".bbox")));
     object.local_bbox = LocalBboxFromWorld(world, object.scale, object.transform);
   }
   return object;
 }
 
 absl::StatusOr<scene::Opening> ParseOpening(const JsonValue& e, absl::string_view prefix,
-                                            absl::string_view field, std::string id, EntryKind kind) {
+                                            absl::string_view field, std::string id,
+                                            EntryKind kind) {
   scene::Opening opening;
   opening.id = std::move(id);
   opening.kind = kind == EntryKind::kDoor ? scene::OpeningKind::kDoor : scene::OpeningKind::kWindow;
-  HL_ASSIGN_OR_RETURN(opening.box, internal::ReadAabb3(FindMember(e, "bbox"), prefix, absl::StrCat(field, ".bbox")));
+  HL_ASSIGN_OR_RETURN(opening.box, internal::ReadAabb3(FindMember(e, "bbox"), prefix,
+                                                       absl::StrCat(field, ".bbox")));
   return opening;
 }
 
@@ -173,7 +182,8 @@ absl::StatusOr<geometry::Polygon> ParseRoomShape(const JsonValue* v, absl::strin
     points.push_back({x, z});
   }
   geometry::Polygon polygon(std::move(points));
-  if (absl::Status s = polygon.Validate(); !s.ok()) return FieldError(prefix, "roomShape", s.message());
+  if (absl::Status s = polygon.Validate(); !s.ok())
+    return FieldError(prefix, "roomShape", s.message());
   return polygon.CounterClockwise();
 }
 
@@ -184,7 +194,8 @@ absl::StatusOr<std::string> RoomId(const JsonValue& room, absl::string_view cont
   if (!room.IsObject()) return absl::InvalidArgumentError(absl::StrCat(prefix, ": not an object"));
   const JsonValue* id = FindMember(room, "id");
   if (id == nullptr) return FieldError(prefix, "id", "missing");
-  if (id->IsString() && id->GetStringLength() > 0) return std::string(id->GetString(), id->GetStringLength());
+  if (id->IsString() && id->GetStringLength() > 0)
+    return std::string(id->GetString(), id->GetStringLength());
   if (id->IsInt64()) return absl::StrCat(id->GetInt64());
   return FieldError(prefix, "id", "not a non-empty string");
 }
@@ -211,8 +222,10 @@ absl::StatusOr<scene::Room> ParseRoomValue(const JsonValue& value, absl::string_
   }
   // The room's bbox is informative only: empty rooms carry an inverted "no box" sentinel.
   if (const JsonValue* bbox = FindMember(value, "bbox")) {
-    HL_ASSIGN_OR_RETURN(const Vec3 min, internal::ReadVec3(FindMember(*bbox, "min"), prefix, "bbox.min"));
-    HL_ASSIGN_OR_RETURN(const Vec3 max, internal::ReadVec3(FindMember(*bbox, "max"), prefix, "bbox.max"));
+    HL_ASSIGN_OR_RETURN(const Vec3 min,
+                        internal::ReadVec3(FindMember(*bbox, "min"), prefix, "bbox.min"));
+    HL_ASSIGN_OR_RETURN(const Vec3 max,
+                        internal::ReadVec3(FindMember(*bbox, "max"), prefix, "bbox.max"));
     if (max.y - min.y > 0) room.height = max.y - min.y;
   }
 
@@ -231,12 +244,15 @@ absl::StatusOr<scene::Room> ParseRoomValue(const JsonValue& value, absl::string_
       if (!e.IsObject()) return FieldError(prefix, field, "not an object");
       const EntryKind kind = ClassifyObjListEntry(e);
       if (kind == EntryKind::kFurniture) {
-        HL_ASSIGN_OR_RETURN(std::string id, EntryId(e, prefix, field, FurnitureFallbackId(room_id, i)));
+        HL_ASSIGN_OR_RETURN(std::string id,
+                            EntryId(e, prefix, field, FurnitureFallbackId(room_id, i)));
         HL_ASSIGN_OR_RETURN(scene::Object object, ParseFurniture(e, prefix, field, std::move(id)));
         room.objects.push_back(std::move(object));
       } else {
-        HL_ASSIGN_OR_RETURN(std::string id, EntryId(e, prefix, field, absl::StrCat(room_id, "/", field)));
-        HL_ASSIGN_OR_RETURN(scene::Opening opening, ParseOpening(e, prefix, field, std::move(id), kind));
+        HL_ASSIGN_OR_RETURN(std::string id,
+                            EntryId(e, prefix, field, absl::StrCat(room_id, "/", field)));
+        HL_ASSIGN_OR_RETURN(scene::Opening opening,
+                            ParseOpening(e, prefix, field, std::move(id), kind));
         add_opening(std::move(opening));
       }
     }
@@ -249,8 +265,10 @@ absl::StatusOr<scene::Room> ParseRoomValue(const JsonValue& value, absl::string_
       if (!e.IsObject()) return FieldError(prefix, field, "not an object");
       const EntryKind kind = OpeningKindOf(e);
       if (kind == EntryKind::kOther) continue;
-      HL_ASSIGN_OR_RETURN(std::string id, EntryId(e, prefix, field, absl::StrCat(room_id, "/", field)));
-      HL_ASSIGN_OR_RETURN(scene::Opening opening, ParseOpening(e, prefix, field, std::move(id), kind));
+      HL_ASSIGN_OR_RETURN(std::string id,
+                          EntryId(e, prefix, field, absl::StrCat(room_id, "/", field)));
+      HL_ASSIGN_OR_RETURN(scene::Opening opening,
+                          ParseOpening(e, prefix, field, std::move(id), kind));
       add_opening(std::move(opening));
     }
   }
@@ -264,7 +282,8 @@ absl::StatusOr<scene::Room> ParseRoomValue(const JsonValue& value, absl::string_
 // Gives a room without an id the id "<file stem>_<index>" (written back under "id").
 void FillRoomId(JsonValue& room, absl::string_view file_name, size_t index, JsonAllocator& alloc) {
   if (!room.IsObject() || FindMember(room, "id") != nullptr) return;
-  internal::SetMember(room, "id", internal::MakeString(absl::StrCat(FileStem(file_name), "_", index), alloc),
+  internal::SetMember(room, "id",
+                      internal::MakeString(absl::StrCat(FileStem(file_name), "_", index), alloc),
                       alloc);
 }
 
@@ -303,10 +322,11 @@ void WritePose(JsonValue& e, const scene::Transform& old_pose, const scene::Tran
                JsonAllocator& alloc) {
   internal::SetMember(e, "translate", internal::MakeVec3({pose.x, pose.y, pose.z}, alloc), alloc);
   Vec3 rotate{0, pose.theta, 0};
-  if (const JsonValue* r = FindMember(e, "rotate");
-      r != nullptr && r->IsArray() && r->Size() == 3 && (*r)[0].IsNumber() && (*r)[1].IsNumber() &&
-      (*r)[2].IsNumber()) {
-    const Mat3 old_m = EulerXyzMatrix({(*r)[0].GetDouble(), (*r)[1].GetDouble(), (*r)[2].GetDouble()});
+  if (const JsonValue* r = FindMember(e, "rotate"); r != nullptr && r->IsArray() &&
+                                                    r->Size() == 3 && (*r)[0].IsNumber() &&
+                                                    (*r)[1].IsNumber() && (*r)[2].IsNumber()) {
+    const Mat3 old_m =
+        EulerXyzMatrix({(*r)[0].GetDouble(), (*r)[1].GetDouble(), (*r)[2].GetDouble()});
     const bool flat = std::abs(old_m.m[1][1] - 1.0) < 1e-9;
     if (!flat) rotate = EulerXyzFromMatrix(Multiply(RotationY(pose.theta - old_pose.theta), old_m));
   }
@@ -338,7 +358,8 @@ absl::Status RewriteRoom(JsonValue& room, const scene::RoomLayout& layout, size_
       if (!e.IsObject()) return FieldError(prefix, field, "not an object");
       if (ClassifyObjListEntry(e) != EntryKind::kFurniture) continue;
       const bool had_id = FindMember(e, "id") != nullptr;
-      HL_ASSIGN_OR_RETURN(std::string id, EntryId(e, prefix, field, FurnitureFallbackId(room_id, i)));
+      HL_ASSIGN_OR_RETURN(std::string id,
+                          EntryId(e, prefix, field, FurnitureFallbackId(room_id, i)));
       HL_ASSIGN_OR_RETURN(const scene::Object object, ParseFurniture(e, prefix, field, id));
       if (!had_id) internal::SetMember(e, "id", internal::MakeString(id, alloc), alloc);
       auto it = by_id.find(id);
@@ -347,7 +368,8 @@ absl::Status RewriteRoom(JsonValue& room, const scene::RoomLayout& layout, size_
         internal::SetMember(e, "groupId", JsonValue(), alloc);
         internal::SetMember(e, "parentId", JsonValue(), alloc);
         if (object.local_bbox) {
-          internal::SetMember(e, "localBbox", internal::MakeAabb3(*object.local_bbox, alloc), alloc);
+          internal::SetMember(e, "localBbox", internal::MakeAabb3(*object.local_bbox, alloc),
+                              alloc);
         }
         continue;
       }
@@ -355,10 +377,11 @@ absl::Status RewriteRoom(JsonValue& room, const scene::RoomLayout& layout, size_
       const scene::ObjectLayout& ol = *it->second;
       if (!(ol.transform == object.transform)) WritePose(e, object.transform, ol.transform, alloc);
       internal::SetMember(e, "placed", JsonValue(ol.placed), alloc);
-      internal::SetMember(e, "groupId", ol.group_id >= 0 ? JsonValue(ol.group_id) : JsonValue(), alloc);
-      internal::SetMember(e, "parentId",
-                          ol.parent_id.empty() ? JsonValue() : internal::MakeString(ol.parent_id, alloc),
+      internal::SetMember(e, "groupId", ol.group_id >= 0 ? JsonValue(ol.group_id) : JsonValue(),
                           alloc);
+      internal::SetMember(
+          e, "parentId",
+          ol.parent_id.empty() ? JsonValue() : internal::MakeString(ol.parent_id, alloc), alloc);
       internal::SetMember(e, "localBbox", internal::MakeAabb3(ol.local_bbox, alloc), alloc);
     }
   }
@@ -372,8 +395,8 @@ absl::Status RewriteRoom(JsonValue& room, const scene::RoomLayout& layout, size_
         }
       }
       if (!found) {
-        return absl::InvalidArgumentError(
-            absl::StrFormat("%s: layout names object '%s' that the room does not have", prefix, o.object_id));
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "%s: layout names object '%s' that the room does not have", prefix, o.object_id));
       }
     }
   }
@@ -419,7 +442,8 @@ absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text, absl::string_v
   const std::string context = FileContext(file_name);
   rapidjson::Document doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
-  if (!doc.IsObject()) return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
+  if (!doc.IsObject())
+    return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
   auto rooms_it = doc.FindMember("rooms");
   if (rooms_it == doc.MemberEnd()) return FieldError(context, "rooms", "missing");
   if (!rooms_it->value.IsArray()) return FieldError(context, "rooms", "not an array");
@@ -452,7 +476,8 @@ absl::StatusOr<scene::Room> ParseSkRoom(absl::string_view room_json, absl::strin
   return ParseRoomValue(doc, context, 0, kDefaultRoomHeight);
 }
 
-absl::StatusOr<std::string> WriteSkRoom(absl::string_view room_json, const scene::RoomLayout& layout) {
+absl::StatusOr<std::string> WriteSkRoom(absl::string_view room_json,
+                                        const scene::RoomLayout& layout) {
   rapidjson::Document doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(room_json, "room", doc));
   HL_RETURN_IF_ERROR(RewriteRoom(doc, layout, 0, doc.GetAllocator()));
@@ -483,8 +508,9 @@ absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
     auto it = by_room.find(*id);
     if (it == by_room.end()) continue;
     if (i < scene.rooms.size() && !scene.rooms[i].ok()) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s: room '%s' has a layout but was rejected: %s", context, *id, scene.rooms[i].status().message()));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: room '%s' has a layout but was rejected: %s", context, *id,
+                          scene.rooms[i].status().message()));
     }
     ++used;
     if (absl::Status s = RewriteRoom(rooms[i], *it->second, i, doc.GetAllocator()); !s.ok()) {
@@ -499,8 +525,8 @@ absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
         found = id.ok() && *id == layout.room_id;
       }
       if (!found) {
-        return absl::InvalidArgumentError(
-            absl::StrFormat("%s: layout for room '%s' that the file does not have", context, layout.room_id));
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "%s: layout for room '%s' that the file does not have", context, layout.room_id));
       }
     }
   }

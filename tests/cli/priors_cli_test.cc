@@ -149,6 +149,41 @@ TEST_F(PriorsCliTest, BadPriorFilesAreReportedAndTheRestIsImported) {
   EXPECT_EQ(doc["models"].GetUint64(), 3u);
 }
 
+TEST_F(PriorsCliTest, LearnFromACorpusPublishesANewVersionEachRun) {
+  const fs::path corpus = dir_ / "corpus";
+  const fs::path store = dir_ / "store";
+  ASSERT_EQ(Run("corpus --rooms 150 --out " + corpus.string()).exit_code, 0);
+  RunResult learn = Run("learn --corpus " + corpus.string() + " --store " + store.string());
+  ASSERT_EQ(learn.exit_code, 0) << learn.out << learn.err;
+  EXPECT_THAT(learn.out, HasSubstr("prior version 1"));
+  EXPECT_THAT(learn.out, HasSubstr("removed"));
+
+  RunResult stats = Run("priors stats --json --store " + store.string());
+  ASSERT_EQ(stats.exit_code, 0) << stats.err;
+  rapidjson::Document doc;
+  const auto pairs = StatsPairs(stats.out, &doc);
+  ASSERT_FALSE(pairs.empty());
+  // The catalog the corpus wrote, entry for entry.
+  rapidjson::Document models;
+  const std::string models_text = ReadFile(corpus / "models.json");
+  models.Parse(models_text.c_str());
+  ASSERT_TRUE(models.IsObject());
+  EXPECT_EQ(doc["models"].GetUint64(), models.MemberCount());
+  EXPECT_EQ(doc["chains"].GetUint64(), pairs.size());
+  for (const auto& [key, count] : pairs) EXPECT_GT(count, 0) << key.first << " -> " << key.second;
+
+  ASSERT_EQ(Run("learn --corpus " + corpus.string() + " --store " + store.string()).exit_code, 0);
+  RunResult again = Run("priors stats --json --store " + store.string());
+  rapidjson::Document doc2;
+  EXPECT_EQ(StatsPairs(again.out, &doc2), pairs);  // same corpus, same priors
+  EXPECT_EQ(doc2["version"].GetUint64(), 2u);
+
+  RunResult dump = Run("priors dump --store " + store.string() + " --dominant " + pairs.begin()->first.first);
+  ASSERT_EQ(dump.exit_code, 0) << dump.err;
+  EXPECT_THAT(dump.out, HasSubstr("pairwise " + pairs.begin()->first.first + " -> " +
+                                  pairs.begin()->first.second));
+}
+
 TEST_F(PriorsCliTest, StatsOnAMissingStoreFails) {
   RunResult stats = Run("priors stats --json --store " + (dir_ / "nothing").string());
   EXPECT_EQ(stats.exit_code, 1);

@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 
 Child::Child(std::vector<std::string> args, const std::string& log_prefix)
     : out_(log_prefix + ".out"), err_(log_prefix + ".err") {
-  args.insert(args.begin(), HL_BINARY);
+  if (args.empty() || args[0].empty() || args[0][0] != '/') args.insert(args.begin(), HL_BINARY);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -106,6 +106,10 @@ void MakeCorpusAndStore(int rooms, const std::string& dir, const std::string& st
   absl::StatusOr<store::PublishReport> report = store::PublishLearnedPriors(**store, learned, corpus.catalog);
   ASSERT_TRUE(report.ok()) << report.status();
   ASSERT_GT(report->pairwise, 0u);
+}
+
+void CopyDir(const std::string& from, const std::string& to) {
+  fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
 }
 
 void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir) {

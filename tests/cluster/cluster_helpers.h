@@ -13,7 +13,8 @@
 
 namespace hl::cluster_test {
 
-// A child process running HL_BINARY with `args`, stdout and stderr to files. Killed (SIGKILL) and
+// A child process running HL_BINARY with `args` (or args[0] itself when it is an absolute path),
+// stdout and stderr to files. Killed (SIGKILL) and
 // reaped on destruction if still running.
 class Child {
  public:
@@ -45,6 +46,9 @@ std::string TestDir(const std::string& name);
 // Writes a corpus of `rooms` rooms (seed 1) to `dir` (models.json, rooms/*.json) and learns its
 // priors into a RocksDB store at `store_dir`, in this process.
 void MakeCorpusAndStore(int rooms, const std::string& dir, const std::string& store_dir);
+
+// Copies directory `from` to `to` (recursively).
+void CopyDir(const std::string& from, const std::string& to);
 
 // Copies the first `count` room files of `corpus_dir`/rooms into `dir` (sorted by name).
 void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir);

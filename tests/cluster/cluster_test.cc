@@ -108,21 +108,21 @@ TEST_F(ClusterTest, KilledWorkerLosesNoRoomAndLayoutsEqualSingleProcess) {
   ASSERT_GT(port, 0);
   StartWorkers(3, port);
   const std::string out = dir_ + "/cluster";
-  auto submit = Submit(port, out, {"--layouts-per-room", "3"}, "submit");
-  ASSERT_TRUE(WaitForResults(submit->stdout_path(), 30)) << submit->Stderr();
+  auto submit = Submit(port, out, {"--layouts-per-room", "5"}, "submit");
+  ASSERT_TRUE(WaitForResults(submit->stdout_path(), 10)) << submit->Stderr();
   workers_[1]->Signal(SIGKILL);
   ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
   const std::string printed = submit->Stdout();
 
   // Every (room, layout index) exactly once.
   auto received = ParseReceived(printed);
-  EXPECT_EQ(received.size(), 600u);
+  EXPECT_EQ(received.size(), 1000u);
   std::map<std::pair<std::string, int>, int> counts;
   for (const auto& [key, r] : received) {
     ++counts[key];
     EXPECT_TRUE(r.ok) << key.first;
   }
-  EXPECT_EQ(counts.size(), 600u);
+  EXPECT_EQ(counts.size(), 1000u);
   for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
   // The killed worker held tasks: they were re-assigned.
   EXPECT_GE(NumberAfter(printed, "([0-9]+) reassignments"), 1) << printed;
@@ -130,8 +130,8 @@ TEST_F(ClusterTest, KilledWorkerLosesNoRoomAndLayoutsEqualSingleProcess) {
 
   const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
   const std::map<std::string, std::string> single =
-      LayoutsWithoutTiming(SingleProcessLayouts({"--layouts-per-room", "3"}));
-  ASSERT_EQ(cluster.size(), 600u);  // 200 files x 3 layouts
+      LayoutsWithoutTiming(SingleProcessLayouts({"--layouts-per-room", "5"}));
+  ASSERT_EQ(cluster.size(), 1000u);  // 200 files x 5 layouts
   ASSERT_EQ(cluster.size(), single.size());
   for (const auto& [name, text] : single) {
     auto it = cluster.find(name);
@@ -176,26 +176,43 @@ TEST_F(ClusterTest, RestartedCoordinatorResumesAndReattachedClientGetsTheRest) {
   StopCluster();
 }
 
+// Hyper-relations in the store's current version.
+int64_t HyperCount(const std::string& store_dir) {
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_dir);
+  EXPECT_TRUE(store.ok()) << store.status();
+  if (!store.ok()) return -1;
+  absl::StatusOr<store::StoreStats> stats = (*store)->Stats();
+  EXPECT_TRUE(stats.ok());
+  return stats.ok() ? static_cast<int64_t>(stats->hyper) : -1;
+}
+
 TEST_F(ClusterTest, EachMissingHyperRelationIsGeneratedOnce) {
   Prepare(300, 150);
+  ASSERT_EQ(HyperCount(store_), 0);
+  // How many distinct keys the job needs: a single-process run on a copy of the fresh store.
+  const std::string fresh = dir_ + "/store-copy";
+  CopyDir(store_, fresh);
+  Child single({"layout", "--store", fresh, "--in", in_, "--out", dir_ + "/single", "--seed", "7",
+                "--layouts-per-room", "3", "--no-previews"},
+               dir_ + "/layout");
+  ASSERT_EQ(single.Wait(absl::Seconds(60)), 0) << single.Stderr();
+  const int64_t distinct = HyperCount(fresh);
+  ASSERT_GT(distinct, 0);
+
   const int port = StartCoordinator(0, {"--shard-size", "4"});
   ASSERT_GT(port, 0);
-  StartWorkers(2, port);
-  auto submit = Submit(port, dir_ + "/cluster", {}, "submit");
+  StartWorkers(3, port);
+  auto submit = Submit(port, dir_ + "/cluster", {"--layouts-per-room", "3"}, "submit");
   ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
   const std::string printed = submit->Stdout();
   const int64_t generated = NumberAfter(printed, "([0-9]+) hyper-relations generated");
   const int64_t waited = NumberAfter(printed, "([0-9]+) rooms waited for them");
   StopCluster();
-  ASSERT_GT(generated, 0) << printed;
-  // Many rooms needed the same keys, yet each key got one task: the store holds one relation per
-  // task (two tasks for one key would have written one entry).
-  EXPECT_GT(waited, generated) << printed;
-  absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_);
-  ASSERT_TRUE(store.ok()) << store.status();
-  absl::StatusOr<store::StoreStats> stats = (*store)->Stats();
-  ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(static_cast<int64_t>(stats->hyper), generated);
+  // Every layout of a waiting room (3 per room, in different shards on different workers) missed
+  // the same keys, and rooms share keys; still one generation task per key.
+  EXPECT_GT(waited, 1) << printed;
+  EXPECT_EQ(generated, distinct) << printed;
+  EXPECT_EQ(HyperCount(store_), distinct);
 }
 
 TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {
@@ -259,7 +276,7 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     grpc::Status s = stub->LayoutRoom(&context, request, &response);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
     EXPECT_THAT(s.error_message(), HasSubstr("bad-room"));
-    EXPECT_THAT(s.error_message(), HasSubstr("shape"));
+    EXPECT_THAT(s.error_message(), ::testing::AnyOf(HasSubstr("shape"), HasSubstr("Shape")));
   }
   {  // Oversize room: RESOURCE_EXHAUSTED.
     grpc::ClientContext context;

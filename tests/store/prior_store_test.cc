@@ -236,6 +236,31 @@ TEST_P(PriorStoreTest, VersionsAreIsolated) {
   EXPECT_EQ(stats->meta.learn_params, "v2 params");
 }
 
+TEST_P(PriorStoreTest, DropVersionsBelowDeletesOnlyOlderVersions) {
+  for (uint64_t v : {1, 2, 3}) {
+    WriteBatch batch;
+    batch.version = v;
+    batch.pairwise.push_back(MakePairwise("desk", "chair" + std::to_string(v), 2));
+    batch.walls.push_back(MakeWall("desk", 1));
+    ASSERT_TRUE(store_->Write(batch).ok());
+    ASSERT_TRUE(store_->PutMeta({v, "", ""}).ok());
+  }
+  EXPECT_EQ(store_->DropVersionsBelow(4).code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(store_->DropVersionsBelow(3).ok());
+  auto current = store_->GetPairwise("desk", "chair3");
+  ASSERT_TRUE(current.ok() && *current);
+  auto meta = store_->GetMeta();
+  ASSERT_TRUE(meta.ok());
+  EXPECT_EQ(meta->version, 3u);
+  // Going back to version 2 shows it is gone.
+  ASSERT_TRUE(store_->PutMeta({2, "", ""}).ok());
+  auto old = store_->GetPairwise("desk", "chair2");
+  auto wall = store_->GetWall("desk");
+  ASSERT_TRUE(old.ok() && wall.ok());
+  EXPECT_EQ(*old, nullptr);
+  EXPECT_EQ(*wall, nullptr);
+}
+
 TEST_P(PriorStoreTest, MetaRoundTripAndVersionZeroRejected) {
   auto empty = store_->GetMeta();
   ASSERT_TRUE(empty.ok());

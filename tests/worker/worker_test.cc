@@ -145,17 +145,19 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
     for (int i = 0; i < flood_; ++i) down.add_tasks()->set_task_id(next_id_++);
     for (auto& t : *down.mutable_tasks()) t.mutable_noop();
     stream->Write(down);
+    int answered_here = 0;
     while (stream->Read(&message)) {
+      answered_here += message.results_size();
       absl::MutexLock lock(&mu_);
       credits_returned_ += message.credits();
-      if (message.has_result()) {
-        if (message.result().error().code() == static_cast<int>(absl::StatusCode::kResourceExhausted)) {
+      for (const auto& result : message.results()) {
+        if (result.error().code() == static_cast<int>(absl::StatusCode::kResourceExhausted)) {
           ++refused_;
         } else {
           ++completed_;
         }
       }
-      if (drop_after_first_ && completed_ + refused_ == flood_) return grpc::Status::CANCELLED;
+      if (drop_after_first_ && answered_here == flood_) return grpc::Status::CANCELLED;
     }
     return grpc::Status::OK;
   }

@@ -55,7 +55,8 @@ constexpr CategorySpec kSpecs[] = {
     {kBathroomVanity, "bathroom_vanity", 4, 0.60, 1.20, 0.82, 0.88, 0.45, 0.55, Tier::kFloor, true},
     {kToilet, "toilet", 4, 0.36, 0.42, 0.72, 0.80, 0.62, 0.72, Tier::kFloor, false},
     {kBathtub, "bathtub", 4, 1.50, 1.80, 0.55, 0.60, 0.70, 0.80, Tier::kFloor, false},
-    {kWashingMachine, "washing_machine", 3, 0.59, 0.61, 0.84, 0.86, 0.55, 0.62, Tier::kFloor, false},
+    {kWashingMachine, "washing_machine", 3, 0.59, 0.61, 0.84, 0.86, 0.55, 0.62, Tier::kFloor,
+     false},
     {kVase, "vase", 4, 0.15, 0.25, 0.25, 0.45, 0.15, 0.25, Tier::kSurface, false},
 };
 static_assert(sizeof(kSpecs) / sizeof(kSpecs[0]) == kNumCategories);
@@ -66,16 +67,25 @@ double RoundCm(double v) { return std::round(v * 100) / 100; }
 std::vector<Category> StyleCategories(RoomType type, int style) {
   switch (type) {
     case kBedroom:
-      return {style % 3 == 2 ? kSingleBed : kDoubleBed, kNightstand, kTableLamp, kRug, kPicture,
-              kWardrobe, kBedBench, kDressingTable, kDressingStool, kMirror, kPlant};
+      return {style % 3 == 2 ? kSingleBed : kDoubleBed,
+              kNightstand,
+              kTableLamp,
+              kRug,
+              kPicture,
+              kWardrobe,
+              kBedBench,
+              kDressingTable,
+              kDressingStool,
+              kMirror,
+              kPlant};
     case kLivingRoom:
-      return {kSofa, kCoffeeTable, kRug, kArmchair, kSideTable, kTableLamp, kTvStand, kTv,
-              kPicture, kFloorLamp, kBookshelf, kPlant};
+      return {kSofa,    kCoffeeTable, kRug,     kArmchair,  kSideTable, kTableLamp,
+              kTvStand, kTv,          kPicture, kFloorLamp, kBookshelf, kPlant};
     case kDiningRoom:
       return {kDiningTable, kDiningChair, kRug, kVase, kSideboard, kPicture, kPlant};
     case kStudy:
-      return {kDesk, kOfficeChair, kLaptop, kTableLamp, kBookshelf, kArmchair, kFloorLamp,
-              kPicture, kPlant};
+      return {kDesk,     kOfficeChair, kLaptop,  kTableLamp, kBookshelf,
+              kArmchair, kFloorLamp,   kPicture, kPlant};
     case kKitchen:
       return {kKitchenCabinet, kFridge, kKitchenTable, kBarStool, kVase, kPicture, kPlant};
     case kBathroom:
@@ -145,13 +155,20 @@ const CatalogData& GetCatalogData() {
 
 const char* RoomTypeName(RoomType type) {
   switch (type) {
-    case kBedroom: return "Bedroom";
-    case kLivingRoom: return "LivingRoom";
-    case kDiningRoom: return "DiningRoom";
-    case kStudy: return "Study";
-    case kKitchen: return "Kitchen";
-    case kBathroom: return "Bathroom";
-    case kNumRoomTypes: break;
+    case kBedroom:
+      return "Bedroom";
+    case kLivingRoom:
+      return "LivingRoom";
+    case kDiningRoom:
+      return "DiningRoom";
+    case kStudy:
+      return "Study";
+    case kKitchen:
+      return "Kitchen";
+    case kBathroom:
+      return "Bathroom";
+    case kNumRoomTypes:
+      break;
   }
   return "";
 }

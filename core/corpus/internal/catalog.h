@@ -11,15 +11,53 @@ namespace hl::corpus::internal {
 
 // Categories of the corpus catalog. The order is part of the catalog's definition.
 enum Category : int {
-  kDoubleBed, kSingleBed, kNightstand, kWardrobe, kDressingTable, kDressingStool, kBedBench,
-  kDesk, kOfficeChair, kTableLamp, kLaptop, kBookshelf, kDiningTable, kDiningChair, kSideboard,
-  kSofa, kArmchair, kCoffeeTable, kTvStand, kTv, kSideTable, kFloorLamp, kRug, kPicture, kMirror,
-  kPlant, kKitchenCabinet, kFridge, kKitchenTable, kBarStool, kBathroomVanity, kToilet, kBathtub,
-  kWashingMachine, kVase,
+  kDoubleBed,
+  kSingleBed,
+  kNightstand,
+  kWardrobe,
+  kDressingTable,
+  kDressingStool,
+  kBedBench,
+  kDesk,
+  kOfficeChair,
+  kTableLamp,
+  kLaptop,
+  kBookshelf,
+  kDiningTable,
+  kDiningChair,
+  kSideboard,
+  kSofa,
+  kArmchair,
+  kCoffeeTable,
+  kTvStand,
+  kTv,
+  kSideTable,
+  kFloorLamp,
+  kRug,
+  kPicture,
+  kMirror,
+  kPlant,
+  kKitchenCabinet,
+  kFridge,
+  kKitchenTable,
+  kBarStool,
+  kBathroomVanity,
+  kToilet,
+  kBathtub,
+  kWashingMachine,
+  kVase,
   kNumCategories
 };
 
-enum RoomType : int { kBedroom, kLivingRoom, kDiningRoom, kStudy, kKitchen, kBathroom, kNumRoomTypes };
+enum RoomType : int {
+  kBedroom,
+  kLivingRoom,
+  kDiningRoom,
+  kStudy,
+  kKitchen,
+  kBathroom,
+  kNumRoomTypes
+};
 
 inline constexpr int kStylesPerRoomType = 6;
 

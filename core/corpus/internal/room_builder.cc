@@ -14,12 +14,12 @@ using geometry::Vec2;
 using scene::Tier;
 using scene::Transform;
 
-constexpr double kPosSigma = 0.025;                         // secondaries' position noise [m]
-constexpr double kPosClamp = 0.06;                          // noise truncated here [m]
-constexpr double kAngleSigma = 2.0 * geometry::kPi / 180;   // [rad]
-constexpr double kAngleClamp = 5.0 * geometry::kPi / 180;   // [rad]
-constexpr double kSurfaceSigma = 0.01;                      // objects on furniture [m]
-constexpr double kOutlierRate = 0.03;                       // share of secondaries off their rule
+constexpr double kPosSigma = 0.025;                        // secondaries' position noise [m]
+constexpr double kPosClamp = 0.06;                         // noise truncated here [m]
+constexpr double kAngleSigma = 2.0 * geometry::kPi / 180;  // [rad]
+constexpr double kAngleClamp = 5.0 * geometry::kPi / 180;  // [rad]
+constexpr double kSurfaceSigma = 0.01;                     // objects on furniture [m]
+constexpr double kOutlierRate = 0.03;                      // share of secondaries off their rule
 constexpr double kGroupClearance = 0.05;   // between floor furniture of different groups [m]
 constexpr double kMemberClearance = 0.01;  // between floor members of one group [m]
 constexpr double kOpeningDepth = 0.12;     // door/window boxes behind the wall line [m]
@@ -80,7 +80,8 @@ bool RoomBuilder::AddOpening(scene::OpeningKind kind, int wall, double offset, d
   const bool door = kind == scene::OpeningKind::kDoor;
   scene::Opening opening;
   opening.kind = kind;
-  opening.id = door ? absl::StrCat(room_.id, "_door", doors_++) : absl::StrCat(room_.id, "_window", windows_++);
+  opening.id = door ? absl::StrCat(room_.id, "_door", doors_++)
+                    : absl::StrCat(room_.id, "_window", windows_++);
   const geometry::Aabb2 plan = box.Bounds();
   opening.box = scene::Aabb3{{Round4(plan.min.x), Round4(bottom), Round4(plan.min.z)},
                              {Round4(plan.max.x), Round4(top), Round4(plan.max.z)}};
@@ -106,7 +107,8 @@ bool RoomBuilder::Compatible(const Placed& p, const Placed& q, bool same_group) 
   if (p.tier == Tier::kSurface && q.tier == Tier::kSurface) {
     return !geometry::Overlaps(p.box, q.box, kMemberClearance);
   }
-  if (p.tier == Tier::kWall && q.tier == Tier::kWall) return !geometry::Overlaps(p.box, q.box, 0.05);
+  if (p.tier == Tier::kWall && q.tier == Tier::kWall)
+    return !geometry::Overlaps(p.box, q.box, 0.05);
   const Placed* wall = p.tier == Tier::kWall ? &p : q.tier == Tier::kWall ? &q : nullptr;
   const Placed* other = wall == &p ? &q : &p;
   if (wall != nullptr && (other->tier == Tier::kFloor || other->tier == Tier::kSurface)) {

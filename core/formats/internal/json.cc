@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -42,12 +40,13 @@ std::string Basename(absl::string_view path) {
   return std::string(slash == absl::string_view::npos ? path : path.substr(slash + 1));
 }
 
-absl::Status ParseJson(absl::string_view text, absl::string_view context, rapidjson::Document& doc) {
+absl::Status ParseJson(absl::string_view text, absl::string_view context,
+                       rapidjson::Document& doc) {
   doc.Parse<kParseFlags>(text.data(), text.size());
   if (doc.HasParseError()) {
-    return absl::InvalidArgumentError(absl::StrFormat("%s: invalid JSON at offset %d: %s", context,
-                                                      doc.GetErrorOffset(),
-                                                      rapidjson::GetParseError_En(doc.GetParseError())));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: invalid JSON at offset %d: %s", context, doc.GetErrorOffset(),
+                        rapidjson::GetParseError_En(doc.GetParseError())));
   }
   return absl::OkStatus();
 }
@@ -90,7 +89,8 @@ absl::StatusOr<scene::Vec3> ReadVec3(const JsonValue* v, absl::string_view prefi
     const JsonValue& e = (*v)[i];
     if (!e.IsNumber()) return FieldError(prefix, field, absl::StrFormat("[%d] is not a number", i));
     out[i] = e.GetDouble();
-    if (!std::isfinite(out[i])) return FieldError(prefix, field, absl::StrFormat("[%d] is not finite", i));
+    if (!std::isfinite(out[i]))
+      return FieldError(prefix, field, absl::StrFormat("[%d] is not finite", i));
   }
   return scene::Vec3{out[0], out[1], out[2]};
 }

@@ -1,12 +1,12 @@
 #include "core/corpus/corpus.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "core/formats/sk_format.h"
 #include "core/geometry/geometry.h"
@@ -27,7 +27,8 @@ std::string Slurp(const fs::path& path) {
 }
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("hl_corpus_test_" + name + "_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("hl_corpus_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -51,7 +52,8 @@ Obb DoorClearance(const scene::Room& room, const scene::Opening& door) {
     if (d < best_d) best_d = d, best = i;
   }
   const Vec2 a = room.shape.EdgeStart(best);
-  const Vec2 dir = (room.shape.EdgeEnd(best) - a) * (1.0 / geometry::Distance(a, room.shape.EdgeEnd(best)));
+  const Vec2 dir =
+      (room.shape.EdgeEnd(best) - a) * (1.0 / geometry::Distance(a, room.shape.EdgeEnd(best)));
   const Vec2 n = room.shape.InwardNormal(best);
   double s0 = 1e9, s1 = -1e9;
   for (Vec2 p : {box.min, box.max, Vec2{box.min.x, box.max.z}, Vec2{box.max.x, box.min.z}}) {
@@ -59,7 +61,8 @@ Obb DoorClearance(const scene::Room& room, const scene::Opening& door) {
     s1 = std::max(s1, geometry::Dot(p - a, dir));
   }
   const double width = s1 - s0;
-  return Obb{a + dir * ((s0 + s1) / 2) + n * (width / 2), {width / 2, width / 2 - 1e-3},
+  return Obb{a + dir * ((s0 + s1) / 2) + n * (width / 2),
+             {width / 2, width / 2 - 1e-3},
              std::atan2(-dir.z, dir.x)};
 }
 
@@ -123,8 +126,9 @@ TEST_F(CorpusTest, RoomsMeetTheAcceptanceBar) {
 
 TEST_F(CorpusTest, AlmostEveryRoomHasItsMainGroup) {
   const std::map<std::string, std::set<std::string>> main = {
-      {"Bedroom", {"double_bed", "single_bed"}}, {"LivingRoom", {"sofa"}}, {"DiningRoom", {"dining_table"}},
-      {"Study", {"desk"}}, {"Kitchen", {"kitchen_cabinet"}}, {"Bathroom", {"bathroom_vanity"}}};
+      {"Bedroom", {"double_bed", "single_bed"}}, {"LivingRoom", {"sofa"}},
+      {"DiningRoom", {"dining_table"}},          {"Study", {"desk"}},
+      {"Kitchen", {"kitchen_cabinet"}},          {"Bathroom", {"bathroom_vanity"}}};
   std::map<std::string, int> rooms, with_main;
   for (const scene::Room& room : corpus().rooms) {
     ++rooms[room.type];
@@ -164,8 +168,10 @@ TEST_F(CorpusTest, GroundTruthIsPlausible) {
         for (const Item& s : items) {
           if (s.model->tier != Tier::kFloor) continue;
           const auto corners = s.box.Corners();
-          if (std::abs(s.object->transform.y + s.model->bbox.max.y - a.object->transform.y) < 1e-3 &&
-              geometry::Contains(geometry::Polygon({corners.begin(), corners.end()}), a.box, 1e-6)) {
+          if (std::abs(s.object->transform.y + s.model->bbox.max.y - a.object->transform.y) <
+                  1e-3 &&
+              geometry::Contains(geometry::Polygon({corners.begin(), corners.end()}), a.box,
+                                 1e-6)) {
             supported = true;
           }
         }
@@ -174,7 +180,8 @@ TEST_F(CorpusTest, GroundTruthIsPlausible) {
       if (a.model->tier == Tier::kFloor || a.model->tier == Tier::kRug) {
         for (const scene::Opening& door : room.openings) {
           if (door.kind != scene::OpeningKind::kDoor) continue;
-          EXPECT_LT(geometry::OverlapArea(a.box, DoorClearance(room, door)), 1e-4) << where << " blocks " << door.id;
+          EXPECT_LT(geometry::OverlapArea(a.box, DoorClearance(room, door)), 1e-4)
+              << where << " blocks " << door.id;
         }
       }
       for (size_t j = i + 1; j < items.size(); ++j) {
@@ -237,7 +244,7 @@ TEST_F(CorpusTest, SecondariesFollowRulesWithNoise) {
     const double median = sorted[sorted.size() / 2];
     int close = 0;
     for (double x : xs) close += std::abs(x - median) < 0.08;
-    EXPECT_GE(close, 0.85 * xs.size()) << pair;      // the rule holds
+    EXPECT_GE(close, 0.85 * xs.size()) << pair;               // the rule holds
     EXPECT_GT(sorted.back() - sorted.front(), 0.01) << pair;  // but not exactly
   }
 }
@@ -255,7 +262,8 @@ TEST(CorpusDeterminismTest, SameSeedSameBytesOtherSeedDiffers) {
   for (const scene::Room& room : a.rooms) {
     const std::string name = room.id + ".json";
     EXPECT_EQ(Slurp(da / "rooms" / name), Slurp(db / "rooms" / name)) << name;
-    differs += !fs::exists(dc / "rooms" / name) || Slurp(da / "rooms" / name) != Slurp(dc / "rooms" / name);
+    differs += !fs::exists(dc / "rooms" / name) ||
+               Slurp(da / "rooms" / name) != Slurp(dc / "rooms" / name);
   }
   EXPECT_GT(differs, 190);
   fs::remove_all(da);

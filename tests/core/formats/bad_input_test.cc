@@ -1,9 +1,9 @@
 // Every reader rejects bad input with InvalidArgument naming the file, room and field; one bad
 // room or entry never stops the rest.
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "absl/strings/str_replace.h"
 #include "core/formats/catalog_json.h"
@@ -26,7 +26,8 @@ std::string TwoRooms(const std::string& bad_entry) {
   return "{\"rooms\": [" + good + ", " + absl::StrReplaceAll(bad, {{"$BAD", bad_entry}}) + "]}";
 }
 
-void ExpectSecondRoomError(const std::string& doc, const std::string& field, const std::string& what) {
+void ExpectSecondRoomError(const std::string& doc, const std::string& field,
+                           const std::string& what) {
   absl::StatusOr<SkScene> scene = ParseSkScene(doc, "house.json");
   ASSERT_TRUE(scene.ok()) << scene.status();
   ASSERT_EQ(scene->rooms.size(), 2u);
@@ -36,34 +37,39 @@ void ExpectSecondRoomError(const std::string& doc, const std::string& field, con
   const absl::Status& s = scene->rooms[1].status();
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(s.message()),
-              AllOf(HasSubstr("file 'house.json'"), HasSubstr("room 'bad'"), HasSubstr(field), HasSubstr(what)));
+              AllOf(HasSubstr("file 'house.json'"), HasSubstr("room 'bad'"), HasSubstr(field),
+                    HasSubstr(what)));
 }
 
 TEST(SkBadInputTest, TruncatedJsonNamesTheFile) {
   const std::string doc = TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2]})");
   absl::StatusOr<SkScene> scene = ParseSkScene(doc.substr(0, doc.size() / 2), "house.json");
   EXPECT_EQ(scene.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(std::string(scene.status().message()), AllOf(HasSubstr("house.json"), HasSubstr("invalid JSON")));
+  EXPECT_THAT(std::string(scene.status().message()),
+              AllOf(HasSubstr("house.json"), HasSubstr("invalid JSON")));
 }
 
 TEST(SkBadInputTest, DocumentMustBeAnObjectWithRooms) {
-  EXPECT_THAT(std::string(ParseSkScene("[1, 2]", "a.json").status().message()), HasSubstr("not a JSON object"));
-  EXPECT_THAT(std::string(ParseSkScene("{\"x\": 1}", "a.json").status().message()), HasSubstr("rooms: missing"));
+  EXPECT_THAT(std::string(ParseSkScene("[1, 2]", "a.json").status().message()),
+              HasSubstr("not a JSON object"));
+  EXPECT_THAT(std::string(ParseSkScene("{\"x\": 1}", "a.json").status().message()),
+              HasSubstr("rooms: missing"));
 }
 
 TEST(SkBadInputTest, NanIsRejectedWithItsField) {
-  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, NaN, 2]})"), "objList[2].translate",
-                        "not finite");
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, NaN, 2]})"),
+                        "objList[2].translate", "not finite");
 }
 
 TEST(SkBadInputTest, InfinityInScaleIsRejected) {
-  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "scale": [1, Infinity, 1]})"),
-                        "objList[2].scale", "not finite");
+  ExpectSecondRoomError(
+      TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "scale": [1, Infinity, 1]})"),
+      "objList[2].scale", "not finite");
 }
 
 TEST(SkBadInputTest, NonNumberIsRejected) {
-  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, "0", 2]})"), "objList[2].translate",
-                        "not a number");
+  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, "0", 2]})"),
+                        "objList[2].translate", "not a number");
 }
 
 TEST(SkBadInputTest, MissingFieldsAreNamed) {
@@ -73,16 +79,18 @@ TEST(SkBadInputTest, MissingFieldsAreNamed) {
 }
 
 TEST(SkBadInputTest, NegativeScaleAndInvertedBoxAreRejected) {
-  ExpectSecondRoomError(TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "scale": [1, -1, 1]})"),
-                        "objList[2].scale", "positive");
   ExpectSecondRoomError(
-      TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "bbox": {"min": [2, 0, 0], "max": [1, 1, 1]}})"),
+      TwoRooms(R"({"modelId": "m3", "translate": [1, 0, 2], "scale": [1, -1, 1]})"),
+      "objList[2].scale", "positive");
+  ExpectSecondRoomError(
+      TwoRooms(
+          R"({"modelId": "m3", "translate": [1, 0, 2], "bbox": {"min": [2, 0, 0], "max": [1, 1, 1]}})"),
       "objList[2].bbox", "negative size");
 }
 
 TEST(SkBadInputTest, DuplicateObjectIdIsRejected) {
-  ExpectSecondRoomError(TwoRooms(R"({"id": "chair", "modelId": "m3", "translate": [1, 0, 2]})"), "objects[1].id",
-                        "duplicate");
+  ExpectSecondRoomError(TwoRooms(R"({"id": "chair", "modelId": "m3", "translate": [1, 0, 2]})"),
+                        "objects[1].id", "duplicate");
 }
 
 TEST(SkBadInputTest, SelfCrossingPolygonIsRejected) {
@@ -95,17 +103,21 @@ TEST(SkBadInputTest, SelfCrossingPolygonIsRejected) {
   ASSERT_TRUE(scene.ok());
   EXPECT_TRUE(scene->rooms[0].ok());
   EXPECT_THAT(std::string(scene->rooms[1].status().message()),
-              AllOf(HasSubstr("file 'shapes.json': room 'bowtie': roomShape"), HasSubstr("crosses itself")));
-  EXPECT_THAT(std::string(scene->rooms[2].status().message()), HasSubstr("room 'short': roomShape"));
+              AllOf(HasSubstr("file 'shapes.json': room 'bowtie': roomShape"),
+                    HasSubstr("crosses itself")));
+  EXPECT_THAT(std::string(scene->rooms[2].status().message()),
+              HasSubstr("room 'short': roomShape"));
   EXPECT_THAT(std::string(scene->rooms[3].status().message()),
               AllOf(HasSubstr("room 'nan': roomShape[1]"), HasSubstr("not finite")));
 }
 
 TEST(SkBadInputTest, MissingRoomShapeIsNamed) {
-  const std::string doc = R"({"rooms": [{"id": "r1"}, {"id": "r2", "roomShape": [[0,0],[1,0],[1,1]]}]})";
+  const std::string doc =
+      R"({"rooms": [{"id": "r1"}, {"id": "r2", "roomShape": [[0,0],[1,0],[1,1]]}]})";
   absl::StatusOr<SkScene> scene = ParseSkScene(doc, "x.json");
   ASSERT_TRUE(scene.ok());
-  EXPECT_EQ(std::string(scene->rooms[0].status().message()), "file 'x.json': room 'r1': roomShape: missing");
+  EXPECT_EQ(std::string(scene->rooms[0].status().message()),
+            "file 'x.json': room 'r1': roomShape: missing");
   EXPECT_TRUE(scene->rooms[1].ok());
 }
 
@@ -117,10 +129,14 @@ TEST(SkBadInputTest, ClockwiseShapeIsMadeCounterClockwise) {
 }
 
 TEST(SkBadInputTest, SingleRoomParserNamesContext) {
-  absl::StatusOr<scene::Room> room = ParseSkRoom(R"({"id": "r", "roomShape": [[0, 0], [1, 0], [1, 1]],
-      "objList": [{"modelId": "m", "translate": [0, 0, null]}]})", "request 7");
-  EXPECT_THAT(std::string(room.status().message()), HasSubstr("request 7: room 'r': objList[0].translate"));
-  EXPECT_EQ(ParseSkRoom("{\"id\": ", "request 8").status().code(), absl::StatusCode::kInvalidArgument);
+  absl::StatusOr<scene::Room> room =
+      ParseSkRoom(R"({"id": "r", "roomShape": [[0, 0], [1, 0], [1, 1]],
+      "objList": [{"modelId": "m", "translate": [0, 0, null]}]})",
+                  "request 7");
+  EXPECT_THAT(std::string(room.status().message()),
+              HasSubstr("request 7: room 'r': objList[0].translate"));
+  EXPECT_EQ(ParseSkRoom("{\"id\": ", "request 8").status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(SkBadInputTest, MissingFileIsNotFound) {
@@ -152,16 +168,19 @@ TEST(CatalogJsonTest, BadEntriesAreReportedAndSkipped) {
   EXPECT_EQ(result->catalog.size(), 2u);
   ASSERT_EQ(result->errors.size(), 4u);
   EXPECT_THAT(std::string(result->errors[0].message()),
-              AllOf(HasSubstr("file 'models.json': model 'b'"), HasSubstr("bbox.max"), HasSubstr("not finite")));
+              AllOf(HasSubstr("file 'models.json': model 'b'"), HasSubstr("bbox.max"),
+                    HasSubstr("not finite")));
   EXPECT_THAT(std::string(result->errors[1].message()), HasSubstr("model 'c': category: missing"));
-  EXPECT_THAT(std::string(result->errors[2].message()), HasSubstr("model 'd': tier: unknown tier 'sky'"));
+  EXPECT_THAT(std::string(result->errors[2].message()),
+              HasSubstr("model 'd': tier: unknown tier 'sky'"));
   EXPECT_THAT(std::string(result->errors[3].message()), HasSubstr("model 'f': bbox.min"));
   // Overrides win over category defaults.
   const scene::Model* e = result->catalog.Find("e");
   EXPECT_EQ(e->tier, scene::Tier::kFloor);
   EXPECT_TRUE(e->dominant);
   EXPECT_EQ(result->catalog.Find("a")->tier, scene::Tier::kFloor);
-  EXPECT_EQ(ParseModelCatalog("{\"a\": ", "m.json").status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(ParseModelCatalog("{\"a\": ", "m.json").status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST(CatalogJsonTest, WriteReadRoundTripIsExactAndSorted) {

@@ -1,10 +1,10 @@
 #include "core/formats/front_house.h"
 
-#include <cmath>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
 
 #include "absl/strings/str_replace.h"
 
@@ -92,7 +92,8 @@ TEST(FrontHouseTest, ReadsLShapedRoomWithOpeningsAndFurniture) {
   EXPECT_TRUE(geometry::Contains(room.shape, Vec2{1, 3}));
   EXPECT_NEAR(room.height, 2.7, 1e-12);
 
-  ASSERT_EQ(room.openings.size(), 2u);  // the door mesh and the window furniture; the empty mesh skipped
+  ASSERT_EQ(room.openings.size(),
+            2u);  // the door mesh and the window furniture; the empty mesh skipped
   EXPECT_EQ(room.openings[0].kind, scene::OpeningKind::kDoor);
   EXPECT_NEAR(room.openings[0].box.min.z, 0.5, 1e-12);
   EXPECT_NEAR(room.openings[0].box.max.y, 2.1, 1e-12);
@@ -110,7 +111,9 @@ TEST(FrontHouseTest, ReadsLShapedRoomWithOpeningsAndFurniture) {
   EXPECT_NEAR(room.objects[2].transform.theta, -geometry::kPi / 2, 1e-12);
   // Every piece stands inside the L.
   for (const scene::Object& o : room.objects) {
-    EXPECT_TRUE(geometry::Contains(room.shape, scene::Footprint(*o.local_bbox, o.scale, o.transform), 1e-6)) << o.id;
+    EXPECT_TRUE(
+        geometry::Contains(room.shape, scene::Footprint(*o.local_bbox, o.scale, o.transform), 1e-6))
+        << o.id;
   }
 
   // Catalog: sizes from bbox/size, categories from model_info (super-category when null).
@@ -159,7 +162,8 @@ TEST(FrontHouseTest, BadInputNamesFileRoomAndField) {
               HasSubstr("h.json"));
   EXPECT_THAT(std::string(ParseFrontHouse("{\"furniture\": []}", "h.json").status().message()),
               HasSubstr("scene.room: missing"));
-  std::string nan_house = absl::StrReplaceAll(kHouse, {{"\"pos\": [1.8,0,0.3]", "\"pos\": [1.8,NaN,0.3]"}});
+  std::string nan_house =
+      absl::StrReplaceAll(kHouse, {{"\"pos\": [1.8,0,0.3]", "\"pos\": [1.8,NaN,0.3]"}});
   absl::StatusOr<FrontHouse> house = ParseFrontHouse(nan_house, "h.json");
   ASSERT_TRUE(house.ok());
   EXPECT_THAT(std::string(house->rooms[0].status().message()),
@@ -167,7 +171,8 @@ TEST(FrontHouseTest, BadInputNamesFileRoomAndField) {
   std::string bad_face = absl::StrReplaceAll(kHouse, {{"[0,1,4, 0,4,5,", "[0,1,40, 0,4,5,"}});
   house = ParseFrontHouse(bad_face, "h.json");
   ASSERT_TRUE(house.ok());
-  EXPECT_THAT(std::string(house->rooms[0].status().message()), HasSubstr("mesh 'floor-a'.faces[2]"));
+  EXPECT_THAT(std::string(house->rooms[0].status().message()),
+              HasSubstr("mesh 'floor-a'.faces[2]"));
   // The other rooms still come through.
   EXPECT_EQ(house->skipped.size(), 1u);
 }
@@ -178,8 +183,10 @@ TEST(OuterBoundaryTest, RingOfTrianglesGivesItsOuterLoop) {
   for (int x = 0; x < 3; ++x) {
     for (int z = 0; z < 3; ++z) {
       if (x == 1 && z == 1) continue;
-      tris.push_back({Vec2{double(x), double(z)}, Vec2{x + 1.0, double(z)}, Vec2{x + 1.0, z + 1.0}});
-      tris.push_back({Vec2{double(x), double(z)}, Vec2{x + 1.0, z + 1.0}, Vec2{double(x), z + 1.0}});
+      tris.push_back(
+          {Vec2{double(x), double(z)}, Vec2{x + 1.0, double(z)}, Vec2{x + 1.0, z + 1.0}});
+      tris.push_back(
+          {Vec2{double(x), double(z)}, Vec2{x + 1.0, z + 1.0}, Vec2{double(x), z + 1.0}});
     }
   }
   absl::StatusOr<geometry::Polygon> p = OuterBoundary(tris);
@@ -189,10 +196,9 @@ TEST(OuterBoundaryTest, RingOfTrianglesGivesItsOuterLoop) {
 }
 
 TEST(OuterBoundaryTest, ClockwiseTrianglesAndDegenerateOnesAreHandled) {
-  std::vector<std::array<Vec2, 3>> tris = {
-      {Vec2{0, 0}, Vec2{0, 2}, Vec2{2, 2}},   // clockwise
-      {Vec2{0, 0}, Vec2{2, 2}, Vec2{2, 0}},   // clockwise
-      {Vec2{0, 0}, Vec2{1, 1}, Vec2{2, 2}}};  // zero area
+  std::vector<std::array<Vec2, 3>> tris = {{Vec2{0, 0}, Vec2{0, 2}, Vec2{2, 2}},   // clockwise
+                                           {Vec2{0, 0}, Vec2{2, 2}, Vec2{2, 0}},   // clockwise
+                                           {Vec2{0, 0}, Vec2{1, 1}, Vec2{2, 2}}};  // zero area
   absl::StatusOr<geometry::Polygon> p = OuterBoundary(tris);
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_NEAR(p->SignedArea(), 4.0, 1e-12);

@@ -1,12 +1,12 @@
 #include "core/formats/reference_priors.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <tuple>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 namespace hl::formats {
 namespace {
@@ -56,7 +56,9 @@ class ReferencePriorsBadInputTest : public ::testing::Test {
                                      {"s1": [0], "s2": [0]}, {"s9": [0]}, {"s1": [0, 1], "s2": [4]}])");
   }
   void TearDown() override { fs::remove_all(dir_); }
-  void Write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+  void Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
   fs::path dir_;
 };
 
@@ -105,7 +107,8 @@ TEST_F(ReferencePriorsBadInputTest, BadEntriesAreNamedAndSkipped) {
 }
 
 TEST(ReferencePriorsTest, MissingFolderIsNotFound) {
-  EXPECT_EQ(ReadReferencePriors("/nonexistent/priors").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(ReadReferencePriors("/nonexistent/priors").status().code(),
+            absl::StatusCode::kNotFound);
 }
 
 }  // namespace

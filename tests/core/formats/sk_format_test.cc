@@ -1,10 +1,10 @@
 #include "core/formats/sk_format.h"
 
-#include <cmath>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
 
 #include "core/formats/internal/json.h"
 #include "rapidjson/document.h"
@@ -125,7 +125,8 @@ TEST(SkFormatTest, IdentityRoundTripOfDemoLosesNothing) {
     const scene::Room& a = scene->rooms[r]->room;
     const scene::Room& b = again->rooms[r]->room;
     ASSERT_EQ(a.objects.size(), b.objects.size());
-    for (size_t i = 0; i < a.objects.size(); ++i) EXPECT_EQ(a.objects[i].transform, b.objects[i].transform);
+    for (size_t i = 0; i < a.objects.size(); ++i)
+      EXPECT_EQ(a.objects[i].transform, b.objects[i].transform);
   }
 }
 
@@ -176,10 +177,12 @@ TEST(SkFormatTest, WriteRejectsLayoutOfAnotherRoomOrUnknownObject) {
   const SkRoom& living = *scene->rooms[2];
   scene::RoomLayout layout = IdentityLayout(living.room);
   layout.room_id = "other";
-  EXPECT_EQ(WriteSkRoom(living.source_json, layout).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(WriteSkRoom(living.source_json, layout).status().code(),
+            absl::StatusCode::kInvalidArgument);
   layout = IdentityLayout(living.room);
   layout.objects.push_back({.object_id = "ghost"});
-  EXPECT_THAT(std::string(WriteSkRoom(living.source_json, layout).status().message()), HasSubstr("ghost"));
+  EXPECT_THAT(std::string(WriteSkRoom(living.source_json, layout).status().message()),
+              HasSubstr("ghost"));
   layout = IdentityLayout(living.room);
   layout.room_id = "nowhere";
   EXPECT_THAT(std::string(WriteSkScene(*scene, {layout}).status().message()), HasSubstr("nowhere"));
@@ -188,7 +191,8 @@ TEST(SkFormatTest, WriteRejectsLayoutOfAnotherRoomOrUnknownObject) {
 TEST(SkFormatTest, YawFromEulerMatchesThreeJsForms) {
   EXPECT_NEAR(YawFromEulerXyz({0, 0.3, 0}), 0.3, 1e-12);
   EXPECT_NEAR(YawFromEulerXyz({geometry::kPi, 0.3, geometry::kPi}), geometry::kPi - 0.3, 1e-12);
-  EXPECT_NEAR(YawFromEulerXyz({-geometry::kPi, -0.3, geometry::kPi}), -(geometry::kPi - 0.3), 1e-12);
+  EXPECT_NEAR(YawFromEulerXyz({-geometry::kPi, -0.3, geometry::kPi}), -(geometry::kPi - 0.3),
+              1e-12);
 }
 
 TEST(SkFormatTest, LocalBboxUndoesRotationAndScale) {

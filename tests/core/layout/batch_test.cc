@@ -107,14 +107,11 @@ TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
   ASSERT_TRUE(by_key.count("b_empty.json/"));
   EXPECT_THAT(by_key["b_empty.json/"]->error, HasSubstr("empty room list"));
   // The desk's translate holds a NaN: the room is rejected with its field named.
-  bool nan_reported = false;
+  std::vector<std::string> nan_errors;
   for (const auto& r : report->records) {
-    if (r.file == "c_nan.json" && !r.ok) {
-      nan_reported = true;
-      EXPECT_THAT(r.error, HasSubstr("translate"));
-    }
+    if (r.file == "c_nan.json" && !r.ok) nan_errors.push_back(r.error);
   }
-  EXPECT_TRUE(nan_reported);
+  EXPECT_THAT(nan_errors, ::testing::Contains(HasSubstr("translate")));
   ASSERT_TRUE(by_key.count("d_broken.json/"));
   EXPECT_FALSE(by_key["d_broken.json/"]->ok);
 

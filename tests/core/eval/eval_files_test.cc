@@ -1,0 +1,77 @@
+#include "core/eval/eval_files.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/formats/sk_format.h"
+
+namespace hl::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
+  scene::ModelCatalog catalog;
+  catalog.Add({"box", "cabinet", {{-0.5, 0, -0.5}, {0.5, 1, 0.5}}, scene::Tier::kFloor, false});
+  scene::Room room;
+  room.id = "r1";
+  room.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
+  for (const char* id : {"a", "b", "c"}) {
+    scene::Object o;
+    o.id = id;
+    o.model_id = "box";
+    room.objects.push_back(o);
+  }
+  scene::RoomLayout layout;
+  layout.room_id = "r1";
+  const scene::Aabb3 box = catalog.Find("box")->bbox;
+  layout.objects = {{"a", {1, 0, 1, 0}, true, 0, "", box},
+                    {"b", {1.4, 0, 1.2, 0}, true, 0, "a", box},  // overlaps its parent
+                    {"c", {3.9, 0, 3, 0}, false, 1, "", box}};
+
+  const fs::path dir = fs::temp_directory_path() / ("hl_eval_files_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "out" / "layouts");
+  const std::string input = formats::WriteSkDocument({room}, catalog, "test");
+  { std::ofstream(dir / "in.json") << input; }
+  absl::StatusOr<formats::SkScene> scene = formats::ParseSkScene(input, "in.json");
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  absl::StatusOr<std::string> written = formats::WriteSkScene(*scene, {layout});
+  ASSERT_TRUE(written.ok()) << written.status();
+  { std::ofstream(dir / "out" / "layouts" / "in.json") << *written; }
+
+  absl::StatusOr<std::vector<scene::RoomLayout>> parsed = ParseSkLayouts(*written, "in.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  ASSERT_EQ(parsed->size(), 1u);
+  const auto& objects = (*parsed)[0].objects;
+  ASSERT_EQ(objects.size(), 3u);
+  EXPECT_TRUE(objects[1].placed);
+  EXPECT_EQ(objects[1].parent_id, "a");
+  EXPECT_EQ(objects[1].group_id, 0);
+  EXPECT_FALSE(objects[2].placed);
+  EXPECT_NEAR(objects[1].transform.x, 1.4, 1e-12);
+
+  absl::StatusOr<EvalReport> report = EvaluateFiles((dir / "in.json").string(), (dir / "out").string(), &catalog);
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_EQ(report->rooms.size(), 1u);
+  EXPECT_TRUE(report->errors.empty());
+  EXPECT_EQ(report->rooms[0].placed, 2);
+  EXPECT_EQ(report->rooms[0].col_parent_child, 1);
+  EXPECT_THAT(ReportJson(*report), HasSubstr("\"col_parent_child\":1"));
+  EXPECT_THAT(ReportText(*report), HasSubstr("total: rooms 1"));
+  fs::remove_all(dir);
+}
+
+TEST(EvalFilesTest, MissingInputIsNotFound) {
+  EXPECT_EQ(EvaluateFiles("/nonexistent/in.json", "/nonexistent/out", nullptr).status().code(),
+            absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace hl::eval
