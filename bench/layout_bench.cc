@@ -28,7 +28,9 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double MsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
 hl::store::WriteBatch LearnedBatch(const hl::corpus::Corpus& c) {
   const hl::priors::LearnedPriors learned = hl::priors::LearnPriors(c.rooms, c.catalog, {});
@@ -60,13 +62,15 @@ struct Fixture {
       auto out = hl::layout::LayoutRoom(room, *store, options, hl::base::SeedFor(1, room.id, 0));
       if (!out.ok()) continue;
       for (auto& k : out->missing_hyper) {
-        if (std::find(hyper_keys.begin(), hyper_keys.end(), k) == hyper_keys.end()) hyper_keys.push_back(k);
+        if (std::find(hyper_keys.begin(), hyper_keys.end(), k) == hyper_keys.end())
+          hyper_keys.push_back(k);
       }
     }
     cached = std::make_unique<hl::store::CachingPriorSource>(store.get());
     rocks_dir = fs::temp_directory_path() / ("hl_layout_bench_" + std::to_string(::getpid()));
     auto rocks = hl::store::OpenRocksDbStore(rocks_dir.string());
-    if (!rocks.ok() || !(*rocks)->Write(batch).ok() || !(*rocks)->PutMeta({1, "bench", ""}).ok()) std::abort();
+    if (!rocks.ok() || !(*rocks)->Write(batch).ok() || !(*rocks)->PutMeta({1, "bench", ""}).ok())
+      std::abort();
   }
   ~Fixture() {
     std::error_code ec;
@@ -83,13 +87,16 @@ void PrintHyperGeneration(Fixture& f) {
   std::vector<double> ms;
   for (const auto& key : f.hyper_keys) {
     const auto start = Clock::now();
-    auto relation = hl::priors::GenerateHyperRelation(key, *f.store, {}, hl::layout::HyperSeed(key, 1));
+    auto relation =
+        hl::priors::GenerateHyperRelation(key, *f.store, {}, hl::layout::HyperSeed(key, 1));
     ms.push_back(MsSince(start));
     if (!relation.ok() || !f.store->PutHyper(*relation).ok()) std::abort();
   }
-  std::printf("hyper-relation generation (64 attempts): %zu keys, median %.3f ms, p99 %.3f ms, max %.3f ms\n",
-              ms.size(), hl::layout::Percentile(ms, 0.5), hl::layout::Percentile(ms, 0.99),
-              hl::layout::Percentile(ms, 1.0));
+  std::printf(
+      "hyper-relation generation (64 attempts): %zu keys, median %.3f ms, p99 %.3f ms, max %.3f "
+      "ms\n",
+      ms.size(), hl::layout::Percentile(ms, 0.5), hl::layout::Percentile(ms, 0.99),
+      hl::layout::Percentile(ms, 1.0));
 }
 
 void PrintWarmLatency(Fixture& f) {
@@ -102,7 +109,8 @@ void PrintWarmLatency(Fixture& f) {
   for (int rep = 0; rep < kRepeats; ++rep) {
     for (const auto& room : f.rooms.rooms) {
       const auto start = Clock::now();
-      auto out = hl::layout::LayoutRoom(room, *f.cached, options, hl::base::SeedFor(rep, room.id, 0));
+      auto out =
+          hl::layout::LayoutRoom(room, *f.cached, options, hl::base::SeedFor(rep, room.id, 0));
       const double ms = MsSince(start);
       if (!out.ok()) continue;
       hl::layout::RoomRecord r;
@@ -115,16 +123,18 @@ void PrintWarmLatency(Fixture& f) {
       if (room.objects.size() <= 20) small_rooms_ms.push_back(ms);
     }
   }
-  std::printf("\nwarm layout (priors cached, one core), %zu rooms x %d seeds:\n", f.rooms.rooms.size(), kRepeats);
-  std::printf("%-14s %6s %8s %9s %10s %10s %10s\n", "crowding", "rooms", "rooms_ok", "discarded", "median ms",
-              "p99 ms", "max ms");
+  std::printf("\nwarm layout (priors cached, one core), %zu rooms x %d seeds:\n",
+              f.rooms.rooms.size(), kRepeats);
+  std::printf("%-14s %6s %8s %9s %10s %10s %10s\n", "crowding", "rooms", "rooms_ok", "discarded",
+              "median ms", "p99 ms", "max ms");
   for (const auto& b : hl::layout::BucketByCrowding(records)) {
-    std::printf("[%.1f, %.1f)     %6d %8d %9d %10.3f %10.3f %10.3f\n", b.crowding_lo, b.crowding_hi, b.rooms,
-                b.rooms_ok, b.objects_discarded, b.p50_ms, b.p99_ms, b.max_ms);
+    std::printf("[%.1f, %.1f)     %6d %8d %9d %10.3f %10.3f %10.3f\n", b.crowding_lo, b.crowding_hi,
+                b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p99_ms, b.max_ms);
   }
   const double median = hl::layout::Percentile(small_rooms_ms, 0.5);
-  std::printf("rooms of <= 20 objects: median %.3f ms, p99 %.3f ms; budget 0.5 ms -> %.2fx of budget\n", median,
-              hl::layout::Percentile(small_rooms_ms, 0.99), median / 0.5);
+  std::printf(
+      "rooms of <= 20 objects: median %.3f ms, p99 %.3f ms; budget 0.5 ms -> %.2fx of budget\n",
+      median, hl::layout::Percentile(small_rooms_ms, 0.99), median / 0.5);
 }
 
 void PrintColdRooms(Fixture& f) {
@@ -147,9 +157,12 @@ void PrintColdRooms(Fixture& f) {
     layout_ms.push_back(MsSince(laid));
   }
   const double cold = hl::layout::Percentile(layout_ms, 0.5);
-  std::printf("\ncold room (RocksDB freshly opened, 40 rooms): open median %.3f ms; first layout median %.3f ms, "
-              "p99 %.3f ms; budget 5 ms -> %.2fx of budget\n\n",
-              hl::layout::Percentile(open_ms, 0.5), cold, hl::layout::Percentile(layout_ms, 0.99), cold / 5.0);
+  std::printf(
+      "\ncold room (RocksDB freshly opened, 40 rooms): open median %.3f ms; first layout median "
+      "%.3f ms, "
+      "p99 %.3f ms; budget 5 ms -> %.2fx of budget\n\n",
+      hl::layout::Percentile(open_ms, 0.5), cold, hl::layout::Percentile(layout_ms, 0.99),
+      cold / 5.0);
 }
 
 void BM_LayoutRoomWarm(benchmark::State& state) {
@@ -163,8 +176,10 @@ void BM_LayoutRoomWarm(benchmark::State& state) {
     benchmark::DoNotOptimize(out);
     objects += static_cast<int64_t>(room.objects.size());
   }
-  state.counters["rooms/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["objects/room"] = static_cast<double>(objects) / static_cast<double>(state.iterations());
+  state.counters["rooms/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["objects/room"] =
+      static_cast<double>(objects) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_LayoutRoomWarm)->Unit(benchmark::kMicrosecond);
 

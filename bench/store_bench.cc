@@ -5,16 +5,16 @@
 // The store is learnt once from a 2,000-room default corpus into a temporary folder. "Cold" means
 // a DB reopened for every iteration: empty block cache, tables opened by DB::Open; the OS page
 // cache stays warm (dropping it needs root).
+#include <benchmark/benchmark.h>
+#include <grpcpp/grpcpp.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
-#include <grpcpp/grpcpp.h>
-#include <unistd.h>
 
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
@@ -36,7 +36,7 @@ using Clock = std::chrono::steady_clock;
 struct Fixture {
   std::string dir;
   std::vector<std::pair<std::string, std::string>> pairs;  // every pairwise key
-  std::vector<std::string> room;                            // model ids of a 20-object room
+  std::vector<std::string> room;                           // model ids of a 20-object room
 };
 
 // Picks 20 objects' models the way real rooms combine them: whole corpus rooms, largest first,
@@ -44,8 +44,9 @@ struct Fixture {
 std::vector<std::string> TwentyObjectRoom(const corpus::Corpus& corpus) {
   std::vector<const scene::Room*> rooms;
   for (const auto& r : corpus.rooms) rooms.push_back(&r);
-  std::stable_sort(rooms.begin(), rooms.end(),
-                   [](const auto* a, const auto* b) { return a->objects.size() > b->objects.size(); });
+  std::stable_sort(rooms.begin(), rooms.end(), [](const auto* a, const auto* b) {
+    return a->objects.size() > b->objects.size();
+  });
   std::vector<std::string> ids;
   for (const auto* r : rooms) {
     for (const auto& o : r->objects) {
@@ -59,7 +60,9 @@ std::vector<std::string> TwentyObjectRoom(const corpus::Corpus& corpus) {
 const Fixture& GetFixture() {
   static const Fixture* fixture = [] {
     auto* f = new Fixture;
-    f->dir = (std::filesystem::temp_directory_path() / ("hl_store_bench_" + std::to_string(::getpid()))).string();
+    f->dir =
+        (std::filesystem::temp_directory_path() / ("hl_store_bench_" + std::to_string(::getpid())))
+            .string();
     std::filesystem::remove_all(f->dir);
     corpus::CorpusOptions options;
     options.rooms = 2000;
@@ -94,7 +97,9 @@ void Percentiles(benchmark::State& state, std::vector<double> seconds, double sc
                  const std::string& unit) {
   if (seconds.empty()) return;
   std::sort(seconds.begin(), seconds.end());
-  auto at = [&](double q) { return seconds[std::min(seconds.size() - 1, static_cast<size_t>(q * seconds.size()))]; };
+  auto at = [&](double q) {
+    return seconds[std::min(seconds.size() - 1, static_cast<size_t>(q * seconds.size()))];
+  };
   state.counters["p50_" + unit] = at(0.50) * scale;
   state.counters["p99_" + unit] = at(0.99) * scale;
   state.counters["max_" + unit] = seconds.back() * scale;
@@ -145,7 +150,10 @@ void BM_ColdRoomFetch20Objects(benchmark::State& state) {
   state.counters["pairs_fetched"] = static_cast<double>(pairs);
   state.counters["objects"] = static_cast<double>(f.room.size());
 }
-BENCHMARK(BM_ColdRoomFetch20Objects)->UseManualTime()->Iterations(30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ColdRoomFetch20Objects)
+    ->UseManualTime()
+    ->Iterations(30)
+    ->Unit(benchmark::kMillisecond);
 
 // The reference system's priors (pos-orient-3: three dominants with up to 1,500 poses per pair),
 // imported as they are; the room holds the three dominants and their 17 distinct secondaries.
@@ -158,14 +166,17 @@ struct ReferenceFixture {
 const ReferenceFixture& GetReferenceFixture() {
   static const ReferenceFixture* fixture = [] {
     auto* f = new ReferenceFixture;
-    f->dir = (std::filesystem::temp_directory_path() / ("hl_store_bench_ref_" + std::to_string(::getpid()))).string();
+    f->dir = (std::filesystem::temp_directory_path() /
+              ("hl_store_bench_ref_" + std::to_string(::getpid())))
+                 .string();
     std::filesystem::remove_all(f->dir);
     const std::string shared = HL_SHARED_DIR;
     auto catalog = formats::ReadModelCatalog(shared + "/data/reference/models.json");
     auto read = formats::ReadReferencePriors(shared + "/data/reference/priors/pos-orient-3");
     auto store = OpenRocksDbStore(f->dir);
     if (!catalog.ok() || !read.ok() || !store.ok()) {
-      std::fprintf(stderr, "store_bench: cannot read the reference priors under %s\n", shared.c_str());
+      std::fprintf(stderr, "store_bench: cannot read the reference priors under %s\n",
+                   shared.c_str());
       std::abort();
     }
     ImportInput input;
@@ -209,7 +220,10 @@ void BM_ColdRoomFetchReferencePriors(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(f.room.size());
   state.counters["poses_fetched"] = static_cast<double>(poses);
 }
-BENCHMARK(BM_ColdRoomFetchReferencePriors)->UseManualTime()->Iterations(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ColdRoomFetchReferencePriors)
+    ->UseManualTime()
+    ->Iterations(20)
+    ->Unit(benchmark::kMillisecond);
 
 void BM_WarmRoomFetch20Objects(benchmark::State& state) {
   const Fixture& f = GetFixture();
@@ -236,7 +250,8 @@ void BM_CacheHit(benchmark::State& state) {
   }
   Percentiles(state, std::move(latencies), 1e9, "ns");
   const auto c = cache.counters();
-  state.counters["hit_rate"] = c.hits + c.misses > 0 ? static_cast<double>(c.hits) / (c.hits + c.misses) : 0;
+  state.counters["hit_rate"] =
+      c.hits + c.misses > 0 ? static_cast<double>(c.hits) / (c.hits + c.misses) : 0;
   state.counters["cache_MB"] = c.bytes / 1e6;
 }
 BENCHMARK(BM_CacheHit);

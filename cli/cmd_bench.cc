@@ -25,6 +25,7 @@
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "cli/command.h"
+#include "spdlog/spdlog.h"
 #include "coordinator/embedded.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
@@ -109,6 +110,7 @@ struct Figure {
 };
 
 int RunBench(const BenchFlags& flags) {
+  spdlog::set_level(spdlog::level::warn);  // one process: the component logs are noise here
   const std::string dir =
       flags.dir.empty() ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-bench-", getpid())).string() : flags.dir;
   std::error_code ec;

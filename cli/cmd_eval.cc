@@ -1,7 +1,6 @@
 // `hyperlayout eval`: the quality metrics of design 7 for the layouts `hyperlayout layout` wrote.
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -42,7 +41,8 @@ HL_REGISTER_COMMAND("eval", 45, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* sub = app.add_subcommand("eval", "Quality metrics of layouts (design 7)");
   sub->add_option("--in", flags->in, "The input rooms: SK-format file or folder")->required();
-  sub->add_option("--out", flags->out, "The layout output directory (as written by `layout`)")->required();
+  sub->add_option("--out", flags->out, "The layout output directory (as written by `layout`)")
+      ->required();
   sub->add_option("--models", flags->models, "Model catalog JSON (tiers and categories)");
   sub->add_flag("--json", flags->json, "Print JSON");
   sub->callback([flags, &exit_code] { exit_code = RunEval(*flags); });

@@ -1,9 +1,8 @@
 // `hyperlayout layout`: lays out SK-format rooms with the priors of a store, in one process, and
 // writes layouts/, previews/ and stats.json (design 6).
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -40,7 +39,8 @@ int RunLayout(const LayoutFlags& flags) {
   }
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = false;
-  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(flags.store, store_options);
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
+      store::OpenRocksDbStore(flags.store, store_options);
   if (!opened.ok()) {
     absl::FPrintF(stderr, "layout: %s\n", opened.status().ToString());
     return 1;
@@ -55,7 +55,8 @@ int RunLayout(const LayoutFlags& flags) {
     absl::FPrintF(stderr, "layout: %s\n", report.status().ToString());
     return 1;
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   int ok = 0, discarded = 0, objects = 0;
   for (const layout::RoomRecord& r : report->records) {
     objects += r.objects;
@@ -66,29 +67,36 @@ int RunLayout(const LayoutFlags& flags) {
       absl::FPrintF(stderr, "layout: %s\n", r.error);
     }
   }
-  absl::PrintF("layout: %d files, %d room layouts (%d failed), %d objects, %d discarded, %.3f s -> %s\n",
-               report->files, report->records.size(), report->records.size() - ok, objects, discarded, seconds,
-               flags.out);
-  absl::PrintF("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms", "ok", "discarded", "p50 ms", "p90 ms",
-               "p99 ms", "max ms");
+  absl::PrintF(
+      "layout: %d files, %d room layouts (%d failed), %d objects, %d discarded, %.3f s -> %s\n",
+      report->files, report->records.size(), report->records.size() - ok, objects, discarded,
+      seconds, flags.out);
+  absl::PrintF("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms", "ok", "discarded",
+               "p50 ms", "p90 ms", "p99 ms", "max ms");
   for (const layout::CrowdingBucket& b : layout::BucketByCrowding(report->records)) {
-    absl::PrintF("[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n", b.crowding_lo, b.crowding_hi, b.rooms,
-                 b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms, b.p99_ms, b.max_ms);
+    absl::PrintF("[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n", b.crowding_lo,
+                 b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms,
+                 b.p99_ms, b.max_ms);
   }
   return ok == static_cast<int>(report->records.size()) ? 0 : 2;
 }
 
 HL_REGISTER_COMMAND("layout", 40, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<LayoutFlags>();
-  CLI::App* sub = app.add_subcommand("layout", "Lay out SK-format rooms with the priors of a store");
+  CLI::App* sub =
+      app.add_subcommand("layout", "Lay out SK-format rooms with the priors of a store");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
   sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
-  sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)")->required();
+  sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)")
+      ->required();
   sub->add_option("--seed", flags->seed, "Job seed");
-  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")->check(CLI::PositiveNumber);
-  sub->add_option("--hyper", flags->hyper, "Missing hyper-relations: wait (generate), fallback, off")
+  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--hyper", flags->hyper,
+                  "Missing hyper-relations: wait (generate), fallback, off")
       ->check(CLI::IsMember({"wait", "fallback", "off"}));
-  sub->add_option("--threads", flags->threads, "Threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--threads", flags->threads, "Threads (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
   sub->callback([flags, &exit_code] { exit_code = RunLayout(*flags); });
 });

@@ -1,5 +1,6 @@
 // `hyperlayout learn`: learns pairwise priors, pattern chains and wall priors from a corpus folder
 // (as written by `hyperlayout corpus`) into a prior store as a new version (store/publish.h).
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -7,8 +8,6 @@
 #include <iterator>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -70,13 +69,16 @@ int RunLearn(const LearnFlags& flags) {
   }
   const auto read_at = std::chrono::steady_clock::now();
 
-  const priors::LearnedPriors learned = priors::LearnPriors(corpus->rooms, corpus->catalog, flags.options);
+  const priors::LearnedPriors learned =
+      priors::LearnPriors(corpus->rooms, corpus->catalog, flags.options);
   const priors::LearnReport& r = learned.report;
-  for (const auto& message : r.room_errors) absl::FPrintF(stderr, "learn: invalid room: %s\n", message);
+  for (const auto& message : r.room_errors)
+    absl::FPrintF(stderr, "learn: invalid room: %s\n", message);
 
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = true;
-  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(flags.store, store_options);
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
+      store::OpenRocksDbStore(flags.store, store_options);
   if (!opened.ok()) {
     absl::FPrintF(stderr, "learn: %s\n", opened.status().ToString());
     return 1;
@@ -94,7 +96,8 @@ int RunLearn(const LearnFlags& flags) {
   const auto end = std::chrono::steady_clock::now();
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
 
-  absl::PrintF("learn: %s -> %s, prior version %d\n", flags.corpus, flags.store, published->meta.version);
+  absl::PrintF("learn: %s -> %s, prior version %d\n", flags.corpus, flags.store,
+               published->meta.version);
   absl::PrintF("  rooms        %8d read, %d invalid, %d inputs skipped\n", r.rooms, r.rooms_invalid,
                corpus->errors.size());
   absl::PrintF("  objects      %8d (%d of unknown models), %d object pairs\n", r.objects,
@@ -104,33 +107,43 @@ int RunLearn(const LearnFlags& flags) {
   absl::PrintF("  pairs        %8d pairwise priors\n", r.pairs);
   absl::PrintF("  samples      %8d in, %d kept, %d removed (%.2f %%)\n", r.samples, r.samples_kept,
                r.samples_removed, r.samples > 0 ? 100.0 * r.samples_removed / r.samples : 0.0);
-  absl::PrintF("  chains       %8d pattern chains over %d pairs\n", r.chains, learned.chains.size());
+  absl::PrintF("  chains       %8d pattern chains over %d pairs\n", r.chains,
+               learned.chains.size());
   absl::PrintF("  wall priors  %8d models, %d samples\n", r.wall_priors, r.wall_samples);
   absl::PrintF("  models       %8d written\n", published->models);
-  absl::PrintF("  time         read %.3f s, learn %.3f s (extract %.3f, denoise %.3f, chains %.3f, wall %.3f), "
-               "store %.3f s in %d batches, total %.3f s\n",
-               secs(start, read_at), r.total_s, r.extract_s, r.denoise_s, r.chains_s, r.wall_s,
-               secs(write_start, end), published->batches, secs(start, end));
+  absl::PrintF(
+      "  time         read %.3f s, learn %.3f s (extract %.3f, denoise %.3f, chains %.3f, wall "
+      "%.3f), "
+      "store %.3f s in %d batches, total %.3f s\n",
+      secs(start, read_at), r.total_s, r.extract_s, r.denoise_s, r.chains_s, r.wall_s,
+      secs(write_start, end), published->batches, secs(start, end));
   return 0;
 }
 
 HL_REGISTER_COMMAND("learn", 20, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<LearnFlags>();
-  CLI::App* sub = app.add_subcommand("learn", "Learn priors from a corpus folder into a prior store");
-  sub->add_option("--corpus", flags->corpus, "Corpus folder: rooms/*.json and models.json")->required();
-  sub->add_option("--store", flags->store, "Prior store directory (RocksDB; created if missing)")->required();
+  CLI::App* sub =
+      app.add_subcommand("learn", "Learn priors from a corpus folder into a prior store");
+  sub->add_option("--corpus", flags->corpus, "Corpus folder: rooms/*.json and models.json")
+      ->required();
+  sub->add_option("--store", flags->store, "Prior store directory (RocksDB; created if missing)")
+      ->required();
   sub->add_option("--max-pair-distance", flags->options.max_pair_distance_m,
-                  "Pair objects whose centres are this close [m]")->capture_default_str();
-  sub->add_option("--min-support", flags->options.min_support,
-                  "Drop model pairs seen fewer times")->capture_default_str();
-  sub->add_option("--w-theta", flags->options.w_theta, "DPC angle weight [m/rad]")->capture_default_str();
-  sub->add_option("--rho-min", flags->options.rho_min, "DPC density threshold (<0: max(2, 2 % of K))")
+                  "Pair objects whose centres are this close [m]")
+      ->capture_default_str();
+  sub->add_option("--min-support", flags->options.min_support, "Drop model pairs seen fewer times")
+      ->capture_default_str();
+  sub->add_option("--w-theta", flags->options.w_theta, "DPC angle weight [m/rad]")
+      ->capture_default_str();
+  sub->add_option("--rho-min", flags->options.rho_min,
+                  "DPC density threshold (<0: max(2, 2 % of K))")
       ->capture_default_str();
   sub->add_option("--delta-min", flags->options.delta_min, "DPC distance threshold (<0: 2 d_c) [m]")
       ->capture_default_str();
   sub->add_option("--chain-gap", flags->options.chain_gap_m, "Clearance between chained copies [m]")
       ->capture_default_str();
-  sub->add_option("--seed", flags->options.seed, "Seed of DPC sampling, chains and wall subsampling")
+  sub->add_option("--seed", flags->options.seed,
+                  "Seed of DPC sampling, chains and wall subsampling")
       ->capture_default_str();
   sub->callback([flags, &exit_code] { exit_code = RunLearn(*flags); });
 });

@@ -1,10 +1,9 @@
 // `hyperlayout priors import|stats|dump`: manage a prior store (design 4).
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -42,13 +41,15 @@ int RunImport(const ImportFlags& flags) {
     absl::FPrintF(stderr, "priors import: %s\n", catalog.status().ToString());
     return 1;
   }
-  for (const auto& e : catalog->errors) absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
+  for (const auto& e : catalog->errors)
+    absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
   absl::StatusOr<formats::ReferencePriors> read = formats::ReadReferencePriors(flags.from);
   if (!read.ok()) {
     absl::FPrintF(stderr, "priors import: %s\n", read.status().ToString());
     return 1;
   }
-  for (const auto& e : read->errors) absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
+  for (const auto& e : read->errors)
+    absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
 
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = true;
@@ -67,20 +68,26 @@ int RunImport(const ImportFlags& flags) {
   std::error_code ec;
   const auto source = std::filesystem::absolute(flags.from, ec);
   options.corpus_digest = "reference:" + (ec ? flags.from : source.lexically_normal().string());
-  absl::StatusOr<store::ImportReport> report = store::ImportPriors(**opened, catalog->catalog, input, options);
+  absl::StatusOr<store::ImportReport> report =
+      store::ImportPriors(**opened, catalog->catalog, input, options);
   if (!report.ok()) {
     absl::FPrintF(stderr, "priors import: %s\n", report.status().ToString());
     return 1;
   }
-  for (const auto& e : report->errors) absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const size_t skipped = catalog->errors.size() + static_cast<size_t>(read->skipped) + report->skipped;
-  absl::PrintF("priors import: %s -> %s, prior version %d\n", flags.from, flags.store, report->meta.version);
+  for (const auto& e : report->errors)
+    absl::FPrintF(stderr, "priors import: skipped: %s\n", e.message());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const size_t skipped =
+      catalog->errors.size() + static_cast<size_t>(read->skipped) + report->skipped;
+  absl::PrintF("priors import: %s -> %s, prior version %d\n", flags.from, flags.store,
+               report->meta.version);
   absl::PrintF("  models     %8d\n", report->models);
   absl::PrintF("  pairwise   %8d pairs, %d samples, %d kept, %d removed%s\n", report->pairwise,
                report->samples, report->samples_kept, report->samples_removed,
                flags.denoise ? " (DPC)" : "");
-  absl::PrintF("  chains     %8d imported, %d built\n", report->chains_imported, report->chains_built);
+  absl::PrintF("  chains     %8d imported, %d built\n", report->chains_imported,
+               report->chains_built);
   absl::PrintF("  hyper      %8d\n", report->hyper);
   absl::PrintF("  skipped    %8d (catalog %d, prior files %d, import checks %d)\n", skipped,
                catalog->errors.size(), read->skipped, report->skipped);
@@ -141,8 +148,10 @@ int RunStats(const PriorsFlags& flags) {
     return 0;
   }
   absl::PrintF("prior store %s, version %d\n", flags.store, stats->meta.version);
-  absl::PrintF("  learn params   %s\n", stats->meta.learn_params.empty() ? "-" : stats->meta.learn_params);
-  absl::PrintF("  corpus digest  %s\n", stats->meta.corpus_digest.empty() ? "-" : stats->meta.corpus_digest);
+  absl::PrintF("  learn params   %s\n",
+               stats->meta.learn_params.empty() ? "-" : stats->meta.learn_params);
+  absl::PrintF("  corpus digest  %s\n",
+               stats->meta.corpus_digest.empty() ? "-" : stats->meta.corpus_digest);
   absl::PrintF("  models         %d\n", stats->models);
   absl::PrintF("  pairwise       %d pairs, %d priors\n", stats->pairwise, stats->pairwise_samples);
   absl::PrintF("  chains         %d\n", stats->chains);
@@ -160,9 +169,9 @@ absl::Status Dump(const store::PriorStore& store, const PriorsFlags& flags) {
   absl::PrintF("version %d\nlearn params: %s\ncorpus digest: %s\n", meta.version, meta.learn_params,
                meta.corpus_digest);
   auto print_model = [](const scene::Model& m) {
-    absl::PrintF("model %s: %s, tier %s%s, bbox [%.4f %.4f %.4f]..[%.4f %.4f %.4f]\n", m.id, m.category,
-                 scene::TierName(m.tier), m.dominant ? ", dominant" : "", m.bbox.min.x, m.bbox.min.y,
-                 m.bbox.min.z, m.bbox.max.x, m.bbox.max.y, m.bbox.max.z);
+    absl::PrintF("model %s: %s, tier %s%s, bbox [%.4f %.4f %.4f]..[%.4f %.4f %.4f]\n", m.id,
+                 m.category, scene::TierName(m.tier), m.dominant ? ", dominant" : "", m.bbox.min.x,
+                 m.bbox.min.y, m.bbox.min.z, m.bbox.max.x, m.bbox.max.y, m.bbox.max.z);
     return absl::OkStatus();
   };
   if (!flags.dominant.empty()) {
@@ -185,8 +194,8 @@ absl::Status Dump(const store::PriorStore& store, const PriorsFlags& flags) {
     return absl::OkStatus();
   }));
   HL_RETURN_IF_ERROR(store.VisitChains(flags.dominant, [&](const priors::PatternChains& c) {
-    absl::PrintF("chains %s -> %s: %d chains, capacity %d\n", c.dominant, c.secondary, c.chains.size(),
-                 c.Capacity());
+    absl::PrintF("chains %s -> %s: %d chains, capacity %d\n", c.dominant, c.secondary,
+                 c.chains.size(), c.Capacity());
     for (size_t i = 0; i < c.chains.size(); ++i) {
       std::string line;
       for (uint32_t index : c.chains[i]) absl::StrAppendFormat(&line, " %d", index);
@@ -195,7 +204,8 @@ absl::Status Dump(const store::PriorStore& store, const PriorsFlags& flags) {
     return absl::OkStatus();
   }));
   HL_RETURN_IF_ERROR(store.VisitHyper(flags.dominant, [&](const priors::HyperRelation& h) {
-    absl::PrintF("hyper %s (version %d): %d hyper-priors\n", h.key.Encode(), h.prior_version, h.priors.size());
+    absl::PrintF("hyper %s (version %d): %d hyper-priors\n", h.key.Encode(), h.prior_version,
+                 h.priors.size());
     for (size_t i = 0; i < h.priors.size(); ++i) {
       std::string line;
       for (uint32_t index : h.priors[i]) absl::StrAppendFormat(&line, " %d", index);
@@ -231,23 +241,29 @@ HL_REGISTER_COMMAND("priors", 30, [](CLI::App& app, int& exit_code) {
   CLI::App* priors = app.add_subcommand("priors", "Manage a prior store: import, stats, dump");
   priors->require_subcommand(1);
 
-  CLI::App* import = priors->add_subcommand("import", "Import reference priors (pos-orient-3 format)");
-  import->add_option("--from", flags->import.from, "Reference prior folder (<dominant>.json, ...)")->required();
-  import->add_option("--models", flags->import.models, "Model catalog JSON (models.json form)")->required();
-  import->add_option("--store", flags->import.store, "Prior store directory (created if missing)")->required();
-  import->add_flag("--denoise", flags->import.denoise, "Run DPC on the imported samples (default: keep all)");
-  import->callback([flags, &exit_code] { exit_code = RunImport(flags->import); });
+  CLI::App* import =
+      priors->add_subcommand("import", "Import reference priors (pos-orient-3 format)");
+  import->add_option("--from", flags->import.from, "Reference prior folder (<dominant>.json, ...)")
+      ->required();
+  import->add_option("--models", flags->import.models, "Model catalog JSON (models.json form)")
+      ->required();
+  import->add_option("--store", flags->import.store, "Prior store directory (created if missing)")
+      ->required();
+  import->add_flag("--denoise", flags->import.denoise,
+                   "Run DPC on the imported samples (default: keep all)");
+  import->callback([flags, &exit_code] { exit_code = RunImport(flags->import);
+});
 
-  CLI::App* stats = priors->add_subcommand("stats", "Counts of the store's current version");
-  stats->add_option("--store", flags->store, "Prior store directory")->required();
-  stats->add_flag("--json", flags->json, "Print one JSON object");
-  stats->callback([flags, &exit_code] { exit_code = RunStats(*flags); });
+CLI::App* stats = priors->add_subcommand("stats", "Counts of the store's current version");
+stats->add_option("--store", flags->store, "Prior store directory")->required();
+stats->add_flag("--json", flags->json, "Print one JSON object");
+stats->callback([flags, &exit_code] { exit_code = RunStats(*flags); });
 
-  CLI::App* dump = priors->add_subcommand("dump", "List the store's priors");
-  dump->add_option("--store", flags->store, "Prior store directory")->required();
-  dump->add_option("--dominant", flags->dominant, "Only this dominant model's priors");
-  dump->add_flag("--models", flags->models, "Also list every model of the catalog");
-  dump->callback([flags, &exit_code] { exit_code = RunDump(*flags); });
+CLI::App* dump = priors->add_subcommand("dump", "List the store's priors");
+dump->add_option("--store", flags->store, "Prior store directory")->required();
+dump->add_option("--dominant", flags->dominant, "Only this dominant model's priors");
+dump->add_flag("--models", flags->models, "Also list every model of the catalog");
+dump->callback([flags, &exit_code] { exit_code = RunDump(*flags); });
 });
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "spdlog/spdlog.h"
 #include "core/base/status_macros.h"
 #include "coordinator/embedded.h"
 #include "coordinator/index_html.h"
@@ -93,6 +94,7 @@ absl::Status EnsurePriors(const RunFlags& flags, const std::string& corpus_dir, 
 }
 
 int RunEmbedded(const RunFlags& flags) {
+  spdlog::set_level(spdlog::level::warn);  // one process: the component logs are noise here
   const std::string corpus_dir = (fs::path(flags.var) / "corpus").string();
   const std::string priors_dir = (fs::path(flags.var) / "priors").string();
   std::error_code ec;

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -196,7 +197,8 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
         break;
       }
     }
-    const bool expired = absl::FromChrono(context->deadline()) <= absl::Now();
+    // No deadline is time_point::max(); compared in chrono, which does not overflow.
+    const bool expired = context->deadline() <= std::chrono::system_clock::now();
     if (expired || context->IsCancelled()) {
       executor_->Post([this, id = *job_id] { (void)scheduler_->CancelJob(id); });
       if (expired) {

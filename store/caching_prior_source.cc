@@ -144,8 +144,9 @@ absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> CachingPriorSour
 
 absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> CachingPriorSource::GetPairwise(
     absl::string_view dominant, absl::string_view secondary) const {
-  return GetOrFetch<priors::PairwisePriors>(Key(Kind::kPairwise, version(), dominant, secondary),
-                                            true, [&] { return base_->GetPairwise(dominant, secondary); });
+  return GetOrFetch<priors::PairwisePriors>(
+      Key(Kind::kPairwise, version(), dominant, secondary), true,
+      [&] { return base_->GetPairwise(dominant, secondary); });
 }
 
 absl::StatusOr<std::shared_ptr<const priors::PatternChains>> CachingPriorSource::GetChains(

@@ -67,15 +67,22 @@ class CachingPriorSource final : public priors::PriorSource {
   CacheCounters counters() const;
 
  private:
-  enum class Kind : char { kModel = 'm', kSecondaries = 's', kPairwise = 'p', kChains = 'c',
-                           kHyper = 'h', kWall = 'w' };
+  enum class Kind : char {
+    kModel = 'm',
+    kSecondaries = 's',
+    kPairwise = 'p',
+    kChains = 'c',
+    kHyper = 'h',
+    kWall = 'w'
+  };
   struct Entry {
     std::string key;
     std::shared_ptr<const void> value;  // nullptr: known absent
     size_t bytes = 0;
   };
 
-  static std::string Key(Kind kind, uint64_t version, absl::string_view a, absl::string_view b = {});
+  static std::string Key(Kind kind, uint64_t version, absl::string_view a,
+                         absl::string_view b = {});
 
   // Returns true and sets *value on a hit (counted); counts a miss otherwise.
   bool Lookup(const std::string& key, std::shared_ptr<const void>* value) const;

@@ -1,9 +1,9 @@
 #include "store/grpc_util.h"
 
-#include <chrono>
-
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
 
 namespace hl::store {
 

@@ -3,11 +3,12 @@
 // standard server plugins. Stateless, thread-safe.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <string>
 
 #include "absl/status/status.h"
 #include "absl/time/time.h"
-#include <grpcpp/grpcpp.h>
 
 namespace hl::store {
 

@@ -121,7 +121,8 @@ class MemoryStore final : public PriorStore {
       copy.samples_kept = static_cast<uint32_t>(copy.poses.size());
       pairwise_[internal::PairKey(v, p.dominant, p.secondary)] = Share(std::move(copy));
     }
-    for (const auto& c : batch.chains) chains_[internal::PairKey(v, c.dominant, c.secondary)] = Share(c);
+    for (const auto& c : batch.chains)
+      chains_[internal::PairKey(v, c.dominant, c.secondary)] = Share(c);
     for (auto& [key, value] : hyper) hyper_[key] = std::move(value);
     for (const auto& w : batch.walls) walls_[internal::ModelKey(v, w.model)] = Share(w);
     return absl::OkStatus();

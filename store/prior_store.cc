@@ -61,8 +61,8 @@ absl::StatusOr<StoreStats> PriorStore::Stats() const {
   HL_RETURN_IF_ERROR(VisitPairwise("", [&](const priors::PairwisePriors& p) {
     ++stats.pairwise;
     stats.pairwise_samples += p.poses.size();
-    stats.pairs.push_back({p.dominant, p.secondary, static_cast<uint32_t>(p.poses.size()),
-                           p.samples_removed});
+    stats.pairs.push_back(
+        {p.dominant, p.secondary, static_cast<uint32_t>(p.poses.size()), p.samples_removed});
     return absl::OkStatus();
   }));
   HL_RETURN_IF_ERROR(VisitChains("", [&](const priors::PatternChains&) {
@@ -86,9 +86,9 @@ absl::StatusOr<priors::HyperRelation> CanonicalHyperRelation(
   const size_t n = secondaries.size();
   for (size_t i = 0; i < relation.priors.size(); ++i) {
     if (relation.priors[i].size() != n) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("hyper '", relation.key.Encode(), "': priors[", i, "]: ",
-                       relation.priors[i].size(), " indices for ", n, " secondaries"));
+      return absl::InvalidArgumentError(absl::StrCat("hyper '", relation.key.Encode(), "': priors[",
+                                                     i, "]: ", relation.priors[i].size(),
+                                                     " indices for ", n, " secondaries"));
     }
   }
   if (std::is_sorted(secondaries.begin(), secondaries.end())) return relation;

@@ -116,8 +116,8 @@ class PriorStore : public priors::PriorSource, public priors::PriorSink {
       absl::string_view dominant, const Visitor<priors::PatternChains>& visit) const = 0;
   [[nodiscard]] virtual absl::Status VisitHyper(
       absl::string_view dominant, const Visitor<priors::HyperRelation>& visit) const = 0;
-  [[nodiscard]] virtual absl::Status VisitWalls(
-      absl::string_view dominant, const Visitor<priors::WallPriors>& visit) const = 0;
+  [[nodiscard]] virtual absl::Status VisitWalls(absl::string_view dominant,
+                                                const Visitor<priors::WallPriors>& visit) const = 0;
 
   // Counts of the current version (walks the whole version: for tools, not for the hot path).
   [[nodiscard]] absl::StatusOr<StoreStats> Stats() const;

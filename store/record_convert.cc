@@ -36,7 +36,8 @@ pb::ModelRecord ToRecord(const scene::Model& model) {
 
 absl::StatusOr<scene::Model> FromRecord(const pb::ModelRecord& r) {
   const std::string entry = absl::StrCat("model '", r.id(), "'");
-  if (r.bbox_size() != 6) return Bad(entry, "bbox", absl::StrCat(r.bbox_size(), " numbers, want 6"));
+  if (r.bbox_size() != 6)
+    return Bad(entry, "bbox", absl::StrCat(r.bbox_size(), " numbers, want 6"));
   if (!AllFinite(r.bbox())) return Bad(entry, "bbox", "not finite");
   if (r.tier() < 0 || r.tier() > static_cast<int>(scene::Tier::kCeiling)) {
     return Bad(entry, "tier", absl::StrCat(r.tier(), " out of range"));
@@ -174,8 +175,8 @@ absl::StatusOr<StoreMeta> FromRecord(const pb::MetaRecord& r) {
 }
 
 priors::HyperKey FromMessage(const pb::HyperKeyMessage& message) {
-  return priors::HyperKey::Make(
-      message.dominant(), {message.secondaries().begin(), message.secondaries().end()});
+  return priors::HyperKey::Make(message.dominant(),
+                                {message.secondaries().begin(), message.secondaries().end()});
 }
 
 pb::HyperKeyMessage ToMessage(const priors::HyperKey& key) {

@@ -48,11 +48,13 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
     const priors::PairwisePriors& raw = input.pairwise[i];
     const std::string file = FileOf(input.pairwise_files, i, raw.dominant + ".json");
     if (catalog.Find(raw.dominant) == nullptr) {
-      skip(absl::StrCat("file '", file, "': dominant '", raw.dominant, "': not in the model catalog"));
+      skip(absl::StrCat("file '", file, "': dominant '", raw.dominant,
+                        "': not in the model catalog"));
       continue;
     }
     if (catalog.Find(raw.secondary) == nullptr) {
-      skip(absl::StrCat("file '", file, "': entry '", raw.secondary, "': not in the model catalog"));
+      skip(
+          absl::StrCat("file '", file, "': entry '", raw.secondary, "': not in the model catalog"));
       continue;
     }
     auto [it, inserted] = pairs.try_emplace({raw.dominant, raw.secondary});
@@ -95,7 +97,8 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
 
   for (size_t i = 0; i < input.chains.size(); ++i) {
     const priors::PatternChains& raw = input.chains[i];
-    const std::string file = FileOf(input.chains_files, i, raw.dominant + "-" + raw.secondary + ".json");
+    const std::string file =
+        FileOf(input.chains_files, i, raw.dominant + "-" + raw.secondary + ".json");
     const std::string* unknown = catalog.Find(raw.dominant) == nullptr    ? &raw.dominant
                                  : catalog.Find(raw.secondary) == nullptr ? &raw.secondary
                                                                           : nullptr;
@@ -122,7 +125,8 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
                                " out of range (", pair.remap.size(), " samples)");
             break;
           }
-          if (pair.remap[index] != kRemoved) kept.push_back(static_cast<uint32_t>(pair.remap[index]));
+          if (pair.remap[index] != kRemoved)
+            kept.push_back(static_cast<uint32_t>(pair.remap[index]));
         }
         if (!kept.empty()) chains.chains.push_back(std::move(kept));
       }
@@ -157,8 +161,8 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
       if (m > 0 && raw.key.secondaries[m] == raw.key.secondaries[m - 1]) continue;
       absl::StrAppend(&members_name, members_name.empty() ? "" : "_", raw.key.secondaries[m]);
     }
-    const std::string file =
-        FileOf(input.hyper_files, i, absl::StrCat("hyper/", raw.key.dominant, "-", members_name, ".json"));
+    const std::string file = FileOf(
+        input.hyper_files, i, absl::StrCat("hyper/", raw.key.dominant, "-", members_name, ".json"));
     std::optional<std::string> bad;
     std::vector<const ImportedPair*> members;
     if (catalog.Find(raw.key.dominant) == nullptr) {
@@ -188,7 +192,8 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
         const uint32_t index = raw.priors[p][m];
         if (index >= members[m]->remap.size()) {
           bad = absl::StrCat("file '", file, "': [", p, "]: entry '", raw.key.secondaries[m],
-                             "': index ", index, " out of range (", members[m]->remap.size(), " samples)");
+                             "': index ", index, " out of range (", members[m]->remap.size(),
+                             " samples)");
           break;
         }
         if (members[m]->remap[index] == kRemoved) break;

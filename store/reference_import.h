@@ -25,7 +25,7 @@ struct ImportOptions {
   // copies can be placed; false imports only what the folder has.
   bool build_missing_chains = true;
   priors::ChainOptions chain;
-  uint64_t seed = 0;  // seeds DPC sampling and built chains, per pair as in learning
+  uint64_t seed = 0;          // seeds DPC sampling and built chains, per pair as in learning
   std::string learn_params;   // stored in meta
   std::string corpus_digest;  // stored in meta (e.g. the source folder)
 };
@@ -43,8 +43,8 @@ struct ImportInput {
 struct ImportReport {
   StoreMeta meta;
   size_t models = 0;
-  size_t pairwise = 0;         // pairs imported
-  size_t samples = 0;          // samples read, of imported pairs
+  size_t pairwise = 0;  // pairs imported
+  size_t samples = 0;   // samples read, of imported pairs
   size_t samples_kept = 0;
   size_t samples_removed = 0;  // by --denoise
   size_t chains_imported = 0;

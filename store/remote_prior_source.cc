@@ -49,8 +49,9 @@ absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> RemotePriorSourc
   grpc::ClientContext context;
   SetDeadline(context, options_.timeout);
   HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetSecondaries(&context, request, &response)));
-  return std::shared_ptr<const std::vector<std::string>>(std::make_shared<const std::vector<std::string>>(
-      response.secondaries().begin(), response.secondaries().end()));
+  return std::shared_ptr<const std::vector<std::string>>(
+      std::make_shared<const std::vector<std::string>>(response.secondaries().begin(),
+                                                       response.secondaries().end()));
 }
 
 absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> RemotePriorSource::GetPairwise(

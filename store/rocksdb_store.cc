@@ -106,7 +106,10 @@ class RocksDbStore final : public PriorStore {
  public:
   RocksDbStore(std::string path, bool read_only, std::unique_ptr<rocksdb::DB> db,
                std::vector<rocksdb::ColumnFamilyHandle*> handles)
-      : path_(std::move(path)), read_only_(read_only), db_(std::move(db)), handles_(std::move(handles)) {}
+      : path_(std::move(path)),
+        read_only_(read_only),
+        db_(std::move(db)),
+        handles_(std::move(handles)) {}
 
   ~RocksDbStore() override {
     for (auto* h : handles_) db_->DestroyColumnFamilyHandle(h).PermitUncheckedError();
@@ -115,12 +118,13 @@ class RocksDbStore final : public PriorStore {
 
   absl::Status LoadVersion() {
     std::string value;
-    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kCurrentVersionKey, &value);
+    rocksdb::Status s =
+        db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kCurrentVersionKey, &value);
     if (s.IsNotFound()) return absl::OkStatus();
     HL_RETURN_IF_ERROR(FromRocks(s, path_));
     if (value.size() != 8) {
-      return absl::DataLossError(absl::StrCat(path_, ": meta current_version: ", value.size(),
-                                              " bytes, want 8"));
+      return absl::DataLossError(
+          absl::StrCat(path_, ": meta current_version: ", value.size(), " bytes, want 8"));
     }
     uint64_t v = 0;
     for (char c : value) v = (v << 8) | static_cast<unsigned char>(c);
@@ -151,13 +155,15 @@ class RocksDbStore final : public PriorStore {
   absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
       absl::string_view dominant, absl::string_view secondary) const override {
     return Get<pb::PairwiseRecord, priors::PairwisePriors>(
-        kPairwise, internal::PairKey(version(), dominant, secondary), PairKeyOf<priors::PairwisePriors>());
+        kPairwise, internal::PairKey(version(), dominant, secondary),
+        PairKeyOf<priors::PairwisePriors>());
   }
 
   absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
       absl::string_view dominant, absl::string_view secondary) const override {
     return Get<pb::ChainsRecord, priors::PatternChains>(
-        kChains, internal::PairKey(version(), dominant, secondary), PairKeyOf<priors::PatternChains>());
+        kChains, internal::PairKey(version(), dominant, secondary),
+        PairKeyOf<priors::PatternChains>());
   }
 
   absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
@@ -181,7 +187,8 @@ class RocksDbStore final : public PriorStore {
     if (s.IsNotFound()) return StoreMeta{v, "", ""};
     HL_RETURN_IF_ERROR(FromRocks(s, path_));
     pb::MetaRecord record;
-    HL_RETURN_IF_ERROR(internal::DecodeValue(absl::string_view(value.data(), value.size()), key, &record));
+    HL_RETURN_IF_ERROR(
+        internal::DecodeValue(absl::string_view(value.data(), value.size()), key, &record));
     return FromRecord(record);
   }
 
@@ -190,9 +197,11 @@ class RocksDbStore final : public PriorStore {
     if (meta.version == 0) return absl::InvalidArgumentError("meta: version must be non-zero");
     rocksdb::WriteBatch batch;
     const std::string key = absl::StrCat(internal::VersionPrefix(meta.version), kMetaSuffix);
-    HL_RETURN_IF_ERROR(FromRocks(batch.Put(handles_[kMeta], key, internal::EncodeValue(ToRecord(meta))), path_));
+    HL_RETURN_IF_ERROR(
+        FromRocks(batch.Put(handles_[kMeta], key, internal::EncodeValue(ToRecord(meta))), path_));
     HL_RETURN_IF_ERROR(FromRocks(
-        batch.Put(handles_[kMeta], kCurrentVersionKey, internal::VersionPrefix(meta.version)), path_));
+        batch.Put(handles_[kMeta], kCurrentVersionKey, internal::VersionPrefix(meta.version)),
+        path_));
     HL_RETURN_IF_ERROR(FromRocks(db_->Write(SyncedWrite(), &batch), path_));
     // A published version is read far more than written: move it from the memtables and WAL into
     // table files, so later opens (read-only ones included) need not replay the log.
@@ -205,7 +214,8 @@ class RocksDbStore final : public PriorStore {
     HL_RETURN_IF_ERROR(CheckWritable());
     absl::MutexLock lock(&allocate_mu_);
     std::string value;
-    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kAllocatedVersionKey, &value);
+    rocksdb::Status s =
+        db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kAllocatedVersionKey, &value);
     uint64_t allocated = 0;
     if (!s.IsNotFound()) {
       HL_RETURN_IF_ERROR(FromRocks(s, path_));
@@ -230,7 +240,8 @@ class RocksDbStore final : public PriorStore {
     const std::string begin = internal::VersionPrefix(0);
     const std::string end = internal::VersionPrefix(v);
     for (auto* handle : handles_) {
-      HL_RETURN_IF_ERROR(FromRocks(db_->DeleteRange(rocksdb::WriteOptions(), handle, begin, end), path_));
+      HL_RETURN_IF_ERROR(
+          FromRocks(db_->DeleteRange(rocksdb::WriteOptions(), handle, begin, end), path_));
     }
     return absl::OkStatus();
   }
@@ -247,7 +258,8 @@ class RocksDbStore final : public PriorStore {
       HL_RETURN_IF_ERROR(put(kModels, internal::ModelKey(v, m.id), ToRecord(m)));
     }
     for (const auto& p : batch.pairwise) {
-      HL_RETURN_IF_ERROR(put(kPairwise, internal::PairKey(v, p.dominant, p.secondary), ToRecord(p)));
+      HL_RETURN_IF_ERROR(
+          put(kPairwise, internal::PairKey(v, p.dominant, p.secondary), ToRecord(p)));
     }
     for (const auto& c : batch.chains) {
       HL_RETURN_IF_ERROR(put(kChains, internal::PairKey(v, c.dominant, c.secondary), ToRecord(c)));
@@ -255,7 +267,8 @@ class RocksDbStore final : public PriorStore {
     for (const auto& h : batch.hyper) {
       HL_ASSIGN_OR_RETURN(auto canonical, CanonicalHyperRelation(h));
       canonical.prior_version = v;
-      HL_RETURN_IF_ERROR(put(kHyper, internal::HyperStoreKey(v, canonical.key), ToRecord(canonical)));
+      HL_RETURN_IF_ERROR(
+          put(kHyper, internal::HyperStoreKey(v, canonical.key), ToRecord(canonical)));
     }
     for (const auto& w : batch.walls) {
       HL_RETURN_IF_ERROR(put(kWall, internal::ModelKey(v, w.model), ToRecord(w)));
@@ -301,7 +314,9 @@ class RocksDbStore final : public PriorStore {
   template <typename T>
   struct PairKeyOf {
     uint64_t v = 0;
-    std::string operator()(const T& p) const { return internal::PairKey(v, p.dominant, p.secondary); }
+    std::string operator()(const T& p) const {
+      return internal::PairKey(v, p.dominant, p.secondary);
+    }
   };
   struct HyperKeyOf {
     uint64_t v = 0;
@@ -311,7 +326,9 @@ class RocksDbStore final : public PriorStore {
   };
   struct WallKeyOf {
     uint64_t v = 0;
-    std::string operator()(const priors::WallPriors& w) const { return internal::ModelKey(v, w.model); }
+    std::string operator()(const priors::WallPriors& w) const {
+      return internal::ModelKey(v, w.model);
+    }
   };
 
   static rocksdb::WriteOptions SyncedWrite() {
@@ -340,8 +357,9 @@ class RocksDbStore final : public PriorStore {
     if (s.IsNotFound()) return std::shared_ptr<const T>();
     HL_RETURN_IF_ERROR(FromRocks(s, path_));
     key_of.v = VersionOfKey(key);
-    HL_ASSIGN_OR_RETURN(T decoded, (DecodeChecked<Record, T>(
-                                       absl::string_view(value.data(), value.size()), key, key_of)));
+    HL_ASSIGN_OR_RETURN(
+        T decoded,
+        (DecodeChecked<Record, T>(absl::string_view(value.data(), value.size()), key, key_of)));
     return std::make_shared<const T>(std::move(decoded));
   }
 
@@ -349,12 +367,13 @@ class RocksDbStore final : public PriorStore {
   absl::Status Walk(Family family, const std::string& prefix, bool by_dominant, KeyFn key_of,
                     const Visitor<T>& visit) const {
     key_of.v = VersionOfKey(prefix);
-    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(WalkOptions(by_dominant), handles_[family]));
+    std::unique_ptr<rocksdb::Iterator> it(
+        db_->NewIterator(WalkOptions(by_dominant), handles_[family]));
     for (it->Seek(prefix); it->Valid() && it->key().starts_with(prefix); it->Next()) {
       const absl::string_view key(it->key().data(), it->key().size());
-      HL_ASSIGN_OR_RETURN(T decoded, (DecodeChecked<Record, T>(
-                                         absl::string_view(it->value().data(), it->value().size()),
-                                         key, key_of)));
+      HL_ASSIGN_OR_RETURN(
+          T decoded, (DecodeChecked<Record, T>(
+                         absl::string_view(it->value().data(), it->value().size()), key, key_of)));
       HL_RETURN_IF_ERROR(visit(decoded));
     }
     return FromRocks(it->status(), path_);
@@ -387,8 +406,10 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
   // Index and filter blocks stay out of the cache budget and are loaded when a table opens, so a
   // cold point lookup costs one data-block read.
   table.cache_index_and_filter_blocks = false;
-  auto table_factory = std::shared_ptr<rocksdb::TableFactory>(rocksdb::NewBlockBasedTableFactory(table));
-  std::shared_ptr<const rocksdb::SliceTransform> prefix = std::make_shared<DominantPrefixTransform>();
+  auto table_factory =
+      std::shared_ptr<rocksdb::TableFactory>(rocksdb::NewBlockBasedTableFactory(table));
+  std::shared_ptr<const rocksdb::SliceTransform> prefix =
+      std::make_shared<DominantPrefixTransform>();
 
   std::vector<rocksdb::ColumnFamilyDescriptor> families;
   families.emplace_back(rocksdb::kDefaultColumnFamilyName, rocksdb::ColumnFamilyOptions());
@@ -409,16 +430,16 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
 
   rocksdb::DB* raw = nullptr;
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
-  rocksdb::Status s =
-      options.read_only
-          ? rocksdb::DB::OpenForReadOnly(db_options, path, families, &handles, &raw)
-          : rocksdb::DB::Open(db_options, path, families, &handles, &raw);
+  rocksdb::Status s = options.read_only
+                          ? rocksdb::DB::OpenForReadOnly(db_options, path, families, &handles, &raw)
+                          : rocksdb::DB::Open(db_options, path, families, &handles, &raw);
   HL_RETURN_IF_ERROR(FromRocks(s, absl::StrCat("open prior store ", path)));
   std::unique_ptr<rocksdb::DB> db(raw);
   // handles[0] is the default family, which the store does not use.
   db->DestroyColumnFamilyHandle(handles[0]).PermitUncheckedError();
   handles.erase(handles.begin());
-  auto store = std::make_unique<RocksDbStore>(path, options.read_only, std::move(db), std::move(handles));
+  auto store =
+      std::make_unique<RocksDbStore>(path, options.read_only, std::move(db), std::move(handles));
   HL_RETURN_IF_ERROR(store->LoadVersion());
   return std::unique_ptr<PriorStore>(std::move(store));
 }

@@ -29,8 +29,8 @@ struct RoomPriors {
 };
 
 // Builds the bundle with point lookups on `source` (the store service does this server-side).
-[[nodiscard]] absl::StatusOr<RoomPriors> FetchRoomPriors(const priors::PriorSource& source,
-                                                         absl::Span<const std::string> model_ids,
-                                                         absl::Span<const priors::HyperKey> hyper_keys = {});
+[[nodiscard]] absl::StatusOr<RoomPriors> FetchRoomPriors(
+    const priors::PriorSource& source, absl::Span<const std::string> model_ids,
+    absl::Span<const priors::HyperKey> hyper_keys = {});
 
 }  // namespace hl::store

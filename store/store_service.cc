@@ -51,8 +51,9 @@ absl::StatusOr<RoomPriors> FromProto(const hyperlayout::v1::RoomPriorsResponse& 
                        message.missing_models().end());
   std::sort(out.model_ids.begin(), out.model_ids.end());
   for (const auto& list : message.secondaries()) {
-    out.secondaries.emplace_back(list.dominant(), std::make_shared<const std::vector<std::string>>(
-                                                      list.secondaries().begin(), list.secondaries().end()));
+    out.secondaries.emplace_back(list.dominant(),
+                                 std::make_shared<const std::vector<std::string>>(
+                                     list.secondaries().begin(), list.secondaries().end()));
   }
   for (const auto& p : message.pairwise()) {
     HL_ASSIGN_OR_RETURN(auto value, Shared(FromRecord(p)));

@@ -104,6 +104,7 @@ class RemotePriorSource final : public priors::PriorSource, public priors::Prior
 
 // Bundle <-> message, shared by the service and the client.
 hyperlayout::v1::RoomPriorsResponse ToProto(const RoomPriors& bundle);
-[[nodiscard]] absl::StatusOr<RoomPriors> FromProto(const hyperlayout::v1::RoomPriorsResponse& message);
+[[nodiscard]] absl::StatusOr<RoomPriors> FromProto(
+    const hyperlayout::v1::RoomPriorsResponse& message);
 
 }  // namespace hl::store

@@ -272,7 +272,7 @@ std::vector<GroupPlan> PlanGroups(RoomType type, const StyleSet& s, base::Rng& r
   return groups;
 }
 
-geometry::Polygon RoomShape(const RoomSpec& spec, RoomType type, base::Rng& rng) {
+geometry::Polygon RoomShape(const RoomSpec& spec, base::Rng& rng) {
   double w = Round2(rng.Uniform(spec.w0, spec.w1));
   double d = Round2(rng.Uniform(spec.d0, spec.d1));
   if (rng.Uniform() < 0.5) std::swap(w, d);
@@ -290,7 +290,6 @@ geometry::Polygon RoomShape(const RoomSpec& spec, RoomType type, base::Rng& rng)
   } else {
     v = {{0, 0}, {w, 0}, {w, d}, {0, d}};
   }
-  (void)type;
   return geometry::Polygon(std::move(v)).CounterClockwise();
 }
 
@@ -335,7 +334,7 @@ scene::Room GenerateRoom(const std::string& id, RoomType type, int style, base::
   const StyleSet& s = internal::GetCatalogData().styles[type][style];
   for (int attempt = 0;; ++attempt) {
     const double height = Round2(rng.Uniform(2.6, 3.0));
-    RoomBuilder builder(id, internal::RoomTypeName(type), RoomShape(spec, type, rng), height);
+    RoomBuilder builder(id, internal::RoomTypeName(type), RoomShape(spec, rng), height);
     AddOpenings(type, builder, rng);
     std::vector<GroupPlan> groups = PlanGroups(type, s, rng);
     const bool main_placed = builder.PlaceGroup(groups[0], rng, kPlacementAttempts);

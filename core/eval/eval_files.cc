@@ -35,7 +35,8 @@ std::vector<std::string> ListInputs(const std::string& input) {
   std::vector<std::string> files;
   if (fs::is_directory(input)) {
     for (const auto& e : fs::directory_iterator(input)) {
-      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
+      if (e.is_regular_file() && e.path().extension() == ".json")
+        files.push_back(e.path().string());
     }
     std::sort(files.begin(), files.end());
   } else {
@@ -47,13 +48,14 @@ std::vector<std::string> ListInputs(const std::string& input) {
 }  // namespace
 
 absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view json_text,
-                                                            absl::string_view name) {
+                                                              absl::string_view name) {
   absl::StatusOr<formats::SkScene> scene = formats::ParseSkScene(json_text, name);
   if (!scene.ok()) return scene.status();
   rapidjson::Document doc;
   doc.Parse<rapidjson::kParseFullPrecisionFlag | rapidjson::kParseNanAndInfFlag>(json_text.data(),
                                                                                  json_text.size());
-  if (doc.HasParseError() || !doc.IsObject() || !doc.HasMember("rooms") || !doc["rooms"].IsArray()) {
+  if (doc.HasParseError() || !doc.IsObject() || !doc.HasMember("rooms") ||
+      !doc["rooms"].IsArray()) {
     return absl::InvalidArgumentError(absl::StrCat("file '", name, "': not an SK document"));
   }
   const auto& rooms = doc["rooms"];
@@ -71,12 +73,14 @@ absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view 
       ol.local_bbox = o.local_bbox.value_or(scene::Aabb3{});
       if (obj_list.IsArray()) {
         for (const auto& e : obj_list.GetArray()) {
-          if (!e.IsObject() || !e.HasMember("id") || !e["id"].IsString() || o.id != e["id"].GetString()) {
+          if (!e.IsObject() || !e.HasMember("id") || !e["id"].IsString() ||
+              o.id != e["id"].GetString()) {
             continue;
           }
           if (e.HasMember("placed") && e["placed"].IsBool()) ol.placed = e["placed"].GetBool();
           if (e.HasMember("groupId") && e["groupId"].IsInt()) ol.group_id = e["groupId"].GetInt();
-          if (e.HasMember("parentId") && e["parentId"].IsString()) ol.parent_id = e["parentId"].GetString();
+          if (e.HasMember("parentId") && e["parentId"].IsString())
+            ol.parent_id = e["parentId"].GetString();
           if (e.HasMember("localBbox")) {
             if (auto box = ReadBox(e["localBbox"])) ol.local_bbox = *box;
           }
@@ -91,8 +95,10 @@ absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view 
 }
 
 absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::string& output_dir,
-                                         const scene::ModelCatalog* catalog, const EvalOptions& options) {
-  if (!fs::exists(input)) return absl::NotFoundError(absl::StrCat("input '", input, "' does not exist"));
+                                         const scene::ModelCatalog* catalog,
+                                         const EvalOptions& options) {
+  if (!fs::exists(input))
+    return absl::NotFoundError(absl::StrCat("input '", input, "' does not exist"));
   EvalReport report;
   for (const std::string& path : ListInputs(input)) {
     const std::string file = fs::path(path).filename().string();
@@ -105,7 +111,8 @@ absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::st
     absl::StatusOr<formats::SkScene> out_scene = formats::ReadSkFile(out_path);
     std::vector<scene::RoomLayout> layouts;
     if (out_scene.ok()) {
-      absl::StatusOr<std::vector<scene::RoomLayout>> parsed = ParseSkLayouts(out_scene->source_json, file);
+      absl::StatusOr<std::vector<scene::RoomLayout>> parsed =
+          ParseSkLayouts(out_scene->source_json, file);
       if (parsed.ok()) layouts = *std::move(parsed);
     }
     for (const auto& room_or : in->rooms) {
@@ -119,7 +126,8 @@ absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::st
         if (l.room_id == room.id) layout = &l;
       }
       if (layout == nullptr) {
-        report.errors.push_back(absl::StrFormat("file '%s': room '%s': no layout in %s", file, room.id, out_path));
+        report.errors.push_back(
+            absl::StrFormat("file '%s': room '%s': no layout in %s", file, room.id, out_path));
         continue;
       }
       // Match the layout's objects to the input's by id.
@@ -147,37 +155,63 @@ std::string ReportJson(const EvalReport& report) {
   w.StartObject();
   w.Key("total");
   w.StartObject();
-  w.Key("rooms"); w.Int(t.rooms);
-  w.Key("furniture"); w.Int(t.furniture);
-  w.Key("placed"); w.Double(t.placed);
-  w.Key("oob"); w.Double(t.oob);
-  w.Key("col_obj"); w.Double(t.col_obj);
-  w.Key("col_scene"); w.Double(t.col_scene);
-  w.Key("col_scene_between_groups"); w.Double(t.col_scene_between_groups);
-  w.Key("col_scene_siblings"); w.Double(t.col_scene_siblings);
-  w.Key("col_scene_parent_child"); w.Double(t.col_scene_parent_child);
-  w.Key("door_block"); w.Double(t.door_block);
-  w.Key("win_block"); w.Double(t.win_block);
-  w.Key("walkable"); w.Double(t.walkable);
-  w.Key("door_reach"); w.Double(t.door_reach);
+  w.Key("rooms");
+  w.Int(t.rooms);
+  w.Key("furniture");
+  w.Int(t.furniture);
+  w.Key("placed");
+  w.Double(t.placed);
+  w.Key("oob");
+  w.Double(t.oob);
+  w.Key("col_obj");
+  w.Double(t.col_obj);
+  w.Key("col_scene");
+  w.Double(t.col_scene);
+  w.Key("col_scene_between_groups");
+  w.Double(t.col_scene_between_groups);
+  w.Key("col_scene_siblings");
+  w.Double(t.col_scene_siblings);
+  w.Key("col_scene_parent_child");
+  w.Double(t.col_scene_parent_child);
+  w.Key("door_block");
+  w.Double(t.door_block);
+  w.Key("win_block");
+  w.Double(t.win_block);
+  w.Key("walkable");
+  w.Double(t.walkable);
+  w.Key("door_reach");
+  w.Double(t.door_reach);
   w.EndObject();
   w.Key("rooms");
   w.StartArray();
   for (const RoomMetrics& r : report.rooms) {
     w.StartObject();
-    w.Key("room"); w.String(r.room_id);
-    w.Key("furniture"); w.Int(r.furniture);
-    w.Key("placed"); w.Int(r.placed);
-    w.Key("oob"); w.Int(r.oob);
-    w.Key("col_objects"); w.Int(r.col_objects);
-    w.Key("col_between_groups"); w.Int(r.col_between_groups);
-    w.Key("col_siblings"); w.Int(r.col_siblings);
-    w.Key("col_parent_child"); w.Int(r.col_parent_child);
-    w.Key("doors"); w.Int(r.doors);
-    w.Key("doors_blocked"); w.Int(r.doors_blocked);
-    w.Key("doors_reached"); w.Int(r.doors_reached);
-    w.Key("win_block"); w.Int(r.win_block);
-    w.Key("walkable"); w.Double(r.walkable);
+    w.Key("room");
+    w.String(r.room_id);
+    w.Key("furniture");
+    w.Int(r.furniture);
+    w.Key("placed");
+    w.Int(r.placed);
+    w.Key("oob");
+    w.Int(r.oob);
+    w.Key("col_objects");
+    w.Int(r.col_objects);
+    w.Key("col_between_groups");
+    w.Int(r.col_between_groups);
+    w.Key("col_siblings");
+    w.Int(r.col_siblings);
+    w.Key("col_parent_child");
+    w.Int(r.col_parent_child);
+    w.Key("doors");
+    w.Int(r.doors);
+    w.Key("doors_blocked");
+    w.Int(r.doors_blocked);
+    w.Key("doors_reached");
+    w.Int(r.doors_reached);
+    w.Key("win_block");
+    w.Int(r.win_block);
+    w.Key("walkable");
+    w.Double(r.walkable);
     w.EndObject();
   }
   w.EndArray();
@@ -190,21 +224,24 @@ std::string ReportJson(const EvalReport& report) {
 }
 
 std::string ReportText(const EvalReport& report) {
-  std::string s = absl::StrFormat("%-28s %5s %5s %4s %4s %4s %4s %4s %5s %5s %8s\n", "room", "furn", "placd",
-                                  "oob", "colG", "colS", "colP", "door", "win", "reach", "walkable");
+  std::string s =
+      absl::StrFormat("%-28s %5s %5s %4s %4s %4s %4s %4s %5s %5s %8s\n", "room", "furn", "placd",
+                      "oob", "colG", "colS", "colP", "door", "win", "reach", "walkable");
   for (const RoomMetrics& r : report.rooms) {
-    absl::StrAppendFormat(&s, "%-28s %5d %5d %4d %4d %4d %4d %4d %5d %2d/%-2d %8.3f\n", r.room_id, r.furniture,
-                          r.placed, r.oob, r.col_between_groups, r.col_siblings, r.col_parent_child,
-                          r.doors_blocked, r.win_block, r.doors_reached, r.doors, r.walkable);
+    absl::StrAppendFormat(&s, "%-28s %5d %5d %4d %4d %4d %4d %4d %5d %2d/%-2d %8.3f\n", r.room_id,
+                          r.furniture, r.placed, r.oob, r.col_between_groups, r.col_siblings,
+                          r.col_parent_child, r.doors_blocked, r.win_block, r.doors_reached,
+                          r.doors, r.walkable);
   }
   const TotalMetrics& t = report.total;
-  absl::StrAppendFormat(&s,
-                        "total: rooms %d, placed %.4f, oob %.4f, col_obj %.4f, col_scene %.4f (between groups "
-                        "%.4f, siblings %.4f, parent-child %.4f), door_block %.4f, win_block %.4f, walkable "
-                        "%.4f, door_reach %.4f\n",
-                        t.rooms, t.placed, t.oob, t.col_obj, t.col_scene, t.col_scene_between_groups,
-                        t.col_scene_siblings, t.col_scene_parent_child, t.door_block, t.win_block, t.walkable,
-                        t.door_reach);
+  absl::StrAppendFormat(
+      &s,
+      "total: rooms %d, placed %.4f, oob %.4f, col_obj %.4f, col_scene %.4f (between groups "
+      "%.4f, siblings %.4f, parent-child %.4f), door_block %.4f, win_block %.4f, walkable "
+      "%.4f, door_reach %.4f\n",
+      t.rooms, t.placed, t.oob, t.col_obj, t.col_scene, t.col_scene_between_groups,
+      t.col_scene_siblings, t.col_scene_parent_child, t.door_block, t.win_block, t.walkable,
+      t.door_reach);
   for (const std::string& e : report.errors) absl::StrAppend(&s, "error: ", e, "\n");
   return s;
 }

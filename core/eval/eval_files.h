@@ -13,8 +13,8 @@ namespace hl::eval {
 // The layout fields of an SK document written by `hyperlayout layout` (translate/rotate, placed,
 // groupId, parentId, localBbox), one RoomLayout per room that has them, objects in objList order.
 // InvalidArgument naming `name` for text that is not an SK document.
-[[nodiscard]] absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view json_text,
-                                                                           absl::string_view name);
+[[nodiscard]] absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(
+    absl::string_view json_text, absl::string_view name);
 
 struct EvalReport {
   std::vector<RoomMetrics> rooms;   // in input order (files sorted by name)
@@ -25,7 +25,8 @@ struct EvalReport {
 // Evaluates every room of `input` (an SK file or a folder of them) against `output_dir`/layouts/
 // <same file name>. `catalog` may be null. Errors: NotFound for a missing input; per-room problems
 // go to EvalReport::errors.
-[[nodiscard]] absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::string& output_dir,
+[[nodiscard]] absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input,
+                                                       const std::string& output_dir,
                                                        const scene::ModelCatalog* catalog,
                                                        const EvalOptions& options = {});
 

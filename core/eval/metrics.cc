@@ -137,8 +137,9 @@ RoomMetrics EvaluateRoom(const scene::Room& room, const scene::RoomLayout& layou
     const scene::Object& obj = room.objects[i];
     const scene::ObjectLayout& ol = layout.objects[i];
     const scene::Model* model = catalog != nullptr ? catalog->Find(obj.model_id) : nullptr;
-    scene::Tier tier = model != nullptr ? model->tier
-                                        : (ol.transform.y > 0.05 ? scene::Tier::kSurface : scene::Tier::kFloor);
+    scene::Tier tier = model != nullptr
+                           ? model->tier
+                           : (ol.transform.y > 0.05 ? scene::Tier::kSurface : scene::Tier::kFloor);
     if (tier == scene::Tier::kCeiling) continue;
     ++m.furniture;
     if (!ol.placed) continue;
@@ -202,7 +203,8 @@ RoomMetrics EvaluateRoom(const scene::Room& room, const scene::RoomLayout& layou
   for (const auto& d : doors) {
     bool blocked = false;
     for (const Item& it : items) {
-      if (it.tier == scene::Tier::kFloor && geometry::OverlapArea(it.box, d.box) > o.collision_area_m2) {
+      if (it.tier == scene::Tier::kFloor &&
+          geometry::OverlapArea(it.box, d.box) > o.collision_area_m2) {
         blocked = true;
       }
     }
@@ -222,7 +224,8 @@ RoomMetrics EvaluateRoom(const scene::Room& room, const scene::RoomLayout& layou
   m.win_block = static_cast<int>(std::count(blocks_window.begin(), blocks_window.end(), true));
   const Walkability walk = Walk(room, items, doors, o);
   m.walkable = walk.ratio;
-  m.doors_reached = static_cast<int>(std::count(walk.door_reached.begin(), walk.door_reached.end(), true));
+  m.doors_reached =
+      static_cast<int>(std::count(walk.door_reached.begin(), walk.door_reached.end(), true));
   return m;
 }
 

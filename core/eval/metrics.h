@@ -10,14 +10,14 @@
 namespace hl::eval {
 
 struct EvalOptions {
-  double oob_area_m2 = 1e-3;        // area outside the room that counts as out of bounds [m^2]
-  double oob_tolerance_m = 0.02;    // footprints shrink by this before the oob test [m]
-  double collision_area_m2 = 1e-3;  // footprint overlap that counts as a collision [m^2]
+  double oob_area_m2 = 1e-3;         // area outside the room that counts as out of bounds [m^2]
+  double oob_tolerance_m = 0.02;     // footprints shrink by this before the oob test [m]
+  double collision_area_m2 = 1e-3;   // footprint overlap that counts as a collision [m^2]
   double collision_height_m = 0.02;  // vertical overlap needed as well [m]
-  double door_clearance_m = -1;     // <0: as deep as the door is wide [m]
-  double window_reach_m = 0.5;      // tall objects this close to a window block it [m]
-  double raster_m = 0.02;           // walkable-area raster cell [m]
-  double grow_m = 0.15;             // footprints grow by this for the walkable area [m]
+  double door_clearance_m = -1;      // <0: as deep as the door is wide [m]
+  double window_reach_m = 0.5;       // tall objects this close to a window block it [m]
+  double raster_m = 0.02;            // walkable-area raster cell [m]
+  double grow_m = 0.15;              // footprints grow by this for the walkable area [m]
 };
 
 // Metrics of one room. Counts are over the room's furniture (every object except ceiling-tier).
@@ -25,8 +25,8 @@ struct RoomMetrics {
   std::string room_id;
   int furniture = 0;
   int placed = 0;
-  int oob = 0;                // placed objects leaving the room
-  int col_objects = 0;        // placed objects in at least one collision
+  int oob = 0;                 // placed objects leaving the room
+  int col_objects = 0;         // placed objects in at least one collision
   int col_between_groups = 0;  // colliding pairs by kind
   int col_siblings = 0;
   int col_parent_child = 0;

@@ -14,9 +14,9 @@ using geometry::Obb;
 using geometry::Vec2;
 
 struct Wall {
-  Vec2 a;           // start
-  Vec2 d;           // unit direction
-  Vec2 n;           // unit inward normal
+  Vec2 a;  // start
+  Vec2 d;  // unit direction
+  Vec2 n;  // unit inward normal
   double length = 0;
   double facing = 0;  // theta that turns +Z onto n
 };
@@ -55,7 +55,8 @@ Obb ToWorld(const Aabb2& local, const scene::Transform& pose) {
 void Project(const Aabb2& local, double theta, Vec2 axis, double& lo, double& hi) {
   lo = 1e300;
   hi = -1e300;
-  const Vec2 corners[4] = {local.min, {local.max.x, local.min.z}, local.max, {local.min.x, local.max.z}};
+  const Vec2 corners[4] = {
+      local.min, {local.max.x, local.min.z}, local.max, {local.min.x, local.max.z}};
   for (const Vec2& c : corners) {
     const double t = geometry::Dot(geometry::Rotate(c, theta), axis);
     lo = std::min(lo, t);
@@ -93,7 +94,8 @@ class Arranger {
   }
 
   std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, int64_t& tried) {
-    // Heuristic poses: both corners of each wall, then flush beside each placed group along its wall.
+    // Heuristic poses: both corners of each wall, then flush beside each placed group along its
+    // wall.
     candidates_.clear();
     for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
       candidates_.push_back({w, Candidate::kStartFlush, 0.0});
@@ -133,8 +135,8 @@ class Arranger {
         if (walls_[w].length < s.width) continue;
         const int count = std::max(1, static_cast<int>(std::ceil(per_metre * walls_[w].length)));
         for (int k = 0; k < count; ++k) {
-          candidates_.push_back({w, Candidate::kCentre,
-                                 s.width / 2 + rng_.Uniform() * (walls_[w].length - s.width)});
+          candidates_.push_back(
+              {w, Candidate::kCentre, s.width / 2 + rng_.Uniform() * (walls_[w].length - s.width)});
         }
       }
       rng_.Shuffle(candidates_);
@@ -190,11 +192,18 @@ class Arranger {
     Project(g.extent, theta, w.n, lo_n, hi_n);
     double u = 0;  // origin's position along the wall
     switch (c.kind) {
-      case Candidate::kCentre: u = c.along - (lo_d + hi_d) / 2; break;
-      case Candidate::kStartFlush: u = c.along - lo_d + 1e-6; break;
-      case Candidate::kEndFlush: u = c.along - hi_d - 1e-6; break;
+      case Candidate::kCentre:
+        u = c.along - (lo_d + hi_d) / 2;
+        break;
+      case Candidate::kStartFlush:
+        u = c.along - lo_d + 1e-6;
+        break;
+      case Candidate::kEndFlush:
+        u = c.along - hi_d - 1e-6;
+        break;
     }
-    const double v = lifting + options_.wall_gap_m - lo_n + 1e-6;  // origin's distance from the wall
+    const double v =
+        lifting + options_.wall_gap_m - lo_n + 1e-6;  // origin's distance from the wall
     const Vec2 origin = w.a + w.d * u + w.n * v;
     PlacedGroup result;
     result.pose = {origin.x, 0, origin.z, theta};
@@ -266,8 +275,9 @@ class Arranger {
 }  // namespace
 
 ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<GroupShape> groups,
-                            absl::Span<const WallObjectShape> wall_objects, const LayoutOptions& options,
-                            base::Rng& rng, const Resampler& resample) {
+                            absl::Span<const WallObjectShape> wall_objects,
+                            const LayoutOptions& options, base::Rng& rng,
+                            const Resampler& resample) {
   ArrangeResult result;
   result.groups.resize(groups.size());
   result.wall_objects.resize(wall_objects.size());

@@ -20,12 +20,13 @@ namespace hl::layout {
 // group's back towards -Z).
 struct GroupShape {
   geometry::Aabb2 footprint;  // AABB of the floor members' footprints: what must not overlap
-  geometry::Aabb2 extent;     // AABB of every member on the floor (rugs included): stays in the room
-  double height = 0;          // top of the tallest member [m]
-  bool floor_layer = true;    // false for a rug-only group: it only avoids other rugs
-  bool has_rug = false;       // rug members: their AABB must not overlap other groups' rugs
+  geometry::Aabb2 extent;   // AABB of every member on the floor (rugs included): stays in the room
+  double height = 0;        // top of the tallest member [m]
+  bool floor_layer = true;  // false for a rug-only group: it only avoids other rugs
+  bool has_rug = false;     // rug members: their AABB must not overlap other groups' rugs
   geometry::Aabb2 rug;
-  const priors::WallPriors* wall = nullptr;  // lifting/orientation samples; nullptr: flush, facing in
+  const priors::WallPriors* wall =
+      nullptr;  // lifting/orientation samples; nullptr: flush, facing in
 };
 
 // A wall-tier object: hung with its back on a wall at height `bottom`.
@@ -44,21 +45,22 @@ struct PlacedGroup {
 };
 
 struct ArrangeResult {
-  std::vector<std::optional<PlacedGroup>> groups;             // same order as the input groups
+  std::vector<std::optional<PlacedGroup>> groups;  // same order as the input groups
   // Per wall object: its footprint centre (x, z), its bottom (y) and its facing (theta).
   std::vector<std::optional<scene::Transform>> wall_objects;
   int64_t poses_tried = 0;
 };
 
-// Called when group `group` found no pose: may replace `shape` by another in-group sample and return
-// true to have it tried again (at most LayoutOptions::max_resamples times per group).
+// Called when group `group` found no pose: may replace `shape` by another in-group sample and
+// return true to have it tried again (at most LayoutOptions::max_resamples times per group).
 using Resampler = std::function<bool(int group, GroupShape& shape)>;
 
 // Places `groups` (largest footprint first) and then `wall_objects` in `room`. Never fails: a group
 // or wall object with no accepted pose is nullopt. Deterministic for a given rng state (and a
 // deterministic `resample`). `groups` may be changed by `resample`.
 ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<GroupShape> groups,
-                            absl::Span<const WallObjectShape> wall_objects, const LayoutOptions& options,
-                            base::Rng& rng, const Resampler& resample = nullptr);
+                            absl::Span<const WallObjectShape> wall_objects,
+                            const LayoutOptions& options, base::Rng& rng,
+                            const Resampler& resample = nullptr);
 
 }  // namespace hl::layout

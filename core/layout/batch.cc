@@ -1,10 +1,10 @@
 #include "core/layout/batch.h"
 
-#include <filesystem>
-#include <fstream>
-
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -30,8 +30,8 @@ absl::Status WriteText(const fs::path& path, absl::string_view text) {
 std::string Sanitize(absl::string_view s) {
   std::string out(s);
   for (char& c : out) {
-    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-                      c == '_' || c == '-';
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '.' || c == '_' || c == '-';
     if (!keep) c = '_';
   }
   return out;
@@ -49,9 +49,9 @@ uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version) {
   return base::HashCombine(base::HashString(key.Encode()), prior_version);
 }
 
-absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(const scene::Room& room, const priors::PriorSource& source,
-                                                      priors::PriorSink* sink, const LayoutOptions& options,
-                                                      const priors::HyperOptions& hyper_options, uint64_t seed) {
+absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(
+    const scene::Room& room, const priors::PriorSource& source, priors::PriorSink* sink,
+    const LayoutOptions& options, const priors::HyperOptions& hyper_options, uint64_t seed) {
   HL_ASSIGN_OR_RETURN(LayoutOutcome outcome, LayoutRoom(room, source, options, seed));
   if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
   if (sink != nullptr) {
@@ -67,17 +67,19 @@ absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(const scene::Room& room, c
   }
   std::vector<std::string> keys;
   for (const auto& k : outcome.missing_hyper) keys.push_back(k.Encode());
-  return absl::FailedPreconditionError(absl::StrFormat("room '%s': hyper-relations missing: %s", room.id,
-                                                       absl::StrJoin(keys, " ")));
+  return absl::FailedPreconditionError(
+      absl::StrFormat("room '%s': hyper-relations missing: %s", room.id, absl::StrJoin(keys, " ")));
 }
 
 absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) return absl::NotFoundError(absl::StrCat("input '", path, "' does not exist"));
+  if (!fs::exists(path, ec))
+    return absl::NotFoundError(absl::StrCat("input '", path, "' does not exist"));
   std::vector<std::string> files;
   if (fs::is_directory(path, ec)) {
     for (const auto& e : fs::directory_iterator(path, ec)) {
-      if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path().string());
+      if (e.is_regular_file() && e.path().extension() == ".json")
+        files.push_back(e.path().string());
     }
     std::sort(files.begin(), files.end());
   } else {
@@ -91,8 +93,8 @@ std::string LayoutFileName(absl::string_view file_name, int layout_index, int la
   return absl::StrCat(Stem(file_name), "_", layout_index, ".json");
 }
 
-std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id, int layout_index,
-                            int layouts_per_room) {
+std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id,
+                            int layout_index, int layouts_per_room) {
   std::string stem = Stem(file_name);
   if (layouts_per_room > 1) absl::StrAppend(&stem, "_", layout_index);
   return Sanitize(absl::StrCat(stem, "_", room_id)) + ".svg";
@@ -101,7 +103,8 @@ std::string PreviewFileName(absl::string_view file_name, absl::string_view room_
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
                           const priors::PriorSource& source, const LayoutOptions& options) {
   std::vector<render::Clearance> clearances;
-  for (const OpeningBlock& b : MakeOpeningBlocks(room, options.door_clearance_m, options.window_clearance_m)) {
+  for (const OpeningBlock& b :
+       MakeOpeningBlocks(room, options.door_clearance_m, options.window_clearance_m)) {
     clearances.push_back({b.box, b.kind == scene::OpeningKind::kDoor});
   }
   std::vector<std::string> labels;
@@ -113,38 +116,43 @@ std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layo
   return render::RenderSvg(room, layout, clearances, labels);
 }
 
-absl::Status WriteFileOutputs(const formats::SkScene& scene, absl::Span<const scene::RoomLayout> layouts,
-                              int layout_index, int layouts_per_room, const priors::PriorSource& source,
-                              const LayoutOptions& options, const std::string& out_dir, bool previews) {
+absl::Status WriteFileOutputs(const formats::SkScene& scene,
+                              absl::Span<const scene::RoomLayout> layouts, int layout_index,
+                              int layouts_per_room, const priors::PriorSource& source,
+                              const LayoutOptions& options, const std::string& out_dir,
+                              bool previews) {
   const fs::path layouts_dir = fs::path(out_dir) / "layouts";
   const fs::path previews_dir = fs::path(out_dir) / "previews";
   std::error_code ec;
   fs::create_directories(layouts_dir, ec);
   if (previews) fs::create_directories(previews_dir, ec);
   HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
-  HL_RETURN_IF_ERROR(WriteText(layouts_dir / LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
+  HL_RETURN_IF_ERROR(WriteText(
+      layouts_dir / LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
   if (!previews) return absl::OkStatus();
   for (const scene::RoomLayout& layout : layouts) {
     for (const auto& room : scene.rooms) {
       if (!room.ok() || room->room.id != layout.room_id) continue;
-      HL_RETURN_IF_ERROR(WriteText(
-          previews_dir / PreviewFileName(scene.file_name, layout.room_id, layout_index, layouts_per_room),
-          RenderPreview(room->room, layout, source, options)));
+      HL_RETURN_IF_ERROR(WriteText(previews_dir / PreviewFileName(scene.file_name, layout.room_id,
+                                                                  layout_index, layouts_per_room),
+                                   RenderPreview(room->room, layout, source, options)));
     }
   }
   return absl::OkStatus();
 }
 
-absl::StatusOr<BatchReport> LayoutInputs(const std::string& input, const priors::PriorSource& source,
-                                         priors::PriorSink* sink, const BatchOptions& options,
-                                         const std::string& out_dir) {
+absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
+                                         const priors::PriorSource& source, priors::PriorSink* sink,
+                                         const BatchOptions& options, const std::string& out_dir) {
   HL_ASSIGN_OR_RETURN(std::vector<std::string> paths, ListSkInputs(input));
   const int per_room = std::max(1, options.layouts_per_room);
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
 
-  std::vector<absl::StatusOr<formats::SkScene>> scenes(paths.size(), absl::UnknownError("not read"));
+  std::vector<absl::StatusOr<formats::SkScene>> scenes(paths.size(),
+                                                       absl::UnknownError("not read"));
   arena.execute([&] {
-    tbb::parallel_for(size_t{0}, paths.size(), [&](size_t i) { scenes[i] = formats::ReadSkFile(paths[i]); });
+    tbb::parallel_for(size_t{0}, paths.size(),
+                      [&](size_t i) { scenes[i] = formats::ReadSkFile(paths[i]); });
   });
 
   // One task per (file, room, layout index); results land in their own slot.
@@ -160,7 +168,8 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input, const priors:
       for (int k = 0; k < per_room; ++k) tasks.push_back({f, r, k});
     }
   }
-  std::vector<absl::StatusOr<scene::RoomLayout>> results(tasks.size(), absl::UnknownError("not run"));
+  std::vector<absl::StatusOr<scene::RoomLayout>> results(tasks.size(),
+                                                         absl::UnknownError("not run"));
   arena.execute([&] {
     tbb::parallel_for(size_t{0}, tasks.size(), [&](size_t t) {
       const Task& task = tasks[t];
@@ -183,7 +192,8 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input, const priors:
   for (size_t f = 0; f < scenes.size(); ++f) {
     const std::string file = fs::path(paths[f]).filename().string();
     if (!scenes[f].ok()) {
-      report.records.push_back({file, "", 0, false, std::string(scenes[f].status().message()), 0, {}});
+      report.records.push_back(
+          {file, "", 0, false, std::string(scenes[f].status().message()), 0, {}});
       continue;
     }
     const formats::SkScene& scene = *scenes[f];
@@ -212,8 +222,8 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input, const priors:
       report.records.push_back(std::move(record));
     }
     for (int k = 0; k < per_room; ++k) {
-      const absl::Status written =
-          WriteFileOutputs(scene, by_index[k], k, per_room, source, options.layout, out_dir, options.previews);
+      const absl::Status written = WriteFileOutputs(scene, by_index[k], k, per_room, source,
+                                                    options.layout, out_dir, options.previews);
       if (written.code() == absl::StatusCode::kInvalidArgument) {
         // The document cannot be written back (e.g. a NaN it was read with): a per-file result.
         report.records.push_back({file, "", k, false, std::string(written.message()), 0, {}});

@@ -19,10 +19,10 @@ namespace hl::layout {
 
 struct BatchOptions {
   LayoutOptions layout;
-  uint64_t seed = 1;          // job seed; room seed = base::SeedFor(seed, room id, layout index)
-  int layouts_per_room = 1;   // N >= 1 layouts per room
-  int threads = 0;            // TBB threads; 0: all cores
-  bool previews = true;       // write previews/*.svg
+  uint64_t seed = 1;           // job seed; room seed = base::SeedFor(seed, room id, layout index)
+  int layouts_per_room = 1;    // N >= 1 layouts per room
+  int threads = 0;             // TBB threads; 0: all cores
+  bool previews = true;        // write previews/*.svg
   priors::HyperOptions hyper;  // generation of missing hyper-relations (HyperMode::kWait)
 };
 
@@ -42,11 +42,11 @@ uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version);
 // NotFound when `path` does not exist.
 [[nodiscard]] absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path);
 
-// Output names: layouts/<file name> for one layout per room, else layouts/<stem>_<k>.json; previews/
-// <stem>[_<k>]_<room id>.svg (characters outside [A-Za-z0-9._-] become '_').
+// Output names: layouts/<file name> for one layout per room, else layouts/<stem>_<k>.json;
+// previews/ <stem>[_<k>]_<room id>.svg (characters outside [A-Za-z0-9._-] become '_').
 std::string LayoutFileName(absl::string_view file_name, int layout_index, int layouts_per_room);
-std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id, int layout_index,
-                            int layouts_per_room);
+std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id,
+                            int layout_index, int layouts_per_room);
 
 // The preview of one laid-out room: clearances from `options`, labels from the catalog categories.
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
@@ -55,10 +55,11 @@ std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layo
 // Writes `out_dir`/layouts/<LayoutFileName> (formats::WriteSkScene with `layouts`, rooms without a
 // layout unchanged) and, when `previews`, one SVG per layout. Creates the folders.
 [[nodiscard]] absl::Status WriteFileOutputs(const formats::SkScene& scene,
-                                            absl::Span<const scene::RoomLayout> layouts, int layout_index,
-                                            int layouts_per_room, const priors::PriorSource& source,
-                                            const LayoutOptions& options, const std::string& out_dir,
-                                            bool previews);
+                                            absl::Span<const scene::RoomLayout> layouts,
+                                            int layout_index, int layouts_per_room,
+                                            const priors::PriorSource& source,
+                                            const LayoutOptions& options,
+                                            const std::string& out_dir, bool previews);
 
 struct BatchReport {
   std::vector<RoomRecord> records;  // file order, room order, layout index; unreadable files too
@@ -70,7 +71,8 @@ struct BatchReport {
 // outputs; bad files and rooms are records with ok = false, the others go on.
 [[nodiscard]] absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                                        const priors::PriorSource& source,
-                                                       priors::PriorSink* sink, const BatchOptions& options,
+                                                       priors::PriorSink* sink,
+                                                       const BatchOptions& options,
                                                        const std::string& out_dir);
 
 }  // namespace hl::layout

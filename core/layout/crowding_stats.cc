@@ -14,10 +14,18 @@ std::string Quote(absl::string_view s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           absl::StrAppendFormat(&out, "\\u%04x", static_cast<int>(c));
@@ -37,7 +45,8 @@ double Percentile(std::vector<double> values, double q) {
   if (values.empty()) return 0;
   std::sort(values.begin(), values.end());
   const double rank = std::ceil(q * static_cast<double>(values.size()));
-  const size_t index = static_cast<size_t>(std::clamp(rank, 1.0, static_cast<double>(values.size()))) - 1;
+  const size_t index =
+      static_cast<size_t>(std::clamp(rank, 1.0, static_cast<double>(values.size()))) - 1;
   return values[index];
 }
 
@@ -81,35 +90,40 @@ std::string StatsJson(absl::Span<const RoomRecord> records, bool with_timing) {
     ms.push_back(static_cast<double>(r.stats.total_us) / 1000.0);
   }
   std::string s = "{";
-  absl::StrAppend(&s, "\"rooms\":", records.size(), ",\"rooms_laid_out\":", ok, ",\"rooms_ok\":", complete,
-                  ",\"rooms_failed\":", static_cast<int>(records.size()) - ok, ",\"objects\":", objects,
-                  ",\"objects_discarded\":", discarded, ",\"p50_ms\":", Num(t(Percentile(ms, 0.5))),
-                  ",\"p90_ms\":", Num(t(Percentile(ms, 0.9))), ",\"p99_ms\":", Num(t(Percentile(ms, 0.99))),
-                  ",\"max_ms\":", Num(t(Percentile(ms, 1.0))), ",\"buckets\":[");
+  absl::StrAppend(
+      &s, "\"rooms\":", records.size(), ",\"rooms_laid_out\":", ok, ",\"rooms_ok\":", complete,
+      ",\"rooms_failed\":", static_cast<int>(records.size()) - ok, ",\"objects\":", objects,
+      ",\"objects_discarded\":", discarded, ",\"p50_ms\":", Num(t(Percentile(ms, 0.5))),
+      ",\"p90_ms\":", Num(t(Percentile(ms, 0.9))), ",\"p99_ms\":", Num(t(Percentile(ms, 0.99))),
+      ",\"max_ms\":", Num(t(Percentile(ms, 1.0))), ",\"buckets\":[");
   bool first = true;
   for (const CrowdingBucket& b : BucketByCrowding(records)) {
-    absl::StrAppend(&s, first ? "" : ",", "{\"crowding_lo\":", Num(b.crowding_lo), ",\"crowding_hi\":",
-                    Num(b.crowding_hi), ",\"rooms\":", b.rooms, ",\"rooms_ok\":", b.rooms_ok,
-                    ",\"objects_discarded\":", b.objects_discarded, ",\"p50_ms\":", Num(t(b.p50_ms)),
-                    ",\"p90_ms\":", Num(t(b.p90_ms)), ",\"p99_ms\":", Num(t(b.p99_ms)), ",\"max_ms\":",
-                    Num(t(b.max_ms)), "}");
+    absl::StrAppend(&s, first ? "" : ",", "{\"crowding_lo\":", Num(b.crowding_lo),
+                    ",\"crowding_hi\":", Num(b.crowding_hi), ",\"rooms\":", b.rooms,
+                    ",\"rooms_ok\":", b.rooms_ok, ",\"objects_discarded\":", b.objects_discarded,
+                    ",\"p50_ms\":", Num(t(b.p50_ms)), ",\"p90_ms\":", Num(t(b.p90_ms)),
+                    ",\"p99_ms\":", Num(t(b.p99_ms)), ",\"max_ms\":", Num(t(b.max_ms)), "}");
     first = false;
   }
   absl::StrAppend(&s, "],\"per_room\":[");
   first = true;
   for (const RoomRecord& r : records) {
     const scene::LayoutStats& st = r.stats;
-    absl::StrAppend(&s, first ? "" : ",", "{\"file\":", Quote(r.file), ",\"room\":", Quote(r.room_id),
-                    ",\"layout_index\":", r.layout_index, ",\"ok\":", r.ok ? "true" : "false");
+    absl::StrAppend(&s, first ? "" : ",", "{\"file\":", Quote(r.file),
+                    ",\"room\":", Quote(r.room_id), ",\"layout_index\":", r.layout_index,
+                    ",\"ok\":", r.ok ? "true" : "false");
     if (!r.ok) absl::StrAppend(&s, ",\"error\":", Quote(r.error));
-    absl::StrAppend(&s, ",\"objects\":", r.objects, ",\"crowding\":", Num(st.crowding), ",\"groups\":", st.groups,
-                    ",\"groups_discarded\":", st.groups_discarded, ",\"objects_discarded\":",
-                    st.objects_discarded, ",\"poses_tried\":", st.poses_tried, ",\"hyper_used\":", st.hyper_used,
-                    ",\"hyper_missing\":", st.hyper_missing, ",\"hyper_fallback\":", st.hyper_fallback,
-                    ",\"grouping_us\":", with_timing ? st.grouping_us : 0, ",\"prior_fetch_us\":",
-                    with_timing ? st.prior_fetch_us : 0, ",\"sampling_us\":", with_timing ? st.sampling_us : 0,
-                    ",\"arranging_us\":", with_timing ? st.arranging_us : 0, ",\"total_us\":",
-                    with_timing ? st.total_us : 0, "}");
+    absl::StrAppend(&s, ",\"objects\":", r.objects, ",\"crowding\":", Num(st.crowding),
+                    ",\"groups\":", st.groups, ",\"groups_discarded\":", st.groups_discarded,
+                    ",\"objects_discarded\":", st.objects_discarded,
+                    ",\"poses_tried\":", st.poses_tried, ",\"hyper_used\":", st.hyper_used,
+                    ",\"hyper_missing\":", st.hyper_missing,
+                    ",\"hyper_fallback\":", st.hyper_fallback,
+                    ",\"grouping_us\":", with_timing ? st.grouping_us : 0,
+                    ",\"prior_fetch_us\":", with_timing ? st.prior_fetch_us : 0,
+                    ",\"sampling_us\":", with_timing ? st.sampling_us : 0,
+                    ",\"arranging_us\":", with_timing ? st.arranging_us : 0,
+                    ",\"total_us\":", with_timing ? st.total_us : 0, "}");
     first = false;
   }
   absl::StrAppend(&s, "]}\n");

@@ -13,12 +13,12 @@ namespace hl::layout {
 
 // One laid-out (or failed) room, as the stats see it.
 struct RoomRecord {
-  std::string file;     // input file name ("" for rooms that came without one)
+  std::string file;  // input file name ("" for rooms that came without one)
   std::string room_id;
   int layout_index = 0;
-  bool ok = false;      // a layout was produced (objects may still be discarded)
-  std::string error;    // why not, when !ok
-  int objects = 0;      // objects in the room
+  bool ok = false;    // a layout was produced (objects may still be discarded)
+  std::string error;  // why not, when !ok
+  int objects = 0;    // objects in the room
   scene::LayoutStats stats;
 };
 
@@ -33,7 +33,8 @@ struct CrowdingBucket {
 
 // Buckets of `width` over the rooms that produced a layout (failed rooms have no crowding degree),
 // ascending, empty buckets left out. Percentiles are nearest-rank.
-std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> records, double width = 0.1);
+std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> records,
+                                             double width = 0.1);
 
 // Nearest-rank percentile (q in [0, 1]) of `values` (copied and sorted). 0 for none.
 double Percentile(std::vector<double> values, double q);

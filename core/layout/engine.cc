@@ -50,23 +50,27 @@ absl::StatusOr<std::vector<ResolvedObject>> ResolveObjects(const scene::Room& ro
     } else if (o.local_bbox) {
       r.bbox = *o.local_bbox;
     } else {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "room '%s': objects[%d] ('%s').modelId: model '%s' is not in the catalog and the object has "
-          "no bbox",
-          room.id, i, o.id, o.model_id));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("room '%s': objects[%d] ('%s').modelId: model '%s' is not in the catalog "
+                          "and the object has "
+                          "no bbox",
+                          room.id, i, o.id, o.model_id));
     }
     const scene::Vec3 size = r.bbox.Size();
     const double area = size.x * o.scale.x * size.z * o.scale.z;
     if (r.tier != scene::Tier::kCeiling && r.tier != scene::Tier::kWall && area > floor_area) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "room '%s': objects[%d] ('%s').bbox: footprint %.2f m^2 is larger than the room (%.2f m^2)",
-          room.id, i, o.id, area, floor_area));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("room '%s': objects[%d] ('%s').bbox: footprint %.2f m^2 is larger than "
+                          "the room (%.2f m^2)",
+                          room.id, i, o.id, area, floor_area));
     }
   }
   return out;
 }
 
-bool Groupable(scene::Tier tier) { return tier != scene::Tier::kWall && tier != scene::Tier::kCeiling; }
+bool Groupable(scene::Tier tier) {
+  return tier != scene::Tier::kWall && tier != scene::Tier::kCeiling;
+}
 
 }  // namespace
 
@@ -108,7 +112,8 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
         HL_ASSIGN_OR_RETURN(std::shared_ptr<const priors::PairwisePriors> pairwise,
                             priors.GetPairwise(am, bm));
         if (pairwise == nullptr || pairwise->poses.empty()) continue;
-        HL_ASSIGN_OR_RETURN(std::shared_ptr<const priors::PatternChains> chains, priors.GetChains(am, bm));
+        HL_ASSIGN_OR_RETURN(std::shared_ptr<const priors::PatternChains> chains,
+                            priors.GetChains(am, bm));
         const bool coherent = PriorCoherence(*pairwise) >= options.min_coherence;
         edge_priors.push_back({am, bm, std::move(pairwise), std::move(chains), coherent});
         e = static_cast<int>(edge_priors.size()) - 1;
@@ -133,7 +138,8 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   // In-group sampling.
   phase = Clock::now();
   std::vector<SampleNode> sample_nodes(n);
-  for (size_t i = 0; i < n; ++i) sample_nodes[i] = {&room.objects[i].model_id, room.objects[i].scale};
+  for (size_t i = 0; i < n; ++i)
+    sample_nodes[i] = {&room.objects[i].model_id, room.objects[i].scale};
   std::vector<scene::Transform> local(n);
   SampleCounters counters;
   std::vector<int> floor_groups;  // indices into grouping.groups, arranged as rectangles
@@ -146,8 +152,9 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       wall_objects.push_back(group.root);
       continue;
     }
-    HL_RETURN_IF_ERROR(SampleGroup(group, grouping, sample_nodes, edge_priors, priors, options.hyper,
-                                   sample_rng, local, outcome.missing_hyper, counters));
+    HL_RETURN_IF_ERROR(SampleGroup(group, grouping, sample_nodes, edge_priors, priors,
+                                   options.hyper, sample_rng, local, outcome.missing_hyper,
+                                   counters));
     floor_groups.push_back(static_cast<int>(g));
   }
   stats.hyper_used = counters.hyper_used;
@@ -156,8 +163,9 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   stats.prior_fetch_us += counters.fetch_us;
   stats.sampling_us = MicrosSince(phase) - counters.fetch_us;
   stats.groups = static_cast<int>(grouping.groups.size());
-  std::sort(outcome.missing_hyper.begin(), outcome.missing_hyper.end(),
-            [](const priors::HyperKey& a, const priors::HyperKey& b) { return a.Encode() < b.Encode(); });
+  std::sort(
+      outcome.missing_hyper.begin(), outcome.missing_hyper.end(),
+      [](const priors::HyperKey& a, const priors::HyperKey& b) { return a.Encode() < b.Encode(); });
 
   // Group shapes and the crowding degree.
   auto shape_of = [&](const CoherentGroup& group, GroupShape& s) {
@@ -218,7 +226,8 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     // The height it was hung at; an input at floor level gets its centre at 1.5 m.
     const double bottom_offset = resolved[wall_objects[k]].bbox.min.y * o.scale.y;
     const double height = size.y * o.scale.y;
-    const double y = o.transform.y > 1e-6 ? o.transform.y : std::max(0.0, 1.5 - height / 2 - bottom_offset);
+    const double y =
+        o.transform.y > 1e-6 ? o.transform.y : std::max(0.0, 1.5 - height / 2 - bottom_offset);
     s.bottom = y + bottom_offset;
     s.top = s.bottom + height;
   }
@@ -237,7 +246,8 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     shape_of(group, shape);
     return true;
   };
-  const ArrangeResult arranged = ArrangeGroups(room, absl::MakeSpan(shapes), hung, options, arrange_rng, resample);
+  const ArrangeResult arranged =
+      ArrangeGroups(room, absl::MakeSpan(shapes), hung, options, arrange_rng, resample);
   HL_RETURN_IF_ERROR(resample_status);
   stats.arranging_us = MicrosSince(phase);
   stats.poses_tried = arranged.poses_tried;

@@ -9,8 +9,10 @@
 namespace hl::layout {
 namespace {
 
-// Strict total order among dominant-capable objects: an edge between two of them must point down it.
-bool RanksAbove(absl::Span<const GroupingNode> nodes, const std::vector<int>& degree, int a, int b) {
+// Strict total order among dominant-capable objects: an edge between two of them must point down
+// it.
+bool RanksAbove(absl::Span<const GroupingNode> nodes, const std::vector<int>& degree, int a,
+                int b) {
   const auto key = [&](int i) {
     return std::make_tuple(degree[i], nodes[i].area, nodes[i].model_id, -i);
   };
@@ -27,8 +29,8 @@ double PriorCoherence(const priors::PairwisePriors& priors) {
   for (size_t i = 0; i < k; ++i) {
     const priors::RelativePose& p = priors.poses[i];
     const int64_t turn = std::lround(p.theta / (geometry::kPi / 4));
-    cells[i] = {static_cast<int64_t>(std::floor(p.x / 0.25)), static_cast<int64_t>(std::floor(p.z / 0.25)),
-                ((turn % 8) + 8) % 8};
+    cells[i] = {static_cast<int64_t>(std::floor(p.x / 0.25)),
+                static_cast<int64_t>(std::floor(p.z / 0.25)), ((turn % 8) + 8) % 8};
   }
   std::vector<Cell> sorted = cells;
   std::sort(sorted.begin(), sorted.end());
@@ -48,8 +50,8 @@ double PriorCoherence(const priors::PairwisePriors& priors) {
   return static_cast<double>(dense) / static_cast<double>(k);
 }
 
-Grouping BuildCoherentGroups(absl::Span<const GroupingNode> nodes, absl::Span<const GroupingEdge> edges,
-                             base::Rng& rng) {
+Grouping BuildCoherentGroups(absl::Span<const GroupingNode> nodes,
+                             absl::Span<const GroupingEdge> edges, base::Rng& rng) {
   const int n = static_cast<int>(nodes.size());
   Grouping g;
   g.parent.assign(n, -1);
@@ -69,21 +71,22 @@ Grouping BuildCoherentGroups(absl::Span<const GroupingNode> nodes, absl::Span<co
   // Usable edges grouped by child, in input order.
   std::vector<std::vector<const GroupingEdge*>> by_child(n);
   for (const GroupingEdge& e : edges) {
-    if (e.parent < 0 || e.parent >= n || e.child < 0 || e.child >= n || e.parent == e.child) continue;
+    if (e.parent < 0 || e.parent >= n || e.child < 0 || e.child >= n || e.parent == e.child)
+      continue;
     const GroupingNode& p = nodes[e.parent];
     const GroupingNode& c = nodes[e.child];
     if (!p.dominant || !p.groupable || !c.groupable || e.capacity == 0) continue;
     if (c.dominant) {
       if (p.model_id == c.model_id) continue;
-      if (!lower_category[e.parent].empty() && lower_category[e.parent] == lower_category[e.child]) continue;
+      if (!lower_category[e.parent].empty() && lower_category[e.parent] == lower_category[e.child])
+        continue;
       if (!RanksAbove(nodes, degree, e.parent, e.child)) continue;
     }
     by_child[e.child].push_back(&e);
   }
   for (auto& list : by_child) {
-    std::sort(list.begin(), list.end(), [](const GroupingEdge* a, const GroupingEdge* b) {
-      return a->parent < b->parent;
-    });
+    std::sort(list.begin(), list.end(),
+              [](const GroupingEdge* a, const GroupingEdge* b) { return a->parent < b->parent; });
   }
 
   // Objects taken by each (parent, child model): capacity bookkeeping.

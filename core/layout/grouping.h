@@ -15,9 +15,9 @@ namespace hl::layout {
 struct GroupingNode {
   std::string model_id;
   std::string category;
-  bool dominant = false;   // may lead a group (catalog flag)
-  bool groupable = true;   // false for wall- and ceiling-tier objects: never grouped
-  double area = 0;         // footprint area [m^2]: breaks ties between dominants
+  bool dominant = false;  // may lead a group (catalog flag)
+  bool groupable = true;  // false for wall- and ceiling-tier objects: never grouped
+  double area = 0;        // footprint area [m^2]: breaks ties between dominants
 };
 
 // A candidate edge parent -> child: the parent is dominant-capable and P(parent model, child model)
@@ -44,17 +44,18 @@ struct Grouping {
 };
 
 // How consistently P_ab places b: the share of its poses with at least 3 poses (itself included)
-// in its 0.25 m cell and the 8 around it, with the same heading to pi/4. Relations a designer repeats (nightstands by the bed, chairs at
-// the table, a TV stand across the coffee table) are near 1; two objects that merely share rooms
-// (a wardrobe and a bed) are near 0. At most the first 256 poses are used. O(K log K).
+// in its 0.25 m cell and the 8 around it, with the same heading to pi/4. Relations a designer
+// repeats (nightstands by the bed, chairs at the table, a TV stand across the coffee table) are
+// near 1; two objects that merely share rooms (a wardrobe and a bed) are near 0. At most the first
+// 256 poses are used. O(K log K).
 double PriorCoherence(const priors::PairwisePriors& priors);
 
 // Assigns each secondary exactly one dominant, chosen with `rng` among the candidates with spare
-// capacity, so that the result is a forest. Between two dominant-capable objects an edge is used only
-// when their categories differ and the parent ranks higher (more candidate children, then larger
-// footprint, then model id, then index), so two beds with priors for each other stay two groups while
-// coffee table -> TV stand -> TV nests. Deterministic for a given rng state.
-Grouping BuildCoherentGroups(absl::Span<const GroupingNode> nodes, absl::Span<const GroupingEdge> edges,
-                             base::Rng& rng);
+// capacity, so that the result is a forest. Between two dominant-capable objects an edge is used
+// only when their categories differ and the parent ranks higher (more candidate children, then
+// larger footprint, then model id, then index), so two beds with priors for each other stay two
+// groups while coffee table -> TV stand -> TV nests. Deterministic for a given rng state.
+Grouping BuildCoherentGroups(absl::Span<const GroupingNode> nodes,
+                             absl::Span<const GroupingEdge> edges, base::Rng& rng);
 
 }  // namespace hl::layout

@@ -62,7 +62,8 @@ std::vector<OpeningBlock> MakeOpeningBlocks(const scene::Room& room, double door
   blocks.reserve(room.openings.size());
   for (size_t i = 0; i < room.openings.size(); ++i) {
     const bool door = room.openings[i].kind == scene::OpeningKind::kDoor;
-    blocks.push_back(MakeOpeningBlock(room, static_cast<int>(i), door ? door_clearance : window_clearance));
+    blocks.push_back(
+        MakeOpeningBlock(room, static_cast<int>(i), door ? door_clearance : window_clearance));
   }
   return blocks;
 }

@@ -1,5 +1,6 @@
 // Doors and windows as blocks on the floor plane (design 3.8): the opening's extent along its wall,
-// pushed into the room by a clearance. Shared by the arranger, the metrics (core/eval) and previews.
+// pushed into the room by a clearance. Shared by the arranger, the metrics (core/eval) and
+// previews.
 #pragma once
 
 #include <vector>

@@ -36,8 +36,8 @@ int FindEdge(const std::vector<EdgePriors>& edges, absl::string_view parent_mode
 absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
                          absl::Span<const SampleNode> nodes, const std::vector<EdgePriors>& edges,
                          const priors::PriorSource& priors, HyperMode mode, base::Rng& rng,
-                         std::vector<scene::Transform>& local, std::vector<priors::HyperKey>& missing,
-                         SampleCounters& counters) {
+                         std::vector<scene::Transform>& local,
+                         std::vector<priors::HyperKey>& missing, SampleCounters& counters) {
   local[group.root] = scene::Transform{};
   std::vector<int> kids;
   for (int m : group.members) {  // breadth first: a parent is placed before its children
@@ -87,8 +87,9 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
         const auto& relation = **hyper;
         const auto& choice = relation.priors[rng.Below(relation.priors.size())];
         if (choice.size() != key.secondaries.size()) {
-          return absl::DataLossError(absl::StrFormat("hyper-relation '%s': a hyper-prior has %d of %d entries",
-                                                     key.Encode(), choice.size(), key.secondaries.size()));
+          return absl::DataLossError(
+              absl::StrFormat("hyper-relation '%s': a hyper-prior has %d of %d entries",
+                              key.Encode(), choice.size(), key.secondaries.size()));
         }
         // Children sorted by model id (stable) line up with the key's sorted secondaries.
         kids.assign(children.begin(), children.end());
@@ -98,8 +99,8 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
           const auto& poses = edge(kids[j]).pairwise->poses;
           if (choice[j] >= poses.size()) {
             return absl::DataLossError(absl::StrFormat(
-                "hyper-relation '%s': prior index %d out of range for '%s' (%d priors)", key.Encode(),
-                choice[j], key.secondaries[j], poses.size()));
+                "hyper-relation '%s': prior index %d out of range for '%s' (%d priors)",
+                key.Encode(), choice[j], key.secondaries[j], poses.size()));
           }
           local[kids[j]] = Place(local[m], nodes[m].scale, poses[choice[j]]);
         }
@@ -110,13 +111,15 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
         ++counters.hyper_fallback;
       } else if (mode == HyperMode::kWait) {
         ++counters.hyper_missing;
-        if (std::find(missing.begin(), missing.end(), key) == missing.end()) missing.push_back(std::move(key));
+        if (std::find(missing.begin(), missing.end(), key) == missing.end())
+          missing.push_back(std::move(key));
       } else {
         ++counters.hyper_fallback;
       }
     }
     if (!sampled) {
-      for (int c : children) local[c] = Place(local[m], nodes[m].scale, RandomPose(*edge(c).pairwise, rng));
+      for (int c : children)
+        local[c] = Place(local[m], nodes[m].scale, RandomPose(*edge(c).pairwise, rng));
     }
   }
   return absl::OkStatus();

@@ -39,13 +39,15 @@ struct SampleCounters {
 
 // Fills `local[m]` for every member of `group` (root at the origin facing +Z): pattern chains for
 // copies of one model, a hyper-relation for two or more distinct children, a pairwise prior for one
-// child. `edge_of(parent, child model)` returns the fetched edge priors. Keys a kWait room waits for
-// are appended to `missing`. Store errors pass through.
-[[nodiscard]] absl::Status SampleGroup(
-    const CoherentGroup& group, const Grouping& grouping, absl::Span<const SampleNode> nodes,
-    const std::vector<EdgePriors>& edges, const priors::PriorSource& priors, HyperMode mode,
-    base::Rng& rng, std::vector<scene::Transform>& local, std::vector<priors::HyperKey>& missing,
-    SampleCounters& counters);
+// child. `edge_of(parent, child model)` returns the fetched edge priors. Keys a kWait room waits
+// for are appended to `missing`. Store errors pass through.
+[[nodiscard]] absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
+                                       absl::Span<const SampleNode> nodes,
+                                       const std::vector<EdgePriors>& edges,
+                                       const priors::PriorSource& priors, HyperMode mode,
+                                       base::Rng& rng, std::vector<scene::Transform>& local,
+                                       std::vector<priors::HyperKey>& missing,
+                                       SampleCounters& counters);
 
 // Index into `edges` of (parent model, child model), -1 when absent.
 int FindEdge(const std::vector<EdgePriors>& edges, absl::string_view parent_model,

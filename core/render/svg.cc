@@ -13,11 +13,20 @@ std::string Escape(absl::string_view s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -29,12 +38,25 @@ std::string Hsv(double h, double s, double v) {
   const double hp = std::fmod(h, 360.0) / 60.0;
   const double x = c * (1 - std::abs(std::fmod(hp, 2.0) - 1));
   double r = 0, g = 0, b = 0;
-  if (hp < 1) { r = c; g = x; }
-  else if (hp < 2) { r = x; g = c; }
-  else if (hp < 3) { g = c; b = x; }
-  else if (hp < 4) { g = x; b = c; }
-  else if (hp < 5) { r = x; b = c; }
-  else { r = c; b = x; }
+  if (hp < 1) {
+    r = c;
+    g = x;
+  } else if (hp < 2) {
+    r = x;
+    g = c;
+  } else if (hp < 3) {
+    g = c;
+    b = x;
+  } else if (hp < 4) {
+    g = x;
+    b = c;
+  } else if (hp < 5) {
+    r = x;
+    b = c;
+  } else {
+    r = c;
+    b = x;
+  }
   const double m = v - c;
   auto byte = [&](double u) { return static_cast<int>(std::lround((u + m) * 255)); };
   return absl::StrFormat("#%02x%02x%02x", byte(r), byte(g), byte(b));
@@ -59,33 +81,41 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
   auto py = [&](double z) { return (b.max.z - z + m) * k; };
   auto points = [&](const auto& pts) {
     std::vector<std::string> out;
-    for (const geometry::Vec2& p : pts) out.push_back(absl::StrFormat("%.1f,%.1f", px(p.x), py(p.z)));
+    for (const geometry::Vec2& p : pts)
+      out.push_back(absl::StrFormat("%.1f,%.1f", px(p.x), py(p.z)));
     return absl::StrJoin(out, " ");
   };
   std::string svg = absl::StrFormat(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f "
+      "%.0f\" "
       "font-family=\"sans-serif\">\n",
       width, height, width, height);
   absl::StrAppend(&svg, "<title>", Escape(room.id), "</title>\n");
-  absl::StrAppend(&svg, "<defs><pattern id=\"hatch\" width=\"8\" height=\"8\" patternUnits=\"userSpaceOnUse\" "
-                        "patternTransform=\"rotate(45)\"><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"8\" "
-                        "stroke=\"#c0392b\" stroke-width=\"2\" opacity=\"0.5\"/></pattern></defs>\n");
-  absl::StrAppendFormat(&svg, "<polygon class=\"room\" points=\"%s\" fill=\"#f7f4ee\" stroke=\"#333\" "
-                              "stroke-width=\"3\"/>\n",
+  absl::StrAppend(
+      &svg,
+      "<defs><pattern id=\"hatch\" width=\"8\" height=\"8\" patternUnits=\"userSpaceOnUse\" "
+      "patternTransform=\"rotate(45)\"><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"8\" "
+      "stroke=\"#c0392b\" stroke-width=\"2\" opacity=\"0.5\"/></pattern></defs>\n");
+  absl::StrAppendFormat(&svg,
+                        "<polygon class=\"room\" points=\"%s\" fill=\"#f7f4ee\" stroke=\"#333\" "
+                        "stroke-width=\"3\"/>\n",
                         points(room.shape.vertices()));
   for (const Clearance& c : clearances) {
-    absl::StrAppendFormat(&svg, "<polygon class=\"%s\" points=\"%s\" fill=\"url(#hatch)\" stroke=\"%s\" "
-                                "stroke-dasharray=\"4 3\"/>\n",
+    absl::StrAppendFormat(&svg,
+                          "<polygon class=\"%s\" points=\"%s\" fill=\"url(#hatch)\" stroke=\"%s\" "
+                          "stroke-dasharray=\"4 3\"/>\n",
                           c.door ? "door-clearance" : "window-clearance", points(c.box.Corners()),
                           c.door ? "#c0392b" : "#2980b9");
   }
   for (const scene::Opening& o : room.openings) {
     const bool door = o.kind == scene::OpeningKind::kDoor;
-    absl::StrAppendFormat(&svg, "<rect class=\"%s\" x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
-                                "fill=\"%s\"/>\n",
+    absl::StrAppendFormat(&svg,
+                          "<rect class=\"%s\" x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" "
+                          "fill=\"%s\"/>\n",
                           door ? "door" : "window", px(o.box.min.x), py(o.box.max.z),
                           std::max(2.0, (o.box.max.x - o.box.min.x) * k),
-                          std::max(2.0, (o.box.max.z - o.box.min.z) * k), door ? "#c0392b" : "#2980b9");
+                          std::max(2.0, (o.box.max.z - o.box.min.z) * k),
+                          door ? "#c0392b" : "#2980b9");
   }
   std::vector<std::string> unplaced;
   // Rugs first, then floor, surface and wall objects, so smaller things stay visible.
@@ -99,21 +129,27 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
         if (pass == 0) unplaced.push_back(Escape(absl::StrCat(ol.object_id, " (", label, ")")));
         continue;
       }
-      const geometry::Obb box = scene::Footprint(ol.local_bbox, room.objects[i].scale, ol.transform);
+      const geometry::Obb box =
+          scene::Footprint(ol.local_bbox, room.objects[i].scale, ol.transform);
       const geometry::Vec2 front = box.center + box.AxisZ() * box.half.z;
-      absl::StrAppendFormat(&svg, "<g class=\"object\" data-group=\"%d\"><polygon points=\"%s\" fill=\"%s\" "
-                                  "fill-opacity=\"%.2f\" stroke=\"#222\"/>",
-                            ol.group_id, points(box.Corners()), GroupColour(ol.group_id), on_top ? 0.9 : 0.6);
-      absl::StrAppendFormat(&svg, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#222\"/>",
-                            px(box.center.x), py(box.center.z), px(front.x), py(front.z));
-      absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">%s</text>"
-                                  "</g>\n",
-                            px(box.center.x), py(box.center.z), Escape(label));
+      absl::StrAppendFormat(
+          &svg,
+          "<g class=\"object\" data-group=\"%d\"><polygon points=\"%s\" fill=\"%s\" "
+          "fill-opacity=\"%.2f\" stroke=\"#222\"/>",
+          ol.group_id, points(box.Corners()), GroupColour(ol.group_id), on_top ? 0.9 : 0.6);
+      absl::StrAppendFormat(
+          &svg, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#222\"/>",
+          px(box.center.x), py(box.center.z), px(front.x), py(front.z));
+      absl::StrAppendFormat(
+          &svg,
+          "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">%s</text>"
+          "</g>\n",
+          px(box.center.x), py(box.center.z), Escape(label));
     }
   }
-  absl::StrAppendFormat(&svg, "<text x=\"4\" y=\"%.0f\" font-size=\"12\">%s%s</text>\n", height - 6,
-                        Escape(room.id), unplaced.empty() ? "" : absl::StrCat(" - not placed: ",
-                                                                              absl::StrJoin(unplaced, ", ")));
+  absl::StrAppendFormat(
+      &svg, "<text x=\"4\" y=\"%.0f\" font-size=\"12\">%s%s</text>\n", height - 6, Escape(room.id),
+      unplaced.empty() ? "" : absl::StrCat(" - not placed: ", absl::StrJoin(unplaced, ", ")));
   absl::StrAppend(&svg, "</svg>\n");
   return svg;
 }

@@ -22,11 +22,11 @@ struct SvgOptions {
   double margin_m = 0.4;          // around the room's bounds [m]
 };
 
-// `layout.objects[i]` belongs to `room.objects[i]`; `labels[i]` (when given) names object i, else its
-// model id. Unplaced objects are not drawn but listed under the plan. Pure and deterministic.
+// `layout.objects[i]` belongs to `room.objects[i]`; `labels[i]` (when given) names object i, else
+// its model id. Unplaced objects are not drawn but listed under the plan. Pure and deterministic.
 std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
-                      absl::Span<const Clearance> clearances, absl::Span<const std::string> labels = {},
-                      const SvgOptions& options = {});
+                      absl::Span<const Clearance> clearances,
+                      absl::Span<const std::string> labels = {}, const SvgOptions& options = {});
 
 // A distinct colour for group `group` ("#rrggbb"), stable across runs.
 std::string GroupColour(int group);

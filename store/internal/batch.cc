@@ -30,8 +30,8 @@ absl::Status ValidateBatch(const WriteBatch& batch) {
     HL_RETURN_IF_ERROR(CheckId(p.secondary, absl::StrCat("pairwise '", p.dominant, "' secondary")));
     for (size_t i = 0; i < p.poses.size(); ++i) {
       if (!Finite(p.poses[i])) {
-        return absl::InvalidArgumentError(absl::StrCat("pairwise '", p.dominant, "' -> '",
-                                                       p.secondary, "': poses[", i, "]: not finite"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            "pairwise '", p.dominant, "' -> '", p.secondary, "': poses[", i, "]: not finite"));
       }
     }
   }
@@ -46,9 +46,9 @@ absl::Status ValidateBatch(const WriteBatch& batch) {
     }
     for (size_t i = 0; i < h.priors.size(); ++i) {
       if (h.priors[i].size() != h.key.secondaries.size()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("hyper '", h.key.Encode(), "': priors[", i, "]: ", h.priors[i].size(),
-                         " indices for ", h.key.secondaries.size(), " secondaries"));
+        return absl::InvalidArgumentError(absl::StrCat("hyper '", h.key.Encode(), "': priors[", i,
+                                                       "]: ", h.priors[i].size(), " indices for ",
+                                                       h.key.secondaries.size(), " secondaries"));
       }
     }
   }

@@ -82,13 +82,14 @@ std::string EncodeValue(const google::protobuf::MessageLite& record) {
 absl::Status DecodeValue(absl::string_view bytes, absl::string_view key,
                          google::protobuf::MessageLite* record) {
   if (bytes.size() < 4) {
-    return absl::DataLossError(
-        absl::StrCat("prior store value ", DescribeKey(key), ": truncated (", bytes.size(), " bytes)"));
+    return absl::DataLossError(absl::StrCat("prior store value ", DescribeKey(key), ": truncated (",
+                                            bytes.size(), " bytes)"));
   }
   const absl::string_view payload = bytes.substr(0, bytes.size() - 4);
   uint32_t stored = 0;
   for (int i = 0; i < 4; ++i) {
-    stored |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[payload.size() + i])) << (8 * i);
+    stored |= static_cast<uint32_t>(static_cast<unsigned char>(bytes[payload.size() + i]))
+              << (8 * i);
   }
   if (stored != Fnv1a32(payload)) {
     return absl::DataLossError(

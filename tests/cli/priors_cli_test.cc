@@ -102,7 +102,7 @@ TEST_F(PriorsCliTest, ImportingReferencePriorsKeepsEverySample) {
   EXPECT_EQ(pairs, expected);
   ASSERT_TRUE(doc.IsObject());
   EXPECT_EQ(doc["version"].GetUint64(), 1u);
-  EXPECT_GT(doc["models"].GetUint64(), 10000u);  // the whole catalog went in
+  EXPECT_GT(doc["models"].GetUint64(), 10000u);           // the whole catalog went in
   EXPECT_EQ(doc["chains"].GetUint64(), expected.size());  // built for every pair
   EXPECT_EQ(doc["hyper"].GetUint64(), 0u);
   EXPECT_EQ(doc["wall"].GetUint64(), 0u);
@@ -178,7 +178,8 @@ TEST_F(PriorsCliTest, LearnFromACorpusPublishesANewVersionEachRun) {
   EXPECT_EQ(StatsPairs(again.out, &doc2), pairs);  // same corpus, same priors
   EXPECT_EQ(doc2["version"].GetUint64(), 2u);
 
-  RunResult dump = Run("priors dump --store " + store.string() + " --dominant " + pairs.begin()->first.first);
+  RunResult dump =
+      Run("priors dump --store " + store.string() + " --dominant " + pairs.begin()->first.first);
   ASSERT_EQ(dump.exit_code, 0) << dump.err;
   EXPECT_THAT(dump.out, HasSubstr("pairwise " + pairs.begin()->first.first + " -> " +
                                   pairs.begin()->first.second));

@@ -237,6 +237,8 @@ TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {
   EXPECT_EQ(client.Wait(absl::Seconds(60)), 0) << client.Stdout() << client.Stderr();
   EXPECT_THAT(client.Stdout(), HasSubstr("layout ok"));
   EXPECT_THAT(client.Stdout(), HasSubstr("invalid argument ok"));
+  EXPECT_THAT(client.Stdout(), HasSubstr("health ok"));
+  EXPECT_THAT(client.Stdout(), HasSubstr("reflection ok"));
   StopCluster();
 }
 

@@ -2,7 +2,8 @@
 
 Usage: layout_room_client.py --address HOST:PORT --stubs DIR --room SK_FILE
 Lays out the first room of SK_FILE (sent as its SK-format JSON), then a structured room with a
-broken polygon, which must come back INVALID_ARGUMENT. Exits non-zero on any surprise.
+broken polygon, which must come back INVALID_ARGUMENT, and asks the health and reflection
+services. Exits non-zero on any surprise.
 """
 import argparse
 import json
@@ -51,6 +52,23 @@ def main():
             print("unexpected status: %s %s" % (error.code(), error.details()))
             return 1
         print("invalid argument ok: %s" % error.details())
+
+    # Health checking and reflection, as grpcurl and load balancers use them (raw bytes: the
+    # messages are tiny and their stubs are not part of Debian's python3-grpcio).
+    check = channel.unary_unary("/grpc.health.v1.Health/Check",
+                                request_serializer=lambda b: b, response_deserializer=lambda b: b)
+    if check(b"", timeout=10) != b"\x08\x01":  # HealthCheckResponse{status: SERVING}
+        print("health check did not answer SERVING")
+        return 1
+    print("health ok")
+    reflect = channel.stream_stream("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                                    request_serializer=lambda b: b, response_deserializer=lambda b: b)
+    # ServerReflectionRequest{list_services: ""} (field 7, length-delimited, empty).
+    replies = list(reflect(iter([b"\x3a\x00"]), timeout=10))
+    if not replies or b"hyperlayout.v1.LayoutService" not in replies[0]:
+        print("reflection does not list hyperlayout.v1.LayoutService")
+        return 1
+    print("reflection ok")
     return 0
 
 

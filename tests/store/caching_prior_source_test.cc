@@ -23,7 +23,8 @@ class CountingSource final : public priors::PriorSource {
   explicit CountingSource(const priors::PriorSource* base) : base_(base) {}
   int calls() const { return calls_.load(); }
   uint64_t version() const override { return base_->version(); }
-  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(absl::string_view id) const override {
+  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
+      absl::string_view id) const override {
     ++calls_;
     return base_->GetModel(id);
   }
@@ -63,9 +64,11 @@ class CachingPriorSourceTest : public ::testing::Test {
   void SetUp() override {
     WriteBatch batch;
     batch.version = 1;
-    batch.models = {MakeModel("desk", "Desk", 0.6, 0.35, true), MakeModel("chair", "Chair", 0.25, 0.25, false),
+    batch.models = {MakeModel("desk", "Desk", 0.6, 0.35, true),
+                    MakeModel("chair", "Chair", 0.25, 0.25, false),
                     MakeModel("lamp", "Lamp", 0.1, 0.1, false)};
-    for (const char* s : {"a", "b", "c", "chair", "lamp"}) batch.pairwise.push_back(MakePairwise("desk", s, 100));
+    for (const char* s : {"a", "b", "c", "chair", "lamp"})
+      batch.pairwise.push_back(MakePairwise("desk", s, 100));
     batch.chains = {MakeChains("desk", "chair")};
     batch.walls = {MakeWall("desk", 5)};
     ASSERT_TRUE(store_->Write(batch).ok());
@@ -181,7 +184,8 @@ TEST_F(CachingPriorSourceTest, NewVersionDoesNotSeeOldEntries) {
 
 TEST_F(CachingPriorSourceTest, RoomBundleFillsTheCacheIncludingAbsentEntries) {
   const std::vector<std::string> room = {"desk", "chair", "chair", "lamp", "unknown"};
-  auto bundle = FetchRoomPriors(counting_, room, {priors::HyperKey::Make("desk", {"chair", "lamp"})});
+  auto bundle =
+      FetchRoomPriors(counting_, room, {priors::HyperKey::Make("desk", {"chair", "lamp"})});
   ASSERT_TRUE(bundle.ok()) << bundle.status();
   EXPECT_EQ(bundle->model_ids, (std::vector<std::string>{"chair", "desk", "lamp", "unknown"}));
   EXPECT_EQ(bundle->models.size(), 3u);

@@ -26,9 +26,9 @@ using ::testing::ElementsAre;
 
 std::string FreshDir(const std::string& name) {
   static std::atomic<int> counter{0};
-  const auto dir = std::filesystem::path(::testing::TempDir()) /
-                   ("hl_store_" + name + "_" + std::to_string(::getpid()) + "_" +
-                    std::to_string(counter++));
+  const auto dir =
+      std::filesystem::path(::testing::TempDir()) /
+      ("hl_store_" + name + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::filesystem::remove_all(dir);
   return dir.string();
 }
@@ -181,7 +181,8 @@ TEST_P(PriorStoreTest, AbsentEntriesAreOkNullptr) {
 
 TEST_P(PriorStoreTest, GetSecondariesIsSortedAndStopsAtTheDominant) {
   WriteBatch batch;
-  for (const char* s : {"s__9", "107", "chair", "105"}) batch.pairwise.push_back(MakePairwise("10", s, 1));
+  for (const char* s : {"s__9", "107", "chair", "105"})
+    batch.pairwise.push_back(MakePairwise("10", s, 1));
   // Dominants whose ids extend "10" must not leak into its prefix.
   batch.pairwise.push_back(MakePairwise("104", "lamp", 1));
   batch.pairwise.push_back(MakePairwise("1", "x", 1));
@@ -290,28 +291,38 @@ TEST_P(PriorStoreTest, AllocateVersionNeverRepeatsAndPassesTheCurrentVersion) {
 
 TEST_P(PriorStoreTest, VisitorsWalkInKeyOrderAndFilterByDominant) {
   WriteBatch batch;
-  batch.pairwise = {MakePairwise("b", "y", 1), MakePairwise("a", "z", 2), MakePairwise("a", "y", 3)};
+  batch.pairwise = {MakePairwise("b", "y", 1), MakePairwise("a", "z", 2),
+                    MakePairwise("a", "y", 3)};
   batch.chains = {MakeChains("b", "y"), MakeChains("a", "y")};
   batch.walls = {MakeWall("b", 1), MakeWall("a", 1)};
-  batch.models = {MakeModel("m2", "Chair", 0.2, 0.2, false), MakeModel("m1", "Chair", 0.2, 0.2, false)};
+  batch.models = {MakeModel("m2", "Chair", 0.2, 0.2, false),
+                  MakeModel("m1", "Chair", 0.2, 0.2, false)};
   ASSERT_TRUE(store_->Write(batch).ok());
   std::vector<std::string> seen;
-  ASSERT_TRUE(store_->VisitPairwise("", [&](const priors::PairwisePriors& p) {
-    seen.push_back(p.dominant + ">" + p.secondary);
-    return absl::OkStatus();
-  }).ok());
+  ASSERT_TRUE(store_
+                  ->VisitPairwise("",
+                                  [&](const priors::PairwisePriors& p) {
+                                    seen.push_back(p.dominant + ">" + p.secondary);
+                                    return absl::OkStatus();
+                                  })
+                  .ok());
   EXPECT_THAT(seen, ElementsAre("a>y", "a>z", "b>y"));
   seen.clear();
-  ASSERT_TRUE(store_->VisitChains("b", [&](const priors::PatternChains& c) {
-    seen.push_back(c.dominant + ">" + c.secondary);
-    return absl::OkStatus();
-  }).ok());
+  ASSERT_TRUE(store_
+                  ->VisitChains("b",
+                                [&](const priors::PatternChains& c) {
+                                  seen.push_back(c.dominant + ">" + c.secondary);
+                                  return absl::OkStatus();
+                                })
+                  .ok());
   EXPECT_THAT(seen, ElementsAre("b>y"));
   seen.clear();
-  ASSERT_TRUE(store_->VisitModels([&](const scene::Model& m) {
-    seen.push_back(m.id);
-    return absl::OkStatus();
-  }).ok());
+  ASSERT_TRUE(store_
+                  ->VisitModels([&](const scene::Model& m) {
+                    seen.push_back(m.id);
+                    return absl::OkStatus();
+                  })
+                  .ok());
   EXPECT_THAT(seen, ElementsAre("m1", "m2"));
   // A visitor's error stops the walk and comes back.
   int calls = 0;
@@ -467,7 +478,8 @@ void WriteRaw(const std::string& dir, const std::string& family, const std::stri
               const std::string& value) {
   std::vector<rocksdb::ColumnFamilyDescriptor> families;
   families.emplace_back(rocksdb::kDefaultColumnFamilyName, rocksdb::ColumnFamilyOptions());
-  for (const char* name : kColumnFamilies) families.emplace_back(name, rocksdb::ColumnFamilyOptions());
+  for (const char* name : kColumnFamilies)
+    families.emplace_back(name, rocksdb::ColumnFamilyOptions());
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
   rocksdb::DB* db = nullptr;
   ASSERT_TRUE(rocksdb::DB::Open(rocksdb::DBOptions(), dir, families, &handles, &db).ok());

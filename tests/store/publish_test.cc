@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "gmock/gmock.h"
-#include "gtest/gtest.h"
 #include "core/corpus/corpus.h"
 #include "core/priors/learn.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
 #include "store/prior_store.h"
 #include "store/reference_import.h"
 #include "tests/store/store_test_helpers.h"
@@ -143,9 +143,12 @@ TEST(ImportPriorsTest, BadEntriesAreSkippedNamingFileAndEntry) {
   ASSERT_TRUE(report.ok()) << report.status();
   EXPECT_EQ(report->skipped, 3u);
   ASSERT_EQ(report->errors.size(), 3u);
-  EXPECT_THAT(std::string(report->errors[0].message()), HasSubstr("file 'desk.json': entry 'sofa'"));
-  EXPECT_THAT(std::string(report->errors[1].message()), HasSubstr("file 'desk-ghost.json': model 'ghost'"));
-  EXPECT_THAT(std::string(report->errors[2].message()), HasSubstr("file 'desk-chair.json': chains[0][1]"));
+  EXPECT_THAT(std::string(report->errors[0].message()),
+              HasSubstr("file 'desk.json': entry 'sofa'"));
+  EXPECT_THAT(std::string(report->errors[1].message()),
+              HasSubstr("file 'desk-ghost.json': model 'ghost'"));
+  EXPECT_THAT(std::string(report->errors[2].message()),
+              HasSubstr("file 'desk-chair.json': chains[0][1]"));
   EXPECT_EQ(report->pairwise, 1u);  // the rest went in
   auto chair = store->GetPairwise("desk", "chair");
   ASSERT_TRUE(chair.ok() && *chair);

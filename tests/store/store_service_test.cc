@@ -25,7 +25,8 @@ class StoreServiceTest : public ::testing::Test {
   void SetUp() override {
     WriteBatch batch;
     batch.version = 4;
-    batch.models = {MakeModel("desk", "Desk", 0.6, 0.35, true), MakeModel("chair", "Chair", 0.25, 0.25, false),
+    batch.models = {MakeModel("desk", "Desk", 0.6, 0.35, true),
+                    MakeModel("chair", "Chair", 0.25, 0.25, false),
                     MakeModel("lamp", "Lamp", 0.1, 0.1, false)};
     batch.pairwise = {MakePairwise("desk", "chair", 6, 2), MakePairwise("desk", "lamp", 3),
                       MakePairwise("desk", "bin", 2)};

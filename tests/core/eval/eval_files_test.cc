@@ -1,12 +1,11 @@
 #include "core/eval/eval_files.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "core/formats/sk_format.h"
 
@@ -35,7 +34,8 @@ TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
                     {"b", {1.4, 0, 1.2, 0}, true, 0, "a", box},  // overlaps its parent
                     {"c", {3.9, 0, 3, 0}, false, 1, "", box}};
 
-  const fs::path dir = fs::temp_directory_path() / ("hl_eval_files_test_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("hl_eval_files_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "out" / "layouts");
   const std::string input = formats::WriteSkDocument({room}, catalog, "test");
@@ -57,7 +57,8 @@ TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
   EXPECT_FALSE(objects[2].placed);
   EXPECT_NEAR(objects[1].transform.x, 1.4, 1e-12);
 
-  absl::StatusOr<EvalReport> report = EvaluateFiles((dir / "in.json").string(), (dir / "out").string(), &catalog);
+  absl::StatusOr<EvalReport> report =
+      EvaluateFiles((dir / "in.json").string(), (dir / "out").string(), &catalog);
   ASSERT_TRUE(report.ok()) << report.status();
   ASSERT_EQ(report->rooms.size(), 1u);
   EXPECT_TRUE(report->errors.empty());

@@ -17,7 +17,8 @@ class MetricsTest : public ::testing::Test {
     room_.id = "r";
     room_.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
   }
-  void Add(const std::string& id, const std::string& category, double w, double h, double d, scene::Tier tier) {
+  void Add(const std::string& id, const std::string& category, double w, double h, double d,
+           scene::Tier tier) {
     catalog_.Add({id, category, {{-w / 2, 0, -d / 2}, {w / 2, h, d / 2}}, tier, false});
   }
   // Places model `model` at (x, z) turned by theta, in group `group` with parent `parent`.
@@ -44,9 +45,9 @@ class MetricsTest : public ::testing::Test {
 };
 
 TEST_F(MetricsTest, ObjectHalfOutsideIsOutOfBoundsWithinTolerance) {
-  Put("box", 0.5, 2, 0);    // touching the wall: inside
+  Put("box", 0.5, 2, 0);     // touching the wall: inside
   Put("box", 0.49, 0.8, 1);  // 1 cm over the wall: within the 2 cm tolerance
-  Put("box", 3.9, 3, 2);    // 0.4 m outside
+  Put("box", 3.9, 3, 2);     // 0.4 m outside
   const RoomMetrics m = Eval();
   EXPECT_EQ(m.placed, 3);
   EXPECT_EQ(m.oob, 1);
@@ -54,10 +55,10 @@ TEST_F(MetricsTest, ObjectHalfOutsideIsOutOfBoundsWithinTolerance) {
 
 TEST_F(MetricsTest, CollisionsAreSplitByKind) {
   Put("box", 1, 1, 0);
-  Put("box", 1.5, 1.2, 1);          // overlaps object 0: between groups
+  Put("box", 1.5, 1.2, 1);  // overlaps object 0: between groups
   Put("box", 3, 3, 2);
-  Put("low", 3.2, 2.9, 2, "o2");    // child of o2 overlapping it: parent-child
-  Put("low", 3.3, 3.1, 2, "o2");    // sibling of o3, overlapping it
+  Put("low", 3.2, 2.9, 2, "o2");  // child of o2 overlapping it: parent-child
+  Put("low", 3.3, 3.1, 2, "o2");  // sibling of o3, overlapping it
   const RoomMetrics m = Eval();
   EXPECT_EQ(m.col_between_groups, 1);
   EXPECT_EQ(m.col_parent_child, 2);  // o3 and o4 both overlap their parent o2

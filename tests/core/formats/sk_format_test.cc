@@ -134,7 +134,33 @@ TEST(SkFormatTest, OutputIsDeterministic) {
   absl::StatusOr<SkScene> scene = ReadSkFile(kDemo);
   ASSERT_TRUE(scene.ok());
   std::vector<scene::RoomLayout> layouts = {IdentityLayout(scene->rooms[2]->room)};
-  EXPECT_EQ(*WriteSkScene(*scene, layouts), *WriteSkScene(*scene, layouts));
+  const std::string written = *WriteSkScene(*scene, layouts);
+  EXPECT_EQ(written, *WriteSkScene(*scene, layouts));
+  // Rooms without a layout are written unchanged.
+  const rapidjson::Document out = Parse(written);
+  const rapidjson::Document original = Parse(scene->source_json);
+  EXPECT_TRUE(out["rooms"][0] == original["rooms"][0]);
+  EXPECT_FALSE(out["rooms"][0].HasMember("layoutStats"));
+  EXPECT_TRUE(out["rooms"][2].HasMember("layoutStats"));
+}
+
+TEST(SkFormatTest, TiltedObjectKeepsItsTiltAndTurnsByTheNewYaw) {
+  const std::string room_json = R"({"id": "t", "roomShape": [[0, 0], [3, 0], [3, 3], [0, 3]],
+      "objList": [{"id": "lamp", "modelId": "m", "translate": [1, 0, 1], "rotate": [0.2, 0.5, 0]}]})";
+  absl::StatusOr<scene::Room> room = ParseSkRoom(room_json, "");
+  ASSERT_TRUE(room.ok()) << room.status();
+  const double yaw = room->objects[0].transform.theta;
+  scene::RoomLayout layout = IdentityLayout(*room);
+  layout.objects[0].transform.theta = yaw + 1.0;
+  absl::StatusOr<std::string> written = WriteSkRoom(room_json, layout);
+  ASSERT_TRUE(written.ok()) << written.status();
+  absl::StatusOr<scene::Room> back = ParseSkRoom(*written, "");
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_NEAR(back->objects[0].transform.theta, yaw + 1.0, 1e-9);
+  const rapidjson::Document out = Parse(*written);
+  EXPECT_GT(std::abs(out["objList"][0]["rotate"][0].GetDouble()) +
+                std::abs(out["objList"][0]["rotate"][2].GetDouble()),
+            0.1);  // still tilted
 }
 
 TEST(SkFormatTest, LayoutRoundTripChangesTransformsAsGiven) {

@@ -1,9 +1,9 @@
 // Geometric arranging on tiny hand-built rooms, through LayoutRoom.
 #include "core/layout/arranging.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/layout/openings.h"
 #include "tests/core/layout/layout_test_helpers.h"
@@ -44,7 +44,8 @@ TEST_F(ArrangingTest, LShapedRoomKeepsEveryGroupInsideAndApart) {
       ASSERT_TRUE(l.objects[i].placed) << "seed " << seed << " object " << i;
       EXPECT_TRUE(geometry::Contains(room.shape, LaidOutFootprint(room, l, i), 1e-6));
       for (size_t j = 0; j < i; ++j) {
-        EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, l, i), LaidOutFootprint(room, l, j)));
+        EXPECT_FALSE(
+            geometry::Overlaps(LaidOutFootprint(room, l, i), LaidOutFootprint(room, l, j)));
       }
     }
   }
@@ -61,7 +62,8 @@ TEST_F(ArrangingTest, NoGroupEntersTheDoorClearance) {
     ASSERT_TRUE(out.ok()) << out.status();
     for (size_t i = 0; i < room.objects.size(); ++i) {
       if (!out->layout.objects[i].placed) continue;
-      EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, out->layout, i), block.box)) << "seed " << seed;
+      EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, out->layout, i), block.box))
+          << "seed " << seed;
     }
   }
 }
@@ -77,7 +79,8 @@ TEST_F(ArrangingTest, OnlyGroupsTallerThanAWindowsMidHeightAvoidIt) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
     ASSERT_TRUE(out->layout.objects[0].placed);
-    EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, out->layout, 0), block.box)) << "seed " << seed;
+    EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, out->layout, 0), block.box))
+        << "seed " << seed;
     if (out->layout.objects[1].placed &&
         geometry::Overlaps(LaidOutFootprint(room, out->layout, 1), block.box)) {
       ++bench_under_window;
@@ -130,7 +133,8 @@ TEST_F(ArrangingTest, WithoutWallPriorsTheBackIsOnTheWallFacingIn) {
   const geometry::Vec2 back = box.center - box.AxisZ() * box.half.z;
   double nearest = 1e9;
   for (size_t e = 0; e < room.shape.size(); ++e) {
-    nearest = std::min(nearest, geometry::DistanceToSegment(back, room.shape.EdgeStart(e), room.shape.EdgeEnd(e)));
+    nearest = std::min(
+        nearest, geometry::DistanceToSegment(back, room.shape.EdgeStart(e), room.shape.EdgeEnd(e)));
   }
   EXPECT_LT(nearest, 1e-4);
 }

@@ -1,15 +1,14 @@
 // The single-process batch: outputs of design 6, bad input per room, byte-identical reruns.
 #include "core/layout/batch.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "core/formats/sk_format.h"
 #include "store/prior_store.h"
@@ -34,7 +33,8 @@ std::string Slurp(const fs::path& p) {
 
 // The layout file without its timing fields (the only part allowed to differ between runs).
 std::string WithoutTiming(std::string json) {
-  static const std::regex timing("\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":[0-9]+");
+  static const std::regex timing(
+      "\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":[0-9]+");
   return std::regex_replace(json, timing, "");
 }
 
@@ -93,8 +93,8 @@ class BatchTest : public ::testing::Test {
 TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
   BatchOptions options;
   options.threads = 2;
-  absl::StatusOr<BatchReport> report = LayoutInputs((dir_ / "in").string(), *store_, store_.get(), options,
-                                                    (dir_ / "out").string());
+  absl::StatusOr<BatchReport> report =
+      LayoutInputs((dir_ / "in").string(), *store_, store_.get(), options, (dir_ / "out").string());
   ASSERT_TRUE(report.ok()) << report.status();
   EXPECT_EQ(report->files, 4);
   std::map<std::string, const RoomRecord*> by_key;
@@ -139,15 +139,16 @@ TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPe
                            (dir_ / "one").string())
                   .ok());
   options.threads = 2;
-  absl::StatusOr<BatchReport> two = LayoutInputs((dir_ / "in" / "a.json").string(), *store_, store_.get(),
-                                                 options, (dir_ / "two").string());
+  absl::StatusOr<BatchReport> two = LayoutInputs((dir_ / "in" / "a.json").string(), *store_,
+                                                 store_.get(), options, (dir_ / "two").string());
   ASSERT_TRUE(two.ok());
   for (const char* name : {"a_0.json", "a_1.json"}) {
     const std::string a = WithoutTiming(Slurp(dir_ / "one" / "layouts" / name));
     ASSERT_FALSE(a.empty()) << name;
     EXPECT_EQ(a, WithoutTiming(Slurp(dir_ / "two" / "layouts" / name))) << name;
   }
-  EXPECT_NE(Slurp(dir_ / "one" / "layouts" / "a_0.json"), Slurp(dir_ / "one" / "layouts" / "a_1.json"));
+  EXPECT_NE(Slurp(dir_ / "one" / "layouts" / "a_0.json"),
+            Slurp(dir_ / "one" / "layouts" / "a_1.json"));
   EXPECT_TRUE(fs::exists(dir_ / "two" / "previews" / "a_1_study.svg"));
   EXPECT_EQ(StatsJson(two->records, false), StatsJson(two->records, false));
 }

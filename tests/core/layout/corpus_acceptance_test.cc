@@ -1,8 +1,8 @@
 // Issue 4's acceptance test on a smaller set: corpus rooms re-laid out with priors learnt from a
 // disjoint corpus (another seed), checked with the design-7 metrics.
-#include <memory>
-
 #include <gtest/gtest.h>
+
+#include <memory>
 
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
@@ -18,7 +18,8 @@ constexpr int kLearnRooms = 600;
 constexpr int kTestRooms = 200;
 
 std::unique_ptr<store::PriorStore> StoreFromCorpus(const corpus::Corpus& c) {
-  const priors::LearnedPriors learned = priors::LearnPriors(c.rooms, c.catalog, priors::LearnOptions{});
+  const priors::LearnedPriors learned =
+      priors::LearnPriors(c.rooms, c.catalog, priors::LearnOptions{});
   store::WriteBatch batch;
   batch.version = 1;
   for (const std::string& id : c.catalog.SortedIds()) batch.models.push_back(*c.catalog.Find(id));
@@ -42,8 +43,8 @@ LayoutRun LayOut(const corpus::Corpus& rooms, store::PriorStore& s, HyperMode mo
   LayoutOptions options;
   options.hyper = mode;
   for (const scene::Room& room : rooms.rooms) {
-    absl::StatusOr<scene::RoomLayout> layout =
-        LayoutRoomInProcess(room, s, &s, options, priors::HyperOptions{}, base::SeedFor(7, room.id, 0));
+    absl::StatusOr<scene::RoomLayout> layout = LayoutRoomInProcess(
+        room, s, &s, options, priors::HyperOptions{}, base::SeedFor(7, room.id, 0));
     EXPECT_TRUE(layout.ok()) << layout.status();
     if (!layout.ok()) continue;
     run.metrics.push_back(eval::EvaluateRoom(room, *layout, &rooms.catalog));
@@ -81,10 +82,11 @@ TEST(CorpusAcceptanceTest, ReLayoutWithPriorsFromADisjointCorpus) {
   const eval::TotalMetrics off_total = eval::Summarize(off.metrics);
   EXPECT_GT(off_total.sibling_collisions, 0);
   EXPECT_LE(hyper_total.sibling_collisions * 5, off_total.sibling_collisions);
-  std::printf("placed (crowding < 0.35) %.4f; sibling collisions: hyper %d, off %d; col_scene siblings "
-              "%.3f vs %.3f\n",
-              placed_share, hyper_total.sibling_collisions, off_total.sibling_collisions,
-              hyper_total.col_scene_siblings, off_total.col_scene_siblings);
+  std::printf(
+      "placed (crowding < 0.35) %.4f; sibling collisions: hyper %d, off %d; col_scene siblings "
+      "%.3f vs %.3f\n",
+      placed_share, hyper_total.sibling_collisions, off_total.sibling_collisions,
+      hyper_total.col_scene_siblings, off_total.col_scene_siblings);
 }
 
 }  // namespace

@@ -16,8 +16,8 @@ using testing::Obj;
 
 constexpr double kPi = geometry::kPi;
 
-std::vector<uint64_t> LayOutAll(const std::vector<scene::Room>& rooms, const FakePriors& priors, int threads,
-                                uint64_t job_seed) {
+std::vector<uint64_t> LayOutAll(const std::vector<scene::Room>& rooms, const FakePriors& priors,
+                                int threads, uint64_t job_seed) {
   std::vector<uint64_t> hashes(rooms.size());
   tbb::task_arena arena(threads);
   arena.execute([&] {
@@ -39,7 +39,8 @@ TEST(DeterminismTest, SameSeedSameLayoutsWithOneAndTwoThreads) {
   priors.AddModel(MakeModel("wardrobe", "wardrobe", 1.2, 2.0, 0.6));
   priors.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true));
   priors.AddModel(MakeModel("chair", "chair", 0.5, 0.9, 0.5));
-  priors.AddPairwise("bed", "night", {{-1.1, 0, -0.75, 0}, {1.1, 0, -0.75, 0}, {1.12, 0, -0.78, 0.02}});
+  priors.AddPairwise("bed", "night",
+                     {{-1.1, 0, -0.75, 0}, {1.1, 0, -0.75, 0}, {1.12, 0, -0.78, 0.02}});
   priors.AddChains("bed", "night", {{0, 1}, {1, 0}, {2, 0}});
   priors.AddPairwise("desk", "chair", {{0, 0, 0.55, kPi}, {0.1, 0, 0.5, kPi}});
   priors.AddWall("bed", {{0, 0}, {0.05, 0.01}});

@@ -1,18 +1,18 @@
 // In-group sampling and bad input, through LayoutRoom.
 #include "core/layout/engine.h"
 
-#include <cmath>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "tests/core/layout/layout_test_helpers.h"
 
 namespace hl::layout {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::FakePriors;
+using ::testing::HasSubstr;
 using testing::MakeModel;
 using testing::Obj;
 using testing::RectRoom;
@@ -35,8 +35,13 @@ class EngineTest : public ::testing::Test {
     priors_.AddPairwise("desk", "chair", {{0.1, 0, 0.6, kPi}, {-0.2, 0, 0.55, kPi}});
     priors_.AddPairwise("desk", "lamp", {{-0.45, 0.75, -0.1, 0}, {0.45, 0.75, -0.1, 0}});
     // Six seats around a table; two chains.
-    priors_.AddPairwise("table", "chair", {{-0.4, 0, 0.7, kPi}, {0.4, 0, 0.7, kPi}, {-0.4, 0, -0.7, 0},
-                                           {0.4, 0, -0.7, 0}, {-1.1, 0, 0, kPi / 2}, {1.1, 0, 0, -kPi / 2}});
+    priors_.AddPairwise("table", "chair",
+                        {{-0.4, 0, 0.7, kPi},
+                         {0.4, 0, 0.7, kPi},
+                         {-0.4, 0, -0.7, 0},
+                         {0.4, 0, -0.7, 0},
+                         {-1.1, 0, 0, kPi / 2},
+                         {1.1, 0, 0, -kPi / 2}});
     priors_.AddChains("table", "chair", {{0, 1, 2, 3, 4, 5}, {5, 4, 3, 2}});
   }
 
@@ -214,7 +219,8 @@ TEST_F(EngineTest, TwoCopiesOfASelfRelatedModelAreTwoGroups) {
 TEST_F(EngineTest, IncoherentPriorsDoNotGroup) {
   // Desk -> chair with poses scattered over the room: no coherent relation, two groups.
   std::vector<scene::Transform> scattered;
-  for (int i = 0; i < 20; ++i) scattered.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
+  for (int i = 0; i < 20; ++i)
+    scattered.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
   priors_.AddPairwise("desk", "chair", scattered);
   options_.min_coherence = 0.5;
   scene::Room room = RectRoom("r", 5, 5);

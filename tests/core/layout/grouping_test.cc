@@ -5,12 +5,14 @@
 namespace hl::layout {
 namespace {
 
-GroupingNode Node(const std::string& model, const std::string& category, bool dominant, double area = 1) {
+GroupingNode Node(const std::string& model, const std::string& category, bool dominant,
+                  double area = 1) {
   return {model, category, dominant, true, area};
 }
 
 TEST(CoherentGroupingTest, TwoBedsWithPriorsForEachOtherStayTwoGroups) {
-  const std::vector<GroupingNode> nodes = {Node("bedA", "bed", true, 4), Node("bedB", "bed", true, 4)};
+  const std::vector<GroupingNode> nodes = {Node("bedA", "bed", true, 4),
+                                           Node("bedB", "bed", true, 4)};
   const std::vector<GroupingEdge> edges = {{0, 1, 1}, {1, 0, 1}};
   base::Rng rng(7);
   const Grouping g = BuildCoherentGroups(nodes, edges, rng);
@@ -20,7 +22,8 @@ TEST(CoherentGroupingTest, TwoBedsWithPriorsForEachOtherStayTwoGroups) {
 }
 
 TEST(CoherentGroupingTest, CopiesOfASelfRelatedModelAreSeparateGroups) {
-  const std::vector<GroupingNode> nodes = {Node("table", "table", true), Node("table", "table", true)};
+  const std::vector<GroupingNode> nodes = {Node("table", "table", true),
+                                           Node("table", "table", true)};
   const std::vector<GroupingEdge> edges = {{0, 1, 2}, {1, 0, 2}};
   base::Rng rng(1);
   const Grouping g = BuildCoherentGroups(nodes, edges, rng);
@@ -29,9 +32,9 @@ TEST(CoherentGroupingTest, CopiesOfASelfRelatedModelAreSeparateGroups) {
 
 TEST(CoherentGroupingTest, HierarchyCoffeeTableTvStandTv) {
   // 0 coffee table -> TV stand, sofa, rug; 1 TV stand -> TV and a prior back to the coffee table.
-  const std::vector<GroupingNode> nodes = {Node("ct", "coffee table", true, 0.7),
-                                           Node("stand", "tv stand", true, 0.8), Node("tv", "tv", false),
-                                           Node("sofa", "sofa", true, 1.8), Node("rug", "rug", false)};
+  const std::vector<GroupingNode> nodes = {
+      Node("ct", "coffee table", true, 0.7), Node("stand", "tv stand", true, 0.8),
+      Node("tv", "tv", false), Node("sofa", "sofa", true, 1.8), Node("rug", "rug", false)};
   const std::vector<GroupingEdge> edges = {{0, 1, 1}, {0, 3, 1}, {0, 4, 1}, {1, 2, 1}, {1, 0, 1}};
   base::Rng rng(3);
   const Grouping g = BuildCoherentGroups(nodes, edges, rng);
@@ -60,7 +63,8 @@ TEST(CoherentGroupingTest, CapacityLimitsCopiesPerDominant) {
 TEST(CoherentGroupingTest, OnePerDistinctModelWithoutChains) {
   // Two identical lamps, capacity 1 each at one desk: only one joins.
   const std::vector<GroupingNode> nodes = {Node("desk", "desk", true), Node("lamp", "lamp", false),
-                                           Node("lamp", "lamp", false), Node("chair", "chair", false)};
+                                           Node("lamp", "lamp", false),
+                                           Node("chair", "chair", false)};
   const std::vector<GroupingEdge> edges = {{0, 1, 1}, {0, 2, 1}, {0, 3, 1}};
   base::Rng rng(5);
   const Grouping g = BuildCoherentGroups(nodes, edges, rng);
@@ -69,7 +73,8 @@ TEST(CoherentGroupingTest, OnePerDistinctModelWithoutChains) {
 }
 
 TEST(CoherentGroupingTest, RandomChoiceAmongDominantsIsSeededAndBalancedByCapacity) {
-  // Two tables with capacity 2 each and 4 chairs: every seed gives 2 + 2, seeds differ in who goes where.
+  // Two tables with capacity 2 each and 4 chairs: every seed gives 2 + 2, seeds differ in who goes
+  // where.
   std::vector<GroupingNode> nodes = {Node("t1", "table", true), Node("t2", "table", true)};
   std::vector<GroupingEdge> edges;
   for (int i = 2; i < 6; ++i) {
@@ -108,7 +113,8 @@ TEST(PriorCoherenceTest, RepeatedSpotsAreCoherentScatteredPosesAreNot) {
   }
   EXPECT_DOUBLE_EQ(PriorCoherence(nightstands), 1.0);
   priors::PairwisePriors scattered;
-  for (int i = 0; i < 20; ++i) scattered.poses.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
+  for (int i = 0; i < 20; ++i)
+    scattered.poses.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
   EXPECT_LT(PriorCoherence(scattered), 0.2);
   EXPECT_EQ(PriorCoherence(priors::PairwisePriors{}), 0.0);
 }

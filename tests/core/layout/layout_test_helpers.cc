@@ -47,7 +47,8 @@ void FakePriors::AddWall(const std::string& model, std::vector<priors::WallSampl
   wall_[model] = w;
 }
 
-absl::StatusOr<std::shared_ptr<const scene::Model>> FakePriors::GetModel(absl::string_view id) const {
+absl::StatusOr<std::shared_ptr<const scene::Model>> FakePriors::GetModel(
+    absl::string_view id) const {
   auto it = models_.find(std::string(id));
   return it == models_.end() ? nullptr : it->second;
 }
@@ -84,8 +85,8 @@ absl::StatusOr<std::shared_ptr<const priors::WallPriors>> FakePriors::GetWall(
   return it == wall_.end() ? nullptr : it->second;
 }
 
-scene::Model MakeModel(const std::string& id, const std::string& category, double width, double height,
-                       double depth, scene::Tier tier, bool dominant) {
+scene::Model MakeModel(const std::string& id, const std::string& category, double width,
+                       double height, double depth, scene::Tier tier, bool dominant) {
   scene::Model m;
   m.id = id;
   m.category = category;
@@ -114,12 +115,13 @@ scene::Room LRoom(const std::string& id, double width, double depth, double cut_
   return room;
 }
 
-scene::Opening Door(const std::string& id, double x0, double z0, double x1, double z1, double height) {
+scene::Opening Door(const std::string& id, double x0, double z0, double x1, double z1,
+                    double height) {
   return {id, scene::OpeningKind::kDoor, {{x0, 0, z0}, {x1, height, z1}}};
 }
 
-scene::Opening Window(const std::string& id, double x0, double z0, double x1, double z1, double bottom,
-                      double top) {
+scene::Opening Window(const std::string& id, double x0, double z0, double x1, double z1,
+                      double bottom, double top) {
   return {id, scene::OpeningKind::kWindow, {{x0, bottom, z0}, {x1, top, z1}}};
 }
 
@@ -131,7 +133,8 @@ scene::Object Obj(const std::string& id, const std::string& model) {
 }
 
 geometry::Obb LaidOutFootprint(const scene::Room& room, const scene::RoomLayout& layout, size_t i) {
-  return scene::Footprint(layout.objects[i].local_bbox, room.objects[i].scale, layout.objects[i].transform);
+  return scene::Footprint(layout.objects[i].local_bbox, room.objects[i].scale,
+                          layout.objects[i].transform);
 }
 
 uint64_t HashLayout(const scene::RoomLayout& layout) {

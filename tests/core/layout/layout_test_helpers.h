@@ -12,7 +12,8 @@
 
 namespace hl::layout::testing {
 
-// A PriorSource over maps filled by the test. Filled before use, then read-only (thread-safe reads).
+// A PriorSource over maps filled by the test. Filled before use, then read-only (thread-safe
+// reads).
 class FakePriors : public priors::PriorSource {
  public:
   void AddModel(scene::Model model);
@@ -49,15 +50,17 @@ class FakePriors : public priors::PriorSource {
 };
 
 // A model with a box centred on the origin in x and z, standing on y = 0. [m]
-scene::Model MakeModel(const std::string& id, const std::string& category, double width, double height,
-                       double depth, scene::Tier tier = scene::Tier::kFloor, bool dominant = false);
+scene::Model MakeModel(const std::string& id, const std::string& category, double width,
+                       double height, double depth, scene::Tier tier = scene::Tier::kFloor,
+                       bool dominant = false);
 
 scene::Room RectRoom(const std::string& id, double width, double depth);
 // An L: a width x depth rectangle without its top-right quarter (cut_w x cut_d).
 scene::Room LRoom(const std::string& id, double width, double depth, double cut_w, double cut_d);
-scene::Opening Door(const std::string& id, double x0, double z0, double x1, double z1, double height = 2.0);
-scene::Opening Window(const std::string& id, double x0, double z0, double x1, double z1, double bottom,
-                      double top);
+scene::Opening Door(const std::string& id, double x0, double z0, double x1, double z1,
+                    double height = 2.0);
+scene::Opening Window(const std::string& id, double x0, double z0, double x1, double z1,
+                      double bottom, double top);
 scene::Object Obj(const std::string& id, const std::string& model);
 
 // World footprint of layout object `i` of `room`.

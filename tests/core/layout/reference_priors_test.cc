@@ -1,15 +1,16 @@
 // Issue 4's acceptance test with the reference system's real priors: its empty room frames
 // furnished with reference models that have priors, laid out and checked with the design-7 metrics.
+#include "core/formats/reference_priors.h"
+
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
 
-#include <gtest/gtest.h>
-
 #include "core/base/random.h"
 #include "core/eval/metrics.h"
 #include "core/formats/catalog_json.h"
-#include "core/formats/reference_priors.h"
 #include "core/formats/sk_format.h"
 #include "core/layout/batch.h"
 #include "store/prior_store.h"
@@ -23,7 +24,8 @@ const std::string kReference = std::string(HL_SHARED_DIR) + "/data/reference";
 class ReferencePriorsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    absl::StatusOr<formats::CatalogReadResult> catalog = formats::ReadModelCatalog(kReference + "/models.json");
+    absl::StatusOr<formats::CatalogReadResult> catalog =
+        formats::ReadModelCatalog(kReference + "/models.json");
     ASSERT_TRUE(catalog.ok()) << catalog.status();
     catalog_ = new scene::ModelCatalog(std::move(catalog->catalog));
     absl::StatusOr<formats::ReferencePriors> read =
@@ -69,8 +71,9 @@ class ReferencePriorsTest : public ::testing::Test {
           o.model_id = models[k];
           room.objects.push_back(o);
         }
-        absl::StatusOr<scene::RoomLayout> layout = LayoutRoomInProcess(
-            room, *store_, store_, LayoutOptions{}, priors::HyperOptions{}, base::SeedFor(3, room.id, 0));
+        absl::StatusOr<scene::RoomLayout> layout =
+            LayoutRoomInProcess(room, *store_, store_, LayoutOptions{}, priors::HyperOptions{},
+                                base::SeedFor(3, room.id, 0));
         EXPECT_TRUE(layout.ok()) << layout.status();
         if (!layout.ok()) continue;
         ++rooms;
