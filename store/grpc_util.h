@@ -1,4 +1,4 @@
-// gRPC helpers shared by every server and client of the project: 1:1 status mapping between Abseil
+// gRPC utilities shared by every server and client of the project: 1:1 status mapping between Abseil
 // and gRPC (the codes are numerically identical by design; never collapsed to UNKNOWN) and the
 // standard server plugins. Stateless, thread-safe.
 #pragma once
