@@ -143,7 +143,14 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
     v1::CoordinatorMessage down;
     down.mutable_welcome()->set_heartbeat_interval_ms(50);
     for (int i = 0; i < flood_; ++i) down.add_tasks()->set_task_id(next_id_++);
-    for (auto& t : *down.mutable_tasks()) t.mutable_noop();
+    for (auto& t : *down.mutable_tasks()) {
+      if (shard_tasks_) {
+        auto* unit = t.mutable_shard()->add_units();
+        RoomToProto(SmallRoom(), unit->mutable_room());
+      } else {
+        t.mutable_noop();
+      }
+    }
     stream->Write(down);
     int answered_here = 0;
     while (stream->Read(&message)) {
@@ -182,6 +189,21 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
   int refused_ ABSL_GUARDED_BY(mu_) = 0;
   int completed_ ABSL_GUARDED_BY(mu_) = 0;
   bool drop_after_first_ = false;
+  bool shard_tasks_ = false;  // shards of one room instead of no-ops
+};
+
+// Priors from a store, each room taking `delay` first: tasks that hold their slot for a while.
+class SlowAccess final : public PriorAccess {
+ public:
+  SlowAccess(store::PriorStore* store, absl::Duration delay) : store_(store), delay_(delay) {}
+  const priors::PriorSource& source() const override { return *store_; }
+  absl::Status PutHyper(const priors::HyperRelation& relation) override { return store_->PutHyper(relation); }
+  v1::CacheCounters counters() const override { return {}; }
+  void Prefetch(const scene::Room&) override { absl::SleepFor(delay_); }
+
+ private:
+  store::PriorStore* store_;
+  absl::Duration delay_;
 };
 
 struct FakeServer {
@@ -212,17 +234,23 @@ WorkerOptions OptionsFor(int port, store::PriorStore* store) {
 TEST(WorkerTest, RefusesTasksBeyondItsCredits) {
   auto store = StoreWithTable();
   FloodingCoordinator coordinator(/*flood=*/6);
+  coordinator.shard_tasks_ = true;
   FakeServer server(&coordinator);
   ASSERT_NE(server.port, 0);
-  Worker worker(OptionsFor(server.port, store.get()));
+  WorkerOptions options = OptionsFor(server.port, store.get());
+  options.prior_access = [&store](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+    return std::unique_ptr<PriorAccess>(new SlowAccess(store.get(), absl::Milliseconds(200)));
+  };
+  Worker worker(std::move(options));
   worker.Start();
   coordinator.WaitForAnswers(6);
   worker.Stop();
   absl::MutexLock lock(&coordinator.mu_);
   EXPECT_EQ(coordinator.initial_credits_, 2);  // 1 slot + 1 prefetch
-  // With two credits outstanding at most two tasks are held; four come straight back refused.
-  // A refusal grants no credit; each task run grants one.
-  EXPECT_GE(coordinator.refused_, 4);
+  // Two credits: two tasks are held (each takes 200 ms), the other four come straight back
+  // refused. A refusal grants no credit; each task run grants one.
+  EXPECT_EQ(coordinator.refused_, 4);
+  EXPECT_EQ(coordinator.completed_, 2);
   EXPECT_EQ(coordinator.refused_ + coordinator.completed_, 6);
   EXPECT_EQ(coordinator.credits_returned_, coordinator.completed_);
 }
