@@ -413,6 +413,17 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
       auto h = hyper_.find(task.hyper_key);
       if (h == hyper_.end()) return;
       HyperEntry& entry = h->second;
+      // The jobs waiting for this key count the re-assignment as theirs.
+      std::vector<std::string> waiting_jobs;
+      for (const auto& [job_id, unit] : entry.waiters) waiting_jobs.push_back(job_id);
+      std::sort(waiting_jobs.begin(), waiting_jobs.end());
+      waiting_jobs.erase(std::unique(waiting_jobs.begin(), waiting_jobs.end()), waiting_jobs.end());
+      for (const auto& job_id : waiting_jobs) {
+        if (Job* job = FindJob(job_id)) {
+          ++job->reassignments;
+          job->live_dirty = true;
+        }
+      }
       if (++entry.attempts >= options_.max_attempts) {
         entry.state = HyperState::kFailed;
         entry.error = absl::UnavailableError(absl::StrCat("hyper-relation '", entry.key.Encode(),

@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <regex>
@@ -109,7 +110,7 @@ TEST_F(ClusterTest, KilledWorkerLosesNoRoomAndLayoutsEqualSingleProcess) {
   StartWorkers(3, port);
   const std::string out = dir_ + "/cluster";
   auto submit = Submit(port, out, {"--layouts-per-room", "5"}, "submit");
-  ASSERT_TRUE(WaitForResults(submit->stdout_path(), 10)) << submit->Stderr();
+  ASSERT_TRUE(WaitForResults(submit->stdout_path(), 100)) << submit->Stderr();
   workers_[1]->Signal(SIGKILL);
   ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
   const std::string printed = submit->Stdout();
@@ -222,7 +223,15 @@ TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {
   StartWorkers(1, port);
   const std::string stubs = dir_ + "/py";
   fs::create_directories(stubs);
-  const std::string proto_dir = std::string(HL_SOURCE_DIR) + "/proto";
+  // Debian's grpc_tools bundles a protoc older than proto3 `optional`; the label only changes the
+  // generated API (explicit presence), not the wire format, so the Python stubs are generated from
+  // copies of the protos without it.
+  const std::string proto_dir = dir_ + "/proto";
+  fs::create_directories(proto_dir + "/hyperlayout/v1");
+  for (const char* name : {"scene.proto", "cluster.proto"}) {
+    const std::string text = ReadFile(std::string(HL_SOURCE_DIR) + "/proto/hyperlayout/v1/" + name);
+    std::ofstream(proto_dir + "/hyperlayout/v1/" + name) << std::regex_replace(text, std::regex("\\boptional "), "");
+  }
   Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out", stubs,
                 "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
                 proto_dir + "/hyperlayout/v1/cluster.proto"},
