@@ -2,10 +2,14 @@
 // the engine in this process, of the embedded cluster, and of a multi-process cluster on loopback
 // with 1 and 2 workers, latency by crowding bucket, and the coordinator's dispatch rate with no-op
 // tasks. Ratios are against the engine-alone baseline measured in the same run.
+#include <grpcpp/grpcpp.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -14,18 +18,12 @@
 #include <thread>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-#include <grpcpp/grpcpp.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "cli/command.h"
-#include "spdlog/spdlog.h"
 #include "coordinator/embedded.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
@@ -33,6 +31,7 @@
 #include "core/corpus/corpus.h"
 #include "core/layout/batch.h"
 #include "core/priors/learn.h"
+#include "spdlog/spdlog.h"
 #include "store/caching_prior_source.h"
 #include "store/publish.h"
 #include "store/rocksdb_store.h"
@@ -112,7 +111,9 @@ struct Figure {
 int RunBench(const BenchFlags& flags) {
   spdlog::set_level(spdlog::level::warn);  // one process: the component logs are noise here
   const std::string dir =
-      flags.dir.empty() ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-bench-", getpid())).string() : flags.dir;
+      flags.dir.empty()
+          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-bench-", getpid())).string()
+          : flags.dir;
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir, ec);
@@ -155,7 +156,8 @@ int RunBench(const BenchFlags& flags) {
       if (r.ok()) rooms.push_back(r->room);
     }
   }
-  absl::PrintF("bench: %d rooms, priors learnt in %.2f s, %d cores\n", rooms.size(), Seconds(t0), cores);
+  absl::PrintF("bench: %d rooms, priors learnt in %.2f s, %d cores\n", rooms.size(), Seconds(t0),
+               cores);
   std::fflush(stdout);
 
   // Warm-up: generates every missing hyper-relation once, so all runs below see the same store.
@@ -219,16 +221,18 @@ int RunBench(const BenchFlags& flags) {
   }
   if (embedded_best == 0) return 1;
   std::vector<Figure> figures;
-  figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_best, rooms.size() / engine_best});
-  figures.push_back({absl::StrFormat("embedded cluster (%d workers)", embedded_workers), embedded_best,
-                     rooms.size() / embedded_best});
+  figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_best,
+                     rooms.size() / engine_best});
+  figures.push_back({absl::StrFormat("embedded cluster (%d workers)", embedded_workers),
+                     embedded_best, rooms.size() / embedded_best});
 
   // 3. The coordinator's dispatch rate: no-op tasks to in-process workers.
   double dispatch_per_s = 0;
   {
     coordinator::CoordinatorOptions options;
     options.listen = "";
-    absl::StatusOr<std::unique_ptr<coordinator::Coordinator>> started = coordinator::Coordinator::Start(options);
+    absl::StatusOr<std::unique_ptr<coordinator::Coordinator>> started =
+        coordinator::Coordinator::Start(options);
     if (!started.ok()) {
       absl::FPrintF(stderr, "bench: %s\n", started.status().ToString());
       return 1;
@@ -241,7 +245,8 @@ int RunBench(const BenchFlags& flags) {
       w.slots = 1;
       w.prefetch = 512;
       w.worker_id = absl::StrCat("noop-", i);
-      w.prior_access = [](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<worker::PriorAccess>> {
+      w.prior_access = [](std::shared_ptr<grpc::Channel>)
+          -> absl::StatusOr<std::unique_ptr<worker::PriorAccess>> {
         static auto* empty = store::NewMemoryStore().release();
         return std::unique_ptr<worker::PriorAccess>(new worker::LocalPriorAccess(empty, empty));
       };
@@ -271,25 +276,27 @@ int RunBench(const BenchFlags& flags) {
   if (!flags.skip_processes) {
     for (int n : {1, 2}) {
       const std::string port_file = absl::StrCat(dir, "/port-", n);
-      ChildProcess coordinator({"coordinator", "--listen", "127.0.0.1:0", "--store", store_dir, "--port-file",
-                                port_file},
+      ChildProcess coordinator({"coordinator", "--listen", "127.0.0.1:0", "--store", store_dir,
+                                "--port-file", port_file},
                                absl::StrCat(dir, "/coordinator-", n, ".log"));
       const int port = WaitPort(port_file);
       if (port == 0) {
-        absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%d.log)\n", dir, n);
+        absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%d.log)\n",
+                      dir, n);
         return 1;
       }
       std::vector<std::unique_ptr<ChildProcess>> workers;
       for (int i = 0; i < n; ++i) {
         workers.push_back(std::make_unique<ChildProcess>(
-            std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port), "--slots", "1"},
+            std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
+                                     "--slots", "1"},
             absl::StrCat(dir, "/worker-", n, "-", i, ".log")));
       }
       grpc::ChannelArguments args;
       args.SetMaxReceiveMessageSize(64 << 20);
       args.SetMaxSendMessageSize(64 << 20);
-      auto channel =
-          grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials(), args);
+      auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
+                                               grpc::InsecureChannelCredentials(), args);
       // Wait until the workers are connected: a tiny job they must run.
       coordinator::JobClientOptions client;
       client.job.set_seed(seed);
@@ -301,31 +308,36 @@ int RunBench(const BenchFlags& flags) {
         absl::FPrintF(stderr, "bench: %d-worker cluster: %s\n", n, report.status().ToString());
         return 1;
       }
-      figures.push_back({absl::StrFormat("loopback cluster, %d worker%s x 1 slot", n, n > 1 ? "s" : ""),
-                         rooms.size() / s, s});
+      figures.push_back(
+          {absl::StrFormat("loopback cluster, %d worker%s x 1 slot", n, n > 1 ? "s" : ""),
+           rooms.size() / s, s});
     }
   }
 
   const double base = figures[0].rooms_per_s;
   absl::PrintF("\n%-40s %12s %10s %10s\n", "configuration", "rooms/s", "seconds", "ratio");
   for (const auto& f : figures) {
-    absl::PrintF("%-40s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds, f.rooms_per_s / base);
+    absl::PrintF("%-40s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
+                 f.rooms_per_s / base);
   }
-  absl::PrintF("\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n", dispatch_per_s,
-               flags.noop_tasks, cores);
+  absl::PrintF(
+      "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
+      dispatch_per_s, flags.noop_tasks, cores);
   absl::PrintF("\nlatency by crowding degree (embedded cluster, engine time per room):\n%s",
                coordinator::CrowdingTable(buckets));
   const double embedded_ratio = figures[1].rooms_per_s / base;
-  absl::PrintF("\nbudgets: embedded cluster >= 0.80 x engine: %.2f %s; dispatch >= 20000 tasks/s: %.0f %s\n",
-               embedded_ratio, embedded_ratio >= 0.8 ? "PASS" : "FAIL", dispatch_per_s,
-               dispatch_per_s >= 20000 ? "PASS" : "FAIL");
+  absl::PrintF(
+      "\nbudgets: embedded cluster >= 0.80 x engine: %.2f %s; dispatch >= 20000 tasks/s: %.0f %s\n",
+      embedded_ratio, embedded_ratio >= 0.8 ? "PASS" : "FAIL", dispatch_per_s,
+      dispatch_per_s >= 20000 ? "PASS" : "FAIL");
   if (flags.dir.empty()) fs::remove_all(dir, ec);
   return 0;
 }
 
 HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<BenchFlags>();
-  CLI::App* sub = app.add_subcommand("bench", "Cluster throughput against the engine alone, and dispatch rate");
+  CLI::App* sub =
+      app.add_subcommand("bench", "Cluster throughput against the engine alone, and dispatch rate");
   sub->add_option("--rooms", flags->rooms, "Corpus rooms to lay out")->check(CLI::PositiveNumber);
   sub->add_option("--dir", flags->dir, "Work directory (default: a temporary one, removed after)");
   sub->add_option("--noop-tasks", flags->noop_tasks, "No-op tasks for the dispatch figure")

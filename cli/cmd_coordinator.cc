@@ -1,10 +1,10 @@
 // `hyperlayout coordinator` (the cluster's job manager, hosting the prior store service unless
 // pointed at a standalone one) and `hyperlayout store` (a standalone prior store server).
-#include <memory>
-#include <string>
+#include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
-#include <grpcpp/grpcpp.h>
+#include <memory>
+#include <string>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -46,10 +46,12 @@ int RunCoordinator(const CoordinatorFlags& flags) {
   std::unique_ptr<store::StoreServiceImpl> store_service;
   if (flags.store_addr.empty()) {
     if (flags.store.empty()) {
-      absl::FPrintF(stderr, "coordinator: --store DIR (embedded store) or --store-addr ADDR is required\n");
+      absl::FPrintF(stderr,
+                    "coordinator: --store DIR (embedded store) or --store-addr ADDR is required\n");
       return 1;
     }
-    absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(flags.store);
+    absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
+        store::OpenRocksDbStore(flags.store);
     if (!opened.ok()) {
       absl::FPrintF(stderr, "coordinator: %s\n", opened.status().ToString());
       return 1;
@@ -60,9 +62,11 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     options.prior_version = prior_store->version();
   } else {
     auto channel = grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
-    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote = store::RemotePriorSource::Connect(channel);
+    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
+        store::RemotePriorSource::Connect(channel);
     if (!remote.ok()) {
-      absl::FPrintF(stderr, "coordinator: store at %s: %s\n", flags.store_addr, remote.status().ToString());
+      absl::FPrintF(stderr, "coordinator: store at %s: %s\n", flags.store_addr,
+                    remote.status().ToString());
       return 1;
     }
     options.prior_version = (*remote)->version();
@@ -74,8 +78,8 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     absl::FPrintF(stderr, "coordinator: %s\n", started.status().ToString());
     return 1;
   }
-  absl::Status announced =
-      coordinator::AnnounceListening("coordinator", flags.listen, (*started)->port(), flags.port_file);
+  absl::Status announced = coordinator::AnnounceListening("coordinator", flags.listen,
+                                                          (*started)->port(), flags.port_file);
   if (!announced.ok()) {
     absl::FPrintF(stderr, "coordinator: %s\n", announced.ToString());
     return 1;
@@ -112,7 +116,8 @@ int RunStoreServer(const StoreFlags& flags) {
     absl::FPrintF(stderr, "store: cannot listen on '%s'\n", flags.listen);
     return 1;
   }
-  absl::Status announced = coordinator::AnnounceListening("store", flags.listen, port, flags.port_file);
+  absl::Status announced =
+      coordinator::AnnounceListening("store", flags.listen, port, flags.port_file);
   if (!announced.ok()) {
     absl::FPrintF(stderr, "store: %s\n", announced.ToString());
     return 1;
@@ -124,26 +129,32 @@ int RunStoreServer(const StoreFlags& flags) {
 
 HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<CoordinatorFlags>();
-  CLI::App* sub = app.add_subcommand("coordinator", "Run the cluster's coordinator (jobs, workers, prior store)");
+  CLI::App* sub = app.add_subcommand("coordinator",
+                                     "Run the cluster's coordinator (jobs, workers, prior store)");
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
   sub->add_option("--state", flags->state, "Journal directory (RocksDB): jobs survive a restart");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB) served to workers");
-  sub->add_option("--store-addr", flags->store_addr, "A standalone store server instead of --store");
+  sub->add_option("--store-addr", flags->store_addr,
+                  "A standalone store server instead of --store");
   sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");
-  sub->add_option("--shard-size", flags->shard_size, "Rooms per shard task")->check(CLI::PositiveNumber);
+  sub->add_option("--shard-size", flags->shard_size, "Rooms per shard task")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--max-attempts", flags->max_attempts, "Assignments of a room before it fails")
       ->check(CLI::PositiveNumber);
   sub->add_option("--lease-s", flags->lease_s, "Task lease [s]")->check(CLI::PositiveNumber);
-  sub->add_option("--heartbeat-timeout-ms", flags->heartbeat_timeout_ms, "Worker silence before re-assignment [ms]")
+  sub->add_option("--heartbeat-timeout-ms", flags->heartbeat_timeout_ms,
+                  "Worker silence before re-assignment [ms]")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--heartbeat-interval-ms", flags->heartbeat_interval_ms, "Heartbeat period asked of workers [ms]")
+  sub->add_option("--heartbeat-interval-ms", flags->heartbeat_interval_ms,
+                  "Heartbeat period asked of workers [ms]")
       ->check(CLI::PositiveNumber);
   sub->callback([flags, &exit_code] { exit_code = RunCoordinator(*flags); });
 });
 
 HL_REGISTER_COMMAND("store", 61, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<StoreFlags>();
-  CLI::App* sub = app.add_subcommand("store", "Serve a prior store to a cluster (standalone store server)");
+  CLI::App* sub =
+      app.add_subcommand("store", "Serve a prior store to a cluster (standalone store server)");
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
   sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");

@@ -4,6 +4,7 @@
 // --out: layouts/, previews/, stats.json and index.html.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -11,19 +12,17 @@
 #include <string>
 #include <thread>
 
-#include <CLI/CLI.hpp>
-
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
-#include "spdlog/spdlog.h"
-#include "core/base/status_macros.h"
 #include "coordinator/embedded.h"
 #include "coordinator/index_html.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
+#include "core/base/status_macros.h"
 #include "core/corpus/corpus.h"
 #include "core/priors/learn.h"
+#include "spdlog/spdlog.h"
 #include "store/caching_prior_source.h"
 #include "store/publish.h"
 #include "store/rocksdb_store.h"
@@ -69,13 +68,17 @@ absl::Status EnsureCorpus(const RunFlags& flags, const std::string& dir) {
   return absl::OkStatus();
 }
 
-// Learns the corpus' priors into `store` unless its current version was learnt from the same corpus.
-absl::Status EnsurePriors(const RunFlags& flags, const std::string& corpus_dir, store::PriorStore& store) {
+// Learns the corpus' priors into `store` unless its current version was learnt from the same
+// corpus.
+absl::Status EnsurePriors(const RunFlags& flags, const std::string& corpus_dir,
+                          store::PriorStore& store) {
   const priors::LearnOptions learn;
-  const std::string digest = absl::StrFormat("default corpus rooms=%d seed=%d", flags.rooms, flags.seed);
+  const std::string digest =
+      absl::StrFormat("default corpus rooms=%d seed=%d", flags.rooms, flags.seed);
   const std::string params = store::DescribeLearnOptions(learn);
   absl::StatusOr<store::StoreMeta> meta = store.GetMeta();
-  if (meta.ok() && meta->version != 0 && meta->corpus_digest == digest && meta->learn_params == params) {
+  if (meta.ok() && meta->version != 0 && meta->corpus_digest == digest &&
+      meta->learn_params == params) {
     absl::PrintF("run: reusing priors version %d\n", meta->version);
     return absl::OkStatus();
   }
@@ -86,10 +89,11 @@ absl::Status EnsurePriors(const RunFlags& flags, const std::string& corpus_dir, 
   store::PublishOptions publish;
   publish.learn_params = params;
   publish.corpus_digest = digest;
-  absl::StatusOr<store::PublishReport> report = store::PublishLearnedPriors(store, learned, corpus->catalog, publish);
+  absl::StatusOr<store::PublishReport> report =
+      store::PublishLearnedPriors(store, learned, corpus->catalog, publish);
   if (!report.ok()) return report.status();
-  absl::PrintF("run: learnt %d pairwise priors from %d rooms into version %d (%.2f s)\n", report->pairwise,
-               corpus->rooms.size(), report->meta.version, SecondsSince(start));
+  absl::PrintF("run: learnt %d pairwise priors from %d rooms into version %d (%.2f s)\n",
+               report->pairwise, corpus->rooms.size(), report->meta.version, SecondsSince(start));
   return absl::OkStatus();
 }
 
@@ -113,7 +117,8 @@ int RunEmbedded(const RunFlags& flags) {
     absl::FPrintF(stderr, "run: priors: %s\n", s.ToString());
     return 1;
   }
-  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset((fs::path(corpus_dir) / "rooms").string());
+  absl::StatusOr<coordinator::Dataset> dataset =
+      coordinator::ReadDataset((fs::path(corpus_dir) / "rooms").string());
   if (!dataset.ok()) {
     absl::FPrintF(stderr, "run: %s\n", dataset.status().ToString());
     return 1;
@@ -127,8 +132,8 @@ int RunEmbedded(const RunFlags& flags) {
     absl::FPrintF(stderr, "run: %s\n", cluster.status().ToString());
     return 1;
   }
-  absl::PrintF("run: embedded cluster with %d workers, laying out %d files\n", (*cluster)->workers(),
-               dataset->files.size());
+  absl::PrintF("run: embedded cluster with %d workers, laying out %d files\n",
+               (*cluster)->workers(), dataset->files.size());
   std::fflush(stdout);
 
   const store::CachingPriorSource previews(&prior_store);
@@ -159,10 +164,12 @@ int RunEmbedded(const RunFlags& flags) {
   page.seconds = report->seconds;
   page.workers = workers;
   page.summary = absl::StrFormat(
-      "%d room layouts (%d failed), %d objects discarded, %d hyper-relations generated, %.2f s on %d workers "
+      "%d room layouts (%d failed), %d objects discarded, %d hyper-relations generated, %.2f s on "
+      "%d workers "
       "(%.0f rooms/s), seed %d.",
-      report->records.size(), report->records.size() - ok, discarded, report->summary.hyper_generated(),
-      report->seconds, workers, report->seconds > 0 ? report->records.size() / report->seconds : 0.0, flags.seed);
+      report->records.size(), report->records.size() - ok, discarded,
+      report->summary.hyper_generated(), report->seconds, workers,
+      report->seconds > 0 ? report->records.size() / report->seconds : 0.0, flags.seed);
   {
     std::ofstream html(fs::path(flags.out) / "index.html", std::ios::trunc);
     html << coordinator::IndexHtml(page);
@@ -173,8 +180,8 @@ int RunEmbedded(const RunFlags& flags) {
   }
   absl::PrintF("run: %s\n", page.summary);
   absl::PrintF("%s", coordinator::CrowdingTable(layout::BucketByCrowding(report->records)));
-  absl::PrintF("run: wrote %s/index.html, %s/layouts/, %s/previews/, %s/stats.json\n", flags.out, flags.out,
-               flags.out, flags.out);
+  absl::PrintF("run: wrote %s/index.html, %s/layouts/, %s/previews/, %s/stats.json\n", flags.out,
+               flags.out, flags.out, flags.out);
   return 0;
 }
 
@@ -187,8 +194,10 @@ HL_REGISTER_COMMAND("run", 5, [](CLI::App& app, int& exit_code) {
   sub->add_option("--seed", flags->seed, "Corpus and job seed");
   sub->add_option("--out", flags->out, "Output directory");
   sub->add_option("--var", flags->var, "Corpus and prior store directory (reused when matching)");
-  sub->add_option("--workers", flags->workers, "Embedded workers (0: one per core)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")->check(CLI::PositiveNumber);
+  sub->add_option("--workers", flags->workers, "Embedded workers (0: one per core)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
+      ->check(CLI::PositiveNumber);
   sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
   sub->callback([flags, &exit_code] { exit_code = RunEmbedded(*flags); });
 });

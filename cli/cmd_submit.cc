@@ -1,13 +1,12 @@
 // `hyperlayout submit`: sends SK-format rooms to a coordinator (or re-attaches to a job) and writes
 // the same files as `hyperlayout layout` as the layouts arrive.
+#include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
-#include <grpcpp/grpcpp.h>
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -43,22 +42,25 @@ int RunSubmit(const SubmitFlags& flags) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
   args.SetMaxSendMessageSize(64 << 20);
-  auto channel = grpc::CreateCustomChannel(flags.coordinator, grpc::InsecureChannelCredentials(), args);
+  auto channel =
+      grpc::CreateCustomChannel(flags.coordinator, grpc::InsecureChannelCredentials(), args);
 
   // Previews are labelled with catalog categories from the store the cluster uses.
   std::unique_ptr<store::RemotePriorSource> remote;
   std::unique_ptr<store::CachingPriorSource> cached;
   if (!flags.no_previews) {
-    auto store_channel = flags.store_addr.empty()
-                             ? channel
-                             : grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
+    auto store_channel =
+        flags.store_addr.empty()
+            ? channel
+            : grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
     absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> connected =
         store::RemotePriorSource::Connect(store_channel);
     if (connected.ok()) {
       remote = *std::move(connected);
       cached = std::make_unique<store::CachingPriorSource>(remote.get());
     } else {
-      absl::FPrintF(stderr, "submit: no previews (prior store: %s)\n", connected.status().ToString());
+      absl::FPrintF(stderr, "submit: no previews (prior store: %s)\n",
+                    connected.status().ToString());
     }
   }
 
@@ -100,10 +102,11 @@ int RunSubmit(const SubmitFlags& flags) {
     }
   }
   absl::PrintF(
-      "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d hyper-relations "
+      "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d "
+      "hyper-relations "
       "generated (%d rooms waited for them), %d reassignments, %.3f s -> %s\n",
-      report->job_id, report->records.size(), report->records.size() - ok, objects, discarded, report->received,
-      report->summary.hyper_generated(), report->summary.rooms_waited_for_hyper(),
+      report->job_id, report->records.size(), report->records.size() - ok, objects, discarded,
+      report->received, report->summary.hyper_generated(), report->summary.rooms_waited_for_hyper(),
       report->summary.progress().reassignments(), report->seconds, flags.out);
   absl::PrintF("%s", coordinator::CrowdingTable(layout::BucketByCrowding(report->records)));
   return ok == static_cast<int>(report->records.size()) ? 0 : 2;
@@ -111,18 +114,24 @@ int RunSubmit(const SubmitFlags& flags) {
 
 HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<SubmitFlags>();
-  CLI::App* sub = app.add_subcommand("submit", "Lay out SK-format rooms on a cluster and write the results");
+  CLI::App* sub =
+      app.add_subcommand("submit", "Lay out SK-format rooms on a cluster and write the results");
   sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
-  sub->add_option("--store-addr", flags->store_addr, "Prior store for preview labels (default: the coordinator)");
+  sub->add_option("--store-addr", flags->store_addr,
+                  "Prior store for preview labels (default: the coordinator)");
   sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
   sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)");
   sub->add_option("--seed", flags->seed, "Job seed");
   sub->add_option("--job", flags->job, "Re-attach to this job instead of submitting");
-  sub->add_option("--from", flags->from, "Re-attach from this event sequence number (default: after the last saved)");
-  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")->check(CLI::PositiveNumber);
-  sub->add_option("--hyper", flags->hyper, "Missing hyper-relations: wait (generate), fallback, off")
+  sub->add_option("--from", flags->from,
+                  "Re-attach from this event sequence number (default: after the last saved)");
+  sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--hyper", flags->hyper,
+                  "Missing hyper-relations: wait (generate), fallback, off")
       ->check(CLI::IsMember({"wait", "fallback", "off"}));
-  sub->add_flag("--server-side", flags->server_side, "The coordinator reads --in from its own file system");
+  sub->add_flag("--server-side", flags->server_side,
+                "The coordinator reads --in from its own file system");
   sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
   sub->add_flag("--print-events", flags->print_events, "Print one line per room result");
   sub->callback([flags, &exit_code] { exit_code = RunSubmit(*flags); });

@@ -1,8 +1,7 @@
 // `hyperlayout worker`: runs tasks of a coordinator until SIGINT/SIGTERM.
+#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "cli/command.h"
 #include "coordinator/process.h"
@@ -40,9 +39,12 @@ HL_REGISTER_COMMAND("worker", 62, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<WorkerFlags>();
   CLI::App* sub = app.add_subcommand("worker", "Run layout tasks for a coordinator");
   sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
-  sub->add_option("--slots", flags->slots, "Tasks run at once (0: one per core)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--prefetch", flags->prefetch, "Tasks queued beyond the slots (-1: as many as slots)");
-  sub->add_option("--cache-mb", flags->cache_mb, "Prior cache bound [MiB]")->check(CLI::PositiveNumber);
+  sub->add_option("--slots", flags->slots, "Tasks run at once (0: one per core)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--prefetch", flags->prefetch,
+                  "Tasks queued beyond the slots (-1: as many as slots)");
+  sub->add_option("--cache-mb", flags->cache_mb, "Prior cache bound [MiB]")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--id", flags->id, "Worker id in logs (default: host-pid)");
   sub->callback([flags, &exit_code] { exit_code = RunWorker(*flags); });
 });

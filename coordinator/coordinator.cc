@@ -1,9 +1,9 @@
 #include "coordinator/coordinator.h"
 
-#include <utility>
-
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/health_check_service_interface.h>
+
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/formats/sk_format.h"
@@ -12,7 +12,8 @@
 
 namespace hl::coordinator {
 
-absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout) {
+absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json,
+                                         const hyperlayout::v1::RoomLayout& layout) {
   scene::RoomLayout core = worker::RoomLayoutFromProto(layout);
   // The submitted id may rename the room (NormalizeRoom): match objects, not the JSON's own id.
   core.room_id.clear();
@@ -41,8 +42,8 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   absl::Status recovered = c->scheduler_->Recover();
   if (!recovered.ok()) return recovered;
   c->executor_ = std::make_unique<SerialExecutor>();
-  c->layout_service_ =
-      std::make_unique<LayoutServiceImpl>(c->scheduler_.get(), c->executor_.get(), c->options_.service);
+  c->layout_service_ = std::make_unique<LayoutServiceImpl>(c->scheduler_.get(), c->executor_.get(),
+                                                           c->options_.service);
   c->worker_service_ = std::make_unique<WorkerServiceImpl>(c->scheduler_.get(), c->executor_.get());
 
   EnableHealthAndReflection();
@@ -59,10 +60,12 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   for (grpc::Service* s : c->options_.extra_services) builder.RegisterService(s);
   c->server_ = builder.BuildAndStart();
   if (!c->server_) {
-    return absl::UnavailableError(absl::StrCat("coordinator: cannot listen on '", c->options_.listen, "'"));
+    return absl::UnavailableError(
+        absl::StrCat("coordinator: cannot listen on '", c->options_.listen, "'"));
   }
   if (!c->options_.listen.empty() && c->port_ == 0) {
-    return absl::UnavailableError(absl::StrCat("coordinator: cannot bind '", c->options_.listen, "'"));
+    return absl::UnavailableError(
+        absl::StrCat("coordinator: cannot bind '", c->options_.listen, "'"));
   }
   c->timer_ = std::thread([raw = c.get()] { raw->TimerLoop(); });
   return c;

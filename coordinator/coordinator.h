@@ -3,13 +3,13 @@
 // by default) the prior store service.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <functional>
 #include <memory>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/statusor.h"
 #include "absl/synchronization/notification.h"
@@ -28,7 +28,7 @@ struct CoordinatorOptions {
   uint64_t prior_version = 0;          // the store's current version (hyper keys are per version)
   SchedulerOptions scheduler;
   ServiceOptions service;
-  int max_message_bytes = 64 << 20;  // gRPC receive limit per message. [bytes]
+  int max_message_bytes = 64 << 20;               // gRPC receive limit per message. [bytes]
   absl::Duration tick = absl::Milliseconds(100);  // lease and heartbeat checks
   // More services on the same server, not owned (e.g. the prior store service); each must outlive
   // the coordinator.
@@ -39,7 +39,8 @@ struct CoordinatorOptions {
 class Coordinator {
  public:
   // Opens the journal, recovers unfinished jobs, and starts serving.
-  [[nodiscard]] static absl::StatusOr<std::unique_ptr<Coordinator>> Start(CoordinatorOptions options);
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<Coordinator>> Start(
+      CoordinatorOptions options);
   ~Coordinator();
 
   // The bound TCP port (0 when listening on none).
@@ -71,7 +72,8 @@ class Coordinator {
 };
 
 // The SK-format JSON of a laid-out room (formats::WriteSkRoom over the room's sk_json).
-absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout);
+absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json,
+                                         const hyperlayout::v1::RoomLayout& layout);
 
 // Health checking and reflection for a server about to be built (every server of the project).
 void EnableHealthAndReflection();

@@ -2,7 +2,9 @@
 
 namespace hl::coordinator {
 
-v1::StatsSnapshot CrowdingStats::Snapshot() const { return StatsToProto(layout::BucketByCrowding(records_)); }
+v1::StatsSnapshot CrowdingStats::Snapshot() const {
+  return StatsToProto(layout::BucketByCrowding(records_));
+}
 
 v1::StatsSnapshot StatsToProto(const std::vector<layout::CrowdingBucket>& buckets) {
   v1::StatsSnapshot out;

@@ -9,8 +9,8 @@
 
 namespace hl::coordinator {
 
-absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(store::PriorStore* store,
-                                                                         const EmbeddedOptions& options) {
+absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(
+    store::PriorStore* store, const EmbeddedOptions& options) {
   std::unique_ptr<EmbeddedCluster> cluster(new EmbeddedCluster());
   cluster->store_service_ = std::make_unique<store::StoreServiceImpl>(store);
   CoordinatorOptions coordinator;
@@ -21,8 +21,9 @@ absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(store::P
   absl::StatusOr<std::unique_ptr<Coordinator>> started = Coordinator::Start(std::move(coordinator));
   if (!started.ok()) return started.status();
   cluster->coordinator_ = *std::move(started);
-  const int n = options.workers > 0 ? options.workers
-                                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int n = options.workers > 0
+                    ? options.workers
+                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   Coordinator* raw = cluster->coordinator_.get();
   for (int i = 0; i < n; ++i) {
     worker::WorkerOptions w;

@@ -2,10 +2,10 @@
 // over in-process channels (grpc::Server::InProcessChannel), the same protocol as a real cluster.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <memory>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/statusor.h"
 #include "coordinator/coordinator.h"
@@ -27,8 +27,8 @@ struct EmbeddedOptions {
 class EmbeddedCluster {
  public:
   // `store` serves the priors and must outlive the cluster.
-  [[nodiscard]] static absl::StatusOr<std::unique_ptr<EmbeddedCluster>> Start(store::PriorStore* store,
-                                                                               const EmbeddedOptions& options);
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<EmbeddedCluster>> Start(
+      store::PriorStore* store, const EmbeddedOptions& options);
   ~EmbeddedCluster();
 
   // A client channel to the coordinator (the client API and the store service).

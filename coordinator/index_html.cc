@@ -14,11 +14,20 @@ std::string Escape(absl::string_view text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -37,37 +46,46 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
   const auto x = [&](double c) { return left + (width - left - right) * c / max_crowding; };
   const auto y = [&](double ms) { return height - bottom - (height - top - bottom) * ms / max_ms; };
   std::string svg = absl::StrFormat(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f %.0f\" "
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 0 %.0f "
+      "%.0f\" "
       "font-family=\"sans-serif\" font-size=\"12\">\n",
       width, height, width, height);
-  absl::StrAppendFormat(&svg, "<rect x=\"0\" y=\"0\" width=\"%.0f\" height=\"%.0f\" fill=\"#fff\"/>\n", width, height);
+  absl::StrAppendFormat(&svg,
+                        "<rect x=\"0\" y=\"0\" width=\"%.0f\" height=\"%.0f\" fill=\"#fff\"/>\n",
+                        width, height);
   // Axes with ticks.
-  absl::StrAppendFormat(&svg, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\"/>\n", left,
-                        y(0), width - right, y(0));
-  absl::StrAppendFormat(&svg, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\"/>\n", left,
-                        y(0), left, top);
+  absl::StrAppendFormat(&svg,
+                        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\"/>\n",
+                        left, y(0), width - right, y(0));
+  absl::StrAppendFormat(&svg,
+                        "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#000\"/>\n",
+                        left, y(0), left, top);
   for (int i = 0; i <= static_cast<int>(std::lround(max_crowding * 10)); ++i) {
     const double c = i / 10.0;
-    absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%.1f</text>\n", x(c),
-                          y(0) + 16, c);
+    absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%.1f</text>\n",
+                          x(c), y(0) + 16, c);
   }
   for (int i = 0; i <= 4; ++i) {
     const double ms = max_ms * i / 4;
-    absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%.2f</text>\n", left - 6,
-                          y(ms) + 4, ms);
-    absl::StrAppendFormat(&svg, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", left,
-                          y(ms), width - right, y(ms));
+    absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\">%.2f</text>\n",
+                          left - 6, y(ms) + 4, ms);
+    absl::StrAppendFormat(
+        &svg, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", left,
+        y(ms), width - right, y(ms));
   }
-  absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">crowding degree</text>\n",
-                        (left + width - right) / 2, height - 12);
-  absl::StrAppendFormat(&svg,
-                        "<text x=\"14\" y=\"%.1f\" text-anchor=\"middle\" transform=\"rotate(-90 14 %.1f)\">"
-                        "engine time per room [ms]</text>\n",
-                        (top + height - bottom) / 2, (top + height - bottom) / 2);
+  absl::StrAppendFormat(
+      &svg, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">crowding degree</text>\n",
+      (left + width - right) / 2, height - 12);
+  absl::StrAppendFormat(
+      &svg,
+      "<text x=\"14\" y=\"%.1f\" text-anchor=\"middle\" transform=\"rotate(-90 14 %.1f)\">"
+      "engine time per room [ms]</text>\n",
+      (top + height - bottom) / 2, (top + height - bottom) / 2);
   for (const auto& r : records) {
     if (!r.ok) continue;
-    absl::StrAppendFormat(&svg, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#3b6fb6\" fill-opacity=\"0.45\"/>\n",
-                          x(r.stats.crowding), y(r.stats.total_us / 1000.0));
+    absl::StrAppendFormat(
+        &svg, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#3b6fb6\" fill-opacity=\"0.45\"/>\n",
+        x(r.stats.crowding), y(r.stats.total_us / 1000.0));
   }
   const std::vector<layout::CrowdingBucket> buckets = layout::BucketByCrowding(records);
   for (const auto& [name, colour, pick] :
@@ -77,10 +95,11 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
       const double ms = pick == 0 ? b.p50_ms : b.p90_ms;
       absl::StrAppendFormat(&points, "%.1f,%.1f ", x((b.crowding_lo + b.crowding_hi) / 2), y(ms));
     }
-    absl::StrAppendFormat(&svg, "<polyline points=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\"/>\n", points,
-                          colour);
-    absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" fill=\"%s\">%s</text>\n", width - right - 40,
-                          top + (pick == 0 ? 12 : 28), colour, name);
+    absl::StrAppendFormat(
+        &svg, "<polyline points=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"2\"/>\n", points,
+        colour);
+    absl::StrAppendFormat(&svg, "<text x=\"%.1f\" y=\"%.1f\" fill=\"%s\">%s</text>\n",
+                          width - right - 40, top + (pick == 0 ? 12 : 28), colour, name);
   }
   svg += "</svg>\n";
   return svg;
@@ -90,38 +109,47 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
 
 std::string IndexHtml(const IndexPage& page) {
   std::string html = absl::StrCat(
-      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>", Escape(page.title),
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>",
+      Escape(page.title),
       "</title>\n<style>\nbody{font-family:sans-serif;margin:24px;color:#222}\n"
-      "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}\n"
+      "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px "
+      "8px;text-align:right}\n"
       ".grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;width:260px}\n"
       ".grid img{width:260px;border:1px solid #ccc;background:#fff}\n"
-      "figcaption{font-size:12px}\n.error{color:#b00}\n</style>\n</head>\n<body>\n<h1>", Escape(page.title),
-      "</h1>\n<p>", Escape(page.summary), "</p>\n<h2>Latency against crowding degree</h2>\n", LatencyPlot(page.records));
-  html += "<h2>Stats by crowding degree</h2>\n<table>\n<tr><th>crowding</th><th>rooms</th><th>ok</th>"
-          "<th>objects discarded</th><th>p50 ms</th><th>p90 ms</th><th>p99 ms</th><th>max ms</th></tr>\n";
+      "figcaption{font-size:12px}\n.error{color:#b00}\n</style>\n</head>\n<body>\n<h1>",
+      Escape(page.title), "</h1>\n<p>", Escape(page.summary),
+      "</p>\n<h2>Latency against crowding degree</h2>\n", LatencyPlot(page.records));
+  html +=
+      "<h2>Stats by crowding degree</h2>\n<table>\n<tr><th>crowding</th><th>rooms</th><th>ok</th>"
+      "<th>objects discarded</th><th>p50 ms</th><th>p90 ms</th><th>p99 ms</th><th>max "
+      "ms</th></tr>\n";
   for (const auto& b : layout::BucketByCrowding(page.records)) {
-    absl::StrAppendFormat(&html,
-                          "<tr><td>[%.1f, %.1f)</td><td>%d</td><td>%d</td><td>%d</td><td>%.3f</td><td>%.3f</td>"
-                          "<td>%.3f</td><td>%.3f</td></tr>\n",
-                          b.crowding_lo, b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms,
-                          b.p90_ms, b.p99_ms, b.max_ms);
+    absl::StrAppendFormat(
+        &html,
+        "<tr><td>[%.1f, %.1f)</td><td>%d</td><td>%d</td><td>%d</td><td>%.3f</td><td>%.3f</td>"
+        "<td>%.3f</td><td>%.3f</td></tr>\n",
+        b.crowding_lo, b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms,
+        b.p99_ms, b.max_ms);
   }
   html += "</table>\n<h2>Layouts</h2>\n<div class=\"grid\">\n";
   for (const auto& r : page.records) {
     if (!r.ok) {
-      absl::StrAppendFormat(&html, "<figure><figcaption class=\"error\">%s: %s</figcaption></figure>\n",
+      absl::StrAppendFormat(&html,
+                            "<figure><figcaption class=\"error\">%s: %s</figcaption></figure>\n",
                             Escape(r.room_id.empty() ? r.file : r.room_id), Escape(r.error));
       continue;
     }
-    const std::string preview = layout::PreviewFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room);
-    absl::StrAppendFormat(&html,
-                          "<figure><a href=\"previews/%s\"><img loading=\"lazy\" src=\"previews/%s\" alt=\"%s\"></a>"
-                          "<figcaption>%s &middot; crowding %.2f &middot; %.2f ms%s</figcaption></figure>\n",
-                          Escape(preview), Escape(preview), Escape(r.room_id), Escape(r.room_id), r.stats.crowding,
-                          r.stats.total_us / 1000.0,
-                          r.stats.objects_discarded ? absl::StrCat(" &middot; ", r.stats.objects_discarded,
-                                                                   " discarded")
-                                                    : "");
+    const std::string preview =
+        layout::PreviewFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room);
+    absl::StrAppendFormat(
+        &html,
+        "<figure><a href=\"previews/%s\"><img loading=\"lazy\" src=\"previews/%s\" alt=\"%s\"></a>"
+        "<figcaption>%s &middot; crowding %.2f &middot; %.2f ms%s</figcaption></figure>\n",
+        Escape(preview), Escape(preview), Escape(r.room_id), Escape(r.room_id), r.stats.crowding,
+        r.stats.total_us / 1000.0,
+        r.stats.objects_discarded
+            ? absl::StrCat(" &middot; ", r.stats.objects_discarded, " discarded")
+            : "");
   }
   html += "</div>\n</body>\n</html>\n";
   return html;

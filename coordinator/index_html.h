@@ -13,9 +13,9 @@ struct IndexPage {
   std::string title = "hyperlayout";
   std::vector<layout::RoomRecord> records;  // every room layout of the run
   int layouts_per_room = 1;
-  double seconds = 0;       // wall time of the layout job [s]
+  double seconds = 0;  // wall time of the layout job [s]
   int workers = 0;
-  std::string summary;      // one line shown under the title
+  std::string summary;  // one line shown under the title
 };
 
 // Pure and deterministic for the same page.

@@ -1,5 +1,7 @@
 #include "coordinator/job_client.h"
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,9 +9,6 @@
 #include <fstream>
 #include <map>
 #include <utility>
-
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
@@ -98,7 +97,10 @@ class OutputAssembler {
  public:
   OutputAssembler(const Dataset& dataset, int per_room, const priors::PriorSource* source,
                   const layout::LayoutOptions& options, std::string out_dir, bool previews)
-      : dataset_(dataset), per_room_(per_room), options_(options), out_dir_(std::move(out_dir)),
+      : dataset_(dataset),
+        per_room_(per_room),
+        options_(options),
+        out_dir_(std::move(out_dir)),
         previews_(previews && source != nullptr) {
     static const auto* empty = store::NewMemoryStore().release();
     source_ = source ? source : empty;
@@ -148,12 +150,19 @@ class OutputAssembler {
     for (size_t f = 0; f < dataset_.scenes.size(); ++f) {
       const std::string& file = dataset_.files[f];
       if (!dataset_.scenes[f].ok()) {
-        records.push_back({file, "", 0, false, std::string(dataset_.scenes[f].status().message()), 0, {}});
+        records.push_back(
+            {file, "", 0, false, std::string(dataset_.scenes[f].status().message()), 0, {}});
         continue;
       }
       const formats::SkScene& scene = *dataset_.scenes[f];
       if (scene.rooms.empty()) {
-        records.push_back({file, "", 0, false, absl::StrFormat("file '%s': rooms: empty room list", file), 0, {}});
+        records.push_back({file,
+                           "",
+                           0,
+                           false,
+                           absl::StrFormat("file '%s': rooms: empty room list", file),
+                           0,
+                           {}});
       }
       for (const auto& room : scene.rooms) {
         for (int k = 0; k < per_room_; ++k) {
@@ -193,7 +202,8 @@ class OutputAssembler {
       layout.layout_index = k;
       layouts.push_back(std::move(layout));
     }
-    return layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_, options_, out_dir_, previews_);
+    return layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_, options_, out_dir_,
+                                    previews_);
   }
 
   const Dataset& dataset_;
@@ -203,8 +213,8 @@ class OutputAssembler {
   const std::string out_dir_;
   const bool previews_;
   std::vector<std::pair<size_t, size_t>> positions_;  // submission index -> (file, room)
-  std::map<size_t, int> expected_;                     // file -> parseable rooms
-  std::map<std::pair<size_t, int>, int> counts_;       // (file, layout) -> results
+  std::map<size_t, int> expected_;                    // file -> parseable rooms
+  std::map<std::pair<size_t, int>, int> counts_;      // (file, layout) -> results
   std::map<std::pair<int, int>, v1::RoomResult> results_;
 };
 
@@ -220,7 +230,8 @@ void DrawBar(int64_t done, int64_t total, double seconds) {
 
 }  // namespace
 
-absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel, const Dataset& dataset,
+absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel,
+                                             const Dataset& dataset,
                                              const priors::PriorSource* previews_source,
                                              const JobClientOptions& options) {
   const absl::Time start = absl::Now();
@@ -300,12 +311,13 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
       events_file.Append(event);
       HL_RETURN_IF_ERROR(outputs.Add(event.room()));
       if (options.print_events) {
-        absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(), event.room().layout_index(),
-                     event.room().has_error() ? "error" : "ok");
+        absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(),
+                     event.room().layout_index(), event.room().has_error() ? "error" : "ok");
         std::fflush(stdout);
       }
       if (options.progress_bar) {
-        DrawBar(static_cast<int64_t>(outputs.received()), total, absl::ToDoubleSeconds(absl::Now() - start));
+        DrawBar(static_cast<int64_t>(outputs.received()), total,
+                absl::ToDoubleSeconds(absl::Now() - start));
       }
     } else if (event.has_summary()) {
       report.last_sequence = event.sequence();
@@ -316,26 +328,29 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   grpc::Status status = reader->Finish();
   if (options.progress_bar) absl::FPrintF(stderr, "\n");
   if (!status.ok()) return FromGrpc(status);
-  if (!report.finished) return absl::UnavailableError(absl::StrCat("job '", report.job_id, "': stream ended early"));
+  if (!report.finished)
+    return absl::UnavailableError(absl::StrCat("job '", report.job_id, "': stream ended early"));
   report.records = outputs.Records();
   if (!options.out_dir.empty()) {
     std::error_code ec;
     fs::create_directories(options.out_dir, ec);
     std::ofstream out(fs::path(options.out_dir) / "stats.json", std::ios::binary | std::ios::trunc);
     out << layout::StatsJson(report.records);
-    if (!out) return absl::UnavailableError(absl::StrCat("cannot write '", options.out_dir, "/stats.json'"));
+    if (!out)
+      return absl::UnavailableError(
+          absl::StrCat("cannot write '", options.out_dir, "/stats.json'"));
   }
   report.seconds = absl::ToDoubleSeconds(absl::Now() - start);
   return report;
 }
 
 std::string CrowdingTable(const std::vector<layout::CrowdingBucket>& buckets) {
-  std::string out = absl::StrFormat("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms", "ok", "discarded",
-                                    "p50 ms", "p90 ms", "p99 ms", "max ms");
+  std::string out = absl::StrFormat("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms",
+                                    "ok", "discarded", "p50 ms", "p90 ms", "p99 ms", "max ms");
   for (const auto& b : buckets) {
-    absl::StrAppendFormat(&out, "[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n", b.crowding_lo,
-                          b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms, b.p99_ms,
-                          b.max_ms);
+    absl::StrAppendFormat(&out, "[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n",
+                          b.crowding_lo, b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded,
+                          b.p50_ms, b.p90_ms, b.p99_ms, b.max_ms);
   }
   return out;
 }

@@ -8,13 +8,13 @@
 // number and still writes files whose rooms arrived in two runs.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/statusor.h"
 #include "coordinator/room_intake.h"
@@ -48,10 +48,9 @@ struct JobClientReport {
 // Runs the job to its summary. `previews_source` labels previews (catalog categories); null
 // writes no previews. Errors: the RPCs' statuses (UNAVAILABLE when the coordinator goes away: the
 // report so far is lost, re-attach with job_id), I/O errors writing outputs.
-[[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel,
-                                                           const Dataset& dataset,
-                                                           const priors::PriorSource* previews_source,
-                                                           const JobClientOptions& options);
+[[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(
+    std::shared_ptr<grpc::Channel> channel, const Dataset& dataset,
+    const priors::PriorSource* previews_source, const JobClientOptions& options);
 
 // The table `hyperlayout layout` prints: one line per crowding bucket.
 std::string CrowdingTable(const std::vector<layout::CrowdingBucket>& buckets);

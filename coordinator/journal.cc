@@ -29,7 +29,8 @@ class RocksDbJournal final : public Journal {
   absl::Status PutJob(const v1::JobRecord& job) override {
     return Put(absl::StrCat("j/", job.job_id()), job.SerializeAsString());
   }
-  absl::Status PutRoom(absl::string_view job_id, int room_index, const v1::SubmitRoom& room) override {
+  absl::Status PutRoom(absl::string_view job_id, int room_index,
+                       const v1::SubmitRoom& room) override {
     return Put(absl::StrFormat("r/%s/%010d", job_id, room_index), room.SerializeAsString());
   }
   absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) override {
@@ -62,7 +63,8 @@ class RocksDbJournal final : public Journal {
       }
       // <tag>/<job>/<number>: the job id may contain '/', the number is after the last one.
       size_t last = key.rfind('/');
-      if (key.size() < 4 || key[1] != '/' || last == std::string::npos || last <= 2) return Corrupt(key);
+      if (key.size() < 4 || key[1] != '/' || last == std::string::npos || last <= 2)
+        return Corrupt(key);
       std::string job_id = key.substr(2, last - 2);
       int64_t number = 0;
       if (!absl::SimpleAtoi(key.substr(last + 1), &number)) return Corrupt(key);
@@ -108,8 +110,12 @@ class RocksDbJournal final : public Journal {
 class NullJournal final : public Journal {
  public:
   absl::Status PutJob(const v1::JobRecord&) override { return absl::OkStatus(); }
-  absl::Status PutRoom(absl::string_view, int, const v1::SubmitRoom&) override { return absl::OkStatus(); }
-  absl::Status PutEvent(absl::string_view, const v1::JobEvent&) override { return absl::OkStatus(); }
+  absl::Status PutRoom(absl::string_view, int, const v1::SubmitRoom&) override {
+    return absl::OkStatus();
+  }
+  absl::Status PutEvent(absl::string_view, const v1::JobEvent&) override {
+    return absl::OkStatus();
+  }
   absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
   absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
   absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }

@@ -1,6 +1,7 @@
-// The coordinator's journal (design 5, persistence): jobs, their rooms, attempts and durable events,
-// and the generated hyper-relation keys, in the coordinator's own RocksDB (--state DIR), so that a
-// restarted coordinator resumes its unfinished jobs and clients re-attach by sequence number.
+// The coordinator's journal (design 5, persistence): jobs, their rooms, attempts and durable
+// events, and the generated hyper-relation keys, in the coordinator's own RocksDB (--state DIR), so
+// that a restarted coordinator resumes its unfinished jobs and clients re-attach by sequence
+// number.
 //
 // Keys (bytewise ordered, so a prefix scan returns a job's entries in order):
 //   j/<job>                      JobRecord
@@ -34,8 +35,10 @@ class Journal {
   [[nodiscard]] virtual absl::Status PutJob(const v1::JobRecord& job) = 0;
   [[nodiscard]] virtual absl::Status PutRoom(absl::string_view job_id, int room_index,
                                              const v1::SubmitRoom& room) = 0;
-  [[nodiscard]] virtual absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) = 0;
-  [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit, int attempts) = 0;
+  [[nodiscard]] virtual absl::Status PutEvent(absl::string_view job_id,
+                                              const v1::JobEvent& event) = 0;
+  [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit,
+                                                 int attempts) = 0;
   [[nodiscard]] virtual absl::Status PutHyperDone(const v1::HyperDoneRecord& record) = 0;
 
   // Replays everything, jobs in id order, each job's rooms, events and attempts in key order.

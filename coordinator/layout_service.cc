@@ -34,7 +34,8 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
                                           v1::SubmitJobResponse* response) {
   v1::SubmitJobRequest request;
   if (!reader->Read(&request)) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "SubmitJob: the stream carried no options");
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "SubmitJob: the stream carried no options");
   }
   if (!request.has_options()) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
@@ -102,7 +103,8 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
     std::vector<v1::JobEvent> events = (*log)->Read(next, 256);
     for (auto& event : events) {
       next = event.sequence() + 1;
-      if (!writer->Write(event)) return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+      if (!writer->Write(event))
+        return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
     }
     if (events.size() == 256) continue;
     if (closed) return grpc::Status::OK;
@@ -190,8 +192,10 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   while (true) {
     {
       absl::MutexLock lock(&waiter->mu);
-      auto has_result = [](Waiter* w) ABSL_NO_THREAD_SAFETY_ANALYSIS { return w->result.has_value(); };
-      waiter->mu.AwaitWithTimeout(absl::Condition(+has_result, waiter.get()), absl::Milliseconds(20));
+      auto has_result = [](Waiter* w)
+                            ABSL_NO_THREAD_SAFETY_ANALYSIS { return w->result.has_value(); };
+      waiter->mu.AwaitWithTimeout(absl::Condition(+has_result, waiter.get()),
+                                  absl::Milliseconds(20));
       if (waiter->result) {
         result = std::move(waiter->result);
         break;

@@ -16,7 +16,7 @@ int WaitForTerminationSignal();
 
 // Prints "<what> listening on <host>:<port>" on stdout (flushed) and, when `port_file` is not
 // empty, writes the port number to it atomically (temporary file, then rename).
-[[nodiscard]] absl::Status AnnounceListening(const std::string& what, const std::string& listen, int port,
-                                             const std::string& port_file);
+[[nodiscard]] absl::Status AnnounceListening(const std::string& what, const std::string& listen,
+                                             int port, const std::string& port_file);
 
 }  // namespace hl::coordinator

@@ -21,9 +21,9 @@ namespace v1 = ::hyperlayout::v1;
 // room (and file) and the field otherwise. Thread-safe (pure).
 [[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, size_t max_room_bytes);
 
-// The SK-format inputs of `path` as `hyperlayout layout` reads them (layout::ListSkInputs: the file,
-// or a folder's *.json files by name). A file that cannot be read stays as its error, a room that
-// cannot be parsed as its error inside the scene, so that their results say why.
+// The SK-format inputs of `path` as `hyperlayout layout` reads them (layout::ListSkInputs: the
+// file, or a folder's *.json files by name). A file that cannot be read stays as its error, a room
+// that cannot be parsed as its error inside the scene, so that their results say why.
 struct Dataset {
   std::vector<std::string> files;                        // file names (no folder)
   std::vector<absl::StatusOr<formats::SkScene>> scenes;  // scenes[i] read from files[i]

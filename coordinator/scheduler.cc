@@ -64,7 +64,10 @@ void LogIfError(const absl::Status& status) {
 
 Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal,
                      SkRenderer render_sk)
-    : options_(std::move(options)), clock_(clock), journal_(journal), render_sk_(std::move(render_sk)) {}
+    : options_(std::move(options)),
+      clock_(clock),
+      journal_(journal),
+      render_sk_(std::move(render_sk)) {}
 
 // ---------------------------------------------------------------------------------------------
 // Jobs
@@ -80,7 +83,8 @@ absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
   return id;
 }
 
-absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& options, bool ephemeral) {
+absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& options,
+                                                         bool ephemeral) {
   std::string id = options.job_id();
   if (id.empty()) {
     do {
@@ -167,7 +171,8 @@ absl::Status Scheduler::SealJob(const std::string& job_id) {
 absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   Job* job = FindJob(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  if (job->state == v1::JOB_DONE || job->state == v1::JOB_CANCELLED || job->state == v1::JOB_FAILED) {
+  if (job->state == v1::JOB_DONE || job->state == v1::JOB_CANCELLED ||
+      job->state == v1::JOB_FAILED) {
     return StatusOf(*job);
   }
   job->state = v1::JOB_CANCELLED;
@@ -232,7 +237,8 @@ v1::JobStatus Scheduler::StatusOf(const Job& job) const {
 
 absl::StatusOr<v1::JobStatus> Scheduler::GetJob(const std::string& job_id) const {
   const Job* job = FindJob(job_id);
-  if (!job || job->ephemeral) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (!job || job->ephemeral)
+    return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   return StatusOf(*job);
 }
 
@@ -288,7 +294,8 @@ void Scheduler::FlushOpenShard(Job& job, bool all) {
   job.open_shard.erase(job.open_shard.begin(), job.open_shard.begin() + begin);
 }
 
-uint64_t Scheduler::NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units, bool front) {
+uint64_t Scheduler::NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units,
+                            bool front) {
   Task task;
   task.id = next_task_id_++;
   task.kind = kind;
@@ -452,8 +459,8 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
 // Workers
 
 bool Scheduler::IsRetriable(const absl::Status& status) {
-  return absl::IsUnavailable(status) || absl::IsResourceExhausted(status) || absl::IsCancelled(status) ||
-         absl::IsAborted(status);
+  return absl::IsUnavailable(status) || absl::IsResourceExhausted(status) ||
+         absl::IsCancelled(status) || absl::IsAborted(status);
 }
 
 void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why) {
@@ -489,7 +496,8 @@ void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int c
   welcome.mutable_welcome()->set_worker_id(hello.worker_id());
   welcome.mutable_welcome()->set_store_address(options_.store_address);
   welcome.mutable_welcome()->set_prior_version(prior_version_);
-  welcome.mutable_welcome()->set_heartbeat_interval_ms(absl::ToInt64Milliseconds(options_.heartbeat_interval));
+  welcome.mutable_welcome()->set_heartbeat_interval_ms(
+      absl::ToInt64Milliseconds(options_.heartbeat_interval));
   w.link->Send(std::move(welcome));
   Dispatch();
 }
@@ -519,7 +527,8 @@ void Scheduler::WorkerDisconnected(WorkerId id) {
   std::vector<uint64_t> held(it->second.tasks.begin(), it->second.tasks.end());
   std::sort(held.begin(), held.end());
   workers_.erase(it);
-  worker_order_.erase(std::remove(worker_order_.begin(), worker_order_.end(), id), worker_order_.end());
+  worker_order_.erase(std::remove(worker_order_.begin(), worker_order_.end(), id),
+                      worker_order_.end());
   for (uint64_t task_id : held) FailAssignment(task_id, "worker lost");
   Dispatch();
 }
@@ -586,17 +595,18 @@ void Scheduler::HandleUnitOutcome(Job& job, const v1::UnitOutcome& outcome) {
   }
   const auto& room = job.rooms[RefOf(unit, job.layouts).room_index].room();
   if (outcome.missing_hyper_size() == 0) {
-    FinishUnit(job, unit, nullptr,
-               absl::InternalError(absl::StrCat("room '", room.id(), "': worker returned no layout")));
+    FinishUnit(
+        job, unit, nullptr,
+        absl::InternalError(absl::StrCat("room '", room.id(), "': worker returned no layout")));
     return;
   }
   // The room waits for a generation task of every key it misses (one per key cluster-wide).
   if (++u.hyper_waits > job.max_attempts) {
     FinishUnit(job, unit, nullptr,
-               absl::UnavailableError(absl::StrCat("room '", room.id(), "': hyper-relation '",
-                                                   worker::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
-                                                   "' still missing after ", job.max_attempts,
-                                                   " generations")));
+               absl::UnavailableError(
+                   absl::StrCat("room '", room.id(), "': hyper-relation '",
+                                worker::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
+                                "' still missing after ", job.max_attempts, " generations")));
     return;
   }
   if (u.hyper_waits == 1 && RefOf(unit, job.layouts).layout_index == 0) ++job.rooms_waited;
@@ -678,7 +688,8 @@ std::string Scheduler::HyperEntryKey(const std::string& encoded) const {
 // ---------------------------------------------------------------------------------------------
 // Results
 
-void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout, const absl::Status& error) {
+void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout,
+                           const absl::Status& error) {
   Unit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;
   u.state = UnitState::kDone;
@@ -757,7 +768,8 @@ void Scheduler::Tick() {
     if (now - workers_[id].last_seen > options_.heartbeat_timeout) silent.push_back(id);
   }
   for (WorkerId id : silent) {
-    spdlog::warn("coordinator: worker {} missed its heartbeats; re-assigning its tasks", workers_[id].name);
+    spdlog::warn("coordinator: worker {} missed its heartbeats; re-assigning its tasks",
+                 workers_[id].name);
     workers_[id].link->Close();
     WorkerDisconnected(id);
   }
@@ -806,7 +818,9 @@ absl::Status Scheduler::Recover() {
   visitor.room = [&](const std::string& job, int index, v1::SubmitRoom room) {
     rooms[job][index] = std::move(room);
   };
-  visitor.event = [&](const std::string& job, v1::JobEvent e) { events[job].push_back(std::move(e)); };
+  visitor.event = [&](const std::string& job, v1::JobEvent e) {
+    events[job].push_back(std::move(e));
+  };
   visitor.attempts = [&](const std::string& job, int unit, int n) { attempts[job][unit] = n; };
   visitor.hyper = [&](const v1::HyperDoneRecord& r) { hyper.push_back(r); };
   absl::Status replay = journal_->Replay(visitor);
@@ -838,8 +852,10 @@ absl::Status Scheduler::Recover() {
     job->state = record->state();
     job->sealed = true;  // a submission cut by the restart keeps the rooms that reached the journal
     job->layouts = std::max(1, job->options.layouts_per_room());
-    job->max_attempts = job->options.max_attempts() > 0 ? job->options.max_attempts() : options_.max_attempts;
-    job->shard_size = job->options.shard_size() > 0 ? job->options.shard_size() : options_.shard_size;
+    job->max_attempts =
+        job->options.max_attempts() > 0 ? job->options.max_attempts() : options_.max_attempts;
+    job->shard_size =
+        job->options.shard_size() > 0 ? job->options.shard_size() : options_.shard_size;
     job->hyper_generated = record->hyper_generated();
     job->rooms_waited = record->rooms_waited_for_hyper();
     job->created_unix_ms = record->created_unix_ms();
@@ -877,7 +893,8 @@ absl::Status Scheduler::Recover() {
       job->log->Restore(std::move(e));
     }
     if (finished) {
-      if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) job->state = v1::JOB_DONE;
+      if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING)
+        job->state = v1::JOB_DONE;
     } else if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) {
       job->state = v1::JOB_RUNNING;
     }
@@ -890,7 +907,8 @@ absl::Status Scheduler::Recover() {
     for (int unit = 0; unit < static_cast<int>(ref.units.size()); ++unit) {
       if (ref.units[unit].state != UnitState::kDone) pending.push_back(unit);
     }
-    spdlog::info("coordinator: resuming job {} ({} of {} units left)", id, pending.size(), ref.units.size());
+    spdlog::info("coordinator: resuming job {} ({} of {} units left)", id, pending.size(),
+                 ref.units.size());
     JournalJob(ref);
     EnqueueUnits(ref, pending, /*flush=*/true);
     MaybeFinishJob(ref);

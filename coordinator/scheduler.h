@@ -31,10 +31,10 @@
 namespace hl::coordinator {
 
 struct SchedulerOptions {
-  int shard_size = 16;                                       // room units per shard task
-  int max_attempts = 3;                                      // assignments of a unit before it fails
-  absl::Duration lease = absl::Seconds(60);                  // a task's lease from assignment
-  absl::Duration heartbeat_timeout = absl::Seconds(3);       // silence after which a worker is dead
+  int shard_size = 16;                                  // room units per shard task
+  int max_attempts = 3;                                 // assignments of a unit before it fails
+  absl::Duration lease = absl::Seconds(60);             // a task's lease from assignment
+  absl::Duration heartbeat_timeout = absl::Seconds(3);  // silence after which a worker is dead
   absl::Duration heartbeat_interval = absl::Milliseconds(250);  // asked of workers
   std::string store_address;  // told to workers; empty: the coordinator's own server
 };
@@ -50,8 +50,8 @@ class WorkerLink {
 };
 
 // Renders the SK-format JSON of a laid-out room from the room's submitted SK text.
-using SkRenderer = std::function<absl::StatusOr<std::string>(const std::string& sk_json,
-                                                             const hyperlayout::v1::RoomLayout& layout)>;
+using SkRenderer = std::function<absl::StatusOr<std::string>(
+    const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout)>;
 
 using WorkerId = uint64_t;
 
@@ -85,7 +85,8 @@ class Scheduler {
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> CancelJob(const std::string& job_id);
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> GetJob(const std::string& job_id) const;
   std::vector<hyperlayout::v1::JobStatus> ListJobs() const;
-  [[nodiscard]] absl::StatusOr<std::shared_ptr<JobEventLog>> EventLog(const std::string& job_id) const;
+  [[nodiscard]] absl::StatusOr<std::shared_ptr<JobEventLog>> EventLog(
+      const std::string& job_id) const;
 
   // --- Workers (worker protocol) ---
   void WorkerConnected(WorkerId id, const hyperlayout::v1::WorkerHello& hello, int credits,
@@ -176,7 +177,8 @@ class Scheduler {
     std::shared_ptr<WorkerLink> link;
   };
 
-  absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options, bool ephemeral);
+  absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options,
+                                                bool ephemeral);
   Job* FindJob(const std::string& id);
   const Job* FindJob(const std::string& id) const;
   hyperlayout::v1::JobStatus StatusOf(const Job& job) const;
@@ -213,7 +215,7 @@ class Scheduler {
   absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
   std::vector<std::string> job_order_;  // creation order, for ListJobs
   absl::flat_hash_map<uint64_t, Task> tasks_;
-  std::deque<uint64_t> ready_;  // queued task ids (stale ids are skipped)
+  std::deque<uint64_t> ready_;                          // queued task ids (stale ids are skipped)
   absl::flat_hash_map<std::string, HyperEntry> hyper_;  // by HyperEntryKey
   absl::flat_hash_map<WorkerId, Worker> workers_;
   std::vector<WorkerId> worker_order_;  // connection order: deterministic dispatch

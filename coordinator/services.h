@@ -17,7 +17,7 @@ namespace hl::coordinator {
 namespace v1 = ::hyperlayout::v1;
 
 struct ServiceOptions {
-  size_t max_room_bytes = size_t{4} << 20;  // larger rooms get RESOURCE_EXHAUSTED. [bytes]
+  size_t max_room_bytes = size_t{4} << 20;          // larger rooms get RESOURCE_EXHAUSTED. [bytes]
   absl::Duration live_interval = absl::Seconds(1);  // progress/stats events on event streams
 };
 
@@ -28,9 +28,11 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
   LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor, ServiceOptions options)
       : scheduler_(scheduler), executor_(executor), options_(options) {}
 
-  grpc::Status SubmitJob(grpc::ServerContext* context, grpc::ServerReader<v1::SubmitJobRequest>* reader,
+  grpc::Status SubmitJob(grpc::ServerContext* context,
+                         grpc::ServerReader<v1::SubmitJobRequest>* reader,
                          v1::SubmitJobResponse* response) override;
-  grpc::Status StreamJobEvents(grpc::ServerContext* context, const v1::StreamJobEventsRequest* request,
+  grpc::Status StreamJobEvents(grpc::ServerContext* context,
+                               const v1::StreamJobEventsRequest* request,
                                grpc::ServerWriter<v1::JobEvent>* writer) override;
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,
                       v1::JobStatus* response) override;
@@ -53,8 +55,9 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   WorkerServiceImpl(Scheduler* scheduler, SerialExecutor* executor)
       : scheduler_(scheduler), executor_(executor) {}
 
-  grpc::Status Connect(grpc::ServerContext* context,
-                       grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) override;
+  grpc::Status Connect(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) override;
 
  private:
   Scheduler* const scheduler_;

@@ -88,8 +88,8 @@ grpc::Status WorkerServiceImpl::Connect(
   }
   const WorkerId id = next_id_++;
   auto link = std::make_shared<StreamLink>(context, stream);
-  spdlog::info("coordinator: worker {} connected ({} slots, {} prefetch)", message.hello().worker_id(),
-               message.hello().slots(), message.hello().prefetch());
+  spdlog::info("coordinator: worker {} connected ({} slots, {} prefetch)",
+               message.hello().worker_id(), message.hello().slots(), message.hello().prefetch());
   executor_->Post([this, id, hello = message.hello(), credits = message.credits(), link] {
     scheduler_->WorkerConnected(id, hello, credits, link);
   });

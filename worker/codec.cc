@@ -189,7 +189,8 @@ layout::LayoutOptions LayoutOptionsFromProto(const v1::LayoutOptions& proto) {
 
 priors::HyperKey HyperKeyFromProto(const v1::HyperRelationKey& proto) {
   return priors::HyperKey::Make(
-      proto.dominant(), std::vector<std::string>(proto.secondaries().begin(), proto.secondaries().end()));
+      proto.dominant(),
+      std::vector<std::string>(proto.secondaries().begin(), proto.secondaries().end()));
 }
 
 void HyperKeyToProto(const priors::HyperKey& key, v1::HyperRelationKey* proto) {

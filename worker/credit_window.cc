@@ -4,7 +4,8 @@
 
 namespace hl::worker {
 
-CreditWindow::CreditWindow(int slots, int prefetch) : capacity_(std::max(1, slots) + std::max(0, prefetch)) {}
+CreditWindow::CreditWindow(int slots, int prefetch)
+    : capacity_(std::max(1, slots) + std::max(0, prefetch)) {}
 
 int CreditWindow::Reset() {
   held_ = 0;

@@ -1,5 +1,6 @@
 // The worker's side of the credit protocol (worker.proto): it grants slots + prefetch credits in
-// its hello and one more per task it lets go of, so it never holds more than slots + prefetch tasks.
+// its hello and one more per task it lets go of, so it never holds more than slots + prefetch
+// tasks.
 #pragma once
 
 namespace hl::worker {

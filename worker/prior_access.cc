@@ -17,10 +17,13 @@ namespace {
 class RemoteAccess final : public PriorAccess {
  public:
   RemoteAccess(std::unique_ptr<store::RemotePriorSource> remote, size_t cache_bytes)
-      : remote_(std::move(remote)), cache_(remote_.get(), store::CacheOptions{.capacity_bytes = cache_bytes}) {}
+      : remote_(std::move(remote)),
+        cache_(remote_.get(), store::CacheOptions{.capacity_bytes = cache_bytes}) {}
 
   const priors::PriorSource& source() const override { return cache_; }
-  absl::Status PutHyper(const priors::HyperRelation& relation) override { return remote_->PutHyper(relation); }
+  absl::Status PutHyper(const priors::HyperRelation& relation) override {
+    return remote_->PutHyper(relation);
+  }
 
   hyperlayout::v1::CacheCounters counters() const override {
     store::CacheCounters c = cache_.counters();
@@ -39,9 +42,8 @@ class RemoteAccess final : public PriorAccess {
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
     {
       absl::MutexLock lock(&mu_);
-      bool all_known = std::all_of(ids.begin(), ids.end(), [&](const std::string& id) {
-        return prefetched_.contains(id);
-      });
+      bool all_known = std::all_of(ids.begin(), ids.end(),
+                                   [&](const std::string& id) { return prefetched_.contains(id); });
       if (all_known) return;
     }
     absl::StatusOr<store::RoomPriors> bundle = remote_->GetRoomPriors(ids);
@@ -61,13 +63,14 @@ class RemoteAccess final : public PriorAccess {
 }  // namespace
 
 PriorAccessFactory RemotePriorAccess(size_t cache_bytes) {
-  return [cache_bytes](std::shared_ptr<grpc::Channel> channel)
-             -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
-    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
-        store::RemotePriorSource::Connect(std::move(channel));
-    if (!remote.ok()) return remote.status();
-    return std::unique_ptr<PriorAccess>(new RemoteAccess(*std::move(remote), cache_bytes));
-  };
+  return
+      [cache_bytes](
+          std::shared_ptr<grpc::Channel> channel) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+        absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
+            store::RemotePriorSource::Connect(std::move(channel));
+        if (!remote.ok()) return remote.status();
+        return std::unique_ptr<PriorAccess>(new RemoteAccess(*std::move(remote), cache_bytes));
+      };
 }
 
 }  // namespace hl::worker

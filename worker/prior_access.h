@@ -2,11 +2,11 @@
 // write side for generated hyper-relations.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <cstdint>
 #include <functional>
 #include <memory>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/statusor.h"
 #include "core/priors/prior_source.h"
@@ -42,7 +42,9 @@ class LocalPriorAccess final : public PriorAccess {
   LocalPriorAccess(const priors::PriorSource* source, priors::PriorSink* sink)
       : source_(source), sink_(sink) {}
   const priors::PriorSource& source() const override { return *source_; }
-  absl::Status PutHyper(const priors::HyperRelation& relation) override { return sink_->PutHyper(relation); }
+  absl::Status PutHyper(const priors::HyperRelation& relation) override {
+    return sink_->PutHyper(relation);
+  }
   hyperlayout::v1::CacheCounters counters() const override { return {}; }
 
  private:

@@ -1,10 +1,10 @@
 #include "worker/task_runner.h"
 
+#include <tbb/global_control.h>
+
 #include <memory>
 #include <thread>
 #include <utility>
-
-#include <tbb/global_control.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
@@ -40,7 +40,8 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
   }
 }
 
-absl::Status RunHyper(const v1::HyperTask& task, PriorAccess& priors, const priors::HyperOptions& hyper) {
+absl::Status RunHyper(const v1::HyperTask& task, PriorAccess& priors,
+                      const priors::HyperOptions& hyper) {
   const priors::HyperKey key = HyperKeyFromProto(task.key());
   absl::StatusOr<priors::HyperRelation> relation =
       priors::GenerateHyperRelation(key, priors.source(), hyper, task.seed());
@@ -51,7 +52,8 @@ absl::Status RunHyper(const v1::HyperTask& task, PriorAccess& priors, const prio
 
 }  // namespace
 
-v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors, const priors::HyperOptions& hyper) {
+v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors,
+                       const priors::HyperOptions& hyper) {
   const absl::Time start = absl::Now();
   v1::TaskResult result;
   result.set_task_id(task.task_id());
@@ -67,8 +69,9 @@ v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors, const priors::
     case v1::Task::kNoop:
       break;
     default:
-      StatusToErrorInfo(absl::InvalidArgumentError(absl::StrCat("task ", task.task_id(), ": no kind")),
-                        result.mutable_error());
+      StatusToErrorInfo(
+          absl::InvalidArgumentError(absl::StrCat("task ", task.task_id(), ": no kind")),
+          result.mutable_error());
   }
   result.set_run_us(absl::ToInt64Microseconds(absl::Now() - start));
   return result;
@@ -100,8 +103,10 @@ class ThreadBudget {
  private:
   void Apply() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     control_.reset();  // the smallest active limit wins: drop the old one first
-    const int wanted = std::max<int>(total_ + 1, static_cast<int>(std::thread::hardware_concurrency()));
-    control_ = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, wanted);
+    const int wanted =
+        std::max<int>(total_ + 1, static_cast<int>(std::thread::hardware_concurrency()));
+    control_ =
+        std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, wanted);
   }
 
   absl::Mutex mu_;
@@ -112,7 +117,9 @@ class ThreadBudget {
 }  // namespace
 
 TaskRunner::TaskRunner(int slots, priors::HyperOptions hyper)
-    : slots_(std::max(1, slots)), hyper_(hyper), arena_(std::max(1, slots), /*reserved_for_masters=*/0) {
+    : slots_(std::max(1, slots)),
+      hyper_(hyper),
+      arena_(std::max(1, slots), /*reserved_for_masters=*/0) {
   ThreadBudget::Get().Add(slots_);
 }
 
@@ -124,7 +131,8 @@ TaskRunner::~TaskRunner() {
 void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
                         std::function<void(v1::TaskResult)> done) {
   ++pending_;
-  arena_.enqueue([this, task = std::move(task), priors = std::move(priors), done = std::move(done)] {
+  arena_.enqueue([this, task = std::move(task), priors = std::move(priors),
+                  done = std::move(done)] {
     bool cancelled;
     {
       absl::MutexLock lock(&mu_);

@@ -2,12 +2,12 @@
 // with one slot per core.
 #pragma once
 
+#include <tbb/task_arena.h>
+
 #include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
-
-#include <tbb/task_arena.h>
 
 #include "absl/container/flat_hash_set.h"
 #include "absl/synchronization/mutex.h"
@@ -21,7 +21,8 @@ namespace v1 = ::hyperlayout::v1;
 
 // Runs one task to its result (in the calling thread). A shard unit whose room needs a missing
 // hyper-relation reports its keys instead of a layout; bad rooms get per-unit errors. Thread-safe.
-v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors, const priors::HyperOptions& hyper);
+v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors,
+                       const priors::HyperOptions& hyper);
 
 // Thread-safe.
 class TaskRunner {
@@ -32,7 +33,8 @@ class TaskRunner {
   int slots() const { return slots_; }
   // Queues `task`; `done` gets its result on an arena thread. A task cancelled before it starts
   // ends with a CANCELLED error and no units.
-  void Submit(v1::Task task, std::shared_ptr<PriorAccess> priors, std::function<void(v1::TaskResult)> done);
+  void Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
+              std::function<void(v1::TaskResult)> done);
   void Cancel(uint64_t task_id);
   // Blocks until every submitted task has called `done`.
   void Drain();

@@ -38,7 +38,9 @@ struct SessionState {
   std::vector<v1::TaskResult> outbox ABSL_GUARDED_BY(mu);
   int credits ABSL_GUARDED_BY(mu) = 0;
 
-  bool HasOutput() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) { return !alive || !outbox.empty() || credits > 0; }
+  bool HasOutput() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
+    return !alive || !outbox.empty() || credits > 0;
+  }
   // A task left the worker: its result and its credit go up with the next message.
   void Finish(v1::TaskResult result) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
     outbox.push_back(std::move(result));
@@ -96,7 +98,8 @@ void Worker::Session() {
   std::shared_ptr<grpc::Channel> channel =
       options_.channel_factory
           ? options_.channel_factory()
-          : grpc::CreateCustomChannel(options_.coordinator, grpc::InsecureChannelCredentials(), args);
+          : grpc::CreateCustomChannel(options_.coordinator, grpc::InsecureChannelCredentials(),
+                                      args);
   if (!channel) return;
   auto stub = v1::WorkerService::NewStub(channel);
   grpc::ClientContext context;
@@ -140,9 +143,11 @@ void Worker::Session() {
           auto* hb = message.mutable_heartbeat();
           hb->set_running(runner_.running());
           hb->set_queued(runner_.pending() - runner_.running());
-          if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access)) *hb->mutable_cache() = a->counters();
+          if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access))
+            *hb->mutable_cache() = a->counters();
         }
-        if (message.results_size() == 0 && message.credits() == 0 && !message.has_heartbeat()) continue;
+        if (message.results_size() == 0 && message.credits() == 0 && !message.has_heartbeat())
+          continue;
         // Only this thread writes after the hello, so the write needs no lock.
         if (!stream->Write(message)) return;
       }
@@ -156,7 +161,8 @@ void Worker::Session() {
         std::shared_ptr<grpc::Channel> store_channel =
             welcome.store_address().empty()
                 ? channel
-                : grpc::CreateCustomChannel(welcome.store_address(), grpc::InsecureChannelCredentials(), args);
+                : grpc::CreateCustomChannel(welcome.store_address(),
+                                            grpc::InsecureChannelCredentials(), args);
         absl::StatusOr<std::unique_ptr<PriorAccess>> made = options_.prior_access(store_channel);
         if (!made.ok()) {
           spdlog::error("worker {}: prior store: {}", id_, std::string(made.status().message()));
@@ -171,7 +177,8 @@ void Worker::Session() {
       for (auto& task : *message.mutable_tasks()) {
         absl::MutexLock lock(&state->mu);
         if (!state->window.Accept()) {
-          // More tasks than credits: refuse this one at once (no credit); the coordinator re-queues it.
+          // More tasks than credits: refuse this one at once (no credit); the coordinator re-queues
+          // it.
           v1::TaskResult refusal;
           refusal.set_task_id(task.task_id());
           StatusToErrorInfo(absl::ResourceExhaustedError("worker: task beyond the credits granted"),
@@ -186,11 +193,12 @@ void Worker::Session() {
           state->Finish(std::move(done));
           continue;
         }
-        runner_.Submit(std::move(task), std::atomic_load(&access), [this, state](v1::TaskResult result) {
-          ++tasks_done_;
-          absl::MutexLock lock(&state->mu);
-          state->Finish(std::move(result));
-        });
+        runner_.Submit(std::move(task), std::atomic_load(&access),
+                       [this, state](v1::TaskResult result) {
+                         ++tasks_done_;
+                         absl::MutexLock lock(&state->mu);
+                         state->Finish(std::move(result));
+                       });
       }
     }
   }
@@ -205,7 +213,8 @@ void Worker::Session() {
     context_.store(nullptr);
   }
   if (!stop_.HasBeenNotified()) {
-    spdlog::warn("worker {}: stream to {} ended: {}", id_, options_.coordinator, status.error_message());
+    spdlog::warn("worker {}: stream to {} ended: {}", id_, options_.coordinator,
+                 status.error_message());
   }
 }
 

@@ -3,13 +3,13 @@
 // with backoff.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <thread>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
@@ -27,9 +27,9 @@ struct WorkerOptions {
   // Channels instead of an address (embedded mode: the coordinator's in-process channel). When
   // set, `coordinator` is only used in logs.
   std::function<std::shared_ptr<grpc::Channel>()> channel_factory;
-  int slots = 0;      // tasks run at once; 0: one per hardware thread
-  int prefetch = -1;  // tasks queued beyond the slots; <0: as many as slots
-  std::string worker_id;  // empty: "<host>-<pid>-<n>"
+  int slots = 0;                           // tasks run at once; 0: one per hardware thread
+  int prefetch = -1;                       // tasks queued beyond the slots; <0: as many as slots
+  std::string worker_id;                   // empty: "<host>-<pid>-<n>"
   size_t cache_bytes = size_t{256} << 20;  // prior cache bound. [bytes]
   absl::Duration backoff_initial = absl::Milliseconds(50);  // first reconnect delay
   absl::Duration backoff_max = absl::Seconds(2);            // reconnect delays double up to this

@@ -87,7 +87,8 @@ std::string ReadFile(const std::string& path) {
 }
 
 std::string TestDir(const std::string& name) {
-  const std::string dir = ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
+  const std::string dir =
+      ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir, ec);
@@ -103,7 +104,8 @@ void MakeCorpusAndStore(int rooms, const std::string& dir, const std::string& st
   const priors::LearnedPriors learned = priors::LearnPriors(corpus.rooms, corpus.catalog, {});
   absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_dir);
   ASSERT_TRUE(store.ok()) << store.status();
-  absl::StatusOr<store::PublishReport> report = store::PublishLearnedPriors(**store, learned, corpus.catalog);
+  absl::StatusOr<store::PublishReport> report =
+      store::PublishLearnedPriors(**store, learned, corpus.catalog);
   ASSERT_TRUE(report.ok()) << report.status();
   ASSERT_GT(report->pairwise, 0u);
 }
@@ -114,11 +116,13 @@ void CopyDir(const std::string& from, const std::string& to) {
 
 void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir) {
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(fs::path(corpus_dir) / "rooms")) files.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(fs::path(corpus_dir) / "rooms"))
+    files.push_back(e.path());
   std::sort(files.begin(), files.end());
   fs::create_directories(dir);
   for (int i = 0; i < count && i < static_cast<int>(files.size()); ++i) {
-    fs::copy_file(files[i], fs::path(dir) / files[i].filename(), fs::copy_options::overwrite_existing);
+    fs::copy_file(files[i], fs::path(dir) / files[i].filename(),
+                  fs::copy_options::overwrite_existing);
   }
 }
 
@@ -127,13 +131,15 @@ int ReadPortFile(const std::string& path, absl::Duration timeout) {
   while (absl::Now() < deadline) {
     int port = 0;
     std::string text = ReadFile(path);
-    if (!text.empty() && absl::SimpleAtoi(absl::StripAsciiWhitespace(text), &port) && port > 0) return port;
+    if (!text.empty() && absl::SimpleAtoi(absl::StripAsciiWhitespace(text), &port) && port > 0)
+      return port;
     absl::SleepFor(absl::Milliseconds(20));
   }
   return 0;
 }
 
-std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(const std::string& stdout_text) {
+std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(
+    const std::string& stdout_text) {
   std::multimap<std::pair<std::string, int>, ReceivedRoom> out;
   for (absl::string_view line : absl::StrSplit(stdout_text, '\n')) {
     std::vector<std::string> f = absl::StrSplit(line, ' ');
@@ -156,11 +162,13 @@ bool WaitForResults(const std::string& stdout_path, int rooms, absl::Duration ti
 }
 
 std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_dir) {
-  static const std::regex timing("\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":-?[0-9]+");
+  static const std::regex timing(
+      "\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":-?[0-9]+");
   std::map<std::string, std::string> out;
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(fs::path(out_dir) / "layouts", ec)) {
-    out[e.path().filename().string()] = std::regex_replace(ReadFile(e.path().string()), timing, "\"$1\":0");
+    out[e.path().filename().string()] =
+        std::regex_replace(ReadFile(e.path().string()), timing, "\"$1\":0");
   }
   return out;
 }

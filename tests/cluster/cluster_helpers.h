@@ -62,10 +62,12 @@ struct ReceivedRoom {
   uint64_t sequence;
   bool ok;
 };
-std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(const std::string& stdout_text);
+std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(
+    const std::string& stdout_text);
 
 // Polls until `stdout_path` has at least `rooms` result lines; false on timeout.
-bool WaitForResults(const std::string& stdout_path, int rooms, absl::Duration timeout = absl::Seconds(30));
+bool WaitForResults(const std::string& stdout_path, int rooms,
+                    absl::Duration timeout = absl::Seconds(30));
 
 // The files of `dir`/layouts with the layout stats' timing fields removed: name -> content.
 std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_dir);

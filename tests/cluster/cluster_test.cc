@@ -1,6 +1,7 @@
 // The cluster as users run it: `hyperlayout coordinator`, `worker` and `submit` processes on
 // loopback ports chosen by the OS. Workers and the coordinator are killed mid-job; the client must
 // still receive every room exactly once, with the layouts `hyperlayout layout` writes.
+#include <grpcpp/grpcpp.h>
 #include <signal.h>
 
 #include <filesystem>
@@ -10,8 +11,6 @@
 #include <regex>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -43,11 +42,22 @@ class ClusterTest : public ::testing::Test {
   int StartCoordinator(int port = 0, std::vector<std::string> extra = {}) {
     const std::string port_file = dir_ + "/coordinator.port";
     fs::remove(port_file);
-    std::vector<std::string> args = {"coordinator", "--listen", absl::StrCat("127.0.0.1:", port), "--state",
-                                     dir_ + "/state", "--store", store_, "--port-file", port_file,
-                                     "--heartbeat-timeout-ms", "1500", "--heartbeat-interval-ms", "100"};
+    std::vector<std::string> args = {"coordinator",
+                                     "--listen",
+                                     absl::StrCat("127.0.0.1:", port),
+                                     "--state",
+                                     dir_ + "/state",
+                                     "--store",
+                                     store_,
+                                     "--port-file",
+                                     port_file,
+                                     "--heartbeat-timeout-ms",
+                                     "1500",
+                                     "--heartbeat-interval-ms",
+                                     "100"};
     args.insert(args.end(), extra.begin(), extra.end());
-    coordinator_ = std::make_unique<Child>(args, absl::StrCat(dir_, "/coordinator", ++coordinator_runs_));
+    coordinator_ =
+        std::make_unique<Child>(args, absl::StrCat(dir_, "/coordinator", ++coordinator_runs_));
     const int bound = ReadPortFile(port_file);
     EXPECT_GT(bound, 0) << coordinator_->Stderr();
     return bound;
@@ -56,16 +66,25 @@ class ClusterTest : public ::testing::Test {
   void StartWorkers(int n, int port) {
     for (int i = 0; i < n; ++i) {
       workers_.push_back(std::make_unique<Child>(
-          std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port), "--slots", "1",
-                                   "--prefetch", "1", "--id", absl::StrCat("w", i)},
+          std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
+                                   "--slots", "1", "--prefetch", "1", "--id", absl::StrCat("w", i)},
           absl::StrCat(dir_, "/worker", i)));
     }
   }
 
   std::unique_ptr<Child> Submit(int port, const std::string& out, std::vector<std::string> extra,
                                 const std::string& log) {
-    std::vector<std::string> args = {"submit", "--coordinator", absl::StrCat("127.0.0.1:", port), "--in", in_,
-                                     "--out", out, "--seed", "7", "--print-events", "--no-previews"};
+    std::vector<std::string> args = {"submit",
+                                     "--coordinator",
+                                     absl::StrCat("127.0.0.1:", port),
+                                     "--in",
+                                     in_,
+                                     "--out",
+                                     out,
+                                     "--seed",
+                                     "7",
+                                     "--print-events",
+                                     "--no-previews"};
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<Child>(args, dir_ + "/" + log);
   }
@@ -82,8 +101,8 @@ class ClusterTest : public ::testing::Test {
   // `hyperlayout layout` on the same input, priors and seed (the store must not be open elsewhere).
   std::string SingleProcessLayouts(std::vector<std::string> extra) {
     const std::string out = dir_ + "/single";
-    std::vector<std::string> args = {"layout", "--store", store_, "--in", in_, "--out", out, "--seed", "7",
-                                     "--no-previews"};
+    std::vector<std::string> args = {"layout", "--store", store_,   "--in", in_,
+                                     "--out",  out,       "--seed", "7",    "--no-previews"};
     args.insert(args.end(), extra.begin(), extra.end());
     Child layout(args, dir_ + "/layout");
     EXPECT_EQ(layout.Wait(absl::Seconds(60)), 0) << layout.Stderr();
@@ -230,18 +249,20 @@ TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {
   fs::create_directories(proto_dir + "/hyperlayout/v1");
   for (const char* name : {"scene.proto", "cluster.proto"}) {
     const std::string text = ReadFile(std::string(HL_SOURCE_DIR) + "/proto/hyperlayout/v1/" + name);
-    std::ofstream(proto_dir + "/hyperlayout/v1/" + name) << std::regex_replace(text, std::regex("\\boptional "), "");
+    std::ofstream(proto_dir + "/hyperlayout/v1/" + name)
+        << std::regex_replace(text, std::regex("\\boptional "), "");
   }
-  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out", stubs,
-                "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
+  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out",
+                stubs, "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
                 proto_dir + "/hyperlayout/v1/cluster.proto"},
                dir_ + "/protoc");
   ASSERT_EQ(protoc.Wait(absl::Seconds(60)), 0) << protoc.Stderr();
   std::vector<fs::path> rooms;
   for (const auto& e : fs::directory_iterator(in_)) rooms.push_back(e.path());
   std::sort(rooms.begin(), rooms.end());
-  Child client({"/usr/bin/python3", std::string(HL_SOURCE_DIR) + "/tests/cluster/layout_room_client.py",
-                "--address", absl::StrCat("127.0.0.1:", port), "--stubs", stubs, "--room", rooms[0].string()},
+  Child client({"/usr/bin/python3",
+                std::string(HL_SOURCE_DIR) + "/tests/cluster/layout_room_client.py", "--address",
+                absl::StrCat("127.0.0.1:", port), "--stubs", stubs, "--room", rooms[0].string()},
                dir_ + "/python");
   EXPECT_EQ(client.Wait(absl::Seconds(60)), 0) << client.Stdout() << client.Stderr();
   EXPECT_THAT(client.Stdout(), HasSubstr("layout ok"));
@@ -258,7 +279,8 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
   StartWorkers(1, port);
   grpc::ChannelArguments args;
   args.SetMaxSendMessageSize(64 << 20);
-  auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials(), args);
+  auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
+                                           grpc::InsecureChannelCredentials(), args);
   auto stub = v1::LayoutService::NewStub(channel);
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(in_)) files.push_back(e.path());
@@ -369,10 +391,12 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     ASSERT_EQ(results.size(), 4u);
     EXPECT_FALSE(results["good-a.json"].has_error()) << results["good-a.json"].error().message();
     EXPECT_FALSE(results["good-b.json"].has_error()) << results["good-b.json"].error().message();
-    EXPECT_EQ(results["malformed.json"].error().code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+    EXPECT_EQ(results["malformed.json"].error().code(),
+              static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
     EXPECT_THAT(results["malformed.json"].error().message(), HasSubstr("malformed"));
     EXPECT_THAT(results["malformed.json"].error().message(), HasSubstr("roomShape"));
-    EXPECT_EQ(results["oversize.json"].error().code(), static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
+    EXPECT_EQ(results["oversize.json"].error().code(),
+              static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
   }
   StopCluster();
 }

@@ -121,7 +121,8 @@ class SchedulerTest : public ::testing::Test {
     absl::StatusOr<std::string> id = scheduler_->CreateJob(options);
     EXPECT_TRUE(id.ok()) << id.status();
     for (int i = 0; i < rooms; ++i) {
-      EXPECT_TRUE(scheduler_->AddRoom(*id, MakeRoom(absl::StrCat("room", i)), absl::OkStatus()).ok());
+      EXPECT_TRUE(
+          scheduler_->AddRoom(*id, MakeRoom(absl::StrCat("room", i)), absl::OkStatus()).ok());
     }
     EXPECT_TRUE(scheduler_->SealJob(*id).ok());
     return *id;
@@ -283,7 +284,8 @@ TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
   const std::string job = Submit(8);  // 4 shards, all need the same key
   std::vector<v1::Task> shards = link->Take();
   ASSERT_THAT(shards, SizeIs(4));
-  for (const auto& t : shards) scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
+  for (const auto& t : shards)
+    scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
   std::vector<v1::Task> hyper = link->Take();
   ASSERT_THAT(hyper, SizeIs(1));
   ASSERT_TRUE(hyper[0].has_hyper());
@@ -292,7 +294,8 @@ TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
   EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
   // A second job needing the key while it is generated waits for the same task.
   const std::string job2 = Submit(2);
-  for (const auto& t : link->Take()) scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
+  for (const auto& t : link->Take())
+    scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
   EXPECT_THAT(link->Take(), SizeIs(0));
   EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
   // Generated: every waiting room is queued again (8 + 2 rooms, shards of 2).
@@ -315,20 +318,23 @@ TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
   EXPECT_EQ(status->state(), v1::JOB_DONE);
   // A later job that misses the key again (a stale cache) does not generate it twice.
   const std::string job3 = Submit(2);
-  for (const auto& t : link->Take()) scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
+  for (const auto& t : link->Take())
+    scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
   EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
 }
 
 TEST_F(SchedulerTest, FailedGenerationFailsItsWaiters) {
   FakeLink* link = Connect(1, 100);
   const std::string job = Submit(2);
-  for (const auto& t : link->Take()) scheduler_->WorkerResult(1, MissingHyper(t, "desk", {"chair", "lamp"}));
+  for (const auto& t : link->Take())
+    scheduler_->WorkerResult(1, MissingHyper(t, "desk", {"chair", "lamp"}));
   std::vector<v1::Task> hyper = link->Take();
   ASSERT_THAT(hyper, SizeIs(1));
   v1::TaskResult failed;
   failed.set_task_id(hyper[0].task_id());
   failed.mutable_error()->set_code(static_cast<int>(absl::StatusCode::kNotFound));
-  failed.mutable_error()->set_message("hyper-relation 'desk|chair,lamp': member 'lamp' has no priors");
+  failed.mutable_error()->set_message(
+      "hyper-relation 'desk|chair,lamp': member 'lamp' has no priors");
   scheduler_->WorkerResult(1, failed);
   std::vector<v1::JobEvent> events = Events(job);
   ASSERT_THAT(events, SizeIs(3));

@@ -1,10 +1,12 @@
 // The worker's credit logic (never more than slots + prefetch tasks held), its task runner against
 // the engine, and its reconnection when the coordinator's stream breaks.
+#include "worker/worker.h"
+
+#include <grpcpp/grpcpp.h>
+
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
@@ -17,7 +19,6 @@
 #include "worker/codec.h"
 #include "worker/credit_window.h"
 #include "worker/task_runner.h"
-#include "worker/worker.h"
 
 namespace hl::worker {
 namespace {
@@ -131,8 +132,9 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
  public:
   explicit FloodingCoordinator(int flood) : flood_(flood) {}
 
-  grpc::Status Connect(grpc::ServerContext* context,
-                       grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) override {
+  grpc::Status Connect(
+      grpc::ServerContext* context,
+      grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) override {
     v1::WorkerMessage message;
     if (!stream->Read(&message) || !message.has_hello()) return grpc::Status::CANCELLED;
     {
@@ -171,7 +173,8 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
 
   void WaitForAnswers(int n) {
     absl::MutexLock lock(&mu_);
-    auto answered = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return refused_ + completed_ >= n; };
+    auto answered = [this, n]()
+                        ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return refused_ + completed_ >= n; };
     mu_.AwaitWithTimeout(absl::Condition(&answered), absl::Seconds(10));
   }
   void WaitForConnections(int n) {
@@ -197,7 +200,9 @@ class SlowAccess final : public PriorAccess {
  public:
   SlowAccess(store::PriorStore* store, absl::Duration delay) : store_(store), delay_(delay) {}
   const priors::PriorSource& source() const override { return *store_; }
-  absl::Status PutHyper(const priors::HyperRelation& relation) override { return store_->PutHyper(relation); }
+  absl::Status PutHyper(const priors::HyperRelation& relation) override {
+    return store_->PutHyper(relation);
+  }
   v1::CacheCounters counters() const override { return {}; }
   void Prefetch(const scene::Room&) override { absl::SleepFor(delay_); }
 
@@ -213,7 +218,9 @@ struct FakeServer {
     builder.RegisterService(service);
     server = builder.BuildAndStart();
   }
-  ~FakeServer() { server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(200)); }
+  ~FakeServer() {
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(200));
+  }
   std::unique_ptr<grpc::Server> server;
   int port = 0;
 };
@@ -225,7 +232,8 @@ WorkerOptions OptionsFor(int port, store::PriorStore* store) {
   options.prefetch = 1;
   options.backoff_initial = absl::Milliseconds(20);
   options.backoff_max = absl::Milliseconds(100);
-  options.prior_access = [store](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+  options.prior_access =
+      [store](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
     return std::unique_ptr<PriorAccess>(new LocalPriorAccess(store, store));
   };
   return options;
@@ -238,7 +246,8 @@ TEST(WorkerTest, RefusesTasksBeyondItsCredits) {
   FakeServer server(&coordinator);
   ASSERT_NE(server.port, 0);
   WorkerOptions options = OptionsFor(server.port, store.get());
-  options.prior_access = [&store](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+  options.prior_access =
+      [&store](std::shared_ptr<grpc::Channel>) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
     return std::unique_ptr<PriorAccess>(new SlowAccess(store.get(), absl::Milliseconds(200)));
   };
   Worker worker(std::move(options));

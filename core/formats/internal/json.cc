@@ -53,7 +53,11 @@ absl::Status ParseJson(absl::string_view text, absl::string_view context,
 
 std::string ToJson(const JsonValue& value) {
   rapidjson::StringBuffer buffer;
-  rapidjson::Writer<rapidjson::StringBuffer> writer(buffer);
+  // NaN/Infinity are written as the literals kParseFlags reads: a rejected room keeps its bad
+  // number and the rest of the document is still written (the default writer stops at it).
+  rapidjson::Writer<rapidjson::StringBuffer, rapidjson::UTF8<>, rapidjson::UTF8<>,
+                    rapidjson::CrtAllocator, rapidjson::kWriteNanAndInfFlag>
+      writer(buffer);
   value.Accept(writer);
   return std::string(buffer.GetString(), buffer.GetSize());
 }

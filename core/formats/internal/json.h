@@ -36,6 +36,7 @@ std::string Basename(absl::string_view path);
 absl::Status ParseJson(absl::string_view text, absl::string_view context, rapidjson::Document& doc);
 
 // Compact, deterministic serialisation (member order as stored, shortest round-trip doubles).
+// Non-finite numbers become NaN / Infinity / -Infinity, which ParseJson reads back.
 std::string ToJson(const JsonValue& value);
 
 // Field errors. `prefix` names the file/room ("file 'x.json': room 'r'"), `field` the JSON path

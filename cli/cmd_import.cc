@@ -1,0 +1,162 @@
+// `hyperlayout import-front`: converts 3D-FRONT house JSON files into a corpus folder of the form
+// `hyperlayout corpus` writes (DIR/rooms/<house>.json in SK-format, one file per house, and
+// DIR/models.json), so real data goes through `learn --corpus DIR` and `layout --in DIR/rooms`.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "cli/command.h"
+#include "core/formats/catalog_json.h"
+#include "core/formats/front_house.h"
+#include "core/formats/sk_format.h"
+
+namespace hl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ImportFlags {
+  std::string house;
+  std::string model_info;
+  std::string out;
+  formats::FrontOptions options;
+};
+
+// The house file itself, or the *.json files of a folder sorted by name (deterministic output).
+absl::StatusOr<std::vector<fs::path>> HouseFiles(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_regular_file(path, ec)) return std::vector<fs::path>{fs::path(path)};
+  if (!fs::is_directory(path, ec)) {
+    return absl::NotFoundError(absl::StrCat("no such file or folder '", path, "'"));
+  }
+  std::vector<fs::path> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
+    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+  }
+  if (ec) return absl::NotFoundError(absl::StrCat("cannot list '", path, "': ", ec.message()));
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+absl::Status WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return absl::InternalError(absl::StrCat("cannot write '", path.string(), "'"));
+  return absl::OkStatus();
+}
+
+// Exit codes: 0 every house and room converted (rooms the filters skip are not errors), 2 some
+// file, room or furniture model was rejected (the rest is written), 1 nothing could be done
+// (missing input or model_info, unwritable output).
+int RunImportFront(const ImportFlags& flags) {
+  std::optional<formats::FrontModelInfo> info;
+  if (!flags.model_info.empty()) {
+    absl::StatusOr<formats::FrontModelInfo> read = formats::ReadFrontModelInfo(flags.model_info);
+    if (!read.ok()) {
+      absl::FPrintF(stderr, "import-front: %s\n", read.status().ToString());
+      return 1;
+    }
+    info = *std::move(read);
+  }
+  absl::StatusOr<std::vector<fs::path>> files = HouseFiles(flags.house);
+  if (!files.ok()) {
+    absl::FPrintF(stderr, "import-front: %s\n", files.status().ToString());
+    return 1;
+  }
+  const fs::path rooms_dir = fs::path(flags.out) / "rooms";
+  std::error_code ec;
+  fs::create_directories(rooms_dir, ec);
+  if (ec) {
+    absl::FPrintF(stderr, "import-front: cannot create '%s': %s\n", rooms_dir.string(),
+                  ec.message());
+    return 1;
+  }
+
+  scene::ModelCatalog catalog;  // every house's models; the first house to define one wins
+  int houses_written = 0, files_failed = 0, rooms_ok = 0, rooms_failed = 0, rooms_skipped = 0;
+  int models_failed = 0, objects = 0, openings = 0;
+  for (const fs::path& file : *files) {
+    absl::StatusOr<formats::FrontHouse> house =
+        formats::ReadFrontHouse(file.string(), info ? &*info : nullptr, flags.options);
+    if (!house.ok()) {
+      absl::FPrintF(stderr, "import-front: %s\n", house.status().message());
+      ++files_failed;
+      continue;
+    }
+    for (const absl::Status& s : house->catalog_errors) {
+      absl::FPrintF(stderr, "import-front: %s\n", s.message());
+      ++models_failed;
+    }
+    for (const formats::FrontSkippedRoom& skipped : house->skipped) {
+      absl::PrintF("import-front: file '%s': room '%s' skipped: %s\n", file.filename().string(),
+                   skipped.room_id, skipped.reason);
+      ++rooms_skipped;
+    }
+    std::vector<scene::Room> rooms;
+    for (absl::StatusOr<scene::Room>& room : house->rooms) {
+      if (!room.ok()) {
+        absl::FPrintF(stderr, "import-front: %s\n", room.status().message());
+        ++rooms_failed;
+        continue;
+      }
+      objects += static_cast<int>(room->objects.size());
+      openings += static_cast<int>(room->openings.size());
+      rooms.push_back(*std::move(room));
+    }
+    rooms_ok += static_cast<int>(rooms.size());
+    if (rooms.empty()) {
+      absl::PrintF("import-front: file '%s': no room to write\n", file.filename().string());
+      continue;
+    }
+    // Named after the input file, so `layout` output names follow the dataset's file names.
+    const fs::path target = rooms_dir / file.filename();
+    if (absl::Status s =
+            WriteText(target, formats::WriteSkDocument(rooms, house->catalog, house->house_id));
+        !s.ok()) {
+      absl::FPrintF(stderr, "import-front: %s\n", s.message());
+      return 1;
+    }
+    ++houses_written;
+    for (const std::string& id : house->catalog.SortedIds()) {
+      if (catalog.Find(id) == nullptr) catalog.Add(*house->catalog.Find(id));
+    }
+  }
+  const fs::path models = fs::path(flags.out) / "models.json";
+  if (absl::Status s = WriteText(models, formats::WriteModelCatalog(catalog)); !s.ok()) {
+    absl::FPrintF(stderr, "import-front: %s\n", s.message());
+    return 1;
+  }
+  absl::PrintF(
+      "import-front: %d house files, %d written (%d failed): %d rooms (%d rejected, %d skipped), "
+      "%d objects, %d openings, %d models (%d rejected) -> %s/rooms/*.json, %s\n",
+      files->size(), houses_written, files_failed, rooms_ok, rooms_failed, rooms_skipped, objects,
+      openings, catalog.size(), models_failed, flags.out, models.string());
+  return files_failed + rooms_failed + models_failed > 0 ? 2 : 0;
+}
+
+HL_REGISTER_COMMAND("import-front", 15, [](CLI::App& app, int& exit_code) {
+  auto flags = std::make_shared<ImportFlags>();
+  CLI::App* sub = app.add_subcommand(
+      "import-front",
+      "Convert 3D-FRONT houses into SK-format rooms + models.json (exit 2: some input rejected)");
+  sub->add_option("--house", flags->house, "3D-FRONT house JSON file or folder of them")
+      ->required();
+  sub->add_option("--model-info", flags->model_info,
+                  "3D-FUTURE model_info.json (list or toolbox form): categories, sizes");
+  sub->add_option("--out", flags->out, "Output folder (rooms/, models.json)")->required();
+  sub->add_option("--min-furniture", flags->options.min_furniture,
+                  "Skip rooms with fewer furniture items")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->callback([flags, &exit_code] { exit_code = RunImportFront(*flags); });
+});
+
+}  // namespace
+}  // namespace hl::cli
