@@ -1,6 +1,8 @@
 // `hyperlayout import-front`: converts 3D-FRONT house JSON files into a corpus folder of the form
-// `hyperlayout corpus` writes (DIR/rooms/<house>.json in SK-format, one file per house, and
-// DIR/models.json), so real data goes through `learn --corpus DIR` and `layout --in DIR/rooms`.
+// `hyperlayout corpus` writes (DIR/rooms/<house file name> in SK-format, one file per house with
+// its usable rooms, and DIR/models.json), so real data goes through `learn --corpus DIR` and
+// `layout --in DIR/rooms`. Room and object ids are the dataset's (room instanceid, child
+// instanceid), unique within a house.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
@@ -82,6 +85,7 @@ int RunImportFront(const ImportFlags& flags) {
   scene::ModelCatalog catalog;  // every house's models; the first house to define one wins
   int houses_written = 0, files_failed = 0, rooms_ok = 0, rooms_failed = 0, rooms_skipped = 0;
   int models_failed = 0, objects = 0, openings = 0;
+  absl::flat_hash_set<std::string> written;  // file names under rooms/
   for (const fs::path& file : *files) {
     absl::StatusOr<formats::FrontHouse> house =
         formats::ReadFrontHouse(file.string(), info ? &*info : nullptr, flags.options);
@@ -124,8 +128,17 @@ int RunImportFront(const ImportFlags& flags) {
       return 1;
     }
     ++houses_written;
+    written.insert(file.filename().string());
     for (const std::string& id : house->catalog.SortedIds()) {
       if (catalog.Find(id) == nullptr) catalog.Add(*house->catalog.Find(id));
+    }
+  }
+  // Room files of an earlier import into the same folder that this one did not write would be
+  // learnt from and laid out with the new catalog: remove them, as `corpus` does.
+  for (const fs::directory_entry& e : fs::directory_iterator(rooms_dir, ec)) {
+    if (e.is_regular_file() && e.path().extension() == ".json" &&
+        !written.contains(e.path().filename().string())) {
+      fs::remove(e.path(), ec);
     }
   }
   const fs::path models = fs::path(flags.out) / "models.json";

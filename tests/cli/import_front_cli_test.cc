@@ -120,6 +120,8 @@ class ImportFrontCliTest : public ::testing::Test {
 TEST_F(ImportFrontCliTest, HousesBecomeSkRoomsAndACatalog) {
   WriteFile(houses_ / "c-truncated.json", std::string(kHouseRect).substr(0, 200));
   const fs::path out = dir_ / "front";
+  fs::create_directories(out / "rooms");
+  WriteFile(out / "rooms/c-truncated.json", kHouseRect);  // from an earlier import: removed
   const RunResult run = Run("import-front --house " + houses_.string() + " --model-info " +
                             (dir_ / "model_info.json").string() + " --out " + out.string());
   EXPECT_EQ(run.exit_code, 2) << run.out << run.err;  // written, with rejected input

@@ -104,7 +104,7 @@ TEST_F(LayoutCliTest, OneLayoutFilePerInputWithPreviewsAndStats) {
     ASSERT_EQ(doc["rooms"].Size(), 1u) << name;
     const rapidjson::Value& room = doc["rooms"][0];
     ASSERT_TRUE(room.HasMember("layoutStats")) << name;
-    EXPECT_EQ(room["layoutStats"]["seed"].GetUint64() != 0, true);
+    EXPECT_NE(room["layoutStats"]["seed"].GetUint64(), 0u);
     for (const auto& o : room["objList"].GetArray()) {
       const std::string semantic =
           o.HasMember("coarseSemantic") ? o["coarseSemantic"].GetString() : "";
