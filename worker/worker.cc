@@ -30,8 +30,8 @@ std::string DefaultId(const std::string& id) {
 // What one connection shares between its reader, its writer and the task callbacks. Results and
 // credits queue in the outbox; the writer sends everything queued as one message, with a heartbeat
 // when one is due.
-struct SessionState {
-  SessionState(int slots, int prefetch) : window(slots, prefetch) {}
+struct ConnectionState {
+  ConnectionState(int slots, int prefetch) : window(slots, prefetch) {}
   absl::Mutex mu;
   bool alive ABSL_GUARDED_BY(mu) = true;
   CreditWindow window ABSL_GUARDED_BY(mu);
@@ -79,9 +79,9 @@ void Worker::Run() {
   while (!stop_.HasBeenNotified()) {
     const int64_t before = tasks_done_.load();
     const absl::Time started = absl::Now();
-    Session();
+    ServeConnection();
     if (stop_.HasBeenNotified()) break;
-    // A session that did work (or lasted) resets the backoff; failures in a row double it.
+    // A connection that did work (or lasted) resets the backoff; failures in a row double it.
     if (tasks_done_.load() > before || absl::Now() - started > absl::Seconds(5)) {
       backoff = options_.backoff_initial;
     } else {
@@ -91,7 +91,7 @@ void Worker::Run() {
   }
 }
 
-void Worker::Session() {
+void Worker::ServeConnection() {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options_.max_message_bytes);
   args.SetMaxSendMessageSize(options_.max_message_bytes);
@@ -109,7 +109,7 @@ void Worker::Session() {
     context_.store(&context);
   }
   auto stream = stub->Connect(&context);
-  auto state = std::make_shared<SessionState>(runner_.slots(), options_.prefetch);
+  auto state = std::make_shared<ConnectionState>(runner_.slots(), options_.prefetch);
   v1::WorkerMessage hello;
   hello.mutable_hello()->set_worker_id(id_);
   hello.mutable_hello()->set_slots(runner_.slots());
@@ -130,7 +130,7 @@ void Worker::Session() {
         v1::WorkerMessage message;
         {
           absl::MutexLock lock(&state->mu);
-          state->mu.AwaitWithTimeout(absl::Condition(state.get(), &SessionState::HasOutput),
+          state->mu.AwaitWithTimeout(absl::Condition(state.get(), &ConnectionState::HasOutput),
                                      absl::Milliseconds(heartbeat_ms.load()));
           if (!state->alive) return;
           for (auto& r : state->outbox) *message.add_results() = std::move(r);
@@ -155,7 +155,7 @@ void Worker::Session() {
     v1::CoordinatorMessage message;
     while (stream->Read(&message)) {
       if (message.has_welcome()) {
-        ++sessions_;
+        ++connections_;
         const auto& welcome = message.welcome();
         if (welcome.heartbeat_interval_ms() > 0) heartbeat_ms = welcome.heartbeat_interval_ms();
         std::shared_ptr<grpc::Channel> store_channel =

@@ -54,11 +54,11 @@ class Worker {
 
   const std::string& id() const { return id_; }
   int64_t tasks_done() const { return tasks_done_.load(); }
-  int64_t sessions() const { return sessions_.load(); }
+  int64_t connections() const { return connections_.load(); }
 
  private:
   // One connection; returns when the stream ends.
-  void Session();
+  void ServeConnection();
 
   WorkerOptions options_;
   std::string id_;
@@ -68,7 +68,7 @@ class Worker {
   absl::Mutex context_mu_;
   std::thread thread_;
   std::atomic<int64_t> tasks_done_{0};
-  std::atomic<int64_t> sessions_{0};
+  std::atomic<int64_t> connections_{0};
 };
 
 }  // namespace hl::worker
