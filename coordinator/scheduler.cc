@@ -35,22 +35,7 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
   record.ok = !result.has_error();
   record.error = result.error().message();
   record.objects = objects;
-  if (record.ok) {
-    const auto& s = result.layout().stats();
-    record.stats.crowding = s.crowding();
-    record.stats.grouping_us = s.grouping_us();
-    record.stats.prior_fetch_us = s.prior_fetch_us();
-    record.stats.sampling_us = s.sampling_us();
-    record.stats.arranging_us = s.arranging_us();
-    record.stats.total_us = s.total_us();
-    record.stats.poses_tried = s.poses_tried();
-    record.stats.groups = s.groups();
-    record.stats.groups_discarded = s.groups_discarded();
-    record.stats.objects_discarded = s.objects_discarded();
-    record.stats.hyper_used = s.hyper_used();
-    record.stats.hyper_missing = s.hyper_missing();
-    record.stats.hyper_fallback = s.hyper_fallback();
-  }
+  if (record.ok) record.stats = worker::LayoutStatsFromProto(result.layout().stats());
   return record;
 }
 

@@ -120,21 +120,26 @@ scene::RoomLayout RoomLayoutFromProto(const v1::RoomLayout& proto) {
     object.local_bbox = FromProto(o.local_bbox());
     layout.objects.push_back(std::move(object));
   }
-  const auto& s = proto.stats();
-  layout.stats.crowding = s.crowding();
-  layout.stats.grouping_us = s.grouping_us();
-  layout.stats.prior_fetch_us = s.prior_fetch_us();
-  layout.stats.sampling_us = s.sampling_us();
-  layout.stats.arranging_us = s.arranging_us();
-  layout.stats.total_us = s.total_us();
-  layout.stats.poses_tried = s.poses_tried();
-  layout.stats.groups = s.groups();
-  layout.stats.groups_discarded = s.groups_discarded();
-  layout.stats.objects_discarded = s.objects_discarded();
-  layout.stats.hyper_used = s.hyper_used();
-  layout.stats.hyper_missing = s.hyper_missing();
-  layout.stats.hyper_fallback = s.hyper_fallback();
+  layout.stats = LayoutStatsFromProto(proto.stats());
   return layout;
+}
+
+scene::LayoutStats LayoutStatsFromProto(const v1::LayoutStats& s) {
+  scene::LayoutStats stats;
+  stats.crowding = s.crowding();
+  stats.grouping_us = s.grouping_us();
+  stats.prior_fetch_us = s.prior_fetch_us();
+  stats.sampling_us = s.sampling_us();
+  stats.arranging_us = s.arranging_us();
+  stats.total_us = s.total_us();
+  stats.poses_tried = s.poses_tried();
+  stats.groups = s.groups();
+  stats.groups_discarded = s.groups_discarded();
+  stats.objects_discarded = s.objects_discarded();
+  stats.hyper_used = s.hyper_used();
+  stats.hyper_missing = s.hyper_missing();
+  stats.hyper_fallback = s.hyper_fallback();
+  return stats;
 }
 
 void RoomLayoutToProto(const scene::RoomLayout& layout, v1::RoomLayout* proto) {

@@ -22,6 +22,7 @@ namespace v1 = ::hyperlayout::v1;
 void RoomToProto(const scene::Room& room, v1::Room* proto);
 
 scene::RoomLayout RoomLayoutFromProto(const v1::RoomLayout& proto);
+scene::LayoutStats LayoutStatsFromProto(const v1::LayoutStats& proto);
 void RoomLayoutToProto(const scene::RoomLayout& layout, v1::RoomLayout* proto);
 
 // Engine options of a job; unset fields keep LayoutOptions' defaults.
