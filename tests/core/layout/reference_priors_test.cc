@@ -44,6 +44,11 @@ class ReferencePriorsTest : public ::testing::Test {
     absl::StatusOr<store::ImportReport> report = store::ImportPriors(*store_, *catalog_, input, {});
     ASSERT_TRUE(report.ok()) << report.status();
     ASSERT_GT(report->pairwise, 10u);
+    ready_ = true;
+  }
+  // A failed SetUpTestSuite makes GoogleTest report the tests as skipped; make them fail instead.
+  void SetUp() override {
+    ASSERT_TRUE(ready_) << "reference priors did not load from " << kReference;
   }
   static void TearDownTestSuite() {
     delete store_;
@@ -86,10 +91,12 @@ class ReferencePriorsTest : public ::testing::Test {
 
   static scene::ModelCatalog* catalog_;
   static store::PriorStore* store_;
+  static bool ready_;
 };
 
 scene::ModelCatalog* ReferencePriorsTest::catalog_ = nullptr;
 store::PriorStore* ReferencePriorsTest::store_ = nullptr;
+bool ReferencePriorsTest::ready_ = false;
 
 void ExpectPlausible(const std::vector<eval::RoomMetrics>& metrics) {
   for (const eval::RoomMetrics& m : metrics) {
