@@ -6,32 +6,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/layout/batch.h"
+#include "core/render/svg.h"
 
 namespace hl::coordinator {
 namespace {
-
-std::string Escape(absl::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // Latency [ms] against crowding degree: one dot per room, p50 and p90 per 0.1 bucket as lines.
 std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
@@ -110,14 +88,14 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
 std::string IndexHtml(const IndexPage& page) {
   std::string html = absl::StrCat(
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>",
-      Escape(page.title),
+      render::EscapeXml(page.title),
       "</title>\n<style>\nbody{font-family:sans-serif;margin:24px;color:#222}\n"
       "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px "
       "8px;text-align:right}\n"
       ".grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;width:260px}\n"
       ".grid img{width:260px;border:1px solid #ccc;background:#fff}\n"
       "figcaption{font-size:12px}\n.error{color:#b00}\n</style>\n</head>\n<body>\n<h1>",
-      Escape(page.title), "</h1>\n<p>", Escape(page.summary),
+      render::EscapeXml(page.title), "</h1>\n<p>", render::EscapeXml(page.summary),
       "</p>\n<h2>Latency against crowding degree</h2>\n", LatencyPlot(page.records));
   html +=
       "<h2>Stats by crowding degree</h2>\n<table>\n<tr><th>crowding</th><th>rooms</th><th>ok</th>"
@@ -134,9 +112,9 @@ std::string IndexHtml(const IndexPage& page) {
   html += "</table>\n<h2>Layouts</h2>\n<div class=\"grid\">\n";
   for (const auto& r : page.records) {
     if (!r.ok) {
-      absl::StrAppendFormat(&html,
-                            "<figure><figcaption class=\"error\">%s: %s</figcaption></figure>\n",
-                            Escape(r.room_id.empty() ? r.file : r.room_id), Escape(r.error));
+      absl::StrAppendFormat(
+          &html, "<figure><figcaption class=\"error\">%s: %s</figcaption></figure>\n",
+          render::EscapeXml(r.room_id.empty() ? r.file : r.room_id), render::EscapeXml(r.error));
       continue;
     }
     const std::string preview =
@@ -145,8 +123,8 @@ std::string IndexHtml(const IndexPage& page) {
         &html,
         "<figure><a href=\"previews/%s\"><img loading=\"lazy\" src=\"previews/%s\" alt=\"%s\"></a>"
         "<figcaption>%s &middot; crowding %.2f &middot; %.2f ms%s</figcaption></figure>\n",
-        Escape(preview), Escape(preview), Escape(r.room_id), Escape(r.room_id), r.stats.crowding,
-        r.stats.total_us / 1000.0,
+        render::EscapeXml(preview), render::EscapeXml(preview), render::EscapeXml(r.room_id),
+        render::EscapeXml(r.room_id), r.stats.crowding, r.stats.total_us / 1000.0,
         r.stats.objects_discarded
             ? absl::StrCat(" &middot; ", r.stats.objects_discarded, " discarded")
             : "");

@@ -9,29 +9,6 @@
 namespace hl::render {
 namespace {
 
-std::string Escape(absl::string_view s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '&':
-        out += "&amp;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // HSV with the golden-angle hue sequence: neighbouring group ids get far-apart hues.
 std::string Hsv(double h, double s, double v) {
   const double c = v * s;
@@ -64,6 +41,29 @@ std::string Hsv(double h, double s, double v) {
 
 }  // namespace
 
+std::string EscapeXml(absl::string_view s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
 std::string GroupColour(int group) {
   return Hsv(std::fmod(37.0 + 137.508 * std::max(group, 0), 360.0), 0.55, 0.85);
 }
@@ -90,7 +90,7 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
       "%.0f\" "
       "font-family=\"sans-serif\">\n",
       width, height, width, height);
-  absl::StrAppend(&svg, "<title>", Escape(room.id), "</title>\n");
+  absl::StrAppend(&svg, "<title>", EscapeXml(room.id), "</title>\n");
   absl::StrAppend(
       &svg,
       "<defs><pattern id=\"hatch\" width=\"8\" height=\"8\" patternUnits=\"userSpaceOnUse\" "
@@ -126,7 +126,7 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
       if ((pass == 0) == on_top) continue;
       const std::string label = i < labels.size() ? labels[i] : room.objects[i].model_id;
       if (!ol.placed) {
-        if (pass == 0) unplaced.push_back(Escape(absl::StrCat(ol.object_id, " (", label, ")")));
+        if (pass == 0) unplaced.push_back(EscapeXml(absl::StrCat(ol.object_id, " (", label, ")")));
         continue;
       }
       const geometry::Obb box =
@@ -144,11 +144,12 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
           &svg,
           "<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">%s</text>"
           "</g>\n",
-          px(box.center.x), py(box.center.z), Escape(label));
+          px(box.center.x), py(box.center.z), EscapeXml(label));
     }
   }
   absl::StrAppendFormat(
-      &svg, "<text x=\"4\" y=\"%.0f\" font-size=\"12\">%s%s</text>\n", height - 6, Escape(room.id),
+      &svg, "<text x=\"4\" y=\"%.0f\" font-size=\"12\">%s%s</text>\n", height - 6,
+      EscapeXml(room.id),
       unplaced.empty() ? "" : absl::StrCat(" - not placed: ", absl::StrJoin(unplaced, ", ")));
   absl::StrAppend(&svg, "</svg>\n");
   return svg;

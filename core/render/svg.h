@@ -31,4 +31,7 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
 // A distinct colour for group `group` ("#rrggbb"), stable across runs.
 std::string GroupColour(int group);
 
+// `s` with &, <, > and " replaced by entities, for SVG and HTML text and attributes.
+std::string EscapeXml(absl::string_view s);
+
 }  // namespace hl::render
