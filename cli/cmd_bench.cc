@@ -4,6 +4,7 @@
 // tasks. Ratios are against the engine-alone baseline measured in the same run.
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -48,6 +49,14 @@ struct BenchFlags {
   int rounds = 2;
   bool skip_processes = false;
 };
+
+// User + system CPU time of this process [s].
+double ProcessCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
+}
 
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -175,22 +184,27 @@ int RunBench(const BenchFlags& flags) {
   }
 
   // 1. The engine alone: every core, priors cached in this process. Returns rooms/s.
+  double engine_cpu_per_wall = 0;
   auto engine_alone = [&]() -> double {
     const store::CachingPriorSource cached(prior_store.get());
     tbb::task_arena arena(cores);
     auto start = std::chrono::steady_clock::now();
+    const double cpu0 = ProcessCpuSeconds();
     arena.execute([&] {
       tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
         (void)layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
                                           base::SeedFor(seed, rooms[i].id, 0));
       });
     });
-    return rooms.size() / Seconds(start);
+    const double s = Seconds(start);
+    engine_cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
+    return rooms.size() / s;
   };
   // 2. The embedded cluster: one worker per core over in-process channels, the client's stream of
   // rooms included. Returns rooms/s (0 on error).
   std::vector<layout::CrowdingBucket> buckets;
   int embedded_workers = 0;
+  double embedded_cpu_per_wall = 0;
   auto embedded = [&]() -> double {
     coordinator::EmbeddedOptions options;
     absl::StatusOr<std::unique_ptr<coordinator::EmbeddedCluster>> cluster =
@@ -211,8 +225,10 @@ int RunBench(const BenchFlags& flags) {
       return 0;
     }
     auto start = std::chrono::steady_clock::now();
+    const double cpu0 = ProcessCpuSeconds();
     report = coordinator::RunJobClient((*cluster)->channel(), *dataset, nullptr, client);
     const double s = Seconds(start);
+    embedded_cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
     if (!report.ok()) {
       absl::FPrintF(stderr, "bench: embedded: %s\n", report.status().ToString());
       return 0;
@@ -227,6 +243,9 @@ int RunBench(const BenchFlags& flags) {
     embedded_best = std::max(embedded_best, embedded());
   }
   if (embedded_best == 0) return 1;
+  absl::PrintF(
+      "busy cores (CPU s per wall s, last round): engine alone %.2f, embedded cluster %.2f\n",
+      engine_cpu_per_wall, embedded_cpu_per_wall);
   std::vector<Figure> figures;
   figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_best,
                      rooms.size() / engine_best});
