@@ -350,7 +350,7 @@ int RunBench(const BenchFlags& flags) {
       "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
       dispatch_per_s, flags.noop_tasks, cores);
   absl::PrintF("\nlatency by crowding degree (embedded cluster, engine time per room):\n%s",
-               coordinator::CrowdingTable(buckets));
+               layout::CrowdingTable(buckets));
   const double embedded_ratio = figures[1].rooms_per_s / base;
   absl::PrintF(
       "\nbudgets: embedded cluster >= 0.80 x engine: %.2f %s; dispatch >= 20000 tasks/s: %.0f %s\n",

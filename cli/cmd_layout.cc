@@ -57,28 +57,16 @@ int RunLayout(const LayoutFlags& flags) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  int ok = 0, discarded = 0, objects = 0;
   for (const layout::RoomRecord& r : report->records) {
-    objects += r.objects;
-    if (r.ok) {
-      ++ok;
-      discarded += r.stats.objects_discarded;
-    } else {
-      absl::FPrintF(stderr, "layout: %s\n", r.error);
-    }
+    if (!r.ok) absl::FPrintF(stderr, "layout: %s\n", r.error);
   }
+  const layout::RecordTotals totals = layout::Totals(report->records);
   absl::PrintF(
       "layout: %d files, %d room layouts (%d failed), %d objects, %d discarded, %.3f s -> %s\n",
-      report->files, report->records.size(), report->records.size() - ok, objects, discarded,
-      seconds, flags.out);
-  absl::PrintF("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms", "ok", "discarded",
-               "p50 ms", "p90 ms", "p99 ms", "max ms");
-  for (const layout::CrowdingBucket& b : layout::BucketByCrowding(report->records)) {
-    absl::PrintF("[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n", b.crowding_lo,
-                 b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms,
-                 b.p99_ms, b.max_ms);
-  }
-  return ok == static_cast<int>(report->records.size()) ? 0 : 2;
+      report->files, report->records.size(), report->records.size() - totals.rooms_ok,
+      totals.objects, totals.objects_discarded, seconds, flags.out);
+  absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
+  return totals.rooms_ok == static_cast<int>(report->records.size()) ? 0 : 2;
 }
 
 HL_REGISTER_COMMAND("layout", 40, [](CLI::App& app, int& exit_code) {

@@ -151,13 +151,7 @@ int RunEmbedded(const RunFlags& flags) {
     absl::FPrintF(stderr, "run: %s\n", report.status().ToString());
     return 1;
   }
-  int ok = 0, discarded = 0;
-  for (const auto& r : report->records) {
-    if (r.ok) {
-      ++ok;
-      discarded += r.stats.objects_discarded;
-    }
-  }
+  const layout::RecordTotals totals = layout::Totals(report->records);
   coordinator::IndexPage page;
   page.records = report->records;
   page.layouts_per_room = flags.layouts_per_room;
@@ -167,7 +161,7 @@ int RunEmbedded(const RunFlags& flags) {
       "%d room layouts (%d failed), %d objects discarded, %d hyper-relations generated, %.2f s on "
       "%d workers "
       "(%.0f rooms/s), seed %d.",
-      report->records.size(), report->records.size() - ok, discarded,
+      report->records.size(), report->records.size() - totals.rooms_ok, totals.objects_discarded,
       report->summary.hyper_generated(), report->seconds, workers,
       report->seconds > 0 ? report->records.size() / report->seconds : 0.0, flags.seed);
   {
@@ -179,7 +173,7 @@ int RunEmbedded(const RunFlags& flags) {
     }
   }
   absl::PrintF("run: %s\n", page.summary);
-  absl::PrintF("%s", coordinator::CrowdingTable(layout::BucketByCrowding(report->records)));
+  absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
   absl::PrintF("run: wrote %s/index.html, %s/layouts/, %s/previews/, %s/stats.json\n", flags.out,
                flags.out, flags.out, flags.out);
   return 0;

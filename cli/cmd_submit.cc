@@ -91,25 +91,20 @@ int RunSubmit(const SubmitFlags& flags) {
     absl::FPrintF(stderr, "submit: %s\n", report.status().ToString());
     return 1;
   }
-  int ok = 0, discarded = 0, objects = 0;
   for (const layout::RoomRecord& r : report->records) {
-    objects += r.objects;
-    if (r.ok) {
-      ++ok;
-      discarded += r.stats.objects_discarded;
-    } else {
-      absl::FPrintF(stderr, "submit: %s\n", r.error);
-    }
+    if (!r.ok) absl::FPrintF(stderr, "submit: %s\n", r.error);
   }
+  const layout::RecordTotals totals = layout::Totals(report->records);
   absl::PrintF(
       "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d "
       "hyper-relations "
       "generated (%d rooms waited for them), %d reassignments, %.3f s -> %s\n",
-      report->job_id, report->records.size(), report->records.size() - ok, objects, discarded,
-      report->received, report->summary.hyper_generated(), report->summary.rooms_waited_for_hyper(),
-      report->summary.progress().reassignments(), report->seconds, flags.out);
-  absl::PrintF("%s", coordinator::CrowdingTable(layout::BucketByCrowding(report->records)));
-  return ok == static_cast<int>(report->records.size()) ? 0 : 2;
+      report->job_id, report->records.size(), report->records.size() - totals.rooms_ok,
+      totals.objects, totals.objects_discarded, report->received, report->summary.hyper_generated(),
+      report->summary.rooms_waited_for_hyper(), report->summary.progress().reassignments(),
+      report->seconds, flags.out);
+  absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
+  return totals.rooms_ok == static_cast<int>(report->records.size()) ? 0 : 2;
 }
 
 HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {

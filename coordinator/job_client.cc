@@ -344,15 +344,4 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   return report;
 }
 
-std::string CrowdingTable(const std::vector<layout::CrowdingBucket>& buckets) {
-  std::string out = absl::StrFormat("%-16s %6s %6s %9s %8s %8s %8s %8s\n", "crowding", "rooms",
-                                    "ok", "discarded", "p50 ms", "p90 ms", "p99 ms", "max ms");
-  for (const auto& b : buckets) {
-    absl::StrAppendFormat(&out, "[%.1f, %.1f)       %6d %6d %9d %8.3f %8.3f %8.3f %8.3f\n",
-                          b.crowding_lo, b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded,
-                          b.p50_ms, b.p90_ms, b.p99_ms, b.max_ms);
-  }
-  return out;
-}
-
 }  // namespace hl::coordinator

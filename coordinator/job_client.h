@@ -52,7 +52,4 @@ struct JobClientReport {
     std::shared_ptr<grpc::Channel> channel, const Dataset& dataset,
     const priors::PriorSource* previews_source, const JobClientOptions& options);
 
-// The table `hyperlayout layout` prints: one line per crowding bucket.
-std::string CrowdingTable(const std::vector<layout::CrowdingBucket>& buckets);
-
 }  // namespace hl::coordinator

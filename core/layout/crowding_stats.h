@@ -39,6 +39,17 @@ std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> record
 // Nearest-rank percentile (q in [0, 1]) of `values` (copied and sorted). 0 for none.
 double Percentile(std::vector<double> values, double q);
 
+// Totals over records: rooms laid out, objects, objects discarded in the rooms laid out.
+struct RecordTotals {
+  int rooms_ok = 0;
+  int objects = 0;
+  int objects_discarded = 0;
+};
+RecordTotals Totals(absl::Span<const RoomRecord> records);
+
+// The buckets as a fixed-width text table with a header line, for terminals.
+std::string CrowdingTable(absl::Span<const CrowdingBucket> buckets);
+
 // stats.json: totals, the buckets and one entry per room (records in the given order). With
 // `with_timing` false every time field is written as 0, so two runs compare byte for byte.
 std::string StatsJson(absl::Span<const RoomRecord> records, bool with_timing = true);
