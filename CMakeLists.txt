@@ -29,6 +29,9 @@ find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(RapidJSON CONFIG REQUIRED)
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+# gperftools' thread-caching allocator for the binary: protobuf messages are built on one thread
+# and freed on another across the cluster's stages, which glibc's per-thread arenas serve poorly.
+find_library(HL_TCMALLOC NAMES tcmalloc_minimal REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -77,7 +80,7 @@ hl_add_library(hl_worker worker hl_store hl_layout hl_proto TBB::tbb spdlog::spd
 file(GLOB HL_CLI_SRCS CONFIGURE_DEPENDS cli/*.cc)
 add_executable(hyperlayout ${HL_CLI_SRCS})
 target_link_libraries(hyperlayout PRIVATE hl_coordinator hl_worker hl_store hl_layout hl_eval
-                      hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog)
+                      hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog ${HL_TCMALLOC})
 
 if(HL_BUILD_TESTS)
   enable_testing()

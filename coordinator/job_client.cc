@@ -85,7 +85,10 @@ class EventsFile {
       coded.WriteVarint32(static_cast<uint32_t>(bytes.size()));
     }
     out_ << header << bytes;
-    out_.flush();
+  }
+  // After each message: what was received is on disk before it is acted on further.
+  void Flush() {
+    if (out_) out_.flush();
   }
 
  private:
@@ -129,15 +132,16 @@ class OutputAssembler {
   }
 
   // Takes one room result; writes the file once all its rooms have results for that layout.
-  absl::Status Add(const v1::RoomResult& result) {
+  absl::Status Add(v1::RoomResult result) {
     const int index = result.room_index();
+    const int layout_index = result.layout_index();
     if (index < 0 || index >= static_cast<int>(positions_.size())) return absl::OkStatus();
-    const auto key = std::make_pair(index, result.layout_index());
-    if (!results_.emplace(key, result).second) return absl::OkStatus();  // already have it
+    const auto key = std::make_pair(index, layout_index);
+    if (!results_.emplace(key, std::move(result)).second) return absl::OkStatus();  // a repeat
     const size_t f = positions_[index].first;
-    int& count = counts_[{f, result.layout_index()}];
+    int& count = counts_[{f, layout_index}];
     ++count;
-    if (count == expected_[f] && !out_dir_.empty()) return WriteFile(f, result.layout_index());
+    if (count == expected_[f] && !out_dir_.empty()) return WriteFile(f, layout_index);
     return absl::OkStatus();
   }
 
@@ -228,6 +232,9 @@ void DrawBar(int64_t done, int64_t total, double seconds) {
                 seconds > 0 ? static_cast<double>(done) / seconds : 0.0);
 }
 
+constexpr int kSubmitBatchRooms = 64;
+constexpr size_t kSubmitBatchBytes = 1 << 20;
+
 }  // namespace
 
 absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel,
@@ -248,13 +255,24 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
     *request.mutable_options() = job_options;
     bool ok = writer->Write(request);
     if (job_options.dataset_path().empty()) {
-      for (v1::SubmitRoom& room : DatasetRooms(dataset)) {
+      // Rooms go in batches of up to kSubmitBatchRooms rooms or kSubmitBatchBytes bytes. The SK
+      // text travels only when results are to carry it: this client writes files from its own.
+      const bool with_sk = job_options.include_sk_json();
+      v1::SubmitJobRequest batch;
+      size_t bytes = 0;
+      for (v1::SubmitRoom& room : DatasetRooms(dataset, with_sk)) {
         if (!ok) break;
-        // Structured (validated by the server as is) plus the SK text results are written into.
-        v1::SubmitJobRequest r;
-        *r.mutable_room() = std::move(room);
-        ok = writer->Write(r);
+        const size_t size = room.ByteSizeLong();
+        if (batch.rooms().rooms_size() > 0 &&
+            (batch.rooms().rooms_size() >= kSubmitBatchRooms || bytes + size > kSubmitBatchBytes)) {
+          ok = writer->Write(batch);
+          batch.mutable_rooms()->clear_rooms();
+          bytes = 0;
+        }
+        bytes += size;
+        *batch.mutable_rooms()->add_rooms() = std::move(room);
       }
+      if (ok && batch.rooms().rooms_size() > 0) ok = writer->Write(batch);
     }
     writer->WritesDone();
     grpc::Status status = writer->Finish();
@@ -302,27 +320,30 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   request.set_job_id(report.job_id);
   request.set_from_sequence(from);
   auto reader = stub->StreamJobEvents(&context, request);
-  v1::JobEvent event;
+  v1::JobEventBatch batch;
   const int64_t total = static_cast<int64_t>(outputs.submissions()) * per_room;
-  while (reader->Read(&event)) {
-    if (event.has_room()) {
-      ++report.received;
-      report.last_sequence = event.sequence();
-      events_file.Append(event);
-      HL_RETURN_IF_ERROR(outputs.Add(event.room()));
-      if (options.print_events) {
-        absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(),
-                     event.room().layout_index(), event.room().has_error() ? "error" : "ok");
-        std::fflush(stdout);
+  while (reader->Read(&batch)) {
+    for (v1::JobEvent& event : *batch.mutable_events()) {
+      if (event.has_room()) {
+        ++report.received;
+        report.last_sequence = event.sequence();
+        events_file.Append(event);
+        if (options.print_events) {
+          absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(),
+                       event.room().layout_index(), event.room().has_error() ? "error" : "ok");
+          std::fflush(stdout);
+        }
+        HL_RETURN_IF_ERROR(outputs.Add(std::move(*event.mutable_room())));
+      } else if (event.has_summary()) {
+        report.last_sequence = event.sequence();
+        report.finished = true;
+        report.summary = event.summary();
       }
-      if (options.progress_bar) {
-        DrawBar(static_cast<int64_t>(outputs.received()), total,
-                absl::ToDoubleSeconds(absl::Now() - start));
-      }
-    } else if (event.has_summary()) {
-      report.last_sequence = event.sequence();
-      report.finished = true;
-      report.summary = event.summary();
+    }
+    events_file.Flush();
+    if (options.progress_bar) {
+      DrawBar(static_cast<int64_t>(outputs.received()), total,
+              absl::ToDoubleSeconds(absl::Now() - start));
     }
   }
   grpc::Status status = reader->Finish();

@@ -27,6 +27,28 @@ T OnExecutor(SerialExecutor* executor, Fn fn) {
   return *std::move(out);
 }
 
+constexpr size_t kEventsPerRead = 256;
+// A batch stays well under the clients' default 4 MB receive limit (a room result is a few kB).
+constexpr size_t kBatchBytes = 1 << 20;
+
+// Writes `events` in batches of at most kBatchBytes (one event at least). False when the client
+// went away.
+bool WriteEvents(grpc::ServerWriter<v1::JobEventBatch>* writer, std::vector<v1::JobEvent> events) {
+  v1::JobEventBatch batch;
+  size_t bytes = 0;
+  for (v1::JobEvent& event : events) {
+    const size_t size = event.ByteSizeLong();
+    if (batch.events_size() > 0 && bytes + size > kBatchBytes) {
+      if (!writer->Write(batch)) return false;
+      batch.clear_events();
+      bytes = 0;
+    }
+    bytes += size;
+    *batch.add_events() = std::move(event);
+  }
+  return batch.events_size() == 0 || writer->Write(batch);
+}
+
 }  // namespace
 
 grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
@@ -47,35 +69,52 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
   if (!options.dataset_path().empty()) {
     absl::StatusOr<Dataset> dataset = ReadDataset(options.dataset_path());
     if (!dataset.ok()) return ToGrpc(dataset.status());
-    dataset_rooms = DatasetRooms(*dataset);
+    dataset_rooms = DatasetRooms(*dataset, options.include_sk_json());
   }
   absl::StatusOr<std::string> job_id = OnExecutor<absl::StatusOr<std::string>>(
       executor_, [&] { return scheduler_->CreateJob(options); });
   if (!job_id.ok()) return ToGrpc(job_id.status());
   response->set_job_id(*job_id);
+  // Rooms are validated here, on the stream's thread, and handed to the scheduler one message at
+  // a time (a batch costs one trip through the executor).
   int accepted = 0;
-  auto add = [&](v1::SubmitRoom room, absl::Status validation) {
-    ++accepted;
-    executor_->Post([this, id = *job_id, room = std::move(room), validation]() mutable {
-      absl::Status s = scheduler_->AddRoom(id, std::move(room), validation);
-      (void)s;  // NotFound/FailedPrecondition only after a cancel: the room is dropped with the job
+  auto add = [&](std::vector<v1::SubmitRoom> rooms) {
+    if (rooms.empty()) return;
+    std::vector<absl::Status> validation;
+    validation.reserve(rooms.size());
+    for (v1::SubmitRoom& room : rooms) {
+      validation.push_back(NormalizeRoom(&room, options_.max_room_bytes));
+    }
+    accepted += static_cast<int>(rooms.size());
+    executor_->Post([this, id = *job_id, rooms = std::move(rooms),
+                     validation = std::move(validation)]() mutable {
+      for (size_t i = 0; i < rooms.size(); ++i) {
+        absl::Status s = scheduler_->AddRoom(id, std::move(rooms[i]), validation[i]);
+        if (!s.ok()) break;  // NotFound/FailedPrecondition only after a cancel: dropped with the job
+      }
     });
   };
-  for (size_t i = 0; i < dataset_rooms.size(); ++i) {
-    absl::Status validation = NormalizeRoom(&dataset_rooms[i], options_.max_room_bytes);
-    add(std::move(dataset_rooms[i]), validation);
+  constexpr size_t kDatasetBatch = 64;
+  for (size_t i = 0; i < dataset_rooms.size(); i += kDatasetBatch) {
+    const size_t end = std::min(dataset_rooms.size(), i + kDatasetBatch);
+    add(std::vector<v1::SubmitRoom>(std::make_move_iterator(dataset_rooms.begin() + i),
+                                    std::make_move_iterator(dataset_rooms.begin() + end)));
   }
   grpc::Status stream_status = grpc::Status::OK;
   while (reader->Read(&request)) {
-    if (!request.has_room()) {
+    std::vector<v1::SubmitRoom> rooms;
+    if (request.has_room()) {
+      rooms.push_back(std::move(*request.mutable_room()));
+    } else if (request.has_rooms()) {
+      auto* batch = request.mutable_rooms()->mutable_rooms();
+      rooms.assign(std::make_move_iterator(batch->begin()), std::make_move_iterator(batch->end()));
+    } else {
       stream_status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                                   absl::StrCat("job '", *job_id, "': message ", accepted + 2,
-                                                " carries no room (options come first, once)"));
+                                   absl::StrCat("job '", *job_id, "': a message after room ",
+                                                accepted, " carries no rooms (options come first, once)"));
       break;
     }
-    v1::SubmitRoom room = std::move(*request.mutable_room());
-    absl::Status validation = NormalizeRoom(&room, options_.max_room_bytes);
-    add(std::move(room), validation);
+    add(std::move(rooms));
   }
   if (context->IsCancelled() && stream_status.ok()) {
     stream_status = grpc::Status(grpc::StatusCode::CANCELLED, "SubmitJob: the client went away");
@@ -90,7 +129,7 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
 
 grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
                                                 const v1::StreamJobEventsRequest* request,
-                                                grpc::ServerWriter<v1::JobEvent>* writer) {
+                                                grpc::ServerWriter<v1::JobEventBatch>* writer) {
   absl::StatusOr<std::shared_ptr<JobEventLog>> log =
       OnExecutor<absl::StatusOr<std::shared_ptr<JobEventLog>>>(
           executor_, [&] { return scheduler_->EventLog(request->job_id()); });
@@ -100,24 +139,22 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
   absl::Time last_live = absl::InfinitePast();
   while (!context->IsCancelled()) {
     bool closed = (*log)->closed();  // read before the events: a closed log has them all
-    std::vector<v1::JobEvent> events = (*log)->Read(next, 256);
-    for (auto& event : events) {
-      next = event.sequence() + 1;
-      if (!writer->Write(event))
-        return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
-    }
-    if (events.size() == 256) continue;
+    std::vector<v1::JobEvent> events = (*log)->Read(next, kEventsPerRead);
+    const bool more = events.size() == kEventsPerRead;
+    if (!events.empty()) next = events.back().sequence() + 1;
+    if (!WriteEvents(writer, std::move(events)))
+      return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+    if (more) continue;
     if (closed) return grpc::Status::OK;
     const absl::Time now = absl::Now();
     v1::Progress progress;
     v1::StatsSnapshot stats;
     uint64_t live = (*log)->Live(&progress, &stats);
     if (live != live_sent && now - last_live >= options_.live_interval) {
-      v1::JobEvent p;
-      *p.mutable_progress() = progress;
-      v1::JobEvent s;
-      *s.mutable_stats() = std::move(stats);
-      if (!writer->Write(p) || !writer->Write(s)) {
+      v1::JobEventBatch batch;
+      *batch.add_events()->mutable_progress() = progress;
+      *batch.add_events()->mutable_stats() = std::move(stats);
+      if (!writer->Write(batch)) {
         return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
       }
       live_sent = live;

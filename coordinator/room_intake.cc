@@ -50,7 +50,7 @@ absl::StatusOr<Dataset> ReadDataset(const std::string& path) {
   return dataset;
 }
 
-std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset) {
+std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, bool with_sk_json) {
   std::vector<v1::SubmitRoom> out;
   for (size_t f = 0; f < dataset.scenes.size(); ++f) {
     if (!dataset.scenes[f].ok()) continue;
@@ -59,7 +59,7 @@ std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset) {
       v1::SubmitRoom submit;
       submit.set_file(dataset.files[f]);
       worker::RoomToProto(room->room, submit.mutable_room());
-      submit.mutable_room()->set_sk_json(room->source_json);
+      if (with_sk_json) submit.mutable_room()->set_sk_json(room->source_json);
       out.push_back(std::move(submit));
     }
   }

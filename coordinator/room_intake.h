@@ -30,8 +30,8 @@ struct Dataset {
 };
 [[nodiscard]] absl::StatusOr<Dataset> ReadDataset(const std::string& path);
 
-// The parseable rooms of `dataset` as submissions (sk_json, file and structured fields set), in
-// file order then room order.
-std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset);
+// The parseable rooms of `dataset` as submissions (file and structured fields set, and sk_json
+// when `with_sk_json`: only results that carry SK text need it), in file order then room order.
+std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, bool with_sk_json);
 
 }  // namespace hl::coordinator

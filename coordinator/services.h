@@ -33,7 +33,7 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
                          v1::SubmitJobResponse* response) override;
   grpc::Status StreamJobEvents(grpc::ServerContext* context,
                                const v1::StreamJobEventsRequest* request,
-                               grpc::ServerWriter<v1::JobEvent>* writer) override;
+                               grpc::ServerWriter<v1::JobEventBatch>* writer) override;
   grpc::Status GetJob(grpc::ServerContext* context, const v1::GetJobRequest* request,
                       v1::JobStatus* response) override;
   grpc::Status ListJobs(grpc::ServerContext* context, const v1::ListJobsRequest* request,

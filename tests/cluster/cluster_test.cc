@@ -333,8 +333,8 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     v1::StreamJobEventsRequest events;
     events.set_job_id("no-such-job");
     auto reader = stub->StreamJobEvents(&c3, events);
-    v1::JobEvent e;
-    while (reader->Read(&e)) {
+    v1::JobEventBatch batch;
+    while (reader->Read(&batch)) {
     }
     grpc::Status s = reader->Finish();
     EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
@@ -381,10 +381,12 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     auto reader = stub->StreamJobEvents(&events_context, events);
     std::map<std::string, v1::RoomResult> results;
     bool summary = false;
-    v1::JobEvent e;
-    while (reader->Read(&e)) {
-      if (e.has_room()) results[e.room().file()] = e.room();
-      summary |= e.has_summary();
+    v1::JobEventBatch batch;
+    while (reader->Read(&batch)) {
+      for (const v1::JobEvent& e : batch.events()) {
+        if (e.has_room()) results[e.room().file()] = e.room();
+        summary |= e.has_summary();
+      }
     }
     EXPECT_TRUE(reader->Finish().ok());
     EXPECT_TRUE(summary);
