@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -185,19 +186,24 @@ int RunBench(const BenchFlags& flags) {
 
   // 1. The engine alone: every core, priors cached in this process. Returns rooms/s.
   double engine_cpu_per_wall = 0;
+  double engine_ms_per_room = 0;  // the engine's own time per room (LayoutStats.total_us), mean
   auto engine_alone = [&]() -> double {
     const store::CachingPriorSource cached(prior_store.get());
     tbb::task_arena arena(cores);
+    std::atomic<int64_t> engine_us{0};
     auto start = std::chrono::steady_clock::now();
     const double cpu0 = ProcessCpuSeconds();
     arena.execute([&] {
       tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
-        (void)layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
-                                          base::SeedFor(seed, rooms[i].id, 0));
+        absl::StatusOr<scene::RoomLayout> layout = layout::LayoutRoomInProcess(
+            rooms[i], cached, prior_store.get(), layout_options, {},
+            base::SeedFor(seed, rooms[i].id, 0));
+        if (layout.ok()) engine_us += layout->stats.total_us;
       });
     });
     const double s = Seconds(start);
     engine_cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
+    engine_ms_per_room = engine_us.load() * 1e-3 / rooms.size();
     return rooms.size() / s;
   };
   // 2. The embedded cluster: one worker per core over in-process channels, the client's stream of
@@ -205,6 +211,7 @@ int RunBench(const BenchFlags& flags) {
   std::vector<layout::CrowdingBucket> buckets;
   int embedded_workers = 0;
   double embedded_cpu_per_wall = 0;
+  double embedded_engine_ms_per_room = 0;
   auto embedded = [&]() -> double {
     coordinator::EmbeddedOptions options;
     absl::StatusOr<std::unique_ptr<coordinator::EmbeddedCluster>> cluster =
@@ -216,6 +223,7 @@ int RunBench(const BenchFlags& flags) {
     embedded_workers = (*cluster)->workers();
     coordinator::JobClientOptions client;
     client.job.set_seed(seed);
+    if (getenv("HL_SHARD")) client.job.set_shard_size(atoi(getenv("HL_SHARD")));
     // A first job warms the workers' prior caches (the engine-alone figure reads a local store):
     // the timed second job is the steady state of a running cluster.
     absl::StatusOr<coordinator::JobClientReport> report =
@@ -225,15 +233,20 @@ int RunBench(const BenchFlags& flags) {
       return 0;
     }
     auto start = std::chrono::steady_clock::now();
+    if (getenv("HL_BENCH_MARK")) absl::FPrintF(stderr, "MARK start %.6f\n", std::chrono::duration<double>(start.time_since_epoch()).count());
     const double cpu0 = ProcessCpuSeconds();
     report = coordinator::RunJobClient((*cluster)->channel(), *dataset, nullptr, client);
     const double s = Seconds(start);
+    if (getenv("HL_BENCH_MARK")) absl::FPrintF(stderr, "MARK end %.6f\n", std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
     embedded_cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
     if (!report.ok()) {
       absl::FPrintF(stderr, "bench: embedded: %s\n", report.status().ToString());
       return 0;
     }
     buckets = layout::BucketByCrowding(report->records);
+    int64_t engine_us = 0;
+    for (const auto& r : report->records) engine_us += r.stats.total_us;
+    embedded_engine_ms_per_room = engine_us * 1e-3 / rooms.size();
     return rooms.size() / s;
   };
   // Alternating rounds, best of each: the machine's other load hits both alike.
@@ -246,6 +259,10 @@ int RunBench(const BenchFlags& flags) {
   absl::PrintF(
       "busy cores (CPU s per wall s, last round): engine alone %.2f, embedded cluster %.2f\n",
       engine_cpu_per_wall, embedded_cpu_per_wall);
+  absl::PrintF(
+      "engine time per room (mean, last round): engine alone %.3f ms, in the embedded cluster "
+      "%.3f ms\n",
+      engine_ms_per_room, embedded_engine_ms_per_room);
   std::vector<Figure> figures;
   figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_best,
                      rooms.size() / engine_best});

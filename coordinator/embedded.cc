@@ -25,6 +25,8 @@ absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(
                     ? options.workers
                     : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   Coordinator* raw = cluster->coordinator_.get();
+  // One process, one prior cache: what one worker fetched, the others find.
+  worker::PriorAccessFactory priors = worker::SharedRemotePriorAccess(options.cache_bytes);
   for (int i = 0; i < n; ++i) {
     worker::WorkerOptions w;
     w.coordinator = "in-process";
@@ -32,6 +34,7 @@ absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(
     w.slots = options.slots_per_worker;
     w.prefetch = options.prefetch;
     w.worker_id = absl::StrCat("embedded-", i);
+    w.prior_access = priors;
     cluster->workers_.push_back(std::make_unique<worker::Worker>(std::move(w)));
     cluster->workers_.back()->Start();
   }

@@ -30,7 +30,7 @@ class RocksDbJournal final : public Journal {
     return Put(absl::StrCat("j/", job.job_id()), job.SerializeAsString());
   }
   absl::Status PutRoom(absl::string_view job_id, int room_index,
-                       const v1::SubmitRoom& room) override {
+                       const v1::JournalRoom& room) override {
     return Put(absl::StrFormat("r/%s/%010d", job_id, room_index), room.SerializeAsString());
   }
   absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) override {
@@ -70,7 +70,7 @@ class RocksDbJournal final : public Journal {
       if (!absl::SimpleAtoi(key.substr(last + 1), &number)) return Corrupt(key);
       switch (key[0]) {
         case 'r': {
-          v1::SubmitRoom room;
+          v1::JournalRoom room;
           if (!room.ParseFromArray(value.data(), value.size())) return Corrupt(key);
           if (visitor.room) visitor.room(job_id, static_cast<int>(number), std::move(room));
           break;
@@ -110,7 +110,7 @@ class RocksDbJournal final : public Journal {
 class NullJournal final : public Journal {
  public:
   absl::Status PutJob(const v1::JobRecord&) override { return absl::OkStatus(); }
-  absl::Status PutRoom(absl::string_view, int, const v1::SubmitRoom&) override {
+  absl::Status PutRoom(absl::string_view, int, const v1::JournalRoom&) override {
     return absl::OkStatus();
   }
   absl::Status PutEvent(absl::string_view, const v1::JobEvent&) override {

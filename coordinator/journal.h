@@ -5,7 +5,7 @@
 //
 // Keys (bytewise ordered, so a prefix scan returns a job's entries in order):
 //   j/<job>                      JobRecord
-//   r/<job>/<room index:%010d>   SubmitRoom
+//   r/<job>/<room index:%010d>   JournalRoom
 //   e/<job>/<sequence:%016d>     JobEvent
 //   a/<job>/<unit:%010d>         attempts used so far (decimal text)
 //   h/<version:%020d>/<key>      HyperDoneRecord
@@ -34,7 +34,7 @@ class Journal {
 
   [[nodiscard]] virtual absl::Status PutJob(const v1::JobRecord& job) = 0;
   [[nodiscard]] virtual absl::Status PutRoom(absl::string_view job_id, int room_index,
-                                             const v1::SubmitRoom& room) = 0;
+                                             const v1::JournalRoom& room) = 0;
   [[nodiscard]] virtual absl::Status PutEvent(absl::string_view job_id,
                                               const v1::JobEvent& event) = 0;
   [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit,
@@ -44,7 +44,7 @@ class Journal {
   // Replays everything, jobs in id order, each job's rooms, events and attempts in key order.
   struct Visitor {
     std::function<void(const v1::JobRecord&)> job;
-    std::function<void(const std::string& job_id, int room_index, v1::SubmitRoom room)> room;
+    std::function<void(const std::string& job_id, int room_index, v1::JournalRoom room)> room;
     std::function<void(const std::string& job_id, v1::JobEvent event)> event;
     std::function<void(const std::string& job_id, int unit, int attempts)> attempts;
     std::function<void(const v1::HyperDoneRecord&)> hyper;

@@ -119,11 +119,17 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, v1::SubmitRoom room,
   }
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
   const int room_index = static_cast<int>(job->rooms.size());
-  if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, room));
-  // Tasks carry the structured room only; the SK text stays here for rendering results.
-  job->sk_json.push_back(std::move(*room.mutable_room()->mutable_sk_json()));
-  room.mutable_room()->clear_sk_json();
-  job->rooms.push_back(std::move(room));
+  // Tasks carry the structured room only, encoded once; the SK text stays here for rendering
+  // results.
+  StoredRoom& stored = job->rooms.emplace_back();
+  v1::Room* structured = room.mutable_room();
+  stored.id = structured->id();
+  stored.objects = structured->objects_size();
+  stored.entry.set_file(std::move(*room.mutable_file()));
+  stored.entry.set_sk_json(std::move(*structured->mutable_sk_json()));
+  structured->clear_sk_json();
+  structured->SerializeToString(stored.entry.mutable_room());
+  if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, stored.entry));
   std::vector<int> units;
   for (int l = 0; l < job->layouts; ++l) {
     job->units.emplace_back();
@@ -327,12 +333,12 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
       *shard->mutable_layout() = job->options.layout();
       for (int unit : task.units) {
         UnitRef ref = RefOf(unit, job->layouts);
-        const v1::Room& room = job->rooms[ref.room_index].room();
+        const StoredRoom& room = job->rooms[ref.room_index];
         auto* u = shard->add_units();
         u->set_unit(unit);
         u->set_layout_index(ref.layout_index);
-        u->set_seed(base::SeedFor(job->options.seed(), room.id(), ref.layout_index));
-        *u->mutable_room() = room;
+        u->set_seed(base::SeedFor(job->options.seed(), room.id, ref.layout_index));
+        u->set_room(room.entry.room());
       }
       return true;
     }
@@ -457,9 +463,9 @@ void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string
     ++u.attempts;
     if (!job.ephemeral) LogIfError(journal_->PutAttempts(job.id, unit, u.attempts));
     if (u.attempts >= job.max_attempts) {
-      const auto& room = job.rooms[RefOf(unit, job.layouts).room_index].room();
+      const StoredRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
       FinishUnit(job, unit, nullptr,
-                 absl::UnavailableError(absl::StrCat("room '", room.id(), "': gave up after ",
+                 absl::UnavailableError(absl::StrCat("room '", room.id, "': gave up after ",
                                                      u.attempts, " attempts (", why, ")")));
     } else {
       retry.push_back(unit);
@@ -518,7 +524,7 @@ void Scheduler::WorkerDisconnected(WorkerId id) {
   Dispatch();
 }
 
-void Scheduler::WorkerResult(WorkerId id, const v1::TaskResult& result) {
+void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
   if (auto w = workers_.find(id); w != workers_.end()) w->second.last_seen = clock_->Now();
   auto it = tasks_.find(result.task_id());
   // Unknown: the task's lease expired and it was re-queued under a new id (or its job went).
@@ -537,7 +543,7 @@ void Scheduler::WorkerResult(WorkerId id, const v1::TaskResult& result) {
       if (!job) break;
       absl::flat_hash_set<int> in_task(task.units.begin(), task.units.end());
       absl::flat_hash_set<int> answered;
-      for (const auto& outcome : result.units()) {
+      for (auto& outcome : *result.mutable_units()) {
         if (!in_task.contains(outcome.unit()) || !answered.insert(outcome.unit()).second) continue;
         HandleUnitOutcome(*job, outcome);
       }
@@ -566,30 +572,30 @@ void Scheduler::WorkerResult(WorkerId id, const v1::TaskResult& result) {
   Dispatch();
 }
 
-void Scheduler::HandleUnitOutcome(Job& job, const v1::UnitOutcome& outcome) {
+void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
   const int unit = outcome.unit();
   Unit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;  // dedupe by (room, layout index)
   if (outcome.has_layout() && outcome.missing_hyper_size() == 0) {
-    FinishUnit(job, unit, &outcome.layout(), absl::OkStatus());
+    FinishUnit(job, unit, outcome.mutable_layout(), absl::OkStatus());
     return;
   }
   if (outcome.has_error()) {
     FinishUnit(job, unit, nullptr, worker::ErrorInfoToStatus(outcome.error()));
     return;
   }
-  const auto& room = job.rooms[RefOf(unit, job.layouts).room_index].room();
+  const StoredRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
   if (outcome.missing_hyper_size() == 0) {
     FinishUnit(
         job, unit, nullptr,
-        absl::InternalError(absl::StrCat("room '", room.id(), "': worker returned no layout")));
+        absl::InternalError(absl::StrCat("room '", room.id, "': worker returned no layout")));
     return;
   }
   // The room waits for a generation task of every key it misses (one per key cluster-wide).
   if (++u.hyper_waits > job.max_attempts) {
     FinishUnit(job, unit, nullptr,
                absl::UnavailableError(
-                   absl::StrCat("room '", room.id(), "': hyper-relation '",
+                   absl::StrCat("room '", room.id, "': hyper-relation '",
                                 worker::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
                                 "' still missing after ", job.max_attempts, " generations")));
     return;
@@ -673,27 +679,27 @@ std::string Scheduler::HyperEntryKey(const std::string& encoded) const {
 // ---------------------------------------------------------------------------------------------
 // Results
 
-void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout,
+void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout,
                            const absl::Status& error) {
   Unit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;
   u.state = UnitState::kDone;
   UnitRef ref = RefOf(unit, job.layouts);
-  const v1::SubmitRoom& room = job.rooms[ref.room_index];
+  const StoredRoom& room = job.rooms[ref.room_index];
   v1::JobEvent event;
   v1::RoomResult* result = event.mutable_room();
-  result->set_room_id(room.room().id());
+  result->set_room_id(room.id);
   result->set_layout_index(ref.layout_index);
-  result->set_file(room.file());
+  result->set_file(room.entry.file());
   result->set_room_index(ref.room_index);
   result->set_attempts(u.attempts + 1);
   absl::Status status = error;
   if (status.ok() && layout) {
-    *result->mutable_layout() = *layout;
+    result->mutable_layout()->Swap(layout);
     const bool want_sk = job.ephemeral || job.options.include_sk_json();
-    const std::string& sk_json = job.sk_json[ref.room_index];
+    const std::string& sk_json = room.entry.sk_json();
     if (want_sk && render_sk_ && !sk_json.empty()) {
-      absl::StatusOr<std::string> sk = render_sk_(sk_json, *layout);
+      absl::StatusOr<std::string> sk = render_sk_(sk_json, result->layout());
       if (sk.ok()) {
         result->set_sk_json(*std::move(sk));
       } else {
@@ -708,7 +714,7 @@ void Scheduler::FinishUnit(Job& job, int unit, const v1::RoomLayout* layout,
   } else {
     ++job.done;
   }
-  job.stats.Add(RecordOf(*result, room.room().objects_size()));
+  job.stats.Add(RecordOf(*result, room.objects));
   job.live_dirty = true;
   if (job.ephemeral) {
     if (job.on_result) job.on_result(*result);
@@ -794,13 +800,13 @@ void Scheduler::AddNoopTasks(int count) {
 
 absl::Status Scheduler::Recover() {
   std::map<std::string, v1::JobRecord> records;
-  std::map<std::string, std::map<int, v1::SubmitRoom>> rooms;
+  std::map<std::string, std::map<int, v1::JournalRoom>> rooms;
   std::map<std::string, std::vector<v1::JobEvent>> events;
   std::map<std::string, std::map<int, int>> attempts;
   std::vector<v1::HyperDoneRecord> hyper;
   Journal::Visitor visitor;
   visitor.job = [&](const v1::JobRecord& r) { records[r.job_id()] = r; };
-  visitor.room = [&](const std::string& job, int index, v1::SubmitRoom room) {
+  visitor.room = [&](const std::string& job, int index, v1::JournalRoom room) {
     rooms[job][index] = std::move(room);
   };
   visitor.event = [&](const std::string& job, v1::JobEvent e) {
@@ -846,11 +852,17 @@ absl::Status Scheduler::Recover() {
     job->created_unix_ms = record->created_unix_ms();
     job->started = clock_->Now();
     job->log = std::make_shared<JobEventLog>();
-    for (auto& [index, room] : rooms[job->id]) {
+    for (auto& [index, entry] : rooms[job->id]) {
       if (index != static_cast<int>(job->rooms.size())) break;  // a gap: keep the prefix
-      job->sk_json.push_back(std::move(*room.mutable_room()->mutable_sk_json()));
-      room.mutable_room()->clear_sk_json();
-      job->rooms.push_back(std::move(room));
+      v1::Room structured;
+      if (!structured.ParseFromString(entry.room())) {
+        return absl::DataLossError(absl::StrCat("journal: job '", job->id, "' room ", index,
+                                                ": the room cannot be parsed"));
+      }
+      StoredRoom& stored = job->rooms.emplace_back();
+      stored.id = structured.id();
+      stored.objects = structured.objects_size();
+      stored.entry = std::move(entry);
     }
     job->units.resize(job->rooms.size() * job->layouts);
     for (const auto& [unit, n] : attempts[job->id]) {
@@ -870,7 +882,7 @@ absl::Status Scheduler::Recover() {
           }
           const int room_index = e.room().room_index();
           job->stats.Add(RecordOf(e.room(), room_index < static_cast<int>(job->rooms.size())
-                                                ? job->rooms[room_index].room().objects_size()
+                                                ? job->rooms[room_index].objects
                                                 : 0));
         }
       }

@@ -93,7 +93,7 @@ class Scheduler {
                        std::shared_ptr<WorkerLink> link);
   void WorkerCredits(WorkerId id, int credits);
   void WorkerHeartbeat(WorkerId id, const hyperlayout::v1::Heartbeat& heartbeat);
-  void WorkerResult(WorkerId id, const hyperlayout::v1::TaskResult& result);
+  void WorkerResult(WorkerId id, hyperlayout::v1::TaskResult result);
   // The stream ended: its tasks are re-queued (or fail after max_attempts).
   void WorkerDisconnected(WorkerId id);
 
@@ -123,6 +123,12 @@ class Scheduler {
     int hyper_waits = 0;  // times this unit was sent back for missing hyper-relations
     int pending_keys = 0;
   };
+  // A room as a job keeps it: encoded once, sent to workers as it is.
+  struct StoredRoom {
+    std::string id;
+    int objects = 0;
+    hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json
+  };
   struct Job {
     std::string id;
     hyperlayout::v1::JobOptions options;
@@ -132,8 +138,7 @@ class Scheduler {
     int layouts = 1;
     int max_attempts = 3;
     int shard_size = 16;
-    std::vector<hyperlayout::v1::SubmitRoom> rooms;  // without sk_json (moved to sk_json below)
-    std::vector<std::string> sk_json;
+    std::vector<StoredRoom> rooms;
     std::vector<Unit> units;
     std::vector<int> open_shard;  // units not yet in a task
     int64_t done = 0;
@@ -198,8 +203,8 @@ class Scheduler {
   void RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why);
   static bool IsRetriable(const absl::Status& status);
 
-  void HandleUnitOutcome(Job& job, const hyperlayout::v1::UnitOutcome& outcome);
-  void FinishUnit(Job& job, int unit, const hyperlayout::v1::RoomLayout* layout,
+  void HandleUnitOutcome(Job& job, hyperlayout::v1::UnitOutcome& outcome);
+  void FinishUnit(Job& job, int unit, hyperlayout::v1::RoomLayout* layout,
                   const absl::Status& error);
   void HandleHyperResult(const Task& task, const hyperlayout::v1::TaskResult& result);
   void ReleaseHyperWaiters(HyperEntry& entry);

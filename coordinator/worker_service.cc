@@ -95,9 +95,9 @@ grpc::Status WorkerServiceImpl::Connect(
   });
   while (stream->Read(&message)) {
     // One closure per message, whatever it carries: results first, then the credits they return.
-    executor_->Post([this, id, message = std::move(message)] {
+    executor_->Post([this, id, message = std::move(message)]() mutable {
       if (message.has_heartbeat()) scheduler_->WorkerHeartbeat(id, message.heartbeat());
-      for (const auto& result : message.results()) scheduler_->WorkerResult(id, result);
+      for (auto& result : *message.mutable_results()) scheduler_->WorkerResult(id, std::move(result));
       scheduler_->WorkerCredits(id, message.credits());
     });
     message = v1::WorkerMessage();

@@ -60,7 +60,43 @@ class RemoteAccess final : public PriorAccess {
   absl::flat_hash_set<std::string> prefetched_ ABSL_GUARDED_BY(mu_);
 };
 
+// A handle on an access shared by several workers.
+class SharedAccess final : public PriorAccess {
+ public:
+  explicit SharedAccess(std::shared_ptr<PriorAccess> shared) : shared_(std::move(shared)) {}
+  const priors::PriorSource& source() const override { return shared_->source(); }
+  absl::Status PutHyper(const priors::HyperRelation& relation) override {
+    return shared_->PutHyper(relation);
+  }
+  hyperlayout::v1::CacheCounters counters() const override { return shared_->counters(); }
+  void Prefetch(const scene::Room& room) override { shared_->Prefetch(room); }
+
+ private:
+  std::shared_ptr<PriorAccess> shared_;
+};
+
 }  // namespace
+
+PriorAccessFactory SharedRemotePriorAccess(size_t cache_bytes) {
+  struct State {
+    absl::Mutex mu;
+    std::shared_ptr<PriorAccess> access ABSL_GUARDED_BY(mu);
+    uint64_t version ABSL_GUARDED_BY(mu) = 0;
+  };
+  auto state = std::make_shared<State>();
+  return [cache_bytes, state](std::shared_ptr<grpc::Channel> channel)
+             -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
+        store::RemotePriorSource::Connect(std::move(channel));
+    if (!remote.ok()) return remote.status();
+    absl::MutexLock lock(&state->mu);
+    if (!state->access || state->version != (*remote)->version()) {
+      state->version = (*remote)->version();
+      state->access = std::make_shared<RemoteAccess>(*std::move(remote), cache_bytes);
+    }
+    return std::unique_ptr<PriorAccess>(new SharedAccess(state->access));
+  };
+}
 
 PriorAccessFactory RemotePriorAccess(size_t cache_bytes) {
   return

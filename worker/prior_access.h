@@ -36,6 +36,11 @@ using PriorAccessFactory = std::function<absl::StatusOr<std::unique_ptr<PriorAcc
 // CachingPriorSource of `cache_bytes`.
 PriorAccessFactory RemotePriorAccess(size_t cache_bytes);
 
+// Like RemotePriorAccess, but every access the factory (and its copies) builds shares one cache:
+// for workers in one process, as in embedded mode, so that what one fetched the others find. A
+// new cache is made when the store serves another version than the shared one. Thread-safe.
+PriorAccessFactory SharedRemotePriorAccess(size_t cache_bytes);
+
 // Priors from a store in this process (tests; `store` outlives every access made).
 class LocalPriorAccess final : public PriorAccess {
  public:

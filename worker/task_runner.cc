@@ -19,7 +19,14 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
   for (const auto& unit : shard.units()) {
     v1::UnitOutcome* out = result->add_units();
     out->set_unit(unit.unit());
-    absl::StatusOr<scene::Room> room = RoomFromProto(unit.room());
+    v1::Room encoded;
+    if (!encoded.ParseFromString(unit.room())) {
+      StatusToErrorInfo(absl::InvalidArgumentError(absl::StrCat("unit ", unit.unit(),
+                                                                ": room: cannot be parsed")),
+                        out->mutable_error());
+      continue;
+    }
+    absl::StatusOr<scene::Room> room = RoomFromProto(encoded);
     if (!room.ok()) {
       StatusToErrorInfo(room.status(), out->mutable_error());
       continue;

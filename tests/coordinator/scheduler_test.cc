@@ -67,7 +67,9 @@ v1::TaskResult LayoutAll(const v1::Task& task, double crowding = 0.25) {
   for (const auto& unit : task.shard().units()) {
     auto* out = result.add_units();
     out->set_unit(unit.unit());
-    out->mutable_layout()->set_room_id(unit.room().id());
+    v1::Room room;
+    EXPECT_TRUE(room.ParseFromString(unit.room()));
+    out->mutable_layout()->set_room_id(room.id());
     out->mutable_layout()->set_layout_index(unit.layout_index());
     out->mutable_layout()->set_seed(unit.seed());
     out->mutable_layout()->mutable_stats()->set_crowding(crowding);
@@ -166,7 +168,9 @@ TEST_F(SchedulerTest, ShardsJobIntoTasksOfShardSizeUnits) {
   EXPECT_EQ(tasks[0].shard().units_size(), 2);
   EXPECT_EQ(tasks[1].shard().units_size(), 2);
   EXPECT_EQ(tasks[2].shard().units_size(), 1);
-  EXPECT_EQ(tasks[0].shard().units(0).room().id(), "room0");
+  v1::Room first;
+  ASSERT_TRUE(first.ParseFromString(tasks[0].shard().units(0).room()));
+  EXPECT_EQ(first.id(), "room0");
 }
 
 TEST_F(SchedulerTest, NeverSendsMoreTasksThanCredits) {

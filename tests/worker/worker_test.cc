@@ -60,6 +60,13 @@ scene::Room SmallRoom() {
   return room;
 }
 
+// A room as shard units carry it: a serialized v1::Room.
+std::string Encoded(const scene::Room& room) {
+  v1::Room proto;
+  RoomToProto(room, &proto);
+  return proto.SerializeAsString();
+}
+
 std::unique_ptr<store::PriorStore> StoreWithTable() {
   auto store = store::NewMemoryStore();
   store::StoreMeta meta;
@@ -83,7 +90,7 @@ TEST(TaskRunnerTest, ShardUnitsGetTheEnginesLayout) {
   unit->set_unit(3);
   unit->set_layout_index(0);
   unit->set_seed(99);
-  RoomToProto(SmallRoom(), unit->mutable_room());
+  unit->set_room(Encoded(SmallRoom()));
   v1::TaskResult result = RunTask(task, access, {});
   ASSERT_EQ(result.units_size(), 1);
   EXPECT_EQ(result.units(0).unit(), 3);
@@ -115,10 +122,12 @@ TEST(TaskRunnerTest, BadRoomIsAPerUnitErrorNamingTheRoom) {
   task.set_task_id(1);
   auto* bad = task.mutable_shard()->add_units();
   bad->set_unit(0);
-  bad->mutable_room()->set_id("broken");  // no shape
+  v1::Room broken;
+  broken.set_id("broken");  // no shape
+  bad->set_room(broken.SerializeAsString());
   auto* good = task.mutable_shard()->add_units();
   good->set_unit(1);
-  RoomToProto(SmallRoom(), good->mutable_room());
+  good->set_room(Encoded(SmallRoom()));
   v1::TaskResult result = RunTask(task, access, {});
   ASSERT_EQ(result.units_size(), 2);
   EXPECT_EQ(result.units(0).error().code(), static_cast<int>(absl::StatusCode::kInvalidArgument));
@@ -148,7 +157,7 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
     for (auto& t : *down.mutable_tasks()) {
       if (shard_tasks_) {
         auto* unit = t.mutable_shard()->add_units();
-        RoomToProto(SmallRoom(), unit->mutable_room());
+        unit->set_room(Encoded(SmallRoom()));
       } else {
         t.mutable_noop();
       }
