@@ -223,7 +223,6 @@ int RunBench(const BenchFlags& flags) {
     embedded_workers = (*cluster)->workers();
     coordinator::JobClientOptions client;
     client.job.set_seed(seed);
-    if (getenv("HL_SHARD")) client.job.set_shard_size(atoi(getenv("HL_SHARD")));
     // A first job warms the workers' prior caches (the engine-alone figure reads a local store):
     // the timed second job is the steady state of a running cluster.
     absl::StatusOr<coordinator::JobClientReport> report =
@@ -233,11 +232,9 @@ int RunBench(const BenchFlags& flags) {
       return 0;
     }
     auto start = std::chrono::steady_clock::now();
-    if (getenv("HL_BENCH_MARK")) absl::FPrintF(stderr, "MARK start %.6f\n", std::chrono::duration<double>(start.time_since_epoch()).count());
     const double cpu0 = ProcessCpuSeconds();
     report = coordinator::RunJobClient((*cluster)->channel(), *dataset, nullptr, client);
     const double s = Seconds(start);
-    if (getenv("HL_BENCH_MARK")) absl::FPrintF(stderr, "MARK end %.6f\n", std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
     embedded_cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
     if (!report.ok()) {
       absl::FPrintF(stderr, "bench: embedded: %s\n", report.status().ToString());
