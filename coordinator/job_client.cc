@@ -110,6 +110,7 @@ class OutputAssembler {
     for (size_t f = 0; f < dataset.scenes.size(); ++f) {
       if (!dataset.scenes[f].ok()) continue;
       int parseable = 0;
+      first_[f] = static_cast<int>(positions_.size());
       for (size_t r = 0; r < dataset.scenes[f]->rooms.size(); ++r) {
         if (!dataset.scenes[f]->rooms[r].ok()) continue;
         positions_.push_back({f, r});
@@ -131,21 +132,29 @@ class OutputAssembler {
     return absl::OkStatus();
   }
 
-  // Takes one room result; writes the file once all its rooms have results for that layout.
-  absl::Status Add(v1::RoomResult result) {
+  // Takes one room result; writes the file once all its rooms have results for that layout. Only
+  // the record is kept after that.
+  absl::Status Add(const v1::RoomResult& result) {
     const int index = result.room_index();
     const int layout_index = result.layout_index();
     if (index < 0 || index >= static_cast<int>(positions_.size())) return absl::OkStatus();
     const auto key = std::make_pair(index, layout_index);
-    if (!results_.emplace(key, std::move(result)).second) return absl::OkStatus();  // a repeat
-    const size_t f = positions_[index].first;
+    const auto [f, r] = positions_[index];
+    const int objects = static_cast<int>((*dataset_.scenes[f]).rooms[r]->room.objects.size());
+    if (!records_.emplace(key, RecordOf(result, objects)).second) return absl::OkStatus();
+    if (out_dir_.empty()) return absl::OkStatus();
+    if (!result.has_error()) {
+      scene::RoomLayout& layout = pending_[key];
+      layout = worker::RoomLayoutFromProto(result.layout());
+      layout.layout_index = layout_index;
+    }
     int& count = counts_[{f, layout_index}];
     ++count;
-    if (count == expected_[f] && !out_dir_.empty()) return WriteFile(f, layout_index);
+    if (count == expected_[f]) return WriteFile(f, layout_index);
     return absl::OkStatus();
   }
 
-  size_t received() const { return results_.size(); }
+  size_t received() const { return records_.size(); }
 
   // Every (room, layout) of the dataset in input order, as layout::LayoutInputs lists them.
   std::vector<layout::RoomRecord> Records() const {
@@ -176,9 +185,9 @@ class OutputAssembler {
           if (!room.ok()) {
             record.error = std::string(room.status().message());
           } else {
-            auto it = results_.find({index, k});
-            if (it != results_.end()) {
-              record = RecordOf(it->second, static_cast<int>(room->room.objects.size()));
+            auto it = records_.find({index, k});
+            if (it != records_.end()) {
+              record = it->second;
               record.file = file;
             } else {
               record.room_id = room->room.id;
@@ -198,13 +207,12 @@ class OutputAssembler {
   absl::Status WriteFile(size_t f, int k) {
     const formats::SkScene& scene = *dataset_.scenes[f];
     std::vector<scene::RoomLayout> layouts;
-    for (size_t i = 0; i < positions_.size(); ++i) {
-      if (positions_[i].first != f) continue;
-      auto it = results_.find({static_cast<int>(i), k});
-      if (it == results_.end() || it->second.has_error()) continue;
-      scene::RoomLayout layout = worker::RoomLayoutFromProto(it->second.layout());
-      layout.layout_index = k;
-      layouts.push_back(std::move(layout));
+    for (int i = first_[f]; i < static_cast<int>(positions_.size()) && positions_[i].first == f;
+         ++i) {
+      auto it = pending_.find({i, k});
+      if (it == pending_.end()) continue;  // the room failed
+      layouts.push_back(std::move(it->second));
+      pending_.erase(it);
     }
     return layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_, options_, out_dir_,
                                     previews_);
@@ -218,8 +226,10 @@ class OutputAssembler {
   const bool previews_;
   std::vector<std::pair<size_t, size_t>> positions_;  // submission index -> (file, room)
   std::map<size_t, int> expected_;                    // file -> parseable rooms
+  std::map<size_t, int> first_;                       // file -> its first submission index
   std::map<std::pair<size_t, int>, int> counts_;      // (file, layout) -> results
-  std::map<std::pair<int, int>, v1::RoomResult> results_;
+  std::map<std::pair<int, int>, layout::RoomRecord> records_;   // (submission, layout) -> record
+  std::map<std::pair<int, int>, scene::RoomLayout> pending_;    // layouts of unwritten files
 };
 
 void DrawBar(int64_t done, int64_t total, double seconds) {
@@ -257,22 +267,31 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
     if (job_options.dataset_path().empty()) {
       // Rooms go in batches of up to kSubmitBatchRooms rooms or kSubmitBatchBytes bytes. The SK
       // text travels only when results are to carry it: this client writes files from its own.
+      // Each batch is built in an arena, dropped at once when it has been written.
       const bool with_sk = job_options.include_sk_json();
-      v1::SubmitJobRequest batch;
+      google::protobuf::Arena arena;
+      auto* batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
       size_t bytes = 0;
-      for (v1::SubmitRoom& room : DatasetRooms(dataset, with_sk)) {
-        if (!ok) break;
-        const size_t size = room.ByteSizeLong();
-        if (batch.rooms().rooms_size() > 0 &&
-            (batch.rooms().rooms_size() >= kSubmitBatchRooms || bytes + size > kSubmitBatchBytes)) {
-          ok = writer->Write(batch);
-          batch.mutable_rooms()->clear_rooms();
-          bytes = 0;
+      auto flush = [&] {
+        if (ok && batch->rooms().rooms_size() > 0) ok = writer->Write(*batch);
+        arena.Reset();
+        batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
+        bytes = 0;
+      };
+      for (size_t f = 0; f < dataset.scenes.size() && ok; ++f) {
+        if (!dataset.scenes[f].ok()) continue;
+        for (const auto& room : dataset.scenes[f]->rooms) {
+          if (!ok) break;
+          if (!room.ok()) continue;
+          v1::SubmitRoom* submit = batch->mutable_rooms()->add_rooms();
+          FillSubmitRoom(dataset.files[f], *room, with_sk, submit);
+          bytes += submit->ByteSizeLong();
+          if (batch->rooms().rooms_size() >= kSubmitBatchRooms || bytes >= kSubmitBatchBytes) {
+            flush();
+          }
         }
-        bytes += size;
-        *batch.mutable_rooms()->add_rooms() = std::move(room);
       }
-      if (ok && batch.rooms().rooms_size() > 0) ok = writer->Write(batch);
+      flush();
     }
     writer->WritesDone();
     grpc::Status status = writer->Finish();
@@ -320,10 +339,13 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   request.set_job_id(report.job_id);
   request.set_from_sequence(from);
   auto reader = stub->StreamJobEvents(&context, request);
-  v1::JobEventBatch batch;
+  // Each batch is parsed into an arena, dropped at once when it has been handled.
+  google::protobuf::Arena arena;
   const int64_t total = static_cast<int64_t>(outputs.submissions()) * per_room;
-  while (reader->Read(&batch)) {
-    for (v1::JobEvent& event : *batch.mutable_events()) {
+  while (true) {
+    auto* batch = google::protobuf::Arena::CreateMessage<v1::JobEventBatch>(&arena);
+    if (!reader->Read(batch)) break;
+    for (const v1::JobEvent& event : batch->events()) {
       if (event.has_room()) {
         ++report.received;
         report.last_sequence = event.sequence();
@@ -333,7 +355,7 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
                        event.room().layout_index(), event.room().has_error() ? "error" : "ok");
           std::fflush(stdout);
         }
-        HL_RETURN_IF_ERROR(outputs.Add(std::move(*event.mutable_room())));
+        HL_RETURN_IF_ERROR(outputs.Add(event.room()));
       } else if (event.has_summary()) {
         report.last_sequence = event.sequence();
         report.finished = true;
@@ -345,6 +367,7 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
       DrawBar(static_cast<int64_t>(outputs.received()), total,
               absl::ToDoubleSeconds(absl::Now() - start));
     }
+    arena.Reset();
   }
   grpc::Status status = reader->Finish();
   if (options.progress_bar) absl::FPrintF(stderr, "\n");

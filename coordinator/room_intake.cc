@@ -56,14 +56,17 @@ std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, bool with_sk_js
     if (!dataset.scenes[f].ok()) continue;
     for (const auto& room : dataset.scenes[f]->rooms) {
       if (!room.ok()) continue;
-      v1::SubmitRoom submit;
-      submit.set_file(dataset.files[f]);
-      worker::RoomToProto(room->room, submit.mutable_room());
-      if (with_sk_json) submit.mutable_room()->set_sk_json(room->source_json);
-      out.push_back(std::move(submit));
+      FillSubmitRoom(dataset.files[f], *room, with_sk_json, &out.emplace_back());
     }
   }
   return out;
+}
+
+void FillSubmitRoom(const std::string& file, const formats::SkRoom& room, bool with_sk_json,
+                    v1::SubmitRoom* out) {
+  out->set_file(file);
+  worker::RoomToProto(room.room, out->mutable_room());
+  if (with_sk_json) out->mutable_room()->set_sk_json(room.source_json);
 }
 
 }  // namespace hl::coordinator

@@ -33,5 +33,8 @@ struct Dataset {
 // The parseable rooms of `dataset` as submissions (file and structured fields set, and sk_json
 // when `with_sk_json`: only results that carry SK text need it), in file order then room order.
 std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, bool with_sk_json);
+// One of them: `room` of file `file` into `out`.
+void FillSubmitRoom(const std::string& file, const formats::SkRoom& room, bool with_sk_json,
+                    v1::SubmitRoom* out);
 
 }  // namespace hl::coordinator
