@@ -1,3 +1,5 @@
+#include <google/protobuf/arena.h>
+
 #include <chrono>
 #include <optional>
 #include <utility>
@@ -5,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/types/span.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/services.h"
 #include "worker/codec.h"
@@ -75,46 +78,55 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
       executor_, [&] { return scheduler_->CreateJob(options); });
   if (!job_id.ok()) return ToGrpc(job_id.status());
   response->set_job_id(*job_id);
-  // Rooms are validated here, on the stream's thread, and handed to the scheduler one message at
-  // a time (a batch costs one trip through the executor).
+  // Rooms are validated and encoded here, on the stream's thread, and handed to the scheduler one
+  // message at a time (a batch costs one trip through the executor).
   int accepted = 0;
-  auto add = [&](std::vector<v1::SubmitRoom> rooms) {
+  auto add = [&](absl::Span<v1::SubmitRoom* const> rooms) {
     if (rooms.empty()) return;
+    std::vector<EncodedRoom> encoded;
     std::vector<absl::Status> validation;
+    encoded.reserve(rooms.size());
     validation.reserve(rooms.size());
-    for (v1::SubmitRoom& room : rooms) {
-      validation.push_back(NormalizeRoom(&room, options_.max_room_bytes));
+    for (v1::SubmitRoom* room : rooms) {
+      validation.push_back(NormalizeRoom(room, options_.max_room_bytes));
+      encoded.push_back(EncodeRoom(*room));
     }
     accepted += static_cast<int>(rooms.size());
-    executor_->Post([this, id = *job_id, rooms = std::move(rooms),
+    executor_->Post([this, id = *job_id, encoded = std::move(encoded),
                      validation = std::move(validation)]() mutable {
-      for (size_t i = 0; i < rooms.size(); ++i) {
-        absl::Status s = scheduler_->AddRoom(id, std::move(rooms[i]), validation[i]);
+      for (size_t i = 0; i < encoded.size(); ++i) {
+        absl::Status s = scheduler_->AddRoom(id, std::move(encoded[i]), validation[i]);
         if (!s.ok()) break;  // NotFound/FailedPrecondition only after a cancel: dropped with the job
       }
     });
   };
   constexpr size_t kDatasetBatch = 64;
   for (size_t i = 0; i < dataset_rooms.size(); i += kDatasetBatch) {
-    const size_t end = std::min(dataset_rooms.size(), i + kDatasetBatch);
-    add(std::vector<v1::SubmitRoom>(std::make_move_iterator(dataset_rooms.begin() + i),
-                                    std::make_move_iterator(dataset_rooms.begin() + end)));
+    std::vector<v1::SubmitRoom*> batch;
+    for (size_t j = i; j < std::min(dataset_rooms.size(), i + kDatasetBatch); ++j) {
+      batch.push_back(&dataset_rooms[j]);
+    }
+    add(batch);
   }
+  // Each message is parsed into an arena, dropped at once when its rooms are encoded.
   grpc::Status stream_status = grpc::Status::OK;
-  while (reader->Read(&request)) {
-    std::vector<v1::SubmitRoom> rooms;
-    if (request.has_room()) {
-      rooms.push_back(std::move(*request.mutable_room()));
-    } else if (request.has_rooms()) {
-      auto* batch = request.mutable_rooms()->mutable_rooms();
-      rooms.assign(std::make_move_iterator(batch->begin()), std::make_move_iterator(batch->end()));
+  google::protobuf::Arena arena;
+  while (true) {
+    arena.Reset();
+    auto* message = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
+    if (!reader->Read(message)) break;
+    if (message->has_room()) {
+      add({message->mutable_room()});
+    } else if (message->has_rooms()) {
+      add(absl::MakeConstSpan(message->mutable_rooms()->mutable_rooms()->mutable_data(),
+                              message->rooms().rooms_size()));
     } else {
-      stream_status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                                   absl::StrCat("job '", *job_id, "': a message after room ",
-                                                accepted, " carries no rooms (options come first, once)"));
+      stream_status = grpc::Status(
+          grpc::StatusCode::INVALID_ARGUMENT,
+          absl::StrCat("job '", *job_id, "': a message after room ", accepted,
+                       " carries no rooms (options come first, once)"));
       break;
     }
-    add(std::move(rooms));
   }
   if (context->IsCancelled() && stream_status.ok()) {
     stream_status = grpc::Status(grpc::StatusCode::CANCELLED, "SubmitJob: the client went away");
@@ -217,7 +229,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
           waiter->result = r;
         });
     if (!id.ok()) return id;
-    absl::Status added = scheduler_->AddRoom(*id, room, absl::OkStatus());
+    absl::Status added = scheduler_->AddRoom(*id, EncodeRoom(room), absl::OkStatus());
     if (added.ok()) added = scheduler_->SealJob(*id);
     if (!added.ok()) return absl::StatusOr<std::string>(added);
     return id;

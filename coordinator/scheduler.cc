@@ -39,6 +39,23 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
   return record;
 }
 
+EncodedRoom EncodeRoom(const v1::SubmitRoom& room) {
+  // Tasks carry the structured room only; the SK text stays with the job for rendering results.
+  EncodedRoom encoded;
+  encoded.id = room.room().id();
+  encoded.objects = room.room().objects_size();
+  encoded.entry.set_file(room.file());
+  encoded.entry.set_sk_json(room.room().sk_json());
+  if (room.room().sk_json().empty()) {
+    room.room().SerializeToString(encoded.entry.mutable_room());
+  } else {
+    v1::Room structured = room.room();
+    structured.clear_sk_json();
+    structured.SerializeToString(encoded.entry.mutable_room());
+  }
+  return encoded;
+}
+
 namespace {
 
 void LogIfError(const absl::Status& status) {
@@ -110,7 +127,7 @@ const Scheduler::Job* Scheduler::FindJob(const std::string& id) const {
   return it == jobs_.end() ? nullptr : it->second.get();
 }
 
-absl::Status Scheduler::AddRoom(const std::string& job_id, v1::SubmitRoom room,
+absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
                                 const absl::Status& validation) {
   Job* job = FindJob(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
@@ -119,17 +136,8 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, v1::SubmitRoom room,
   }
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
   const int room_index = static_cast<int>(job->rooms.size());
-  // Tasks carry the structured room only, encoded once; the SK text stays here for rendering
-  // results.
-  StoredRoom& stored = job->rooms.emplace_back();
-  v1::Room* structured = room.mutable_room();
-  stored.id = structured->id();
-  stored.objects = structured->objects_size();
-  stored.entry.set_file(std::move(*room.mutable_file()));
-  stored.entry.set_sk_json(std::move(*structured->mutable_sk_json()));
-  structured->clear_sk_json();
-  structured->SerializeToString(stored.entry.mutable_room());
-  if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, stored.entry));
+  if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, room.entry));
+  job->rooms.push_back(std::move(room));
   std::vector<int> units;
   for (int l = 0; l < job->layouts; ++l) {
     job->units.emplace_back();
@@ -333,7 +341,7 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
       *shard->mutable_layout() = job->options.layout();
       for (int unit : task.units) {
         UnitRef ref = RefOf(unit, job->layouts);
-        const StoredRoom& room = job->rooms[ref.room_index];
+        const EncodedRoom& room = job->rooms[ref.room_index];
         auto* u = shard->add_units();
         u->set_unit(unit);
         u->set_layout_index(ref.layout_index);
@@ -463,7 +471,7 @@ void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string
     ++u.attempts;
     if (!job.ephemeral) LogIfError(journal_->PutAttempts(job.id, unit, u.attempts));
     if (u.attempts >= job.max_attempts) {
-      const StoredRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
+      const EncodedRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
       FinishUnit(job, unit, nullptr,
                  absl::UnavailableError(absl::StrCat("room '", room.id, "': gave up after ",
                                                      u.attempts, " attempts (", why, ")")));
@@ -584,7 +592,7 @@ void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
     FinishUnit(job, unit, nullptr, worker::ErrorInfoToStatus(outcome.error()));
     return;
   }
-  const StoredRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
+  const EncodedRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
   if (outcome.missing_hyper_size() == 0) {
     FinishUnit(
         job, unit, nullptr,
@@ -685,7 +693,7 @@ void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout,
   if (u.state == UnitState::kDone) return;
   u.state = UnitState::kDone;
   UnitRef ref = RefOf(unit, job.layouts);
-  const StoredRoom& room = job.rooms[ref.room_index];
+  const EncodedRoom& room = job.rooms[ref.room_index];
   v1::JobEvent event;
   v1::RoomResult* result = event.mutable_room();
   result->set_room_id(room.id);
@@ -859,7 +867,7 @@ absl::Status Scheduler::Recover() {
         return absl::DataLossError(absl::StrCat("journal: job '", job->id, "' room ", index,
                                                 ": the room cannot be parsed"));
       }
-      StoredRoom& stored = job->rooms.emplace_back();
+      EncodedRoom& stored = job->rooms.emplace_back();
       stored.id = structured.id();
       stored.objects = structured.objects_size();
       stored.entry = std::move(entry);

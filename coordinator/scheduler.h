@@ -58,6 +58,16 @@ using WorkerId = uint64_t;
 // The stats record of one result (`objects`: the room's object count).
 layout::RoomRecord RecordOf(const hyperlayout::v1::RoomResult& result, int objects);
 
+// A room as a job keeps it: encoded once (on the thread that received it), sent to workers as it
+// is.
+struct EncodedRoom {
+  std::string id;
+  int objects = 0;
+  hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json
+};
+// `room` encoded: its sk_json apart, the rest of the room serialized.
+EncodedRoom EncodeRoom(const hyperlayout::v1::SubmitRoom& room);
+
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 class Scheduler {
  public:
@@ -78,7 +88,7 @@ class Scheduler {
       const hyperlayout::v1::JobOptions& options,
       std::function<void(const hyperlayout::v1::RoomResult&)> on_result);
   // Adds a room; when `validation` is not OK every unit of the room gets that error as its result.
-  [[nodiscard]] absl::Status AddRoom(const std::string& job_id, hyperlayout::v1::SubmitRoom room,
+  [[nodiscard]] absl::Status AddRoom(const std::string& job_id, EncodedRoom room,
                                      const absl::Status& validation);
   // No more rooms: the last partial shard is queued.
   [[nodiscard]] absl::Status SealJob(const std::string& job_id);
@@ -123,12 +133,6 @@ class Scheduler {
     int hyper_waits = 0;  // times this unit was sent back for missing hyper-relations
     int pending_keys = 0;
   };
-  // A room as a job keeps it: encoded once, sent to workers as it is.
-  struct StoredRoom {
-    std::string id;
-    int objects = 0;
-    hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json
-  };
   struct Job {
     std::string id;
     hyperlayout::v1::JobOptions options;
@@ -138,7 +142,7 @@ class Scheduler {
     int layouts = 1;
     int max_attempts = 3;
     int shard_size = 16;
-    std::vector<StoredRoom> rooms;
+    std::vector<EncodedRoom> rooms;
     std::vector<Unit> units;
     std::vector<int> open_shard;  // units not yet in a task
     int64_t done = 0;

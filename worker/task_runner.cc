@@ -1,5 +1,6 @@
 #include "worker/task_runner.h"
 
+#include <google/protobuf/arena.h>
 #include <tbb/global_control.h>
 
 #include <memory>
@@ -16,10 +17,12 @@ namespace {
 
 void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* result) {
   const layout::LayoutOptions options = LayoutOptionsFromProto(shard.layout());
+  google::protobuf::Arena arena;  // each unit's decoded room, dropped at once
   for (const auto& unit : shard.units()) {
+    arena.Reset();
     v1::UnitOutcome* out = result->add_units();
     out->set_unit(unit.unit());
-    v1::Room encoded;
+    v1::Room& encoded = *google::protobuf::Arena::CreateMessage<v1::Room>(&arena);
     if (!encoded.ParseFromString(unit.room())) {
       StatusToErrorInfo(absl::InvalidArgumentError(absl::StrCat("unit ", unit.unit(),
                                                                 ": room: cannot be parsed")),

@@ -124,7 +124,7 @@ class SchedulerTest : public ::testing::Test {
     EXPECT_TRUE(id.ok()) << id.status();
     for (int i = 0; i < rooms; ++i) {
       EXPECT_TRUE(
-          scheduler_->AddRoom(*id, MakeRoom(absl::StrCat("room", i)), absl::OkStatus()).ok());
+          scheduler_->AddRoom(*id, EncodeRoom(MakeRoom(absl::StrCat("room", i))), absl::OkStatus()).ok());
     }
     EXPECT_TRUE(scheduler_->SealJob(*id).ok());
     return *id;
@@ -351,12 +351,12 @@ TEST_F(SchedulerTest, InvalidRoomGetsItsErrorAndTheOthersGoOn) {
   v1::JobOptions options;
   absl::StatusOr<std::string> job = scheduler_->CreateJob(options);
   ASSERT_TRUE(job.ok());
-  ASSERT_TRUE(scheduler_->AddRoom(*job, MakeRoom("good0"), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, EncodeRoom(MakeRoom("good0")), absl::OkStatus()).ok());
   ASSERT_TRUE(scheduler_
-                  ->AddRoom(*job, MakeRoom("bad"),
+                  ->AddRoom(*job, EncodeRoom(MakeRoom("bad")),
                             absl::InvalidArgumentError("room 'bad': shape: fewer than 3 vertices"))
                   .ok());
-  ASSERT_TRUE(scheduler_->AddRoom(*job, MakeRoom("good1"), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, EncodeRoom(MakeRoom("good1")), absl::OkStatus()).ok());
   ASSERT_TRUE(scheduler_->SealJob(*job).ok());
   Complete(1);
   std::vector<v1::JobEvent> events = Events(*job);
