@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -47,7 +48,7 @@ struct BenchFlags {
   int rooms = 2000;
   std::string dir;  // empty: a folder under the system temp directory
   int noop_tasks = 100000;
-  int rounds = 2;
+  int rounds = 5;
   bool skip_processes = false;
 };
 
@@ -110,6 +111,12 @@ int WaitPort(const std::string& path) {
     absl::SleepFor(absl::Milliseconds(10));
   }
   return 0;
+}
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 struct Figure {
@@ -246,13 +253,23 @@ int RunBench(const BenchFlags& flags) {
     embedded_engine_ms_per_room = engine_us * 1e-3 / rooms.size();
     return rooms.size() / s;
   };
-  // Alternating rounds, best of each: the machine's other load hits both alike.
-  double engine_best = 0, embedded_best = 0;
+  // Alternating rounds: a round's two runs are back to back, so the machine's other load hits both
+  // alike. Figures are medians over the rounds, the ratio the median of the rounds' ratios.
+  std::vector<double> engine_runs, embedded_runs, ratios;
   for (int round = 0; round < flags.rounds; ++round) {
-    engine_best = std::max(engine_best, engine_alone());
-    embedded_best = std::max(embedded_best, embedded());
+    engine_runs.push_back(engine_alone());
+    embedded_runs.push_back(embedded());
+    if (embedded_runs.back() == 0) return 1;
+    ratios.push_back(embedded_runs.back() / engine_runs.back());
   }
-  if (embedded_best == 0) return 1;
+  const double engine_median = Median(engine_runs);
+  const double embedded_median = Median(embedded_runs);
+  const double embedded_ratio = Median(ratios);
+  absl::PrintF("rounds (rooms/s, engine alone / embedded cluster = ratio):");
+  for (size_t r = 0; r < ratios.size(); ++r) {
+    absl::PrintF(" %.0f/%.0f=%.2f", engine_runs[r], embedded_runs[r], ratios[r]);
+  }
+  absl::PrintF("\n");
   absl::PrintF(
       "busy cores (CPU s per wall s, last round): engine alone %.2f, embedded cluster %.2f\n",
       engine_cpu_per_wall, embedded_cpu_per_wall);
@@ -261,10 +278,10 @@ int RunBench(const BenchFlags& flags) {
       "%.3f ms\n",
       engine_ms_per_room, embedded_engine_ms_per_room);
   std::vector<Figure> figures;
-  figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_best,
-                     rooms.size() / engine_best});
+  figures.push_back({absl::StrFormat("engine alone (%d threads)", cores), engine_median,
+                     rooms.size() / engine_median});
   figures.push_back({absl::StrFormat("embedded cluster (%d workers)", embedded_workers),
-                     embedded_best, rooms.size() / embedded_best});
+                     embedded_median, rooms.size() / embedded_median});
 
   // 3. The coordinator's dispatch rate: no-op tasks to in-process workers.
   double dispatch_per_s = 0;
@@ -355,17 +372,18 @@ int RunBench(const BenchFlags& flags) {
   }
 
   const double base = figures[0].rooms_per_s;
-  absl::PrintF("\n%-40s %12s %10s %10s\n", "configuration", "rooms/s", "seconds", "ratio");
-  for (const auto& f : figures) {
+  absl::PrintF("\n%-40s %12s %10s %10s\n", "configuration (medians)", "rooms/s", "seconds",
+               "ratio");
+  for (size_t i = 0; i < figures.size(); ++i) {
+    const Figure& f = figures[i];
     absl::PrintF("%-40s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
-                 f.rooms_per_s / base);
+                 i == 1 ? embedded_ratio : f.rooms_per_s / base);
   }
   absl::PrintF(
       "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
       dispatch_per_s, flags.noop_tasks, cores);
   absl::PrintF("\nlatency by crowding degree (embedded cluster, engine time per room):\n%s",
                layout::CrowdingTable(buckets));
-  const double embedded_ratio = figures[1].rooms_per_s / base;
   absl::PrintF(
       "\nbudgets: embedded cluster >= 0.80 x engine: %.2f %s; dispatch >= 20000 tasks/s: %.0f %s\n",
       embedded_ratio, embedded_ratio >= 0.8 ? "PASS" : "FAIL", dispatch_per_s,
@@ -382,7 +400,7 @@ HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
   sub->add_option("--dir", flags->dir, "Work directory (default: a temporary one, removed after)");
   sub->add_option("--noop-tasks", flags->noop_tasks, "No-op tasks for the dispatch figure")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--rounds", flags->rounds, "Alternating engine/embedded rounds (best of each)")
+  sub->add_option("--rounds", flags->rounds, "Alternating engine/embedded rounds (medians)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--skip-processes", flags->skip_processes, "Leave out the multi-process clusters");
   sub->callback([flags, &exit_code] { exit_code = RunBench(*flags); });
