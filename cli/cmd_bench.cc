@@ -202,9 +202,9 @@ int RunBench(const BenchFlags& flags) {
     const double cpu0 = ProcessCpuSeconds();
     arena.execute([&] {
       tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
-        absl::StatusOr<scene::RoomLayout> layout = layout::LayoutRoomInProcess(
-            rooms[i], cached, prior_store.get(), layout_options, {},
-            base::SeedFor(seed, rooms[i].id, 0));
+        absl::StatusOr<scene::RoomLayout> layout =
+            layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
+                                        base::SeedFor(seed, rooms[i].id, 0));
         if (layout.ok()) engine_us += layout->stats.total_us;
       });
     });

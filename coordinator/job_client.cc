@@ -225,12 +225,12 @@ class OutputAssembler {
   const layout::LayoutOptions options_;
   const std::string out_dir_;
   const bool previews_;
-  std::vector<std::pair<size_t, size_t>> positions_;  // submission index -> (file, room)
-  std::map<size_t, int> expected_;                    // file -> parseable rooms
-  std::map<size_t, int> first_;                       // file -> its first submission index
-  std::map<std::pair<size_t, int>, int> counts_;      // (file, layout) -> results
-  std::map<std::pair<int, int>, layout::RoomRecord> records_;   // (submission, layout) -> record
-  std::map<std::pair<int, int>, scene::RoomLayout> pending_;    // layouts of unwritten files
+  std::vector<std::pair<size_t, size_t>> positions_;           // submission index -> (file, room)
+  std::map<size_t, int> expected_;                             // file -> parseable rooms
+  std::map<size_t, int> first_;                                // file -> its first submission index
+  std::map<std::pair<size_t, int>, int> counts_;               // (file, layout) -> results
+  std::map<std::pair<int, int>, layout::RoomRecord> records_;  // (submission, layout) -> record
+  std::map<std::pair<int, int>, scene::RoomLayout> pending_;   // layouts of unwritten files
 };
 
 void DrawBar(int64_t done, int64_t total, double seconds) {

@@ -95,8 +95,8 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
     executor_->Post([this, id = *job_id, encoded = std::move(encoded),
                      validation = std::move(validation)]() mutable {
       for (size_t i = 0; i < encoded.size(); ++i) {
-        absl::Status s = scheduler_->AddRoom(id, std::move(encoded[i]), validation[i]);
-        if (!s.ok()) break;  // NotFound/FailedPrecondition only after a cancel: dropped with the job
+        // NotFound/FailedPrecondition only after a cancel: the rooms are dropped with the job.
+        if (!scheduler_->AddRoom(id, std::move(encoded[i]), validation[i]).ok()) break;
       }
     });
   };
@@ -121,10 +121,10 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
       add(absl::MakeConstSpan(message->mutable_rooms()->mutable_rooms()->mutable_data(),
                               message->rooms().rooms_size()));
     } else {
-      stream_status = grpc::Status(
-          grpc::StatusCode::INVALID_ARGUMENT,
-          absl::StrCat("job '", *job_id, "': a message after room ", accepted,
-                       " carries no rooms (options come first, once)"));
+      stream_status =
+          grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                       absl::StrCat("job '", *job_id, "': a message after room ", accepted,
+                                    " carries no rooms (options come first, once)"));
       break;
     }
   }

@@ -687,8 +687,7 @@ std::string Scheduler::HyperEntryKey(const std::string& encoded) const {
 // ---------------------------------------------------------------------------------------------
 // Results
 
-void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout,
-                           const absl::Status& error) {
+void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout, const absl::Status& error) {
   Unit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;
   u.state = UnitState::kDone;

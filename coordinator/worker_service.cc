@@ -97,7 +97,8 @@ grpc::Status WorkerServiceImpl::Connect(
     // One closure per message, whatever it carries: results first, then the credits they return.
     executor_->Post([this, id, message = std::move(message)]() mutable {
       if (message.has_heartbeat()) scheduler_->WorkerHeartbeat(id, message.heartbeat());
-      for (auto& result : *message.mutable_results()) scheduler_->WorkerResult(id, std::move(result));
+      for (auto& result : *message.mutable_results())
+        scheduler_->WorkerResult(id, std::move(result));
       scheduler_->WorkerCredits(id, message.credits());
     });
     message = v1::WorkerMessage();

@@ -84,18 +84,19 @@ PriorAccessFactory SharedRemotePriorAccess(size_t cache_bytes) {
     uint64_t version ABSL_GUARDED_BY(mu) = 0;
   };
   auto state = std::make_shared<State>();
-  return [cache_bytes, state](std::shared_ptr<grpc::Channel> channel)
-             -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
-    absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
-        store::RemotePriorSource::Connect(std::move(channel));
-    if (!remote.ok()) return remote.status();
-    absl::MutexLock lock(&state->mu);
-    if (!state->access || state->version != (*remote)->version()) {
-      state->version = (*remote)->version();
-      state->access = std::make_shared<RemoteAccess>(*std::move(remote), cache_bytes);
-    }
-    return std::unique_ptr<PriorAccess>(new SharedAccess(state->access));
-  };
+  return
+      [cache_bytes, state](
+          std::shared_ptr<grpc::Channel> channel) -> absl::StatusOr<std::unique_ptr<PriorAccess>> {
+        absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
+            store::RemotePriorSource::Connect(std::move(channel));
+        if (!remote.ok()) return remote.status();
+        absl::MutexLock lock(&state->mu);
+        if (!state->access || state->version != (*remote)->version()) {
+          state->version = (*remote)->version();
+          state->access = std::make_shared<RemoteAccess>(*std::move(remote), cache_bytes);
+        }
+        return std::unique_ptr<PriorAccess>(new SharedAccess(state->access));
+      };
 }
 
 PriorAccessFactory RemotePriorAccess(size_t cache_bytes) {

@@ -24,8 +24,8 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
     out->set_unit(unit.unit());
     v1::Room& encoded = *google::protobuf::Arena::CreateMessage<v1::Room>(&arena);
     if (!encoded.ParseFromString(unit.room())) {
-      StatusToErrorInfo(absl::InvalidArgumentError(absl::StrCat("unit ", unit.unit(),
-                                                                ": room: cannot be parsed")),
+      StatusToErrorInfo(absl::InvalidArgumentError(
+                            absl::StrCat("unit ", unit.unit(), ": room: cannot be parsed")),
                         out->mutable_error());
       continue;
     }

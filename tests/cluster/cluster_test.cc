@@ -196,6 +196,47 @@ TEST_F(ClusterTest, RestartedCoordinatorResumesAndReattachedClientGetsTheRest) {
   StopCluster();
 }
 
+TEST_F(ClusterTest, StandaloneStoreServesTheClusterAndFinishedJobsAreListed) {
+  Prepare(300, 30);
+  const std::string store_port_file = dir_ + "/store.port";
+  Child store(
+      {"store", "--listen", "127.0.0.1:0", "--store", store_, "--port-file", store_port_file},
+      dir_ + "/store");
+  const int store_port = ReadPortFile(store_port_file);
+  ASSERT_GT(store_port, 0) << store.Stderr();
+  const int port = StartCoordinator(0, {"--store-addr", absl::StrCat("127.0.0.1:", store_port)});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  const std::string out = dir_ + "/cluster";
+  auto submit = Submit(port, out, {}, "submit");
+  ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
+  std::smatch job;
+  const std::string printed = submit->Stdout();
+  ASSERT_TRUE(std::regex_search(printed, job, std::regex("job ([^\\s]+)"))) << printed;
+
+  // The finished job is listed with its state and counts.
+  auto stub = v1::LayoutService::NewStub(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(stub->ListJobs(&context, v1::ListJobsRequest(), &jobs).ok());
+  ASSERT_EQ(jobs.jobs_size(), 1);
+  EXPECT_EQ(jobs.jobs(0).job_id(), job[1].str());
+  EXPECT_EQ(jobs.jobs(0).state(), v1::JOB_DONE);
+  EXPECT_EQ(jobs.jobs(0).progress().units_total(), 30);
+  EXPECT_EQ(jobs.jobs(0).progress().units_done() + jobs.jobs(0).progress().units_failed(), 30);
+  StopCluster();
+  store.Signal(SIGTERM);
+  ASSERT_EQ(store.Wait(absl::Seconds(10)), 0) << store.Stderr();
+
+  // Priors (and the hyper-relations the workers stored) came from the standalone store: the
+  // layouts are those of a single process reading it.
+  const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
+  const std::map<std::string, std::string> single = LayoutsWithoutTiming(SingleProcessLayouts({}));
+  ASSERT_EQ(cluster.size(), 30u);
+  EXPECT_EQ(cluster, single);
+}
+
 // Hyper-relations in the store's current version.
 int64_t HyperCount(const std::string& store_dir) {
   absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_dir);
@@ -352,24 +393,28 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     EXPECT_GT(response.layout().objects_size(), 0);
     EXPECT_FALSE(response.sk_json().empty());
   }
-  {  // One job: good, malformed, oversize, good. Each bad room gets its own error event.
+  {  // One job: good (alone in a message), then malformed, oversize and good in one batch. Each
+     // bad room gets its own error event; the rooms around it go on.
     grpc::ClientContext context;
     v1::SubmitJobResponse response;
     auto writer = stub->SubmitJob(&context, &response);
     v1::SubmitJobRequest options;
     options.mutable_options()->set_job_id("mixed");
     ASSERT_TRUE(writer->Write(options));
-    auto add = [&](const std::string& id, const std::string& json) {
-      v1::SubmitJobRequest r;
-      r.mutable_room()->mutable_room()->set_id(id);
-      r.mutable_room()->mutable_room()->set_sk_json(json);
-      r.mutable_room()->set_file(id + ".json");
-      ASSERT_TRUE(writer->Write(r));
+    auto fill = [](v1::SubmitRoom* room, const std::string& id, const std::string& json) {
+      room->mutable_room()->set_id(id);
+      room->mutable_room()->set_sk_json(json);
+      room->set_file(id + ".json");
     };
-    add("good-a", room_json(files[0]));
-    add("malformed", "{\"id\": \"malformed\", \"objList\": []}");
-    add("oversize", std::string(5 << 20, ' '));
-    add("good-b", room_json(files[1]));
+    v1::SubmitJobRequest single;
+    fill(single.mutable_room(), "good-a", room_json(files[0]));
+    ASSERT_TRUE(writer->Write(single));
+    v1::SubmitJobRequest rooms;
+    fill(rooms.mutable_rooms()->add_rooms(), "malformed",
+         "{\"id\": \"malformed\", \"objList\": []}");
+    fill(rooms.mutable_rooms()->add_rooms(), "oversize", std::string(5 << 20, ' '));
+    fill(rooms.mutable_rooms()->add_rooms(), "good-b", room_json(files[1]));
+    ASSERT_TRUE(writer->Write(rooms));
     writer->WritesDone();
     grpc::Status s = writer->Finish();
     ASSERT_TRUE(s.ok()) << s.error_message();

@@ -124,7 +124,8 @@ class SchedulerTest : public ::testing::Test {
     EXPECT_TRUE(id.ok()) << id.status();
     for (int i = 0; i < rooms; ++i) {
       EXPECT_TRUE(
-          scheduler_->AddRoom(*id, EncodeRoom(MakeRoom(absl::StrCat("room", i))), absl::OkStatus()).ok());
+          scheduler_->AddRoom(*id, EncodeRoom(MakeRoom(absl::StrCat("room", i))), absl::OkStatus())
+              .ok());
     }
     EXPECT_TRUE(scheduler_->SealJob(*id).ok());
     return *id;
