@@ -141,6 +141,7 @@ int RunEmbedded(const RunFlags& flags) {
   client.job.set_seed(flags.seed);
   client.job.set_layouts_per_room(flags.layouts_per_room);
   client.out_dir = flags.out;
+  client.save_events = false;  // the in-process job ends with this process: nothing to resume
   client.previews = !flags.no_previews;
   client.progress_bar = isatty(STDERR_FILENO) != 0;
   absl::StatusOr<coordinator::JobClientReport> report =

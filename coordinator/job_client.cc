@@ -319,7 +319,7 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   // What earlier runs of this client received for the job.
   EventsFile events_file;
   uint64_t from = options.from_sequence;
-  if (!options.out_dir.empty()) {
+  if (!options.out_dir.empty() && options.save_events) {
     const std::string path = EventsFile::PathFor(options.out_dir, report.job_id);
     if (options.job_id.empty()) {
       std::error_code ec;

@@ -29,6 +29,9 @@ struct JobClientOptions {
   std::string job_id;               // non-empty: re-attach to this job instead of submitting
   uint64_t from_sequence = 0;       // 0: after the last event saved in out_dir, else from 1
   std::string out_dir;              // empty: write nothing
+  // Keep <out_dir>/.submit/<job>.events, so that a later run re-attaches after the last event it
+  // saved. Off for a job that cannot outlive this process (embedded mode).
+  bool save_events = true;
   bool previews = true;
   bool progress_bar = false;  // redraw a bar on stderr
   bool print_events = false;  // one line per room result on stdout ("room <seq> <id> <k> ok|error")
