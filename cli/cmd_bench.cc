@@ -24,6 +24,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "cli/command.h"
@@ -329,6 +330,7 @@ int RunBench(const BenchFlags& flags) {
   }
 
   // 4. Multi-process clusters on loopback: the store goes to the coordinator process.
+  std::vector<std::string> cold_jobs;  // the first job of each, as "<n> workers <seconds>"
   prior_store.reset();
   if (!flags.skip_processes) {
     for (int n : {1, 2}) {
@@ -354,20 +356,25 @@ int RunBench(const BenchFlags& flags) {
       args.SetMaxSendMessageSize(64 << 20);
       auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
                                                grpc::InsecureChannelCredentials(), args);
-      // Wait until the workers are connected: a tiny job they must run.
+      // A first job finds the workers connecting and their caches cold; the second, timed like the
+      // embedded cluster's, is the steady state.
       coordinator::JobClientOptions client;
       client.job.set_seed(seed);
-      auto start = std::chrono::steady_clock::now();
-      absl::StatusOr<coordinator::JobClientReport> report =
-          coordinator::RunJobClient(channel, *dataset, nullptr, client);
-      const double s = Seconds(start);
-      if (!report.ok()) {
-        absl::FPrintF(stderr, "bench: %d-worker cluster: %s\n", n, report.status().ToString());
-        return 1;
+      double first_s = 0, s = 0;
+      for (double* seconds : {&first_s, &s}) {
+        auto start = std::chrono::steady_clock::now();
+        absl::StatusOr<coordinator::JobClientReport> report =
+            coordinator::RunJobClient(channel, *dataset, nullptr, client);
+        *seconds = Seconds(start);
+        if (!report.ok()) {
+          absl::FPrintF(stderr, "bench: %d-worker cluster: %s\n", n, report.status().ToString());
+          return 1;
+        }
       }
       figures.push_back(
           {absl::StrFormat("loopback cluster, %d worker%s x 1 slot", n, n > 1 ? "s" : ""),
            rooms.size() / s, s});
+      cold_jobs.push_back(absl::StrFormat("%d worker%s %.3f s", n, n > 1 ? "s" : "", first_s));
     }
   }
 
@@ -378,6 +385,10 @@ int RunBench(const BenchFlags& flags) {
     const Figure& f = figures[i];
     absl::PrintF("%-40s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
                  i == 1 ? embedded_ratio : f.rooms_per_s / base);
+  }
+  if (!cold_jobs.empty()) {
+    absl::PrintF("loopback first jobs (workers connecting, caches cold): %s\n",
+                 absl::StrJoin(cold_jobs, ", "));
   }
   absl::PrintF(
       "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
