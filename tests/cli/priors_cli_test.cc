@@ -1,6 +1,5 @@
 // `hyperlayout priors import` + `priors stats --json` end to end, on the reference prior files
 // and on a broken prior folder the test writes.
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -43,17 +42,7 @@ class PriorsCliTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs the hyperlayout binary with `args`; stdout and stderr captured separately.
-  RunResult Run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command =
-        std::string(HL_BINARY) + " " + args + " > " + out.string() + " 2> " + err.string();
-    const int status = std::system(command.c_str());
-    RunResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadFile(out);
-    result.err = ReadFile(err);
-    return result;
-  }
+  RunResult Run(const std::string& args) { return RunHyperlayout(args, dir_); }
 
   // Parses `priors stats --json` output: (dominant, secondary) -> count, plus the whole document.
   std::map<std::pair<std::string, std::string>, int> StatsPairs(const std::string& json,
