@@ -5,30 +5,18 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rapidjson/document.h"
+#include "tests/cli/cli_test_helpers.h"
 
+namespace hl::cli_test {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class PriorsCliTest : public ::testing::Test {
  protected:
@@ -181,3 +169,4 @@ TEST_F(PriorsCliTest, StatsOnAMissingStoreFails) {
 }
 
 }  // namespace
+}  // namespace hl::cli_test
