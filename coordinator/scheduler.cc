@@ -513,6 +513,7 @@ void Scheduler::WorkerHeartbeat(WorkerId id, const v1::Heartbeat& heartbeat) {
   auto it = workers_.find(id);
   if (it == workers_.end()) return;
   it->second.last_seen = clock_->Now();
+  if (heartbeat.has_cache()) it->second.cache = heartbeat.cache();
 }
 
 int Scheduler::TasksHeldBy(WorkerId id) const {
@@ -523,6 +524,12 @@ int Scheduler::TasksHeldBy(WorkerId id) const {
 void Scheduler::WorkerDisconnected(WorkerId id) {
   auto it = workers_.find(id);
   if (it == workers_.end()) return;
+  const v1::CacheCounters& cache = it->second.cache;
+  const int64_t lookups = cache.hits() + cache.misses();
+  spdlog::info(
+      "coordinator: worker {} left; its prior cache: {} hits, {} misses ({:.1f}% hits), {} bytes",
+      it->second.name, cache.hits(), cache.misses(),
+      lookups > 0 ? 100.0 * cache.hits() / lookups : 0.0, cache.bytes());
   std::vector<uint64_t> held(it->second.tasks.begin(), it->second.tasks.end());
   std::sort(held.begin(), held.end());
   workers_.erase(it);

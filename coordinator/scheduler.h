@@ -183,6 +183,7 @@ class Scheduler {
     int credits = 0;
     absl::flat_hash_set<uint64_t> tasks;
     absl::Time last_seen;
+    hyperlayout::v1::CacheCounters cache;  // as of its last heartbeat
     std::shared_ptr<WorkerLink> link;
   };
 

@@ -207,6 +207,13 @@ void Worker::ServeConnection() {
     state->alive = false;
   }
   if (writer.joinable()) writer.join();
+  if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access)) {
+    const v1::CacheCounters cache = a->counters();
+    const int64_t lookups = cache.hits() + cache.misses();
+    spdlog::info("worker {}: prior cache: {} hits, {} misses ({:.1f}% hits), {} bytes", id_,
+                 cache.hits(), cache.misses(), lookups > 0 ? 100.0 * cache.hits() / lookups : 0.0,
+                 cache.bytes());
+  }
   grpc::Status status = stream->Finish();
   {
     absl::MutexLock lock(&context_mu_);
