@@ -89,7 +89,13 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
     validation.reserve(rooms.size());
     for (v1::SubmitRoom* room : rooms) {
       validation.push_back(NormalizeRoom(room, options_.max_room_bytes));
-      encoded.push_back(EncodeRoom(*room));
+      if (validation.back().ok()) {
+        encoded.push_back(EncodeRoom(room));
+      } else {  // only its error result is ever made: the (maybe huge) payload is not kept
+        EncodedRoom& rejected = encoded.emplace_back();
+        rejected.id = room->room().id();
+        rejected.entry.set_file(room->file());
+      }
     }
     accepted += static_cast<int>(rooms.size());
     executor_->Post([this, id = *job_id, encoded = std::move(encoded),
@@ -229,7 +235,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
           waiter->result = r;
         });
     if (!id.ok()) return id;
-    absl::Status added = scheduler_->AddRoom(*id, EncodeRoom(room), absl::OkStatus());
+    absl::Status added = scheduler_->AddRoom(*id, EncodeRoom(&room), absl::OkStatus());
     if (added.ok()) added = scheduler_->SealJob(*id);
     if (!added.ok()) return absl::StatusOr<std::string>(added);
     return id;

@@ -39,20 +39,16 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
   return record;
 }
 
-EncodedRoom EncodeRoom(const v1::SubmitRoom& room) {
+EncodedRoom EncodeRoom(v1::SubmitRoom* room) {
   // Tasks carry the structured room only; the SK text stays with the job for rendering results.
   EncodedRoom encoded;
-  encoded.id = room.room().id();
-  encoded.objects = room.room().objects_size();
-  encoded.entry.set_file(room.file());
-  encoded.entry.set_sk_json(room.room().sk_json());
-  if (room.room().sk_json().empty()) {
-    room.room().SerializeToString(encoded.entry.mutable_room());
-  } else {
-    v1::Room structured = room.room();
-    structured.clear_sk_json();
-    structured.SerializeToString(encoded.entry.mutable_room());
-  }
+  v1::Room* structured = room->mutable_room();
+  encoded.id = structured->id();
+  encoded.objects = structured->objects_size();
+  encoded.entry.set_file(room->file());
+  encoded.entry.set_sk_json(std::move(*structured->mutable_sk_json()));
+  structured->clear_sk_json();
+  structured->SerializeToString(encoded.entry.mutable_room());
   return encoded;
 }
 

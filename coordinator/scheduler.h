@@ -65,8 +65,8 @@ struct EncodedRoom {
   int objects = 0;
   hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json
 };
-// `room` encoded: its sk_json apart, the rest of the room serialized.
-EncodedRoom EncodeRoom(const hyperlayout::v1::SubmitRoom& room);
+// `*room` encoded: its sk_json (moved out of `*room`) apart, the rest of the room serialized.
+EncodedRoom EncodeRoom(hyperlayout::v1::SubmitRoom* room);
 
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 class Scheduler {

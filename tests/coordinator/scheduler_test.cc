@@ -60,6 +60,8 @@ v1::SubmitRoom MakeRoom(const std::string& id) {
   return room;
 }
 
+EncodedRoom Encoded(v1::SubmitRoom room) { return EncodeRoom(&room); }
+
 // A worker's answer to a shard task: a layout for every unit.
 v1::TaskResult LayoutAll(const v1::Task& task, double crowding = 0.25) {
   v1::TaskResult result;
@@ -124,7 +126,7 @@ class SchedulerTest : public ::testing::Test {
     EXPECT_TRUE(id.ok()) << id.status();
     for (int i = 0; i < rooms; ++i) {
       EXPECT_TRUE(
-          scheduler_->AddRoom(*id, EncodeRoom(MakeRoom(absl::StrCat("room", i))), absl::OkStatus())
+          scheduler_->AddRoom(*id, Encoded(MakeRoom(absl::StrCat("room", i))), absl::OkStatus())
               .ok());
     }
     EXPECT_TRUE(scheduler_->SealJob(*id).ok());
@@ -352,12 +354,12 @@ TEST_F(SchedulerTest, InvalidRoomGetsItsErrorAndTheOthersGoOn) {
   v1::JobOptions options;
   absl::StatusOr<std::string> job = scheduler_->CreateJob(options);
   ASSERT_TRUE(job.ok());
-  ASSERT_TRUE(scheduler_->AddRoom(*job, EncodeRoom(MakeRoom("good0")), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(MakeRoom("good0")), absl::OkStatus()).ok());
   ASSERT_TRUE(scheduler_
-                  ->AddRoom(*job, EncodeRoom(MakeRoom("bad")),
+                  ->AddRoom(*job, Encoded(MakeRoom("bad")),
                             absl::InvalidArgumentError("room 'bad': shape: fewer than 3 vertices"))
                   .ok());
-  ASSERT_TRUE(scheduler_->AddRoom(*job, EncodeRoom(MakeRoom("good1")), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(MakeRoom("good1")), absl::OkStatus()).ok());
   ASSERT_TRUE(scheduler_->SealJob(*job).ok());
   Complete(1);
   std::vector<v1::JobEvent> events = Events(*job);
