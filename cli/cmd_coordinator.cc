@@ -133,9 +133,10 @@ HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
                                      "Run the cluster's coordinator (jobs, workers, prior store)");
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
   sub->add_option("--state", flags->state, "Journal directory (RocksDB): jobs survive a restart");
-  sub->add_option("--store", flags->store, "Prior store directory (RocksDB) served to workers");
-  sub->add_option("--store-addr", flags->store_addr,
-                  "A standalone store server instead of --store");
+  CLI::Option* store =
+      sub->add_option("--store", flags->store, "Prior store directory (RocksDB) served to workers");
+  sub->add_option("--store-addr", flags->store_addr, "A standalone store server instead of --store")
+      ->excludes(store);
   sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");
   sub->add_option("--shard-size", flags->shard_size, "Rooms per shard task")
       ->check(CLI::PositiveNumber);

@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 #include <signal.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -38,17 +39,19 @@ class ClusterTest : public ::testing::Test {
     CopyRooms(dir_ + "/corpus", input_rooms, in_);
   }
 
-  // Starts the coordinator (port 0 the first time, then the same port) and returns its port.
+  // Starts the coordinator (port 0 the first time, then the same port) and returns its port. It
+  // hosts the store in store_ unless `extra` names a standalone one (--store-addr).
   int StartCoordinator(int port = 0, std::vector<std::string> extra = {}) {
     const std::string port_file = dir_ + "/coordinator.port";
     fs::remove(port_file);
+    if (std::find(extra.begin(), extra.end(), "--store-addr") == extra.end()) {
+      extra.insert(extra.end(), {"--store", store_});
+    }
     std::vector<std::string> args = {"coordinator",
                                      "--listen",
                                      absl::StrCat("127.0.0.1:", port),
                                      "--state",
                                      dir_ + "/state",
-                                     "--store",
-                                     store_,
                                      "--port-file",
                                      port_file,
                                      "--heartbeat-timeout-ms",
