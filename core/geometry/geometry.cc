@@ -47,9 +47,9 @@ bool OnSegment(Vec2 a, Vec2 b, Vec2 p) {
 }
 
 // Projects box onto axis: returns half-width of the projection.
-double ProjectedRadius(const Obb& box, Vec2 axis) {
-  return box.half.x * std::abs(Dot(box.AxisX(), axis)) +
-         box.half.z * std::abs(Dot(box.AxisZ(), axis));
+// Half the extent along `axis` of a box with half extents `half` along its unit axes `ax`, `az`.
+double ProjectedRadius(Vec2 half, Vec2 ax, Vec2 az, Vec2 axis) {
+  return half.x * std::abs(Dot(ax, axis)) + half.z * std::abs(Dot(az, axis));
 }
 
 }  // namespace
@@ -62,11 +62,7 @@ double WrapAngle(double theta) {
   return t;
 }
 
-Vec2 Rotate(Vec2 v, double theta) {
-  const double c = std::cos(theta);
-  const double s = std::sin(theta);
-  return {c * v.x + s * v.z, -s * v.x + c * v.z};
-}
+Vec2 Rotate(Vec2 v, double theta) { return Rotate(v, std::cos(theta), std::sin(theta)); }
 
 bool Overlaps(const Aabb2& a, const Aabb2& b, double clearance) {
   return a.min.x - clearance < b.max.x && b.min.x < a.max.x + clearance &&
@@ -91,10 +87,11 @@ Aabb2 Obb::Bounds() const {
 
 bool Overlaps(const Obb& a, const Obb& b, double clearance) {
   const Vec2 d = b.center - a.center;
+  // Each box's axes once (the trigonometry is most of this test's cost).
   const Vec2 axes[4] = {a.AxisX(), a.AxisZ(), b.AxisX(), b.AxisZ()};
   for (const Vec2& axis : axes) {
-    const double ra = ProjectedRadius(a, axis) + clearance;
-    const double rb = ProjectedRadius(b, axis);
+    const double ra = ProjectedRadius(a.half, axes[0], axes[1], axis) + clearance;
+    const double rb = ProjectedRadius(b.half, axes[2], axes[3], axis);
     if (std::abs(Dot(d, axis)) >= ra + rb) return false;
   }
   return true;

@@ -37,6 +37,10 @@ inline double Length(Vec2 a) { return std::sqrt(Dot(a, a)); }
 inline double Distance(Vec2 a, Vec2 b) { return Length(a - b); }
 // Rotates by theta in the design's convention.
 Vec2 Rotate(Vec2 v, double theta);
+// The same with cos(theta) and sin(theta) given: for many vectors turned by one angle.
+inline Vec2 Rotate(Vec2 v, double cos_theta, double sin_theta) {
+  return {cos_theta * v.x + sin_theta * v.z, -sin_theta * v.x + cos_theta * v.z};
+}
 
 // Axis-aligned rectangle on the floor.
 struct Aabb2 {

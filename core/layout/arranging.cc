@@ -57,8 +57,9 @@ void Project(const Aabb2& local, double theta, Vec2 axis, double& lo, double& hi
   hi = -1e300;
   const Vec2 corners[4] = {
       local.min, {local.max.x, local.min.z}, local.max, {local.min.x, local.max.z}};
+  const double cos_theta = std::cos(theta), sin_theta = std::sin(theta);
   for (const Vec2& c : corners) {
-    const double t = geometry::Dot(geometry::Rotate(c, theta), axis);
+    const double t = geometry::Dot(geometry::Rotate(c, cos_theta, sin_theta), axis);
     lo = std::min(lo, t);
     hi = std::max(hi, t);
   }
