@@ -371,6 +371,8 @@ void Scheduler::Dispatch() {
     ready_.pop_front();
     auto it = tasks_.find(id);
     if (it == tasks_.end() || it->second.worker != 0) continue;  // stale entry
+    SplitAtJobEnd(it->second);
+    it = tasks_.find(id);  // SplitAtJobEnd may add a task
     Task& task = it->second;
     v1::Task* out = batches[chosen->id].add_tasks();
     if (!FillTask(task, out)) {
@@ -388,6 +390,20 @@ void Scheduler::Dispatch() {
     if (message.tasks_size() == 0) continue;
     workers_[worker_id].link->Send(std::move(message));
   }
+}
+
+void Scheduler::SplitAtJobEnd(Task& task) {
+  // A job's last shards are halved as they go out, while fewer tasks are ready than there are
+  // workers: the last rooms spread over every worker instead of queueing behind one of them.
+  // Re-assigned units (attempt > 1) keep their shards.
+  if (task.kind != TaskKind::kShard || task.units.size() < 2 || task.attempt > 1) return;
+  if (ready_.size() >= worker_order_.size()) return;
+  const Job* job = FindJob(task.job_id);
+  if (!job || !job->sealed) return;
+  std::vector<int> rest(task.units.begin() + task.units.size() / 2, task.units.end());
+  task.units.resize(task.units.size() / 2);
+  const std::string job_id = task.job_id;  // NewTask may move `task` (tasks_ rehashes)
+  NewTask(TaskKind::kShard, job_id, std::move(rest), /*front=*/true);
 }
 
 void Scheduler::RemoveTask(uint64_t task_id) {

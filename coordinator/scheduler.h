@@ -208,6 +208,7 @@ class Scheduler {
   void RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why);
   static bool IsRetriable(const absl::Status& status);
 
+  void SplitAtJobEnd(Task& task);
   void HandleUnitOutcome(Job& job, hyperlayout::v1::UnitOutcome& outcome);
   void FinishUnit(Job& job, int unit, hyperlayout::v1::RoomLayout* layout,
                   const absl::Status& error);

@@ -176,6 +176,44 @@ TEST_F(SchedulerTest, ShardsJobIntoTasksOfShardSizeUnits) {
   EXPECT_EQ(first.id(), "room0");
 }
 
+TEST_F(SchedulerTest, LastShardsOfASealedJobAreHalvedSoEveryWorkerGetsSome) {
+  v1::JobOptions options;
+  options.set_shard_size(8);
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(options);
+  ASSERT_TRUE(job.ok());
+  for (int i = 0; i < 8; ++i) {
+    ASSERT_TRUE(
+        scheduler_->AddRoom(*job, Encoded(MakeRoom(absl::StrCat("room", i))), absl::OkStatus())
+            .ok());
+  }
+  ASSERT_TRUE(scheduler_->SealJob(*job).ok());
+  FakeLink* one = Connect(1, 1);
+  FakeLink* two = Connect(2, 1);
+  // One shard of 8 and two idle workers: half goes out, then half of the rest.
+  std::vector<v1::Task> first = one->Take();
+  std::vector<v1::Task> second = two->Take();
+  ASSERT_THAT(first, SizeIs(1));
+  ASSERT_THAT(second, SizeIs(1));
+  EXPECT_EQ(first[0].shard().units_size(), 4);
+  EXPECT_EQ(second[0].shard().units_size(), 2);
+  scheduler_->WorkerResult(1, LayoutAll(first[0]));
+  scheduler_->WorkerResult(2, LayoutAll(second[0]));
+  int units = 6;
+  for (int round = 0; round < 8 && units < 8; ++round) {
+    for (WorkerId id : {WorkerId{1}, WorkerId{2}}) {
+      scheduler_->WorkerCredits(id, 1);
+      for (const auto& task : links_[id]->Take()) {
+        units += task.shard().units_size();
+        scheduler_->WorkerResult(id, LayoutAll(task));
+      }
+    }
+  }
+  EXPECT_EQ(units, 8);
+  const auto counts = ResultCounts(*job);
+  EXPECT_EQ(counts.size(), 8u);
+  for (const auto& [room, n] : counts) EXPECT_EQ(n, 1) << room;
+}
+
 TEST_F(SchedulerTest, NeverSendsMoreTasksThanCredits) {
   FakeLink* link = Connect(1, 2);
   const std::string job = Submit(10);  // 5 tasks
