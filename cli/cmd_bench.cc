@@ -255,7 +255,14 @@ int RunBench(const BenchFlags& flags) {
     return rooms.size() / s;
   };
   // Alternating rounds: a round's two runs are back to back, so the machine's other load hits both
-  // alike. Figures are medians over the rounds, the ratio the median of the rounds' ratios.
+  // alike. Figures are medians over the rounds, the ratio the median of the rounds' ratios. A
+  // first, untimed round warms the process (the allocator's heaps, gRPC's and TBB's threads), as a
+  // running cluster is warm.
+  const double warm_engine = engine_alone();
+  const double warm_embedded = embedded();
+  if (warm_embedded == 0) return 1;
+  absl::PrintF("warm-up round, not counted (rooms/s): engine alone %.0f, embedded cluster %.0f\n",
+               warm_engine, warm_embedded);
   std::vector<double> engine_runs, embedded_runs, ratios;
   for (int round = 0; round < flags.rounds; ++round) {
     engine_runs.push_back(engine_alone());
