@@ -10,7 +10,7 @@ uint64_t JobEventLog::Append(v1::JobEvent event) {
   uint64_t sequence = events_.size() + 1;
   event.set_sequence(sequence);
   if (event.has_summary()) closed_ = true;
-  events_.push_back(std::move(event));
+  events_.push_back(std::make_shared<const v1::JobEvent>(std::move(event)));
   return sequence;
 }
 
@@ -18,7 +18,7 @@ void JobEventLog::Restore(v1::JobEvent event) {
   absl::MutexLock lock(&mu_);
   if (event.sequence() != events_.size() + 1) return;  // journal keys are ordered: never happens
   if (event.has_summary()) closed_ = true;
-  events_.push_back(std::move(event));
+  events_.push_back(std::make_shared<const v1::JobEvent>(std::move(event)));
 }
 
 void JobEventLog::SetLive(const v1::Progress& progress, const v1::StatsSnapshot& stats) {
@@ -28,9 +28,10 @@ void JobEventLog::SetLive(const v1::Progress& progress, const v1::StatsSnapshot&
   ++live_version_;
 }
 
-std::vector<v1::JobEvent> JobEventLog::Read(uint64_t from, size_t max) const {
+std::vector<std::shared_ptr<const v1::JobEvent>> JobEventLog::Read(uint64_t from,
+                                                                   size_t max) const {
   absl::MutexLock lock(&mu_);
-  std::vector<v1::JobEvent> out;
+  std::vector<std::shared_ptr<const v1::JobEvent>> out;
   size_t begin = from == 0 ? 0 : from - 1;
   for (size_t i = begin; i < events_.size() && out.size() < max; ++i) out.push_back(events_[i]);
   return out;

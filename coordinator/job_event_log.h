@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "absl/synchronization/mutex.h"
@@ -23,8 +24,9 @@ class JobEventLog {
   void Restore(v1::JobEvent event);
   void SetLive(const v1::Progress& progress, const v1::StatsSnapshot& stats);
 
-  // Durable events with sequence >= from (at most `max`).
-  std::vector<v1::JobEvent> Read(uint64_t from, size_t max) const;
+  // Durable events with sequence >= from (at most `max`). Events never change once appended, so
+  // they are shared, not copied.
+  std::vector<std::shared_ptr<const v1::JobEvent>> Read(uint64_t from, size_t max) const;
   uint64_t last_sequence() const;
   bool closed() const;
   // The live snapshot and its version (bumped by every SetLive).
@@ -36,7 +38,8 @@ class JobEventLog {
 
  private:
   mutable absl::Mutex mu_;
-  std::vector<v1::JobEvent> events_ ABSL_GUARDED_BY(mu_);  // events_[i].sequence() == i + 1
+  // events_[i]->sequence() == i + 1
+  std::vector<std::shared_ptr<const v1::JobEvent>> events_ ABSL_GUARDED_BY(mu_);
   bool closed_ ABSL_GUARDED_BY(mu_) = false;
   v1::Progress progress_ ABSL_GUARDED_BY(mu_);
   v1::StatsSnapshot stats_ ABSL_GUARDED_BY(mu_);

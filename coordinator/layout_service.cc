@@ -35,21 +35,31 @@ constexpr size_t kEventsPerRead = 256;
 constexpr size_t kBatchBytes = 1 << 20;
 
 // Writes `events` in batches of at most kBatchBytes (one event at least). False when the client
-// went away.
-bool WriteEvents(grpc::ServerWriter<v1::JobEventBatch>* writer, std::vector<v1::JobEvent> events) {
+// went away. The batch borrows the log's events rather than copying them: it is handed them with
+// UnsafeArenaAddAllocated and gives them back before it is destroyed (serialising a message only
+// reads it; its cached sizes are atomic).
+bool WriteEvents(grpc::ServerWriter<v1::JobEventBatch>* writer,
+                 const std::vector<std::shared_ptr<const v1::JobEvent>>& events) {
   v1::JobEventBatch batch;
+  auto give_back = [&batch] {
+    while (batch.events_size() > 0) batch.mutable_events()->UnsafeArenaReleaseLast();
+  };
   size_t bytes = 0;
-  for (v1::JobEvent& event : events) {
-    const size_t size = event.ByteSizeLong();
+  bool ok = true;
+  for (const auto& event : events) {
+    const size_t size = event->ByteSizeLong();
     if (batch.events_size() > 0 && bytes + size > kBatchBytes) {
-      if (!writer->Write(batch)) return false;
-      batch.clear_events();
+      ok = writer->Write(batch);
+      give_back();
       bytes = 0;
+      if (!ok) return false;
     }
     bytes += size;
-    *batch.add_events() = std::move(event);
+    batch.mutable_events()->UnsafeArenaAddAllocated(const_cast<v1::JobEvent*>(event.get()));
   }
-  return batch.events_size() == 0 || writer->Write(batch);
+  if (batch.events_size() > 0) ok = writer->Write(batch);
+  give_back();
+  return ok;
 }
 
 }  // namespace
@@ -157,10 +167,11 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
   absl::Time last_live = absl::InfinitePast();
   while (!context->IsCancelled()) {
     bool closed = (*log)->closed();  // read before the events: a closed log has them all
-    std::vector<v1::JobEvent> events = (*log)->Read(next, kEventsPerRead);
+    const std::vector<std::shared_ptr<const v1::JobEvent>> events =
+        (*log)->Read(next, kEventsPerRead);
     const bool more = events.size() == kEventsPerRead;
-    if (!events.empty()) next = events.back().sequence() + 1;
-    if (!WriteEvents(writer, std::move(events)))
+    if (!events.empty()) next = events.back()->sequence() + 1;
+    if (!WriteEvents(writer, events))
       return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
     if (more) continue;
     if (closed) return grpc::Status::OK;

@@ -136,7 +136,9 @@ class SchedulerTest : public ::testing::Test {
   std::vector<v1::JobEvent> Events(const std::string& job) {
     absl::StatusOr<std::shared_ptr<JobEventLog>> log = scheduler_->EventLog(job);
     EXPECT_TRUE(log.ok());
-    return (*log)->Read(1, 1 << 20);
+    std::vector<v1::JobEvent> events;
+    for (const auto& e : (*log)->Read(1, 1 << 20)) events.push_back(*e);
+    return events;
   }
 
   // (room id, layout index) -> how many results it got.
