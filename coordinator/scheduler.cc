@@ -335,6 +335,7 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
       auto* shard = out->mutable_shard();
       shard->set_job_id(job->id);
       *shard->mutable_layout() = job->options.layout();
+      shard->set_rooms_validated(true);  // AddRoom dispatches only rooms that passed validation
       for (int unit : task.units) {
         UnitRef ref = RefOf(unit, job->layouts);
         const EncodedRoom& room = job->rooms[ref.room_index];

@@ -29,7 +29,7 @@ void ToProto(const scene::Transform& t, v1::Transform* p) {
 
 }  // namespace
 
-absl::StatusOr<scene::Room> RoomFromProto(const v1::Room& proto) {
+absl::StatusOr<scene::Room> RoomFromProto(const v1::Room& proto, Validation validation) {
   scene::Room room;
   room.id = proto.id();
   if (room.id.empty()) return absl::InvalidArgumentError("room '': id: must not be empty");
@@ -71,8 +71,10 @@ absl::StatusOr<scene::Room> RoomFromProto(const v1::Room& proto) {
     if (o.has_local_bbox()) object.local_bbox = FromProto(o.local_bbox());
     room.objects.push_back(std::move(object));
   }
-  absl::Status valid = scene::ValidateRoom(room);
-  if (!valid.ok()) return valid;
+  if (validation == Validation::kCheck) {
+    absl::Status valid = scene::ValidateRoom(room);
+    if (!valid.ok()) return valid;
+  }
   return room;
 }
 

@@ -15,9 +15,12 @@ namespace hl::worker {
 
 namespace v1 = ::hyperlayout::v1;
 
-// The structured fields of `proto` as a core room, validated with scene::ValidateRoom. Errors are
-// InvalidArgument naming the room and the field ("room 'r1': shape: ...").
-[[nodiscard]] absl::StatusOr<scene::Room> RoomFromProto(const v1::Room& proto);
+// The structured fields of `proto` as a core room, validated with scene::ValidateRoom unless it is
+// kTrusted (a room the coordinator validated when it was submitted). Errors are InvalidArgument
+// naming the room and the field ("room 'r1': shape: ...").
+enum class Validation { kCheck, kTrusted };
+[[nodiscard]] absl::StatusOr<scene::Room> RoomFromProto(const v1::Room& proto,
+                                                        Validation validation = Validation::kCheck);
 // Fills the structured fields of `proto` (sk_json is left untouched).
 void RoomToProto(const scene::Room& room, v1::Room* proto);
 

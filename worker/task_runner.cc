@@ -29,7 +29,8 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
                         out->mutable_error());
       continue;
     }
-    absl::StatusOr<scene::Room> room = RoomFromProto(encoded);
+    absl::StatusOr<scene::Room> room =
+        RoomFromProto(encoded, shard.rooms_validated() ? Validation::kTrusted : Validation::kCheck);
     if (!room.ok()) {
       StatusToErrorInfo(room.status(), out->mutable_error());
       continue;
