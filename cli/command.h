@@ -1,13 +1,12 @@
 // Subcommand registry of the `hyperlayout` binary. Each cli/cmd_*.cc registers its subcommands with
-// a static HL_REGISTER_COMMAND; main() builds the CLI11 app from the registry. Flags are parsed here,
-// in cli/, and nowhere else.
+// a static HL_REGISTER_COMMAND; main() builds the CLI11 app from the registry. Flags are parsed
+// here, in cli/, and nowhere else.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 namespace hl::cli {
 
@@ -31,7 +30,8 @@ struct CommandRegistrar {
 
 #define HL_INTERNAL_CLI_CONCAT2(a, b) a##b
 #define HL_INTERNAL_CLI_CONCAT(a, b) HL_INTERNAL_CLI_CONCAT2(a, b)
-#define HL_REGISTER_COMMAND(name, order, setup) \
-  static ::hl::cli::CommandRegistrar HL_INTERNAL_CLI_CONCAT(hl_command_, __LINE__)(name, order, setup)
+#define HL_REGISTER_COMMAND(name, order, setup)                                                 \
+  static ::hl::cli::CommandRegistrar HL_INTERNAL_CLI_CONCAT(hl_command_, __LINE__)(name, order, \
+                                                                                   setup)
 
 }  // namespace hl::cli

@@ -1,7 +1,6 @@
 // The `hyperlayout` binary: one subcommand per cli/cmd_*.cc (see command.h).
-#include <algorithm>
-
 #include <CLI/CLI.hpp>
+#include <algorithm>
 
 #include "cli/command.h"
 

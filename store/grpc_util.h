@@ -1,6 +1,6 @@
-// gRPC utilities shared by every server and client of the project: 1:1 status mapping between Abseil
-// and gRPC (the codes are numerically identical by design; never collapsed to UNKNOWN) and the
-// standard server plugins. Stateless, thread-safe.
+// gRPC utilities shared by every server and client of the project: 1:1 status mapping between
+// Abseil and gRPC (the codes are numerically identical by design; never collapsed to UNKNOWN) and
+// the standard server plugins. Stateless, thread-safe.
 #pragma once
 
 #include <grpcpp/grpcpp.h>

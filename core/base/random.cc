@@ -63,8 +63,6 @@ uint64_t Rng::Below(uint64_t n) {
   return static_cast<uint64_t>(m >> 64);
 }
 
-Rng Rng::Fork(uint64_t stream) const {
-  return Rng(HashCombine(HashCombine(s_[0], s_[2]), stream));
-}
+Rng Rng::Fork(uint64_t stream) const { return Rng(HashCombine(HashCombine(s_[0], s_[2]), stream)); }
 
 }  // namespace hl::base

@@ -8,10 +8,10 @@
 #define HL_INTERNAL_CONCAT(a, b) HL_INTERNAL_CONCAT_IMPL(a, b)
 
 // Returns from the enclosing function when `expr` (an absl::Status) is not OK.
-#define HL_RETURN_IF_ERROR(expr)                 \
-  do {                                           \
-    ::absl::Status hl_status_ = (expr);          \
-    if (!hl_status_.ok()) return hl_status_;     \
+#define HL_RETURN_IF_ERROR(expr)             \
+  do {                                       \
+    ::absl::Status hl_status_ = (expr);      \
+    if (!hl_status_.ok()) return hl_status_; \
   } while (false)
 
 // `HL_ASSIGN_OR_RETURN(auto x, FunctionReturningStatusOr());`

@@ -149,7 +149,8 @@ Polygon Polygon::CounterClockwise() const {
 absl::Status Polygon::Validate() const {
   const size_t n = vertices_.size();
   if (n < 3) {
-    return absl::InvalidArgumentError(absl::StrFormat("polygon has %d vertices, needs at least 3", n));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("polygon has %d vertices, needs at least 3", n));
   }
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(vertices_[i].x) || !std::isfinite(vertices_[i].z)) {
@@ -243,7 +244,8 @@ bool Contains(const Polygon& polygon, const Obb& box, double tolerance) {
   const Vec2 az = inner.AxisZ();
   for (const Vec2& v : polygon.vertices()) {
     const Vec2 d = v - inner.center;
-    if (std::abs(Dot(d, ax)) < inner.half.x - 1e-12 && std::abs(Dot(d, az)) < inner.half.z - 1e-12) {
+    if (std::abs(Dot(d, ax)) < inner.half.x - 1e-12 &&
+        std::abs(Dot(d, az)) < inner.half.z - 1e-12) {
       return false;
     }
   }
@@ -256,7 +258,8 @@ bool Contains(const Polygon& polygon, const Obb& box, double tolerance) {
     const Vec2 b = pv[(i + 1) % pv.size()];
     const Vec2 mid = (a + b) * 0.5;
     const Vec2 dm = mid - inner.center;
-    if (std::abs(Dot(dm, ax)) < inner.half.x - 1e-9 && std::abs(Dot(dm, az)) < inner.half.z - 1e-9) {
+    if (std::abs(Dot(dm, ax)) < inner.half.x - 1e-9 &&
+        std::abs(Dot(dm, az)) < inner.half.z - 1e-9) {
       return false;
     }
     for (int k = 0; k < 4; ++k) {
@@ -276,7 +279,8 @@ bool Contains(const Polygon& polygon, const Obb& box, double tolerance) {
 double IntersectionArea(const Polygon& polygon, const Obb& box) {
   const auto c = box.Corners();
   std::vector<Vec2> clipped = polygon.CounterClockwise().vertices();
-  for (int i = 0; i < 4 && !clipped.empty(); ++i) clipped = ClipHalfPlane(clipped, c[i], c[(i + 1) % 4]);
+  for (int i = 0; i < 4 && !clipped.empty(); ++i)
+    clipped = ClipHalfPlane(clipped, c[i], c[(i + 1) % 4]);
   return clipped.size() < 3 ? 0.0 : std::abs(ShoelaceArea(clipped));
 }
 

@@ -76,8 +76,8 @@ bool Overlaps(const Obb& a, const Obb& b, double clearance = 0);
 double OverlapArea(const Obb& a, const Obb& b);
 bool Contains(const Obb& box, Vec2 p);
 
-// A simple polygon, counter-clockwise (positive signed area in the x-right, z-up picture), non-convex
-// allowed. Room floors are polygons.
+// A simple polygon, counter-clockwise (positive signed area in the x-right, z-up picture),
+// non-convex allowed. Room floors are polygons.
 class Polygon {
  public:
   Polygon() = default;

@@ -4,10 +4,10 @@
 
 #include <memory>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "core/priors/prior_types.h"
 
 namespace hl::priors {
@@ -25,8 +25,8 @@ class PriorSource {
   [[nodiscard]] virtual absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
       absl::string_view model_id) const = 0;
   // Secondary model ids that have pairwise priors with `dominant`, sorted ascending.
-  [[nodiscard]] virtual absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
-      absl::string_view dominant) const = 0;
+  [[nodiscard]] virtual absl::StatusOr<std::shared_ptr<const std::vector<std::string>>>
+  GetSecondaries(absl::string_view dominant) const = 0;
   [[nodiscard]] virtual absl::StatusOr<std::shared_ptr<const PairwisePriors>> GetPairwise(
       absl::string_view dominant, absl::string_view secondary) const = 0;
   [[nodiscard]] virtual absl::StatusOr<std::shared_ptr<const PatternChains>> GetChains(

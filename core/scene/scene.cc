@@ -15,7 +15,8 @@ namespace {
 // Lower-cased words of a category: "Coffee_Table" -> {"coffee", "table"}.
 std::vector<std::string> CategoryWords(absl::string_view category) {
   std::vector<std::string> words;
-  for (absl::string_view w : absl::StrSplit(category, absl::ByAnyChar(" _-/,&"), absl::SkipEmpty())) {
+  for (absl::string_view w :
+       absl::StrSplit(category, absl::ByAnyChar(" _-/,&"), absl::SkipEmpty())) {
     words.push_back(absl::AsciiStrToLower(w));
   }
   return words;
@@ -25,7 +26,9 @@ bool HasWord(const std::vector<std::string>& words, absl::string_view w) {
   return std::find(words.begin(), words.end(), w) != words.end();
 }
 
-bool IsFinite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool IsFinite(const Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 }  // namespace
 
@@ -42,11 +45,16 @@ Transform Relative(const Transform& frame, const Transform& world) {
 
 absl::string_view TierName(Tier tier) {
   switch (tier) {
-    case Tier::kRug: return "rug";
-    case Tier::kFloor: return "floor";
-    case Tier::kSurface: return "surface";
-    case Tier::kWall: return "wall";
-    case Tier::kCeiling: return "ceiling";
+    case Tier::kRug:
+      return "rug";
+    case Tier::kFloor:
+      return "floor";
+    case Tier::kSurface:
+      return "surface";
+    case Tier::kWall:
+      return "wall";
+    case Tier::kCeiling:
+      return "ceiling";
   }
   return "floor";
 }
@@ -64,16 +72,18 @@ std::optional<Tier> ParseTier(absl::string_view name) {
 Tier DefaultTierForCategory(absl::string_view category) {
   const auto w = CategoryWords(category);
   if (HasWord(w, "rug") || HasWord(w, "carpet") || HasWord(w, "mat")) return Tier::kRug;
-  if (HasWord(w, "ceiling") || HasWord(w, "chandelier") || HasWord(w, "pendant")) return Tier::kCeiling;
-  if (HasWord(w, "picture") || HasWord(w, "painting") || HasWord(w, "mirror") || HasWord(w, "clock") ||
-      HasWord(w, "frame") || HasWord(w, "curtain") || HasWord(w, "hanging") || HasWord(w, "wall")) {
+  if (HasWord(w, "ceiling") || HasWord(w, "chandelier") || HasWord(w, "pendant"))
+    return Tier::kCeiling;
+  if (HasWord(w, "picture") || HasWord(w, "painting") || HasWord(w, "mirror") ||
+      HasWord(w, "clock") || HasWord(w, "frame") || HasWord(w, "curtain") ||
+      HasWord(w, "hanging") || HasWord(w, "wall")) {
     return Tier::kWall;
   }
   if (HasWord(w, "laptop") || HasWord(w, "computer") || HasWord(w, "monitor") || HasWord(w, "tv") ||
       HasWord(w, "television") || HasWord(w, "vase") || HasWord(w, "book") || HasWord(w, "books") ||
-      HasWord(w, "keyboard") || HasWord(w, "cup") || HasWord(w, "plant_pot") || HasWord(w, "speaker") ||
-      HasWord(w, "ornament") || HasWord(w, "candle") || HasWord(w, "bowl") ||
-      ((HasWord(w, "lamp") || HasWord(w, "light")) && !HasWord(w, "floor"))) {
+      HasWord(w, "keyboard") || HasWord(w, "cup") || HasWord(w, "plant_pot") ||
+      HasWord(w, "speaker") || HasWord(w, "ornament") || HasWord(w, "candle") ||
+      HasWord(w, "bowl") || ((HasWord(w, "lamp") || HasWord(w, "light")) && !HasWord(w, "floor"))) {
     return Tier::kSurface;
   }
   return Tier::kFloor;
@@ -135,13 +145,15 @@ absl::Status ValidateRoom(const Room& room) {
     const Object& o = room.objects[i];
     const std::string prefix = absl::StrFormat("objects[%d]", i);
     if (o.id.empty()) return error(prefix + ".id", "empty");
-    if (!ids.insert(o.id).second) return error(prefix + ".id", absl::StrFormat("duplicate id '%s'", o.id));
+    if (!ids.insert(o.id).second)
+      return error(prefix + ".id", absl::StrFormat("duplicate id '%s'", o.id));
     if (o.model_id.empty()) return error(prefix + ".modelId", "empty");
     if (!IsFinite(o.scale) || o.scale.x <= 0 || o.scale.y <= 0 || o.scale.z <= 0) {
       return error(prefix + ".scale", "must be finite and positive");
     }
     const Transform& t = o.transform;
-    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) || !std::isfinite(t.theta)) {
+    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) ||
+        !std::isfinite(t.theta)) {
       return error(prefix + ".translate/rotate", "not finite");
     }
     if (o.local_bbox) {
@@ -151,8 +163,9 @@ absl::Status ValidateRoom(const Room& room) {
       if (size.x < 0 || size.y < 0 || size.z < 0) return error(prefix + ".bbox", "negative size");
       const double area = size.x * o.scale.x * size.z * o.scale.z;
       if (area > floor_area) {
-        return error(prefix + ".bbox", absl::StrFormat("footprint %.2f m^2 exceeds floor area %.2f m^2",
-                                                       area, floor_area));
+        return error(
+            prefix + ".bbox",
+            absl::StrFormat("footprint %.2f m^2 exceeds floor area %.2f m^2", area, floor_area));
       }
     }
   }

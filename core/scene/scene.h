@@ -5,11 +5,11 @@
 #include <cstdint>
 #include <optional>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "core/geometry/geometry.h"
 
 namespace hl::scene {
@@ -77,7 +77,7 @@ class ModelCatalog {
 
 // A model placed in a room.
 struct Object {
-  std::string id;        // unique in the room
+  std::string id;  // unique in the room
   std::string model_id;
   Vec3 scale{1, 1, 1};
   Transform transform;
@@ -95,8 +95,8 @@ struct Opening {
 
 struct Room {
   std::string id;
-  std::string type;  // "Bedroom", "LivingRoom", ... ("" when unknown)
-  Polygon shape;     // counter-clockwise floor polygon [m]
+  std::string type;     // "Bedroom", "LivingRoom", ... ("" when unknown)
+  Polygon shape;        // counter-clockwise floor polygon [m]
   double height = 2.8;  // [m]
   std::vector<Opening> openings;
   std::vector<Object> objects;

@@ -1,8 +1,8 @@
 #include "core/scene/scene.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/base/random.h"
 
@@ -15,7 +15,8 @@ Room SquareRoom() {
   Room room;
   room.id = "r1";
   room.shape = Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
-  room.objects.push_back({"bed", "m-bed", {1, 1, 1}, {2, 0, 2, 0}, Aabb3{{-1, 0, -1}, {1, 0.5, 1}}});
+  room.objects.push_back(
+      {"bed", "m-bed", {1, 1, 1}, {2, 0, 2, 0}, Aabb3{{-1, 0, -1}, {1, 0.5, 1}}});
   return room;
 }
 
