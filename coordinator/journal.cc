@@ -22,6 +22,10 @@ absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
   return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
 }
 
+absl::Status Corrupt(absl::string_view key) {
+  return absl::DataLossError(absl::StrCat("journal: entry '", key, "' cannot be parsed"));
+}
+
 class RocksDbJournal final : public Journal {
  public:
   explicit RocksDbJournal(std::unique_ptr<rocksdb::DB> db) : db_(std::move(db)) {}
@@ -47,49 +51,11 @@ class RocksDbJournal final : public Journal {
   absl::Status Replay(const Visitor& visitor) const override {
     std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions()));
     for (it->SeekToFirst(); it->Valid(); it->Next()) {
-      std::string key = it->key().ToString();
-      rocksdb::Slice value = it->value();
-      if (absl::StartsWith(key, "j/")) {
-        v1::JobRecord job;
-        if (!job.ParseFromArray(value.data(), value.size())) return Corrupt(key);
-        if (visitor.job) visitor.job(job);
-        continue;
-      }
-      if (absl::StartsWith(key, "h/")) {
-        v1::HyperDoneRecord record;
-        if (!record.ParseFromArray(value.data(), value.size())) return Corrupt(key);
-        if (visitor.hyper) visitor.hyper(record);
-        continue;
-      }
-      // <tag>/<job>/<number>: the job id may contain '/', the number is after the last one.
-      size_t last = key.rfind('/');
-      if (key.size() < 4 || key[1] != '/' || last == std::string::npos || last <= 2)
-        return Corrupt(key);
-      std::string job_id = key.substr(2, last - 2);
-      int64_t number = 0;
-      if (!absl::SimpleAtoi(key.substr(last + 1), &number)) return Corrupt(key);
-      switch (key[0]) {
-        case 'r': {
-          v1::JournalRoom room;
-          if (!room.ParseFromArray(value.data(), value.size())) return Corrupt(key);
-          if (visitor.room) visitor.room(job_id, static_cast<int>(number), std::move(room));
-          break;
-        }
-        case 'e': {
-          v1::JobEvent event;
-          if (!event.ParseFromArray(value.data(), value.size())) return Corrupt(key);
-          if (visitor.event) visitor.event(job_id, std::move(event));
-          break;
-        }
-        case 'a': {
-          int attempts = 0;
-          if (!absl::SimpleAtoi(value.ToString(), &attempts)) return Corrupt(key);
-          if (visitor.attempts) visitor.attempts(job_id, static_cast<int>(number), attempts);
-          break;
-        }
-        default:
-          return Corrupt(key);
-      }
+      const rocksdb::Slice key = it->key(), value = it->value();
+      absl::Status decoded =
+          DecodeJournalEntry(absl::string_view(key.data(), key.size()),
+                             absl::string_view(value.data(), value.size()), visitor);
+      if (!decoded.ok()) return decoded;
     }
     return FromRocks(it->status(), "journal: replay");
   }
@@ -99,9 +65,6 @@ class RocksDbJournal final : public Journal {
     rocksdb::WriteOptions options;
     options.sync = false;
     return FromRocks(db_->Put(options, key, value), absl::StrCat("journal: put ", key));
-  }
-  static absl::Status Corrupt(absl::string_view key) {
-    return absl::DataLossError(absl::StrCat("journal: entry '", key, "' cannot be parsed"));
   }
 
   std::unique_ptr<rocksdb::DB> db_;
@@ -122,6 +85,51 @@ class NullJournal final : public Journal {
 };
 
 }  // namespace
+
+absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
+                                const Journal::Visitor& visitor) {
+  if (absl::StartsWith(key, "j/")) {
+    v1::JobRecord job;
+    if (!job.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);
+    if (visitor.job) visitor.job(job);
+    return absl::OkStatus();
+  }
+  if (absl::StartsWith(key, "h/")) {
+    v1::HyperDoneRecord record;
+    if (!record.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);
+    if (visitor.hyper) visitor.hyper(record);
+    return absl::OkStatus();
+  }
+  // <tag>/<job>/<number>: the job id may contain '/', the number is after the last one.
+  const size_t last = key.rfind('/');
+  if (key.size() < 4 || key[1] != '/' || last == absl::string_view::npos || last <= 2)
+    return Corrupt(key);
+  const std::string job_id(key.substr(2, last - 2));
+  int64_t number = 0;
+  if (!absl::SimpleAtoi(key.substr(last + 1), &number)) return Corrupt(key);
+  switch (key[0]) {
+    case 'r': {
+      v1::JournalRoom room;
+      if (!room.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);
+      if (visitor.room) visitor.room(job_id, static_cast<int>(number), std::move(room));
+      return absl::OkStatus();
+    }
+    case 'e': {
+      v1::JobEvent event;
+      if (!event.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);
+      if (visitor.event) visitor.event(job_id, std::move(event));
+      return absl::OkStatus();
+    }
+    case 'a': {
+      int attempts = 0;
+      if (!absl::SimpleAtoi(value, &attempts)) return Corrupt(key);
+      if (visitor.attempts) visitor.attempts(job_id, static_cast<int>(number), attempts);
+      return absl::OkStatus();
+    }
+    default:
+      return Corrupt(key);
+  }
+}
 
 absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir) {
   rocksdb::Options options;

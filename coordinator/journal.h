@@ -52,6 +52,12 @@ class Journal {
   [[nodiscard]] virtual absl::Status Replay(const Visitor& visitor) const = 0;
 };
 
+// Decodes one stored entry (as Replay reads it from the journal, keys as above) and hands it to
+// `visitor`. DataLoss naming the key for a key or value that cannot be parsed. What the
+// coordinator's recovery (Scheduler::Recover) reads, whatever the bytes on disk.
+[[nodiscard]] absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
+                                              const Journal::Visitor& visitor);
+
 // The RocksDB journal in directory `dir` (created when absent).
 [[nodiscard]] absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir);
 // A journal that keeps nothing: for embedded runs without --state and for tests. Thread-safe.

@@ -227,6 +227,11 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   *room.mutable_room() = request->room();
   absl::Status valid = NormalizeRoom(&room, options_.max_room_bytes);
   if (!valid.ok()) return ToGrpc(valid);
+  // layouts_per_room = layout_index + 1 must be a valid job option (and must not overflow).
+  if (request->layout_index() < 0 || request->layout_index() >= 1000) {
+    return ToGrpc(absl::InvalidArgumentError(
+        absl::StrCat("layout_index: ", request->layout_index(), " must be in [0, 1000)")));
+  }
 
   struct Waiter {
     absl::Mutex mu;

@@ -10,6 +10,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
 #include "core/formats/internal/json.h"
 
 namespace hl::formats {
@@ -45,18 +46,19 @@ class Importer {
     ++out_.skipped;
   }
 
-  // Parses a file; reports and returns false when it is not JSON.
-  bool Load(const fs::path& path, const std::string& name, Loaded& loaded) {
+  // Parses a file's text (or reports why it could not be read); reports and returns false when it
+  // is not JSON.
+  bool Load(const std::string& name, const absl::StatusOr<std::string>& text, Loaded& loaded) {
     loaded.name = name;
-    loaded.stem = path.stem().string();
-    absl::StatusOr<std::string> text = internal::ReadTextFile(path.string());
+    loaded.stem = fs::path(name).stem().string();
     if (!text.ok()) {
       Error(name, "", std::string(text.status().message()));
       return false;
     }
-    loaded.doc.Parse<internal::kParseFlags>(text->data(), text->size());
-    if (loaded.doc.HasParseError()) {
-      Error(name, "", absl::StrFormat("invalid JSON at offset %d", loaded.doc.GetErrorOffset()));
+    const absl::Status parsed = internal::ParseJson(*text, "", loaded.doc);
+    if (!parsed.ok()) {
+      // "<context>: invalid JSON at offset N: <reason>" with an empty context.
+      Error(name, "", std::string(absl::StripPrefix(parsed.message(), ": ")));
       return false;
     }
     return true;
@@ -218,18 +220,18 @@ class Importer {
   std::set<std::string> dominants_;
 };
 
-}  // namespace
+struct Source {
+  std::string name;
+  absl::StatusOr<std::string> text;
+};
 
-absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    return absl::NotFoundError(absl::StrCat("no prior folder '", dir, "'"));
+ReferencePriors Import(const std::vector<Source>& top, const std::vector<Source>& hyper) {
   ReferencePriors out;
   Importer importer(out);
   std::vector<Loaded> chain_files;
-  for (const fs::path& path : JsonFiles(dir)) {
+  for (const Source& source : top) {
     Loaded f;
-    if (!importer.Load(path, path.filename().string(), f)) continue;
+    if (!importer.Load(source.name, source.text, f)) continue;
     if (f.doc.IsObject()) {
       importer.Pairwise(f);
     } else if (f.doc.IsArray()) {
@@ -239,9 +241,9 @@ absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir) {
     }
   }
   for (const Loaded& f : chain_files) importer.Chains(f);
-  for (const fs::path& path : JsonFiles(fs::path(dir) / "hyper")) {
+  for (const Source& source : hyper) {
     Loaded f;
-    if (importer.Load(path, "hyper/" + path.filename().string(), f)) importer.Hyper(f);
+    if (importer.Load(source.name, source.text, f)) importer.Hyper(f);
   }
   auto by_pair = [](const auto& a, const auto& b) {
     return std::tie(a.dominant, a.secondary) < std::tie(b.dominant, b.secondary);
@@ -251,6 +253,30 @@ absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir) {
   std::sort(out.hyper.begin(), out.hyper.end(),
             [](const auto& a, const auto& b) { return a.key.Encode() < b.key.Encode(); });
   return out;
+}
+
+}  // namespace
+
+absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    return absl::NotFoundError(absl::StrCat("no prior folder '", dir, "'"));
+  std::vector<Source> top, hyper;
+  for (const fs::path& path : JsonFiles(dir)) {
+    top.push_back({path.filename().string(), internal::ReadTextFile(path.string())});
+  }
+  for (const fs::path& path : JsonFiles(fs::path(dir) / "hyper")) {
+    hyper.push_back({"hyper/" + path.filename().string(), internal::ReadTextFile(path.string())});
+  }
+  return Import(top, hyper);
+}
+
+ReferencePriors ParseReferencePriors(absl::Span<const ReferencePriorFile> files) {
+  std::vector<Source> top, hyper;
+  for (const ReferencePriorFile& file : files) {
+    (absl::StartsWith(file.name, "hyper/") ? hyper : top).push_back({file.name, file.text});
+  }
+  return Import(top, hyper);
 }
 
 }  // namespace hl::formats

@@ -17,6 +17,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/types/span.h"
 #include "core/priors/prior_types.h"
 
 namespace hl::formats {
@@ -31,5 +32,15 @@ struct ReferencePriors {
 
 // Reads `dir` (and dir/hyper when present). NotFound when `dir` is not a folder.
 [[nodiscard]] absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir);
+
+// One file of a prior folder: `name` relative to the folder ("104.json", "hyper/104-a_b.json"; the
+// model ids come from its stem) and its content.
+struct ReferencePriorFile {
+  std::string name;
+  std::string text;
+};
+// The same import from file contents, as ReadReferencePriors does it for a folder whose files
+// are `files` (those named "hyper/..." are the hyper folder's; order as given).
+[[nodiscard]] ReferencePriors ParseReferencePriors(absl::Span<const ReferencePriorFile> files);
 
 }  // namespace hl::formats

@@ -40,8 +40,43 @@ std::string Basename(absl::string_view path) {
   return std::string(slash == absl::string_view::npos ? path : path.substr(slash + 1));
 }
 
+namespace {
+
+// Offset of the bracket that opens level kMaxJsonDepth + 1, or npos. Brackets inside strings do not
+// count; text that is not JSON is left for the parser to report.
+size_t TooDeepAt(absl::string_view text) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return absl::string_view::npos;
+}
+
+}  // namespace
+
 absl::Status ParseJson(absl::string_view text, absl::string_view context,
                        rapidjson::Document& doc) {
+  if (const size_t at = TooDeepAt(text); at != absl::string_view::npos) {
+    doc.SetNull();
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: invalid JSON at offset %d: arrays and objects nested deeper than %d "
+                        "levels",
+                        context, at, kMaxJsonDepth));
+  }
   doc.Parse<kParseFlags>(text.data(), text.size());
   if (doc.HasParseError()) {
     return absl::InvalidArgumentError(

@@ -21,9 +21,15 @@ using JsonValue = rapidjson::Value;
 using JsonAllocator = rapidjson::Document::AllocatorType;
 
 // Full-precision numbers (doubles read back bit for bit what Writer wrote) and NaN/Infinity
-// literals, so that a NaN is reported with its field instead of as a syntax error.
+// literals, so that a NaN is reported with its field instead of as a syntax error; strings must be
+// valid UTF-8; the parser keeps its own stack (no recursion, whatever the input's nesting).
 inline constexpr unsigned kParseFlags =
-    rapidjson::kParseFullPrecisionFlag | rapidjson::kParseNanAndInfFlag;
+    rapidjson::kParseFullPrecisionFlag | rapidjson::kParseNanAndInfFlag |
+    rapidjson::kParseValidateEncodingFlag | rapidjson::kParseIterativeFlag;
+
+// Arrays and objects nested deeper than this are rejected by ParseJson (the DOM walks that write
+// documents back, copy and compare values recurse). The formats nest 5 levels at most.
+inline constexpr int kMaxJsonDepth = 64;
 
 // Reads a whole file. NotFound / Internal (with the path) on failure.
 absl::StatusOr<std::string> ReadTextFile(const std::string& path);
@@ -32,7 +38,8 @@ absl::Status WriteTextFile(const std::string& path, absl::string_view text);
 // "dir/x.json" -> "x.json".
 std::string Basename(absl::string_view path);
 
-// Parses `text` into `doc`. InvalidArgument "<context>: invalid JSON at offset N: <reason>".
+// Parses `text` into `doc`. InvalidArgument "<context>: invalid JSON at offset N: <reason>", also
+// for arrays and objects nested deeper than kMaxJsonDepth and strings that are not UTF-8.
 absl::Status ParseJson(absl::string_view text, absl::string_view context, rapidjson::Document& doc);
 
 // Compact, deterministic serialisation (member order as stored, shortest round-trip doubles).
