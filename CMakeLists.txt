@@ -18,6 +18,7 @@ endif()
 
 option(HL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HL_BUILD_BENCH "Build the benchmarks" ON)
+option(HL_FUZZ "Fuzz targets with libFuzzer, ASan and UBSan (clang; scripts/fuzz.sh)" OFF)
 
 find_package(Threads REQUIRED)
 find_package(absl CONFIG REQUIRED)

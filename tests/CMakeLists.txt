@@ -34,3 +34,5 @@ if(TARGET hl_cli_test)
   add_dependencies(hl_cli_test hyperlayout)  # the tests run the binary (HL_BINARY)
 endif()
 hl_add_test(hl_cluster_test cluster hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
+
+add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)
