@@ -869,6 +869,12 @@ absl::Status Scheduler::Recover() {
     job->options = record->options();
     job->state = record->state();
     job->sealed = true;  // a submission cut by the restart keeps the rooms that reached the journal
+    // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
+    if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > 1000) {
+      return absl::DataLossError(absl::StrCat(
+          "journal: job '", job->id,
+          "': options.layouts_per_room out of range: ", job->options.layouts_per_room()));
+    }
     job->layouts = std::max(1, job->options.layouts_per_room());
     job->max_attempts =
         job->options.max_attempts() > 0 ? job->options.max_attempts() : options_.max_attempts;
@@ -893,13 +899,15 @@ absl::Status Scheduler::Recover() {
     }
     job->units.resize(job->rooms.size() * job->layouts);
     for (const auto& [unit, n] : attempts[job->id]) {
-      if (unit < static_cast<int>(job->units.size())) job->units[unit].attempts = n;
+      if (unit >= 0 && unit < static_cast<int>(job->units.size())) job->units[unit].attempts = n;
     }
     bool finished = false;
     for (auto& e : events[job->id]) {
       if (e.has_room()) {
-        int unit = e.room().room_index() * job->layouts + e.room().layout_index();
-        if (unit >= 0 && unit < static_cast<int>(job->units.size()) &&
+        const int room_index = e.room().room_index();
+        // 64-bit: indices read from the journal must not overflow.
+        const int64_t unit = int64_t{room_index} * job->layouts + e.room().layout_index();
+        if (room_index >= 0 && unit >= 0 && unit < static_cast<int64_t>(job->units.size()) &&
             job->units[unit].state != UnitState::kDone) {
           job->units[unit].state = UnitState::kDone;
           if (e.room().has_error()) {
@@ -907,7 +915,6 @@ absl::Status Scheduler::Recover() {
           } else {
             ++job->done;
           }
-          const int room_index = e.room().room_index();
           job->stats.Add(RecordOf(e.room(), room_index < static_cast<int>(job->rooms.size())
                                                 ? job->rooms[room_index].objects
                                                 : 0));

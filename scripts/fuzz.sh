@@ -32,7 +32,7 @@ ninja -C "$build_dir" -j "${HL_JOBS:-$(nproc)}" "$target"
 work="$build_dir/fuzz-work/$target"
 mkdir -p "$work/corpus" "$work/crashes"
 cp -n "tests/fuzz/corpus/$target/"* "$work/corpus/" 2>/dev/null || true
-args=(-max_total_time="$seconds" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048
+args=(-max_total_time="$seconds" -max_len=8192 -print_final_stats=1 -timeout=10 -rss_limit_mb=2048
       -artifact_prefix="$work/crashes/")
 case "$target" in
   sk_scene_fuzz | sk_room_fuzz | front_house_fuzz | model_info_fuzz | catalog_fuzz | \
@@ -48,8 +48,8 @@ UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppressions=
 status=${PIPESTATUS[0]}
 set -e
 echo "---- $target, ${seconds}s"
-grep -E '^#[0-9]+ +DONE|stat::average_exec_per_sec|stat::number_of_executed_units|stat::peak_rss_mb' "$log" || true
-last=$(grep -E '^#[0-9]+ ' "$log" | tail -1 || true)
+grep -E '^#[0-9]+[[:space:]]+DONE|stat::average_exec_per_sec|stat::number_of_executed_units|stat::peak_rss_mb' "$log" || true
+last=$(grep -E '^#[0-9]+[[:space:]]' "$log" | tail -1 || true)
 echo "final: $last"
 echo "corpus: $(ls "$work/corpus" | wc -l) inputs in $work/corpus"
 if ls "$work/crashes/"* >/dev/null 2>&1; then

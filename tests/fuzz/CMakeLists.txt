@@ -24,6 +24,19 @@ if(HL_FUZZ)
       target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link ${HL_FUZZ_SAN})
     endif()
   endforeach()
+  # The cluster targets need a few files of coordinator/, worker/ and store/: a library of just
+  # those (built instrumented) instead of the whole gRPC service stack.
+  add_library(hl_fuzz_cluster STATIC
+      ${PROJECT_SOURCE_DIR}/worker/codec.cc ${PROJECT_SOURCE_DIR}/store/record_convert.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/room_intake.cc ${PROJECT_SOURCE_DIR}/coordinator/scheduler.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/journal.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/crowding_stats.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/job_event_log.cc)
+  target_include_directories(hl_fuzz_cluster PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(hl_fuzz_cluster PUBLIC hl_layout hl_formats hl_proto RocksDB::rocksdb
+                        spdlog::spdlog)
+  target_compile_options(hl_fuzz_cluster PRIVATE -fsanitize=fuzzer-no-link ${HL_FUZZ_SAN})
+  set(HL_FUZZ_DEPS hl_fuzz_cluster)
 else()
   add_library(hl_fuzz_replay_main STATIC replay_main.cc)
 endif()

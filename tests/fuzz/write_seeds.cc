@@ -196,6 +196,32 @@ void ProtoSeeds(const corpus::Corpus& c) {
     hyper.set_error("no priors");
     add(absl::StrFormat("h/%020d/%s", 0, hyper.key()), hyper.SerializeAsString());
     Write("journal_fuzz", "two_jobs.bin", journal);
+
+    // Indices and options no coordinator writes (found by review of Scheduler::Recover): a result
+    // for room -1, one whose unit overflows int, attempts for unit -5, 2^31-1 layouts per room.
+    journal.clear();
+    v1::JobRecord record;
+    record.set_job_id("j");
+    record.set_state(v1::JOB_RUNNING);
+    record.mutable_options()->set_layouts_per_room(2);
+    add("j/j", record.SerializeAsString());
+    add(absl::StrFormat("r/j/%010d", 0), encoded[0].entry.SerializeAsString());
+    v1::JobEvent event;
+    event.set_sequence(1);
+    event.mutable_room()->set_room_index(-1);
+    event.mutable_room()->set_layout_index(3);
+    add(absl::StrFormat("e/j/%016d", 1), event.SerializeAsString());
+    event.set_sequence(2);
+    event.mutable_room()->set_room_index(2147483647);
+    event.mutable_room()->set_layout_index(5);
+    add(absl::StrFormat("e/j/%016d", 2), event.SerializeAsString());
+    add("a/j/-0000000005", "2");
+    Write("journal_fuzz", "bad_indices.bin", journal);
+    journal.clear();
+    record.mutable_options()->set_layouts_per_room(2147483647);
+    add("j/j", record.SerializeAsString());
+    add(absl::StrFormat("r/j/%010d", 0), encoded[0].entry.SerializeAsString());
+    Write("journal_fuzz", "huge_layouts_per_room.bin", journal);
   }
   // Store records: the first byte picks the type (store_record_fuzz.cc).
   {

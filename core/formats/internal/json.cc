@@ -1,7 +1,10 @@
 #include "core/formats/internal/json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -42,9 +45,18 @@ std::string Basename(absl::string_view path) {
 
 namespace {
 
-// Offset of the bracket that opens level kMaxJsonDepth + 1, or npos. Brackets inside strings do not
-// count; text that is not JSON is left for the parser to report.
-size_t TooDeepAt(absl::string_view text) {
+bool IsDigit(char c) { return c >= '0' && c <= '9'; }
+
+struct Prescan {
+  // Offset of the bracket that opens level kMaxJsonDepth + 1, or npos.
+  size_t too_deep_at = absl::string_view::npos;
+  // [begin, end) of the exponents of numbers whose digits are all zero ("0e400", "-0.00E+30").
+  std::vector<std::pair<size_t, size_t>> zero_exponents;
+};
+
+// One pass over the text outside strings. Text that is not JSON is left for the parser to report.
+Prescan ScanJson(absl::string_view text) {
+  Prescan out;
   int depth = 0;
   bool in_string = false;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -58,26 +70,58 @@ size_t TooDeepAt(absl::string_view text) {
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth) return i;
+      if (++depth > kMaxJsonDepth) {
+        out.too_deep_at = i;
+        return out;
+      }
     } else if (c == ']' || c == '}') {
       --depth;
+    } else if (c == '-' || IsDigit(c)) {
+      size_t j = c == '-' ? i + 1 : i;
+      bool all_zero = true, any_digit = false;
+      for (; j < text.size() && (IsDigit(text[j]) || text[j] == '.'); ++j) {
+        if (IsDigit(text[j])) {
+          any_digit = true;
+          all_zero = all_zero && text[j] == '0';
+        }
+      }
+      if (j < text.size() && (text[j] == 'e' || text[j] == 'E')) {
+        const size_t e = j++;
+        if (j < text.size() && (text[j] == '+' || text[j] == '-')) ++j;
+        const size_t digits = j;
+        while (j < text.size() && IsDigit(text[j])) ++j;
+        if (any_digit && all_zero && j > digits) out.zero_exponents.emplace_back(e, j);
+      }
+      i = j - 1;
     }
   }
-  return absl::string_view::npos;
+  return out;
 }
 
 }  // namespace
 
 absl::Status ParseJson(absl::string_view text, absl::string_view context,
                        rapidjson::Document& doc) {
-  if (const size_t at = TooDeepAt(text); at != absl::string_view::npos) {
+  const Prescan scan = ScanJson(text);
+  if (scan.too_deep_at != absl::string_view::npos) {
     doc.SetNull();
     return absl::InvalidArgumentError(
         absl::StrFormat("%s: invalid JSON at offset %d: arrays and objects nested deeper than %d "
                         "levels",
-                        context, at, kMaxJsonDepth));
+                        context, scan.too_deep_at, kMaxJsonDepth));
   }
-  doc.Parse<kParseFlags>(text.data(), text.size());
+  if (!scan.zero_exponents.empty()) {
+    // RapidJSON 1.1.0's full-precision strtod takes zero digits with an exponent beyond 10^22 to
+    // its DiyFp path, which calls clz(0) (undefined). Zero times a power of ten is zero: the
+    // exponent is blanked (whitespace after a number is valid JSON; offsets stay the same).
+    std::string copy(text);
+    for (const auto& [begin, end] : scan.zero_exponents) {
+      std::fill(copy.begin() + begin, copy.begin() + end, ' ');
+    }
+    doc.Parse<kParseFlags>(copy.data(), copy.size());
+  } else {
+    doc.Parse<kParseFlags>(text.data(), text.size());
+  }
   if (doc.HasParseError()) {
     return absl::InvalidArgumentError(
         absl::StrFormat("%s: invalid JSON at offset %d: %s", context, doc.GetErrorOffset(),
