@@ -7,5 +7,7 @@ foreach(src ${HL_BENCHES})
   target_include_directories(hl_${stem} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(hl_${stem} PRIVATE hl_coordinator hl_worker hl_store hl_layout hl_eval
                         hl_corpus hl_formats benchmark::benchmark)
-  target_compile_definitions(hl_${stem} PRIVATE HL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  # The reference-format data the benchmarks read: $HL_REFERENCE_DIR when set, else this folder.
+  target_compile_definitions(hl_${stem} PRIVATE
+      HL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/reference")
 endforeach()

@@ -3,6 +3,8 @@
 // (rooms/s).
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -83,8 +85,27 @@ void BM_ReadSkCorpusFiles(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadSkCorpusFiles)->Unit(benchmark::kMillisecond);
 
+// The folder of reference-format data: $HL_REFERENCE_DIR when set (real data can be measured by
+// pointing it at a folder of the same layout), else the repository's own tests/data/reference.
+// Printed once.
+const fs::path& ReferenceDir() {
+  static const fs::path* dir = [] {
+    const char* env = std::getenv("HL_REFERENCE_DIR");
+    auto* d = new fs::path(env != nullptr && *env != '\0' ? env : HL_DEFAULT_REFERENCE_DIR);
+    std::fprintf(stderr, "formats_bench: reference data from %s%s\n", d->c_str(),
+                 env != nullptr && *env != '\0' ? " (HL_REFERENCE_DIR)" : "");
+    return d;
+  }();
+  return *dir;
+}
+
 void BM_ParseReferenceDemoHouse(benchmark::State& state) {
-  const std::string text = Slurp(fs::path(HL_SHARED_DIR) / "data/reference/scenes/demo.json");
+  const fs::path path = ReferenceDir() / "scenes/demo.json";
+  const std::string text = Slurp(path);
+  if (text.empty()) {
+    state.SkipWithError(("cannot read " + path.string()).c_str());
+    return;
+  }
   for (auto _ : state) {
     auto scene = hl::formats::ParseSkScene(text, "demo.json");
     benchmark::DoNotOptimize(scene);

@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -155,8 +157,9 @@ BENCHMARK(BM_ColdRoomFetch20Objects)
     ->Iterations(30)
     ->Unit(benchmark::kMillisecond);
 
-// The reference system's priors (pos-orient-3: three dominants with up to 1,500 poses per pair),
-// imported as they are; the room holds the three dominants and their 17 distinct secondaries.
+// Priors in the reference system's format (pos-orient-3; the repository's fixture has three
+// dominants with up to 1,200 poses per pair), imported as they are; the room holds the dominants
+// and their distinct secondaries, at most 20 models.
 struct ReferenceFixture {
   std::string dir;
   std::vector<std::string> room;
@@ -170,13 +173,19 @@ const ReferenceFixture& GetReferenceFixture() {
               ("hl_store_bench_ref_" + std::to_string(::getpid())))
                  .string();
     std::filesystem::remove_all(f->dir);
-    const std::string shared = HL_SHARED_DIR;
-    auto catalog = formats::ReadModelCatalog(shared + "/data/reference/models.json");
-    auto read = formats::ReadReferencePriors(shared + "/data/reference/priors/pos-orient-3");
+    // $HL_REFERENCE_DIR when set (real data of the same layout), else the repository's own
+    // tests/data/reference.
+    const char* env = std::getenv("HL_REFERENCE_DIR");
+    const bool from_env = env != nullptr && *env != '\0';
+    const std::string reference = from_env ? env : HL_DEFAULT_REFERENCE_DIR;
+    std::fprintf(stderr, "store_bench: reference priors from %s%s\n", reference.c_str(),
+                 from_env ? " (HL_REFERENCE_DIR)" : "");
+    auto catalog = formats::ReadModelCatalog(reference + "/models.json");
+    auto read = formats::ReadReferencePriors(reference + "/priors/pos-orient-3");
     auto store = OpenRocksDbStore(f->dir);
     if (!catalog.ok() || !read.ok() || !store.ok()) {
       std::fprintf(stderr, "store_bench: cannot read the reference priors under %s\n",
-                   shared.c_str());
+                   reference.c_str());
       std::abort();
     }
     ImportInput input;

@@ -13,7 +13,7 @@ function(hl_add_test name dir)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
       HL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      HL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+      HL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
       HL_BINARY="$<TARGET_FILE:hyperlayout>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()

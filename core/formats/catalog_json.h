@@ -1,4 +1,5 @@
-// Model catalog JSON in the form of ../shared/data/reference/models.json:
+// Model catalog JSON in the reference system's catalog format (tests/data/reference/models.json
+// is a sample):
 //   {"<model id>": {"category": "Bed", "bbox": {"min": [x, y, z], "max": [x, y, z]},
 //                   "tier": "floor", "dominant": true}, ...}
 // bbox is the model-space AABB at scale 1 [m]. `tier` (rug|floor|surface|wall|ceiling) and

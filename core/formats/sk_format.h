@@ -1,7 +1,7 @@
 // SK-format scenes (the reference system's scene JSON, design 2): reading into scene::Room and
 // writing layouts back with every input field kept.
 //
-// Reading conventions (see ../shared/data/reference/README.md):
+// Reading conventions (those of the reference system's scene files):
 // - A file is one document {"rooms": [room, ...], "coarseWallHeight": h, ...}.
 // - room.roomShape = [[x, z], ...] is the floor polygon; it is made counter-clockwise and checked
 //   with geometry::Polygon::Validate.
@@ -81,7 +81,7 @@ struct SkScene {
 [[nodiscard]] absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
                                                        absl::Span<const scene::RoomLayout> layouts);
 
-// An SK-format document for `rooms` (the form of ../shared/data/reference/frames/*.json plus
+// An SK-format document for `rooms` (the form of the reference system's empty room frames plus
 // furniture): per room id, roomTypes, bbox (floor bounds, y from 0 to the height), roomShape,
 // roomNorm/roomOrient (inward normal and its angle per edge), objList (openings as Door/Window
 // entries, then the furniture with world bbox from the catalog model or local_bbox, coarseSemantic

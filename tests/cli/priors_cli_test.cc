@@ -49,8 +49,11 @@ class PriorsCliTest : public ::testing::Test {
 };
 
 TEST_F(PriorsCliTest, ImportingReferencePriorsKeepsEverySample) {
-  const fs::path from = fs::path(HL_SHARED_DIR) / "data/reference/priors/pos-orient-3";
-  const fs::path models = fs::path(HL_SHARED_DIR) / "data/reference/models.json";
+  // The project's fixture in the reference system's format (tests/data/README.md).
+  const fs::path from = fs::path(HL_TEST_DATA_DIR) / "reference/priors/pos-orient-3";
+  const fs::path models = fs::path(HL_TEST_DATA_DIR) / "reference/models.json";
+  ASSERT_TRUE(fs::is_directory(from)) << "missing test data folder " << from;
+  ASSERT_TRUE(fs::is_regular_file(models)) << "missing test data file " << models;
   const fs::path store = dir_ / "store";
   RunResult import = Run("priors import --from " + from.string() + " --models " + models.string() +
                          " --store " + store.string());
@@ -65,12 +68,14 @@ TEST_F(PriorsCliTest, ImportingReferencePriorsKeepsEverySample) {
     rapidjson::Document doc;
     doc.Parse(text.c_str());
     ASSERT_FALSE(doc.HasParseError()) << entry.path();
+    if (doc.IsArray()) continue;  // a pattern chain file (<dominant>-<secondary>.json)
     ASSERT_TRUE(doc.IsObject());
     for (const auto& m : doc.GetObject()) {
       expected[{dominant, m.name.GetString()}] = static_cast<int>(m.value.GetArray().Size());
     }
   }
-  ASSERT_GE(expected.size(), 3u);
+  EXPECT_EQ(expected.size(), 7u + 5u + 4u);  // tests/data/generate_fixtures.py
+  EXPECT_EQ((expected[{"101", "111"}]), 1200);
 
   RunResult stats = Run("priors stats --json --store " + store.string());
   ASSERT_EQ(stats.exit_code, 0) << stats.err;
@@ -79,8 +84,8 @@ TEST_F(PriorsCliTest, ImportingReferencePriorsKeepsEverySample) {
   EXPECT_EQ(pairs, expected);
   ASSERT_TRUE(doc.IsObject());
   EXPECT_EQ(doc["version"].GetUint64(), 1u);
-  EXPECT_GT(doc["models"].GetUint64(), 10000u);           // the whole catalog went in
-  EXPECT_EQ(doc["chains"].GetUint64(), expected.size());  // built for every pair
+  EXPECT_EQ(doc["models"].GetUint64(), 346u);             // the whole catalog went in
+  EXPECT_EQ(doc["chains"].GetUint64(), expected.size());  // 101-111 imported, the rest built
   EXPECT_EQ(doc["hyper"].GetUint64(), 0u);
   EXPECT_EQ(doc["wall"].GetUint64(), 0u);
   // Exactly one JSON object on stdout.

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 #include "absl/strings/str_replace.h"
@@ -144,15 +145,28 @@ TEST(SkBadInputTest, MissingFileIsNotFound) {
 }
 
 TEST(CatalogJsonTest, ReadsReferenceCatalog) {
-  absl::StatusOr<CatalogReadResult> result =
-      ReadModelCatalog(std::string(HL_SHARED_DIR) + "/data/reference/models.json");
+  // The project's catalog in the reference system's format (tests/data/generate_fixtures.py).
+  const std::string path = std::string(HL_TEST_DATA_DIR) + "/reference/models.json";
+  ASSERT_TRUE(std::filesystem::is_regular_file(path)) << "missing test data file " << path;
+  absl::StatusOr<CatalogReadResult> result = ReadModelCatalog(path);
   ASSERT_TRUE(result.ok()) << result.status();
-  EXPECT_EQ(result->catalog.size() + result->errors.size(), 12541u);
-  const scene::Model* bed = result->catalog.Find("5366");
+  EXPECT_TRUE(result->errors.empty()) << result->errors.front();
+  EXPECT_EQ(result->catalog.size(), 346u);
+  const scene::Model* bed = result->catalog.Find("132");
   ASSERT_NE(bed, nullptr);
-  EXPECT_EQ(bed->category, "Bed");
+  EXPECT_EQ(bed->category, "double_bed");
   EXPECT_TRUE(bed->dominant);
-  EXPECT_NEAR(bed->bbox.max.x, 0.8822, 1e-12);
+  EXPECT_EQ(bed->tier, scene::Tier::kFloor);
+  EXPECT_NEAR(bed->bbox.max.x, 0.85, 1e-12);
+  EXPECT_NEAR(bed->bbox.min.z, -1.075, 1e-12);
+  EXPECT_NEAR(bed->bbox.max.y, 1.05, 1e-12);
+  // Category defaults: a TV stand leads a group, a TV stands on furniture, a pendant hangs.
+  ASSERT_NE(result->catalog.Find("103"), nullptr);
+  EXPECT_TRUE(result->catalog.Find("103")->dominant);
+  ASSERT_NE(result->catalog.Find("121"), nullptr);
+  EXPECT_EQ(result->catalog.Find("121")->tier, scene::Tier::kSurface);
+  ASSERT_NE(result->catalog.Find("137"), nullptr);
+  EXPECT_EQ(result->catalog.Find("137")->tier, scene::Tier::kCeiling);
 }
 
 TEST(CatalogJsonTest, BadEntriesAreReportedAndSkipped) {

@@ -3,10 +3,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <tuple>
+
+#include "core/geometry/geometry.h"
 
 namespace hl::formats {
 namespace {
@@ -14,26 +17,46 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// The project's fixture in the reference system's pos-orient-3 format (tests/data/README.md).
+const std::string kPriorDir = std::string(HL_TEST_DATA_DIR) + "/reference/priors/pos-orient-3";
+
 TEST(ReferencePriorsTest, ReadsTheReferenceFolder) {
-  absl::StatusOr<ReferencePriors> priors =
-      ReadReferencePriors(std::string(HL_SHARED_DIR) + "/data/reference/priors/pos-orient-3");
+  ASSERT_TRUE(fs::is_regular_file(kPriorDir + "/101.json"))
+      << "missing test data file " << kPriorDir << "/101.json";
+  absl::StatusOr<ReferencePriors> priors = ReadReferencePriors(kPriorDir);
   ASSERT_TRUE(priors.ok()) << priors.status();
   EXPECT_TRUE(priors->errors.empty()) << priors->errors.front();
   EXPECT_EQ(priors->skipped, 0);
   std::set<std::string> dominants;
   size_t samples = 0;
-  const priors::PairwisePriors* p148 = nullptr;
+  const priors::PairwisePriors* p111 = nullptr;
   for (const auto& p : priors->pairwise) {
     dominants.insert(p.dominant);
     samples += p.poses.size();
     EXPECT_EQ(p.samples_kept, p.poses.size());
-    if (p.dominant == "104" && p.secondary == "148") p148 = &p;
+    if (p.dominant == "101" && p.secondary == "111") p111 = &p;
   }
-  EXPECT_EQ(dominants, (std::set<std::string>{"104", "107", "117"}));
-  EXPECT_EQ(priors->pairwise.size(), 7u + 8u + 7u);
-  ASSERT_NE(p148, nullptr);
-  EXPECT_EQ(p148->poses.size(), 1156u);
-  EXPECT_GT(samples, 5000u);
+  // Two desks and a TV stand, with 7, 5 and 4 secondaries (tests/data/generate_fixtures.py).
+  EXPECT_EQ(dominants, (std::set<std::string>{"101", "102", "103"}));
+  EXPECT_EQ(priors->pairwise.size(), 7u + 5u + 4u);
+  ASSERT_NE(p111, nullptr);
+  EXPECT_EQ(p111->poses.size(), 1200u);
+  EXPECT_EQ(samples, 4900u + 4100u + 2920u);
+  // The one pattern chain file: 60 pairs of side-by-side chairs, then 40 single chairs.
+  ASSERT_EQ(priors->chains.size(), 1u);
+  EXPECT_EQ(priors->chains[0].dominant, "101");
+  EXPECT_EQ(priors->chains[0].secondary, "111");
+  ASSERT_EQ(priors->chains[0].chains.size(), 100u);
+  EXPECT_EQ(priors->chains[0].chains[0].size(), 2u);
+  EXPECT_EQ(priors->chains[0].chains[99].size(), 1u);
+  EXPECT_EQ(priors->chains[0].Capacity(), 2u);
+  // A sample of the chair in front of the desk, turned to face it.
+  size_t in_front = 0;
+  for (const auto& pose : p111->poses) {
+    if (pose.z > 0.5 && pose.z < 0.75 && std::abs(std::abs(pose.theta) - geometry::kPi) < 0.3)
+      ++in_front;
+  }
+  EXPECT_GT(in_front, 1000u);
   // Sorted by (dominant, secondary).
   for (size_t i = 1; i < priors->pairwise.size(); ++i) {
     EXPECT_LE(std::tie(priors->pairwise[i - 1].dominant, priors->pairwise[i - 1].secondary),

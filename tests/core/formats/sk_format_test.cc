@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <string>
 
 #include "core/formats/internal/json.h"
@@ -14,7 +15,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-const std::string kDemo = std::string(HL_SHARED_DIR) + "/data/reference/scenes/demo.json";
+// The project's demo house in SK-format (tests/data/README.md, tests/data/generate_fixtures.py).
+const std::string kDemo = std::string(HL_TEST_DATA_DIR) + "/reference/scenes/demo.json";
 
 rapidjson::Document Parse(const std::string& text) {
   rapidjson::Document doc;
@@ -62,38 +64,51 @@ scene::RoomLayout IdentityLayout(const scene::Room& room) {
 }
 
 TEST(SkFormatTest, ReadsReferenceDemoHouse) {
+  ASSERT_TRUE(std::filesystem::is_regular_file(kDemo)) << "missing test data file " << kDemo;
   absl::StatusOr<SkScene> scene = ReadSkFile(kDemo);
   ASSERT_TRUE(scene.ok()) << scene.status();
   EXPECT_EQ(scene->file_name, "demo.json");
   ASSERT_EQ(scene->rooms.size(), 4u);
   for (const auto& room : scene->rooms) ASSERT_TRUE(room.ok()) << room.status();
   const scene::Room& bedroom = scene->rooms[0]->room;
-  EXPECT_EQ(bedroom.id, "156_0");
+  EXPECT_EQ(bedroom.id, "701_0");
   EXPECT_EQ(bedroom.type, "Bedroom");
-  EXPECT_GT(bedroom.shape.SignedArea(), 0);  // made counter-clockwise
-  EXPECT_NEAR(bedroom.shape.Area(), (5.7595 - 1.9301) * (2.3538 + 0.7861), 1e-9);
-  EXPECT_NEAR(bedroom.height, 2.4626, 1e-9);
+  EXPECT_GT(bedroom.shape.SignedArea(), 0);  // counter-clockwise
+  EXPECT_NEAR(bedroom.shape.Area(), 4.2 * 3.6, 1e-9);
+  EXPECT_NEAR(bedroom.height, 2.65, 1e-9);
   // One window in objList, two doors only in blockList.
   ASSERT_EQ(bedroom.openings.size(), 3u);
   EXPECT_EQ(bedroom.openings[0].kind, scene::OpeningKind::kWindow);
   EXPECT_EQ(bedroom.openings[1].kind, scene::OpeningKind::kDoor);
+  EXPECT_EQ(bedroom.openings[2].kind, scene::OpeningKind::kDoor);
   ASSERT_EQ(bedroom.objects.size(), 6u);
   const scene::Object& wardrobe = bedroom.objects[0];
-  EXPECT_EQ(wardrobe.id, "156_2");
-  EXPECT_EQ(wardrobe.model_id, "9583");
+  EXPECT_EQ(wardrobe.id, "701_2");
+  EXPECT_EQ(wardrobe.model_id, "131");
   // rotate [pi, pi/2, pi] is a yaw of pi/2 (= orient).
   EXPECT_NEAR(wardrobe.transform.theta, geometry::kPi / 2, 1e-9);
   // The TV stand's [pi, 0, pi] is a yaw of pi.
+  EXPECT_EQ(bedroom.objects[4].model_id, "103");
   EXPECT_NEAR(std::abs(bedroom.objects[4].transform.theta), geometry::kPi, 1e-9);
-  // The world bbox gives back the catalog's model box (9583: x +-1.48791, z +-0.1765).
+  // The world bbox of the scaled (0.9, 1, 0.9), turned wardrobe gives back the catalog's model
+  // box (131: x +-0.9, z +-0.3, 2.2 m tall).
   ASSERT_TRUE(wardrobe.local_bbox.has_value());
-  EXPECT_NEAR(wardrobe.local_bbox->max.x, 1.48791, 2e-4);
-  EXPECT_NEAR(wardrobe.local_bbox->min.z, -0.1765, 2e-4);
-  EXPECT_NEAR(wardrobe.local_bbox->max.y, 2.329, 1e-9);
-  // Kitchen and bathroom have no furniture; the living room has 9 pieces.
+  EXPECT_NEAR(wardrobe.local_bbox->max.x, 0.9, 2e-4);
+  EXPECT_NEAR(wardrobe.local_bbox->min.z, -0.3, 2e-4);
+  EXPECT_NEAR(wardrobe.local_bbox->max.y, 2.2, 1e-9);
+  // Kitchen (five vertices, one collinear) and bathroom have no furniture; the bathroom's
+  // inverted "empty" bbox leaves the document's coarseWallHeight.
   EXPECT_EQ(scene->rooms[1]->room.objects.size(), 0u);
-  EXPECT_EQ(scene->rooms[2]->room.objects.size(), 9u);
-  EXPECT_EQ(scene->rooms[2]->room.openings.size(), 9u);
+  EXPECT_EQ(scene->rooms[1]->room.openings.size(), 2u);
+  EXPECT_NEAR(scene->rooms[1]->room.shape.Area(), 2.8 * 2.4, 1e-9);
+  EXPECT_EQ(scene->rooms[3]->room.objects.size(), 0u);
+  EXPECT_NEAR(scene->rooms[3]->room.height, 2.6, 1e-9);
+  // The L-shaped living room has 9 pieces, one window and three doors.
+  const scene::Room& living = scene->rooms[2]->room;
+  EXPECT_EQ(living.type, "LivingDiningRoom");
+  EXPECT_NEAR(living.shape.Area(), 6.0 * 3.6 + 3.12 * 1.2, 1e-9);
+  EXPECT_EQ(living.objects.size(), 9u);
+  EXPECT_EQ(living.openings.size(), 4u);
 }
 
 TEST(SkFormatTest, IdentityRoundTripOfDemoLosesNothing) {
@@ -187,12 +202,12 @@ TEST(SkFormatTest, LayoutRoundTripChangesTransformsAsGiven) {
     EXPECT_NEAR(geometry::WrapAngle(got.theta - want.theta), 0, 1e-9) << i;
   }
   const rapidjson::Document out = Parse(*written);
-  const rapidjson::Value& sofa = out["objList"][9];
-  ASSERT_STREQ(sofa["id"].GetString(), "156_20");
+  const rapidjson::Value& sofa = out["objList"][4];  // after the 4 openings
+  ASSERT_STREQ(sofa["id"].GetString(), "701_18");
   EXPECT_DOUBLE_EQ(sofa["orient"].GetDouble(), 2.5);
   EXPECT_DOUBLE_EQ(sofa["translate"][0].GetDouble(), 1.25);
-  EXPECT_FALSE(out["objList"][11]["placed"].GetBool());
-  EXPECT_STREQ(out["objList"][12]["parentId"].GetString(), "156_22");
+  EXPECT_FALSE(out["objList"][6]["placed"].GetBool());
+  EXPECT_STREQ(out["objList"][7]["parentId"].GetString(), "701_20");
   EXPECT_EQ(out["layoutStats"]["layoutIndex"].GetInt(), 3);
   EXPECT_DOUBLE_EQ(out["layoutStats"]["crowding"].GetDouble(), 0.42);
 }
