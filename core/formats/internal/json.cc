@@ -50,8 +50,9 @@ bool IsDigit(char c) { return c >= '0' && c <= '9'; }
 struct Prescan {
   // Offset of the bracket that opens level kMaxJsonDepth + 1, or npos.
   size_t too_deep_at = absl::string_view::npos;
-  // [begin, end) of the exponents of numbers whose digits are all zero ("0e400", "-0.00E+30").
-  std::vector<std::pair<size_t, size_t>> zero_exponents;
+  // [begin, end) of the numbers other than "0" and "-0" whose digits are all zero ("0e400",
+  // "-0.000E+30", "0.0000000000000000000000000").
+  std::vector<std::pair<size_t, size_t>> zero_numbers;
 };
 
 // One pass over the text outside strings. Text that is not JSON is left for the parser to report.
@@ -77,22 +78,31 @@ Prescan ScanJson(absl::string_view text) {
     } else if (c == ']' || c == '}') {
       --depth;
     } else if (c == '-' || IsDigit(c)) {
+      // A number: -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?, its digits all zero or not.
+      const size_t begin = i;
       size_t j = c == '-' ? i + 1 : i;
-      bool all_zero = true, any_digit = false;
-      for (; j < text.size() && (IsDigit(text[j]) || text[j] == '.'); ++j) {
-        if (IsDigit(text[j])) {
-          any_digit = true;
-          all_zero = all_zero && text[j] == '0';
-        }
+      bool all_zero = true, well_formed = false, fraction_or_exponent = false;
+      const size_t int_begin = j;
+      for (; j < text.size() && IsDigit(text[j]); ++j) all_zero = all_zero && text[j] == '0';
+      well_formed = j == int_begin + 1 || (j > int_begin && text[int_begin] != '0');
+      if (well_formed && j < text.size() && text[j] == '.') {
+        const size_t frac_begin = ++j;
+        for (; j < text.size() && IsDigit(text[j]); ++j) all_zero = all_zero && text[j] == '0';
+        well_formed = j > frac_begin;
+        fraction_or_exponent = true;
       }
-      if (j < text.size() && (text[j] == 'e' || text[j] == 'E')) {
-        const size_t e = j++;
+      if (well_formed && j < text.size() && (text[j] == 'e' || text[j] == 'E')) {
+        ++j;
         if (j < text.size() && (text[j] == '+' || text[j] == '-')) ++j;
-        const size_t digits = j;
+        const size_t exp_begin = j;
         while (j < text.size() && IsDigit(text[j])) ++j;
-        if (any_digit && all_zero && j > digits) out.zero_exponents.emplace_back(e, j);
+        well_formed = j > exp_begin;
+        fraction_or_exponent = true;
       }
-      i = j - 1;
+      if (well_formed && all_zero && fraction_or_exponent) {
+        out.zero_numbers.emplace_back(begin, j);
+      }
+      i = std::max(j, begin + 1) - 1;
     }
   }
   return out;
@@ -110,13 +120,16 @@ absl::Status ParseJson(absl::string_view text, absl::string_view context,
                         "levels",
                         context, scan.too_deep_at, kMaxJsonDepth));
   }
-  if (!scan.zero_exponents.empty()) {
-    // RapidJSON 1.1.0's full-precision strtod takes zero digits with an exponent beyond 10^22 to
-    // its DiyFp path, which calls clz(0) (undefined). Zero times a power of ten is zero: the
-    // exponent is blanked (whitespace after a number is valid JSON; offsets stay the same).
+  if (!scan.zero_numbers.empty()) {
+    // RapidJSON 1.1.0's full-precision strtod takes all-zero digits with a decimal exponent beyond
+    // +-22 (written, or from the digits after the point) to its DiyFp path, which calls clz(0)
+    // (undefined). Such a number is zero: it is written "0" or "-0" followed by spaces (the same
+    // value and sign, the same offsets for error messages).
     std::string copy(text);
-    for (const auto& [begin, end] : scan.zero_exponents) {
-      std::fill(copy.begin() + begin, copy.begin() + end, ' ');
+    for (const auto& [begin, end] : scan.zero_numbers) {
+      const size_t zero = copy[begin] == '-' ? begin + 1 : begin;
+      copy[zero] = '0';
+      std::fill(copy.begin() + zero + 1, copy.begin() + end, ' ');
     }
     doc.Parse<kParseFlags>(copy.data(), copy.size());
   } else {
