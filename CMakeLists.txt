@@ -30,11 +30,37 @@ find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(RapidJSON CONFIG REQUIRED)
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+# Sanitizers (like box2d's option): HL_SANITIZE=address,undefined or HL_SANITIZE=thread builds every
+# target with them; .ci/run runs the suite under both. Errors abort (no recovery) so a test fails.
+set(HL_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+if(HL_SANITIZE)
+  if(NOT HL_SANITIZE MATCHES "^(address,undefined|undefined,address|address|undefined|thread)$")
+    message(FATAL_ERROR "HL_SANITIZE='${HL_SANITIZE}': use address,undefined or thread")
+  endif()
+  add_compile_options(-fsanitize=${HL_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${HL_SANITIZE})
+  add_compile_definitions(HL_SANITIZE_BUILD=1)
+  if(HL_SANITIZE MATCHES "thread")
+    add_compile_definitions(HL_TSAN_BUILD=1)
+  endif()
+endif()
+
 # gperftools' thread-caching allocator for the binary: protobuf messages are built on one thread
 # and freed on another across the cluster's stages, which glibc's per-thread arenas serve poorly.
-find_library(HL_TCMALLOC NAMES tcmalloc_minimal REQUIRED)
+# Sanitizer builds keep the sanitizers' own allocator.
+if(HL_SANITIZE)
+  set(HL_TCMALLOC "")
+else()
+  find_library(HL_TCMALLOC NAMES tcmalloc_minimal REQUIRED)
+endif()
 
+# Strict warnings, errors by default (HL_WERROR=OFF turns them back into warnings). Exceptions:
+#  -Wno-unused-parameter: interface overrides and gRPC callbacks name parameters they ignore.
+option(HL_WERROR "Treat warnings as errors" OFF)
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(HL_WERROR)
+  add_compile_options(-Wshadow -Werror)
+endif()
 
 # One folder is one target and one namespace. hl_add_library(NAME DIR DEPS...) globs DIR/*.cc.
 function(hl_add_library name dir)

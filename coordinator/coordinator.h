@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
 #include "coordinator/clock.h"
 #include "coordinator/journal.h"
 #include "coordinator/scheduler.h"
 #include "coordinator/serial_executor.h"
 #include "coordinator/services.h"
+#include "core/base/mutex.h"
 
 namespace hl::coordinator {
 
@@ -67,7 +67,7 @@ class Coordinator {
   std::unique_ptr<WorkerServiceImpl> worker_service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
-  absl::Notification stop_;
+  hl::base::Notification stop_;
   std::thread timer_;
 };
 

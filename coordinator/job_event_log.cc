@@ -5,7 +5,7 @@
 namespace hl::coordinator {
 
 uint64_t JobEventLog::Append(v1::JobEvent event) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   if (closed_) return 0;
   uint64_t sequence = events_.size() + 1;
   event.set_sequence(sequence);
@@ -15,14 +15,14 @@ uint64_t JobEventLog::Append(v1::JobEvent event) {
 }
 
 void JobEventLog::Restore(v1::JobEvent event) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   if (event.sequence() != events_.size() + 1) return;  // journal keys are ordered: never happens
   if (event.has_summary()) closed_ = true;
   events_.push_back(std::make_shared<const v1::JobEvent>(std::move(event)));
 }
 
 void JobEventLog::SetLive(const v1::Progress& progress, const v1::StatsSnapshot& stats) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   progress_ = progress;
   stats_ = stats;
   ++live_version_;
@@ -30,7 +30,7 @@ void JobEventLog::SetLive(const v1::Progress& progress, const v1::StatsSnapshot&
 
 std::vector<std::shared_ptr<const v1::JobEvent>> JobEventLog::Read(uint64_t from,
                                                                    size_t max) const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   std::vector<std::shared_ptr<const v1::JobEvent>> out;
   size_t begin = from == 0 ? 0 : from - 1;
   for (size_t i = begin; i < events_.size() && out.size() < max; ++i) out.push_back(events_[i]);
@@ -38,24 +38,24 @@ std::vector<std::shared_ptr<const v1::JobEvent>> JobEventLog::Read(uint64_t from
 }
 
 uint64_t JobEventLog::last_sequence() const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   return events_.size();
 }
 
 bool JobEventLog::closed() const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   return closed_;
 }
 
 uint64_t JobEventLog::Live(v1::Progress* progress, v1::StatsSnapshot* stats) const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   if (progress) *progress = progress_;
   if (stats) *stats = stats_;
   return live_version_;
 }
 
 void JobEventLog::Wait(uint64_t after_sequence, uint64_t after_live, absl::Duration timeout) const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   struct Args {
     const JobEventLog* self;
     uint64_t after_sequence;

@@ -6,8 +6,8 @@
 #include <memory>
 #include <vector>
 
-#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "core/base/mutex.h"
 #include "hyperlayout/v1/cluster.pb.h"
 
 namespace hl::coordinator {
@@ -37,7 +37,7 @@ class JobEventLog {
   void Wait(uint64_t after_sequence, uint64_t after_live, absl::Duration timeout) const;
 
  private:
-  mutable absl::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   // events_[i]->sequence() == i + 1
   std::vector<std::shared_ptr<const v1::JobEvent>> events_ ABSL_GUARDED_BY(mu_);
   bool closed_ ABSL_GUARDED_BY(mu_) = false;

@@ -2,7 +2,7 @@
 
 #include <utility>
 
-#include "absl/synchronization/notification.h"
+#include "core/base/mutex.h"
 
 namespace hl::coordinator {
 
@@ -11,15 +11,15 @@ SerialExecutor::SerialExecutor() : thread_([this] { Loop(); }) {}
 SerialExecutor::~SerialExecutor() { Shutdown(); }
 
 void SerialExecutor::Post(std::function<void()> fn) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   if (stopping_) return;
   queue_.push_back(std::move(fn));
 }
 
 void SerialExecutor::RunSync(std::function<void()> fn) {
-  absl::Notification done;
+  hl::base::Notification done;
   {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     if (stopping_) return;
     queue_.push_back([&] {
       fn();
@@ -31,7 +31,7 @@ void SerialExecutor::RunSync(std::function<void()> fn) {
 
 void SerialExecutor::Shutdown() {
   {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     if (stopping_ && !thread_.joinable()) return;
     stopping_ = true;
   }
@@ -42,7 +42,7 @@ void SerialExecutor::Loop() {
   std::deque<std::function<void()>> batch;
   while (true) {
     {
-      absl::MutexLock lock(&mu_);
+      hl::base::MutexLock lock(&mu_);
       mu_.Await(absl::Condition(this, &SerialExecutor::HasWork));
       if (queue_.empty() && stopping_) return;
       batch.swap(queue_);

@@ -6,7 +6,7 @@
 #include <functional>
 #include <thread>
 
-#include "absl/synchronization/mutex.h"
+#include "core/base/mutex.h"
 
 namespace hl::coordinator {
 
@@ -31,7 +31,7 @@ class SerialExecutor {
   void Loop();
   bool HasWork() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopping_ || !queue_.empty(); }
 
-  absl::Mutex mu_;
+  hl::base::Mutex mu_;
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mu_);
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;

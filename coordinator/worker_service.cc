@@ -2,8 +2,8 @@
 #include <thread>
 #include <utility>
 
-#include "absl/synchronization/mutex.h"
 #include "coordinator/services.h"
+#include "core/base/mutex.h"
 #include "spdlog/spdlog.h"
 
 namespace hl::coordinator {
@@ -20,7 +20,7 @@ class StreamLink final : public WorkerLink {
   ~StreamLink() override { Stop(); }
 
   void Send(v1::CoordinatorMessage message) override {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     if (!stopped_) queue_.push_back(std::move(message));
   }
 
@@ -29,7 +29,7 @@ class StreamLink final : public WorkerLink {
   // Ends the writer thread. Called by the stream handler before it returns.
   void Stop() {
     {
-      absl::MutexLock lock(&mu_);
+      hl::base::MutexLock lock(&mu_);
       stopped_ = true;
     }
     if (writer_.joinable()) writer_.join();
@@ -42,7 +42,7 @@ class StreamLink final : public WorkerLink {
     std::deque<v1::CoordinatorMessage> batch;
     while (true) {
       {
-        absl::MutexLock lock(&mu_);
+        hl::base::MutexLock lock(&mu_);
         mu_.Await(absl::Condition(this, &StreamLink::HasWork));
         if (stopped_) return;
         batch.swap(queue_);
@@ -69,7 +69,7 @@ class StreamLink final : public WorkerLink {
 
   grpc::ServerContext* const context_;
   grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* const stream_;
-  absl::Mutex mu_;
+  hl::base::Mutex mu_;
   std::deque<v1::CoordinatorMessage> queue_ ABSL_GUARDED_BY(mu_);
   bool stopped_ ABSL_GUARDED_BY(mu_) = false;
   std::thread writer_;

@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   rapidjson-dev libcli11-dev libspdlog-dev libfmt-dev libgoogle-perftools-dev
   python3-grpcio python3-protobuf python3-grpc-tools
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format clang-tidy
 )
 
 missing=()

@@ -72,7 +72,7 @@ std::string CachingPriorSource::Key(Kind kind, uint64_t version, absl::string_vi
 }
 
 bool CachingPriorSource::Lookup(const std::string& key, std::shared_ptr<const void>* value) const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   auto it = index_.find(key);
   if (it == index_.end()) {
     ++counters_.misses;
@@ -88,7 +88,7 @@ void CachingPriorSource::Put(std::string key, std::shared_ptr<const void> value,
                              size_t value_bytes) const {
   const size_t bytes = kEntryOverhead + key.size() + value_bytes;
   if (bytes > options_.capacity_bytes) return;
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   auto it = index_.find(key);
   if (it != index_.end()) {
     // Another thread fetched the same entry meanwhile; the values are equal (immutable per
@@ -218,7 +218,7 @@ void CachingPriorSource::Insert(const RoomPriors& bundle) {
 }
 
 CacheCounters CachingPriorSource::counters() const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   return counters_;
 }
 

@@ -11,7 +11,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/container/flat_hash_map.h"
-#include "absl/synchronization/mutex.h"
+#include "core/base/mutex.h"
 #include "core/priors/prior_source.h"
 #include "store/room_priors.h"
 
@@ -95,7 +95,7 @@ class CachingPriorSource final : public priors::PriorSource {
   const priors::PriorSource* const base_;
   const CacheOptions options_;
 
-  mutable absl::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   // Most recently used first.
   mutable std::list<Entry> lru_ ABSL_GUARDED_BY(mu_);
   mutable absl::flat_hash_map<std::string, std::list<Entry>::iterator> index_ ABSL_GUARDED_BY(mu_);

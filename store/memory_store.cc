@@ -7,7 +7,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/strings/match.h"
-#include "absl/synchronization/mutex.h"
+#include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "store/internal/batch.h"
 #include "store/internal/keys.h"
@@ -25,7 +25,7 @@ class MemoryStore final : public PriorStore {
 
   absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
       absl::string_view model_id) const override {
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     return Find(models_, internal::ModelKey(version(), model_id));
   }
 
@@ -33,7 +33,7 @@ class MemoryStore final : public PriorStore {
       absl::string_view dominant) const override {
     const std::string prefix = internal::DominantPrefix(version(), dominant);
     auto out = std::make_shared<std::vector<std::string>>();
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     for (auto it = pairwise_.lower_bound(prefix);
          it != pairwise_.end() && absl::StartsWith(it->first, prefix); ++it) {
       out->emplace_back(internal::SecondaryOf(it->first, prefix.size()));
@@ -43,31 +43,31 @@ class MemoryStore final : public PriorStore {
 
   absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
       absl::string_view dominant, absl::string_view secondary) const override {
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     return Find(pairwise_, internal::PairKey(version(), dominant, secondary));
   }
 
   absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
       absl::string_view dominant, absl::string_view secondary) const override {
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     return Find(chains_, internal::PairKey(version(), dominant, secondary));
   }
 
   absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
       const priors::HyperKey& key) const override {
     const auto canonical = priors::HyperKey::Make(key.dominant, key.secondaries);
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     return Find(hyper_, internal::HyperStoreKey(version(), canonical));
   }
 
   absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
       absl::string_view dominant) const override {
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     return Find(walls_, internal::ModelKey(version(), dominant));
   }
 
   absl::StatusOr<StoreMeta> GetMeta() const override {
-    absl::ReaderMutexLock lock(&mu_);
+    hl::base::ReaderMutexLock lock(&mu_);
     auto it = meta_.find(version());
     if (it == meta_.end()) return StoreMeta{};
     return it->second;
@@ -75,14 +75,14 @@ class MemoryStore final : public PriorStore {
 
   absl::Status PutMeta(const StoreMeta& meta) override {
     if (meta.version == 0) return absl::InvalidArgumentError("meta: version must be non-zero");
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     meta_[meta.version] = meta;
     version_.store(meta.version, std::memory_order_release);
     return absl::OkStatus();
   }
 
   absl::StatusOr<uint64_t> AllocateVersion() override {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     allocated_ = std::max(allocated_, version()) + 1;
     return allocated_;
   }
@@ -92,7 +92,7 @@ class MemoryStore final : public PriorStore {
       return absl::FailedPreconditionError("DropVersionsBelow: would drop the current version");
     }
     const std::string end = internal::VersionPrefix(v);
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     models_.erase(models_.begin(), models_.lower_bound(end));
     pairwise_.erase(pairwise_.begin(), pairwise_.lower_bound(end));
     chains_.erase(chains_.begin(), chains_.lower_bound(end));
@@ -114,7 +114,7 @@ class MemoryStore final : public PriorStore {
       hyper.emplace_back(std::move(key),
                          std::make_shared<const priors::HyperRelation>(std::move(canonical)));
     }
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     for (const auto& m : batch.models) models_[internal::ModelKey(v, m.id)] = Share(m);
     for (const auto& p : batch.pairwise) {
       auto copy = p;
@@ -176,7 +176,7 @@ class MemoryStore final : public PriorStore {
                      const Visitor<T>& visit) const {
     std::vector<std::shared_ptr<const T>> snapshot;
     {
-      absl::ReaderMutexLock lock(&mu_);
+      hl::base::ReaderMutexLock lock(&mu_);
       for (auto it = table.lower_bound(prefix);
            it != table.end() && absl::StartsWith(it->first, prefix); ++it) {
         snapshot.push_back(it->second);
@@ -187,7 +187,7 @@ class MemoryStore final : public PriorStore {
   }
 
   std::atomic<uint64_t> version_{0};
-  mutable absl::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   Table<scene::Model> models_ ABSL_GUARDED_BY(mu_);
   Table<priors::PairwisePriors> pairwise_ ABSL_GUARDED_BY(mu_);
   Table<priors::PatternChains> chains_ ABSL_GUARDED_BY(mu_);

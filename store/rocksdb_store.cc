@@ -7,7 +7,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "absl/synchronization/mutex.h"
+#include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "rocksdb/cache.h"
 #include "rocksdb/db.h"
@@ -212,7 +212,7 @@ class RocksDbStore final : public PriorStore {
 
   absl::StatusOr<uint64_t> AllocateVersion() override {
     HL_RETURN_IF_ERROR(CheckWritable());
-    absl::MutexLock lock(&allocate_mu_);
+    hl::base::MutexLock lock(&allocate_mu_);
     std::string value;
     rocksdb::Status s =
         db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kAllocatedVersionKey, &value);
@@ -390,7 +390,7 @@ class RocksDbStore final : public PriorStore {
   const std::string path_;
   const bool read_only_;
   std::atomic<uint64_t> version_{0};
-  absl::Mutex allocate_mu_;  // serialises AllocateVersion's read-modify-write
+  hl::base::Mutex allocate_mu_;  // serialises AllocateVersion's read-modify-write
   std::unique_ptr<rocksdb::DB> db_;
   std::vector<rocksdb::ColumnFamilyHandle*> handles_;  // indexed by Family; owned, destroyed first
 };

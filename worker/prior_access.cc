@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "absl/container/flat_hash_set.h"
-#include "absl/synchronization/mutex.h"
+#include "core/base/mutex.h"
 #include "store/caching_prior_source.h"
 #include "store/store_service.h"
 
@@ -41,7 +41,7 @@ class RemoteAccess final : public PriorAccess {
     std::sort(ids.begin(), ids.end());
     ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
     {
-      absl::MutexLock lock(&mu_);
+      hl::base::MutexLock lock(&mu_);
       bool all_known = std::all_of(ids.begin(), ids.end(),
                                    [&](const std::string& id) { return prefetched_.contains(id); });
       if (all_known) return;
@@ -49,14 +49,14 @@ class RemoteAccess final : public PriorAccess {
     absl::StatusOr<store::RoomPriors> bundle = remote_->GetRoomPriors(ids);
     if (!bundle.ok()) return;  // the engine's point lookups report the error, if it persists
     cache_.Insert(*bundle);
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     prefetched_.insert(ids.begin(), ids.end());
   }
 
  private:
   std::unique_ptr<store::RemotePriorSource> remote_;
   store::CachingPriorSource cache_;
-  absl::Mutex mu_;
+  hl::base::Mutex mu_;
   absl::flat_hash_set<std::string> prefetched_ ABSL_GUARDED_BY(mu_);
 };
 
@@ -79,7 +79,7 @@ class SharedAccess final : public PriorAccess {
 
 PriorAccessFactory SharedRemotePriorAccess(size_t cache_bytes) {
   struct State {
-    absl::Mutex mu;
+    hl::base::Mutex mu;
     std::shared_ptr<PriorAccess> access ABSL_GUARDED_BY(mu);
     uint64_t version ABSL_GUARDED_BY(mu) = 0;
   };
@@ -90,7 +90,7 @@ PriorAccessFactory SharedRemotePriorAccess(size_t cache_bytes) {
         absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
             store::RemotePriorSource::Connect(std::move(channel));
         if (!remote.ok()) return remote.status();
-        absl::MutexLock lock(&state->mu);
+        hl::base::MutexLock lock(&state->mu);
         if (!state->access || state->version != (*remote)->version()) {
           state->version = (*remote)->version();
           state->access = std::make_shared<RemoteAccess>(*std::move(remote), cache_bytes);

@@ -101,12 +101,12 @@ class ThreadBudget {
     return *budget;
   }
   void Add(int slots) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     total_ += slots;
     Apply();
   }
   void Remove(int slots) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     total_ -= slots;
     Apply();
   }
@@ -120,7 +120,7 @@ class ThreadBudget {
         std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, wanted);
   }
 
-  absl::Mutex mu_;
+  hl::base::Mutex mu_;
   int total_ ABSL_GUARDED_BY(mu_) = 0;
   std::unique_ptr<tbb::global_control> control_ ABSL_GUARDED_BY(mu_);
 };
@@ -142,11 +142,14 @@ TaskRunner::~TaskRunner() {
 void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
                         std::function<void(v1::TaskResult)> done) {
   ++pending_;
+  // The task's captures are handed over inside oneTBB, which ThreadSanitizer cannot see.
+  base::HappensBefore(&pending_);
   arena_.enqueue([this, task = std::move(task), priors = std::move(priors),
                   done = std::move(done)] {
+    base::HappensAfter(&pending_);
     bool cancelled;
     {
-      absl::MutexLock lock(&mu_);
+      hl::base::MutexLock lock(&mu_);
       cancelled = cancelled_.erase(task.task_id()) > 0;
     }
     v1::TaskResult result;
@@ -165,7 +168,7 @@ void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
 }
 
 void TaskRunner::Cancel(uint64_t task_id) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   cancelled_.insert(task_id);
 }
 

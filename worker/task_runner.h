@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "absl/container/flat_hash_set.h"
-#include "absl/synchronization/mutex.h"
+#include "core/base/mutex.h"
 #include "core/priors/hyper_relation.h"
 #include "hyperlayout/v1/worker.pb.h"
 #include "worker/prior_access.h"
@@ -45,7 +45,7 @@ class TaskRunner {
   const int slots_;
   const priors::HyperOptions hyper_;
   tbb::task_arena arena_;
-  absl::Mutex mu_;
+  hl::base::Mutex mu_;
   absl::flat_hash_set<uint64_t> cancelled_ ABSL_GUARDED_BY(mu_);
   std::atomic<int> pending_{0};  // submitted, not done
   std::atomic<int> running_{0};

@@ -32,7 +32,7 @@ std::string DefaultId(const std::string& id) {
 // when one is due.
 struct ConnectionState {
   ConnectionState(int slots, int prefetch) : window(slots, prefetch) {}
-  absl::Mutex mu;
+  hl::base::Mutex mu;
   bool alive ABSL_GUARDED_BY(mu) = true;
   CreditWindow window ABSL_GUARDED_BY(mu);
   std::vector<v1::TaskResult> outbox ABSL_GUARDED_BY(mu);
@@ -67,7 +67,7 @@ void Worker::Start() {
 void Worker::Stop() {
   if (!stop_.HasBeenNotified()) stop_.Notify();
   {
-    absl::MutexLock lock(&context_mu_);
+    hl::base::MutexLock lock(&context_mu_);
     if (grpc::ClientContext* ctx = context_.load()) ctx->TryCancel();
   }
   if (thread_.joinable() && thread_.get_id() != std::this_thread::get_id()) thread_.join();
@@ -104,7 +104,7 @@ void Worker::ServeConnection() {
   auto stub = v1::WorkerService::NewStub(channel);
   grpc::ClientContext context;
   {
-    absl::MutexLock lock(&context_mu_);
+    hl::base::MutexLock lock(&context_mu_);
     if (stop_.HasBeenNotified()) return;
     context_.store(&context);
   }
@@ -116,7 +116,7 @@ void Worker::ServeConnection() {
   hello.mutable_hello()->set_prefetch(options_.prefetch);
   hello.mutable_hello()->set_build("hyperlayout 0.1.0");
   {
-    absl::MutexLock lock(&state->mu);
+    hl::base::MutexLock lock(&state->mu);
     hello.set_credits(state->window.Reset());
   }
   const bool hello_ok = stream->Write(hello);
@@ -129,7 +129,7 @@ void Worker::ServeConnection() {
       while (true) {
         v1::WorkerMessage message;
         {
-          absl::MutexLock lock(&state->mu);
+          hl::base::MutexLock lock(&state->mu);
           state->mu.AwaitWithTimeout(absl::Condition(state.get(), &ConnectionState::HasOutput),
                                      absl::Milliseconds(heartbeat_ms.load()));
           if (!state->alive) return;
@@ -175,7 +175,7 @@ void Worker::ServeConnection() {
       }
       for (const auto& cancel : message.cancels()) runner_.Cancel(cancel.task_id());
       for (auto& task : *message.mutable_tasks()) {
-        absl::MutexLock lock(&state->mu);
+        hl::base::MutexLock lock(&state->mu);
         if (!state->window.Accept()) {
           // More tasks than credits: refuse this one at once (no credit); the coordinator re-queues
           // it.
@@ -196,14 +196,14 @@ void Worker::ServeConnection() {
         runner_.Submit(std::move(task), std::atomic_load(&access),
                        [this, state](v1::TaskResult result) {
                          ++tasks_done_;
-                         absl::MutexLock lock(&state->mu);
+                         hl::base::MutexLock lock(&state->mu);
                          state->Finish(std::move(result));
                        });
       }
     }
   }
   {
-    absl::MutexLock lock(&state->mu);
+    hl::base::MutexLock lock(&state->mu);
     state->alive = false;
   }
   if (writer.joinable()) writer.join();
@@ -216,7 +216,7 @@ void Worker::ServeConnection() {
   }
   grpc::Status status = stream->Finish();
   {
-    absl::MutexLock lock(&context_mu_);
+    hl::base::MutexLock lock(&context_mu_);
     context_.store(nullptr);
   }
   if (!stop_.HasBeenNotified()) {

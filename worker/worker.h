@@ -12,9 +12,8 @@
 #include <thread>
 
 #include "absl/status/status.h"
-#include "absl/synchronization/mutex.h"
-#include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
+#include "core/base/mutex.h"
 #include "core/priors/hyper_relation.h"
 #include "hyperlayout/v1/worker.grpc.pb.h"
 #include "worker/prior_access.h"
@@ -63,9 +62,9 @@ class Worker {
   WorkerOptions options_;
   std::string id_;
   TaskRunner runner_;
-  absl::Notification stop_;
+  hl::base::Notification stop_;
   std::atomic<grpc::ClientContext*> context_{nullptr};
-  absl::Mutex context_mu_;
+  hl::base::Mutex context_mu_;
   std::thread thread_;
   std::atomic<int64_t> tasks_done_{0};
   std::atomic<int64_t> connections_{0};

@@ -8,9 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "absl/synchronization/mutex.h"
-#include "absl/synchronization/notification.h"
 #include "absl/time/clock.h"
+#include "core/base/mutex.h"
 #include "core/layout/engine.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -147,7 +146,7 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
     v1::WorkerMessage message;
     if (!stream->Read(&message) || !message.has_hello()) return grpc::Status::CANCELLED;
     {
-      absl::MutexLock lock(&mu_);
+      hl::base::MutexLock lock(&mu_);
       ++connections_;
       initial_credits_ = message.credits();
     }
@@ -166,7 +165,7 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
     int answered_here = 0;
     while (stream->Read(&message)) {
       answered_here += message.results_size();
-      absl::MutexLock lock(&mu_);
+      hl::base::MutexLock lock(&mu_);
       credits_returned_ += message.credits();
       for (const auto& result : message.results()) {
         if (result.error().code() == static_cast<int>(absl::StatusCode::kResourceExhausted)) {
@@ -181,18 +180,18 @@ class FloodingCoordinator final : public v1::WorkerService::Service {
   }
 
   void WaitForAnswers(int n) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     auto answered = [this, n]()
                         ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return refused_ + completed_ >= n; };
     mu_.AwaitWithTimeout(absl::Condition(&answered), absl::Seconds(10));
   }
   void WaitForConnections(int n) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     auto connected = [this, n]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return connections_ >= n; };
     mu_.AwaitWithTimeout(absl::Condition(&connected), absl::Seconds(10));
   }
 
-  absl::Mutex mu_;
+  hl::base::Mutex mu_;
   int flood_;
   uint64_t next_id_ = 1;
   int connections_ ABSL_GUARDED_BY(mu_) = 0;
@@ -263,7 +262,7 @@ TEST(WorkerTest, RefusesTasksBeyondItsCredits) {
   worker.Start();
   coordinator.WaitForAnswers(6);
   worker.Stop();
-  absl::MutexLock lock(&coordinator.mu_);
+  hl::base::MutexLock lock(&coordinator.mu_);
   EXPECT_EQ(coordinator.initial_credits_, 2);  // 1 slot + 1 prefetch
   // Two credits: two tasks are held (each takes 200 ms), the other four come straight back
   // refused. A refusal grants no credit; each task run grants one.
@@ -283,7 +282,7 @@ TEST(WorkerTest, ReconnectsWhenTheStreamBreaks) {
   worker.Start();
   coordinator.WaitForConnections(3);
   worker.Stop();
-  absl::MutexLock lock(&coordinator.mu_);
+  hl::base::MutexLock lock(&coordinator.mu_);
   EXPECT_GE(coordinator.connections_, 3);
   EXPECT_EQ(coordinator.initial_credits_, 2);  // every new stream starts with a full window
 }
