@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/types/span.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/services.h"
+#include "core/base/mutex.h"
 #include "worker/codec.h"
 
 namespace hl::coordinator {
@@ -134,8 +134,10 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
     if (message->has_room()) {
       add({message->mutable_room()});
     } else if (message->has_rooms()) {
-      add(absl::MakeConstSpan(message->mutable_rooms()->mutable_rooms()->mutable_data(),
-                              message->rooms().rooms_size()));
+      std::vector<v1::SubmitRoom*> rooms;
+      rooms.reserve(static_cast<size_t>(message->rooms().rooms_size()));
+      for (v1::SubmitRoom& room : *message->mutable_rooms()->mutable_rooms()) rooms.push_back(&room);
+      add(rooms);
     } else {
       stream_status =
           grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
@@ -234,7 +236,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   }
 
   struct Waiter {
-    absl::Mutex mu;
+    hl::base::Mutex mu;
     std::optional<v1::RoomResult> result ABSL_GUARDED_BY(mu);
   };
   auto waiter = std::make_shared<Waiter>();
@@ -247,7 +249,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
     absl::StatusOr<std::string> id =
         scheduler_->CreateEphemeralJob(options, [waiter, wanted](const v1::RoomResult& r) {
           if (r.layout_index() != wanted) return;
-          absl::MutexLock lock(&waiter->mu);
+          hl::base::MutexLock lock(&waiter->mu);
           waiter->result = r;
         });
     if (!id.ok()) return id;
@@ -262,7 +264,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   std::optional<v1::RoomResult> result;
   while (true) {
     {
-      absl::MutexLock lock(&waiter->mu);
+      hl::base::MutexLock lock(&waiter->mu);
       auto has_result = [](Waiter* w)
                             ABSL_NO_THREAD_SAFETY_ANALYSIS { return w->result.has_value(); };
       waiter->mu.AwaitWithTimeout(absl::Condition(+has_result, waiter.get()),

@@ -15,7 +15,8 @@ function(hl_add_test name dir)
       HL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       HL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
       HL_BINARY="$<TARGET_FILE:hyperlayout>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Labelled by binary, so a stage can run some suites: ctest -L 'hl_(coordinator|worker)_test'.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
 hl_add_test(hl_geometry_test core/geometry hl_geometry)
