@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <utility>
 #include <vector>
@@ -53,6 +54,8 @@ struct Prescan {
   // [begin, end) of the numbers other than "0" and "-0" whose digits are all zero ("0e400",
   // "-0.000E+30", "0.0000000000000000000000000").
   std::vector<std::pair<size_t, size_t>> zero_numbers;
+  // Offset of the first number of 10^309 or more, or npos.
+  size_t too_big_at = absl::string_view::npos;
 };
 
 // One pass over the text outside strings. Text that is not JSON is left for the parser to report.
@@ -78,29 +81,45 @@ Prescan ScanJson(absl::string_view text) {
     } else if (c == ']' || c == '}') {
       --depth;
     } else if (c == '-' || IsDigit(c)) {
-      // A number: -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?, its digits all zero or not.
+      // A number: -?(0|[1-9][0-9]*)(\.[0-9]+)?([eE][+-]?[0-9]+)?, its digits all zero or not,
+      // and its decimal magnitude: the value is below 10^(magnitude + 1).
       const size_t begin = i;
       size_t j = c == '-' ? i + 1 : i;
       bool all_zero = true, well_formed = false, fraction_or_exponent = false;
+      int64_t magnitude = -1;  // from the digits: int digits - 1, or -(zeros after the point + 1)
       const size_t int_begin = j;
-      for (; j < text.size() && IsDigit(text[j]); ++j) all_zero = all_zero && text[j] == '0';
+      for (; j < text.size() && IsDigit(text[j]); ++j) {
+        all_zero = all_zero && text[j] == '0';
+        if (!all_zero) ++magnitude;
+      }
       well_formed = j == int_begin + 1 || (j > int_begin && text[int_begin] != '0');
       if (well_formed && j < text.size() && text[j] == '.') {
         const size_t frac_begin = ++j;
-        for (; j < text.size() && IsDigit(text[j]); ++j) all_zero = all_zero && text[j] == '0';
+        for (; j < text.size() && IsDigit(text[j]); ++j) {
+          if (all_zero && text[j] == '0') --magnitude;
+          all_zero = all_zero && text[j] == '0';
+        }
         well_formed = j > frac_begin;
         fraction_or_exponent = true;
       }
       if (well_formed && j < text.size() && (text[j] == 'e' || text[j] == 'E')) {
         ++j;
+        const bool negative = j < text.size() && text[j] == '-';
         if (j < text.size() && (text[j] == '+' || text[j] == '-')) ++j;
         const size_t exp_begin = j;
-        while (j < text.size() && IsDigit(text[j])) ++j;
+        int64_t exponent = 0;
+        for (; j < text.size() && IsDigit(text[j]); ++j) {
+          exponent = std::min<int64_t>(exponent * 10 + (text[j] - '0'), 1'000'000);
+        }
+        magnitude += negative ? -exponent : exponent;
         well_formed = j > exp_begin;
         fraction_or_exponent = true;
       }
       if (well_formed && all_zero && fraction_or_exponent) {
         out.zero_numbers.emplace_back(begin, j);
+      } else if (well_formed && !all_zero && magnitude > 308 &&
+                 out.too_big_at == absl::string_view::npos) {
+        out.too_big_at = begin;
       }
       i = std::max(j, begin + 1) - 1;
     }
@@ -119,6 +138,14 @@ absl::Status ParseJson(absl::string_view text, absl::string_view context,
         absl::StrFormat("%s: invalid JSON at offset %d: arrays and objects nested deeper than %d "
                         "levels",
                         context, scan.too_deep_at, kMaxJsonDepth));
+  }
+  if (scan.too_big_at != absl::string_view::npos) {
+    // RapidJSON 1.1.0's full-precision strtod reads past its table of powers of ten for such
+    // numbers with many digits (it reports the short ones as too big itself).
+    doc.SetNull();
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: invalid JSON at offset %d: Number too big to be stored in double.",
+                        context, scan.too_big_at));
   }
   if (!scan.zero_numbers.empty()) {
     // RapidJSON 1.1.0's full-precision strtod takes all-zero digits with a decimal exponent beyond
