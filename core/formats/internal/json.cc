@@ -150,13 +150,15 @@ absl::Status ParseJson(absl::string_view text, absl::string_view context,
   if (!scan.zero_numbers.empty()) {
     // RapidJSON 1.1.0's full-precision strtod takes all-zero digits with a decimal exponent beyond
     // +-22 (written, or from the digits after the point) to its DiyFp path, which calls clz(0)
-    // (undefined). Such a number is zero: it is written "0" or "-0" followed by spaces (the same
-    // value and sign, the same offsets for error messages).
+    // (undefined). Such a number is zero: it is written "0.0" or "-0.0" followed by spaces (the
+    // same value and sign, the same offsets for error messages).
     std::string copy(text);
     for (const auto& [begin, end] : scan.zero_numbers) {
+      // "0.0" or "-0.0" (a double zero, keeping the sign) fits: the shortest such number is 3
+      // characters, 4 with its minus.
       const size_t zero = copy[begin] == '-' ? begin + 1 : begin;
-      copy[zero] = '0';
-      std::fill(copy.begin() + zero + 1, copy.begin() + end, ' ');
+      copy.replace(zero, 3, "0.0");
+      std::fill(copy.begin() + zero + 3, copy.begin() + end, ' ');
     }
     doc.Parse<kParseFlags>(copy.data(), copy.size());
   } else {

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -210,6 +211,112 @@ TEST(CatalogJsonTest, WriteReadRoundTripIsExactAndSorted) {
   EXPECT_EQ(back->catalog.Find("a1")->tier, scene::Tier::kWall);
   EXPECT_TRUE(back->catalog.Find("z9")->dominant);
   EXPECT_EQ(WriteModelCatalog(back->catalog), text);
+}
+
+// JSON nested 100,000 levels deep once crashed the readers by recursion (the parser, and the DOM
+// walks that write SK files back): it is rejected with the file (or the context) named.
+TEST(JsonDepthTest, DeeplyNestedJsonIsRejectedNamingTheFile) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const std::string doc =
+      absl::StrReplaceAll(TwoRooms("{\"id\": \"x\", \"extra\": $DEEP}"), {{"$DEEP", deep}});
+  absl::StatusOr<SkScene> scene = ParseSkScene(doc, "deep.json");
+  ASSERT_FALSE(scene.ok());
+  EXPECT_EQ(scene.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(scene.status().message()),
+              AllOf(HasSubstr("file 'deep.json'"), HasSubstr("nested deeper than 64 levels")));
+
+  const std::string room =
+      R"({"id": "r", "roomShape": [[0, 0], [4, 0], [4, 3], [0, 3]], "x": )" + deep + "}";
+  absl::StatusOr<scene::Room> parsed = ParseSkRoom(room, "request 7");
+  ASSERT_FALSE(parsed.ok());
+  EXPECT_THAT(std::string(parsed.status().message()),
+              AllOf(HasSubstr("request 7"), HasSubstr("nested deeper than 64 levels")));
+  EXPECT_EQ(WriteSkRoom(room, scene::RoomLayout{}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+
+  absl::StatusOr<CatalogReadResult> catalog =
+      ParseModelCatalog("{\"m\": " + std::string(100000, '{'), "models.json");
+  ASSERT_FALSE(catalog.ok());
+  EXPECT_THAT(std::string(catalog.status().message()),
+              AllOf(HasSubstr("models.json"), HasSubstr("nested deeper than 64 levels")));
+  // Brackets inside strings do not count.
+  EXPECT_TRUE(
+      ParseSkRoom(
+          R"({"id": "[[[[", "roomShape": [[0, 0], [4, 0], [4, 3], [0, 3]], "s": ")" + deep + "\"}",
+          "")
+          .ok());
+}
+
+TEST(JsonDepthTest, NestingUpToTheLimitIsReadAndWrittenBack) {
+  const std::string nested = std::string(60, '[') + "1" + std::string(60, ']');
+  const std::string room =
+      R"({"id": "r", "roomShape": [[0, 0], [4, 0], [4, 3], [0, 3]], "x": )" + nested + "}";
+  ASSERT_TRUE(ParseSkRoom(room, "").ok());
+  absl::StatusOr<std::string> written = WriteSkRoom(room, scene::RoomLayout{});
+  ASSERT_TRUE(written.ok()) << written.status();
+  EXPECT_THAT(*written, HasSubstr(nested));
+}
+
+TEST(JsonEncodingTest, InvalidUtf8IsRejectedNamingTheFile) {
+  const std::string doc = TwoRooms("{\"id\": \"\xff\xfe\", \"modelId\": \"m\"}");
+  absl::StatusOr<SkScene> scene = ParseSkScene(doc, "latin1.json");
+  ASSERT_FALSE(scene.ok());
+  EXPECT_EQ(scene.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(scene.status().message()),
+              AllOf(HasSubstr("file 'latin1.json'"), HasSubstr("Invalid encoding")));
+  absl::StatusOr<scene::Room> room =
+      ParseSkRoom("{\"id\": \"r\xc3\x28\", \"roomShape\": [[0, 0], [4, 0], [4, 3]]}", "request 2");
+  ASSERT_FALSE(room.ok());
+  EXPECT_THAT(std::string(room.status().message()),
+              AllOf(HasSubstr("request 2"), HasSubstr("Invalid encoding")));
+  absl::StatusOr<CatalogReadResult> catalog = ParseModelCatalog(
+      "{\"m\xa0\": {\"category\": \"Bed\", \"bbox\": {\"min\": [0, 0, 0], \"max\": [1, 1, 1]}}}",
+      "models.json");
+  ASSERT_FALSE(catalog.ok());
+  EXPECT_THAT(std::string(catalog.status().message()), HasSubstr("models.json"));
+  // Valid multi-byte UTF-8 is kept.
+  ASSERT_TRUE(ParseSkRoom("{\"id\": \"k\xc3\xbc"
+                          "che\", \"roomShape\": [[0, 0], [4, 0], [4, 3]]}",
+                          "")
+                  .ok());
+}
+
+// RapidJSON 1.1.0 reached clz(0) for zero digits with a large exponent (found by catalog_fuzz):
+// such numbers read as (signed) zero, malformed exponents stay errors.
+TEST(JsonNumberTest, ZeroWithLargeExponentIsZero) {
+  absl::StatusOr<CatalogReadResult> read = ParseModelCatalog(
+      R"({"m": {"category": "Bed", "bbox": {"min": [0e308, -0.000E+400, 0.000000000000000000000000000000000],)"
+      R"( "max": [1, 0.0000000000000000000000000000000000000000075, 10e-1]}}})",
+      "models.json");
+  ASSERT_TRUE(read.ok()) << read.status();
+  ASSERT_TRUE(read->errors.empty()) << read->errors.front();
+  const scene::Model* m = read->catalog.Find("m");
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->bbox.min.x, 0.0);
+  EXPECT_EQ(m->bbox.min.y, 0.0);
+  EXPECT_TRUE(std::signbit(m->bbox.min.y));
+  EXPECT_EQ(m->bbox.min.z, 0.0);
+  EXPECT_EQ(m->bbox.max.z, 1.0);
+  EXPECT_EQ(m->bbox.max.y, 7.5e-42);
+  EXPECT_FALSE(ParseModelCatalog(R"({"m": {"bbox": {"min": [0e, 0, 0]}}})", "m.json").ok());
+}
+
+// RapidJSON 1.1.0 read past its powers-of-ten table for long numbers of 10^309 and more (found by
+// model_info_fuzz): they are "too big" like 1e309, naming the file; 1e308 still reads.
+TEST(JsonNumberTest, HugeNumbersAreRejectedNamingTheFile) {
+  const std::string huge = std::string(60, '6') + "1e308";
+  absl::StatusOr<CatalogReadResult> read =
+      ParseModelCatalog("{\"m\": " + huge + "}", "models.json");
+  ASSERT_FALSE(read.ok());
+  EXPECT_THAT(std::string(read.status().message()),
+              AllOf(HasSubstr("models.json"), HasSubstr("Number too big")));
+  EXPECT_FALSE(ParseSkRoom(R"({"id": "r", "roomShape": [[0, 0], [1e309, 0], [4, 3]]})", "").ok());
+  absl::StatusOr<CatalogReadResult> big = ParseModelCatalog(
+      R"({"m": {"category": "Bed", "bbox": {"min": [0, 0, 0], "max": [1e308, 0.001e311, 1]}}})",
+      "models.json");
+  ASSERT_TRUE(big.ok()) << big.status();
+  ASSERT_TRUE(big->errors.empty()) << big->errors.front();
+  EXPECT_EQ(big->catalog.Find("m")->bbox.max.y, 1e308);
 }
 
 }  // namespace
