@@ -26,17 +26,22 @@ if(HL_FUZZ)
   endforeach()
   # The cluster targets need a few files of coordinator/, worker/ and store/: a library of just
   # those (built instrumented) instead of the whole gRPC service stack.
+  add_library(hl_fuzz_codec STATIC ${PROJECT_SOURCE_DIR}/worker/codec.cc
+                                   ${PROJECT_SOURCE_DIR}/store/record_convert.cc)
+  target_include_directories(hl_fuzz_codec PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(hl_fuzz_codec PUBLIC hl_layout hl_formats hl_proto)
   add_library(hl_fuzz_cluster STATIC
-      ${PROJECT_SOURCE_DIR}/worker/codec.cc ${PROJECT_SOURCE_DIR}/store/record_convert.cc
       ${PROJECT_SOURCE_DIR}/coordinator/room_intake.cc ${PROJECT_SOURCE_DIR}/coordinator/scheduler.cc
       ${PROJECT_SOURCE_DIR}/coordinator/journal.cc
       ${PROJECT_SOURCE_DIR}/coordinator/crowding_stats.cc
       ${PROJECT_SOURCE_DIR}/coordinator/job_event_log.cc)
   target_include_directories(hl_fuzz_cluster PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(hl_fuzz_cluster PUBLIC hl_layout hl_formats hl_proto RocksDB::rocksdb
-                        spdlog::spdlog)
-  target_compile_options(hl_fuzz_cluster PRIVATE -fsanitize=fuzzer-no-link ${HL_FUZZ_SAN})
+  target_link_libraries(hl_fuzz_cluster PUBLIC hl_fuzz_codec RocksDB::rocksdb spdlog::spdlog)
+  foreach(t hl_fuzz_codec hl_fuzz_cluster)
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link ${HL_FUZZ_SAN})
+  endforeach()
   set(HL_FUZZ_DEPS hl_fuzz_cluster)
+  set(HL_FUZZ_CODEC_TARGETS shard_task_fuzz store_record_fuzz)
 else()
   add_library(hl_fuzz_replay_main STATIC replay_main.cc)
 endif()
@@ -47,6 +52,8 @@ foreach(src ${HL_FUZZ_SRCS})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   if(name IN_LIST HL_FUZZ_JSON_TARGETS)
     target_link_libraries(${name} PRIVATE hl_formats)
+  elseif(name IN_LIST HL_FUZZ_CODEC_TARGETS)
+    target_link_libraries(${name} PRIVATE hl_fuzz_codec)
   else()
     target_link_libraries(${name} PRIVATE ${HL_FUZZ_DEPS})
   endif()
