@@ -138,6 +138,8 @@ scene::LayoutStats LayoutStatsFromProto(const v1::LayoutStats& s) {
   stats.groups = s.groups();
   stats.groups_discarded = s.groups_discarded();
   stats.objects_discarded = s.objects_discarded();
+  stats.groups_degraded = s.groups_degraded();
+  stats.objects_alone = s.objects_alone();
   stats.hyper_used = s.hyper_used();
   stats.hyper_missing = s.hyper_missing();
   stats.hyper_fallback = s.hyper_fallback();
@@ -169,6 +171,8 @@ void RoomLayoutToProto(const scene::RoomLayout& layout, v1::RoomLayout* proto) {
   s->set_groups(layout.stats.groups);
   s->set_groups_discarded(layout.stats.groups_discarded);
   s->set_objects_discarded(layout.stats.objects_discarded);
+  s->set_groups_degraded(layout.stats.groups_degraded);
+  s->set_objects_alone(layout.stats.objects_alone);
   s->set_hyper_used(layout.stats.hyper_used);
   s->set_hyper_missing(layout.stats.hyper_missing);
   s->set_hyper_fallback(layout.stats.hyper_fallback);

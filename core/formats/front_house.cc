@@ -11,6 +11,7 @@
 #include "core/base/status_macros.h"
 #include "core/formats/internal/json.h"
 #include "core/formats/sk_format.h"
+#include "core/scene/tiers.h"
 
 namespace hl::formats {
 namespace {
@@ -540,6 +541,19 @@ absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::st
       continue;
     }
     house.rooms.push_back(std::move(room));
+  }
+  // Tiers from the data where the house shows them (a lamp resting on a desk, a pendant under the
+  // ceiling); the category table stays for models the rooms do not show.
+  std::vector<const scene::Room*> placed;
+  for (const auto& room : house.rooms) {
+    if (room.ok()) placed.push_back(&*room);
+  }
+  for (const auto& [id, tier] : scene::TiersFromRooms(placed, house.catalog)) {
+    if (const scene::Model* m = house.catalog.Find(id); m != nullptr && m->tier != tier) {
+      scene::Model updated = *m;
+      updated.tier = tier;
+      house.catalog.Add(std::move(updated));
+    }
   }
   return house;
 }

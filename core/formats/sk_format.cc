@@ -310,6 +310,8 @@ JsonValue MakeStats(const scene::RoomLayout& layout, JsonAllocator& alloc) {
   o.AddMember("groups", s.groups, alloc);
   o.AddMember("groupsDiscarded", s.groups_discarded, alloc);
   o.AddMember("objectsDiscarded", s.objects_discarded, alloc);
+  o.AddMember("groupsDegraded", s.groups_degraded, alloc);
+  o.AddMember("objectsAlone", s.objects_alone, alloc);
   o.AddMember("hyperUsed", s.hyper_used, alloc);
   o.AddMember("hyperMissing", s.hyper_missing, alloc);
   o.AddMember("hyperFallback", s.hyper_fallback, alloc);

@@ -28,15 +28,24 @@ struct Candidate {
   double along = 0;  // kCentre: footprint centre; kStartFlush: its start; kEndFlush: its end [m]
 };
 
-struct Placed {
+// A stretch of a wall, [lo, hi] metres from its start, where a group of `width` may stand.
+struct Span {
+  int wall = 0;
+  double lo = 0, hi = 0;
+  double width = 0;
+};
+
+struct PlacedBox {
   Obb box;
   Aabb2 bounds;
-  double height = 0;
-  bool floor_layer = true;
+  double top = 0;
+};
+
+// A placed group as the heuristic poses see it: its extent along its wall.
+struct PlacedOnWall {
   int wall = -1;
-  bool has_rug = false;
-  Obb rug;
-  Aabb2 rug_bounds;
+  double lo = 0, hi = 0;  // [m] from the wall's start
+  bool floor_layer = true;
 };
 
 struct Block {
@@ -46,23 +55,24 @@ struct Block {
   double mid_height = 0;
 };
 
-Obb ToWorld(const Aabb2& local, const scene::Transform& pose) {
-  const Vec2 c = geometry::Rotate(local.Center(), pose.theta) + Vec2{pose.x, pose.z};
-  return Obb{c, {local.Width() / 2, local.Depth() / 2}, pose.theta};
+Aabb2 Merge(const Aabb2& a, const Aabb2& b) {
+  return {{std::min(a.min.x, b.min.x), std::min(a.min.z, b.min.z)},
+          {std::max(a.max.x, b.max.x), std::max(a.max.z, b.max.z)}};
 }
 
-// Projection range of `local` rotated by theta onto axis `axis`.
-void Project(const Aabb2& local, double theta, Vec2 axis, double& lo, double& hi) {
-  lo = 1e300;
-  hi = -1e300;
-  const Vec2 corners[4] = {
-      local.min, {local.max.x, local.min.z}, local.max, {local.min.x, local.max.z}};
-  const double cos_theta = std::cos(theta), sin_theta = std::sin(theta);
-  for (const Vec2& c : corners) {
-    const double t = geometry::Dot(geometry::Rotate(c, cos_theta, sin_theta), axis);
-    lo = std::min(lo, t);
-    hi = std::max(hi, t);
-  }
+// Projection range of `box` on the unit axis `axis`.
+void ProjectObb(const Obb& box, Vec2 axis, double& lo, double& hi) {
+  const double c = geometry::Dot(box.center, axis);
+  const double r = box.half.x * std::abs(geometry::Dot(box.AxisX(), axis)) +
+                   box.half.z * std::abs(geometry::Dot(box.AxisZ(), axis));
+  lo = c - r;
+  hi = c + r;
+}
+
+// `local` (group frame) turned by theta (cos_t, sin_t given) about the group origin.
+Obb Turned(const Obb& local, double theta, double cos_t, double sin_t) {
+  return Obb{geometry::Rotate(local.center, cos_t, sin_t), local.half,
+             geometry::WrapAngle(local.theta + theta)};
 }
 
 class Arranger {
@@ -95,37 +105,68 @@ class Arranger {
   }
 
   std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, int64_t& tried) {
-    // Heuristic poses: both corners of each wall, then flush beside each placed group along its
-    // wall.
+    if (g.boxes.empty() && g.rugs.empty()) return std::nullopt;
+    const bool has_priors = g.wall != nullptr && !g.wall->samples.empty();
+    double max_lift = 0;
+    if (has_priors) {
+      for (const priors::WallSample& s : g.wall->samples)
+        max_lift = std::max(max_lift, std::min(1.0, std::max(0.0, s.distance)));
+    }
+    // The free spans of every wall for this group, at its orientation without offset.
+    spans_.clear();
+    for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
+      const Wall& wall = walls_[w];
+      const double theta = geometry::WrapAngle(wall.facing + (has_priors ? 0.0 : g.turn));
+      double lo_d, hi_d, lo_n, hi_n;
+      ProjectTurned(g, theta, wall.d, lo_d, hi_d);
+      ProjectTurned(g, theta, wall.n, lo_n, hi_n);
+      const double width = hi_d - lo_d;
+      const double depth = hi_n - lo_n + max_lift + options_.wall_gap_m;
+      AddFreeSpans(g, w, width, depth);
+    }
+    // Both ends of each span: corners and flush beside placed groups and openings.
+    candidates_.clear();
+    for (const Span& s : spans_) {
+      candidates_.push_back({s.wall, Candidate::kStartFlush, s.lo});
+      candidates_.push_back({s.wall, Candidate::kEndFlush, s.hi});
+    }
+    rng_.Shuffle(candidates_);
+    if (auto pose = TryAll(g, tried)) return pose;
+    // Random poses inside the spans with slack, 2^n per metre of slack.
+    int64_t random_tried = 0;
+    for (int level = 0; level <= options_.max_density_level; ++level) {
+      candidates_.clear();
+      const double per_metre = std::ldexp(1.0, level);
+      for (const Span& s : spans_) {
+        const double slack = s.hi - s.lo - s.width;
+        if (slack <= 1e-3) continue;
+        const int count = std::max(1, static_cast<int>(std::ceil(per_metre * slack)));
+        for (int k = 0; k < count; ++k) {
+          candidates_.push_back({s.wall, Candidate::kStartFlush, s.lo + rng_.Uniform() * slack});
+        }
+      }
+      if (candidates_.empty() || random_tried >= options_.max_random_poses) break;
+      rng_.Shuffle(candidates_);
+      if (static_cast<int64_t>(candidates_.size()) > options_.max_random_poses - random_tried) {
+        candidates_.resize(options_.max_random_poses - random_tried);
+      }
+      random_tried += static_cast<int64_t>(candidates_.size());
+      if (auto pose = TryAll(g, tried)) return pose;
+    }
+    // The corners of each wall and flush beside each placed group: a union footprint may fit
+    // where its bounding band does not (a notch, a reflex corner).
     candidates_.clear();
     for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
       candidates_.push_back({w, Candidate::kStartFlush, 0.0});
       candidates_.push_back({w, Candidate::kEndFlush, walls_[w].length});
     }
-    for (const Placed& p : placed_) {
-      if (p.wall < 0 || p.floor_layer != g.floor_layer) continue;
-      const Wall& w = walls_[p.wall];
-      double lo, hi;
-      ProjectObb(p.box, w, lo, hi);
-      candidates_.push_back({p.wall, Candidate::kStartFlush, hi + options_.group_gap_m * 1.5});
-      candidates_.push_back({p.wall, Candidate::kEndFlush, lo - options_.group_gap_m * 1.5});
+    for (const PlacedOnWall& p : placed_groups_) {
+      if (p.wall < 0 || p.floor_layer != g.floor_layer()) continue;
+      candidates_.push_back({p.wall, Candidate::kStartFlush, p.hi + options_.group_gap_m * 1.5});
+      candidates_.push_back({p.wall, Candidate::kEndFlush, p.lo - options_.group_gap_m * 1.5});
     }
     rng_.Shuffle(candidates_);
-    if (auto pose = TryAll(g, tried)) return pose;
-    // Random poses along the walls, 2^n per metre.
-    for (int level = 0; level <= options_.max_density_level; ++level) {
-      candidates_.clear();
-      const double per_metre = std::ldexp(1.0, level);
-      for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
-        const int count = std::max(1, static_cast<int>(std::ceil(per_metre * walls_[w].length)));
-        for (int k = 0; k < count; ++k) {
-          candidates_.push_back({w, Candidate::kCentre, rng_.Uniform() * walls_[w].length});
-        }
-      }
-      rng_.Shuffle(candidates_);
-      if (auto pose = TryAll(g, tried)) return pose;
-    }
-    return std::nullopt;
+    return TryAll(g, tried);
   }
 
   std::optional<scene::Transform> PlaceWallObject(const WallObjectShape& s, int64_t& tried) {
@@ -150,24 +191,113 @@ class Arranger {
   }
 
   void AddPlaced(const PlacedGroup& p, const GroupShape& g) {
-    Placed placed{p.footprint, p.footprint.Bounds(), g.height, g.floor_layer, p.wall};
-    if (g.has_rug) {
-      placed.has_rug = true;
-      placed.rug = ToWorld(g.rug, p.pose);
-      placed.rug_bounds = placed.rug.Bounds();
-    }
-    placed_.push_back(placed);
+    const double cos_t = std::cos(p.pose.theta), sin_t = std::sin(p.pose.theta);
+    const Vec2 origin{p.pose.x, p.pose.z};
+    PlacedOnWall on_wall{p.wall, 1e300, -1e300, g.floor_layer()};
+    auto add = [&](const Obb& local, double top, std::vector<PlacedBox>& to) {
+      Obb box = Turned(local, p.pose.theta, cos_t, sin_t);
+      box.center = box.center + origin;
+      to.push_back({box, box.Bounds(), top});
+      if (p.wall >= 0 && (g.floor_layer() ? &to == &floor_ : true)) {
+        const Wall& w = walls_[p.wall];
+        double lo, hi;
+        ProjectObb(box, w.d, lo, hi);
+        const double base = geometry::Dot(w.a, w.d);
+        on_wall.lo = std::min(on_wall.lo, lo - base);
+        on_wall.hi = std::max(on_wall.hi, hi - base);
+      }
+    };
+    for (const MemberBox& b : g.boxes) add(b.box, b.top, floor_);
+    for (const Obb& r : g.rugs) add(r, 0, rugs_);
+    placed_groups_.push_back(on_wall);
   }
 
  private:
-  void ProjectObb(const Obb& box, const Wall& w, double& lo, double& hi) const {
+  // Projection range, on `axis`, of the group's boxes and rugs turned by theta about its origin.
+  void ProjectTurned(const GroupShape& g, double theta, Vec2 axis, double& lo, double& hi) const {
+    const double cos_t = std::cos(theta), sin_t = std::sin(theta);
     lo = 1e300;
     hi = -1e300;
-    for (const Vec2& c : box.Corners()) {
-      const double t = geometry::Dot(c - w.a, w.d);
-      lo = std::min(lo, t);
-      hi = std::max(hi, t);
+    auto take = [&](const Obb& local) {
+      double l, h;
+      ProjectObb(Turned(local, theta, cos_t, sin_t), axis, l, h);
+      lo = std::min(lo, l);
+      hi = std::max(hi, h);
+    };
+    for (const MemberBox& b : g.boxes) take(b.box);
+    for (const Obb& r : g.rugs) take(r);
+  }
+
+  // Appends to spans_ the stretches of wall `w` at least `width` long along which a band `depth`
+  // deep stays inside the room and clear of placed groups, door clearances and (for a group taller
+  // than a window's mid-height) window blocks; a rug-only group: of placed rugs and doors. A
+  // necessary condition for a bounding-band pose, not a sufficient one: candidates are still tested
+  // exactly.
+  void AddFreeSpans(const GroupShape& g, int w, double width, double depth) {
+    const Wall& wall = walls_[w];
+    blocked_.clear();
+    auto to_wall = [&](Vec2 p, double& u, double& v) {
+      u = geometry::Dot(p - wall.a, wall.d);
+      v = geometry::Dot(p - wall.a, wall.n);
+    };
+    // Room edges crossing the band (v in (eps, depth)).
+    const double eps = 1e-6;
+    const auto& shape = room_.shape;
+    for (size_t e = 0; e < shape.size(); ++e) {
+      if (static_cast<int>(e) == w) continue;
+      double u0, v0, u1, v1;
+      to_wall(shape.EdgeStart(e), u0, v0);
+      to_wall(shape.EdgeEnd(e), u1, v1);
+      if ((v0 <= eps && v1 <= eps) || (v0 >= depth && v1 >= depth)) continue;
+      double t0 = 0, t1 = 1;
+      if (v1 != v0) {
+        const double ta = (eps - v0) / (v1 - v0), tb = (depth - v0) / (v1 - v0);
+        t0 = std::max(0.0, std::min(ta, tb));
+        t1 = std::min(1.0, std::max(ta, tb));
+      }
+      if (t0 > t1) continue;
+      const double ua = u0 + (u1 - u0) * t0, ub = u0 + (u1 - u0) * t1;
+      blocked_.push_back({std::min(ua, ub), std::max(ua, ub)});
     }
+    auto block_box = [&](const Obb& box, double grow) {
+      double ulo = 1e300, uhi = -1e300, vlo = 1e300, vhi = -1e300;
+      for (const Vec2& c : box.Corners()) {
+        double u, v;
+        to_wall(c, u, v);
+        ulo = std::min(ulo, u);
+        uhi = std::max(uhi, u);
+        vlo = std::min(vlo, v);
+        vhi = std::max(vhi, v);
+      }
+      if (vhi <= -grow || vlo >= depth + grow) return;
+      blocked_.push_back({ulo - grow, uhi + grow});
+    };
+    const double gap = options_.group_gap_m + 1e-4;
+    if (g.floor_layer()) {
+      for (const PlacedBox& p : floor_) block_box(p.box, gap);
+      for (const Block& b : blocks_) {
+        if (b.window && g.height <= b.mid_height) continue;
+        block_box(b.box, 1e-4);
+      }
+    } else {
+      for (const PlacedBox& p : rugs_) block_box(p.box, 1e-4);
+      for (const Block& b : blocks_) {
+        if (!b.window) block_box(b.box, 1e-4);
+      }
+    }
+    std::sort(blocked_.begin(), blocked_.end());
+    double cur = 0;
+    auto free_span = [&](double lo, double hi) {
+      lo = std::max(lo, 0.0);
+      hi = std::min(hi, wall.length);
+      if (hi - lo >= width - 1e-9) spans_.push_back({w, lo, hi, width});
+    };
+    for (const auto& [lo, hi] : blocked_) {
+      if (lo > cur) free_span(cur, lo);
+      cur = std::max(cur, hi);
+      if (cur >= wall.length) break;
+    }
+    if (cur < wall.length) free_span(cur, wall.length);
   }
 
   std::optional<PlacedGroup> TryAll(const GroupShape& g, int64_t& tried) {
@@ -180,17 +310,30 @@ class Arranger {
 
   std::optional<PlacedGroup> TryGroup(const GroupShape& g, const Candidate& c) {
     const Wall& w = walls_[c.wall];
-    double lifting = 0, offset = 0;
+    double lifting = 0, offset = g.turn;
     if (g.wall != nullptr && !g.wall->samples.empty()) {
       const priors::WallSample& s = g.wall->samples[rng_.Below(g.wall->samples.size())];
       lifting = std::max(0.0, s.distance);
       offset = s.orientation;
     }
     const double theta = geometry::WrapAngle(w.facing + offset);
-    // Extent's projection on the wall direction and on the inward normal, relative to the origin.
-    double lo_d, hi_d, lo_n, hi_n;
-    Project(g.extent, theta, w.d, lo_d, hi_d);
-    Project(g.extent, theta, w.n, lo_n, hi_n);
+    const double cos_t = std::cos(theta), sin_t = std::sin(theta);
+    // Members turned about the origin; their projections on the wall and its normal.
+    world_.clear();
+    world_rugs_.clear();
+    double lo_d = 1e300, hi_d = -1e300, lo_n = 1e300, hi_n = -1e300;
+    auto take = [&](const Obb& local, std::vector<Obb>& to) {
+      to.push_back(Turned(local, theta, cos_t, sin_t));
+      double l, h;
+      ProjectObb(to.back(), w.d, l, h);
+      lo_d = std::min(lo_d, l);
+      hi_d = std::max(hi_d, h);
+      ProjectObb(to.back(), w.n, l, h);
+      lo_n = std::min(lo_n, l);
+      hi_n = std::max(hi_n, h);
+    };
+    for (const MemberBox& b : g.boxes) take(b.box, world_);
+    for (const Obb& r : g.rugs) take(r, world_rugs_);
     double u = 0;  // origin's position along the wall
     switch (c.kind) {
       case Candidate::kCentre:
@@ -206,34 +349,56 @@ class Arranger {
     const double v =
         lifting + options_.wall_gap_m - lo_n + 1e-6;  // origin's distance from the wall
     const Vec2 origin = w.a + w.d * u + w.n * v;
+    world_bounds_.clear();
+    Aabb2 all{{1e300, 1e300}, {-1e300, -1e300}};
+    for (Obb& b : world_) {
+      b.center = b.center + origin;
+      world_bounds_.push_back(b.Bounds());
+      all = Merge(all, world_bounds_.back());
+    }
+    for (Obb& r : world_rugs_) r.center = r.center + origin;
+    // Cheap rejections first: placed boxes and blocks by AABB, then SAT, then the polygon.
+    const double gap = options_.group_gap_m;
+    if (!world_.empty()) {
+      for (const PlacedBox& p : floor_) {
+        if (!geometry::Overlaps(all, p.bounds, gap)) continue;
+        for (size_t i = 0; i < world_.size(); ++i) {
+          if (!geometry::Overlaps(world_bounds_[i], p.bounds, gap)) continue;
+          if (geometry::Overlaps(world_[i], p.box, gap)) return std::nullopt;
+        }
+      }
+    }
+    for (const Obb& r : world_rugs_) {
+      const Aabb2 rb = r.Bounds();
+      for (const PlacedBox& p : rugs_) {
+        if (!geometry::Overlaps(rb, p.bounds)) continue;
+        if (geometry::Overlaps(r, p.box)) return std::nullopt;
+      }
+    }
+    for (const Block& b : blocks_) {
+      // A rug is no obstacle, but one that reaches into a door's swing is something to trip on.
+      if (!b.window) {
+        for (const Obb& r : world_rugs_) {
+          if (geometry::Overlaps(r.Bounds(), b.bounds) && geometry::Overlaps(r, b.box))
+            return std::nullopt;
+        }
+      }
+      if (!geometry::Overlaps(all, b.bounds)) continue;
+      for (size_t i = 0; i < world_.size(); ++i) {
+        if (b.window && g.boxes[i].top <= b.mid_height) continue;
+        if (!geometry::Overlaps(world_bounds_[i], b.bounds)) continue;
+        if (geometry::Overlaps(world_[i], b.box)) return std::nullopt;
+      }
+    }
+    for (const Obb& b : world_) {
+      if (!geometry::Contains(room_.shape, b)) return std::nullopt;
+    }
+    for (const Obb& r : world_rugs_) {
+      if (!geometry::Contains(room_.shape, r)) return std::nullopt;
+    }
     PlacedGroup result;
     result.pose = {origin.x, 0, origin.z, theta};
-    result.footprint = ToWorld(g.footprint, result.pose);
     result.wall = c.wall;
-    const Aabb2 fb = result.footprint.Bounds();
-    // Cheap rejections first: placed groups and blocks by AABB, then SAT, then the polygon.
-    for (const Placed& p : placed_) {
-      if (p.floor_layer != g.floor_layer) continue;
-      if (!geometry::Overlaps(fb, p.bounds, options_.group_gap_m)) continue;
-      if (geometry::Overlaps(result.footprint, p.box, options_.group_gap_m)) return std::nullopt;
-    }
-    if (g.has_rug) {
-      const Obb rug = ToWorld(g.rug, result.pose);
-      const Aabb2 rb = rug.Bounds();
-      for (const Placed& p : placed_) {
-        if (!p.has_rug || !geometry::Overlaps(rb, p.rug_bounds)) continue;
-        if (geometry::Overlaps(rug, p.rug)) return std::nullopt;
-      }
-    }
-    if (g.floor_layer) {
-      for (const Block& b : blocks_) {
-        if (b.window && g.height <= b.mid_height) continue;
-        if (!geometry::Overlaps(fb, b.bounds)) continue;
-        if (geometry::Overlaps(result.footprint, b.box)) return std::nullopt;
-      }
-    }
-    const Obb extent = ToWorld(g.extent, result.pose);
-    if (!geometry::Contains(room_.shape, extent)) return std::nullopt;
     return result;
   }
 
@@ -246,8 +411,8 @@ class Arranger {
     const Vec2 centre = w.a + w.d * c.along + w.n * (s.depth / 2 + 1e-6);
     const Obb box{centre, {s.width / 2, s.depth / 2}, w.facing};
     const Aabb2 bb = box.Bounds();
-    for (const Placed& p : placed_) {
-      if (!p.floor_layer || p.height <= s.bottom) continue;
+    for (const PlacedBox& p : floor_) {
+      if (p.top <= s.bottom) continue;
       if (!geometry::Overlaps(bb, p.bounds)) continue;
       if (geometry::Overlaps(box, p.box)) return std::nullopt;
     }
@@ -267,36 +432,98 @@ class Arranger {
   std::vector<Wall> walls_;
   std::vector<Block> blocks_;
   std::vector<OpeningBlock> openings_;
-  std::vector<Placed> placed_;
+  std::vector<PlacedBox> floor_;  // every placed group's member boxes
+  std::vector<PlacedBox> rugs_;   // every placed group's rugs
+  std::vector<PlacedOnWall> placed_groups_;
   std::vector<Obb> hung_;
   std::vector<WallObjectShape> hung_shapes_;
+  // Scratch, reused across candidates.
   std::vector<Candidate> candidates_;
+  std::vector<Span> spans_;
+  std::vector<std::pair<double, double>> blocked_;
+  std::vector<Obb> world_, world_rugs_;
+  std::vector<Aabb2> world_bounds_;
 };
 
 }  // namespace
 
-ArrangeResult ArrangeGroups(const scene::Room& room, absl::Span<GroupShape> groups,
-                            absl::Span<const WallObjectShape> wall_objects,
-                            const LayoutOptions& options, base::Rng& rng,
-                            const Resampler& resample) {
+void ComputeUnionArea(GroupShape& shape) {
+  const bool rugs_only = shape.boxes.empty();
+  std::vector<const Obb*> boxes;
+  if (rugs_only) {
+    for (const Obb& r : shape.rugs) boxes.push_back(&r);
+  } else {
+    for (const MemberBox& b : shape.boxes) boxes.push_back(&b.box);
+  }
+  double area = 0;
+  for (size_t i = 0; i < boxes.size(); ++i) {
+    area += boxes[i]->Area();
+    for (size_t j = 0; j < i; ++j) {
+      if (!geometry::Overlaps(boxes[i]->Bounds(), boxes[j]->Bounds())) continue;
+      area -= geometry::OverlapArea(*boxes[i], *boxes[j]);
+    }
+  }
+  shape.area = std::max(0.0, area);
+}
+
+double OpenSideTurn(const geometry::Aabb2& root, const std::vector<geometry::Obb>& secondaries) {
+  // Footprint area of the secondaries whose centre lies beyond each side: -Z, +Z, -X, +X.
+  double beyond[4] = {0, 0, 0, 0};
+  for (const Obb& s : secondaries) {
+    if (s.center.z < root.min.z) beyond[0] += s.Area();
+    if (s.center.z > root.max.z) beyond[1] += s.Area();
+    if (s.center.x < root.min.x) beyond[2] += s.Area();
+    if (s.center.x > root.max.x) beyond[3] += s.Area();
+  }
+  // The turn that brings each side to the back (-Z): Rotate(side, turn) = (0, -1).
+  constexpr double kTurns[4] = {0, geometry::kPi, -geometry::kPi / 2, geometry::kPi / 2};
+  int best = 0;
+  for (int s = 1; s < 4; ++s) {
+    if (beyond[s] < beyond[best] - 1e-9) best = s;
+  }
+  return kTurns[best];
+}
+
+ArrangeResult ArrangeGroups(const scene::Room& room, std::vector<GroupShape>& groups,
+                            const std::vector<WallObjectShape>& wall_objects,
+                            const LayoutOptions& options, base::Rng& rng, const Resampler& resample,
+                            const Shedder& shed) {
   ArrangeResult result;
   result.groups.resize(groups.size());
   result.wall_objects.resize(wall_objects.size());
   Arranger arranger(room, options, rng);
   // Largest footprint first (paper 5.2); ties keep input order.
-  std::vector<int> order(groups.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return groups[a].footprint.Area() > groups[b].footprint.Area();
-  });
-  for (int i : order) {
-    for (int attempt = 0;; ++attempt) {
+  std::vector<int> queue(groups.size());
+  std::iota(queue.begin(), queue.end(), 0);
+  std::stable_sort(queue.begin(), queue.end(),
+                   [&](int a, int b) { return groups[a].area > groups[b].area; });
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q];
+    int resamples = 0;
+    bool degraded = false;
+    for (;;) {
       if (auto placed = arranger.PlaceGroup(groups[i], result.poses_tried)) {
         arranger.AddPlaced(*placed, groups[i]);
         result.groups[i] = *placed;
         break;
       }
-      if (attempt >= options.max_resamples || !resample || !resample(i, groups[i])) break;
+      if (!degraded && resamples < options.max_resamples && resample && resample(i, groups[i])) {
+        ++resamples;
+        continue;
+      }
+      if (!shed) break;
+      std::optional<GroupShape> part = shed(i, groups[i]);
+      if (!part) break;
+      if (!degraded) ++result.groups_degraded;
+      degraded = true;
+      groups.push_back(std::move(*part));
+      result.groups.emplace_back();
+      // The shed part waits for its turn by area among the groups not tried yet (a shed sofa
+      // before a desk), after those of equal area.
+      const int added = static_cast<int>(groups.size()) - 1;
+      auto at = queue.begin() + static_cast<std::ptrdiff_t>(q) + 1;
+      while (at != queue.end() && groups[*at].area >= groups[added].area) ++at;
+      queue.insert(at, added);
     }
   }
   for (size_t i = 0; i < wall_objects.size(); ++i) {

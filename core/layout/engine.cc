@@ -29,11 +29,6 @@ struct ResolvedObject {
   std::string category;
 };
 
-geometry::Aabb2 Union(const geometry::Aabb2& a, const geometry::Aabb2& b) {
-  return {{std::min(a.min.x, b.min.x), std::min(a.min.z, b.min.z)},
-          {std::max(a.max.x, b.max.x), std::max(a.max.z, b.max.z)}};
-}
-
 absl::StatusOr<std::vector<ResolvedObject>> ResolveObjects(const scene::Room& room,
                                                            const priors::PriorSource& priors) {
   std::vector<ResolvedObject> out(room.objects.size());
@@ -142,7 +137,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     sample_nodes[i] = {&room.objects[i].model_id, room.objects[i].scale};
   std::vector<scene::Transform> local(n);
   SampleCounters counters;
-  std::vector<int> floor_groups;  // indices into grouping.groups, arranged as rectangles
+  std::vector<int> floor_groups;  // indices into grouping.groups, arranged by footprint
   std::vector<int> wall_objects;  // object indices
   for (size_t g = 0; g < grouping.groups.size(); ++g) {
     const CoherentGroup& group = grouping.groups[g];
@@ -167,44 +162,49 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       outcome.missing_hyper.begin(), outcome.missing_hyper.end(),
       [](const priors::HyperKey& a, const priors::HyperKey& b) { return a.Encode() < b.Encode(); });
 
-  // Group shapes and the crowding degree.
-  auto shape_of = [&](const CoherentGroup& group, GroupShape& s) {
+  // What the arranger places: at first one unit per floor group; a group that sheds a secondary
+  // leaves a smaller unit and the shed subtree becomes a unit of its own (appended).
+  struct Unit {
+    int root = -1;
+    std::vector<int> members;  // root first, then breadth first
+  };
+  std::vector<Unit> units(floor_groups.size());
+  for (size_t k = 0; k < floor_groups.size(); ++k) {
+    const CoherentGroup& group = grouping.groups[floor_groups[k]];
+    units[k] = {group.root, group.members};
+  }
+  const size_t first_shed = units.size();
+  // A unit's shape: the union of its members' oriented footprints in the unit frame.
+  auto shape_of = [&](const Unit& unit, GroupShape& s) {
     const priors::WallPriors* wall = s.wall;
     s = GroupShape{};
     s.wall = wall;
-    int collide_tier = 99;  // the lowest non-rug tier among members: floor, else surface
-    for (int m : group.members) {
-      const scene::Tier t = resolved[m].tier;
-      if (t != scene::Tier::kRug) collide_tier = std::min(collide_tier, static_cast<int>(t));
-    }
-    bool have_extent = false, have_footprint = false;
-    for (int m : group.members) {
+    std::vector<geometry::Obb> secondaries;
+    geometry::Aabb2 root_bounds;
+    for (int m : unit.members) {
       const scene::Object& o = room.objects[m];
-      const geometry::Aabb2 b = scene::Footprint(resolved[m].bbox, o.scale, local[m]).Bounds();
-      s.extent = have_extent ? Union(s.extent, b) : b;
-      have_extent = true;
-      s.height = std::max(s.height, scene::TopHeight(resolved[m].bbox, o.scale, local[m]));
-      const int t = static_cast<int>(resolved[m].tier);
+      const geometry::Obb b = scene::Footprint(resolved[m].bbox, o.scale, local[m]);
+      const double top = scene::TopHeight(resolved[m].bbox, o.scale, local[m]);
+      s.height = std::max(s.height, top);
+      if (m == unit.root) root_bounds = b.Bounds();
       if (resolved[m].tier == scene::Tier::kRug) {
-        s.rug = s.has_rug ? Union(s.rug, b) : b;
-        s.has_rug = true;
+        s.rugs.push_back(b);
+        continue;
       }
-      if (t == collide_tier || (collide_tier == 99 && t == static_cast<int>(scene::Tier::kRug))) {
-        s.footprint = have_footprint ? Union(s.footprint, b) : b;
-        have_footprint = true;
-      }
+      s.boxes.push_back({b, top});
+      if (m != unit.root && resolved[m].tier == scene::Tier::kFloor) secondaries.push_back(b);
     }
-    s.floor_layer = collide_tier != 99;
+    s.turn = OpenSideTurn(root_bounds, secondaries);
+    ComputeUnionArea(s);
   };
-  std::vector<GroupShape> shapes(floor_groups.size());
-  std::vector<std::shared_ptr<const priors::WallPriors>> wall_priors(floor_groups.size());
+  std::vector<GroupShape> shapes(units.size());
+  std::vector<std::shared_ptr<const priors::WallPriors>> wall_priors(units.size());
   double footprint_sum = 0;
-  for (size_t k = 0; k < floor_groups.size(); ++k) {
-    const CoherentGroup& group = grouping.groups[floor_groups[k]];
-    HL_ASSIGN_OR_RETURN(wall_priors[k], priors.GetWall(room.objects[group.root].model_id));
+  for (size_t k = 0; k < units.size(); ++k) {
+    HL_ASSIGN_OR_RETURN(wall_priors[k], priors.GetWall(room.objects[units[k].root].model_id));
     shapes[k].wall = wall_priors[k].get();
-    shape_of(group, shapes[k]);
-    footprint_sum += shapes[k].footprint.Area();
+    shape_of(units[k], shapes[k]);
+    footprint_sum += shapes[k].area;
   }
   stats.crowding = footprint_sum / room.shape.Area();
 
@@ -234,23 +234,73 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   // A group that does not fit gets another in-group sample (its own stream, so the other groups'
   // draws do not change).
   base::Rng resample_rng = root_rng.Fork(4);
-  absl::Status resample_status;
+  absl::Status callback_status;
   std::vector<priors::HyperKey> no_keys;
   const Resampler resample = [&](int k, GroupShape& shape) {
+    if (static_cast<size_t>(k) >= first_shed || !callback_status.ok()) return false;
     const CoherentGroup& group = grouping.groups[floor_groups[k]];
-    if (group.members.size() < 2 || !resample_status.ok()) return false;
+    if (group.members.size() < 2) return false;
     SampleCounters ignored;
-    resample_status = SampleGroup(group, grouping, sample_nodes, edge_priors, priors, options.hyper,
+    callback_status = SampleGroup(group, grouping, sample_nodes, edge_priors, priors, options.hyper,
                                   resample_rng, local, no_keys, ignored);
-    if (!resample_status.ok()) return false;
-    shape_of(group, shape);
+    if (!callback_status.ok()) return false;
+    shape_of(units[k], shape);
     return true;
   };
+  // The least essential secondary goes first: a rug, else the smallest floor member, with the
+  // objects it carries; it is tried later as a group of its own. Surface objects stay on their
+  // support.
+  const Shedder shed = [&](int k, GroupShape& shape) -> std::optional<GroupShape> {
+    if (!callback_status.ok()) return std::nullopt;
+    const Unit& unit = units[k];
+    int victim = -1;
+    auto essential = [&](int m) {
+      return std::make_pair(resolved[m].tier == scene::Tier::kRug ? 0 : 1, nodes[m].area);
+    };
+    for (int m : unit.members) {
+      const scene::Tier t = resolved[m].tier;
+      if (m == unit.root || (t != scene::Tier::kFloor && t != scene::Tier::kRug)) continue;
+      if (victim < 0 || essential(m) < essential(victim)) victim = m;
+    }
+    if (victim < 0) return std::nullopt;
+    auto in_unit = [&](int m) {
+      return std::find(unit.members.begin(), unit.members.end(), m) != unit.members.end();
+    };
+    Unit part{victim, {victim}};
+    for (size_t q = 0; q < part.members.size(); ++q) {
+      for (int c : grouping.children[part.members[q]]) {
+        if (in_unit(c)) part.members.push_back(c);
+      }
+    }
+    Unit rest{unit.root, {}};
+    for (int m : unit.members) {
+      if (std::find(part.members.begin(), part.members.end(), m) == part.members.end())
+        rest.members.push_back(m);
+    }
+    // The part's frame is its root's: children keep their pose relative to it.
+    const scene::Transform base = local[victim];
+    for (int m : part.members) local[m] = scene::Relative(base, local[m]);
+    absl::StatusOr<std::shared_ptr<const priors::WallPriors>> wall =
+        priors.GetWall(room.objects[victim].model_id);
+    if (!wall.ok()) {
+      callback_status = wall.status();
+      return std::nullopt;
+    }
+    units[k] = std::move(rest);
+    shape_of(units[k], shape);
+    GroupShape part_shape;
+    part_shape.wall = wall->get();
+    wall_priors.push_back(*std::move(wall));
+    shape_of(part, part_shape);
+    units.push_back(std::move(part));
+    return part_shape;
+  };
   const ArrangeResult arranged =
-      ArrangeGroups(room, absl::MakeSpan(shapes), hung, options, arrange_rng, resample);
-  HL_RETURN_IF_ERROR(resample_status);
+      ArrangeGroups(room, shapes, hung, options, arrange_rng, resample, shed);
+  HL_RETURN_IF_ERROR(callback_status);
   stats.arranging_us = MicrosSince(phase);
   stats.poses_tried = arranged.poses_tried;
+  stats.groups_degraded = arranged.groups_degraded;
 
   // Compose: group pose down the tree to every member.
   layout.objects.resize(n);
@@ -261,16 +311,24 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     ol.group_id = grouping.group_of[i];
     ol.local_bbox = resolved[i].bbox;
     if (grouping.parent[i] >= 0) ol.parent_id = room.objects[grouping.parent[i]].id;
+    // Ceiling objects keep the pose (and height) they were given.
     ol.placed = resolved[i].tier == scene::Tier::kCeiling;
   }
-  for (size_t k = 0; k < floor_groups.size(); ++k) {
-    const CoherentGroup& group = grouping.groups[floor_groups[k]];
+  for (size_t k = 0; k < units.size(); ++k) {
+    const Unit& unit = units[k];
+    if (k >= first_shed) {
+      // Placed on its own: a group of its own, under a new id after the coherent groups.
+      const int id = static_cast<int>(grouping.groups.size() + (k - first_shed));
+      for (int m : unit.members) layout.objects[m].group_id = id;
+      layout.objects[unit.root].parent_id.clear();
+    }
     if (!arranged.groups[k]) {
       ++stats.groups_discarded;
-      stats.objects_discarded += static_cast<int>(group.members.size());
+      stats.objects_discarded += static_cast<int>(unit.members.size());
       continue;
     }
-    for (int m : group.members) {
+    if (k >= first_shed) stats.objects_alone += static_cast<int>(unit.members.size());
+    for (int m : unit.members) {
       layout.objects[m].transform = scene::Compose(arranged.groups[k]->pose, local[m]);
       layout.objects[m].placed = true;
     }

@@ -19,13 +19,16 @@ enum class HyperMode {
 
 struct LayoutOptions {
   HyperMode hyper = HyperMode::kWait;
-  double door_clearance_m = -1;     // <0: the door's width. [m]
-  double window_clearance_m = 0.4;  // depth of a window's block for tall groups. [m]
-  int max_density_level = 5;        // random wall poses at 2^n per metre, n = 0..this
-  double wall_gap_m = 0.0;          // extra gap between a group's back and its wall. [m]
-  double group_gap_m = 0.02;        // clearance between groups. [m]
+  double door_clearance_m = -1;  // <0: the door's width. [m]
+  // Depth of a window's block for members above its mid-height: the 0.5 m that design 7's
+  // win_block metric keeps clear. [m]
+  double window_clearance_m = 0.5;
+  int max_density_level = 5;   // random poses in free wall spans at 2^n per metre, n = 0..this
+  int max_random_poses = 256;  // random poses per placement attempt, at most (bounds failing rooms)
+  double wall_gap_m = 0.0;     // extra gap between a group's back and its wall. [m]
+  double group_gap_m = 0.02;   // clearance between groups. [m]
   // A group that finds no pose is re-sampled in-group (another hyper-prior, chain or pairwise
-  // draw, so another footprint) and tried again up to this many times before it is discarded.
+  // draw, so another footprint) and tried again up to this many times before it sheds secondaries.
   int max_resamples = 4;
   // Objects group only along relations at least this coherent (PriorCoherence, 0..1): priors
   // learnt from co-occurrence also relate objects that merely share rooms, and grouping those

@@ -69,22 +69,109 @@ std::optional<Tier> ParseTier(absl::string_view name) {
   return std::nullopt;
 }
 
-Tier DefaultTierForCategory(absl::string_view category) {
-  const auto w = CategoryWords(category);
-  if (HasWord(w, "rug") || HasWord(w, "carpet") || HasWord(w, "mat")) return Tier::kRug;
-  if (HasWord(w, "ceiling") || HasWord(w, "chandelier") || HasWord(w, "pendant"))
-    return Tier::kCeiling;
-  if (HasWord(w, "picture") || HasWord(w, "painting") || HasWord(w, "mirror") ||
-      HasWord(w, "clock") || HasWord(w, "frame") || HasWord(w, "curtain") ||
-      HasWord(w, "hanging") || HasWord(w, "wall")) {
-    return Tier::kWall;
+std::string NormalizeCategory(absl::string_view category) {
+  std::string out;
+  out.reserve(category.size());
+  for (char c : category) {
+    if (std::isalnum(static_cast<unsigned char>(c))) {
+      out.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+    } else if (!out.empty() && out.back() != '_') {
+      out.push_back('_');
+    }
   }
-  if (HasWord(w, "laptop") || HasWord(w, "computer") || HasWord(w, "monitor") || HasWord(w, "tv") ||
-      HasWord(w, "television") || HasWord(w, "vase") || HasWord(w, "book") || HasWord(w, "books") ||
-      HasWord(w, "keyboard") || HasWord(w, "cup") || HasWord(w, "plant_pot") ||
-      HasWord(w, "speaker") || HasWord(w, "ornament") || HasWord(w, "candle") ||
-      HasWord(w, "bowl") || ((HasWord(w, "lamp") || HasWord(w, "light")) && !HasWord(w, "floor"))) {
-    return Tier::kSurface;
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out;
+}
+
+Tier DefaultTierForCategory(absl::string_view category) {
+  // Whole normalized names only: a category absent here is floor furniture. Names from the
+  // default corpus, 3D-FUTURE (model_info categories and super-categories) and the reference
+  // system's catalog. `tv_stand` is floor furniture; 3D-FRONT's `Lighting` hangs from the ceiling.
+  struct Entry {
+    const char* name;
+    Tier tier;
+  };
+  static constexpr Entry kTable[] = {
+      {"rug", Tier::kRug},
+      {"carpet", Tier::kRug},
+      {"mat", Tier::kRug},
+      {"floor_mat", Tier::kRug},
+      {"doormat", Tier::kRug},
+      {"lighting", Tier::kCeiling},
+      {"pendant_lamp", Tier::kCeiling},
+      {"ceiling_lamp", Tier::kCeiling},
+      {"ceiling_light", Tier::kCeiling},
+      {"chandelier", Tier::kCeiling},
+      {"ceiling_fan", Tier::kCeiling},
+      {"picture", Tier::kWall},
+      {"painting", Tier::kWall},
+      {"wall_picture", Tier::kWall},
+      {"wall_painting", Tier::kWall},
+      {"wall_mirror", Tier::kWall},
+      {"wall_art", Tier::kWall},
+      {"wall_decoration", Tier::kWall},
+      {"wall_lamp", Tier::kWall},
+      {"mirror", Tier::kWall},
+      {"clock", Tier::kWall},
+      {"wall_clock", Tier::kWall},
+      {"curtain", Tier::kWall},
+      {"air_conditioner", Tier::kWall},
+      {"range_hood", Tier::kWall},
+      {"range_hood_with_cabinet", Tier::kWall},
+      {"hanging_kitchen_cabinet", Tier::kWall},
+      {"switch", Tier::kWall},
+      {"towel_hanger", Tier::kWall},
+      {"towel_rack", Tier::kWall},
+      {"whiteboard", Tier::kWall},
+      {"rifle_on_wall", Tier::kWall},
+      {"surveillance_camera", Tier::kWall},
+      {"table_lamp", Tier::kSurface},
+      {"desk_lamp", Tier::kSurface},
+      {"laptop", Tier::kSurface},
+      {"computer", Tier::kSurface},
+      {"monitor", Tier::kSurface},
+      {"keyboard", Tier::kSurface},
+      {"tv", Tier::kSurface},
+      {"television", Tier::kSurface},
+      {"xbox", Tier::kSurface},
+      {"playstation", Tier::kSurface},
+      {"picture_frame", Tier::kSurface},
+      {"telephone", Tier::kSurface},
+      {"cellphone", Tier::kSurface},
+      {"ipad", Tier::kSurface},
+      {"camera", Tier::kSurface},
+      {"headphones_on_stand", Tier::kSurface},
+      {"vase", Tier::kSurface},
+      {"book", Tier::kSurface},
+      {"books", Tier::kSurface},
+      {"cup", Tier::kSurface},
+      {"glass", Tier::kSurface},
+      {"bottle", Tier::kSurface},
+      {"jug", Tier::kSurface},
+      {"candle", Tier::kSurface},
+      {"bowl", Tier::kSurface},
+      {"fruit_bowl", Tier::kSurface},
+      {"plates", Tier::kSurface},
+      {"teapot", Tier::kSurface},
+      {"kettle", Tier::kSurface},
+      {"coffee_kettle", Tier::kSurface},
+      {"coffee_machine", Tier::kSurface},
+      {"toaster", Tier::kSurface},
+      {"microwave", Tier::kSurface},
+      {"food_processor", Tier::kSurface},
+      {"utensil_holder", Tier::kSurface},
+      {"knife_rack", Tier::kSurface},
+      {"soap_dish", Tier::kSurface},
+      {"soap_dispenser", Tier::kSurface},
+      {"toiletries", Tier::kSurface},
+      {"hair_dryer", Tier::kSurface},
+      {"trinket", Tier::kSurface},
+      {"ornament", Tier::kSurface},
+      {"plant_pot", Tier::kSurface},
+  };
+  const std::string name = NormalizeCategory(category);
+  for (const Entry& e : kTable) {
+    if (name == e.name) return e.tier;
   }
   return Tier::kFloor;
 }

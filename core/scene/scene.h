@@ -56,8 +56,13 @@ struct Model {
   bool dominant = false;  // may lead a coherent group
 };
 
-// Category defaults (case-insensitive, matched on words: "Double_Bed", "coffee table", ...).
+// "Double Bed", "double-bed" -> "double_bed": lower case, runs of other characters as one '_'.
+std::string NormalizeCategory(absl::string_view category);
+// The last resort for a model's tier (design 2), when neither the catalog nor the data gives one:
+// an explicit table of whole normalized category names (never substrings: `tv_stand` is floor
+// furniture, `Lighting` hangs from the ceiling); a category not in the table is floor furniture.
 Tier DefaultTierForCategory(absl::string_view category);
+// Dominant-capable by default (case-insensitive, matched on words: "Double_Bed", "coffee table").
 bool DefaultDominantForCategory(absl::string_view category);
 
 // Models by id. Confined to its owner while being filled; immutable (thread-safe reads) after.
@@ -134,6 +139,8 @@ struct LayoutStats {
   int groups = 0;
   int groups_discarded = 0;
   int objects_discarded = 0;
+  int groups_degraded = 0;  // groups that shed secondaries to fit (design 3.8)
+  int objects_alone = 0;    // shed objects placed as groups of their own
   int hyper_used = 0;
   int hyper_missing = 0;
   int hyper_fallback = 0;  // groups sampled pairwise because a hyper-relation was missing

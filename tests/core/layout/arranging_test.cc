@@ -100,7 +100,9 @@ TEST_F(ArrangingTest, UnplaceableGroupIsDiscardedAndReported) {
   EXPECT_EQ(placed, 2);
   EXPECT_EQ(out->layout.stats.groups_discarded, 1);
   EXPECT_EQ(out->layout.stats.objects_discarded, 1);
-  EXPECT_GT(out->layout.stats.poses_tried, 100);
+  // It fails fast: no free span is wide enough, only the corner and flush heuristics are tried.
+  EXPECT_GT(out->layout.stats.poses_tried, 0);
+  EXPECT_LT(out->layout.stats.poses_tried, 100);
 }
 
 TEST_F(ArrangingTest, WallPriorsLiftTheGroupOffTheWall) {
