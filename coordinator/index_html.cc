@@ -18,7 +18,7 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
   for (const auto& r : records) {
     if (!r.ok) continue;
     max_crowding = std::max(max_crowding, r.stats.crowding);
-    max_ms = std::max(max_ms, r.stats.total_us / 1000.0);
+    max_ms = std::max(max_ms, static_cast<double>(r.stats.total_us) / 1000.0);
   }
   max_crowding = std::ceil(max_crowding * 10) / 10;
   const auto x = [&](double c) { return left + (width - left - right) * c / max_crowding; };
@@ -63,7 +63,7 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
     if (!r.ok) continue;
     absl::StrAppendFormat(
         &svg, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"2\" fill=\"#3b6fb6\" fill-opacity=\"0.45\"/>\n",
-        x(r.stats.crowding), y(r.stats.total_us / 1000.0));
+        x(r.stats.crowding), y(static_cast<double>(r.stats.total_us) / 1000.0));
   }
   const std::vector<layout::CrowdingBucket> buckets = layout::BucketByCrowding(records);
   for (const auto& [name, colour, pick] :
@@ -124,7 +124,8 @@ std::string IndexHtml(const IndexPage& page) {
         "<figure><a href=\"previews/%s\"><img loading=\"lazy\" src=\"previews/%s\" alt=\"%s\"></a>"
         "<figcaption>%s &middot; crowding %.2f &middot; %.2f ms%s</figcaption></figure>\n",
         render::EscapeXml(preview), render::EscapeXml(preview), render::EscapeXml(r.room_id),
-        render::EscapeXml(r.room_id), r.stats.crowding, r.stats.total_us / 1000.0,
+        render::EscapeXml(r.room_id), r.stats.crowding,
+        static_cast<double>(r.stats.total_us) / 1000.0,
         r.stats.objects_discarded
             ? absl::StrCat(" &middot; ", r.stats.objects_discarded, " discarded")
             : "");

@@ -10,6 +10,27 @@ export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR=1
 export CCACHE_MAXSIZE="${CCACHE_MAXSIZE:-8G}"
 jobs=${HL_JOBS:-$(nproc)}
 summary=()
+passed=0
+failed=0
+
+run_ctest() {  # run_ctest DIR CTEST_ARGS...: runs ctest in DIR and adds its counts to the totals.
+  local dir=$1 log rc=0
+  shift
+  log=$(mktemp)
+  (cd "$dir" && ctest --output-on-failure -j "${HL_TEST_JOBS:-2}" "$@") 2>&1 | tee "$log" || rc=$?
+  local line total bad
+  line=$(grep -E 'tests passed, [0-9]+ tests? failed out of [0-9]+' "$log" | tail -1 || true)
+  total=$(sed -E 's/.* out of ([0-9]+).*/\1/' <<<"$line")
+  bad=$(sed -E 's/.*passed, ([0-9]+) tests? failed.*/\1/' <<<"$line")
+  rm -f "$log"
+  if [ -z "$line" ] || [ "$total" -eq 0 ]; then
+    echo "ci: ctest in $dir ran no test" >&2
+    return 1
+  fi
+  passed=$((passed + total - bad))
+  failed=$((failed + bad))
+  return "$rc"
+}
 
 stage() {  # stage NAME COMMAND...: runs and times one stage; a failing stage fails CI.
   local name=$1 start end
@@ -20,6 +41,7 @@ stage() {  # stage NAME COMMAND...: runs and times one stage; a failing stage fa
     end=$(date +%s)
     echo "=== stage $name FAILED after $((end - start)) s"
     printf '%s\n' "${summary[@]}"
+    echo "tests: $passed passed, $((failed > 0 ? failed : 1)) failed"
     exit 1
   fi
   end=$(date +%s)
@@ -34,7 +56,7 @@ configure() {  # configure DIR CMAKE_ARGS...
 }
 
 format_check() {
-  git ls-files '*.cc' '*.h' | xargs clang-format --dry-run --Werror
+  git ls-files '*.cc' '*.h' | xargs clang-format --dry-run --Werror && echo "format: clean"
 }
 
 tidy() {
@@ -43,22 +65,20 @@ tidy() {
 
 asan() {
   configure build-asan -DCMAKE_BUILD_TYPE=Debug -DHL_SANITIZE=address,undefined -DHL_WERROR=ON \
-    -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1"
-  ninja -C build-asan -j "$jobs"
+    -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" || return 1
+  ninja -C build-asan -j "$jobs" || return 1
   # detect_leaks: the suites must not leak. halt_on_error: the first report fails the test.
-  (cd build-asan && ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0 \
-    UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --output-on-failure --timeout 900 -j "${HL_TEST_JOBS:-2}")
+  ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    run_ctest build-asan --timeout 900
 }
 
 tsan() {
   configure build-tsan -DCMAKE_BUILD_TYPE=Debug -DHL_SANITIZE=thread -DHL_WERROR=ON \
-    -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1"
+    -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" || return 1
   ninja -C build-tsan -j "$jobs" hyperlayout hl_coordinator_test hl_worker_test hl_store_test \
-    hl_cluster_test
-  (cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/../scripts/tsan.supp" \
-    ctest --output-on-failure --timeout 900 -j "${HL_TEST_JOBS:-2}" \
-    -L '^hl_(coordinator|worker|store|cluster)_test$')
+    hl_cluster_test || return 1
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
+    run_ctest build-tsan --timeout 900 -L '^hl_(coordinator|worker|store|cluster)_test$'
 }
 
 for s in "${stages[@]}"; do
@@ -66,7 +86,7 @@ for s in "${stages[@]}"; do
     deps) stage deps scripts/install-deps.sh ;;
     format) stage format format_check ;;
     build) stage build env HL_CMAKE_ARGS="-DHL_WERROR=ON" scripts/build.sh ;;
-    test) stage test bash -c 'cd "${HL_BUILD_DIR:-build}" && ctest --output-on-failure --timeout 600 -j "${HL_TEST_JOBS:-2}"' ;;
+    test) stage test run_ctest "${HL_BUILD_DIR:-build}" --timeout 600 ;;
     tidy) stage tidy tidy ;;
     asan) stage asan asan ;;
     tsan) stage tsan tsan ;;
@@ -75,3 +95,4 @@ for s in "${stages[@]}"; do
 done
 echo "=== CI summary"
 printf '%s\n' "${summary[@]}"
+echo "tests: $passed passed, $failed failed"

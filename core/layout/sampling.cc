@@ -65,7 +65,9 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
       for (size_t i = 0; i < k; ++i) {
         const auto& poses = e.pairwise->poses;
         const uint32_t index =
-            chain != nullptr && (*chain)[i] < poses.size() ? (*chain)[i] : rng.Below(poses.size());
+            chain != nullptr && (*chain)[i] < poses.size()
+                ? (*chain)[i]
+                : static_cast<uint32_t>(rng.Below(poses.size()));  // < poses.size() < 2^32
         local[children[i]] = Place(local[m], nodes[m].scale, poses[index]);
       }
       continue;
