@@ -4,6 +4,7 @@
 #include <chrono>
 #include <memory>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
@@ -61,6 +62,21 @@ absl::StatusOr<std::vector<ResolvedObject>> ResolveObjects(const scene::Room& ro
     }
   }
   return out;
+}
+
+// Seats may tuck under supports (design 7): matched on the words of the category.
+bool IsSeat(absl::string_view category) {
+  const std::string c = scene::NormalizeCategory(category);
+  for (absl::string_view w : {"chair", "stool", "seat"}) {
+    if (absl::StrContains(c, w)) return true;
+  }
+  return false;
+}
+bool IsSupport(absl::string_view category) {
+  const std::string c = scene::NormalizeCategory(category);
+  if (absl::StrContains(c, "side") || absl::StrContains(c, "night") || absl::StrContains(c, "end"))
+    return false;
+  return absl::StrContains(c, "table") || absl::StrContains(c, "desk");
 }
 
 bool Groupable(scene::Tier tier) {
@@ -134,7 +150,9 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   phase = Clock::now();
   std::vector<SampleNode> sample_nodes(n);
   for (size_t i = 0; i < n; ++i)
-    sample_nodes[i] = {&room.objects[i].model_id, room.objects[i].scale};
+    sample_nodes[i] = {
+        &room.objects[i].model_id, room.objects[i].scale,        &resolved[i].bbox,
+        resolved[i].tier,          IsSeat(resolved[i].category), IsSupport(resolved[i].category)};
   std::vector<scene::Transform> local(n);
   SampleCounters counters;
   std::vector<int> floor_groups;  // indices into grouping.groups, arranged by footprint
@@ -174,6 +192,46 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     units[k] = {group.root, group.members};
   }
   const size_t first_shed = units.size();
+  // Removes `victim` and what it carries from `unit`: the removed part, in its own frame (its
+  // root's: the others keep their pose relative to it).
+  auto detach = [&](Unit& unit, int victim) {
+    auto in_unit = [&](int m) {
+      return std::find(unit.members.begin(), unit.members.end(), m) != unit.members.end();
+    };
+    Unit part{victim, {victim}};
+    for (size_t q = 0; q < part.members.size(); ++q) {
+      for (int c : grouping.children[part.members[q]]) {
+        if (in_unit(c)) part.members.push_back(c);
+      }
+    }
+    Unit rest{unit.root, {}};
+    for (int m : unit.members) {
+      if (std::find(part.members.begin(), part.members.end(), m) == part.members.end())
+        rest.members.push_back(m);
+    }
+    unit = std::move(rest);
+    const scene::Transform base = local[victim];
+    for (int m : part.members) local[m] = scene::Relative(base, local[m]);
+    return part;
+  };
+  // A member that still collides with one placed before it after the in-group draws stands on its
+  // own (with what it carries): the priors do not force a collision into a group. Such groups are
+  // not re-sampled (their members' frames changed).
+  std::vector<bool> split(units.size(), false);
+  for (size_t k = 0; k < first_shed; ++k) {
+    for (size_t i = 1; i < units[k].members.size(); ++i) {
+      const int m = units[k].members[i];
+      bool hit = false;
+      for (size_t j = 0; j < i && !hit; ++j)
+        hit = MembersCollide(sample_nodes, local, m, units[k].members[j]);
+      if (!hit) continue;
+      Unit part = detach(units[k], m);
+      units.push_back(std::move(part));
+      split[k] = true;
+      --i;  // the next member took index i
+    }
+  }
+  for (bool s : split) stats.groups_degraded += s ? 1 : 0;
   // A unit's shape: the union of its members' oriented footprints in the unit frame.
   auto shape_of = [&](const Unit& unit, GroupShape& s) {
     const priors::WallPriors* wall = s.wall;
@@ -237,7 +295,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   absl::Status callback_status;
   std::vector<priors::HyperKey> no_keys;
   const Resampler resample = [&](int k, GroupShape& shape) {
-    if (static_cast<size_t>(k) >= first_shed || !callback_status.ok()) return false;
+    if (static_cast<size_t>(k) >= first_shed || split[k] || !callback_status.ok()) return false;
     const CoherentGroup& group = grouping.groups[floor_groups[k]];
     if (group.members.size() < 2) return false;
     SampleCounters ignored;
@@ -263,30 +321,13 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       if (victim < 0 || essential(m) < essential(victim)) victim = m;
     }
     if (victim < 0) return std::nullopt;
-    auto in_unit = [&](int m) {
-      return std::find(unit.members.begin(), unit.members.end(), m) != unit.members.end();
-    };
-    Unit part{victim, {victim}};
-    for (size_t q = 0; q < part.members.size(); ++q) {
-      for (int c : grouping.children[part.members[q]]) {
-        if (in_unit(c)) part.members.push_back(c);
-      }
-    }
-    Unit rest{unit.root, {}};
-    for (int m : unit.members) {
-      if (std::find(part.members.begin(), part.members.end(), m) == part.members.end())
-        rest.members.push_back(m);
-    }
-    // The part's frame is its root's: children keep their pose relative to it.
-    const scene::Transform base = local[victim];
-    for (int m : part.members) local[m] = scene::Relative(base, local[m]);
+    Unit part = detach(units[k], victim);
     absl::StatusOr<std::shared_ptr<const priors::WallPriors>> wall =
         priors.GetWall(room.objects[victim].model_id);
     if (!wall.ok()) {
       callback_status = wall.status();
       return std::nullopt;
     }
-    units[k] = std::move(rest);
     shape_of(units[k], shape);
     GroupShape part_shape;
     part_shape.wall = wall->get();
@@ -300,7 +341,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   HL_RETURN_IF_ERROR(callback_status);
   stats.arranging_us = MicrosSince(phase);
   stats.poses_tried = arranged.poses_tried;
-  stats.groups_degraded = arranged.groups_degraded;
+  stats.groups_degraded += arranged.groups_degraded;
 
   // Compose: group pose down the tree to every member.
   layout.objects.resize(n);

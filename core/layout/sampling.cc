@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "absl/strings/str_format.h"
+#include "absl/types/span.h"
 
 namespace hl::layout {
 namespace {
@@ -21,7 +22,47 @@ const priors::RelativePose& RandomPose(const priors::PairwisePriors& p, base::Rn
   return p.poses[rng.Below(p.poses.size())];
 }
 
+// Draws of one pose (or of one chain or hyper-prior for several) before the last is kept.
+constexpr int kDraws = 8;
+
+// True when any of `objects` collides with a member in `placed` or with another of `objects`.
+bool AnyCollision(absl::Span<const SampleNode> nodes, const std::vector<scene::Transform>& local,
+                  const std::vector<int>& placed, absl::Span<const int> objects) {
+  for (size_t i = 0; i < objects.size(); ++i) {
+    for (int p : placed) {
+      if (MembersCollide(nodes, local, objects[i], p)) return true;
+    }
+    for (size_t j = 0; j < i; ++j) {
+      if (MembersCollide(nodes, local, objects[i], objects[j])) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
+
+bool MembersCollide(absl::Span<const SampleNode> nodes, const std::vector<scene::Transform>& local,
+                    int a, int b) {
+  const SampleNode& x = nodes[a];
+  const SampleNode& y = nodes[b];
+  if (x.bbox == nullptr || y.bbox == nullptr) return false;
+  for (scene::Tier t : {x.tier, y.tier}) {
+    if (t == scene::Tier::kRug || t == scene::Tier::kWall || t == scene::Tier::kCeiling)
+      return false;
+  }
+  if ((x.seat && y.support) || (y.seat && x.support)) return false;
+  const double xb = local[a].y + x.bbox->min.y * x.scale.y;
+  const double xt = local[a].y + x.bbox->max.y * x.scale.y;
+  const double yb = local[b].y + y.bbox->min.y * y.scale.y;
+  const double yt = local[b].y + y.bbox->max.y * y.scale.y;
+  if (std::min(xt, yt) - std::max(xb, yb) <= 0.02) return false;
+  // A seat under something standing on a surface is tucked under that surface.
+  if ((x.seat && yb >= 0.3) || (y.seat && xb >= 0.3)) return false;
+  const geometry::Obb fa = scene::Footprint(*x.bbox, x.scale, local[a]);
+  const geometry::Obb fb = scene::Footprint(*y.bbox, y.scale, local[b]);
+  if (!geometry::Overlaps(fa.Bounds(), fb.Bounds())) return false;
+  return geometry::OverlapArea(fa, fb) > 1e-3;
+}
 
 int FindEdge(const std::vector<EdgePriors>& edges, absl::string_view parent_model,
              absl::string_view child_model) {
@@ -40,7 +81,8 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
                          std::vector<priors::HyperKey>& missing, SampleCounters& counters) {
   local[group.root] = scene::Transform{};
   std::vector<int> kids;
-  for (int m : group.members) {  // breadth first: a parent is placed before its children
+  std::vector<int> placed = {group.root};  // members placed so far
+  for (int m : group.members) {            // breadth first: a parent is placed before its children
     const auto& children = grouping.children[m];
     if (children.empty()) continue;
     const std::string& parent_model = *nodes[m].model_id;
@@ -61,14 +103,28 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
           if (c.size() >= k) fitting.push_back(&c);
         }
         if (!fitting.empty()) chain = fitting[rng.Below(fitting.size())];
+        // Another chain while this one makes a copy collide with what is placed.
+        for (int draw = 1; draw < kDraws && chain != nullptr; ++draw) {
+          for (size_t i = 0; i < k; ++i) {
+            const auto& poses = e.pairwise->poses;
+            const uint32_t index = (*chain)[i] < poses.size() ? (*chain)[i] : 0;
+            local[children[i]] = Place(local[m], nodes[m].scale, poses[index]);
+          }
+          if (!AnyCollision(nodes, local, placed, children)) break;
+          chain = fitting[rng.Below(fitting.size())];
+        }
       }
       for (size_t i = 0; i < k; ++i) {
         const auto& poses = e.pairwise->poses;
-        const uint32_t index =
-            chain != nullptr && (*chain)[i] < poses.size()
-                ? (*chain)[i]
-                : static_cast<uint32_t>(rng.Below(poses.size()));  // < poses.size() < 2^32
-        local[children[i]] = Place(local[m], nodes[m].scale, poses[index]);
+        for (int draw = 0; draw < (chain != nullptr ? 1 : kDraws); ++draw) {
+          const uint32_t index =
+              chain != nullptr && (*chain)[i] < poses.size()
+                  ? (*chain)[i]
+                  : static_cast<uint32_t>(rng.Below(poses.size()));  // < poses.size() < 2^32
+          local[children[i]] = Place(local[m], nodes[m].scale, poses[index]);
+          if (!AnyCollision(nodes, local, placed, absl::MakeConstSpan(&children[i], 1))) break;
+        }
+        placed.push_back(children[i]);
       }
       continue;
     }
@@ -87,25 +143,30 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
       if (!hyper.ok()) return hyper.status();
       if (*hyper != nullptr && !(*hyper)->priors.empty()) {
         const auto& relation = **hyper;
-        const auto& choice = relation.priors[rng.Below(relation.priors.size())];
-        if (choice.size() != key.secondaries.size()) {
-          return absl::DataLossError(
-              absl::StrFormat("hyper-relation '%s': a hyper-prior has %d of %d entries",
-                              key.Encode(), choice.size(), key.secondaries.size()));
-        }
         // Children sorted by model id (stable) line up with the key's sorted secondaries.
         kids.assign(children.begin(), children.end());
         std::stable_sort(kids.begin(), kids.end(),
                          [&](int a, int b) { return *nodes[a].model_id < *nodes[b].model_id; });
-        for (size_t j = 0; j < kids.size(); ++j) {
-          const auto& poses = edge(kids[j]).pairwise->poses;
-          if (choice[j] >= poses.size()) {
-            return absl::DataLossError(absl::StrFormat(
-                "hyper-relation '%s': prior index %d out of range for '%s' (%d priors)",
-                key.Encode(), choice[j], key.secondaries[j], poses.size()));
+        // Another hyper-prior while this one makes a child collide with what is placed.
+        for (int draw = 0; draw < kDraws; ++draw) {
+          const auto& choice = relation.priors[rng.Below(relation.priors.size())];
+          if (choice.size() != key.secondaries.size()) {
+            return absl::DataLossError(
+                absl::StrFormat("hyper-relation '%s': a hyper-prior has %d of %d entries",
+                                key.Encode(), choice.size(), key.secondaries.size()));
           }
-          local[kids[j]] = Place(local[m], nodes[m].scale, poses[choice[j]]);
+          for (size_t j = 0; j < kids.size(); ++j) {
+            const auto& poses = edge(kids[j]).pairwise->poses;
+            if (choice[j] >= poses.size()) {
+              return absl::DataLossError(absl::StrFormat(
+                  "hyper-relation '%s': prior index %d out of range for '%s' (%d priors)",
+                  key.Encode(), choice[j], key.secondaries[j], poses.size()));
+            }
+            local[kids[j]] = Place(local[m], nodes[m].scale, poses[choice[j]]);
+          }
+          if (!AnyCollision(nodes, local, placed, kids)) break;
         }
+        placed.insert(placed.end(), kids.begin(), kids.end());
         ++counters.hyper_used;
         sampled = true;
       } else if (*hyper != nullptr) {
@@ -120,8 +181,13 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
       }
     }
     if (!sampled) {
-      for (int c : children)
-        local[c] = Place(local[m], nodes[m].scale, RandomPose(*edge(c).pairwise, rng));
+      for (int c : children) {
+        for (int draw = 0; draw < kDraws; ++draw) {
+          local[c] = Place(local[m], nodes[m].scale, RandomPose(*edge(c).pairwise, rng));
+          if (!AnyCollision(nodes, local, placed, absl::MakeConstSpan(&c, 1))) break;
+        }
+        placed.push_back(c);
+      }
     }
   }
   return absl::OkStatus();

@@ -28,6 +28,12 @@ struct EdgePriors {
 struct SampleNode {
   const std::string* model_id = nullptr;
   scene::Vec3 scale{1, 1, 1};
+  // With a box, a draw that makes the object collide with a member placed before it
+  // (MembersCollide) is drawn again, a few times: priors learnt from noisy data hold such poses.
+  const scene::Aabb3* bbox = nullptr;
+  scene::Tier tier = scene::Tier::kFloor;
+  bool seat = false;     // a chair, stool or seat: may tuck under a support
+  bool support = false;  // a table or desk
 };
 
 struct SampleCounters {
@@ -48,6 +54,13 @@ struct SampleCounters {
                                        base::Rng& rng, std::vector<scene::Transform>& local,
                                        std::vector<priors::HyperKey>& missing,
                                        SampleCounters& counters);
+
+// True when member `a` at `local[a]` collides with member `b` at `local[b]` (design 7's rule:
+// rugs, wall and ceiling objects never; footprints overlapping by more than 1e-3 m^2 and heights
+// by more than 2 cm; a seat under a table or desk, or under an object standing 0.3 m or more above
+// the floor, apart). False when either has no box.
+bool MembersCollide(absl::Span<const SampleNode> nodes, const std::vector<scene::Transform>& local,
+                    int a, int b);
 
 // Index into `edges` of (parent model, child model), -1 when absent.
 int FindEdge(const std::vector<EdgePriors>& edges, absl::string_view parent_model,

@@ -230,6 +230,25 @@ TEST_F(FittingTest, WithoutWallPriorsTheChairsOfADeskFaceTheRoom) {
   }
 }
 
+TEST_F(FittingTest, AMemberTheGroupsPriorsPutIntoAnotherStandsOnItsOwn) {
+  // The wardrobe's only prior puts it half into the bed: no draw avoids that, so it leaves the
+  // group and is arranged as a group of its own.
+  priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.0, 2.0, 0.6));
+  priors_.AddPairwise("bed", "wardrobe", {{0.6, 0, 0, 0}});
+  scene::Room room = RectRoom("r", 4, 4);
+  room.objects = {Obj("b", "bed"), Obj("w", "wardrobe")};
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const scene::RoomLayout& l = out->layout;
+    ASSERT_TRUE(l.objects[0].placed && l.objects[1].placed);
+    EXPECT_NE(l.objects[0].group_id, l.objects[1].group_id);
+    EXPECT_EQ(l.stats.objects_alone, 1);
+    EXPECT_EQ(l.stats.groups_degraded, 1);
+    EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, l, 0), LaidOutFootprint(room, l, 1)));
+  }
+}
+
 TEST(OpenSideTurnTest, TheSideWithoutSecondariesGoesToTheWall) {
   const geometry::Aabb2 root{{-0.6, -0.3}, {0.6, 0.3}};
   const geometry::Obb front{{0, 0.7}, {0.3, 0.3}, 0};
