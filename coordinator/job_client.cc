@@ -38,6 +38,14 @@ std::string SafeName(absl::string_view id) {
   for (char& c : out) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
   }
+  // Unique and short enough for any file system: a changed or long name gets a stable hash.
+  constexpr size_t kMaxName = 200;
+  if (out != id || out.size() > kMaxName) {
+    uint64_t hash = 14695981039346656037ull;
+    for (unsigned char c : id) hash = (hash ^ c) * 1099511628211ull;
+    if (out.size() > kMaxName) out.resize(kMaxName);
+    out = absl::StrCat(out, "-", absl::Hex(hash, absl::kZeroPad16));
+  }
   return out;
 }
 
@@ -200,6 +208,12 @@ class OutputAssembler {
         }
         if (room.ok()) ++index;
       }
+      if (auto it = file_errors_.find(f); it != file_errors_.end()) {
+        std::vector<layout::RoomRecord> errors = it->second;
+        std::sort(errors.begin(), errors.end(),
+                  [](const auto& a, const auto& b) { return a.layout_index < b.layout_index; });
+        records.insert(records.end(), errors.begin(), errors.end());
+      }
     }
     return records;
   }
@@ -215,8 +229,17 @@ class OutputAssembler {
       layouts.push_back(std::move(it->second));
       pending_.erase(it);
     }
-    return layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_, options_, out_dir_,
-                                    previews_);
+    const absl::Status written = layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_,
+                                                          options_, out_dir_, previews_);
+    if (written.code() == absl::StatusCode::kInvalidArgument) {
+      // The document cannot be written back (e.g. two rooms of one id): a per-file result, as
+      // `hyperlayout layout` reports it; the other files go on.
+      absl::FPrintF(stderr, "submit: %s\n", written.message());
+      file_errors_[f].push_back(
+          {dataset_.files[f], "", k, false, std::string(written.message()), 0, {}});
+      return absl::OkStatus();
+    }
+    return written;
   }
 
   const Dataset& dataset_;
@@ -231,6 +254,7 @@ class OutputAssembler {
   std::map<std::pair<size_t, int>, int> counts_;               // (file, layout) -> results
   std::map<std::pair<int, int>, layout::RoomRecord> records_;  // (submission, layout) -> record
   std::map<std::pair<int, int>, scene::RoomLayout> pending_;   // layouts of unwritten files
+  std::map<size_t, std::vector<layout::RoomRecord>> file_errors_;  // file -> files not written
 };
 
 void DrawBar(int64_t done, int64_t total, double seconds) {
@@ -257,13 +281,14 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
   JobClientReport report;
   v1::JobOptions job_options = options.job;
 
-  if (options.job_id.empty()) {
-    // Submit: options first, then every parseable room.
+  // Sends the options, then every parseable room from submission index `from` on (each with its
+  // index, so that rooms the coordinator already has count once), and half-closes.
+  auto submit = [&](const v1::JobOptions& opening, int from,
+                    v1::SubmitJobResponse* response) -> absl::Status {
     grpc::ClientContext context;
-    v1::SubmitJobResponse response;
-    auto writer = stub->SubmitJob(&context, &response);
+    auto writer = stub->SubmitJob(&context, response);
     v1::SubmitJobRequest request;
-    *request.mutable_options() = job_options;
+    *request.mutable_options() = opening;
     bool ok = writer->Write(request);
     if (job_options.dataset_path().empty()) {
       // Rooms go in batches of up to kSubmitBatchRooms rooms or kSubmitBatchBytes bytes. The SK
@@ -279,14 +304,17 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
         batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
         bytes = 0;
       };
+      int index = 0;
       for (size_t f = 0; f < dataset.scenes.size() && ok; ++f) {
         if (!dataset.scenes[f].ok()) continue;
         for (const auto& room : dataset.scenes[f]->rooms) {
           if (!ok) break;
           if (!room.ok()) continue;
-          v1::SubmitRoom* submit = batch->mutable_rooms()->add_rooms();
-          FillSubmitRoom(dataset.files[f], *room, with_sk, submit);
-          bytes += submit->ByteSizeLong();
+          if (index++ < from) continue;
+          v1::SubmitRoom* submit_room = batch->mutable_rooms()->add_rooms();
+          FillSubmitRoom(dataset.files[f], *room, with_sk, submit_room);
+          submit_room->set_index(index - 1);
+          bytes += submit_room->ByteSizeLong();
           if (batch->rooms().rooms_size() >= kSubmitBatchRooms || bytes >= kSubmitBatchBytes) {
             flush();
           }
@@ -295,8 +323,11 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
       flush();
     }
     writer->WritesDone();
-    grpc::Status status = writer->Finish();
-    if (!status.ok()) return FromGrpc(status);
+    return FromGrpc(writer->Finish());
+  };
+  if (options.job_id.empty()) {
+    v1::SubmitJobResponse response;
+    HL_RETURN_IF_ERROR(submit(job_options, 0, &response));
     report.job_id = response.job_id();
   } else {
     report.job_id = options.job_id;
@@ -307,6 +338,17 @@ absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> chan
     grpc::Status s = stub->GetJob(&context, request, &status);
     if (!s.ok()) return FromGrpc(s);
     job_options = status.options();
+    if (!status.sealed() && job_options.dataset_path().empty() &&
+        (status.state() == v1::JOB_RECEIVING || status.state() == v1::JOB_RUNNING)) {
+      // Its submission did not finish (a broken stream, a coordinator restart): send the rest.
+      absl::FPrintF(stderr, "submit: job '%s': %s; sending the rooms from %d on\n", report.job_id,
+                    status.message(), status.rooms_received());
+      v1::JobOptions resume;
+      resume.set_job_id(report.job_id);
+      resume.set_resume(true);
+      v1::SubmitJobResponse response;
+      HL_RETURN_IF_ERROR(submit(resume, status.rooms_received(), &response));
+    }
   }
   if (options.on_job_id) options.on_job_id(report.job_id);
 

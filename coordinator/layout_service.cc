@@ -5,11 +5,15 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/escaping.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/types/span.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
+#include "hyperlayout/v1/intake.pb.h"
+#include "spdlog/spdlog.h"
 #include "worker/codec.h"
 
 namespace hl::coordinator {
@@ -62,15 +66,108 @@ bool WriteEvents(grpc::ServerWriter<v1::JobEventBatch>* writer,
   return ok;
 }
 
+// Well-formed UTF-8 (no overlongs, surrogates or code points above U+10FFFF).
+bool IsUtf8(absl::string_view s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    size_t n = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1Fu;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0Fu;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07u;
+    } else {
+      return false;
+    }
+    if (i + n >= s.size()) return false;  // cut short
+    for (size_t k = 1; k <= n; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    static constexpr uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
+// The bytes of one message.
+bool BufferBytes(const grpc::ByteBuffer& buffer, std::string* out) {
+  std::vector<grpc::Slice> slices;
+  if (!buffer.Dump(&slices).ok()) return false;
+  out->clear();
+  for (const grpc::Slice& slice : slices) {
+    out->append(reinterpret_cast<const char*>(slice.begin()), slice.size());
+  }
+  return true;
+}
+
+template <typename Message>
+bool ParseBuffer(const grpc::ByteBuffer& buffer, Message* message) {
+  std::string bytes;
+  return BufferBytes(buffer, &bytes) && message->ParseFromString(bytes);
+}
+
 }  // namespace
 
-grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
-                                          grpc::ServerReader<v1::SubmitJobRequest>* reader,
-                                          v1::SubmitJobResponse* response) {
-  v1::SubmitJobRequest request;
-  if (!reader->Read(&request)) {
+LayoutServiceImpl::LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor,
+                                     ServiceOptions options)
+    : scheduler_(scheduler), executor_(executor), options_(options) {
+  // SubmitJob (method 0) reads its messages as bytes and parses them itself: gRPC's own parse
+  // cannot tell a message it failed to parse from the client's half-close (Read returns false for
+  // both), which would end the submission early and silently. The handler is a bidi one that
+  // writes one response, which is what a client-streaming call is on the wire.
+  MarkMethodStreamed(
+      0, new grpc::internal::BidiStreamingHandler<LayoutServiceImpl, grpc::ByteBuffer,
+                                                  grpc::ByteBuffer>(
+             [](LayoutServiceImpl* service, grpc::ServerContext* context,
+                grpc::ServerReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>* stream) {
+               v1::SubmitJobResponse response;
+               grpc::Status status = service->SubmitJobStream(context, stream, &response);
+               if (status.ok()) {
+                 grpc::ByteBuffer out;
+                 bool own = false;
+                 status = grpc::SerializationTraits<v1::SubmitJobResponse>::Serialize(response,
+                                                                                      &out, &own);
+                 if (status.ok() && !stream->Write(out)) {
+                   status = grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
+                 }
+               }
+               return status;
+             },
+             this));
+}
+
+grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext*,
+                                          grpc::ServerReader<v1::SubmitJobRequest>*,
+                                          v1::SubmitJobResponse*) {
+  return grpc::Status(grpc::StatusCode::INTERNAL, "SubmitJob: served by SubmitJobStream");
+}
+
+grpc::Status LayoutServiceImpl::SubmitJobStream(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>* reader,
+    v1::SubmitJobResponse* response) {
+  grpc::ByteBuffer first;
+  if (!reader->Read(&first)) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                         "SubmitJob: the stream carried no options");
+  }
+  v1::SubmitJobRequest request;
+  if (!ParseBuffer(first, &request)) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        "SubmitJob: the first message (the job's options) cannot be parsed (a "
+                        "string field that is not UTF-8?)");
   }
   if (!request.has_options()) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
@@ -79,19 +176,74 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
   const v1::JobOptions options = request.options();
   // A server-side dataset is read before the job exists, so a bad path creates no job.
   std::vector<v1::SubmitRoom> dataset_rooms;
+  // Files (or rooms of files) of the dataset that cannot be read: one error result each, after
+  // the rooms (so that the rooms' submission indices are those a client reading the same dataset
+  // counts).
+  std::vector<std::pair<std::string, absl::Status>> dataset_errors;
   if (!options.dataset_path().empty()) {
     absl::StatusOr<Dataset> dataset = ReadDataset(options.dataset_path());
     if (!dataset.ok()) return ToGrpc(dataset.status());
     dataset_rooms = DatasetRooms(*dataset, options.include_sk_json());
+    for (size_t f = 0; f < dataset->scenes.size(); ++f) {
+      const std::string& file = dataset->files[f];
+      auto named = [&file](const absl::Status& status) {
+        if (absl::StrContains(status.message(), absl::StrCat("'", file, "'"))) return status;
+        return absl::Status(status.code(), absl::StrCat("file '", file, "': ", status.message()));
+      };
+      if (!dataset->scenes[f].ok()) {
+        dataset_errors.emplace_back(file, named(dataset->scenes[f].status()));
+        continue;
+      }
+      if (dataset->scenes[f]->rooms.empty()) {
+        dataset_errors.emplace_back(file, absl::InvalidArgumentError(absl::StrCat(
+                                              "file '", file, "': rooms: empty room list")));
+      }
+      for (const auto& room : dataset->scenes[f]->rooms) {
+        if (!room.ok()) dataset_errors.emplace_back(file, named(room.status()));
+      }
+    }
+    if (dataset_rooms.empty() && dataset_errors.empty()) {
+      return ToGrpc(absl::InvalidArgumentError(absl::StrCat(
+          "dataset_path '", options.dataset_path(), "': no SK-format (.json) file, no room")));
+    }
   }
-  absl::StatusOr<std::string> job_id = OnExecutor<absl::StatusOr<std::string>>(
-      executor_, [&] { return scheduler_->CreateJob(options); });
+  // A new job, or (resume) the rest of the submission of one that did not finish.
+  int next_index = 0;  // the job's position of the next room
+  absl::StatusOr<std::string> job_id = absl::UnknownError("no job");
+  if (options.resume()) {
+    if (!options.dataset_path().empty()) {
+      return ToGrpc(absl::InvalidArgumentError("SubmitJob: resume takes no dataset_path"));
+    }
+    absl::StatusOr<int> have = OnExecutor<absl::StatusOr<int>>(
+        executor_, [&] { return scheduler_->ResumeSubmission(options.job_id()); });
+    if (!have.ok()) return ToGrpc(have.status());
+    next_index = *have;
+    job_id = options.job_id();
+  } else {
+    job_id = OnExecutor<absl::StatusOr<std::string>>(
+        executor_, [&] { return scheduler_->CreateJob(options); });
+  }
   if (!job_id.ok()) return ToGrpc(job_id.status());
   response->set_job_id(*job_id);
   // Rooms are validated and encoded here, on the stream's thread, and handed to the scheduler one
   // message at a time (a batch costs one trip through the executor).
   int accepted = 0;
-  auto add = [&](absl::Span<v1::SubmitRoom* const> rooms) {
+  absl::Status index_error;  // a room past the next index: the submission stops
+  auto add = [&](absl::Span<v1::SubmitRoom* const> given) {
+    // Rooms the job already has (resent after a resume) count once; a gap stops the submission.
+    std::vector<v1::SubmitRoom*> rooms;
+    for (v1::SubmitRoom* room : given) {
+      if (!index_error.ok()) break;
+      if (room->has_index() && room->index() < next_index) continue;
+      if (room->has_index() && room->index() > next_index) {
+        index_error = absl::InvalidArgumentError(
+            absl::StrCat("job '", *job_id, "': room '", room->room().id(), "' has index ",
+                         room->index(), " but the next room of the job is ", next_index));
+        break;
+      }
+      rooms.push_back(room);
+      ++next_index;
+    }
     if (rooms.empty()) return;
     std::vector<EncodedRoom> encoded;
     std::vector<absl::Status> validation;
@@ -124,19 +276,104 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
     }
     add(batch);
   }
+  if (!dataset_errors.empty()) {
+    std::vector<EncodedRoom> rejected;
+    std::vector<absl::Status> validation;
+    for (auto& [file, error] : dataset_errors) {
+      EncodedRoom& room = rejected.emplace_back();
+      room.id = file;  // the file stands for its unreadable rooms
+      room.entry.set_file(file);
+      validation.push_back(std::move(error));
+    }
+    accepted += static_cast<int>(rejected.size());
+    next_index += static_cast<int>(rejected.size());
+    executor_->Post([this, id = *job_id, rejected = std::move(rejected),
+                     validation = std::move(validation)]() mutable {
+      for (size_t i = 0; i < rejected.size(); ++i) {
+        if (!scheduler_->AddRoom(id, std::move(rejected[i]), validation[i]).ok()) break;
+      }
+    });
+  }
+  // A room that does not parse (a string field that is not UTF-8): its own error result, named by
+  // its position in the job and what can be read of its id and file.
+  auto reject_unparsed = [&](const std::string& bytes) {
+    v1::SubmitRoomWire wire;
+    (void)wire.ParseFromString(bytes);
+    if (!index_error.ok() || (wire.has_index() && wire.index() < next_index)) return;
+    if (wire.has_index() && wire.index() > next_index) {
+      index_error = absl::InvalidArgumentError(
+          absl::StrCat("job '", *job_id, "': a room has index ", wire.index(),
+                       " but the next room of the job is ", next_index));
+      return;
+    }
+    const std::string& room_id = wire.room().id();
+    const std::string& file = wire.file();
+    const bool id_ok = IsUtf8(room_id);
+    const bool file_ok = IsUtf8(file);
+    const std::string field = !id_ok ? "room.id" : !file_ok ? "file" : "a string field of the room";
+    std::vector<EncodedRoom> rejected(1);
+    rejected[0].id = id_ok ? room_id : absl::CHexEscape(room_id);
+    rejected[0].entry.set_file(file_ok ? file : absl::CHexEscape(file));
+    std::vector<absl::Status> validation = {absl::InvalidArgumentError(
+        absl::StrCat("room ", next_index, " ('", rejected[0].id, "'",
+                     rejected[0].entry.file().empty() ? "" : ", file '", rejected[0].entry.file(),
+                     rejected[0].entry.file().empty() ? "" : "'", "): cannot be parsed: ", field,
+                     " is not valid UTF-8 (or not a SubmitRoom)"))};
+    ++accepted;
+    ++next_index;
+    executor_->Post([this, id = *job_id, rejected = std::move(rejected),
+                     validation = std::move(validation)]() mutable {
+      (void)scheduler_->AddRoom(id, std::move(rejected[0]), validation[0]);
+    });
+  };
   // Each message is parsed into an arena, dropped at once when its rooms are encoded.
   grpc::Status stream_status = grpc::Status::OK;
+  bool half_closed = false;
   google::protobuf::Arena arena;
+  grpc::ByteBuffer buffer;
   while (true) {
     arena.Reset();
     auto* message = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
-    if (!reader->Read(message)) break;
+    if (!reader->Read(&buffer)) {
+      half_closed = !context->IsCancelled();
+      break;
+    }
+    std::string bytes;
+    if (!BufferBytes(buffer, &bytes) || !message->ParseFromString(bytes)) {
+      // Parse it again with every room as bytes, and each room on its own.
+      auto* wire = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequestWire>(&arena);
+      if (!wire->ParseFromString(bytes) || wire->has_options()) {
+        stream_status = grpc::Status(
+            grpc::StatusCode::INVALID_ARGUMENT,
+            absl::StrCat("job '", *job_id, "': the message after room ", next_index,
+                         " cannot be parsed; the submission stopped (resume it from room ",
+                         next_index, ")"));
+        break;
+      }
+      std::vector<const std::string*> rooms;
+      if (wire->item_case() == v1::SubmitJobRequestWire::kRoom) rooms.push_back(&wire->room());
+      for (const std::string& r : wire->rooms().rooms()) rooms.push_back(&r);
+      for (const std::string* r : rooms) {
+        auto* room = google::protobuf::Arena::CreateMessage<v1::SubmitRoom>(&arena);
+        if (room->ParseFromString(*r)) {
+          add({room});
+        } else {
+          reject_unparsed(*r);
+        }
+      }
+      if (!index_error.ok()) {
+        stream_status = ToGrpc(index_error);
+        break;
+      }
+      continue;
+    }
     if (message->has_room()) {
       add({message->mutable_room()});
     } else if (message->has_rooms()) {
       std::vector<v1::SubmitRoom*> rooms;
       rooms.reserve(static_cast<size_t>(message->rooms().rooms_size()));
-      for (v1::SubmitRoom& room : *message->mutable_rooms()->mutable_rooms()) rooms.push_back(&room);
+      for (v1::SubmitRoom& room : *message->mutable_rooms()->mutable_rooms())
+        rooms.push_back(&room);
       add(rooms);
     } else {
       stream_status =
@@ -145,15 +382,29 @@ grpc::Status LayoutServiceImpl::SubmitJob(grpc::ServerContext* context,
                                     " carries no rooms (options come first, once)"));
       break;
     }
+    if (!index_error.ok()) {
+      stream_status = ToGrpc(index_error);
+      break;
+    }
   }
-  if (context->IsCancelled() && stream_status.ok()) {
+  if (!half_closed && stream_status.ok()) {
     stream_status = grpc::Status(grpc::StatusCode::CANCELLED, "SubmitJob: the client went away");
   }
-  // The rooms received so far form the job either way: they go on.
+  response->set_rooms_accepted(accepted);
+  if (!stream_status.ok()) {
+    // Not sealed: the job never ends DONE with part of its rooms. Its rooms so far go on; it
+    // ends when the submission is resumed and finished, or cancelled.
+    spdlog::warn("coordinator: job '{}': submission ended after {} rooms without a half-close: {}",
+                 *job_id, accepted, stream_status.error_message());
+    executor_->Post([this, id = *job_id, why = stream_status.error_message(), accepted] {
+      scheduler_->SubmissionBroken(id, absl::StrCat("submission ended after ", accepted,
+                                                    " rooms without a half-close: ", why));
+    });
+    return stream_status;
+  }
+  // A clean half-close: the rooms received form the job.
   absl::Status sealed =
       OnExecutor<absl::Status>(executor_, [&] { return scheduler_->SealJob(*job_id); });
-  response->set_rooms_accepted(accepted);
-  if (!stream_status.ok()) return stream_status;
   return ToGrpc(sealed);
 }
 

@@ -1,6 +1,7 @@
 #include "coordinator/scheduler.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -17,6 +18,11 @@ namespace hl::coordinator {
 namespace v1 = ::hyperlayout::v1;
 
 namespace {
+
+// Limits on what clients and workers send.
+constexpr int kMaxAttempts = 100;
+constexpr int kMaxShardSize = 100000;
+constexpr int kMaxCredits = 1 << 20;
 
 // The room behind a unit: room_index = unit / layouts, layout_index = unit % layouts.
 struct UnitRef {
@@ -95,6 +101,16 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
     return absl::InvalidArgumentError(
         absl::StrCat("job '", id, "': options.layouts_per_room: must be in [0, 1000]"));
   }
+  if (options.max_attempts() < 0 || options.max_attempts() > kMaxAttempts) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("job '", id, "': options.max_attempts: ", options.max_attempts(),
+                     " must be in [0, ", kMaxAttempts, "]"));
+  }
+  if (options.shard_size() < 0 || options.shard_size() > kMaxShardSize) {
+    return absl::InvalidArgumentError(absl::StrCat("job '", id,
+                                                   "': options.shard_size: ", options.shard_size(),
+                                                   " must be in [0, ", kMaxShardSize, "]"));
+  }
   auto job = std::make_unique<Job>();
   job->id = id;
   job->options = options;
@@ -106,6 +122,7 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
   job->started = clock_->Now();
   job->created_unix_ms = absl::ToUnixMillis(absl::Now());
   job->log = std::make_shared<JobEventLog>();
+  job->submitting = true;
   jobs_[id] = std::move(job);
   if (!ephemeral) {
     job_order_.push_back(id);
@@ -131,6 +148,12 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
     return absl::FailedPreconditionError(absl::StrCat("job '", job_id, "' takes no more rooms"));
   }
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
+  // Unit indices (room index x layouts + layout index) are ints: a job holds at most that many.
+  if (job->rooms.size() >= static_cast<size_t>(std::numeric_limits<int>::max() / job->layouts)) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("job '", job_id, "': more rooms than a job holds (",
+                     std::numeric_limits<int>::max() / job->layouts, ")"));
+  }
   const int room_index = static_cast<int>(job->rooms.size());
   if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, room.entry));
   job->rooms.push_back(std::move(room));
@@ -155,12 +178,38 @@ absl::Status Scheduler::SealJob(const std::string& job_id) {
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) return absl::OkStatus();
   job->sealed = true;
+  job->submitting = false;
+  job->message.clear();
   if (job->state == v1::JOB_RECEIVING) job->state = v1::JOB_RUNNING;
   FlushOpenShard(*job, /*all=*/true);
   if (!job->ephemeral) JournalJob(*job);
   MaybeFinishJob(*job);
   Dispatch();
   return absl::OkStatus();
+}
+
+void Scheduler::SubmissionBroken(const std::string& job_id, const std::string& why) {
+  Job* job = FindJob(job_id);
+  if (!job || job->sealed) return;
+  job->submitting = false;
+  job->message = why;
+  if (!job->ephemeral) JournalJob(*job);
+}
+
+absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
+  Job* job = FindJob(job_id);
+  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (job->sealed) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "job '", job_id, "': its submission is finished (", job->rooms.size(), " rooms)"));
+  }
+  if (job->submitting) {
+    return absl::AbortedError(
+        absl::StrCat("job '", job_id, "': another submission stream is open for it"));
+  }
+  job->submitting = true;
+  job->message.clear();
+  return static_cast<int>(job->rooms.size());
 }
 
 absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
@@ -225,6 +274,9 @@ v1::JobStatus Scheduler::StatusOf(const Job& job) const {
   *s.mutable_options() = job.options;
   *s.mutable_progress() = ProgressOf(job);
   s.set_last_sequence(job.log->last_sequence());
+  s.set_sealed(job.sealed);
+  s.set_rooms_received(static_cast<int32_t>(job.rooms.size()));
+  s.set_message(job.message);
   s.set_hyper_generated(job.hyper_generated);
   s.set_rooms_waited_for_hyper(job.rooms_waited);
   return s;
@@ -262,6 +314,7 @@ void Scheduler::JournalJob(const Job& job) {
   record.set_hyper_generated(job.hyper_generated);
   record.set_rooms_waited_for_hyper(job.rooms_waited);
   record.set_prior_version(prior_version_);
+  record.set_message(job.message);
   LogIfError(journal_->PutJob(record));
 }
 
@@ -500,7 +553,7 @@ void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int c
   Worker& w = workers_[id];
   w.id = id;
   w.name = hello.worker_id();
-  w.credits = std::max(0, credits);
+  w.credits = std::clamp(credits, 0, kMaxCredits);
   w.last_seen = clock_->Now();
   w.link = std::move(link);
   worker_order_.push_back(id);
@@ -517,7 +570,9 @@ void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int c
 void Scheduler::WorkerCredits(WorkerId id, int credits) {
   auto it = workers_.find(id);
   if (it == workers_.end()) return;
-  it->second.credits += std::max(0, credits);
+  // Credits come from the network: their sum is capped, never overflows.
+  it->second.credits = static_cast<int>(
+      std::min<int64_t>(kMaxCredits, int64_t{it->second.credits} + std::max(0, credits)));
   it->second.last_seen = clock_->Now();
   Dispatch();
 }
@@ -542,7 +597,8 @@ void Scheduler::WorkerDisconnected(WorkerId id) {
   spdlog::info(
       "coordinator: worker {} left; its prior cache: {} hits, {} misses ({:.1f}% hits), {} bytes",
       it->second.name, cache.hits(), cache.misses(),
-      lookups > 0 ? 100.0 * cache.hits() / lookups : 0.0, cache.bytes());
+      lookups > 0 ? 100.0 * static_cast<double>(cache.hits()) / static_cast<double>(lookups) : 0.0,
+      cache.bytes());
   std::vector<uint64_t> held(it->second.tasks.begin(), it->second.tasks.end());
   std::sort(held.begin(), held.end());
   workers_.erase(it);
@@ -584,7 +640,17 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
       }
       if (!missing.empty()) {
         const absl::Status error = worker::ErrorInfoToStatus(result.error());
-        if (!result.has_error()) {
+        if (!result.has_error() || result.infrastructure()) {
+          // Stopped early, or on an infrastructure error (the store unreachable): not the rooms'
+          // fault, so no attempt is charged to them.
+          if (result.infrastructure()) {
+            ++infrastructure_retries_;
+            spdlog::warn(
+                "coordinator: worker {}: task {} stopped on an infrastructure error ({}); "
+                "{} rooms re-queued",
+                workers_.contains(id) ? workers_[id].name : "?", task.id,
+                std::string(error.message()), missing.size());
+          }
           EnqueueUnits(*job, missing, /*flush=*/true);
         } else if (IsRetriable(error)) {
           RetryUnits(*job, missing, std::string(error.message()));
@@ -663,6 +729,14 @@ void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result
   if (it == hyper_.end()) return;
   HyperEntry& entry = it->second;
   if (entry.state != HyperState::kPending) return;
+  if (result.infrastructure()) {
+    // The store was unreachable: generate again, charged to nobody.
+    ++infrastructure_retries_;
+    uint64_t id = NewTask(TaskKind::kHyper, "", {}, /*front=*/true);
+    tasks_[id].hyper_key = task.hyper_key;
+    tasks_[id].attempt = entry.attempts + 1;
+    return;
+  }
   if (result.has_error()) {
     entry.state = HyperState::kFailed;
     entry.error = worker::ErrorInfoToStatus(result.error());
@@ -868,12 +942,21 @@ absl::Status Scheduler::Recover() {
     job->id = record->job_id();
     job->options = record->options();
     job->state = record->state();
-    job->sealed = true;  // a submission cut by the restart keeps the rooms that reached the journal
+    // A submission cut by the restart (never sealed) keeps the rooms that reached the journal and
+    // stays open to be resumed: it is never reported DONE with part of its rooms.
+    job->sealed = record->sealed() || job->state == v1::JOB_DONE ||
+                  job->state == v1::JOB_CANCELLED || job->state == v1::JOB_FAILED;
+    job->message = record->message();
     // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
     if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > 1000) {
       return absl::DataLossError(absl::StrCat(
           "journal: job '", job->id,
           "': options.layouts_per_room out of range: ", job->options.layouts_per_room()));
+    }
+    if (job->options.max_attempts() < 0 || job->options.max_attempts() > kMaxAttempts ||
+        job->options.shard_size() < 0 || job->options.shard_size() > kMaxShardSize) {
+      return absl::DataLossError(absl::StrCat(
+          "journal: job '", job->id, "': options.max_attempts or shard_size out of range"));
     }
     job->layouts = std::max(1, job->options.layouts_per_room());
     job->max_attempts =
@@ -940,6 +1023,11 @@ absl::Status Scheduler::Recover() {
     }
     spdlog::info("coordinator: resuming job {} ({} of {} units left)", id, pending.size(),
                  ref.units.size());
+    if (!ref.sealed) {
+      ref.message = absl::StrCat("submission cut by a coordinator restart after ",
+                                 ref.rooms.size(), " rooms: resume it (JobOptions.resume)");
+      spdlog::warn("coordinator: job {}: {}", id, ref.message);
+    }
     JournalJob(ref);
     EnqueueUnits(ref, pending, /*flush=*/true);
     MaybeFinishJob(ref);

@@ -92,6 +92,14 @@ class Scheduler {
                                      const absl::Status& validation);
   // No more rooms: the last partial shard is queued.
   [[nodiscard]] absl::Status SealJob(const std::string& job_id);
+  // The job's submission stream ended without a half-close (client gone, stream broken, a
+  // message that cannot be parsed): the job stays unsealed, so it never ends DONE with part of
+  // its rooms; `why` is in its status until the submission is resumed.
+  void SubmissionBroken(const std::string& job_id, const std::string& why);
+  // Re-opens the submission of an unsealed job whose stream is not open (a client back after a
+  // broken stream or a coordinator restart). Returns the rooms it has: the client sends the
+  // rooms after them. FailedPrecondition when sealed, Aborted when a submission is open.
+  [[nodiscard]] absl::StatusOr<int> ResumeSubmission(const std::string& job_id);
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> CancelJob(const std::string& job_id);
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> GetJob(const std::string& job_id) const;
   std::vector<hyperlayout::v1::JobStatus> ListJobs() const;
@@ -121,6 +129,8 @@ class Scheduler {
   int64_t tasks_dispatched() const { return tasks_dispatched_; }
   int64_t hyper_tasks_created() const { return hyper_tasks_created_; }
   int64_t reassignments() const { return reassignments_; }
+  // Tasks that came back stopped on an infrastructure error (re-queued, charged to no room).
+  int64_t infrastructure_retries() const { return infrastructure_retries_; }
   size_t workers() const { return workers_.size(); }
   // Tasks currently held by worker `id` (assigned and not finished), -1 when unknown.
   int TasksHeldBy(WorkerId id) const;
@@ -138,6 +148,8 @@ class Scheduler {
     hyperlayout::v1::JobOptions options;
     hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
     bool sealed = false;
+    bool submitting = false;  // a submission stream is open
+    std::string message;      // why the submission is not finished
     bool ephemeral = false;
     int layouts = 1;
     int max_attempts = 3;
@@ -237,6 +249,7 @@ class Scheduler {
   int64_t tasks_dispatched_ = 0;
   int64_t hyper_tasks_created_ = 0;
   int64_t reassignments_ = 0;
+  int64_t infrastructure_retries_ = 0;
   int64_t noop_completed_ = 0;
 };
 

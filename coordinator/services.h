@@ -25,12 +25,18 @@ struct ServiceOptions {
 class LayoutServiceImpl final : public v1::LayoutService::Service {
  public:
   // `scheduler` is only used on `executor`; both outlive the service.
-  LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor, ServiceOptions options)
-      : scheduler_(scheduler), executor_(executor), options_(options) {}
+  LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor, ServiceOptions options);
 
+  // Not called: SubmitJob is served by SubmitJobStream (see the constructor).
   grpc::Status SubmitJob(grpc::ServerContext* context,
                          grpc::ServerReader<v1::SubmitJobRequest>* reader,
                          v1::SubmitJobResponse* response) override;
+  // SubmitJob over raw messages: a clean half-close seals the job; a broken or cancelled stream
+  // leaves it unsealed (never DONE with part of its rooms); a room that does not parse (invalid
+  // UTF-8 in a string field) is that room's INVALID_ARGUMENT.
+  grpc::Status SubmitJobStream(grpc::ServerContext* context,
+                               grpc::ServerReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>* stream,
+                               v1::SubmitJobResponse* response);
   grpc::Status StreamJobEvents(grpc::ServerContext* context,
                                const v1::StreamJobEventsRequest* request,
                                grpc::ServerWriter<v1::JobEventBatch>* writer) override;

@@ -1,3 +1,8 @@
+#include <algorithm>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "core/base/status_macros.h"
 #include "store/grpc_util.h"
 #include "store/record_convert.h"
@@ -15,15 +20,43 @@ absl::StatusOr<std::shared_ptr<const T>> SharedOrAbsent(bool found, absl::Status
   return std::make_shared<const T>(std::move(value).value());
 }
 
+// Runs `call` with a fresh context and the per-call deadline; retries infrastructure errors with
+// exponential backoff and full jitter until options.retry_budget has passed.
+template <typename Call>
+absl::Status RetryCall(const RemoteOptions& options, const char* what, Call&& call) {
+  const absl::Time start = absl::Now();
+  absl::Duration backoff = options.backoff_initial;
+  thread_local std::minstd_rand random(std::random_device{}());
+  for (int tries = 1;; ++tries) {
+    grpc::ClientContext context;
+    SetDeadline(context, options.timeout);
+    absl::Status status = FromGrpcStatus(call(&context));
+    if (status.ok() || !IsInfrastructureError(status)) return status;
+    const absl::Duration elapsed = absl::Now() - start;
+    if (elapsed + backoff > options.retry_budget) {
+      return absl::Status(status.code(),
+                          absl::StrCat("prior store ", what, ": ", status.message(), " (", tries,
+                                       " tries over ", absl::FormatDuration(elapsed), ")"));
+    }
+    std::uniform_real_distribution<double> jitter(0.0, 1.0);
+    absl::SleepFor(backoff * jitter(random));
+    backoff = std::min(backoff * 2, options.backoff_max);
+  }
+}
+
 }  // namespace
+
+bool IsInfrastructureError(const absl::Status& status) {
+  return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) || absl::IsAborted(status);
+}
 
 absl::StatusOr<std::unique_ptr<RemotePriorSource>> RemotePriorSource::Connect(
     std::shared_ptr<grpc::ChannelInterface> channel, RemoteOptions options) {
   auto stub = v1::PriorStoreService::NewStub(channel);
-  grpc::ClientContext context;
-  SetDeadline(context, options.timeout);
   v1::StoreInfo info;
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub->GetInfo(&context, v1::GetInfoRequest(), &info)));
+  HL_RETURN_IF_ERROR(RetryCall(options, "GetInfo", [&](grpc::ClientContext* context) {
+    return stub->GetInfo(context, v1::GetInfoRequest(), &info);
+  }));
   return std::unique_ptr<RemotePriorSource>(
       new RemotePriorSource(std::move(stub), options, info.version()));
 }
@@ -34,9 +67,9 @@ absl::StatusOr<std::shared_ptr<const scene::Model>> RemotePriorSource::GetModel(
   request.set_version(version_);
   request.set_model_id(std::string(model_id));
   v1::GetModelResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetModel(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetModel", [&](grpc::ClientContext* context) {
+    return stub_->GetModel(context, request, &response);
+  }));
   return SharedOrAbsent(response.found(), FromRecord(response.model()));
 }
 
@@ -46,9 +79,9 @@ absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> RemotePriorSourc
   request.set_version(version_);
   request.set_dominant(std::string(dominant));
   v1::GetSecondariesResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetSecondaries(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetSecondaries", [&](grpc::ClientContext* context) {
+    return stub_->GetSecondaries(context, request, &response);
+  }));
   return std::shared_ptr<const std::vector<std::string>>(
       std::make_shared<const std::vector<std::string>>(response.secondaries().begin(),
                                                        response.secondaries().end()));
@@ -61,9 +94,9 @@ absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> RemotePriorSource:
   request.set_dominant(std::string(dominant));
   request.set_secondary(std::string(secondary));
   v1::GetPairwiseResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetPairwise(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetPairwise", [&](grpc::ClientContext* context) {
+    return stub_->GetPairwise(context, request, &response);
+  }));
   return SharedOrAbsent(response.found(), FromRecord(response.pairwise()));
 }
 
@@ -74,9 +107,9 @@ absl::StatusOr<std::shared_ptr<const priors::PatternChains>> RemotePriorSource::
   request.set_dominant(std::string(dominant));
   request.set_secondary(std::string(secondary));
   v1::GetChainsResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetChains(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetChains", [&](grpc::ClientContext* context) {
+    return stub_->GetChains(context, request, &response);
+  }));
   return SharedOrAbsent(response.found(), FromRecord(response.chains()));
 }
 
@@ -86,9 +119,9 @@ absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> RemotePriorSource::
   request.set_version(version_);
   *request.mutable_key() = ToMessage(key);
   v1::GetHyperResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetHyper(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetHyper", [&](grpc::ClientContext* context) {
+    return stub_->GetHyper(context, request, &response);
+  }));
   return SharedOrAbsent(response.found(), FromRecord(response.hyper()));
 }
 
@@ -98,9 +131,9 @@ absl::StatusOr<std::shared_ptr<const priors::WallPriors>> RemotePriorSource::Get
   request.set_version(version_);
   request.set_model_id(std::string(dominant));
   v1::GetWallResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetWall(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetWall", [&](grpc::ClientContext* context) {
+    return stub_->GetWall(context, request, &response);
+  }));
   return SharedOrAbsent(response.found(), FromRecord(response.wall()));
 }
 
@@ -111,9 +144,9 @@ absl::StatusOr<RoomPriors> RemotePriorSource::GetRoomPriors(
   for (const auto& id : model_ids) request.add_model_ids(id);
   for (const auto& key : hyper_keys) *request.add_hyper_keys() = ToMessage(key);
   v1::RoomPriorsResponse response;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetRoomPriors(&context, request, &response)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetRoomPriors", [&](grpc::ClientContext* context) {
+    return stub_->GetRoomPriors(context, request, &response);
+  }));
   HL_ASSIGN_OR_RETURN(RoomPriors bundle, FromProto(response));
   for (const auto& key : hyper_keys) {
     bundle.hyper_keys.push_back(priors::HyperKey::Make(key.dominant, key.secondaries));
@@ -126,16 +159,23 @@ absl::Status RemotePriorSource::PutHyper(const priors::HyperRelation& relation) 
   *request.mutable_hyper() = ToRecord(relation);
   if (relation.prior_version == 0) request.mutable_hyper()->set_prior_version(version_);
   v1::PutHyperResponse response;
+  return RetryCall(options_, "PutHyper", [&](grpc::ClientContext* context) {
+    return stub_->PutHyper(context, request, &response);
+  });
+}
+
+absl::Status RemotePriorSource::Ping(absl::Duration timeout) const {
+  v1::StoreInfo info;
   grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  return FromGrpcStatus(stub_->PutHyper(&context, request, &response));
+  SetDeadline(context, timeout);
+  return FromGrpcStatus(stub_->GetInfo(&context, v1::GetInfoRequest(), &info));
 }
 
 absl::StatusOr<RemoteStoreInfo> RemotePriorSource::GetInfo() const {
   v1::StoreInfo info;
-  grpc::ClientContext context;
-  SetDeadline(context, options_.timeout);
-  HL_RETURN_IF_ERROR(FromGrpcStatus(stub_->GetInfo(&context, v1::GetInfoRequest(), &info)));
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetInfo", [&](grpc::ClientContext* context) {
+    return stub_->GetInfo(context, v1::GetInfoRequest(), &info);
+  }));
   RemoteStoreInfo out;
   out.meta = {info.version(), info.learn_params(), info.corpus_digest()};
   out.models = info.models();

@@ -50,7 +50,18 @@ class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Servic
 
 struct RemoteOptions {
   absl::Duration timeout = absl::Seconds(10);  // per call deadline
+  // Infrastructure errors (UNAVAILABLE, DEADLINE_EXCEEDED, ABORTED: the store restarting, stopped
+  // or overloaded) are retried with exponential backoff and full jitter, from backoff_initial up to
+  // backoff_max, until retry_budget has passed since the first try; then the last error returns.
+  // (A worker's prefetch and one lookup stay within a task's lease, 60 s by default.)
+  absl::Duration retry_budget = absl::Seconds(20);
+  absl::Duration backoff_initial = absl::Milliseconds(50);
+  absl::Duration backoff_max = absl::Seconds(2);
 };
+
+// Whether `status` is an infrastructure error (the store or a peer unreachable, overloaded or
+// too slow) rather than a verdict on the request: UNAVAILABLE, DEADLINE_EXCEEDED, ABORTED.
+bool IsInfrastructureError(const absl::Status& status);
 
 // What GetInfo reports.
 struct RemoteStoreInfo {
@@ -91,6 +102,8 @@ class RemotePriorSource final : public priors::PriorSource, public priors::Prior
   [[nodiscard]] absl::Status PutHyper(const priors::HyperRelation& relation) override;
 
   [[nodiscard]] absl::StatusOr<RemoteStoreInfo> GetInfo() const;
+  // One GetInfo try with a deadline of `timeout`, no retries: whether the store answers now.
+  [[nodiscard]] absl::Status Ping(absl::Duration timeout) const;
 
  private:
   RemotePriorSource(std::unique_ptr<hyperlayout::v1::PriorStoreService::Stub> stub,

@@ -24,6 +24,7 @@ class RemoteAccess final : public PriorAccess {
   absl::Status PutHyper(const priors::HyperRelation& relation) override {
     return remote_->PutHyper(relation);
   }
+  absl::Status Ping() override { return remote_->Ping(absl::Seconds(2)); }
 
   hyperlayout::v1::CacheCounters counters() const override {
     store::CacheCounters c = cache_.counters();
@@ -70,6 +71,7 @@ class SharedAccess final : public PriorAccess {
   }
   hyperlayout::v1::CacheCounters counters() const override { return shared_->counters(); }
   void Prefetch(const scene::Room& room) override { shared_->Prefetch(room); }
+  absl::Status Ping() override { return shared_->Ping(); }
 
  private:
   std::shared_ptr<PriorAccess> shared_;

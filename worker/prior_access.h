@@ -26,6 +26,9 @@ class PriorAccess {
   virtual hyperlayout::v1::CacheCounters counters() const = 0;
   // Warms the cache for a room about to be laid out (one batched fetch). Optional.
   virtual void Prefetch(const scene::Room& room) {}
+  // Whether the priors can be reached now (one quick try): the worker asks while it takes no
+  // tasks after an infrastructure failure.
+  [[nodiscard]] virtual absl::Status Ping() { return absl::OkStatus(); }
 };
 
 // Builds the access for a connection; `store_channel` reaches the prior store service.

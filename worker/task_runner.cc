@@ -7,9 +7,11 @@
 #include <thread>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "core/layout/engine.h"
+#include "store/store_service.h"
 #include "worker/codec.h"
 
 namespace hl::worker {
@@ -38,8 +40,22 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
     priors.Prefetch(*room);
     absl::StatusOr<layout::LayoutOutcome> outcome =
         layout::LayoutRoom(*room, priors.source(), options, unit.seed());
+    if (!outcome.ok() && store::IsInfrastructureError(outcome.status())) {
+      // Not this room's fault: the task stops here and its unanswered units go back to the
+      // coordinator's queue without an attempt charged to them.
+      result->mutable_units()->RemoveLast();
+      result->set_infrastructure(true);
+      StatusToErrorInfo(outcome.status(), result->mutable_error());
+      return;
+    }
     if (!outcome.ok()) {
-      StatusToErrorInfo(outcome.status(), out->mutable_error());
+      // Every room error names the room.
+      const std::string prefix = absl::StrCat("room '", room->id, "': ");
+      absl::string_view message = outcome.status().message();
+      StatusToErrorInfo(absl::StartsWith(message, prefix)
+                            ? outcome.status()
+                            : absl::Status(outcome.status().code(), absl::StrCat(prefix, message)),
+                        out->mutable_error());
       continue;
     }
     if (!outcome->missing_hyper.empty()) {
@@ -75,6 +91,7 @@ v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors,
     case v1::Task::kHyper: {
       absl::Status s = RunHyper(task.hyper(), priors, hyper);
       if (!s.ok()) StatusToErrorInfo(s, result.mutable_error());
+      if (store::IsInfrastructureError(s)) result.set_infrastructure(true);
       break;
     }
     case v1::Task::kNoop:
@@ -153,7 +170,13 @@ void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
       cancelled = cancelled_.erase(task.task_id()) > 0;
     }
     v1::TaskResult result;
-    if (cancelled || !priors) {
+    if (!priors && !cancelled) {
+      result.set_task_id(task.task_id());
+      result.set_infrastructure(true);
+      StatusToErrorInfo(absl::UnavailableError(absl::StrCat("task ", task.task_id(),
+                                                            ": the worker has no prior store")),
+                        result.mutable_error());
+    } else if (cancelled) {
       result.set_task_id(task.task_id());
       StatusToErrorInfo(absl::CancelledError(absl::StrCat("task ", task.task_id(), " cancelled")),
                         result.mutable_error());

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -37,14 +38,27 @@ struct ConnectionState {
   CreditWindow window ABSL_GUARDED_BY(mu);
   std::vector<v1::TaskResult> outbox ABSL_GUARDED_BY(mu);
   int credits ABSL_GUARDED_BY(mu) = 0;
+  // The prior store is unreachable (a task stopped on an infrastructure error, or the access
+  // could not be made): the credits of finished tasks are withheld, so the worker takes no tasks,
+  // until the store answers again.
+  bool store_down ABSL_GUARDED_BY(mu) = false;
+  int withheld ABSL_GUARDED_BY(mu) = 0;
 
   bool HasOutput() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
     return !alive || !outbox.empty() || credits > 0;
   }
-  // A task left the worker: its result and its credit go up with the next message.
+  bool StoreDownOrDead() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) { return !alive || store_down; }
+  bool Dead() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) { return !alive; }
+  // A task left the worker: its result and its credit go up with the next message (the credit
+  // later, when the store is down).
   void Finish(v1::TaskResult result) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
+    if (result.infrastructure()) store_down = true;
     outbox.push_back(std::move(result));
-    credits += window.Release();
+    if (store_down) {
+      withheld += window.Release();
+    } else {
+      credits += window.Release();
+    }
   }
 };
 
@@ -121,9 +135,59 @@ void Worker::ServeConnection() {
   }
   const bool hello_ok = stream->Write(hello);
   std::shared_ptr<PriorAccess> access;
+  std::shared_ptr<grpc::Channel> store_channel;  // set by the welcome, read by the prober
   std::atomic<int64_t> heartbeat_ms{250};
-  std::thread writer;
+  std::thread writer, prober;
   if (hello_ok) {
+    // While the store is down: ask it again with exponential backoff and jitter (re-making the
+    // access when there is none); when it answers, the withheld credits go up.
+    prober = std::thread([&, state] {
+      std::minstd_rand random(std::random_device{}());
+      while (true) {
+        std::shared_ptr<grpc::Channel> channel_now;
+        {
+          hl::base::MutexLock lock(&state->mu);
+          state->mu.Await(absl::Condition(state.get(), &ConnectionState::StoreDownOrDead));
+          if (!state->alive) return;
+          channel_now = store_channel;
+        }
+        spdlog::warn("worker {}: prior store unreachable: taking no tasks until it answers", id_);
+        absl::Duration backoff = options_.backoff_initial;
+        absl::Status status;
+        while (true) {
+          std::uniform_real_distribution<double> jitter(0.5, 1.0);
+          {
+            hl::base::MutexLock lock(&state->mu);
+            if (state->mu.AwaitWithTimeout(absl::Condition(state.get(), &ConnectionState::Dead),
+                                           backoff * jitter(random))) {
+              return;
+            }
+            channel_now = store_channel;
+          }
+          backoff = std::min(backoff * 2, options_.backoff_max);
+          std::shared_ptr<PriorAccess> a = std::atomic_load(&access);
+          if (a) {
+            status = a->Ping();
+          } else if (channel_now) {
+            absl::StatusOr<std::unique_ptr<PriorAccess>> made = options_.prior_access(channel_now);
+            status = made.status();
+            if (made.ok())
+              std::atomic_store(&access, std::shared_ptr<PriorAccess>(*std::move(made)));
+          } else {
+            continue;
+          }
+          if (status.ok()) break;
+          spdlog::warn("worker {}: prior store still unreachable: {}", id_,
+                       std::string(status.message()));
+        }
+        hl::base::MutexLock lock(&state->mu);
+        spdlog::info("worker {}: prior store answers again: taking tasks ({} credits)", id_,
+                     state->withheld);
+        state->store_down = false;
+        state->credits += state->withheld;
+        state->withheld = 0;
+      }
+    });
     writer = std::thread([&, state] {
       absl::Time last_heartbeat = absl::Now();
       while (true) {
@@ -158,20 +222,32 @@ void Worker::ServeConnection() {
         ++connections_;
         const auto& welcome = message.welcome();
         if (welcome.heartbeat_interval_ms() > 0) heartbeat_ms = welcome.heartbeat_interval_ms();
-        std::shared_ptr<grpc::Channel> store_channel =
+        grpc::ChannelArguments store_args = args;
+        // A restarted store is found again within a second or two.
+        store_args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
+        std::shared_ptr<grpc::Channel> new_store_channel =
             welcome.store_address().empty()
                 ? channel
                 : grpc::CreateCustomChannel(welcome.store_address(),
-                                            grpc::InsecureChannelCredentials(), args);
-        absl::StatusOr<std::unique_ptr<PriorAccess>> made = options_.prior_access(store_channel);
-        if (!made.ok()) {
-          spdlog::error("worker {}: prior store: {}", id_, std::string(made.status().message()));
-          context.TryCancel();
-          continue;
+                                            grpc::InsecureChannelCredentials(), store_args);
+        {
+          hl::base::MutexLock lock(&state->mu);
+          store_channel = new_store_channel;
         }
-        std::atomic_store(&access, std::shared_ptr<PriorAccess>(*std::move(made)));
-        spdlog::info("worker {}: connected to {} (prior version {})", id_, options_.coordinator,
-                     welcome.prior_version());
+        absl::StatusOr<std::unique_ptr<PriorAccess>> made =
+            options_.prior_access(new_store_channel);
+        if (!made.ok()) {
+          // Tasks that come meanwhile are returned as infrastructure failures (no access), their
+          // credits withheld; the prober makes the access when the store answers.
+          spdlog::error("worker {}: prior store: {}; taking no tasks until it answers", id_,
+                        std::string(made.status().message()));
+          hl::base::MutexLock lock(&state->mu);
+          state->store_down = true;
+        } else {
+          std::atomic_store(&access, std::shared_ptr<PriorAccess>(*std::move(made)));
+          spdlog::info("worker {}: connected to {} (prior version {})", id_, options_.coordinator,
+                       welcome.prior_version());
+        }
       }
       for (const auto& cancel : message.cancels()) runner_.Cancel(cancel.task_id());
       for (auto& task : *message.mutable_tasks()) {
@@ -207,6 +283,7 @@ void Worker::ServeConnection() {
     state->alive = false;
   }
   if (writer.joinable()) writer.join();
+  if (prober.joinable()) prober.join();
   if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access)) {
     const v1::CacheCounters cache = a->counters();
     const int64_t lookups = cache.hits() + cache.misses();

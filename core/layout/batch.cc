@@ -97,7 +97,19 @@ std::string PreviewFileName(absl::string_view file_name, absl::string_view room_
                             int layout_index, int layouts_per_room) {
   std::string stem = Stem(file_name);
   if (layouts_per_room > 1) absl::StrAppend(&stem, "_", layout_index);
-  return Sanitize(absl::StrCat(stem, "_", room_id)) + ".svg";
+  const std::string raw = absl::StrCat(stem, "_", room_id);
+  std::string name = Sanitize(raw);
+  // Safe on every file system (a name is at most 255 bytes) and unique: a name that had to
+  // change, or is too long, is cut and gets a hash (FNV-1a, stable) of the unchanged one, so that
+  // ids differing only in replaced characters keep apart.
+  constexpr size_t kMaxStem = 200;
+  if (name != raw || name.size() > kMaxStem) {
+    uint64_t hash = 14695981039346656037ull;
+    for (unsigned char c : raw) hash = (hash ^ c) * 1099511628211ull;
+    if (name.size() > kMaxStem) name.resize(kMaxStem);
+    name = absl::StrCat(name, "-", absl::Hex(hash, absl::kZeroPad16));
+  }
+  return name + ".svg";
 }
 
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,

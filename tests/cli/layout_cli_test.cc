@@ -267,5 +267,53 @@ TEST_F(LayoutCliTest, BadRoomsAreNamedAndTheGoodRoomIsLaidOut) {
   EXPECT_EQ(stats["rooms_failed"].GetInt(), 2);
 }
 
+// Room ids that make no file name: one of 5,000 characters, and two in one file that are equal
+// once unsafe characters are replaced ("a/b" and "a?b"). Every room is laid out, every preview
+// written under a unique name of at most 255 bytes, and stats.json too.
+TEST_F(LayoutCliTest, LongAndCollidingRoomIdsGetSafeUniquePreviewNames) {
+  const fs::path& r = *root_;
+  const std::string source = JsonNames(r / "B/rooms").front();
+  auto with_ids = [&](const std::vector<std::string>& ids) {
+    rapidjson::Document doc;
+    const std::string text = ReadFile(r / "B/rooms" / source);
+    doc.Parse<kParseFlags>(text.c_str());
+    EXPECT_FALSE(doc.HasParseError());
+    auto& alloc = doc.GetAllocator();
+    rapidjson::Value rooms(rapidjson::kArrayType);
+    for (const std::string& id : ids) {
+      rapidjson::Value room(doc["rooms"][0], alloc);
+      room["id"].SetString(id.c_str(), static_cast<rapidjson::SizeType>(id.size()), alloc);
+      rooms.PushBack(room, alloc);
+    }
+    doc["rooms"] = rooms;
+    rapidjson::StringBuffer buffer;
+    rapidjson::Writer<rapidjson::StringBuffer> writer(buffer);
+    EXPECT_TRUE(doc.Accept(writer));
+    return std::string(buffer.GetString());
+  };
+  const fs::path in = r / "names_in";
+  fs::create_directories(in);
+  WriteFile(in / "long.json", with_ids({std::string(5000, 'x')}));
+  WriteFile(in / "pair.json", with_ids({"a/b", "a?b"}));
+  const fs::path out = r / "O_names";
+  const RunResult run = RunHyperlayout("layout --store " + (r / "S").string() + " --in " +
+                                           in.string() + " --out " + out.string() + " --seed 7",
+                                       r);
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_EQ(JsonNames(out / "layouts"), (std::vector<std::string>{"long.json", "pair.json"}));
+  std::set<std::string> previews;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out / "previews", ec)) {
+    previews.insert(e.path().filename().string());
+    EXPECT_LE(e.path().filename().string().size(), 255u) << e.path();
+  }
+  EXPECT_EQ(previews.size(), 3u);
+  rapidjson::Document stats;
+  const std::string stats_text = ReadFile(out / "stats.json");
+  stats.Parse(stats_text.c_str());
+  ASSERT_FALSE(stats.HasParseError()) << stats_text;
+  EXPECT_EQ(stats["rooms_laid_out"].GetInt(), 3);
+}
+
 }  // namespace
 }  // namespace hl::cli_test

@@ -15,6 +15,9 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "absl/time/clock.h"
+#include "coordinator/room_intake.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
@@ -27,6 +30,11 @@ namespace {
 namespace fs = std::filesystem;
 namespace v1 = ::hyperlayout::v1;
 using ::testing::HasSubstr;
+
+void WriteFileText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
 
 class ClusterTest : public ::testing::Test {
  protected:
@@ -240,6 +248,55 @@ TEST_F(ClusterTest, StandaloneStoreServesTheClusterAndFinishedJobsAreListed) {
   EXPECT_EQ(cluster, single);
 }
 
+// The standalone store is killed before a job and restarted on the same port a few seconds into
+// it: the workers' store calls are infrastructure errors, retried (or their tasks returned, charged
+// to no room), so every room ends laid out, none failed, each once, with the single-process bytes.
+TEST_F(ClusterTest, StoreOutageIsRetriedAndFailsNoRoom) {
+  Prepare(300, 40);
+  const std::string store_port_file = dir_ + "/store.port";
+  auto store = std::make_unique<Child>(
+      std::vector<std::string>{"store", "--listen", "127.0.0.1:0", "--store", store_, "--port-file",
+                               store_port_file},
+      dir_ + "/store");
+  const int store_port = ReadPortFile(store_port_file);
+  ASSERT_GT(store_port, 0) << store->Stderr();
+  const std::string store_addr = absl::StrCat("127.0.0.1:", store_port);
+  const int port = StartCoordinator(0, {"--store-addr", store_addr, "--shard-size", "4"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  absl::SleepFor(absl::Seconds(1));  // the workers connect to the store
+  store->Signal(SIGKILL);
+  store->Wait(absl::Seconds(10));
+  const std::string out = dir_ + "/cluster";
+  auto submit = Submit(port, out, {}, "submit");
+  absl::SleepFor(absl::Seconds(3));
+  std::filesystem::remove(store_port_file);
+  store =
+      std::make_unique<Child>(std::vector<std::string>{"store", "--listen", store_addr, "--store",
+                                                       store_, "--port-file", store_port_file},
+                              dir_ + "/store2");
+  ASSERT_EQ(ReadPortFile(store_port_file), store_port) << store->Stderr();
+  ASSERT_EQ(submit->Wait(absl::Seconds(90)), 0) << submit->Stderr();
+  const std::string printed = submit->Stdout();
+
+  auto received = ParseReceived(printed);
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : received) {
+    ++counts[key];
+    EXPECT_TRUE(r.ok) << key.first << "\n" << printed;
+  }
+  EXPECT_EQ(counts.size(), 40u) << printed;
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first;
+  StopCluster();
+  store->Signal(SIGTERM);
+  ASSERT_EQ(store->Wait(absl::Seconds(10)), 0) << store->Stderr();
+
+  const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
+  const std::map<std::string, std::string> single = LayoutsWithoutTiming(SingleProcessLayouts({}));
+  ASSERT_EQ(cluster.size(), 40u);
+  EXPECT_EQ(cluster, single);
+}
+
 // Hyper-relations in the store's current version.
 int64_t HyperCount(const std::string& store_dir) {
   absl::StatusOr<std::unique_ptr<store::PriorStore>> store = store::OpenRocksDbStore(store_dir);
@@ -448,6 +505,282 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     EXPECT_EQ(results["oversize.json"].error().code(),
               static_cast<int>(grpc::StatusCode::RESOURCE_EXHAUSTED));
   }
+  StopCluster();
+}
+
+// The results of a job read from its event stream from the start: room results by room index,
+// duplicates counted, and whether the summary came.
+struct JobResults {
+  std::map<int, std::vector<v1::RoomResult>> rooms;
+  bool summary = false;
+};
+JobResults ReadJobResults(v1::LayoutService::Stub* stub, const std::string& job) {
+  JobResults out;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  v1::StreamJobEventsRequest request;
+  request.set_job_id(job);
+  auto reader = stub->StreamJobEvents(&context, request);
+  v1::JobEventBatch batch;
+  while (reader->Read(&batch)) {
+    for (const v1::JobEvent& e : batch.events()) {
+      if (e.has_room()) out.rooms[e.room().room_index()].push_back(e.room());
+      out.summary |= e.has_summary();
+    }
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  return out;
+}
+
+v1::JobStatus GetJobStatus(v1::LayoutService::Stub* stub, const std::string& job) {
+  grpc::ClientContext context;
+  v1::GetJobRequest request;
+  request.set_job_id(job);
+  v1::JobStatus status;
+  grpc::Status s = stub->GetJob(&context, request, &status);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  return status;
+}
+
+// One object id with an invalid UTF-8 byte in one room of a RoomBatch: that room alone gets an
+// INVALID_ARGUMENT naming it; the batch's other rooms and the job go on (before, the whole batch
+// failed to parse and was taken as the end of the stream: job DONE, rooms silently lost).
+TEST_F(ClusterTest, InvalidUtf8InOneRoomIsThatRoomsErrorAndTheBatchGoesOn) {
+  Prepare(300, 6);
+  const int port = StartCoordinator();
+  ASSERT_GT(port, 0);
+  StartWorkers(1, port);
+  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(in_);
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  std::vector<v1::SubmitRoom> rooms = coordinator::DatasetRooms(*dataset, false);
+  ASSERT_EQ(rooms.size(), 6u);
+  ASSERT_GT(rooms[2].room().objects_size(), 0);
+  rooms[2].mutable_room()->mutable_objects(0)->set_id("chair\xff");
+  auto stub = v1::LayoutService::NewStub(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  v1::SubmitJobResponse response;
+  auto writer = stub->SubmitJob(&context, &response);
+  v1::SubmitJobRequest options;
+  options.mutable_options()->set_job_id("utf8");
+  ASSERT_TRUE(writer->Write(options));
+  v1::SubmitJobRequest batch;
+  for (int i = 0; i < 4; ++i) *batch.mutable_rooms()->add_rooms() = rooms[i];
+  ASSERT_TRUE(writer->Write(batch));
+  v1::SubmitJobRequest rest;
+  for (int i = 4; i < 6; ++i) *rest.mutable_rooms()->add_rooms() = rooms[i];
+  ASSERT_TRUE(writer->Write(rest));
+  writer->WritesDone();
+  grpc::Status s = writer->Finish();
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(response.rooms_accepted(), 6);
+
+  const JobResults results = ReadJobResults(stub.get(), "utf8");
+  EXPECT_TRUE(results.summary);
+  ASSERT_EQ(results.rooms.size(), 6u);
+  for (const auto& [index, got] : results.rooms) {
+    ASSERT_EQ(got.size(), 1u) << index;
+    if (index == 2) {
+      EXPECT_EQ(got[0].error().code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+      EXPECT_THAT(got[0].error().message(), HasSubstr(rooms[2].room().id()));
+      EXPECT_THAT(got[0].error().message(), HasSubstr("UTF-8"));
+    } else {
+      EXPECT_FALSE(got[0].has_error()) << got[0].error().message();
+    }
+  }
+  StopCluster();
+}
+
+// The coordinator killed while a job's rooms are still being submitted: after the restart the job
+// is not DONE with the rooms that reached it (it was never sealed); the client resumes the
+// submission, resending some rooms it is unsure of: each room is one room, and all are laid out.
+TEST_F(ClusterTest, UnsealedJobIsNeverDoneAfterRestartAndItsSubmissionResumes) {
+  Prepare(300, 30);
+  const int port = StartCoordinator(0, {"--shard-size", "2"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(in_);
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  const std::vector<v1::SubmitRoom> rooms = coordinator::DatasetRooms(*dataset, false);
+  ASSERT_EQ(rooms.size(), 30u);
+  const std::string target = absl::StrCat("127.0.0.1:", port);
+  {
+    auto stub =
+        v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("cut");
+    options.mutable_options()->set_seed(7);
+    ASSERT_TRUE(writer->Write(options));
+    for (int i = 0; i < 12; ++i) {
+      v1::SubmitJobRequest one;
+      *one.mutable_room() = rooms[i];
+      one.mutable_room()->set_index(i);
+      ASSERT_TRUE(writer->Write(one));
+    }
+    // Wait until the coordinator has the 12 rooms, then kill it mid-submission.
+    for (int tries = 0; tries < 200 && GetJobStatus(stub.get(), "cut").rooms_received() < 12;
+         ++tries) {
+      absl::SleepFor(absl::Milliseconds(50));
+    }
+    ASSERT_EQ(GetJobStatus(stub.get(), "cut").rooms_received(), 12);
+    coordinator_->Signal(SIGKILL);
+    coordinator_->Wait();
+    writer->WritesDone();
+    EXPECT_FALSE(writer->Finish().ok());
+  }
+  ASSERT_EQ(StartCoordinator(port, {"--shard-size", "2"}), port);
+  auto stub =
+      v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+  // Its 12 rooms are laid out, but the job is not DONE: the rest was never sent.
+  v1::JobStatus status;
+  for (int tries = 0; tries < 400; ++tries) {
+    status = GetJobStatus(stub.get(), "cut");
+    if (status.progress().units_done() + status.progress().units_failed() >= 12) break;
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  EXPECT_EQ(status.progress().units_done(), 12);
+  absl::SleepFor(absl::Milliseconds(500));
+  status = GetJobStatus(stub.get(), "cut");
+  EXPECT_NE(status.state(), v1::JOB_DONE);
+  EXPECT_FALSE(status.sealed());
+  EXPECT_EQ(status.rooms_received(), 12);
+  EXPECT_THAT(status.message(), HasSubstr("resume"));
+
+  {  // Resume from room 8 (the client is unsure of 8..11): they count once.
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("cut");
+    options.mutable_options()->set_resume(true);
+    ASSERT_TRUE(writer->Write(options));
+    v1::SubmitJobRequest batch;
+    for (int i = 8; i < 30; ++i) {
+      v1::SubmitRoom* room = batch.mutable_rooms()->add_rooms();
+      *room = rooms[i];
+      room->set_index(i);
+    }
+    ASSERT_TRUE(writer->Write(batch));
+    writer->WritesDone();
+    grpc::Status s = writer->Finish();
+    ASSERT_TRUE(s.ok()) << s.error_message();
+    EXPECT_EQ(response.rooms_accepted(), 18);
+  }
+  {  // A second resume of a finished submission is refused.
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("cut");
+    options.mutable_options()->set_resume(true);
+    writer->Write(options);
+    writer->WritesDone();
+    EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  }
+  const JobResults results = ReadJobResults(stub.get(), "cut");
+  EXPECT_TRUE(results.summary);
+  ASSERT_EQ(results.rooms.size(), 30u);
+  for (const auto& [index, got] : results.rooms) {
+    ASSERT_EQ(got.size(), 1u) << index;
+    EXPECT_FALSE(got[0].has_error()) << got[0].error().message();
+    EXPECT_EQ(got[0].room_id(), rooms[static_cast<size_t>(index)].room().id());
+  }
+  EXPECT_EQ(GetJobStatus(stub.get(), "cut").state(), v1::JOB_DONE);
+  StopCluster();
+}
+
+// A server-side dataset: each unreadable file is an error result naming it, the good rooms go
+// on; a dataset of no room is an error, not a job that succeeds.
+TEST_F(ClusterTest, ServerSideDatasetReportsEachBadFileAndNoRoomsIsAnError) {
+  Prepare(300, 3);
+  WriteFileText(in_ + "/broken.json", "{\"rooms\": [");
+  WriteFileText(in_ + "/empty.json", "{\"rooms\": []}");
+  const int port = StartCoordinator();
+  ASSERT_GT(port, 0);
+  StartWorkers(1, port);
+  auto stub = v1::LayoutService::NewStub(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  auto submit = [&](const std::string& job, const std::string& path) {
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id(job);
+    options.mutable_options()->set_dataset_path(path);
+    writer->Write(options);
+    writer->WritesDone();
+    return writer->Finish();
+  };
+  grpc::Status s = submit("dataset", in_);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  const JobResults results = ReadJobResults(stub.get(), "dataset");
+  EXPECT_TRUE(results.summary);
+  ASSERT_EQ(results.rooms.size(), 5u);  // 3 rooms, 2 bad files
+  std::map<std::string, v1::RoomResult> bad;
+  int ok = 0;
+  for (const auto& [index, got] : results.rooms) {
+    ASSERT_EQ(got.size(), 1u);
+    if (got[0].has_error()) {
+      bad[got[0].file()] = got[0];
+    } else {
+      ++ok;
+    }
+  }
+  EXPECT_EQ(ok, 3);
+  ASSERT_EQ(bad.size(), 2u);
+  EXPECT_THAT(bad["broken.json"].error().message(), HasSubstr("broken.json"));
+  EXPECT_THAT(bad["empty.json"].error().message(), HasSubstr("empty.json"));
+
+  const std::string none = dir_ + "/none";
+  fs::create_directories(none);
+  s = submit("nothing", none);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  StopCluster();
+}
+
+// `submit` on a folder where one file has two rooms of one id and another a 5,000-character room
+// id: the run does not abort; the duplicate file is a per-file error, every other file is written,
+// and stats.json too.
+TEST_F(ClusterTest, SubmitGoesOnPastDuplicateAndLongRoomIds) {
+  Prepare(300, 4);
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(in_)) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_EQ(files.size(), 4u);
+  // The first file with its rooms array twice over (so two rooms of one id) as dup.json; the
+  // second file's room id (its file stem) made 5,000 characters long, as long.json.
+  const std::string first = ReadFile(files[0]);
+  const size_t open = first.find('[', first.find("\"rooms\""));
+  ASSERT_NE(open, std::string::npos);
+  size_t close = open;
+  for (int depth = 0; close < first.size(); ++close) {
+    if (first[close] == '[') ++depth;
+    if (first[close] == ']' && --depth == 0) break;
+  }
+  ASSERT_LT(close, first.size());
+  const std::string inner = first.substr(open + 1, close - open - 1);
+  WriteFileText(in_ + "/dup.json",
+                first.substr(0, open + 1) + inner + "," + inner + first.substr(close));
+  const std::string stem = fs::path(files[1]).stem().string();
+  const std::string second = absl::StrReplaceAll(
+      ReadFile(files[1]),
+      {{"\"id\":\"" + stem + "\"", "\"id\":\"" + std::string(5000, 'y') + "\""}});
+  ASSERT_NE(second, ReadFile(files[1]));
+  WriteFileText(in_ + "/long.json", second);
+  const int port = StartCoordinator();
+  ASSERT_GT(port, 0);
+  StartWorkers(1, port);
+  const std::string out = dir_ + "/cluster";
+  auto submit = Submit(port, out, {}, "submit");
+  EXPECT_EQ(submit->Wait(absl::Seconds(60)), 2) << submit->Stderr();  // some room failed
+  EXPECT_THAT(submit->Stderr(), HasSubstr("dup.json"));
+  const std::map<std::string, std::string> written = LayoutsWithoutTiming(out);
+  EXPECT_EQ(written.size(), 5u);  // 4 corpus files and long.json; not dup.json
+  EXPECT_EQ(written.count("long.json"), 1u);
+  EXPECT_TRUE(fs::exists(out + "/stats.json"));
   StopCluster();
 }
 

@@ -4,6 +4,7 @@
 #include "coordinator/scheduler.h"
 
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -324,6 +325,63 @@ TEST_F(SchedulerTest, RoomFailsAfterMaxAttempts) {
   // No task is left for a fourth worker.
   FakeLink* late = Connect(9, 5);
   EXPECT_THAT(late->Take(), SizeIs(0));
+}
+
+// A task stopped on an infrastructure error (the store unreachable) re-queues its rooms without
+// charging them an attempt: more such returns than max_attempts, and the room still ends laid out,
+// its result counting one attempt.
+TEST_F(SchedulerTest, InfrastructureFailuresAreRetriedAndNotChargedToTheRoom) {
+  const std::string job = Submit(2);
+  FakeLink* link = Connect(1, 1);
+  for (int i = 0; i < 5; ++i) {
+    std::vector<v1::Task> held = link->Take();
+    ASSERT_THAT(held, SizeIs(1)) << "return " << i;
+    EXPECT_EQ(held[0].attempt(), 1);
+    v1::TaskResult result;
+    result.set_task_id(held[0].task_id());
+    result.set_infrastructure(true);
+    result.mutable_error()->set_code(static_cast<int>(absl::StatusCode::kUnavailable));
+    result.mutable_error()->set_message("prior store GetRoomPriors: connection refused");
+    scheduler_->WorkerResult(1, result);
+    scheduler_->WorkerCredits(1, 1);
+  }
+  while (!link->tasks.empty()) Complete(1);
+  EXPECT_EQ(scheduler_->infrastructure_retries(), 5);
+  std::vector<v1::JobEvent> events = Events(job);
+  int rooms = 0;
+  for (const auto& e : events) {
+    if (!e.has_room()) continue;
+    ++rooms;
+    EXPECT_FALSE(e.room().has_error()) << e.room().error().message();
+    EXPECT_EQ(e.room().attempts(), 1) << e.room().room_id();
+  }
+  EXPECT_EQ(rooms, 2);
+  EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+}
+
+// Counts a client or a worker sends are range-checked: no signed overflow, no endless retries.
+TEST_F(SchedulerTest, ClientAndWorkerCountsAreRangeChecked) {
+  v1::JobOptions options;
+  options.set_max_attempts(std::numeric_limits<int32_t>::max());
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(options);
+  EXPECT_TRUE(absl::IsInvalidArgument(job.status())) << job.status();
+  EXPECT_THAT(std::string(job.status().message()), ::testing::HasSubstr("max_attempts"));
+  options.set_max_attempts(0);
+  options.set_shard_size(-5);
+  job = scheduler_->CreateJob(options);
+  EXPECT_TRUE(absl::IsInvalidArgument(job.status())) << job.status();
+  options.set_shard_size(std::numeric_limits<int32_t>::max());
+  job = scheduler_->CreateJob(options);
+  EXPECT_TRUE(absl::IsInvalidArgument(job.status())) << job.status();
+
+  // Credits summed from the network saturate instead of overflowing.
+  FakeLink* link = Connect(1, std::numeric_limits<int32_t>::max());
+  scheduler_->WorkerCredits(1, std::numeric_limits<int32_t>::max());
+  scheduler_->WorkerCredits(1, std::numeric_limits<int32_t>::max());
+  const std::string id = Submit(5);
+  EXPECT_THAT(link->tasks, SizeIs(3));
+  Complete(1);
+  EXPECT_EQ(scheduler_->GetJob(id)->state(), v1::JOB_DONE);
 }
 
 TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {

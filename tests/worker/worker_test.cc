@@ -134,6 +134,62 @@ TEST(TaskRunnerTest, BadRoomIsAPerUnitErrorNamingTheRoom) {
   EXPECT_TRUE(result.units(1).has_layout());
 }
 
+// A prior source whose store cannot be reached (every call UNAVAILABLE, as the remote source
+// reports once its retries are spent).
+class UnreachableSource final : public priors::PriorSource {
+ public:
+  uint64_t version() const override { return 1; }
+  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(absl::string_view) const override {
+    return Down();
+  }
+  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
+      absl::string_view) const override {
+    return Down();
+  }
+  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
+      absl::string_view, absl::string_view) const override {
+    return Down();
+  }
+  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
+      absl::string_view, absl::string_view) const override {
+    return Down();
+  }
+  absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
+      const priors::HyperKey&) const override {
+    return Down();
+  }
+  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
+      absl::string_view) const override {
+    return Down();
+  }
+
+ private:
+  static absl::Status Down() {
+    return absl::UnavailableError("prior store GetModel: connection refused (12 tries over 30s)");
+  }
+};
+
+// An unreachable store is not the rooms' fault: the shard stops, marked as an infrastructure
+// failure, with no unit answered (they go back to the queue uncharged), instead of one error per
+// room.
+TEST(TaskRunnerTest, UnreachableStoreReturnsTheTaskAsAnInfrastructureFailure) {
+  auto store = StoreWithTable();
+  UnreachableSource down;
+  LocalPriorAccess access(&down, store.get());
+  v1::Task task;
+  task.set_task_id(2);
+  for (int i = 0; i < 3; ++i) {
+    auto* unit = task.mutable_shard()->add_units();
+    unit->set_unit(i);
+    unit->set_room(Encoded(SmallRoom()));
+  }
+  v1::TaskResult result = RunTask(task, access, {});
+  EXPECT_TRUE(result.infrastructure());
+  EXPECT_EQ(result.units_size(), 0);
+  EXPECT_EQ(result.error().code(), static_cast<int>(absl::StatusCode::kUnavailable));
+  EXPECT_THAT(result.error().message(), ::testing::HasSubstr("prior store"));
+}
+
 // A coordinator that ignores the credit protocol: it sends `flood` tasks at once and records what
 // the worker answers.
 class FloodingCoordinator final : public v1::WorkerService::Service {
