@@ -272,7 +272,7 @@ void Worker::ServeConnection() {
         runner_.Submit(std::move(task), std::atomic_load(&access),
                        [this, state](v1::TaskResult result) {
                          ++tasks_done_;
-                         hl::base::MutexLock lock(&state->mu);
+                         hl::base::MutexLock finish_lock(&state->mu);
                          state->Finish(std::move(result));
                        });
       }
@@ -288,7 +288,10 @@ void Worker::ServeConnection() {
     const v1::CacheCounters cache = a->counters();
     const int64_t lookups = cache.hits() + cache.misses();
     spdlog::info("worker {}: prior cache: {} hits, {} misses ({:.1f}% hits), {} bytes", id_,
-                 cache.hits(), cache.misses(), lookups > 0 ? 100.0 * cache.hits() / lookups : 0.0,
+                 cache.hits(), cache.misses(),
+                 lookups > 0
+                     ? 100.0 * static_cast<double>(cache.hits()) / static_cast<double>(lookups)
+                     : 0.0,
                  cache.bytes());
   }
   grpc::Status status = stream->Finish();
