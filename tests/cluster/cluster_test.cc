@@ -692,6 +692,61 @@ TEST_F(ClusterTest, UnsealedJobIsNeverDoneAfterRestartAndItsSubmissionResumes) {
   StopCluster();
 }
 
+// The same cut, finished by `hyperlayout submit --job`: it sees the submission did not finish and
+// sends the rest; every room once, with the bytes `hyperlayout layout` writes.
+TEST_F(ClusterTest, SubmitWithJobFinishesACutSubmission) {
+  Prepare(300, 24);
+  int port = StartCoordinator(0, {"--shard-size", "2"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(in_);
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  const std::vector<v1::SubmitRoom> rooms = coordinator::DatasetRooms(*dataset, false);
+  ASSERT_EQ(rooms.size(), 24u);
+  const std::string target = absl::StrCat("127.0.0.1:", port);
+  {
+    auto stub =
+        v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("cut2");
+    options.mutable_options()->set_seed(7);
+    ASSERT_TRUE(writer->Write(options));
+    v1::SubmitJobRequest batch;
+    for (int i = 0; i < 9; ++i) *batch.mutable_rooms()->add_rooms() = rooms[i];
+    ASSERT_TRUE(writer->Write(batch));
+    for (int tries = 0; tries < 200 && GetJobStatus(stub.get(), "cut2").rooms_received() < 9;
+         ++tries) {
+      absl::SleepFor(absl::Milliseconds(50));
+    }
+    ASSERT_EQ(GetJobStatus(stub.get(), "cut2").rooms_received(), 9);
+    coordinator_->Signal(SIGKILL);
+    coordinator_->Wait();
+    writer->WritesDone();
+    EXPECT_FALSE(writer->Finish().ok());
+  }
+  ASSERT_EQ(StartCoordinator(port, {"--shard-size", "2"}), port);
+  const std::string out = dir_ + "/cluster";
+  auto submit = Submit(port, out, {"--job", "cut2"}, "submit");
+  ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
+  EXPECT_THAT(submit->Stderr(), HasSubstr("sending the rooms from 9"));
+  auto received = ParseReceived(submit->Stdout());
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : received) {
+    ++counts[key];
+    EXPECT_TRUE(r.ok) << key.first;
+  }
+  EXPECT_EQ(counts.size(), 24u);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first;
+  StopCluster();
+  const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
+  const std::map<std::string, std::string> single = LayoutsWithoutTiming(SingleProcessLayouts({}));
+  ASSERT_EQ(cluster.size(), 24u);
+  EXPECT_EQ(cluster, single);
+}
+
 // A server-side dataset: each unreadable file is an error result naming it, the good rooms go
 // on; a dataset of no room is an error, not a job that succeeds.
 TEST_F(ClusterTest, ServerSideDatasetReportsEachBadFileAndNoRoomsIsAnError) {
