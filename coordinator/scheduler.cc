@@ -1,6 +1,7 @@
 #include "coordinator/scheduler.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <utility>
@@ -23,6 +24,35 @@ namespace {
 constexpr int kMaxAttempts = 100;
 constexpr int kMaxShardSize = 100000;
 constexpr int kMaxCredits = 1 << 20;
+constexpr int kMaxDensityLevel = 16;  // 2^16 poses per metre of wall
+constexpr double kMaxDistanceM = 100;
+
+// The layout options a client sets: finite distances of sane size and a density level whose
+// 2^level poses per metre stay countable (a large one would overflow the pose count).
+absl::Status CheckLayoutOptions(const std::string& id, const v1::LayoutOptions& layout) {
+  const std::pair<bool, double> distances[] = {
+      {layout.has_door_clearance_m(), layout.door_clearance_m()},
+      {layout.has_window_clearance_m(), layout.window_clearance_m()},
+      {layout.has_wall_gap_m(), layout.wall_gap_m()},
+      {layout.has_group_gap_m(), layout.group_gap_m()}};
+  const char* const names[] = {"door_clearance_m", "window_clearance_m", "wall_gap_m",
+                               "group_gap_m"};
+  for (size_t i = 0; i < 4; ++i) {
+    const auto [has, value] = distances[i];
+    if (has && !(std::isfinite(value) && std::abs(value) <= kMaxDistanceM)) {
+      return absl::InvalidArgumentError(absl::StrCat("job '", id, "': options.layout.", names[i],
+                                                     ": ", value, " must be finite and within ",
+                                                     kMaxDistanceM, " m"));
+    }
+  }
+  if (layout.has_max_density_level() &&
+      (layout.max_density_level() < 0 || layout.max_density_level() > kMaxDensityLevel)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "job '", id, "': options.layout.max_density_level: ", layout.max_density_level(),
+        " must be in [0, ", kMaxDensityLevel, "]"));
+  }
+  return absl::OkStatus();
+}
 
 // The room behind a unit: room_index = unit / layouts, layout_index = unit % layouts.
 struct UnitRef {
@@ -111,6 +141,7 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
                                                    "': options.shard_size: ", options.shard_size(),
                                                    " must be in [0, ", kMaxShardSize, "]"));
   }
+  if (absl::Status s = CheckLayoutOptions(id, options.layout()); !s.ok()) return s;
   auto job = std::make_unique<Job>();
   job->id = id;
   job->options = options;
@@ -1024,8 +1055,8 @@ absl::Status Scheduler::Recover() {
     spdlog::info("coordinator: resuming job {} ({} of {} units left)", id, pending.size(),
                  ref.units.size());
     if (!ref.sealed) {
-      ref.message = absl::StrCat("submission cut by a coordinator restart after ",
-                                 ref.rooms.size(), " rooms: resume it (JobOptions.resume)");
+      ref.message = absl::StrCat("submission cut by a coordinator restart after ", ref.rooms.size(),
+                                 " rooms: resume it (JobOptions.resume)");
       spdlog::warn("coordinator: job {}: {}", id, ref.message);
     }
     JournalJob(ref);

@@ -3,6 +3,7 @@
 // missing hyper-relation key, and recovery from the journal.
 #include "coordinator/scheduler.h"
 
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -373,6 +374,19 @@ TEST_F(SchedulerTest, ClientAndWorkerCountsAreRangeChecked) {
   options.set_shard_size(std::numeric_limits<int32_t>::max());
   job = scheduler_->CreateJob(options);
   EXPECT_TRUE(absl::IsInvalidArgument(job.status())) << job.status();
+
+  options.set_shard_size(0);
+  options.mutable_layout()->set_max_density_level(60);  // 2^60 poses per metre
+  job = scheduler_->CreateJob(options);
+  EXPECT_TRUE(absl::IsInvalidArgument(job.status())) << job.status();
+  EXPECT_THAT(std::string(job.status().message()), ::testing::HasSubstr("max_density_level"));
+  options.mutable_layout()->clear_max_density_level();
+  options.mutable_layout()->set_door_clearance_m(std::nan(""));
+  job = scheduler_->CreateJob(options);
+  EXPECT_TRUE(absl::IsInvalidArgument(job.status())) << job.status();
+  options.mutable_layout()->set_door_clearance_m(-1);  // the door's width: fine
+  job = scheduler_->CreateJob(options);
+  EXPECT_TRUE(job.ok()) << job.status();
 
   // Credits summed from the network saturate instead of overflowing.
   FakeLink* link = Connect(1, std::numeric_limits<int32_t>::max());
