@@ -54,12 +54,16 @@ else()
   find_library(HL_TCMALLOC NAMES tcmalloc_minimal REQUIRED)
 endif()
 
-# Strict warnings, errors by default (HL_WERROR=OFF turns them back into warnings). Exceptions:
+# Strict warnings, errors by default (HL_WERROR=OFF turns them back into warnings; the sanitizer
+# stages of CI use it, since GCC's -Wmaybe-uninitialized misfires inside libstdc++ under ASan).
+# Exceptions, each deliberate:
 #  -Wno-unused-parameter: interface overrides and gRPC callbacks name parameters they ignore.
-option(HL_WERROR "Treat warnings as errors" OFF)
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+#  -Wconversion only for the libraries (hl_add_library below), where a silent narrowing is a bug;
+#   the CLI, tests and benchmarks turn counts into doubles for printing and ratios all the time.
+option(HL_WERROR "Treat warnings as errors" ON)
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter)
 if(HL_WERROR)
-  add_compile_options(-Wshadow -Werror)
+  add_compile_options(-Werror)
 endif()
 
 # One folder is one target and one namespace. hl_add_library(NAME DIR DEPS...) globs DIR/*.cc.
@@ -70,6 +74,7 @@ function(hl_add_library name dir)
     add_library(${name} STATIC ${srcs})
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARGN})
+    target_compile_options(${name} PRIVATE -Wconversion)
   else()  # header-only folder
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})

@@ -59,12 +59,26 @@ format_check() {
   git ls-files '*.cc' '*.h' | xargs clang-format --dry-run --Werror && echo "format: clean"
 }
 
-tidy() {
-  scripts/tidy.sh build
+tidy() {  # the C++ sources changed in the last HL_TIDY_COMMITS commits (HL_TIDY_ALL=1: every one)
+  local files=()
+  if [ "${HL_TIDY_ALL:-0}" = 1 ]; then
+    scripts/tidy.sh "${HL_BUILD_DIR:-build}"
+    return
+  fi
+  local base
+  base=$(git rev-list --max-count=1 --skip="${HL_TIDY_COMMITS:-30}" HEAD)
+  [ -n "$base" ] || base=$(git rev-list --max-parents=0 HEAD | tail -1)
+  mapfile -t files < <(git diff --name-only --diff-filter=d "$base" HEAD -- \
+    'core/*.cc' 'store/*.cc' 'coordinator/*.cc' 'worker/*.cc' 'cli/*.cc')
+  if [ ${#files[@]} -eq 0 ]; then
+    echo "tidy: no C++ source changed since $base"
+    return
+  fi
+  scripts/tidy.sh "${HL_BUILD_DIR:-build}" "${files[@]}"
 }
 
 asan() {
-  configure build-asan -DCMAKE_BUILD_TYPE=Debug -DHL_SANITIZE=address,undefined -DHL_WERROR=ON \
+  configure build-asan -DCMAKE_BUILD_TYPE=Debug -DHL_SANITIZE=address,undefined -DHL_WERROR=OFF \
     -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" || return 1
   ninja -C build-asan -j "$jobs" || return 1
   # detect_leaks: the suites must not leak. halt_on_error: the first report fails the test.
@@ -73,7 +87,7 @@ asan() {
 }
 
 tsan() {
-  configure build-tsan -DCMAKE_BUILD_TYPE=Debug -DHL_SANITIZE=thread -DHL_WERROR=ON \
+  configure build-tsan -DCMAKE_BUILD_TYPE=Debug -DHL_SANITIZE=thread -DHL_WERROR=OFF \
     -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" || return 1
   ninja -C build-tsan -j "$jobs" hyperlayout hl_coordinator_test hl_worker_test hl_store_test \
     hl_cluster_test || return 1
@@ -85,7 +99,7 @@ for s in "${stages[@]}"; do
   case $s in
     deps) stage deps scripts/install-deps.sh ;;
     format) stage format format_check ;;
-    build) stage build env HL_CMAKE_ARGS="-DHL_WERROR=ON" scripts/build.sh ;;
+    build) stage build scripts/build.sh ;;
     test) stage test run_ctest "${HL_BUILD_DIR:-build}" --timeout 600 ;;
     tidy) stage tidy tidy ;;
     asan) stage asan asan ;;

@@ -397,7 +397,7 @@ INSTANTIATE_TEST_SUITE_P(
     AllStores, PriorStoreTest,
     ::testing::Values(StoreKind{"memory", [](const std::string&) { return NewMemoryStore(); }},
                       StoreKind{"rocksdb", OpenRocks}),
-    [](const ::testing::TestParamInfo<StoreKind>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<StoreKind>& param) { return param.param.name; });
 
 class RocksDbStoreTest : public ::testing::Test {
  protected:

@@ -221,7 +221,9 @@ TEST(SkFormatTest, WriteRejectsLayoutOfAnotherRoomOrUnknownObject) {
   EXPECT_EQ(WriteSkRoom(living.source_json, layout).status().code(),
             absl::StatusCode::kInvalidArgument);
   layout = IdentityLayout(living.room);
-  layout.objects.push_back({.object_id = "ghost"});
+  scene::ObjectLayout ghost;
+  ghost.object_id = "ghost";
+  layout.objects.push_back(ghost);
   EXPECT_THAT(std::string(WriteSkRoom(living.source_json, layout).status().message()),
               HasSubstr("ghost"));
   layout = IdentityLayout(living.room);

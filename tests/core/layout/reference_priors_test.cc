@@ -32,7 +32,7 @@ class ReferencePriorsTest : public ::testing::Test {
   static void SetUpTestSuite() { load_error_ = new std::string(Load()); }
   void SetUp() override { ASSERT_TRUE(load_error_->empty()) << *load_error_; }
   static std::string Load() {
-    for (const std::string& file :
+    for (const char* file :
          {"/models.json", "/priors/pos-orient-3/101.json", "/priors/pos-orient-3/102.json",
           "/priors/pos-orient-3/103.json", "/frames"}) {
       if (!std::filesystem::exists(kReference + file))
