@@ -74,7 +74,9 @@ function(hl_add_library name dir)
     add_library(${name} STATIC ${srcs})
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARGN})
-    target_compile_options(${name} PRIVATE -Wconversion)
+    # clang's -Wconversion also means -Wsign-conversion; GCC's, the one the code passes, does not.
+    target_compile_options(${name} PRIVATE -Wconversion
+                           $<$<CXX_COMPILER_ID:Clang>:-Wno-sign-conversion>)
   else()  # header-only folder
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})

@@ -3,7 +3,6 @@
 // with 1 and 2 workers, latency by crowding bucket, and the coordinator's dispatch rate with no-op
 // tasks. Ratios are against the engine-alone baseline measured in the same run.
 #include <grpcpp/grpcpp.h>
-#include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <tbb/parallel_for.h>
@@ -14,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -78,6 +78,7 @@ struct ChildProcess {
     std::vector<std::string> all = {SelfExe()};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
+    argv.reserve(all.size() + 1);
     for (auto& a : all) argv.push_back(a.data());
     argv.push_back(nullptr);
     pid = fork();
@@ -310,7 +311,7 @@ int RunBench(const BenchFlags& flags) {
       w.slots = 1;
       w.prefetch = 512;
       w.worker_id = absl::StrCat("noop-", i);
-      w.prior_access = [](std::shared_ptr<grpc::Channel>)
+      w.prior_access = [](const std::shared_ptr<grpc::Channel>&)
           -> absl::StatusOr<std::unique_ptr<worker::PriorAccess>> {
         static auto* empty = store::NewMemoryStore().release();
         return std::unique_ptr<worker::PriorAccess>(new worker::LocalPriorAccess(empty, empty));
@@ -352,6 +353,7 @@ int RunBench(const BenchFlags& flags) {
         return 1;
       }
       std::vector<std::unique_ptr<ChildProcess>> workers;
+      workers.reserve(static_cast<size_t>(n));
       for (int i = 0; i < n; ++i) {
         workers.push_back(std::make_unique<ChildProcess>(
             std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),

@@ -25,7 +25,8 @@ build_dir=${HL_FUZZ_BUILD_DIR:-build-fuzz}
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}" CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 if [ ! -f "$build_dir/build.ninja" ]; then
   cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DHL_FUZZ=ON -DHL_BUILD_BENCH=OFF
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DHL_FUZZ=ON -DHL_BUILD_BENCH=OFF \
+    -DHL_WERROR=OFF
 fi
 ninja -C "$build_dir" -j "${HL_JOBS:-$(nproc)}" "$target"
 

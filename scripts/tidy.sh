@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # clang-tidy (.clang-tidy's checks) over the project's sources, using BUILD_DIR's compile database.
 # Usage: scripts/tidy.sh BUILD_DIR [FILE...] (default: every .cc file of the project).
+# -Wno-sign-conversion: clang's -Wconversion also means -Wsign-conversion, GCC's (the build's) not.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${1:?usage: scripts/tidy.sh BUILD_DIR [FILE...]}
@@ -12,5 +13,5 @@ if [ ${#files[@]} -eq 0 ]; then
 fi
 tidy=$(command -v clang-tidy-14 || command -v clang-tidy)
 printf '%s\n' "${files[@]}" | xargs -P "${HL_JOBS:-$(nproc)}" -n 4 \
-  "$tidy" -p "$build_dir" --quiet --warnings-as-errors='*'
+  "$tidy" -p "$build_dir" --quiet --warnings-as-errors='*' --extra-arg=-Wno-sign-conversion
 echo "tidy: ${#files[@]} files clean"

@@ -32,7 +32,8 @@ size_t ApproximateBytes(const scene::Model& m) {
   return kBlockOverhead + sizeof(m) + m.id.capacity() + m.category.capacity();
 }
 size_t ApproximateBytes(const std::vector<std::string>& ids) {
-  size_t bytes = kBlockOverhead + sizeof(ids);
+  size_t bytes =
+      kBlockOverhead + sizeof(ids);  // NOLINT(bugprone-sizeof-container): the vector itself
   for (const auto& s : ids) bytes += StringBytes(s);
   return bytes;
 }
@@ -42,13 +43,19 @@ size_t ApproximateBytes(const priors::PairwisePriors& p) {
 }
 size_t ApproximateBytes(const priors::PatternChains& c) {
   size_t bytes = kBlockOverhead + sizeof(c) + c.dominant.capacity() + c.secondary.capacity();
-  for (const auto& chain : c.chains) bytes += sizeof(chain) + chain.capacity() * sizeof(uint32_t);
+  for (const auto& chain : c.chains) {
+    bytes +=
+        sizeof(chain) + chain.capacity() * sizeof(uint32_t);  // NOLINT(bugprone-sizeof-container)
+  }
   return bytes;
 }
 size_t ApproximateBytes(const priors::HyperRelation& h) {
   size_t bytes = kBlockOverhead + sizeof(h) + h.key.dominant.capacity();
   for (const auto& s : h.key.secondaries) bytes += StringBytes(s);
-  for (const auto& prior : h.priors) bytes += sizeof(prior) + prior.capacity() * sizeof(uint32_t);
+  for (const auto& prior : h.priors) {
+    bytes +=
+        sizeof(prior) + prior.capacity() * sizeof(uint32_t);  // NOLINT(bugprone-sizeof-container)
+  }
   return bytes;
 }
 size_t ApproximateBytes(const priors::WallPriors& w) {
@@ -84,7 +91,7 @@ bool CachingPriorSource::Lookup(const std::string& key, std::shared_ptr<const vo
   return true;
 }
 
-void CachingPriorSource::Put(std::string key, std::shared_ptr<const void> value,
+void CachingPriorSource::Put(const std::string& key, std::shared_ptr<const void> value,
                              size_t value_bytes) const {
   const size_t bytes = kEntryOverhead + key.size() + value_bytes;
   if (bytes > options_.capacity_bytes) return;
@@ -97,7 +104,7 @@ void CachingPriorSource::Put(std::string key, std::shared_ptr<const void> value,
     return;
   }
   lru_.push_front(Entry{key, std::move(value), bytes});
-  index_.emplace(std::move(key), lru_.begin());
+  index_.emplace(key, lru_.begin());
   counters_.bytes += bytes;
   ++counters_.entries;
   while (counters_.bytes > options_.capacity_bytes) {
@@ -123,9 +130,9 @@ absl::StatusOr<std::shared_ptr<const T>> CachingPriorSource::GetOrFetch(std::str
   // did not move on meanwhile.
   if (base_->version() != version_before) return fetched;
   if (*fetched) {
-    Put(std::move(key), *fetched, ApproximateBytes(**fetched));
+    Put(key, *fetched, ApproximateBytes(**fetched));
   } else if (cache_absent) {
-    Put(std::move(key), nullptr, 0);
+    Put(key, nullptr, 0);
   }
   return fetched;
 }

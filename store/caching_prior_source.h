@@ -86,7 +86,7 @@ class CachingPriorSource final : public priors::PriorSource {
 
   // Returns true and sets *value on a hit (counted); counts a miss otherwise.
   bool Lookup(const std::string& key, std::shared_ptr<const void>* value) const;
-  void Put(std::string key, std::shared_ptr<const void> value, size_t value_bytes) const;
+  void Put(const std::string& key, std::shared_ptr<const void> value, size_t value_bytes) const;
 
   template <typename T, typename Fetch>
   absl::StatusOr<std::shared_ptr<const T>> GetOrFetch(std::string key, bool cache_absent,

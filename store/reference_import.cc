@@ -38,8 +38,8 @@ using PairMap = std::map<std::pair<std::string, std::string>, ImportedPair>;
 absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelCatalog& catalog,
                                           const ImportInput& input, const ImportOptions& options) {
   ImportReport report;
-  auto skip = [&report](std::string message) {
-    report.errors.push_back(absl::InvalidArgumentError(std::move(message)));
+  auto skip = [&report](const std::string& message) {
+    report.errors.push_back(absl::InvalidArgumentError(message));
     ++report.skipped;
   };
 

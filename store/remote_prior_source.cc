@@ -51,7 +51,7 @@ bool IsInfrastructureError(const absl::Status& status) {
 }
 
 absl::StatusOr<std::unique_ptr<RemotePriorSource>> RemotePriorSource::Connect(
-    std::shared_ptr<grpc::ChannelInterface> channel, RemoteOptions options) {
+    const std::shared_ptr<grpc::ChannelInterface>& channel, RemoteOptions options) {
   auto stub = v1::PriorStoreService::NewStub(channel);
   v1::StoreInfo info;
   HL_RETURN_IF_ERROR(RetryCall(options, "GetInfo", [&](grpc::ClientContext* context) {

@@ -77,7 +77,7 @@ class RemotePriorSource final : public priors::PriorSource, public priors::Prior
  public:
   // Asks the server for its version (GetInfo). Errors: the RPC's status.
   [[nodiscard]] static absl::StatusOr<std::unique_ptr<RemotePriorSource>> Connect(
-      std::shared_ptr<grpc::ChannelInterface> channel, RemoteOptions options = {});
+      const std::shared_ptr<grpc::ChannelInterface>& channel, RemoteOptions options = {});
 
   uint64_t version() const override { return version_; }
   absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(

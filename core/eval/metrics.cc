@@ -51,6 +51,7 @@ Walkability Walk(const scene::Room& room, const std::vector<Item>& items,
     grown.push_back(g);
   }
   std::vector<geometry::Aabb2> grown_bounds;
+  grown_bounds.reserve(grown.size());
   for (const Obb& g : grown) grown_bounds.push_back(g.Bounds());
   // 0 outside or occupied, 1 free, then component labels >= 2.
   std::vector<int32_t> label(static_cast<size_t>(nx) * nz, 0);

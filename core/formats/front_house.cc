@@ -372,6 +372,7 @@ absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2
     }
     if (!closed || loop.size() < 3) continue;
     std::vector<Vec2> points;
+    points.reserve(loop.size());
     for (int v : loop) points.push_back(verts[v]);
     const double area = geometry::Polygon(points).SignedArea();
     if (area > best_area) {

@@ -169,14 +169,12 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
         placed.insert(placed.end(), kids.begin(), kids.end());
         ++counters.hyper_used;
         sampled = true;
-      } else if (*hyper != nullptr) {
-        // Generated, but no hyper-prior fits these children together: pairwise it is.
-        ++counters.hyper_fallback;
-      } else if (mode == HyperMode::kWait) {
+      } else if (*hyper == nullptr && mode == HyperMode::kWait) {
         ++counters.hyper_missing;
         if (std::find(missing.begin(), missing.end(), key) == missing.end())
           missing.push_back(std::move(key));
       } else {
+        // No hyper-relation fits these children together, or fallback mode: pairwise it is.
         ++counters.hyper_fallback;
       }
     }

@@ -81,6 +81,7 @@ std::string RenderSvg(const scene::Room& room, const scene::RoomLayout& layout,
   auto py = [&](double z) { return (b.max.z - z + m) * k; };
   auto points = [&](const auto& pts) {
     std::vector<std::string> out;
+    out.reserve(pts.size());
     for (const geometry::Vec2& p : pts)
       out.push_back(absl::StrFormat("%.1f,%.1f", px(p.x), py(p.z)));
     return absl::StrJoin(out, " ");

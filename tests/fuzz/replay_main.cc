@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -40,7 +42,11 @@ int main(int argc, char** argv) {
       return 2;
     }
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    // An exact-size heap copy, as libFuzzer passes it: a read one byte past the end is caught by
+    // AddressSanitizer (a std::string's terminator would hide it).
+    const std::unique_ptr<uint8_t[]> data(new uint8_t[bytes.size()]);
+    std::memcpy(data.get(), bytes.data(), bytes.size());
+    LLVMFuzzerTestOneInput(data.get(), bytes.size());
   }
   std::printf("replay: ran %zu inputs\n", files.size());
   return 0;
