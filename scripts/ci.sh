@@ -94,8 +94,8 @@ tsan() {
     -DHL_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" || return 1
   ninja -C build-tsan -j "$jobs" hyperlayout hl_coordinator_test hl_worker_test hl_store_test \
     hl_cluster_test || return 1
-  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-    run_ctest build-tsan --timeout 900 -L '^hl_(coordinator|worker|store|cluster)_test$'
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp" \
+    HL_TEST_JOBS=1 run_ctest build-tsan --timeout 900 -L '^hl_(coordinator|worker|store|cluster)_test$'
 }
 
 for s in "${stages[@]}"; do

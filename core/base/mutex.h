@@ -47,12 +47,13 @@ class ABSL_LOCKABLE Mutex {
     HappensAfter(this);
   }
   void Unlock() ABSL_UNLOCK_FUNCTION() {
-    HappensBefore(this);
 #if defined(HL_TSAN_BUILD)
-    const bool wake = waiters_ > 0;
+    const bool wake = waiters_ > 0;  // read before the release, like every access under the lock
+    HappensBefore(this);
     mu_.Unlock();
     if (wake) changed_.SignalAll();
 #else
+    HappensBefore(this);
     mu_.Unlock();
 #endif
   }
