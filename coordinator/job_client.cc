@@ -229,8 +229,8 @@ class OutputAssembler {
       layouts.push_back(std::move(it->second));
       pending_.erase(it);
     }
-    const absl::Status written = layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_,
-                                                          options_, out_dir_, previews_);
+    absl::Status written = layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_,
+                                                    options_, out_dir_, previews_);
     if (written.code() == absl::StatusCode::kInvalidArgument) {
       // The document cannot be written back (e.g. two rooms of one id): a per-file result, as
       // `hyperlayout layout` reports it; the other files go on.
@@ -272,7 +272,7 @@ constexpr size_t kSubmitBatchBytes = 1 << 20;
 
 }  // namespace
 
-absl::StatusOr<JobClientReport> RunJobClient(std::shared_ptr<grpc::Channel> channel,
+absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel>& channel,
                                              const Dataset& dataset,
                                              const priors::PriorSource* previews_source,
                                              const JobClientOptions& options) {

@@ -52,7 +52,7 @@ struct JobClientReport {
 // writes no previews. Errors: the RPCs' statuses (UNAVAILABLE when the coordinator goes away: the
 // report so far is lost, re-attach with job_id), I/O errors writing outputs.
 [[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(
-    std::shared_ptr<grpc::Channel> channel, const Dataset& dataset,
+    const std::shared_ptr<grpc::Channel>& channel, const Dataset& dataset,
     const priors::PriorSource* previews_source, const JobClientOptions& options);
 
 }  // namespace hl::coordinator

@@ -964,6 +964,7 @@ absl::Status Scheduler::Recover() {
 
   // Jobs resume in creation order.
   std::vector<const v1::JobRecord*> ordered;
+  ordered.reserve(records.size());
   for (const auto& [id, r] : records) ordered.push_back(&r);
   std::stable_sort(ordered.begin(), ordered.end(), [](const auto* a, const auto* b) {
     return a->created_unix_ms() < b->created_unix_ms();

@@ -2,6 +2,7 @@
 # clang-tidy (.clang-tidy's checks) over the project's sources, using BUILD_DIR's compile database.
 # Usage: scripts/tidy.sh BUILD_DIR [FILE...] (default: every .cc file of the project).
 # -Wno-sign-conversion: clang's -Wconversion also means -Wsign-conversion, GCC's (the build's) not.
+# -Wno-ambiguous-reversed-operator: RapidJSON's member iterators, under clang's C++20 rules.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${1:?usage: scripts/tidy.sh BUILD_DIR [FILE...]}
@@ -13,5 +14,6 @@ if [ ${#files[@]} -eq 0 ]; then
 fi
 tidy=$(command -v clang-tidy-14 || command -v clang-tidy)
 printf '%s\n' "${files[@]}" | xargs -P "${HL_JOBS:-$(nproc)}" -n 4 \
-  "$tidy" -p "$build_dir" --quiet --warnings-as-errors='*' --extra-arg=-Wno-sign-conversion
+  "$tidy" -p "$build_dir" --quiet --warnings-as-errors='*' --extra-arg=-Wno-sign-conversion \
+  --extra-arg=-Wno-ambiguous-reversed-operator
 echo "tidy: ${#files[@]} files clean"
