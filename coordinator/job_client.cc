@@ -33,27 +33,11 @@ absl::Status FromGrpc(const grpc::Status& s) {
   return absl::Status(static_cast<absl::StatusCode>(s.error_code()), s.error_message());
 }
 
-std::string SafeName(absl::string_view id) {
-  std::string out(id);
-  for (char& c : out) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.')) c = '_';
-  }
-  // Unique and short enough for any file system: a changed or long name gets a stable hash.
-  constexpr size_t kMaxName = 200;
-  if (out != id || out.size() > kMaxName) {
-    uint64_t hash = 14695981039346656037ull;
-    for (unsigned char c : id) hash = (hash ^ c) * 1099511628211ull;
-    if (out.size() > kMaxName) out.resize(kMaxName);
-    out = absl::StrCat(out, "-", absl::Hex(hash, absl::kZeroPad16));
-  }
-  return out;
-}
-
 // The events file of a job: length-delimited JobEvent messages, appended as they arrive.
 class EventsFile {
  public:
   static std::string PathFor(const std::string& out_dir, const std::string& job_id) {
-    return (fs::path(out_dir) / ".submit" / (SafeName(job_id) + ".events")).string();
+    return (fs::path(out_dir) / ".submit" / (layout::SafeFileStem(job_id) + ".events")).string();
   }
 
   static std::vector<v1::JobEvent> Load(const std::string& path) {

@@ -98,6 +98,10 @@ std::string PreviewFileName(absl::string_view file_name, absl::string_view room_
   std::string stem = Stem(file_name);
   if (layouts_per_room > 1) absl::StrAppend(&stem, "_", layout_index);
   const std::string raw = absl::StrCat(stem, "_", room_id);
+  return SafeFileStem(raw) + ".svg";
+}
+
+std::string SafeFileStem(absl::string_view raw) {
   std::string name = Sanitize(raw);
   // Safe on every file system (a name is at most 255 bytes) and unique: a name that had to
   // change, or is too long, is cut and gets a hash (FNV-1a, stable) of the unchanged one, so that
@@ -109,7 +113,7 @@ std::string PreviewFileName(absl::string_view file_name, absl::string_view room_
     if (name.size() > kMaxStem) name.resize(kMaxStem);
     name = absl::StrCat(name, "-", absl::Hex(hash, absl::kZeroPad16));
   }
-  return name + ".svg";
+  return name;
 }
 
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,

@@ -45,6 +45,9 @@ uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version);
 // Output names: layouts/<file name> for one layout per room, else layouts/<stem>_<k>.json;
 // previews/ <stem>[_<k>]_<room id>.svg (characters outside [A-Za-z0-9._-] become '_').
 std::string LayoutFileName(absl::string_view file_name, int layout_index, int layouts_per_room);
+// `raw` as a file name stem: [A-Za-z0-9._-] kept, other bytes '_'; a stem that changed or is
+// longer than 200 bytes is cut and gets "-" and the FNV-1a hash of `raw`, so it stays unique.
+std::string SafeFileStem(absl::string_view raw);
 std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id,
                             int layout_index, int layouts_per_room);
 
