@@ -107,13 +107,16 @@ foreach(t ${HL_CORE_TARGETS})
 endforeach()
 
 add_subdirectory(proto)
-hl_add_library(hl_store store hl_priors hl_proto RocksDB::rocksdb)
+find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
+hl_add_library(hl_rpc rpc hl_base gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
+               spdlog::spdlog)
+hl_add_library(hl_store store hl_priors hl_proto hl_rpc RocksDB::rocksdb)
 hl_add_library(hl_coordinator coordinator hl_worker hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
 hl_add_library(hl_worker worker hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
 
 file(GLOB HL_CLI_SRCS CONFIGURE_DEPENDS cli/*.cc)
 add_executable(hyperlayout ${HL_CLI_SRCS})
-target_link_libraries(hyperlayout PRIVATE hl_coordinator hl_worker hl_store hl_layout hl_eval
+target_link_libraries(hyperlayout PRIVATE hl_rpc hl_coordinator hl_worker hl_store hl_layout hl_eval
                       hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog ${HL_TCMALLOC})
 
 if(HL_BUILD_TESTS)

@@ -35,6 +35,7 @@
 #include "core/corpus/corpus.h"
 #include "core/layout/batch.h"
 #include "core/priors/learn.h"
+#include "rpc/transport.h"
 #include "spdlog/spdlog.h"
 #include "store/caching_prior_source.h"
 #include "store/publish.h"
@@ -363,8 +364,8 @@ int RunBench(const BenchFlags& flags) {
       grpc::ChannelArguments args;
       args.SetMaxReceiveMessageSize(64 << 20);
       args.SetMaxSendMessageSize(64 << 20);
-      auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
-                                               grpc::InsecureChannelCredentials(), args);
+      std::shared_ptr<grpc::Channel> channel =
+          *rpc::MakeChannel(absl::StrCat("127.0.0.1:", port), rpc::TransportOptions{}, args);
       // A first job finds the workers connecting and their caches cold; the second, timed like the
       // embedded cluster's, is the steady state.
       coordinator::JobClientOptions client;

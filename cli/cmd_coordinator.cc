@@ -8,10 +8,12 @@
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "cli/transport_flags.h"
 #include "coordinator/coordinator.h"
 #include "coordinator/process.h"
+#include "rpc/status.h"
+#include "rpc/transport.h"
 #include "spdlog/spdlog.h"
-#include "store/grpc_util.h"
 #include "store/rocksdb_store.h"
 #include "store/store_service.h"
 
@@ -29,6 +31,15 @@ struct CoordinatorFlags {
   double lease_s = 60;
   int heartbeat_timeout_ms = 3000;
   int heartbeat_interval_ms = 250;
+  TransportFlags transport;
+  std::string data_root;
+  int max_room_vertices = coordinator::RoomLimits{}.max_vertices;
+  int max_room_objects = coordinator::RoomLimits{}.max_objects;
+  int max_rooms_per_job = coordinator::ServiceOptions{}.max_rooms_per_job;
+  int max_active_jobs = coordinator::ServiceOptions{}.max_active_jobs;
+  int max_open_submissions = coordinator::ServiceOptions{}.max_open_submissions;
+  double submission_idle_timeout_s =
+      absl::ToDoubleSeconds(coordinator::ServiceOptions{}.submission_idle_timeout);
 };
 
 int RunCoordinator(const CoordinatorFlags& flags) {
@@ -41,6 +52,20 @@ int RunCoordinator(const CoordinatorFlags& flags) {
   options.scheduler.lease = absl::Seconds(flags.lease_s);
   options.scheduler.heartbeat_timeout = absl::Milliseconds(flags.heartbeat_timeout_ms);
   options.scheduler.heartbeat_interval = absl::Milliseconds(flags.heartbeat_interval_ms);
+  options.service.room.max_vertices = flags.max_room_vertices;
+  options.service.room.max_objects = flags.max_room_objects;
+  options.service.max_rooms_per_job = flags.max_rooms_per_job;
+  options.service.max_active_jobs = flags.max_active_jobs;
+  options.service.max_open_submissions = flags.max_open_submissions;
+  options.service.submission_idle_timeout = absl::Seconds(flags.submission_idle_timeout_s);
+  options.service.datasets.root = flags.data_root;
+  absl::StatusOr<rpc::ServerTransport> transport =
+      rpc::MakeServerTransport(flags.transport.options, flags.listen);
+  if (!transport.ok()) {
+    absl::FPrintF(stderr, "coordinator: %s\n", transport.status().ToString());
+    return 1;
+  }
+  options.transport = *transport;
 
   std::unique_ptr<store::PriorStore> prior_store;
   std::unique_ptr<store::StoreServiceImpl> store_service;
@@ -57,13 +82,26 @@ int RunCoordinator(const CoordinatorFlags& flags) {
       return 1;
     }
     prior_store = *std::move(opened);
-    store_service = std::make_unique<store::StoreServiceImpl>(prior_store.get());
+    store_service = std::make_unique<store::StoreServiceImpl>(prior_store.get(), transport->auth);
     options.extra_services.push_back(store_service.get());
     options.prior_version = prior_store->version();
   } else {
-    auto channel = grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
+    // To the store, the coordinator is a client: its certificate (when the store has TLS) and
+    // --token-file.
+    absl::StatusOr<rpc::TransportOptions> client = ClientTransport(flags.transport);
+    if (!client.ok()) {
+      absl::FPrintF(stderr, "coordinator: %s\n", client.status().ToString());
+      return 1;
+    }
+    if (client->tls_ca.empty()) client->tls_cert = client->tls_key = "";
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
+        rpc::MakeChannel(flags.store_addr, *client);
+    if (!channel.ok()) {
+      absl::FPrintF(stderr, "coordinator: %s\n", channel.status().ToString());
+      return 1;
+    }
     absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> remote =
-        store::RemotePriorSource::Connect(channel);
+        store::RemotePriorSource::Connect(*channel);
     if (!remote.ok()) {
       absl::FPrintF(stderr, "coordinator: store at %s: %s\n", flags.store_addr,
                     remote.status().ToString());
@@ -94,6 +132,7 @@ struct StoreFlags {
   std::string listen = "127.0.0.1:7071";
   std::string store;
   std::string port_file;
+  TransportFlags transport;
 };
 
 int RunStoreServer(const StoreFlags& flags) {
@@ -103,11 +142,17 @@ int RunStoreServer(const StoreFlags& flags) {
     absl::FPrintF(stderr, "store: %s\n", opened.status().ToString());
     return 1;
   }
-  store::StoreServiceImpl service(opened->get());
-  store::EnableHealthAndReflection();
+  absl::StatusOr<rpc::ServerTransport> transport =
+      rpc::MakeServerTransport(flags.transport.options, flags.listen);
+  if (!transport.ok()) {
+    absl::FPrintF(stderr, "store: %s\n", transport.status().ToString());
+    return 1;
+  }
+  store::StoreServiceImpl service(opened->get(), transport->auth);
+  rpc::EnableHealthAndReflection();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(flags.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(flags.listen, transport->credentials, &port);
   builder.SetMaxReceiveMessageSize(64 << 20);
   builder.SetMaxSendMessageSize(64 << 20);
   builder.RegisterService(&service);
@@ -149,6 +194,28 @@ HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
   sub->add_option("--heartbeat-interval-ms", flags->heartbeat_interval_ms,
                   "Heartbeat period asked of workers [ms]")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--data-root", flags->data_root,
+                  "Folder server-side datasets (JobOptions.dataset_path) may come from (default: "
+                  "none, they are refused)");
+  sub->add_option("--max-room-vertices", flags->max_room_vertices,
+                  "Vertices of a room's polygon, at most")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-room-objects", flags->max_room_objects,
+                  "Objects, doors and windows of a room, at most")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-rooms-per-job", flags->max_rooms_per_job, "Rooms of a job, at most")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-active-jobs", flags->max_active_jobs,
+                  "Jobs receiving or running per principal, at most")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-open-submissions", flags->max_open_submissions,
+                  "Submission streams open at once per principal, at most")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--submission-idle-timeout-s", flags->submission_idle_timeout_s,
+                  "A submission stream silent this long is cancelled [s]")
+      ->check(CLI::PositiveNumber);
+  AddServerTransportFlags(sub, &flags->transport);
+  AddClientTransportFlags(sub, &flags->transport, /*also_server=*/true);
   sub->callback([flags, &exit_code] { exit_code = RunCoordinator(*flags); });
 });
 
@@ -159,6 +226,7 @@ HL_REGISTER_COMMAND("store", 61, [](CLI::App& app, int& exit_code) {
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
   sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");
+  AddServerTransportFlags(sub, &flags->transport);
   sub->callback([flags, &exit_code] { exit_code = RunStoreServer(*flags); });
 });
 

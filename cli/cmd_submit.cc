@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "cli/transport_flags.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
 #include "store/caching_prior_source.h"
@@ -31,6 +32,7 @@ struct SubmitFlags {
   bool server_side = false;
   bool no_previews = false;
   bool print_events = false;
+  TransportFlags transport;
 };
 
 int RunSubmit(const SubmitFlags& flags) {
@@ -42,19 +44,26 @@ int RunSubmit(const SubmitFlags& flags) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
   args.SetMaxSendMessageSize(64 << 20);
-  auto channel =
-      grpc::CreateCustomChannel(flags.coordinator, grpc::InsecureChannelCredentials(), args);
+  absl::StatusOr<rpc::TransportOptions> transport = ClientTransport(flags.transport);
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> made =
+      transport.ok() ? rpc::MakeChannel(flags.coordinator, *transport, args)
+                     : absl::StatusOr<std::shared_ptr<grpc::Channel>>(transport.status());
+  if (!made.ok()) {
+    absl::FPrintF(stderr, "submit: %s\n", made.status().ToString());
+    return 1;
+  }
+  std::shared_ptr<grpc::Channel> channel = *std::move(made);
 
   // Previews are labelled with catalog categories from the store the cluster uses.
   std::unique_ptr<store::RemotePriorSource> remote;
   std::unique_ptr<store::CachingPriorSource> cached;
   if (!flags.no_previews) {
-    auto store_channel =
-        flags.store_addr.empty()
-            ? channel
-            : grpc::CreateChannel(flags.store_addr, grpc::InsecureChannelCredentials());
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> store_channel =
+        flags.store_addr.empty() ? channel : rpc::MakeChannel(flags.store_addr, *transport);
     absl::StatusOr<std::unique_ptr<store::RemotePriorSource>> connected =
-        store::RemotePriorSource::Connect(store_channel);
+        store_channel.ok()
+            ? store::RemotePriorSource::Connect(*store_channel)
+            : absl::StatusOr<std::unique_ptr<store::RemotePriorSource>>(store_channel.status());
     if (connected.ok()) {
       remote = *std::move(connected);
       cached = std::make_unique<store::CachingPriorSource>(remote.get());
@@ -129,6 +138,7 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
                 "The coordinator reads --in from its own file system");
   sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
   sub->add_flag("--print-events", flags->print_events, "Print one line per room result");
+  AddClientTransportFlags(sub, &flags->transport);
   sub->callback([flags, &exit_code] { exit_code = RunSubmit(*flags); });
 });
 

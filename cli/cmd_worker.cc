@@ -3,7 +3,9 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "cli/transport_flags.h"
 #include "coordinator/process.h"
 #include "spdlog/spdlog.h"
 #include "worker/worker.h"
@@ -17,12 +19,23 @@ struct WorkerFlags {
   int prefetch = -1;
   int cache_mb = 256;
   std::string id;
+  TransportFlags transport;
 };
 
 int RunWorker(const WorkerFlags& flags) {
   coordinator::BlockTerminationSignals();
   worker::WorkerOptions options;
   options.coordinator = flags.coordinator;
+  absl::StatusOr<rpc::TransportOptions> transport = ClientTransport(flags.transport);
+  // The files are checked now: a typo is an error at start, not a reconnect loop.
+  const absl::Status usable = transport.ok()
+                                  ? rpc::MakeChannel(flags.coordinator, *transport).status()
+                                  : transport.status();
+  if (!usable.ok()) {
+    absl::FPrintF(stderr, "worker: %s\n", usable.ToString());
+    return 1;
+  }
+  options.transport = *std::move(transport);
   options.slots = flags.slots;
   options.prefetch = flags.prefetch;
   options.cache_bytes = static_cast<size_t>(flags.cache_mb) << 20;
@@ -46,6 +59,7 @@ HL_REGISTER_COMMAND("worker", 62, [](CLI::App& app, int& exit_code) {
   sub->add_option("--cache-mb", flags->cache_mb, "Prior cache bound [MiB]")
       ->check(CLI::PositiveNumber);
   sub->add_option("--id", flags->id, "Worker id in logs (default: host-pid)");
+  AddClientTransportFlags(sub, &flags->transport);
   sub->callback([flags, &exit_code] { exit_code = RunWorker(*flags); });
 });
 

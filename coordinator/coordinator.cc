@@ -1,7 +1,6 @@
 #include "coordinator/coordinator.h"
 
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpcpp/health_check_service_interface.h>
+#include <grpcpp/resource_quota.h>
 
 #include <utility>
 
@@ -20,11 +19,6 @@ absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json,
   return formats::WriteSkRoom(sk_json, core);
 }
 
-void EnableHealthAndReflection() {
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-}
-
 Coordinator::Coordinator(CoordinatorOptions options) : options_(std::move(options)) {}
 
 absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptions options) {
@@ -41,16 +35,27 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   c->scheduler_->set_prior_version(c->options_.prior_version);
   absl::Status recovered = c->scheduler_->Recover();
   if (!recovered.ok()) return recovered;
+  if (!c->options_.transport) {
+    absl::StatusOr<rpc::ServerTransport> plain =
+        rpc::MakeServerTransport({}, c->options_.listen.empty() ? "127.0.0.1" : c->options_.listen);
+    if (!plain.ok()) return plain.status();
+    c->options_.transport = *std::move(plain);
+  }
+  const rpc::ServerTransport& transport = *c->options_.transport;
   c->executor_ = std::make_unique<SerialExecutor>();
   c->layout_service_ = std::make_unique<LayoutServiceImpl>(c->scheduler_.get(), c->executor_.get(),
-                                                           c->options_.service);
-  c->worker_service_ = std::make_unique<WorkerServiceImpl>(c->scheduler_.get(), c->executor_.get());
+                                                           c->options_.service, transport.auth);
+  c->worker_service_ =
+      std::make_unique<WorkerServiceImpl>(c->scheduler_.get(), c->executor_.get(), transport.auth);
 
-  EnableHealthAndReflection();
+  rpc::EnableHealthAndReflection();
   grpc::ServerBuilder builder;
   if (!c->options_.listen.empty()) {
-    builder.AddListeningPort(c->options_.listen, grpc::InsecureServerCredentials(), &c->port_);
+    builder.AddListeningPort(c->options_.listen, transport.credentials, &c->port_);
   }
+  grpc::ResourceQuota quota("coordinator");
+  quota.SetMaxThreads(c->options_.max_threads);
+  builder.SetResourceQuota(quota);
   builder.SetMaxReceiveMessageSize(c->options_.max_message_bytes);
   builder.SetMaxSendMessageSize(c->options_.max_message_bytes);
   // Keep sync-server threads for the long-lived streams (one per worker and per event stream).
@@ -88,6 +93,7 @@ void Coordinator::TimerLoop() {
   absl::Time next_live = absl::Now() + absl::Seconds(1);
   while (!stop_.WaitForNotificationWithTimeout(options_.tick)) {
     executor_->Post([this] { scheduler_->Tick(); });
+    layout_service_->CancelIdleSubmissions();
     if (absl::Now() >= next_live) {
       next_live = absl::Now() + absl::Seconds(1);
       executor_->Post([this] { scheduler_->PublishLive(); });

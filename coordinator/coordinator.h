@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,13 +20,18 @@
 #include "coordinator/serial_executor.h"
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
+#include "rpc/transport.h"
 
 namespace hl::coordinator {
 
 struct CoordinatorOptions {
   std::string listen = "127.0.0.1:0";  // host:port; port 0 lets the OS choose
-  std::string state_dir;               // the journal's RocksDB; empty: nothing survives a restart
-  uint64_t prior_version = 0;          // the store's current version (hyper keys are per version)
+  // Credentials and the check of calls (rpc/transport.h); unset: plaintext without tokens, which
+  // only a loopback `listen` allows.
+  std::optional<rpc::ServerTransport> transport;
+  int max_threads = 1024;  // gRPC threads (streams and calls in flight); beyond: RESOURCE_EXHAUSTED
+  std::string state_dir;   // the journal's RocksDB; empty: nothing survives a restart
+  uint64_t prior_version = 0;  // the store's current version (hyper keys are per version)
   SchedulerOptions scheduler;
   ServiceOptions service;
   int max_message_bytes = 64 << 20;               // gRPC receive limit per message. [bytes]
@@ -74,8 +80,5 @@ class Coordinator {
 // The SK-format JSON of a laid-out room (formats::WriteSkRoom over the room's sk_json).
 absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json,
                                          const hyperlayout::v1::RoomLayout& layout);
-
-// Health checking and reflection for a server about to be built (every server of the project).
-void EnableHealthAndReflection();
 
 }  // namespace hl::coordinator

@@ -7,6 +7,7 @@
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/types/span.h"
 #include "coordinator/room_intake.h"
@@ -120,9 +121,77 @@ bool ParseBuffer(const grpc::ByteBuffer& buffer, Message* message) {
 
 }  // namespace
 
+// Holds one of a principal's open submission streams for as long as the call runs.
+class LayoutServiceImpl::SubmissionSlot {
+ public:
+  SubmissionSlot(LayoutServiceImpl* service, grpc::ServerContext* context, std::string principal)
+      : service_(service) {
+    hl::base::MutexLock lock(&service_->submissions_mu_);
+    int& open = service_->submissions_per_principal_[principal];
+    if (open >= service_->options_.max_open_submissions) {
+      status_ = absl::ResourceExhaustedError(
+          absl::StrCat("principal '", principal, "' has ", open,
+                       " submissions open already (the limit); finish or cancel one"));
+      return;
+    }
+    ++open;
+    id_ = service_->next_submission_++;
+    service_->submissions_.emplace(id_, OpenSubmission{context, std::move(principal), absl::Now()});
+  }
+  ~SubmissionSlot() {
+    if (id_ == 0) return;
+    hl::base::MutexLock lock(&service_->submissions_mu_);
+    auto it = service_->submissions_.find(id_);
+    if (--service_->submissions_per_principal_[it->second.principal] == 0) {
+      service_->submissions_per_principal_.erase(it->second.principal);
+    }
+    service_->submissions_.erase(it);
+  }
+  SubmissionSlot(const SubmissionSlot&) = delete;
+  SubmissionSlot& operator=(const SubmissionSlot&) = delete;
+
+  const absl::Status& status() const { return status_; }
+  // The stream received something.
+  void Touch() {
+    hl::base::MutexLock lock(&service_->submissions_mu_);
+    service_->submissions_[id_].last_activity = absl::Now();
+  }
+  bool cancelled_idle() {
+    hl::base::MutexLock lock(&service_->submissions_mu_);
+    return service_->submissions_[id_].cancelled_idle;
+  }
+
+ private:
+  LayoutServiceImpl* const service_;
+  uint64_t id_ = 0;
+  absl::Status status_;
+};
+
+void LayoutServiceImpl::CancelIdleSubmissions() {
+  const absl::Time now = absl::Now();
+  hl::base::MutexLock lock(&submissions_mu_);
+  for (auto& [id, open] : submissions_) {
+    if (!open.cancelled_idle && now - open.last_activity > options_.submission_idle_timeout) {
+      open.cancelled_idle = true;
+      open.context->TryCancel();
+    }
+  }
+}
+
+absl::Status LayoutServiceImpl::CheckAccess(const rpc::Principal& principal,
+                                            const std::string& job_id) const {
+  absl::StatusOr<std::string> owner = scheduler_->JobOwner(job_id);
+  if (!owner.ok()) return owner.status();
+  if (!principal.admin() && *owner != principal.name) {
+    return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  }
+  return absl::OkStatus();
+}
+
 LayoutServiceImpl::LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor,
-                                     ServiceOptions options)
-    : scheduler_(scheduler), executor_(executor), options_(options) {
+                                     ServiceOptions options,
+                                     std::shared_ptr<const rpc::Authenticator> auth)
+    : scheduler_(scheduler), executor_(executor), options_(options), auth_(std::move(auth)) {
   // SubmitJob (method 0) reads its messages as bytes and parses them itself: gRPC's own parse
   // cannot tell a message it failed to parse from the client's half-close (Read returns false for
   // both), which would end the submission early and silently. The handler is a bidi one that
@@ -158,8 +227,16 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>* reader,
     v1::SubmitJobResponse* response) {
+  absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
+  if (!principal.ok()) return ToGrpc(principal.status());
+  SubmissionSlot slot(this, context, principal->name);
+  if (!slot.status().ok()) return ToGrpc(slot.status());
   grpc::ByteBuffer first;
   if (!reader->Read(&first)) {
+    if (slot.cancelled_idle()) {
+      return grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                          "SubmitJob: no options within the idle timeout");
+    }
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                         "SubmitJob: the stream carried no options");
   }
@@ -181,7 +258,8 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
   // counts).
   std::vector<std::pair<std::string, absl::Status>> dataset_errors;
   if (!options.dataset_path().empty()) {
-    absl::StatusOr<Dataset> dataset = ReadDataset(options.dataset_path());
+    absl::StatusOr<Dataset> dataset =
+        ReadConfinedDataset(options.dataset_path(), options_.datasets);
     if (!dataset.ok()) return ToGrpc(dataset.status());
     dataset_rooms = DatasetRooms(*dataset, options.include_sk_json());
     for (size_t f = 0; f < dataset->scenes.size(); ++f) {
@@ -214,14 +292,25 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     if (!options.dataset_path().empty()) {
       return ToGrpc(absl::InvalidArgumentError("SubmitJob: resume takes no dataset_path"));
     }
-    absl::StatusOr<int> have = OnExecutor<absl::StatusOr<int>>(
-        executor_, [&] { return scheduler_->ResumeSubmission(options.job_id()); });
+    absl::StatusOr<int> have = OnExecutor<absl::StatusOr<int>>(executor_, [&] {
+      if (absl::Status s = CheckAccess(*principal, options.job_id()); !s.ok()) {
+        return absl::StatusOr<int>(s);
+      }
+      return scheduler_->ResumeSubmission(options.job_id());
+    });
     if (!have.ok()) return ToGrpc(have.status());
     next_index = *have;
     job_id = options.job_id();
   } else {
-    job_id = OnExecutor<absl::StatusOr<std::string>>(
-        executor_, [&] { return scheduler_->CreateJob(options); });
+    job_id = OnExecutor<absl::StatusOr<std::string>>(executor_, [&] {
+      const int active = scheduler_->ActiveJobs(principal->name);
+      if (active >= options_.max_active_jobs) {
+        return absl::StatusOr<std::string>(absl::ResourceExhaustedError(
+            absl::StrCat("principal '", principal->name, "' has ", active,
+                         " jobs receiving or running (the limit); wait for one or cancel it")));
+      }
+      return scheduler_->CreateJob(options, principal->name);
+    });
   }
   if (!job_id.ok()) return ToGrpc(job_id.status());
   response->set_job_id(*job_id);
@@ -241,6 +330,12 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
                          room->index(), " but the next room of the job is ", next_index));
         break;
       }
+      if (next_index >= options_.max_rooms_per_job) {
+        index_error = absl::ResourceExhaustedError(
+            absl::StrCat("job '", *job_id, "': more than ", options_.max_rooms_per_job,
+                         " rooms (the limit per job); the submission stopped"));
+        break;
+      }
       rooms.push_back(room);
       ++next_index;
     }
@@ -250,7 +345,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     encoded.reserve(rooms.size());
     validation.reserve(rooms.size());
     for (v1::SubmitRoom* room : rooms) {
-      validation.push_back(NormalizeRoom(room, options_.max_room_bytes));
+      validation.push_back(NormalizeRoom(room, options_.room));
       if (validation.back().ok()) {
         encoded.push_back(EncodeRoom(room));
       } else {  // only its error result is ever made: the (maybe huge) payload is not kept
@@ -336,8 +431,16 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     auto* message = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
     if (!reader->Read(&buffer)) {
       half_closed = !context->IsCancelled();
+      if (slot.cancelled_idle()) {
+        stream_status =
+            grpc::Status(grpc::StatusCode::DEADLINE_EXCEEDED,
+                         absl::StrCat("job '", *job_id, "': the submission sent nothing for ",
+                                      absl::FormatDuration(options_.submission_idle_timeout),
+                                      "; it stopped (resume it from room ", next_index, ")"));
+      }
       break;
     }
+    slot.Touch();
     std::string bytes;
     if (!BufferBytes(buffer, &bytes) || !message->ParseFromString(bytes)) {
       // Parse it again with every room as bytes, and each room on its own.
@@ -411,9 +514,15 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
 grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
                                                 const v1::StreamJobEventsRequest* request,
                                                 grpc::ServerWriter<v1::JobEventBatch>* writer) {
+  absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
+  if (!principal.ok()) return ToGrpc(principal.status());
   absl::StatusOr<std::shared_ptr<JobEventLog>> log =
-      OnExecutor<absl::StatusOr<std::shared_ptr<JobEventLog>>>(
-          executor_, [&] { return scheduler_->EventLog(request->job_id()); });
+      OnExecutor<absl::StatusOr<std::shared_ptr<JobEventLog>>>(executor_, [&] {
+        if (absl::Status s = CheckAccess(*principal, request->job_id()); !s.ok()) {
+          return absl::StatusOr<std::shared_ptr<JobEventLog>>(s);
+        }
+        return scheduler_->EventLog(request->job_id());
+      });
   if (!log.ok()) return ToGrpc(log.status());
   uint64_t next = std::max<uint64_t>(1, request->from_sequence());
   uint64_t live_sent = 0;
@@ -447,27 +556,60 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
   return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
 }
 
-grpc::Status LayoutServiceImpl::GetJob(grpc::ServerContext*, const v1::GetJobRequest* request,
-                                       v1::JobStatus* response) {
-  absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(
-      executor_, [&] { return scheduler_->GetJob(request->job_id()); });
+grpc::Status LayoutServiceImpl::GetJob(grpc::ServerContext* context,
+                                       const v1::GetJobRequest* request, v1::JobStatus* response) {
+  absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
+  if (!principal.ok()) return ToGrpc(principal.status());
+  absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(executor_, [&] {
+    if (absl::Status s = CheckAccess(*principal, request->job_id()); !s.ok()) {
+      return absl::StatusOr<v1::JobStatus>(s);
+    }
+    return scheduler_->GetJob(request->job_id());
+  });
   if (!status.ok()) return ToGrpc(status.status());
   *response = *std::move(status);
   return grpc::Status::OK;
 }
 
-grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext*, const v1::ListJobsRequest*,
+grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext* context,
+                                         const v1::ListJobsRequest* request,
                                          v1::ListJobsResponse* response) {
+  absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
+  if (!principal.ok()) return ToGrpc(principal.status());
+  constexpr int kDefaultPage = 100;
+  constexpr int kMaxPage = 1000;
+  if (request->page_size() < 0 || request->page_size() > kMaxPage) {
+    return ToGrpc(absl::InvalidArgumentError(
+        absl::StrCat("page_size: ", request->page_size(), " must be in [0, ", kMaxPage, "]")));
+  }
+  size_t start = 0;
+  if (!request->page_token().empty() && !absl::SimpleAtoi(request->page_token(), &start)) {
+    return ToGrpc(absl::InvalidArgumentError(
+        absl::StrCat("page_token: '", request->page_token(), "' is not a token ListJobs gave")));
+  }
+  const size_t page = request->page_size() > 0 ? static_cast<size_t>(request->page_size())
+                                               : static_cast<size_t>(kDefaultPage);
   std::vector<v1::JobStatus> jobs;
-  executor_->RunSync([&] { jobs = scheduler_->ListJobs(); });
+  size_t next = 0;
+  executor_->RunSync([&] {
+    jobs = scheduler_->ListJobs(principal->admin() ? "" : principal->name, start, page, &next);
+  });
   for (auto& job : jobs) *response->add_jobs() = std::move(job);
+  if (next > 0) response->set_next_page_token(absl::StrCat(next));
   return grpc::Status::OK;
 }
 
-grpc::Status LayoutServiceImpl::CancelJob(grpc::ServerContext*, const v1::CancelJobRequest* request,
+grpc::Status LayoutServiceImpl::CancelJob(grpc::ServerContext* context,
+                                          const v1::CancelJobRequest* request,
                                           v1::JobStatus* response) {
-  absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(
-      executor_, [&] { return scheduler_->CancelJob(request->job_id()); });
+  absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
+  if (!principal.ok()) return ToGrpc(principal.status());
+  absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(executor_, [&] {
+    if (absl::Status s = CheckAccess(*principal, request->job_id()); !s.ok()) {
+      return absl::StatusOr<v1::JobStatus>(s);
+    }
+    return scheduler_->CancelJob(request->job_id());
+  });
   if (!status.ok()) return ToGrpc(status.status());
   *response = *std::move(status);
   return grpc::Status::OK;
@@ -476,9 +618,11 @@ grpc::Status LayoutServiceImpl::CancelJob(grpc::ServerContext*, const v1::Cancel
 grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
                                            const v1::LayoutRoomRequest* request,
                                            v1::LayoutRoomResponse* response) {
+  absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
+  if (!principal.ok()) return ToGrpc(principal.status());
   v1::SubmitRoom room;
   *room.mutable_room() = request->room();
-  absl::Status valid = NormalizeRoom(&room, options_.max_room_bytes);
+  absl::Status valid = NormalizeRoom(&room, options_.room);
   if (!valid.ok()) return ToGrpc(valid);
   // layouts_per_room = layout_index + 1 must be a valid job option (and must not overflow).
   if (request->layout_index() < 0 || request->layout_index() >= 1000) {

@@ -15,11 +15,18 @@ namespace hl::coordinator {
 
 namespace v1 = ::hyperlayout::v1;
 
+// What one submitted room may hold.
+struct RoomLimits {
+  size_t max_room_bytes = size_t{4} << 20;  // its encoding. [bytes]
+  int max_vertices = 1000;                  // of the floor polygon
+  int max_objects = 500;                    // furniture, doors and windows
+};
+
 // Checks one submitted room. A room with structured fields (a shape) is validated as given; one
 // with sk_json only is parsed and its structured fields filled.
 // ResourceExhausted when the room's encoding exceeds max_room_bytes; InvalidArgument naming the
-// room (and file) and the field otherwise. Thread-safe (pure).
-[[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, size_t max_room_bytes);
+// room (and file) and the field otherwise (also above a count limit). Thread-safe (pure).
+[[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, const RoomLimits& limits);
 
 // The SK-format inputs of `path` as `hyperlayout layout` reads them (layout::ListSkInputs: the
 // file, or a folder's *.json files by name). A file that cannot be read stays as its error, a room
@@ -29,6 +36,17 @@ struct Dataset {
   std::vector<absl::StatusOr<formats::SkScene>> scenes;  // scenes[i] read from files[i]
 };
 [[nodiscard]] absl::StatusOr<Dataset> ReadDataset(const std::string& path);
+
+// Where a server-side dataset (JobOptions.dataset_path) may come from.
+struct DatasetConfinement {
+  std::string root;                           // empty: server-side datasets are refused
+  size_t max_file_bytes = size_t{256} << 20;  // per file. [bytes]
+  size_t max_files = 100000;
+};
+// ReadDataset for a path a client sent: PermissionDenied unless `path` and every file read,
+// symbolic links and `..` resolved, are under the root; only regular files; sizes capped.
+[[nodiscard]] absl::StatusOr<Dataset> ReadConfinedDataset(const std::string& path,
+                                                          const DatasetConfinement& confinement);
 
 // The parseable rooms of `dataset` as submissions (file and structured fields set, and sk_json
 // when `with_sk_json`: only results that carry SK text need it), in file order then room order.

@@ -6,6 +6,7 @@
 #include <map>
 #include <utility>
 
+#include "absl/hash/hash.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
@@ -23,6 +24,10 @@ namespace {
 // Limits on what clients and workers send.
 constexpr int kMaxAttempts = 100;
 constexpr int kMaxShardSize = 100000;
+// Rejected results (CheckLayout) of one unit before it fails, and of one worker before it is
+// disconnected.
+constexpr int kMaxRejections = 5;
+constexpr int kMaxWorkerRejections = 3;
 constexpr int kMaxCredits = 1 << 20;
 constexpr int kMaxDensityLevel = 16;  // 2^16 poses per metre of wall
 constexpr double kMaxDistanceM = 100;
@@ -75,12 +80,66 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
   return record;
 }
 
+RoomShapeCheck ShapeCheckOf(const v1::Room& room) {
+  RoomShapeCheck check;
+  for (const v1::Object& o : room.objects()) {
+    check.object_ids_digest += absl::HashOf(o.id());
+  }
+  if (room.shape_size() > 0) {
+    check.min_x = check.max_x = room.shape(0).x();
+    check.min_z = check.max_z = room.shape(0).z();
+  }
+  for (const v1::Point2& p : room.shape()) {
+    check.min_x = std::min(check.min_x, p.x());
+    check.max_x = std::max(check.max_x, p.x());
+    check.min_z = std::min(check.min_z, p.z());
+    check.max_z = std::max(check.max_z, p.z());
+  }
+  return check;
+}
+
+absl::Status CheckLayout(const EncodedRoom& room, const v1::RoomLayout& layout, double margin_m) {
+  auto reject = [&room](absl::string_view why) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("room '", room.id, "': the worker's layout is not one of this room: ", why));
+  };
+  if (layout.room_id() != room.id) return reject(absl::StrCat("room_id '", layout.room_id(), "'"));
+  if (layout.objects_size() != room.objects) {
+    return reject(absl::StrCat(layout.objects_size(), " objects for ", room.objects));
+  }
+  uint64_t digest = 0;
+  for (const v1::ObjectLayout& o : layout.objects()) {
+    digest += absl::HashOf(o.object_id());
+    const v1::Transform& t = o.transform();
+    if (!std::isfinite(t.x()) || !std::isfinite(t.y()) || !std::isfinite(t.z()) ||
+        !std::isfinite(t.theta())) {
+      return reject(absl::StrCat("object '", o.object_id(), "': a coordinate is not finite"));
+    }
+    const v1::Box3& b = o.local_bbox();
+    for (double v :
+         {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()}) {
+      if (!std::isfinite(v)) {
+        return reject(absl::StrCat("object '", o.object_id(), "': its bbox is not finite"));
+      }
+    }
+    if (o.placed() &&
+        (t.x() < room.check.min_x - margin_m || t.x() > room.check.max_x + margin_m ||
+         t.z() < room.check.min_z - margin_m || t.z() > room.check.max_z + margin_m)) {
+      return reject(absl::StrCat("object '", o.object_id(), "' is placed outside the room"));
+    }
+  }
+  if (digest != room.check.object_ids_digest) return reject("its object ids are not the room's");
+  if (!std::isfinite(layout.stats().crowding())) return reject("stats.crowding is not finite");
+  return absl::OkStatus();
+}
+
 EncodedRoom EncodeRoom(v1::SubmitRoom* room) {
   // Tasks carry the structured room only; the SK text stays with the job for rendering results.
   EncodedRoom encoded;
   v1::Room* structured = room->mutable_room();
   encoded.id = structured->id();
   encoded.objects = structured->objects_size();
+  encoded.check = ShapeCheckOf(*structured);
   encoded.entry.set_file(room->file());
   encoded.entry.set_sk_json(std::move(*structured->mutable_sk_json()));
   structured->clear_sk_json();
@@ -106,8 +165,15 @@ Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* jour
 // ---------------------------------------------------------------------------------------------
 // Jobs
 
-absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options) {
-  return CreateJobInternal(options, /*ephemeral=*/false);
+absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options,
+                                                 const std::string& owner) {
+  absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/false);
+  if (id.ok() && !owner.empty()) {
+    Job& job = *jobs_[*id];
+    job.owner = owner;
+    JournalJob(job);
+  }
+  return id;
 }
 
 absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
@@ -301,6 +367,7 @@ v1::Progress Scheduler::ProgressOf(const Job& job) const {
 v1::JobStatus Scheduler::StatusOf(const Job& job) const {
   v1::JobStatus s;
   s.set_job_id(job.id);
+  s.set_owner(job.owner);
   s.set_state(job.state);
   *s.mutable_options() = job.options;
   *s.mutable_progress() = ProgressOf(job);
@@ -328,6 +395,41 @@ std::vector<v1::JobStatus> Scheduler::ListJobs() const {
   return out;
 }
 
+std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, size_t start,
+                                               size_t page_size, size_t* next) const {
+  std::vector<v1::JobStatus> out;
+  *next = 0;
+  for (size_t i = start; i < job_order_.size(); ++i) {
+    const Job* job = FindJob(job_order_[i]);
+    if (!job || (!owner.empty() && job->owner != owner)) continue;
+    if (out.size() == page_size) {
+      *next = i;
+      break;
+    }
+    out.push_back(StatusOf(*job));
+  }
+  return out;
+}
+
+absl::StatusOr<std::string> Scheduler::JobOwner(const std::string& job_id) const {
+  const Job* job = FindJob(job_id);
+  if (!job || job->ephemeral) {
+    return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  }
+  return job->owner;
+}
+
+int Scheduler::ActiveJobs(const std::string& owner) const {
+  int active = 0;
+  for (const auto& [id, job] : jobs_) {
+    if (job->owner == owner && !job->ephemeral &&
+        (job->state == v1::JOB_RECEIVING || job->state == v1::JOB_RUNNING)) {
+      ++active;
+    }
+  }
+  return active;
+}
+
 absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::string& job_id) const {
   const Job* job = FindJob(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
@@ -337,6 +439,7 @@ absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::stri
 void Scheduler::JournalJob(const Job& job) {
   v1::JobRecord record;
   record.set_job_id(job.id);
+  record.set_owner(job.owner);
   *record.mutable_options() = job.options;
   record.set_state(job.state);
   record.set_sealed(job.sealed);
@@ -646,6 +749,7 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
   if (it == tasks_.end() || it->second.worker != id) return;
   Task task = it->second;
   RemoveTask(task.id);
+  bool disconnect = false;
   switch (task.kind) {
     case TaskKind::kNoop:
       ++noop_completed_;
@@ -658,9 +762,33 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
       if (!job) break;
       absl::flat_hash_set<int> in_task(task.units.begin(), task.units.end());
       absl::flat_hash_set<int> answered;
+      std::vector<int> rejected;
       for (auto& outcome : *result.mutable_units()) {
         if (!in_task.contains(outcome.unit()) || !answered.insert(outcome.unit()).second) continue;
+        if (outcome.has_layout()) {
+          const EncodedRoom& room = job->rooms[RefOf(outcome.unit(), job->layouts).room_index];
+          if (absl::Status checked = CheckLayout(room, outcome.layout()); !checked.ok()) {
+            spdlog::warn("coordinator: worker {}: {}",
+                         workers_.contains(id) ? workers_[id].name : "?",
+                         std::string(checked.message()));
+            if (++job->units[outcome.unit()].rejections > kMaxRejections) {
+              FinishUnit(*job, outcome.unit(), nullptr, checked);
+            } else if (job->units[outcome.unit()].state == UnitState::kQueued) {
+              rejected.push_back(outcome.unit());
+            }
+            continue;
+          }
+        }
         HandleUnitOutcome(*job, outcome);
+      }
+      // Rejected results are the worker's fault, not the room's: the units go back to the queue
+      // uncharged, and a worker that keeps sending them is disconnected.
+      if (!rejected.empty()) {
+        EnqueueUnits(*job, rejected, /*flush=*/true);
+        if (auto w = workers_.find(id); w != workers_.end()) {
+          w->second.rejected += static_cast<int>(rejected.size());
+          if (w->second.rejected >= kMaxWorkerRejections) disconnect = true;
+        }
       }
       // Units the worker did not answer (it stopped early): back to the queue.
       std::vector<int> missing;
@@ -693,6 +821,12 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
       MaybeFinishJob(*job);
       break;
     }
+  }
+  if (disconnect) {
+    spdlog::error("coordinator: worker {}: {} results rejected; disconnected", workers_[id].name,
+                  workers_[id].rejected);
+    workers_[id].link->Close();
+    WorkerDisconnected(id);
   }
   Dispatch();
 }
@@ -972,6 +1106,7 @@ absl::Status Scheduler::Recover() {
   for (const v1::JobRecord* record : ordered) {
     auto job = std::make_unique<Job>();
     job->id = record->job_id();
+    job->owner = record->owner();
     job->options = record->options();
     job->state = record->state();
     // A submission cut by the restart (never sealed) keeps the rooms that reached the journal and
@@ -1010,6 +1145,7 @@ absl::Status Scheduler::Recover() {
       EncodedRoom& stored = job->rooms.emplace_back();
       stored.id = structured.id();
       stored.objects = structured.objects_size();
+      stored.check = ShapeCheckOf(structured);
       stored.entry = std::move(entry);
     }
     job->units.resize(job->rooms.size() * job->layouts);

@@ -60,13 +60,28 @@ layout::RoomRecord RecordOf(const hyperlayout::v1::RoomResult& result, int objec
 
 // A room as a job keeps it: encoded once (on the thread that received it), sent to workers as it
 // is.
+// What a worker's layout of a room must agree with (CheckLayout): a digest of the room's object
+// ids and the bounds of its floor.
+struct RoomShapeCheck {
+  uint64_t object_ids_digest = 0;  // order-independent (a sum of per-id hashes)
+  double min_x = 0, min_z = 0, max_x = 0, max_z = 0;
+};
+RoomShapeCheck ShapeCheckOf(const hyperlayout::v1::Room& room);
+
 struct EncodedRoom {
   std::string id;
   int objects = 0;
+  RoomShapeCheck check;
   hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json
 };
 // `*room` encoded: its sk_json (moved out of `*room`) apart, the rest of the room serialized.
 EncodedRoom EncodeRoom(hyperlayout::v1::SubmitRoom* room);
+
+// InvalidArgument unless `layout` is a layout of `room`: its id, each of its objects exactly once,
+// finite numbers, and every placed object within `margin_m` of the floor's bounds.
+[[nodiscard]] absl::Status CheckLayout(const EncodedRoom& room,
+                                       const hyperlayout::v1::RoomLayout& layout,
+                                       double margin_m = 1.0);
 
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 class Scheduler {
@@ -82,7 +97,9 @@ class Scheduler {
 
   // --- Jobs (client API) ---
   // Creates a job (an id is assigned when options.job_id is empty). AlreadyExists for a used id.
-  [[nodiscard]] absl::StatusOr<std::string> CreateJob(const hyperlayout::v1::JobOptions& options);
+  // `owner` is the principal that submits it (rpc/auth.h).
+  [[nodiscard]] absl::StatusOr<std::string> CreateJob(const hyperlayout::v1::JobOptions& options,
+                                                      const std::string& owner = "");
   // Ephemeral jobs are neither journalled nor listed; `on_result` sees each result (unary calls).
   [[nodiscard]] absl::StatusOr<std::string> CreateEphemeralJob(
       const hyperlayout::v1::JobOptions& options,
@@ -103,6 +120,14 @@ class Scheduler {
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> CancelJob(const std::string& job_id);
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> GetJob(const std::string& job_id) const;
   std::vector<hyperlayout::v1::JobStatus> ListJobs() const;
+  // Up to `page_size` jobs from position `start` of the creation order, of `owner` only unless
+  // it is empty; `*next` is the position to go on from (0: no more).
+  std::vector<hyperlayout::v1::JobStatus> ListJobs(const std::string& owner, size_t start,
+                                                   size_t page_size, size_t* next) const;
+  // The principal that submitted a listed job; NotFound for an unknown or ephemeral job.
+  [[nodiscard]] absl::StatusOr<std::string> JobOwner(const std::string& job_id) const;
+  // Jobs of `owner` not yet finished (receiving or running).
+  int ActiveJobs(const std::string& owner) const;
   [[nodiscard]] absl::StatusOr<std::shared_ptr<JobEventLog>> EventLog(
       const std::string& job_id) const;
 
@@ -141,10 +166,12 @@ class Scheduler {
     UnitState state = UnitState::kOpen;
     int attempts = 0;     // failed assignments (worker lost, lease expired)
     int hyper_waits = 0;  // times this unit was sent back for missing hyper-relations
+    int rejections = 0;   // results of it rejected by CheckLayout
     int pending_keys = 0;
   };
   struct Job {
     std::string id;
+    std::string owner;
     hyperlayout::v1::JobOptions options;
     hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
     bool sealed = false;
@@ -197,6 +224,7 @@ class Scheduler {
     absl::Time last_seen;
     hyperlayout::v1::CacheCounters cache;  // as of its last heartbeat
     std::shared_ptr<WorkerLink> link;
+    int rejected = 0;  // its results that were not layouts of their rooms
   };
 
   absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options,

@@ -6,26 +6,41 @@
 #include <atomic>
 #include <cstddef>
 #include <memory>
+#include <string>
 
+#include "absl/container/flat_hash_map.h"
+#include "coordinator/room_intake.h"
 #include "coordinator/scheduler.h"
 #include "coordinator/serial_executor.h"
+#include "core/base/mutex.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
 #include "hyperlayout/v1/worker.grpc.pb.h"
+#include "rpc/auth.h"
 
 namespace hl::coordinator {
 
 namespace v1 = ::hyperlayout::v1;
 
+// Limits of the client API; each is a flag of `hyperlayout coordinator`.
 struct ServiceOptions {
-  size_t max_room_bytes = size_t{4} << 20;          // larger rooms get RESOURCE_EXHAUSTED. [bytes]
+  RoomLimits room;                                  // per submitted room (INVALID_ARGUMENT or
+                                                    // RESOURCE_EXHAUSTED above them)
   absl::Duration live_interval = absl::Seconds(1);  // progress/stats events on event streams
+  int max_rooms_per_job = 1000000;                  // RESOURCE_EXHAUSTED beyond
+  int max_active_jobs = 64;       // receiving or running jobs per principal (RESOURCE_EXHAUSTED)
+  int max_open_submissions = 32;  // SubmitJob streams open at once per principal
+  // A submission stream that sends nothing for this long is cancelled (its job stays resumable).
+  absl::Duration submission_idle_timeout = absl::Minutes(2);
+  DatasetConfinement datasets;  // where JobOptions.dataset_path may point
 };
 
 // The client API (cluster.proto LayoutService). Thread-safe.
 class LayoutServiceImpl final : public v1::LayoutService::Service {
  public:
-  // `scheduler` is only used on `executor`; both outlive the service.
-  LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor, ServiceOptions options);
+  // `scheduler` is only used on `executor`; both outlive the service. Every call is checked by
+  // `auth`: clients and admin only; a client sees its own jobs, admin every job.
+  LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor, ServiceOptions options,
+                    std::shared_ptr<const rpc::Authenticator> auth);
 
   // Not called: SubmitJob is served by SubmitJobStream (see the constructor).
   grpc::Status SubmitJob(grpc::ServerContext* context,
@@ -49,17 +64,40 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
   grpc::Status LayoutRoom(grpc::ServerContext* context, const v1::LayoutRoomRequest* request,
                           v1::LayoutRoomResponse* response) override;
 
+  // Cancels submission streams idle for longer than the timeout (called by the coordinator's
+  // timer).
+  void CancelIdleSubmissions();
+
  private:
+  // An open SubmitJob stream, from its first moment (before it sent anything).
+  struct OpenSubmission {
+    grpc::ServerContext* context;
+    std::string principal;
+    absl::Time last_activity;
+    bool cancelled_idle = false;
+  };
+  class SubmissionSlot;
+  // The job `job_id` as `principal` may see it: NotFound for another principal's job.
+  absl::Status CheckAccess(const rpc::Principal& principal, const std::string& job_id) const;
+
   Scheduler* const scheduler_;
   SerialExecutor* const executor_;
   const ServiceOptions options_;
+  const std::shared_ptr<const rpc::Authenticator> auth_;
+  hl::base::Mutex submissions_mu_;
+  uint64_t next_submission_ ABSL_GUARDED_BY(submissions_mu_) = 1;
+  absl::flat_hash_map<uint64_t, OpenSubmission> submissions_ ABSL_GUARDED_BY(submissions_mu_);
+  absl::flat_hash_map<std::string, int> submissions_per_principal_ ABSL_GUARDED_BY(submissions_mu_);
 };
 
 // The worker protocol (worker.proto WorkerService). Thread-safe.
 class WorkerServiceImpl final : public v1::WorkerService::Service {
  public:
-  WorkerServiceImpl(Scheduler* scheduler, SerialExecutor* executor)
-      : scheduler_(scheduler), executor_(executor) {}
+  // Only the worker role opens the stream, with a verified client certificate when the server
+  // has a client CA.
+  WorkerServiceImpl(Scheduler* scheduler, SerialExecutor* executor,
+                    std::shared_ptr<const rpc::Authenticator> auth)
+      : scheduler_(scheduler), executor_(executor), auth_(std::move(auth)) {}
 
   grpc::Status Connect(
       grpc::ServerContext* context,
@@ -68,6 +106,7 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
  private:
   Scheduler* const scheduler_;
   SerialExecutor* const executor_;
+  const std::shared_ptr<const rpc::Authenticator> auth_;
   std::atomic<WorkerId> next_id_{1};
 };
 

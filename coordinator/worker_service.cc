@@ -2,8 +2,10 @@
 #include <thread>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
+#include "rpc/status.h"
 #include "spdlog/spdlog.h"
 
 namespace hl::coordinator {
@@ -80,16 +82,24 @@ class StreamLink final : public WorkerLink {
 grpc::Status WorkerServiceImpl::Connect(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) {
+  absl::StatusOr<rpc::Principal> principal =
+      auth_->Authorize(*context, rpc::kWorkerStream, /*needs_certificate=*/true);
+  if (!principal.ok()) return rpc::ToGrpcStatus(principal.status());
   v1::WorkerMessage message;
   if (!stream->Read(&message)) return grpc::Status(grpc::StatusCode::CANCELLED, "no hello");
-  if (!message.has_hello() || message.hello().slots() <= 0) {
+  constexpr int kMaxSlots = 4096;
+  if (!message.has_hello() || message.hello().slots() <= 0 || message.hello().slots() > kMaxSlots ||
+      message.hello().prefetch() > kMaxSlots) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
-                        "worker stream: the first message must be a hello with slots > 0");
+                        absl::StrCat("worker stream: the first message must be a hello with slots "
+                                     "and prefetch in (0, ",
+                                     kMaxSlots, "]"));
   }
   const WorkerId id = next_id_++;
   auto link = std::make_shared<StreamLink>(context, stream);
-  spdlog::info("coordinator: worker {} connected ({} slots, {} prefetch)",
-               message.hello().worker_id(), message.hello().slots(), message.hello().prefetch());
+  spdlog::info("coordinator: worker {} ({}) connected ({} slots, {} prefetch)",
+               message.hello().worker_id(), principal->name, message.hello().slots(),
+               message.hello().prefetch());
   executor_->Post([this, id, hello = message.hello(), credits = message.credits(), link] {
     scheduler_->WorkerConnected(id, hello, credits, link);
   });

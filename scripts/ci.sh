@@ -62,22 +62,8 @@ format_check() {
   git ls-files '*.cc' '*.h' | xargs clang-format --dry-run --Werror && echo "format: clean"
 }
 
-tidy() {  # the C++ sources changed in the last HL_TIDY_COMMITS commits (HL_TIDY_ALL=1: every one)
-  local files=()
-  if [ "${HL_TIDY_ALL:-0}" = 1 ]; then
-    scripts/tidy.sh "${HL_BUILD_DIR:-build}"
-    return
-  fi
-  local base
-  base=$(git rev-list --max-count=1 --skip="${HL_TIDY_COMMITS:-10}" HEAD)
-  [ -n "$base" ] || base=$(git rev-list --max-parents=0 HEAD | tail -1)
-  mapfile -t files < <(git diff --name-only --diff-filter=d "$base" HEAD -- \
-    'core/*.cc' 'store/*.cc' 'coordinator/*.cc' 'worker/*.cc' 'cli/*.cc')
-  if [ ${#files[@]} -eq 0 ]; then
-    echo "tidy: no C++ source changed since $base"
-    return
-  fi
-  scripts/tidy.sh "${HL_BUILD_DIR:-build}" "${files[@]}"
+tidy() {  # every C++ source of the project, so the verdict does not depend on the history
+  scripts/tidy.sh "${HL_BUILD_DIR:-build}"
 }
 
 asan() {

@@ -118,7 +118,7 @@ void CachingPriorSource::Put(const std::string& key, std::shared_ptr<const void>
 }
 
 template <typename T, typename Fetch>
-absl::StatusOr<std::shared_ptr<const T>> CachingPriorSource::GetOrFetch(std::string key,
+absl::StatusOr<std::shared_ptr<const T>> CachingPriorSource::GetOrFetch(const std::string& key,
                                                                         bool cache_absent,
                                                                         Fetch fetch) const {
   std::shared_ptr<const void> cached;
@@ -207,19 +207,19 @@ void CachingPriorSource::Insert(const RoomPriors& bundle) {
       const bool paired = std::binary_search(secondaries->begin(), secondaries->end(), other);
       if (!paired) Put(Key(Kind::kPairwise, v, dominant, other), nullptr, 0);
       std::string chains_key = Key(Kind::kChains, v, dominant, other);
-      if (!have_chains.contains(chains_key)) Put(std::move(chains_key), nullptr, 0);
+      if (!have_chains.contains(chains_key)) Put(chains_key, nullptr, 0);
     }
   }
   absl::flat_hash_set<std::string> have_hyper;
   for (const auto& h : bundle.hyper) {
     std::string key = Key(Kind::kHyper, v, h->key.dominant, JoinSecondaries(h->key));
     have_hyper.insert(key);
-    Put(std::move(key), h, ApproximateBytes(*h));
+    Put(key, h, ApproximateBytes(*h));
   }
   if (options_.cache_absent_hyper) {
     for (const auto& k : bundle.hyper_keys) {
       std::string key = Key(Kind::kHyper, v, k.dominant, JoinSecondaries(k));
-      if (!have_hyper.contains(key)) Put(std::move(key), nullptr, 0);
+      if (!have_hyper.contains(key)) Put(key, nullptr, 0);
     }
   }
 }

@@ -89,7 +89,7 @@ class CachingPriorSource final : public priors::PriorSource {
   void Put(const std::string& key, std::shared_ptr<const void> value, size_t value_bytes) const;
 
   template <typename T, typename Fetch>
-  absl::StatusOr<std::shared_ptr<const T>> GetOrFetch(std::string key, bool cache_absent,
+  absl::StatusOr<std::shared_ptr<const T>> GetOrFetch(const std::string& key, bool cache_absent,
                                                       Fetch fetch) const;
 
   const priors::PriorSource* const base_;

@@ -4,7 +4,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "core/base/status_macros.h"
-#include "store/grpc_util.h"
+#include "rpc/status.h"
 #include "store/record_convert.h"
 #include "store/store_service.h"
 
@@ -29,8 +29,8 @@ absl::Status RetryCall(const RemoteOptions& options, const char* what, Call&& ca
   thread_local std::minstd_rand random(std::random_device{}());
   for (int tries = 1;; ++tries) {
     grpc::ClientContext context;
-    SetDeadline(context, options.timeout);
-    absl::Status status = FromGrpcStatus(call(&context));
+    rpc::SetDeadline(context, options.timeout);
+    absl::Status status = rpc::FromGrpcStatus(call(&context));
     if (status.ok() || !IsInfrastructureError(status)) return status;
     const absl::Duration elapsed = absl::Now() - start;
     if (elapsed + backoff > options.retry_budget) {
@@ -167,8 +167,8 @@ absl::Status RemotePriorSource::PutHyper(const priors::HyperRelation& relation) 
 absl::Status RemotePriorSource::Ping(absl::Duration timeout) const {
   v1::StoreInfo info;
   grpc::ClientContext context;
-  SetDeadline(context, timeout);
-  return FromGrpcStatus(stub_->GetInfo(&context, v1::GetInfoRequest(), &info));
+  rpc::SetDeadline(context, timeout);
+  return rpc::FromGrpcStatus(stub_->GetInfo(&context, v1::GetInfoRequest(), &info));
 }
 
 absl::StatusOr<RemoteStoreInfo> RemotePriorSource::GetInfo() const {

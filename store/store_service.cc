@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/base/status_macros.h"
-#include "store/grpc_util.h"
+#include "rpc/status.h"
 #include "store/record_convert.h"
 
 namespace hl::store {
@@ -83,10 +83,14 @@ absl::Status StoreServiceImpl::CheckVersion(uint64_t requested) const {
   return absl::OkStatus();
 }
 
-grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext*, const hyperlayout::v1::GetInfoRequest*,
+grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext* context,
+                                       const hyperlayout::v1::GetInfoRequest*,
                                        hyperlayout::v1::StoreInfo* out) {
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
   auto stats = store_->Stats();
-  if (!stats.ok()) return ToGrpcStatus(stats.status());
+  if (!stats.ok()) return rpc::ToGrpcStatus(stats.status());
   out->set_version(stats->meta.version);
   out->set_learn_params(stats->meta.learn_params);
   out->set_corpus_digest(stats->meta.corpus_digest);
@@ -99,92 +103,122 @@ grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext*, const hyperlayout::
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetModel(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetModel(grpc::ServerContext* context,
                                         const hyperlayout::v1::GetModelRequest* request,
                                         hyperlayout::v1::GetModelResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto model = store_->GetModel(request->model_id());
-  if (!model.ok()) return ToGrpcStatus(model.status());
+  if (!model.ok()) return rpc::ToGrpcStatus(model.status());
   out->set_found(*model != nullptr);
   if (*model) *out->mutable_model() = ToRecord(**model);
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetSecondaries(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetSecondaries(grpc::ServerContext* context,
                                               const hyperlayout::v1::GetSecondariesRequest* request,
                                               hyperlayout::v1::GetSecondariesResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto list = store_->GetSecondaries(request->dominant());
-  if (!list.ok()) return ToGrpcStatus(list.status());
+  if (!list.ok()) return rpc::ToGrpcStatus(list.status());
   if (*list) {
     for (const auto& s : **list) out->add_secondaries(s);
   }
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetPairwise(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetPairwise(grpc::ServerContext* context,
                                            const hyperlayout::v1::GetPairRequest* request,
                                            hyperlayout::v1::GetPairwiseResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto p = store_->GetPairwise(request->dominant(), request->secondary());
-  if (!p.ok()) return ToGrpcStatus(p.status());
+  if (!p.ok()) return rpc::ToGrpcStatus(p.status());
   out->set_found(*p != nullptr);
   if (*p) *out->mutable_pairwise() = ToRecord(**p);
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetChains(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetChains(grpc::ServerContext* context,
                                          const hyperlayout::v1::GetPairRequest* request,
                                          hyperlayout::v1::GetChainsResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto c = store_->GetChains(request->dominant(), request->secondary());
-  if (!c.ok()) return ToGrpcStatus(c.status());
+  if (!c.ok()) return rpc::ToGrpcStatus(c.status());
   out->set_found(*c != nullptr);
   if (*c) *out->mutable_chains() = ToRecord(**c);
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetHyper(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetHyper(grpc::ServerContext* context,
                                         const hyperlayout::v1::GetHyperRequest* request,
                                         hyperlayout::v1::GetHyperResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto h = store_->GetHyper(FromMessage(request->key()));
-  if (!h.ok()) return ToGrpcStatus(h.status());
+  if (!h.ok()) return rpc::ToGrpcStatus(h.status());
   out->set_found(*h != nullptr);
   if (*h) *out->mutable_hyper() = ToRecord(**h);
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetWall(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetWall(grpc::ServerContext* context,
                                        const hyperlayout::v1::GetWallRequest* request,
                                        hyperlayout::v1::GetWallResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto w = store_->GetWall(request->model_id());
-  if (!w.ok()) return ToGrpcStatus(w.status());
+  if (!w.ok()) return rpc::ToGrpcStatus(w.status());
   out->set_found(*w != nullptr);
   if (*w) *out->mutable_wall() = ToRecord(**w);
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::GetRoomPriors(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::GetRoomPriors(grpc::ServerContext* context,
                                              const hyperlayout::v1::GetRoomPriorsRequest* request,
                                              hyperlayout::v1::RoomPriorsResponse* out) {
-  if (auto s = CheckVersion(request->version()); !s.ok()) return ToGrpcStatus(s);
+  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
+  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
+  constexpr int kMaxRoomPriorKeys = 10000;
+  if (request->model_ids_size() > kMaxRoomPriorKeys ||
+      request->hyper_keys_size() > kMaxRoomPriorKeys) {
+    return rpc::ToGrpcStatus(absl::InvalidArgumentError(
+        absl::StrCat("GetRoomPriors: more than ", kMaxRoomPriorKeys, " model ids or hyper keys")));
+  }
   std::vector<std::string> ids(request->model_ids().begin(), request->model_ids().end());
   std::vector<priors::HyperKey> keys;
   for (const auto& k : request->hyper_keys()) keys.push_back(FromMessage(k));
   auto bundle = FetchRoomPriors(*store_, ids, keys);
-  if (!bundle.ok()) return ToGrpcStatus(bundle.status());
+  if (!bundle.ok()) return rpc::ToGrpcStatus(bundle.status());
   *out = ToProto(*bundle);
   return grpc::Status::OK;
 }
 
-grpc::Status StoreServiceImpl::PutHyper(grpc::ServerContext*,
+grpc::Status StoreServiceImpl::PutHyper(grpc::ServerContext* context,
                                         const hyperlayout::v1::PutHyperRequest* request,
                                         hyperlayout::v1::PutHyperResponse*) {
+  if (auto p = auth_->Authorize(*context, rpc::kPriorWrites, /*needs_certificate=*/true); !p.ok()) {
+    return rpc::ToGrpcStatus(p.status());
+  }
   auto relation = FromRecord(request->hyper());
-  if (!relation.ok()) return ToGrpcStatus(relation.status());
-  return ToGrpcStatus(store_->PutHyper(*relation));
+  if (!relation.ok()) return rpc::ToGrpcStatus(relation.status());
+  return rpc::ToGrpcStatus(store_->PutHyper(*relation));
 }
 
 }  // namespace hl::store

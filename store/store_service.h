@@ -11,6 +11,7 @@
 #include "absl/types/span.h"
 #include "core/priors/prior_source.h"
 #include "hyperlayout/v1/store.grpc.pb.h"
+#include "rpc/auth.h"
 #include "store/prior_store.h"
 #include "store/room_priors.h"
 
@@ -18,10 +19,14 @@ namespace hl::store {
 
 // Serves `store` (not owned, must outlive the service). Thread-safe: gRPC calls it from many
 // threads and PriorStore is thread-safe. A request whose version is neither 0 nor the store's
-// current version fails with FAILED_PRECONDITION.
+// current version fails with FAILED_PRECONDITION. Calls are checked by `auth`: reads are open to
+// every role, PutHyper to workers and admin only (with a verified client certificate when the
+// server has a client CA).
 class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Service {
  public:
-  explicit StoreServiceImpl(PriorStore* store) : store_(store) {}
+  explicit StoreServiceImpl(PriorStore* store, std::shared_ptr<const rpc::Authenticator> auth =
+                                                   rpc::Authenticator::Open())
+      : store_(store), auth_(std::move(auth)) {}
 
   grpc::Status GetInfo(grpc::ServerContext*, const hyperlayout::v1::GetInfoRequest*,
                        hyperlayout::v1::StoreInfo*) override;
@@ -46,6 +51,7 @@ class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Servic
   absl::Status CheckVersion(uint64_t requested) const;
 
   PriorStore* const store_;
+  const std::shared_ptr<const rpc::Authenticator> auth_;
 };
 
 struct RemoteOptions {

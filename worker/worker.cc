@@ -109,11 +109,18 @@ void Worker::ServeConnection() {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options_.max_message_bytes);
   args.SetMaxSendMessageSize(options_.max_message_bytes);
-  std::shared_ptr<grpc::Channel> channel =
-      options_.channel_factory
-          ? options_.channel_factory()
-          : grpc::CreateCustomChannel(options_.coordinator, grpc::InsecureChannelCredentials(),
-                                      args);
+  std::shared_ptr<grpc::Channel> channel;
+  if (options_.channel_factory) {
+    channel = options_.channel_factory();
+  } else {
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> made =
+        rpc::MakeChannel(options_.coordinator, options_.transport, args);
+    if (!made.ok()) {
+      spdlog::error("worker {}: {}", id_, made.status().ToString());
+      return;
+    }
+    channel = *std::move(made);
+  }
   if (!channel) return;
   auto stub = v1::WorkerService::NewStub(channel);
   grpc::ClientContext context;
@@ -225,11 +232,17 @@ void Worker::ServeConnection() {
         grpc::ChannelArguments store_args = args;
         // A restarted store is found again within a second or two.
         store_args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 2000);
-        std::shared_ptr<grpc::Channel> new_store_channel =
-            welcome.store_address().empty()
-                ? channel
-                : grpc::CreateCustomChannel(welcome.store_address(),
-                                            grpc::InsecureChannelCredentials(), store_args);
+        std::shared_ptr<grpc::Channel> new_store_channel = channel;
+        if (!welcome.store_address().empty()) {
+          absl::StatusOr<std::shared_ptr<grpc::Channel>> made =
+              rpc::MakeChannel(welcome.store_address(), options_.transport, store_args);
+          if (made.ok()) {
+            new_store_channel = *std::move(made);
+          } else {
+            spdlog::error("worker {}: store {}: {}", id_, welcome.store_address(),
+                          made.status().ToString());
+          }
+        }
         {
           hl::base::MutexLock lock(&state->mu);
           store_channel = new_store_channel;

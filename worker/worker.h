@@ -16,6 +16,7 @@
 #include "core/base/mutex.h"
 #include "core/priors/hyper_relation.h"
 #include "hyperlayout/v1/worker.grpc.pb.h"
+#include "rpc/transport.h"
 #include "worker/prior_access.h"
 #include "worker/task_runner.h"
 
@@ -23,6 +24,8 @@ namespace hl::worker {
 
 struct WorkerOptions {
   std::string coordinator;  // host:port of the coordinator
+  // TLS and token for the coordinator and the store (rpc/transport.h).
+  rpc::TransportOptions transport;
   // Channels instead of an address (embedded mode: the coordinator's in-process channel). When
   // set, `coordinator` is only used in logs.
   std::function<std::shared_ptr<grpc::Channel>()> channel_factory;

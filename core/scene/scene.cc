@@ -216,6 +216,18 @@ absl::Status ValidateRoom(const Room& room) {
     return absl::InvalidArgumentError(absl::StrFormat("room '%s': %s: %s", room.id, field, what));
   };
   if (room.id.empty()) return absl::InvalidArgumentError("room without id");
+  if (room.shape.size() > kMaxRoomVertices) {
+    return error("roomShape", absl::StrFormat("%d vertices exceeds the limit of %d",
+                                              room.shape.size(), kMaxRoomVertices));
+  }
+  if (room.objects.size() > kMaxRoomObjects) {
+    return error("objList", absl::StrFormat("%d objects exceeds the limit of %d",
+                                            room.objects.size(), kMaxRoomObjects));
+  }
+  if (room.openings.size() > kMaxRoomOpenings) {
+    return error("openings", absl::StrFormat("%d doors and windows exceeds the limit of %d",
+                                             room.openings.size(), kMaxRoomOpenings));
+  }
   if (absl::Status s = room.shape.Validate(); !s.ok()) return error("roomShape", s.message());
   if (room.shape.SignedArea() < 0) return error("roomShape", "polygon is clockwise");
   if (!std::isfinite(room.height) || room.height <= 0) return error("height", "must be positive");

@@ -110,6 +110,11 @@ struct Room {
 // Checks the design-2 invariants: valid polygon, finite numbers, positive sizes, unique object ids.
 // Errors are InvalidArgument naming the room and the field ("room 'r1': objects[3].scale: ...").
 absl::Status ValidateRoom(const Room& room);
+// Upper bounds ValidateRoom enforces before any check that is not linear, so that no room costs
+// more than a fraction of a second to validate (servers apply lower limits of their own).
+inline constexpr size_t kMaxRoomVertices = 10000;
+inline constexpr size_t kMaxRoomObjects = 5000;
+inline constexpr size_t kMaxRoomOpenings = 1000;
 
 // World footprint of `object` using model-space box `bbox`: centre of the scaled box rotated and
 // translated, half extents scaled.

@@ -753,7 +753,7 @@ TEST_F(ClusterTest, ServerSideDatasetReportsEachBadFileAndNoRoomsIsAnError) {
   Prepare(300, 3);
   WriteFileText(in_ + "/broken.json", "{\"rooms\": [");
   WriteFileText(in_ + "/empty.json", "{\"rooms\": []}");
-  const int port = StartCoordinator();
+  const int port = StartCoordinator(0, {"--data-root", dir_});
   ASSERT_GT(port, 0);
   StartWorkers(1, port);
   auto stub = v1::LayoutService::NewStub(

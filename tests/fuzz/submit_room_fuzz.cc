@@ -17,7 +17,7 @@ namespace {
 
 void Intake(hl::coordinator::v1::SubmitRoom* submit) {
   using namespace hl;
-  const size_t limit = coordinator::ServiceOptions{}.max_room_bytes;
+  const coordinator::RoomLimits limit;
   if (!coordinator::NormalizeRoom(submit, limit).ok()) return;
   coordinator::EncodedRoom encoded = coordinator::EncodeRoom(submit);
   hyperlayout::v1::Room decoded;

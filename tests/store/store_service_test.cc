@@ -7,7 +7,8 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "store/caching_prior_source.h"
-#include "store/grpc_util.h"
+#include "rpc/status.h"
+#include "rpc/transport.h"
 #include "store/prior_store.h"
 #include "tests/store/store_test_helpers.h"
 
@@ -39,7 +40,7 @@ class StoreServiceTest : public ::testing::Test {
     ASSERT_TRUE(store_->Write(batch).ok());
     ASSERT_TRUE(store_->PutMeta({4, "params", "digest"}).ok());
 
-    EnableHealthAndReflection();
+    rpc::EnableHealthAndReflection();
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
     builder.RegisterService(&service_);
@@ -183,13 +184,13 @@ TEST_F(StoreServiceTest, HealthServiceIsInstalled) {
 TEST(GrpcStatusTest, EveryCodeMapsOneToOne) {
   for (int code = 0; code <= 16; ++code) {
     const absl::Status status(static_cast<absl::StatusCode>(code), code == 0 ? "" : "message");
-    const grpc::Status wire = ToGrpcStatus(status);
+    const grpc::Status wire = rpc::ToGrpcStatus(status);
     EXPECT_EQ(static_cast<int>(wire.error_code()), code);
-    const absl::Status back = FromGrpcStatus(wire);
+    const absl::Status back = rpc::FromGrpcStatus(wire);
     EXPECT_EQ(back, status);
   }
-  EXPECT_EQ(ToGrpcStatus(absl::DataLossError("x")).error_code(), grpc::StatusCode::DATA_LOSS);
-  EXPECT_EQ(FromGrpcStatus(grpc::Status(grpc::StatusCode::UNAVAILABLE, "down")).code(),
+  EXPECT_EQ(rpc::ToGrpcStatus(absl::DataLossError("x")).error_code(), grpc::StatusCode::DATA_LOSS);
+  EXPECT_EQ(rpc::FromGrpcStatus(grpc::Status(grpc::StatusCode::UNAVAILABLE, "down")).code(),
             absl::StatusCode::kUnavailable);
 }
 
