@@ -35,5 +35,12 @@ if(TARGET hl_cli_test)
   add_dependencies(hl_cli_test hyperlayout)  # the tests run the binary (HL_BINARY)
 endif()
 hl_add_test(hl_cluster_test cluster hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
+hl_add_test(hl_rpc_test rpc hl_rpc hl_store)
+# The security suite runs the cluster's processes too (their helpers are the cluster suite's).
+hl_add_test(hl_security_test security hl_rpc hl_coordinator hl_formats hl_corpus hl_store hl_priors)
+target_sources(hl_security_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
+foreach(t hl_cluster_test hl_security_test)
+  add_dependencies(${t} hyperlayout)
+endforeach()
 
 add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)

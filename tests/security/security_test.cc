@@ -1,0 +1,662 @@
+// The cluster against hostile callers, as real processes on loopback: a coordinator started with
+// TLS, a client CA, tokens and a data root (certificates from scripts/dev-certs.sh), and callers
+// without TLS, without a token, with the wrong role, with another principal's job, posing as a
+// worker, writing priors, reading files outside the data root, sending rooms and streams beyond
+// the limits, and returning forged layouts.
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "hyperlayout/v1/cluster.grpc.pb.h"
+#include "hyperlayout/v1/store.grpc.pb.h"
+#include "hyperlayout/v1/worker.grpc.pb.h"
+#include "rpc/transport.h"
+#include "tests/cluster/cluster_helpers.h"
+
+namespace hl::cluster_test {
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = ::hyperlayout::v1;
+using ::testing::HasSubstr;
+
+constexpr char kAliceToken[] = "alice-token-0123456789";
+constexpr char kBobToken[] = "bob-token-0123456789ab";
+constexpr char kWorkerToken[] = "worker-token-0123456789";
+constexpr char kAdminToken[] = "admin-token-0123456789";
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+}
+
+// grpc.health.v1.Health/Check on `channel` (an empty request: the server's overall health).
+grpc::Status HealthCheck(const std::shared_ptr<grpc::Channel>& channel) {
+  grpc::GenericStub generic(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  grpc::Slice empty("");
+  grpc::ByteBuffer request(&empty, 1), response;
+  std::atomic<bool> done{false};
+  grpc::Status status;
+  generic.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                    &response, [&](grpc::Status s) {
+                      status = std::move(s);
+                      done = true;
+                    });
+  while (!done) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  return status;
+}
+
+class SecurityTest : public ::testing::Test {
+ protected:
+  // Certificates and tokens shared by the tests of this binary, made once.
+  static void SetUpTestSuite() {
+    certs_ = TestDir("security_certs");
+    Child make({"/bin/bash", std::string(HL_SOURCE_DIR) + "/scripts/dev-certs.sh", certs_},
+               certs_ + "-make");
+    ASSERT_EQ(make.Wait(absl::Seconds(60)), 0) << make.Stderr();
+    // Alice's token is given hashed, as an operator who keeps no secrets on the server would.
+    WriteText(certs_ + "/test-tokens",
+              absl::StrCat("# test principals\n", "sha256:", rpc::Sha256Hex(kAliceToken),
+                           " alice client\n", kBobToken, " bob client\n", kWorkerToken,
+                           " worker-1 worker\n", kAdminToken, " ops admin\n"));
+  }
+
+  void SetUp() override {
+    dir_ = TestDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    store_ = dir_ + "/store";
+    in_ = dir_ + "/data/in";
+    MakeCorpusAndStore(300, dir_ + "/corpus", store_);
+    CopyRooms(dir_ + "/corpus", 4, in_);
+  }
+
+  // The secured coordinator; returns its port.
+  int StartCoordinator(std::vector<std::string> extra = {}) {
+    const std::string port_file = dir_ + "/coordinator.port";
+    std::vector<std::string> args = {"coordinator",
+                                     "--listen",
+                                     "127.0.0.1:0",
+                                     "--store",
+                                     store_,
+                                     "--port-file",
+                                     port_file,
+                                     "--tls-cert",
+                                     certs_ + "/server.pem",
+                                     "--tls-key",
+                                     certs_ + "/server.key",
+                                     "--tls-client-ca",
+                                     certs_ + "/ca.pem",
+                                     "--tokens",
+                                     certs_ + "/test-tokens",
+                                     "--data-root",
+                                     dir_ + "/data",
+                                     "--heartbeat-timeout-ms",
+                                     "1500",
+                                     "--heartbeat-interval-ms",
+                                     "100"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    coordinator_ = std::make_unique<Child>(args, dir_ + "/coordinator");
+    const int port = ReadPortFile(port_file);
+    EXPECT_GT(port, 0) << coordinator_->Stderr();
+    return port;
+  }
+
+  // A worker process with its client certificate and the worker token.
+  void StartWorker(int port, const std::string& name) {
+    WriteText(dir_ + "/worker.token", kWorkerToken);
+    workers_.push_back(std::make_unique<Child>(
+        std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
+                                 "--slots", "1", "--id", name, "--tls-ca", certs_ + "/ca.pem",
+                                 "--tls-cert", certs_ + "/worker.pem", "--tls-key",
+                                 certs_ + "/worker.key", "--token-file", dir_ + "/worker.token"},
+        dir_ + "/" + name));
+  }
+
+  // A channel to the coordinator: TLS unless `plaintext`, with `token` (none when empty), and the
+  // worker's certificate when `worker_certificate`.
+  std::shared_ptr<grpc::Channel> Channel(int port, const std::string& token,
+                                         bool worker_certificate = false, bool plaintext = false) {
+    rpc::TransportOptions options;
+    if (!plaintext) options.tls_ca = certs_ + "/ca.pem";
+    if (worker_certificate) {
+      options.tls_cert = certs_ + "/worker.pem";
+      options.tls_key = certs_ + "/worker.key";
+    }
+    options.token = token;
+    grpc::ChannelArguments args;
+    args.SetMaxSendMessageSize(64 << 20);
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
+        rpc::MakeChannel(absl::StrCat("127.0.0.1:", port), options, args);
+    EXPECT_TRUE(channel.ok()) << channel.status();
+    return *channel;
+  }
+
+  // Submits the rooms of in_ as `token`'s job `job` over the API; returns the call's status.
+  grpc::Status SubmitJob(int port, const std::string& token, const std::string& job,
+                         int rooms = 1) {
+    auto stub = v1::LayoutService::NewStub(Channel(port, token));
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id(job);
+    writer->Write(options);
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(in_)) files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (int i = 0; i < rooms; ++i) {
+      v1::SubmitJobRequest room;
+      const std::string doc = ReadFile(files[static_cast<size_t>(i) % files.size()].string());
+      // The corpus writes {"rooms": [room], ...}: the room object is the first '{' after '['.
+      const size_t begin = doc.find('{', doc.find('[', doc.find("\"rooms\"")));
+      int depth = 0;
+      size_t end = begin;
+      for (; end < doc.size(); ++end) {
+        if (doc[end] == '{') ++depth;
+        if (doc[end] == '}' && --depth == 0) break;
+      }
+      room.mutable_room()->mutable_room()->set_id(absl::StrCat("room-", i));
+      room.mutable_room()->mutable_room()->set_sk_json(doc.substr(begin, end - begin + 1));
+      if (!writer->Write(room)) break;
+    }
+    writer->WritesDone();
+    return writer->Finish();
+  }
+
+  static grpc::StatusCode GetJobCode(v1::LayoutService::Stub* stub, const std::string& job) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    v1::GetJobRequest request;
+    request.set_job_id(job);
+    v1::JobStatus status;
+    return stub->GetJob(&context, request, &status).error_code();
+  }
+
+  // Reads the job's events to its end: room results by room index.
+  static std::map<int, std::vector<v1::RoomResult>> ReadResults(v1::LayoutService::Stub* stub,
+                                                                const std::string& job) {
+    std::map<int, std::vector<v1::RoomResult>> out;
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+    v1::StreamJobEventsRequest request;
+    request.set_job_id(job);
+    auto reader = stub->StreamJobEvents(&context, request);
+    v1::JobEventBatch batch;
+    while (reader->Read(&batch)) {
+      for (const v1::JobEvent& e : batch.events()) {
+        if (e.has_room()) out[e.room().room_index()].push_back(e.room());
+      }
+    }
+    grpc::Status s = reader->Finish();
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return out;
+  }
+
+  void TearDown() override {
+    for (auto& w : workers_) w->Signal(SIGTERM);
+    for (auto& w : workers_) w->Wait(absl::Seconds(10));
+    if (coordinator_) {
+      coordinator_->Signal(SIGTERM);
+      coordinator_->Wait(absl::Seconds(10));
+    }
+  }
+
+  static std::string certs_;
+  std::string dir_, store_, in_;
+  std::unique_ptr<Child> coordinator_;
+  std::vector<std::unique_ptr<Child>> workers_;
+};
+
+std::string SecurityTest::certs_;
+
+TEST_F(SecurityTest, PlaintextClientAgainstTlsServerFails) {
+  const int port = StartCoordinator();
+  auto stub = v1::LayoutService::NewStub(Channel(port, kAliceToken, false, /*plaintext=*/true));
+  EXPECT_EQ(GetJobCode(stub.get(), "any"), grpc::StatusCode::UNAVAILABLE);
+}
+
+TEST_F(SecurityTest, TokensRolesAndOwnersGiveTheRightCodes) {
+  const int port = StartCoordinator();
+  ASSERT_TRUE(SubmitJob(port, kAliceToken, "alice-job").ok());
+  auto alice = v1::LayoutService::NewStub(Channel(port, kAliceToken));
+  auto bob = v1::LayoutService::NewStub(Channel(port, kBobToken));
+  auto nobody = v1::LayoutService::NewStub(Channel(port, ""));
+  auto forged = v1::LayoutService::NewStub(Channel(port, "not-a-token-at-all-0000"));
+  auto worker = v1::LayoutService::NewStub(Channel(port, kWorkerToken, true));
+  auto admin = v1::LayoutService::NewStub(Channel(port, kAdminToken));
+
+  EXPECT_EQ(GetJobCode(alice.get(), "alice-job"), grpc::StatusCode::OK);
+  EXPECT_EQ(GetJobCode(nobody.get(), "alice-job"), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(GetJobCode(forged.get(), "alice-job"), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(GetJobCode(worker.get(), "alice-job"), grpc::StatusCode::PERMISSION_DENIED);
+  // Another principal's job does not exist for bob: get, cancel and stream all say NOT_FOUND.
+  EXPECT_EQ(GetJobCode(bob.get(), "alice-job"), grpc::StatusCode::NOT_FOUND);
+  {
+    grpc::ClientContext context;
+    v1::CancelJobRequest request;
+    request.set_job_id("alice-job");
+    v1::JobStatus status;
+    EXPECT_EQ(bob->CancelJob(&context, request, &status).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    grpc::ClientContext context;
+    v1::StreamJobEventsRequest request;
+    request.set_job_id("alice-job");
+    auto reader = bob->StreamJobEvents(&context, request);
+    v1::JobEventBatch batch;
+    EXPECT_FALSE(reader->Read(&batch));
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {  // Resuming someone else's submission is refused the same way.
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = bob->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("alice-job");
+    options.mutable_options()->set_resume(true);
+    writer->Write(options);
+    writer->WritesDone();
+    EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  ASSERT_TRUE(SubmitJob(port, kBobToken, "bob-job").ok());
+  auto list = [](v1::LayoutService::Stub* stub) {
+    grpc::ClientContext context;
+    v1::ListJobsResponse response;
+    EXPECT_TRUE(stub->ListJobs(&context, v1::ListJobsRequest(), &response).ok());
+    std::map<std::string, std::string> owners;
+    for (const auto& job : response.jobs()) owners[job.job_id()] = job.owner();
+    return owners;
+  };
+  EXPECT_EQ(list(bob.get()), (std::map<std::string, std::string>{{"bob-job", "bob"}}));
+  EXPECT_EQ(list(alice.get()), (std::map<std::string, std::string>{{"alice-job", "alice"}}));
+  EXPECT_EQ(list(admin.get()),
+            (std::map<std::string, std::string>{{"alice-job", "alice"}, {"bob-job", "bob"}}));
+  {  // Admin pages through every job.
+    grpc::ClientContext context;
+    v1::ListJobsRequest request;
+    request.set_page_size(1);
+    v1::ListJobsResponse first;
+    ASSERT_TRUE(admin->ListJobs(&context, request, &first).ok());
+    ASSERT_EQ(first.jobs_size(), 1);
+    EXPECT_EQ(first.jobs(0).job_id(), "alice-job");
+    ASSERT_FALSE(first.next_page_token().empty());
+    grpc::ClientContext context2;
+    request.set_page_token(first.next_page_token());
+    v1::ListJobsResponse second;
+    ASSERT_TRUE(admin->ListJobs(&context2, request, &second).ok());
+    ASSERT_EQ(second.jobs_size(), 1);
+    EXPECT_EQ(second.jobs(0).job_id(), "bob-job");
+    EXPECT_TRUE(second.next_page_token().empty());
+  }
+  // Admin may cancel anyone's job.
+  {
+    grpc::ClientContext context;
+    v1::CancelJobRequest request;
+    request.set_job_id("bob-job");
+    v1::JobStatus status;
+    EXPECT_TRUE(admin->CancelJob(&context, request, &status).ok());
+  }
+  // Health stays open: no token needed.
+  grpc::Status health = HealthCheck(Channel(port, ""));
+  EXPECT_TRUE(health.ok()) << health.error_message();
+}
+
+TEST_F(SecurityTest, FakeWorkerWithoutACertificateAndPriorWritesFromClientsAreRefused) {
+  const int port = StartCoordinator();
+  auto connect = [&](const std::string& token, bool certificate) {
+    auto stub = v1::WorkerService::NewStub(Channel(port, token, certificate));
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    auto stream = stub->Connect(&context);
+    v1::WorkerMessage hello;
+    hello.mutable_hello()->set_worker_id("fake");
+    hello.mutable_hello()->set_slots(64);
+    hello.set_credits(64);
+    stream->Write(hello);
+    v1::CoordinatorMessage message;
+    bool got_task = false;
+    while (stream->Read(&message)) {
+      if (message.tasks_size() > 0) got_task = true;
+    }
+    EXPECT_FALSE(got_task);
+    return stream->Finish().error_code();
+  };
+  ASSERT_TRUE(SubmitJob(port, kAliceToken, "victim").ok());
+  EXPECT_EQ(connect(kWorkerToken, /*certificate=*/false), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(connect(kAliceToken, /*certificate=*/true), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(connect("", /*certificate=*/true), grpc::StatusCode::UNAUTHENTICATED);
+
+  auto put = [&](const std::string& token, bool certificate) {
+    auto stub = v1::PriorStoreService::NewStub(Channel(port, token, certificate));
+    grpc::ClientContext context;
+    v1::PutHyperRequest request;  // refused before it is read
+    v1::PutHyperResponse response;
+    return stub->PutHyper(&context, request, &response).error_code();
+  };
+  EXPECT_EQ(put(kAliceToken, true), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_EQ(put(kWorkerToken, false), grpc::StatusCode::PERMISSION_DENIED);
+  {  // Reads stay open to clients (previews are labelled with catalog categories).
+    auto stub = v1::PriorStoreService::NewStub(Channel(port, kAliceToken));
+    grpc::ClientContext context;
+    v1::StoreInfo info;
+    EXPECT_TRUE(stub->GetInfo(&context, v1::GetInfoRequest(), &info).ok());
+    EXPECT_GT(info.models(), 0);
+  }
+}
+
+TEST_F(SecurityTest, SecuredClusterLaysOutEveryRoomForTheSubmitCommand) {
+  const int port = StartCoordinator();
+  StartWorker(port, "w0");
+  WriteText(dir_ + "/alice.token", kAliceToken);
+  Child submit({"submit", "--coordinator", absl::StrCat("127.0.0.1:", port), "--in", in_, "--out",
+                dir_ + "/out", "--seed", "7", "--print-events", "--tls-ca", certs_ + "/ca.pem",
+                "--token-file", dir_ + "/alice.token"},
+               dir_ + "/submit");
+  ASSERT_EQ(submit.Wait(absl::Seconds(120)), 0) << submit.Stderr();
+  const auto received = ParseReceived(submit.Stdout());
+  EXPECT_EQ(received.size(), 4u);
+  for (const auto& [key, room] : received) EXPECT_TRUE(room.ok) << key.first;
+  // Previews read the catalog through the same secured channel.
+  EXPECT_TRUE(fs::exists(dir_ + "/out/previews")) << submit.Stderr();
+
+  // The same without the token: refused with a message that says what to do.
+  Child anonymous({"submit", "--coordinator", absl::StrCat("127.0.0.1:", port), "--in", in_,
+                   "--out", dir_ + "/out2", "--tls-ca", certs_ + "/ca.pem", "--no-previews"},
+                  dir_ + "/submit-anonymous");
+  EXPECT_NE(anonymous.Wait(absl::Seconds(60)), 0);
+  EXPECT_THAT(anonymous.Stderr(), HasSubstr("token"));
+}
+
+TEST_F(SecurityTest, DatasetPathIsConfinedToTheDataRoot) {
+  const int port = StartCoordinator();
+  StartWorker(port, "w0");
+  fs::create_directories(dir_ + "/outside");
+  CopyRooms(dir_ + "/corpus", 1, dir_ + "/outside");
+  WriteText(dir_ + "/outside/secret.json", "{\"rooms\": [], \"apiKey\": \"s3cret\"}");
+  fs::create_directory_symlink(dir_ + "/outside", dir_ + "/data/link");
+  fs::create_directories(dir_ + "/data/mixed");
+  CopyRooms(dir_ + "/corpus", 1, dir_ + "/data/mixed");
+  fs::create_symlink(dir_ + "/outside/secret.json", dir_ + "/data/mixed/zz-secret.json");
+  auto stub = v1::LayoutService::NewStub(Channel(port, kAliceToken));
+  auto submit = [&](const std::string& job, const std::string& path) {
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id(job);
+    options.mutable_options()->set_dataset_path(path);
+    writer->Write(options);
+    writer->WritesDone();
+    return writer->Finish();
+  };
+  for (const std::string& path :
+       {dir_ + "/outside", dir_ + "/outside/secret.json", dir_ + "/data/link",
+        dir_ + "/data/../outside", std::string("../outside"), std::string("/etc/passwd"),
+        std::string("/dev/zero"), dir_ + "/data/no-such-file"}) {
+    grpc::Status s = submit("refused", path);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::PERMISSION_DENIED) << path;
+    EXPECT_THAT(s.error_message(), ::testing::Not(HasSubstr("s3cret")));
+  }
+  // Inside the root: relative to it, and a link in a folder that points out is that file's error.
+  ASSERT_TRUE(submit("inside", "in").ok());
+  auto results = ReadResults(stub.get(), "inside");
+  EXPECT_EQ(results.size(), 4u);
+  ASSERT_TRUE(submit("mixed", "mixed").ok());
+  results = ReadResults(stub.get(), "mixed");
+  ASSERT_EQ(results.size(), 2u);
+  int refused = 0;
+  for (const auto& [index, got] : results) {
+    if (got[0].has_error()) {
+      ++refused;
+      EXPECT_EQ(got[0].error().code(), static_cast<int>(grpc::StatusCode::PERMISSION_DENIED));
+      EXPECT_THAT(got[0].error().message(), ::testing::Not(HasSubstr("s3cret")));
+    }
+  }
+  EXPECT_EQ(refused, 1);
+}
+
+TEST_F(SecurityTest, LimitsAnswerAndTheCoordinatorStaysResponsive) {
+  const int port = StartCoordinator({"--max-open-submissions", "2", "--max-rooms-per-job", "3",
+                                     "--submission-idle-timeout-s", "1"});
+  auto stub = v1::LayoutService::NewStub(Channel(port, kAliceToken));
+  // A 150,000-vertex polygon is refused while health checks keep answering within 100 ms.
+  std::atomic<bool> stop{false};
+  std::atomic<int64_t> slowest_us{0};
+  std::atomic<int> checks{0};
+  std::thread prober([&] {
+    auto channel = Channel(port, "");
+    while (!stop) {
+      const auto start = std::chrono::steady_clock::now();
+      EXPECT_TRUE(HealthCheck(channel).ok());
+      const int64_t us = std::chrono::duration_cast<std::chrono::microseconds>(
+                             std::chrono::steady_clock::now() - start)
+                             .count();
+      if (us > slowest_us) slowest_us = us;
+      ++checks;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // connected and warm
+  const int64_t warm_slowest = slowest_us.exchange(0);
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("huge-polygon");
+    request.mutable_room()->set_height(2.8);
+    for (int i = 0; i < 150000; ++i) {
+      const double a = 2 * M_PI * i / 150000.0;
+      v1::Point2* p = request.mutable_room()->add_shape();
+      p->set_x(5 * std::cos(a));
+      p->set_z(5 * std::sin(a));
+    }
+    v1::LayoutRoomResponse response;
+    const auto start = std::chrono::steady_clock::now();
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    const auto took = std::chrono::steady_clock::now() - start;
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(s.error_message(), HasSubstr("huge-polygon"));
+    EXPECT_THAT(s.error_message(), HasSubstr("vertices"));
+    EXPECT_LT(took, std::chrono::seconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  stop = true;
+  prober.join();
+  EXPECT_GT(checks.load(), 5);
+  EXPECT_LT(slowest_us.load(), 100000) << "warm-up slowest " << warm_slowest << " us";
+
+  {  // Too many objects.
+    grpc::ClientContext context;
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("crowded");
+    request.mutable_room()->set_height(2.8);
+    for (auto [x, z] : {std::pair{0, 0}, {10, 0}, {10, 10}, {0, 10}}) {
+      v1::Point2* p = request.mutable_room()->add_shape();
+      p->set_x(x);
+      p->set_z(z);
+    }
+    for (int i = 0; i < 10000; ++i) {
+      v1::Object* o = request.mutable_room()->add_objects();
+      o->set_id(absl::StrCat("o", i));
+      o->set_model_id("m");
+    }
+    v1::LayoutRoomResponse response;
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(s.error_message(), HasSubstr("objects exceeds the limit"));
+  }
+  // Rooms per job.
+  grpc::Status s = SubmitJob(port, kAliceToken, "long-job", 5);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+  // Open submissions per principal, and the idle timeout of a silent one.
+  {
+    struct Open {
+      grpc::ClientContext context;
+      v1::SubmitJobResponse response;
+      std::unique_ptr<grpc::ClientWriter<v1::SubmitJobRequest>> writer;
+    };
+    std::vector<std::unique_ptr<Open>> open;
+    for (int i = 0; i < 3; ++i) {
+      auto o = std::make_unique<Open>();
+      o->writer = stub->SubmitJob(&o->context, &o->response);
+      open.push_back(std::move(o));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // all three reach the server
+    std::vector<grpc::StatusCode> codes;
+    for (auto& o : open) {
+      o->writer->WritesDone();
+      codes.push_back(o->writer->Finish().error_code());
+    }
+    std::sort(codes.begin(), codes.end());
+    // One is refused at once; the two others end without options (INVALID_ARGUMENT).
+    EXPECT_EQ(std::count(codes.begin(), codes.end(), grpc::StatusCode::RESOURCE_EXHAUSTED), 1);
+  }
+  {
+    grpc::ClientContext context;
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id("silent");
+    ASSERT_TRUE(writer->Write(options));
+    // Silent past the idle timeout: the server cancels the stream (the client sees CANCELLED)
+    // and the job stays unsealed, resumable, saying why.
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    EXPECT_EQ(writer->Finish().error_code(), grpc::StatusCode::CANCELLED);
+    grpc::ClientContext get_context;
+    v1::GetJobRequest get;
+    get.set_job_id("silent");
+    v1::JobStatus status;
+    ASSERT_TRUE(stub->GetJob(&get_context, get, &status).ok());
+    EXPECT_FALSE(status.sealed());
+    EXPECT_THAT(status.message(), HasSubstr("sent nothing"));
+  }
+}
+
+TEST_F(SecurityTest, ServersRefuseNonLoopbackAddressesWithoutTlsAndTokens) {
+  Child plain({"coordinator", "--listen", "0.0.0.0:0", "--store", store_}, dir_ + "/plain");
+  EXPECT_EQ(plain.Wait(absl::Seconds(20)), 1);
+  EXPECT_THAT(plain.Stderr(), HasSubstr("--insecure"));
+  Child no_tokens({"coordinator", "--listen", "0.0.0.0:0", "--store", store_, "--tls-cert",
+                   certs_ + "/server.pem", "--tls-key", certs_ + "/server.key"},
+                  dir_ + "/no-tokens");
+  EXPECT_EQ(no_tokens.Wait(absl::Seconds(20)), 1);
+  EXPECT_THAT(no_tokens.Stderr(), HasSubstr("--tokens"));
+  Child store({"store", "--listen", "0.0.0.0:0", "--store", store_}, dir_ + "/store-plain");
+  EXPECT_EQ(store.Wait(absl::Seconds(20)), 1);
+  EXPECT_THAT(store.Stderr(), HasSubstr("--insecure"));
+  const std::string port_file = dir_ + "/insecure.port";
+  Child insecure({"coordinator", "--listen", "0.0.0.0:0", "--store", store_, "--insecure",
+                  "--port-file", port_file},
+                 dir_ + "/insecure");
+  EXPECT_GT(ReadPortFile(port_file), 0) << insecure.Stderr();
+  insecure.Signal(SIGTERM);
+  EXPECT_EQ(insecure.Wait(absl::Seconds(10)), 0);
+}
+
+// A compromised worker (it has a certificate and the worker token) returns NaN layouts: the
+// coordinator rejects them, disconnects it, and an honest worker lays the room out.
+TEST_F(SecurityTest, ForgedResultsAreRejectedAndAnotherWorkerLaysTheRoomOut) {
+  const int port = StartCoordinator();
+  ASSERT_TRUE(SubmitJob(port, kAliceToken, "target", 2).ok());
+  auto stub = v1::WorkerService::NewStub(Channel(port, kWorkerToken, /*worker_certificate=*/true));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+  auto stream = stub->Connect(&context);
+  v1::WorkerMessage hello;
+  hello.mutable_hello()->set_worker_id("forger");
+  hello.mutable_hello()->set_slots(1);
+  hello.set_credits(1);
+  ASSERT_TRUE(stream->Write(hello));
+  int forged = 0;
+  v1::CoordinatorMessage message;
+  while (stream->Read(&message)) {
+    for (const v1::Task& task : message.tasks()) {
+      v1::WorkerMessage reply;
+      v1::TaskResult* result = reply.add_results();
+      result->set_task_id(task.task_id());
+      for (const v1::ShardUnit& unit : task.shard().units()) {
+        v1::Room room;
+        ASSERT_TRUE(room.ParseFromString(unit.room()));
+        v1::UnitOutcome* outcome = result->add_units();
+        outcome->set_unit(unit.unit());
+        v1::RoomLayout* layout = outcome->mutable_layout();
+        layout->set_room_id(room.id());
+        for (const v1::Object& o : room.objects()) {
+          v1::ObjectLayout* placed = layout->add_objects();
+          placed->set_object_id(o.id());
+          placed->set_placed(true);
+          placed->mutable_transform()->set_x(std::nan(""));
+        }
+        ++forged;
+      }
+      reply.set_credits(1);
+      stream->Write(reply);
+    }
+  }
+  EXPECT_GE(forged, 1);
+  grpc::Status ended = stream->Finish();
+  EXPECT_FALSE(ended.ok());  // disconnected by the coordinator
+  StartWorker(port, "honest");
+  auto client = v1::LayoutService::NewStub(Channel(port, kAliceToken));
+  const auto results = ReadResults(client.get(), "target");
+  ASSERT_EQ(results.size(), 2u);
+  for (const auto& [index, got] : results) {
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_FALSE(got[0].has_error()) << got[0].error().message();
+    for (const auto& o : got[0].layout().objects()) {
+      EXPECT_TRUE(std::isfinite(o.transform().x())) << o.object_id();
+    }
+  }
+}
+
+TEST_F(SecurityTest, PythonClientConnectsWithTlsAndAToken) {
+  const int port = StartCoordinator();
+  StartWorker(port, "w0");
+  const std::string stubs = dir_ + "/py";
+  const std::string proto_dir = dir_ + "/proto";
+  fs::create_directories(stubs);
+  fs::create_directories(proto_dir + "/hyperlayout/v1");
+  for (const char* name : {"scene.proto", "cluster.proto"}) {
+    const std::string text = ReadFile(std::string(HL_SOURCE_DIR) + "/proto/hyperlayout/v1/" + name);
+    std::ofstream(proto_dir + "/hyperlayout/v1/" + name)
+        << std::regex_replace(text, std::regex("\\boptional "), "");
+  }
+  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out",
+                stubs, "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
+                proto_dir + "/hyperlayout/v1/cluster.proto"},
+               dir_ + "/protoc");
+  ASSERT_EQ(protoc.Wait(absl::Seconds(60)), 0) << protoc.Stderr();
+  std::vector<fs::path> rooms;
+  for (const auto& e : fs::directory_iterator(in_)) rooms.push_back(e.path());
+  std::sort(rooms.begin(), rooms.end());
+  WriteText(dir_ + "/alice.token", kAliceToken);
+  Child client(
+      {"/usr/bin/python3", std::string(HL_SOURCE_DIR) + "/tests/cluster/layout_room_client.py",
+       "--address", absl::StrCat("127.0.0.1:", port), "--stubs", stubs, "--room", rooms[0].string(),
+       "--tls-ca", certs_ + "/ca.pem", "--token-file", dir_ + "/alice.token"},
+      dir_ + "/python");
+  EXPECT_EQ(client.Wait(absl::Seconds(60)), 0) << client.Stdout() << client.Stderr();
+  EXPECT_THAT(client.Stdout(), HasSubstr("layout ok"));
+  EXPECT_THAT(client.Stdout(), HasSubstr("no token refused ok"));
+  EXPECT_THAT(client.Stdout(), HasSubstr("health ok"));
+}
+
+}  // namespace
+}  // namespace hl::cluster_test
