@@ -52,6 +52,7 @@ struct BenchFlags {
   int noop_tasks = 100000;
   int rounds = 5;
   bool skip_processes = false;
+  std::string tls_dir;  // scripts/dev-certs.sh's files: also time a secured 2-worker cluster
 };
 
 // User + system CPU time of this process [s].
@@ -340,13 +341,38 @@ int RunBench(const BenchFlags& flags) {
 
   // 4. Multi-process clusters on loopback: the store goes to the coordinator process.
   std::vector<std::string> cold_jobs;  // the first job of each, as "<n> workers <seconds>"
+  double plain_rooms_per_s = 0, secure_rooms_per_s = 0;  // the 2-worker clusters
   prior_store.reset();
   if (!flags.skip_processes) {
-    for (int n : {1, 2}) {
-      const std::string port_file = absl::StrCat(dir, "/port-", n);
-      ChildProcess coordinator({"coordinator", "--listen", "127.0.0.1:0", "--store", store_dir,
-                                "--port-file", port_file},
-                               absl::StrCat(dir, "/coordinator-", n, ".log"));
+    struct ProcessCluster {
+      int workers;
+      bool secure;
+    };
+    std::vector<ProcessCluster> clusters = {{1, false}, {2, false}};
+    if (!flags.tls_dir.empty()) clusters.push_back({2, true});
+    for (const auto& [n, secure] : clusters) {
+      const std::string name = absl::StrCat(n, secure ? "-secure" : "");
+      const std::string port_file = absl::StrCat(dir, "/port-", name);
+      const std::string& t = flags.tls_dir;
+      std::vector<std::string> coordinator_args = {
+          "coordinator", "--listen", "127.0.0.1:0", "--store", store_dir, "--port-file", port_file};
+      std::vector<std::string> worker_tls;
+      rpc::TransportOptions client_transport;
+      if (secure) {
+        coordinator_args.insert(coordinator_args.end(),
+                                {"--tls-cert", t + "/server.pem", "--tls-key", t + "/server.key",
+                                 "--tls-client-ca", t + "/ca.pem", "--tokens", t + "/tokens"});
+        worker_tls = {"--tls-ca",  t + "/ca.pem",     "--tls-cert",   t + "/worker.pem",
+                      "--tls-key", t + "/worker.key", "--token-file", t + "/worker.token"};
+        client_transport.tls_ca = t + "/ca.pem";
+        absl::StatusOr<std::string> token = rpc::ReadClientToken(t + "/client.token");
+        if (!token.ok()) {
+          absl::FPrintF(stderr, "bench: --tls-dir: %s\n", token.status().ToString());
+          return 1;
+        }
+        client_transport.token = *token;
+      }
+      ChildProcess coordinator(coordinator_args, absl::StrCat(dir, "/coordinator-", name, ".log"));
       const int port = WaitPort(port_file);
       if (port == 0) {
         absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%d.log)\n",
@@ -356,16 +382,22 @@ int RunBench(const BenchFlags& flags) {
       std::vector<std::unique_ptr<ChildProcess>> workers;
       workers.reserve(static_cast<size_t>(n));
       for (int i = 0; i < n; ++i) {
+        std::vector<std::string> worker_args = {"worker", "--coordinator",
+                                                absl::StrCat("127.0.0.1:", port), "--slots", "1"};
+        worker_args.insert(worker_args.end(), worker_tls.begin(), worker_tls.end());
         workers.push_back(std::make_unique<ChildProcess>(
-            std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
-                                     "--slots", "1"},
-            absl::StrCat(dir, "/worker-", n, "-", i, ".log")));
+            worker_args, absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
       }
       grpc::ChannelArguments args;
       args.SetMaxReceiveMessageSize(64 << 20);
       args.SetMaxSendMessageSize(64 << 20);
-      std::shared_ptr<grpc::Channel> channel =
-          *rpc::MakeChannel(absl::StrCat("127.0.0.1:", port), rpc::TransportOptions{}, args);
+      absl::StatusOr<std::shared_ptr<grpc::Channel>> made =
+          rpc::MakeChannel(absl::StrCat("127.0.0.1:", port), client_transport, args);
+      if (!made.ok()) {
+        absl::FPrintF(stderr, "bench: %s\n", made.status().ToString());
+        return 1;
+      }
+      std::shared_ptr<grpc::Channel> channel = *made;
       // A first job finds the workers connecting and their caches cold; the second, timed like the
       // embedded cluster's, is the steady state.
       coordinator::JobClientOptions client;
@@ -381,24 +413,31 @@ int RunBench(const BenchFlags& flags) {
           return 1;
         }
       }
-      figures.push_back(
-          {absl::StrFormat("loopback cluster, %d worker%s x 1 slot", n, n > 1 ? "s" : ""),
-           rooms.size() / s, s});
-      cold_jobs.push_back(absl::StrFormat("%d worker%s %.3f s", n, n > 1 ? "s" : "", first_s));
+      figures.push_back({absl::StrFormat("loopback cluster, %d worker%s x 1 slot%s", n,
+                                         n > 1 ? "s" : "", secure ? ", TLS+mTLS+tokens" : ""),
+                         rooms.size() / s, s});
+      cold_jobs.push_back(absl::StrFormat("%d worker%s%s %.3f s", n, n > 1 ? "s" : "",
+                                          secure ? " secured" : "", first_s));
+      if (n == 2) (secure ? secure_rooms_per_s : plain_rooms_per_s) = rooms.size() / s;
     }
   }
 
   const double base = figures[0].rooms_per_s;
-  absl::PrintF("\n%-40s %12s %10s %10s\n", "configuration (medians)", "rooms/s", "seconds",
+  absl::PrintF("\n%-52s %12s %10s %10s\n", "configuration (medians)", "rooms/s", "seconds",
                "ratio");
   for (size_t i = 0; i < figures.size(); ++i) {
     const Figure& f = figures[i];
-    absl::PrintF("%-40s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
+    absl::PrintF("%-52s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
                  i == 1 ? embedded_ratio : f.rooms_per_s / base);
   }
   if (!cold_jobs.empty()) {
     absl::PrintF("loopback first jobs (workers connecting, caches cold): %s\n",
                  absl::StrJoin(cold_jobs, ", "));
+  }
+  if (secure_rooms_per_s > 0 && plain_rooms_per_s > 0) {
+    absl::PrintF("secured / plaintext 2-worker cluster: %.2f (budget >= 0.90: %s)\n",
+                 secure_rooms_per_s / plain_rooms_per_s,
+                 secure_rooms_per_s >= 0.9 * plain_rooms_per_s ? "PASS" : "FAIL");
   }
   absl::PrintF(
       "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
@@ -424,6 +463,8 @@ HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
   sub->add_option("--rounds", flags->rounds, "Alternating engine/embedded rounds (medians)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--skip-processes", flags->skip_processes, "Leave out the multi-process clusters");
+  sub->add_option("--tls-dir", flags->tls_dir,
+                  "Also time a secured 2-worker cluster with these files (scripts/dev-certs.sh)");
   sub->callback([flags, &exit_code] { exit_code = RunBench(*flags); });
 });
 

@@ -191,7 +191,10 @@ absl::Status LayoutServiceImpl::CheckAccess(const rpc::Principal& principal,
 LayoutServiceImpl::LayoutServiceImpl(Scheduler* scheduler, SerialExecutor* executor,
                                      ServiceOptions options,
                                      std::shared_ptr<const rpc::Authenticator> auth)
-    : scheduler_(scheduler), executor_(executor), options_(options), auth_(std::move(auth)) {
+    : scheduler_(scheduler),
+      executor_(executor),
+      options_(std::move(options)),
+      auth_(std::move(auth)) {
   // SubmitJob (method 0) reads its messages as bytes and parses them itself: gRPC's own parse
   // cannot tell a message it failed to parse from the client's half-close (Read returns false for
   // both), which would end the submission early and silently. The handler is a bidi one that

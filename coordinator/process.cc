@@ -1,7 +1,6 @@
 #include "coordinator/process.h"
 
-#include <signal.h>
-
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

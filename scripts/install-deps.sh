@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git
   libgrpc++-dev libgrpc-dev protobuf-compiler protobuf-compiler-grpc libprotobuf-dev
-  libabsl-dev libtbb-dev librocksdb-dev
+  libabsl-dev libtbb-dev librocksdb-dev libssl-dev openssl
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   rapidjson-dev libcli11-dev libspdlog-dev libfmt-dev libgoogle-perftools-dev
   python3-grpcio python3-protobuf python3-grpc-tools
