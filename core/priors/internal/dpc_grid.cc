@@ -34,7 +34,7 @@ struct CellKey {
 // (w_theta * t, period 2 pi w_theta) `theta_cells` cells of equal side >= `cell`.
 class Grid {
  public:
-  Grid(const std::vector<Point4>& points, double cell, double w_theta) : points_(points) {
+  Grid(const std::vector<Point4>& points, double cell, double w_theta) {
     inv_cell_ = 1 / cell;
     const double period = 2 * geometry::kPi * w_theta;
     theta_cells_ = std::max<int32_t>(1, static_cast<int32_t>(std::floor(period / cell)));
@@ -117,7 +117,6 @@ class Grid {
     return {axis(p.x), axis(p.y), axis(p.z), t};
   }
 
-  const std::vector<Point4>& points_;
   double inv_cell_ = 0;
   double inv_theta_cell_ = 0;
   double w_theta_ = 0;
