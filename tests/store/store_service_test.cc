@@ -6,9 +6,9 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "store/caching_prior_source.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
+#include "store/caching_prior_source.h"
 #include "store/prior_store.h"
 #include "tests/store/store_test_helpers.h"
 
