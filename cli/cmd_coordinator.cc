@@ -75,8 +75,10 @@ int RunCoordinator(const CoordinatorFlags& flags) {
                     "coordinator: --store DIR (embedded store) or --store-addr ADDR is required\n");
       return 1;
     }
+    store::RocksDbStoreOptions store_options;
+    store_options.create_if_missing = false;  // a mistyped path is an error, not an empty store
     absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
-        store::OpenRocksDbStore(flags.store);
+        store::OpenRocksDbStore(flags.store, store_options);
     if (!opened.ok()) {
       absl::FPrintF(stderr, "coordinator: %s\n", opened.status().ToString());
       return 1;
@@ -137,7 +139,10 @@ struct StoreFlags {
 
 int RunStoreServer(const StoreFlags& flags) {
   coordinator::BlockTerminationSignals();
-  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(flags.store);
+  store::RocksDbStoreOptions store_options;
+  store_options.create_if_missing = false;
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
+      store::OpenRocksDbStore(flags.store, store_options);
   if (!opened.ok()) {
     absl::FPrintF(stderr, "store: %s\n", opened.status().ToString());
     return 1;

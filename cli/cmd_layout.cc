@@ -57,8 +57,14 @@ int RunLayout(const LayoutFlags& flags) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  constexpr int kErrorsShown = 20;  // every one is in errors.jsonl
+  int failed = 0;
   for (const layout::RoomRecord& r : report->records) {
-    if (!r.ok) absl::FPrintF(stderr, "layout: %s\n", r.error);
+    if (!r.ok && ++failed <= kErrorsShown) absl::FPrintF(stderr, "layout: %s\n", r.error);
+  }
+  if (failed > kErrorsShown) {
+    absl::FPrintF(stderr, "layout: ... and %d more errors (all in %s/errors.jsonl)\n",
+                  failed - kErrorsShown, flags.out);
   }
   const layout::RecordTotals totals = layout::Totals(report->records);
   absl::PrintF(

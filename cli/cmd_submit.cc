@@ -100,8 +100,22 @@ int RunSubmit(const SubmitFlags& flags) {
     absl::FPrintF(stderr, "submit: %s\n", report.status().ToString());
     return 1;
   }
+  const bool cancelled = report->summary.state() == hyperlayout::v1::JOB_CANCELLED;
+  if (cancelled) {
+    absl::FPrintF(stderr, "submit: job %s was cancelled%s\n", report->job_id,
+                  report->summary.message().empty() ? "" : ": " + report->summary.message());
+  }
+  // The first errors here, every one in errors.jsonl (rooms a cancel left without a result are
+  // not errors of their own).
+  constexpr int kErrorsShown = 20;
+  int failed = 0;
   for (const layout::RoomRecord& r : report->records) {
-    if (!r.ok) absl::FPrintF(stderr, "submit: %s\n", r.error);
+    if (r.ok || (cancelled && r.error == "no result")) continue;
+    if (++failed <= kErrorsShown) absl::FPrintF(stderr, "submit: %s\n", r.error);
+  }
+  if (failed > kErrorsShown) {
+    absl::FPrintF(stderr, "submit: ... and %d more errors (all in %s/errors.jsonl)\n",
+                  failed - kErrorsShown, flags.out);
   }
   const layout::RecordTotals totals = layout::Totals(report->records);
   absl::PrintF(

@@ -1,5 +1,6 @@
 #include "coordinator/coordinator.h"
 
+#include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/resource_quota.h>
 
 #include <utility>
@@ -91,9 +92,17 @@ void Coordinator::WithScheduler(const std::function<void(Scheduler&)>& fn) {
 
 void Coordinator::TimerLoop() {
   absl::Time next_live = absl::Now() + absl::Seconds(1);
+  bool serving = true;
   while (!stop_.WaitForNotificationWithTimeout(options_.tick)) {
     executor_->Post([this] { scheduler_->Tick(); });
     layout_service_->CancelIdleSubmissions();
+    // Health follows the journal: NOT_SERVING while it cannot be written.
+    if (const bool writable = !scheduler_->journal_failed(); writable != serving) {
+      serving = writable;
+      if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
+        health->SetServingStatus(serving);
+      }
+    }
     if (absl::Now() >= next_live) {
       next_live = absl::Now() + absl::Seconds(1);
       executor_->Post([this] { scheduler_->PublishLive(); });

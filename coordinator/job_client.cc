@@ -410,6 +410,12 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     if (!out)
       return absl::UnavailableError(
           absl::StrCat("cannot write '", options.out_dir, "/stats.json'"));
+    std::ofstream errors(fs::path(options.out_dir) / "errors.jsonl",
+                         std::ios::binary | std::ios::trunc);
+    errors << layout::ErrorsJsonl(report.records);
+    if (!errors)
+      return absl::UnavailableError(
+          absl::StrCat("cannot write '", options.out_dir, "/errors.jsonl'"));
   }
   report.seconds = absl::ToDoubleSeconds(absl::Now() - start);
   return report;

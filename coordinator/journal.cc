@@ -26,6 +26,8 @@ absl::Status Corrupt(absl::string_view key) {
   return absl::DataLossError(absl::StrCat("journal: entry '", key, "' cannot be parsed"));
 }
 
+constexpr absl::string_view kProbeKey = "p/probe";
+
 class RocksDbJournal final : public Journal {
  public:
   explicit RocksDbJournal(std::unique_ptr<rocksdb::DB> db) : db_(std::move(db)) {}
@@ -46,6 +48,14 @@ class RocksDbJournal final : public Journal {
   absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
     return Put(absl::StrFormat("h/%020d/%s", record.prior_version(), record.key()),
                record.SerializeAsString());
+  }
+
+  absl::Status Resume() override {
+    // After a background error (ENOSPC) RocksDB refuses writes until resumed; Resume() fails
+    // while the cause lasts. A probe write tells whether writes go through.
+    rocksdb::Status resumed = db_->Resume();
+    if (!resumed.ok()) return FromRocks(resumed, "journal: resume");
+    return Put(std::string(kProbeKey), "1");
   }
 
   absl::Status Replay(const Visitor& visitor) const override {
@@ -88,6 +98,7 @@ class NullJournal final : public Journal {
 
 absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
                                 const Journal::Visitor& visitor) {
+  if (key == kProbeKey) return absl::OkStatus();  // written by Resume(), carries nothing
   if (absl::StartsWith(key, "j/")) {
     v1::JobRecord job;
     if (!job.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);

@@ -9,6 +9,7 @@
 //   e/<job>/<sequence:%016d>     JobEvent
 //   a/<job>/<unit:%010d>         attempts used so far (decimal text)
 //   h/<version:%020d>/<key>      HyperDoneRecord
+//   p/probe                      a write that tells whether the journal is writable again
 #pragma once
 
 #include <cstdint>
@@ -40,6 +41,9 @@ class Journal {
   [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit,
                                                  int attempts) = 0;
   [[nodiscard]] virtual absl::Status PutHyperDone(const v1::HyperDoneRecord& record) = 0;
+  // After a failed write (a full disk): makes the journal writable again if it can be (RocksDB
+  // stays read-only after such an error until resumed). OK when writes may be retried.
+  [[nodiscard]] virtual absl::Status Resume() { return absl::OkStatus(); }
 
   // Replays everything, jobs in id order, each job's rooms, events and attempts in key order.
   struct Visitor {

@@ -492,6 +492,14 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
       stream_status = ToGrpc(index_error);
       break;
     }
+    if (scheduler_->journal_failed()) {
+      stream_status = grpc::Status(
+          grpc::StatusCode::UNAVAILABLE,
+          absl::StrCat("job '", *job_id,
+                       "': the coordinator cannot write its journal; the submission stopped "
+                       "(resume it from JobStatus.rooms_received once health is SERVING)"));
+      break;
+    }
   }
   if (!half_closed && stream_status.ok()) {
     stream_status = grpc::Status(grpc::StatusCode::CANCELLED, "SubmitJob: the client went away");

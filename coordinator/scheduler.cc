@@ -147,14 +147,6 @@ EncodedRoom EncodeRoom(v1::SubmitRoom* room) {
   return encoded;
 }
 
-namespace {
-
-void LogIfError(const absl::Status& status) {
-  if (!status.ok()) spdlog::error("coordinator journal: {}", std::string(status.message()));
-}
-
-}  // namespace
-
 Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal,
                      SkRenderer render_sk)
     : options_(std::move(options)),
@@ -167,6 +159,7 @@ Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* jour
 
 absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options,
                                                  const std::string& owner) {
+  if (journal_failed()) return JournalUnavailable();
   absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/false);
   if (id.ok() && !owner.empty()) {
     Job& job = *jobs_[*id];
@@ -252,7 +245,18 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
                      std::numeric_limits<int>::max() / job->layouts, ")"));
   }
   const int room_index = static_cast<int>(job->rooms.size());
-  if (!job->ephemeral) LogIfError(journal_->PutRoom(job_id, room_index, room.entry));
+  if (!job->ephemeral) {
+    // A room the journal lacks is not the job's: the submission stops, to be resumed from the
+    // rooms the job has (JobStatus.rooms_received) once the journal is writable.
+    if (journal_failed() || !Persisted(journal_->PutRoom(job_id, room_index, room.entry))) {
+      if (job->submitting) {
+        job->submitting = false;
+        job->message = absl::StrCat("the journal could not store room ", room_index,
+                                    "; resume the submission from there");
+      }
+      return JournalUnavailable();
+    }
+  }
   job->rooms.push_back(std::move(room));
   std::vector<int> units;
   for (int l = 0; l < job->layouts; ++l) {
@@ -304,6 +308,7 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
     return absl::AbortedError(
         absl::StrCat("job '", job_id, "': another submission stream is open for it"));
   }
+  if (journal_failed()) return JournalUnavailable();
   job->submitting = true;
   job->message.clear();
   return static_cast<int>(job->rooms.size());
@@ -316,6 +321,7 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
       job->state == v1::JOB_FAILED) {
     return StatusOf(*job);
   }
+  if (journal_failed() && !job->ephemeral) return JournalUnavailable();
   job->state = v1::JOB_CANCELLED;
   job->sealed = true;
   job->open_shard.clear();
@@ -345,7 +351,7 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   summary->set_message("cancelled");
   event.set_sequence(job->log->last_sequence() + 1);
   if (!job->ephemeral) {
-    LogIfError(journal_->PutEvent(job->id, event));
+    (void)Persisted(journal_->PutEvent(job->id, event));
     JournalJob(*job);
   }
   job->log->Append(std::move(event));
@@ -436,7 +442,7 @@ absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::stri
   return job->log;
 }
 
-void Scheduler::JournalJob(const Job& job) {
+v1::JobRecord Scheduler::JobRecordOf(const Job& job) const {
   v1::JobRecord record;
   record.set_job_id(job.id);
   record.set_owner(job.owner);
@@ -449,8 +455,10 @@ void Scheduler::JournalJob(const Job& job) {
   record.set_rooms_waited_for_hyper(job.rooms_waited);
   record.set_prior_version(prior_version_);
   record.set_message(job.message);
-  LogIfError(journal_->PutJob(record));
+  return record;
 }
+
+void Scheduler::JournalJob(const Job& job) { (void)Persisted(journal_->PutJob(JobRecordOf(job))); }
 
 // ---------------------------------------------------------------------------------------------
 // Tasks and dispatch
@@ -669,7 +677,7 @@ void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string
     Unit& u = job.units[unit];
     if (u.state == UnitState::kDone) continue;
     ++u.attempts;
-    if (!job.ephemeral) LogIfError(journal_->PutAttempts(job.id, unit, u.attempts));
+    if (!job.ephemeral) (void)Persisted(journal_->PutAttempts(job.id, unit, u.attempts));
     if (u.attempts >= job.max_attempts) {
       const EncodedRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
       FinishUnit(job, unit, nullptr,
@@ -913,7 +921,7 @@ void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result
   record.set_key(entry.key.Encode());
   record.set_ok(entry.state == HyperState::kDone);
   record.set_error(std::string(entry.error.message()));
-  LogIfError(journal_->PutHyperDone(record));
+  (void)Persisted(journal_->PutHyperDone(record));
   ReleaseHyperWaiters(entry);
 }
 
@@ -974,8 +982,18 @@ void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout, const abs
       }
     }
   }
+  if (!status.ok()) worker::StatusToErrorInfo(status, result->mutable_error());
+  if (!job.ephemeral) {
+    // Journal first, then publish: a client never sees a sequence number the journal lacks. A
+    // result the journal cannot take is dropped, and its unit runs again once it can.
+    event.set_sequence(job.log->last_sequence() + 1);
+    if (journal_failed() || !Persisted(journal_->PutEvent(job.id, event))) {
+      u.state = UnitState::kParked;
+      parked_.emplace_back(job.id, unit);
+      return;
+    }
+  }
   if (!status.ok()) {
-    worker::StatusToErrorInfo(status, result->mutable_error());
     ++job.failed;
   } else {
     ++job.done;
@@ -986,9 +1004,6 @@ void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout, const abs
     if (job.on_result) job.on_result(*result);
     return;
   }
-  // Journal first, then publish: a client never sees a sequence number the journal lacks.
-  event.set_sequence(job.log->last_sequence() + 1);
-  LogIfError(journal_->PutEvent(job.id, event));
   job.log->Append(std::move(event));
 }
 
@@ -1008,17 +1023,72 @@ void Scheduler::MaybeFinishJob(Job& job) {
   summary->set_hyper_generated(job.hyper_generated);
   summary->set_rooms_waited_for_hyper(job.rooms_waited);
   summary->set_wall_seconds(absl::ToDoubleSeconds(clock_->Now() - job.started));
-  job.log->SetLive(summary->progress(), summary->stats());
   event.set_sequence(job.log->last_sequence() + 1);
-  LogIfError(journal_->PutEvent(job.id, event));
+  if (journal_failed() || !Persisted(journal_->PutEvent(job.id, event))) {
+    job.state = v1::JOB_RUNNING;  // finished again once the journal takes the summary
+    unfinished_summaries_.push_back(job.id);
+    return;
+  }
+  job.log->SetLive(summary->progress(), summary->stats());
   JournalJob(job);
   job.log->Append(std::move(event));
+}
+
+bool Scheduler::Persisted(const absl::Status& write) {
+  if (write.ok()) return true;
+  if (journal_status_.ok()) {
+    journal_status_ = write;
+    journal_failed_.store(true, std::memory_order_release);
+    spdlog::error(
+        "coordinator journal: {}; no new work is taken and no unpersisted result is published "
+        "until a write succeeds again (retried every tick)",
+        write.ToString());
+  }
+  return false;
+}
+
+absl::Status Scheduler::JournalUnavailable() const {
+  return absl::UnavailableError(
+      absl::StrCat("the coordinator cannot write its journal (", journal_status_.message(),
+                   "); retry when it can (health: NOT_SERVING meanwhile)"));
+}
+
+void Scheduler::RetryJournal() {
+  if (!journal_failed()) return;
+  if (!journal_->Resume().ok()) return;
+  // Every job record again (states and room counts written while it failed), then the probe
+  // has passed.
+  for (const std::string& id : job_order_) {
+    const Job* job = FindJob(id);
+    if (!job) continue;
+    if (!journal_->PutJob(JobRecordOf(*job)).ok()) return;
+  }
+  spdlog::info("coordinator journal: writable again ({} results to redo)", parked_.size());
+  journal_status_ = absl::OkStatus();
+  journal_failed_.store(false, std::memory_order_release);
+  std::vector<std::pair<std::string, int>> parked;
+  parked.swap(parked_);
+  absl::flat_hash_map<std::string, std::vector<int>> by_job;
+  for (auto& [job_id, unit] : parked) by_job[job_id].push_back(unit);
+  for (auto& [job_id, units] : by_job) {
+    Job* job = FindJob(job_id);
+    if (!job || job->state != v1::JOB_RUNNING) continue;
+    std::sort(units.begin(), units.end());
+    EnqueueUnits(*job, units, /*flush=*/true);
+  }
+  std::vector<std::string> summaries;
+  summaries.swap(unfinished_summaries_);
+  for (const std::string& id : summaries) {
+    if (Job* job = FindJob(id)) MaybeFinishJob(*job);
+  }
+  Dispatch();
 }
 
 // ---------------------------------------------------------------------------------------------
 // Time
 
 void Scheduler::Tick() {
+  RetryJournal();
   const absl::Time now = clock_->Now();
   std::vector<WorkerId> silent;
   for (WorkerId id : worker_order_) {

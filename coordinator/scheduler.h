@@ -8,6 +8,7 @@
 // happens to workers; results arriving for a unit that already has one are dropped.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -142,6 +143,15 @@ class Scheduler {
 
   // Expires leases and silent workers. Call periodically (the coordinator does every 100 ms).
   void Tick();
+
+  // --- The journal ---
+  // OK while every journal write succeeds; else the first failure. Until a retry (in Tick)
+  // succeeds the scheduler takes no new job, room or cancel (UNAVAILABLE naming the failure) and
+  // publishes no result it could not persist: such units wait and run again once it can. Sequence
+  // numbers are therefore never reused.
+  const absl::Status& journal_status() const { return journal_status_; }
+  // journal_status() is not OK; readable from any thread.
+  bool journal_failed() const { return journal_failed_.load(std::memory_order_acquire); }
   // Pushes progress and stats snapshots of running jobs to their event logs (every second).
   void PublishLive();
 
@@ -161,7 +171,8 @@ class Scheduler {
   int TasksHeldBy(WorkerId id) const;
 
  private:
-  enum class UnitState { kOpen, kQueued, kWaitingHyper, kDone };
+  // kParked: its result could not be journalled; it runs again once the journal can take it.
+  enum class UnitState { kOpen, kQueued, kWaitingHyper, kParked, kDone };
   struct Unit {
     UnitState state = UnitState::kOpen;
     int attempts = 0;     // failed assignments (worker lost, lease expired)
@@ -256,6 +267,13 @@ class Scheduler {
   void ReleaseHyperWaiters(HyperEntry& entry);
   void MaybeFinishJob(Job& job);
   std::string HyperEntryKey(const std::string& encoded) const;
+  hyperlayout::v1::JobRecord JobRecordOf(const Job& job) const;
+  // Records a failed journal write; true when `write` is OK.
+  bool Persisted(const absl::Status& write);
+  // UNAVAILABLE naming the journal's failure (for requests refused while it lasts).
+  absl::Status JournalUnavailable() const;
+  // Resumes the journal, re-writes every job record, and re-queues the parked units.
+  void RetryJournal();
 
   SchedulerOptions options_;
   const Clock* clock_;
@@ -279,6 +297,11 @@ class Scheduler {
   int64_t reassignments_ = 0;
   int64_t infrastructure_retries_ = 0;
   int64_t noop_completed_ = 0;
+
+  absl::Status journal_status_;
+  std::atomic<bool> journal_failed_{false};
+  std::vector<std::pair<std::string, int>> parked_;  // (job, unit): results not persisted
+  std::vector<std::string> unfinished_summaries_;    // jobs whose DONE summary was not persisted
 };
 
 }  // namespace hl::coordinator

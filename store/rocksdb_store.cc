@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <filesystem>
 #include <utility>
 #include <vector>
 
@@ -399,6 +400,16 @@ class RocksDbStore final : public PriorStore {
 
 absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& path,
                                                              const RocksDbStoreOptions& options) {
+  // RocksDB creates the folder (for its LOG) even when it may not create the database: a
+  // mistyped path must not leave an empty store behind.
+  if (options.read_only || !options.create_if_missing) {
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::path(path) / "CURRENT", ec)) {
+      return absl::NotFoundError(absl::StrCat(
+          "prior store '", path, "': no store there (create one with `hyperlayout learn` or ",
+          "`hyperlayout priors import`)"));
+    }
+  }
   rocksdb::BlockBasedTableOptions table;
   table.block_cache = rocksdb::NewLRUCache(options.block_cache_bytes);
   table.filter_policy.reset(rocksdb::NewBloomFilterPolicy(options.bloom_bits_per_key));

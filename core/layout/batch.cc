@@ -142,6 +142,8 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
   std::error_code ec;
   fs::create_directories(layouts_dir, ec);
   if (previews) fs::create_directories(previews_dir, ec);
+  // A file none of whose rooms was laid out has no layout file: its failures are in errors.jsonl.
+  if (layouts.empty()) return absl::OkStatus();
   HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
   HL_RETURN_IF_ERROR(WriteText(
       layouts_dir / LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
@@ -251,6 +253,7 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   HL_RETURN_IF_ERROR(WriteText(fs::path(out_dir) / "stats.json", StatsJson(report.records)));
+  HL_RETURN_IF_ERROR(WriteText(fs::path(out_dir) / "errors.jsonl", ErrorsJsonl(report.records)));
   return report;
 }
 

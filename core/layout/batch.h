@@ -56,7 +56,8 @@ std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layo
                           const priors::PriorSource& source, const LayoutOptions& options);
 
 // Writes `out_dir`/layouts/<LayoutFileName> (formats::WriteSkScene with `layouts`, rooms without a
-// layout unchanged) and, when `previews`, one SVG per layout. Creates the folders.
+// layout unchanged; no file when `layouts` is empty: failures go to errors.jsonl) and, when
+// `previews`, one SVG per layout. Creates the folders.
 [[nodiscard]] absl::Status WriteFileOutputs(const formats::SkScene& scene,
                                             absl::Span<const scene::RoomLayout> layouts,
                                             int layout_index, int layouts_per_room,

@@ -77,6 +77,16 @@ std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> record
   return out;
 }
 
+std::string ErrorsJsonl(absl::Span<const RoomRecord> records) {
+  std::string s;
+  for (const RoomRecord& r : records) {
+    if (r.ok) continue;
+    absl::StrAppend(&s, "{\"file\":", Quote(r.file), ",\"room\":", Quote(r.room_id),
+                    ",\"layout_index\":", r.layout_index, ",\"message\":", Quote(r.error), "}\n");
+  }
+  return s;
+}
+
 std::string StatsJson(absl::Span<const RoomRecord> records, bool with_timing) {
   auto t = [&](double v) { return with_timing ? v : 0.0; };
   int ok = 0, complete = 0, discarded = 0, objects = 0;

@@ -53,5 +53,8 @@ std::string CrowdingTable(absl::Span<const CrowdingBucket> buckets);
 // stats.json: totals, the buckets and one entry per room (records in the given order). With
 // `with_timing` false every time field is written as 0, so two runs compare byte for byte.
 std::string StatsJson(absl::Span<const RoomRecord> records, bool with_timing = true);
+// One JSON object per line for each record that failed: {"file", "room", "layout_index",
+// "message"} (errors.jsonl beside stats.json). Empty when none failed.
+std::string ErrorsJsonl(absl::Span<const RoomRecord> records);
 
 }  // namespace hl::layout

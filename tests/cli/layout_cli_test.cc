@@ -265,6 +265,68 @@ TEST_F(LayoutCliTest, BadRoomsAreNamedAndTheGoodRoomIsLaidOut) {
   ASSERT_FALSE(stats.HasParseError());
   EXPECT_EQ(stats["rooms_laid_out"].GetInt(), 1);
   EXPECT_EQ(stats["rooms_failed"].GetInt(), 2);
+  // Each failure is a line of errors.jsonl naming the file and the room.
+  const std::string errors = ReadFile(out / "errors.jsonl");
+  EXPECT_EQ(std::count(errors.begin(), errors.end(), '\n'), 2) << errors;
+  EXPECT_THAT(errors, AllOf(HasSubstr("{\"file\":\"mixed.json\",\"room\":\"bowtie\""),
+                            HasSubstr("\"room\":\"nanroom\""), HasSubstr("roomShape")));
+
+  // A file none of whose rooms is laid out gets no layout file, only its errors.
+  const fs::path only_bad = r / "only_bad";
+  fs::create_directories(only_bad);
+  rapidjson::Document lone;
+  lone.Parse<kParseFlags>(mixed.c_str());
+  lone["rooms"].Erase(lone["rooms"].Begin());
+  rapidjson::StringBuffer lone_buffer;
+  rapidjson::Writer<rapidjson::StringBuffer, rapidjson::UTF8<>, rapidjson::UTF8<>,
+                    rapidjson::CrtAllocator, rapidjson::kWriteNanAndInfFlag>
+      lone_writer(lone_buffer);
+  ASSERT_TRUE(lone.Accept(lone_writer));
+  WriteFile(only_bad / "bad-only.json", lone_buffer.GetString());
+  const fs::path out2 = r / "O_only_bad";
+  const RunResult run2 = RunHyperlayout("layout --store " + (r / "S").string() + " --in " +
+                                            only_bad.string() + " --out " + out2.string(),
+                                        r);
+  EXPECT_EQ(run2.exit_code, 2) << run2.err;
+  EXPECT_FALSE(fs::exists(out2 / "layouts/bad-only.json"));
+  EXPECT_THAT(ReadFile(out2 / "errors.jsonl"), HasSubstr("bad-only.json"));
+}
+
+// The command line's conventions: usage errors exit 2 naming the argument, errors exit 1 naming
+// the path, and a command that reads a store never creates one.
+TEST_F(LayoutCliTest, UsageErrorsExitTwoAndMissingPathsAreNamedErrors) {
+  const fs::path& r = *root_;
+  RunResult run = RunHyperlayout("layotu --in x", r);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.err, HasSubstr("unknown command 'layotu'"));
+  run = RunHyperlayout("layout --store " + (r / "S").string() + " --bogus", r);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.err, HasSubstr("--bogus"));
+  run = RunHyperlayout("--log-level loud corpus --rooms 1 --out " + (r / "C_loud").string(), r);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_THAT(run.err, HasSubstr("--log-level"));
+  EXPECT_FALSE(fs::exists(r / "C_loud"));
+  run = RunHyperlayout("layout --help", r);
+  EXPECT_EQ(run.exit_code, 0);
+  run = RunHyperlayout("corpus --rooms 1 --log-level warn --out " + (r / "C_warn").string(), r);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+
+  run = RunHyperlayout("layout --store " + (r / "S").string() + " --in " +
+                           (r / "no-such-input").string() + " --out " + (r / "O_none").string(),
+                       r);
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_THAT(run.err, HasSubstr((r / "no-such-input").string()));
+  for (const std::string& command :
+       {"layout --in " + (r / "B/rooms").string() + " --out " + (r / "O_typo").string() +
+            " --store ",
+        std::string("priors stats --store "), std::string("store --listen 127.0.0.1:0 --store "),
+        std::string("coordinator --listen 127.0.0.1:0 --store ")}) {
+    const fs::path typo = r / "typo-store";
+    run = RunHyperlayout(command + typo.string(), r);
+    EXPECT_EQ(run.exit_code, 1) << command << run.err;
+    EXPECT_THAT(run.err, HasSubstr(typo.string())) << command;
+    EXPECT_FALSE(fs::exists(typo)) << command << " created the store";
+  }
 }
 
 // Room ids that make no file name: one of 5,000 characters, and two in one file that are equal

@@ -96,6 +96,31 @@ v1::TaskResult MissingHyper(const v1::Task& task, const std::string& dominant,
   return result;
 }
 
+// A journal whose writes fail while `full` is set, as on a full disk (Resume fails too).
+class FullDiskJournal final : public Journal {
+ public:
+  absl::Status PutJob(const v1::JobRecord&) override { return Write(); }
+  absl::Status PutRoom(absl::string_view, int, const v1::JournalRoom&) override { return Write(); }
+  absl::Status PutEvent(absl::string_view, const v1::JobEvent& event) override {
+    absl::Status s = Write();
+    if (s.ok()) sequences.push_back(event.sequence());
+    return s;
+  }
+  absl::Status PutAttempts(absl::string_view, int, int) override { return Write(); }
+  absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return Write(); }
+  absl::Status Resume() override { return Write(); }
+  absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }
+
+  bool full = false;
+  std::vector<uint64_t> sequences;  // of the events written
+
+ private:
+  absl::Status Write() const {
+    return full ? absl::ResourceExhaustedError("journal: put: IO error: No space left on device")
+                : absl::OkStatus();
+  }
+};
+
 class SchedulerTest : public ::testing::Test {
  protected:
   void SetUp() override { Make(NewNullJournal()); }
@@ -562,6 +587,76 @@ TEST_F(SchedulerTest, NoopTasksAreDispatchedAndCounted) {
   }
   EXPECT_EQ(scheduler_->noop_completed(), 10);
   EXPECT_EQ(scheduler_->tasks_dispatched(), 10);
+}
+
+}  // namespace
+}  // namespace hl::coordinator
+
+namespace hl::coordinator {
+namespace {
+
+// A full disk: results the journal cannot take are not published and their rooms run again once
+// it can; no new job, room or cancel is taken meanwhile; sequence numbers stay contiguous.
+TEST_F(SchedulerTest, FullJournalPublishesNothingUnpersistedAndRedoesItOnceWritable) {
+  auto owned = std::make_unique<FullDiskJournal>();
+  FullDiskJournal* journal = owned.get();
+  Make(std::move(owned));
+  FakeLink* link = Connect(1, 10);
+  const std::string job = Submit(4);
+  std::vector<v1::Task> tasks = link->Take();
+  ASSERT_THAT(tasks, SizeIs(2));
+
+  journal->full = true;
+  scheduler_->WorkerResult(1, LayoutAll(tasks[0]));
+  EXPECT_TRUE(scheduler_->journal_failed());
+  EXPECT_THAT(scheduler_->journal_status().message(), ::testing::HasSubstr("No space left"));
+  scheduler_->WorkerResult(1, LayoutAll(tasks[1]));
+  scheduler_->WorkerCredits(1, 2);
+  EXPECT_TRUE(ResultCounts(job).empty());  // nothing published that the journal lacks
+  EXPECT_TRUE(link->Take().empty());       // and nothing re-run while it still fails
+  v1::JobOptions options;
+  EXPECT_EQ(scheduler_->CreateJob(options).status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(scheduler_->CancelJob(job).status().code(), absl::StatusCode::kUnavailable);
+  clock_.Advance(absl::Milliseconds(100));
+  scheduler_->Tick();  // the retry fails: still failed
+  EXPECT_TRUE(scheduler_->journal_failed());
+
+  journal->full = false;
+  clock_.Advance(absl::Milliseconds(100));
+  scheduler_->Tick();
+  EXPECT_FALSE(scheduler_->journal_failed());
+  for (int round = 0; round < 4; ++round) Complete(1);
+  const absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
+  ASSERT_THAT(counts, SizeIs(4));
+  for (const auto& [room, n] : counts) EXPECT_EQ(n, 1) << room;
+  std::vector<v1::JobEvent> events = Events(job);
+  ASSERT_FALSE(events.empty());
+  EXPECT_TRUE(events.back().has_summary());
+  for (size_t i = 0; i < events.size(); ++i) EXPECT_EQ(events[i].sequence(), i + 1);
+  EXPECT_EQ(journal->sequences.size(), events.size());
+}
+
+// A room the journal cannot store is not the job's: the submission stops and resumes from the
+// rooms the job has.
+TEST_F(SchedulerTest, RoomTheJournalCannotStoreStopsTheSubmissionForAResume) {
+  auto owned = std::make_unique<FullDiskJournal>();
+  FullDiskJournal* journal = owned.get();
+  Make(std::move(owned));
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(v1::JobOptions());
+  ASSERT_TRUE(job.ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(MakeRoom("r0")), absl::OkStatus()).ok());
+  journal->full = true;
+  EXPECT_EQ(scheduler_->AddRoom(*job, Encoded(MakeRoom("r1")), absl::OkStatus()).code(),
+            absl::StatusCode::kUnavailable);
+  EXPECT_EQ(scheduler_->ResumeSubmission(*job).status().code(), absl::StatusCode::kUnavailable);
+  journal->full = false;
+  scheduler_->Tick();
+  absl::StatusOr<int> have = scheduler_->ResumeSubmission(*job);
+  ASSERT_TRUE(have.ok()) << have.status();
+  EXPECT_EQ(*have, 1);
+  ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(MakeRoom("r1")), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->SealJob(*job).ok());
+  EXPECT_EQ(scheduler_->GetJob(*job)->rooms_received(), 2);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -479,6 +480,8 @@ TEST_F(SecurityTest, LimitsAnswerAndTheCoordinatorStaysResponsive) {
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   stop = true;
   prober.join();
+  std::printf("health checks during the 150,000-vertex room: %d, slowest %.1f ms\n", checks.load(),
+              static_cast<double>(slowest_us.load()) / 1000.0);
   EXPECT_GT(checks.load(), 5);
   EXPECT_LT(slowest_us.load(), 100000) << "warm-up slowest " << warm_slowest << " us";
 
@@ -624,6 +627,56 @@ TEST_F(SecurityTest, ForgedResultsAreRejectedAndAnotherWorkerLaysTheRoomOut) {
       EXPECT_TRUE(std::isfinite(o.transform().x())) << o.object_id();
     }
   }
+}
+
+// A renewed certificate (here: from another CA) is served to new connections without a restart,
+// and a connection opened before the renewal goes on.
+TEST_F(SecurityTest, RenewedCertificateIsServedWithoutARestart) {
+  const std::string tls = dir_ + "/tls";
+  fs::create_directories(tls);
+  for (const char* name : {"server.pem", "server.key", "ca.pem"}) {
+    fs::copy_file(certs_ + "/" + name, tls + "/" + name);
+  }
+  const std::string port_file = dir_ + "/renew.port";
+  coordinator_ = std::make_unique<Child>(
+      std::vector<std::string>{"coordinator", "--listen", "127.0.0.1:0", "--store", store_,
+                               "--port-file", port_file, "--tls-cert", tls + "/server.pem",
+                               "--tls-key", tls + "/server.key", "--tokens",
+                               certs_ + "/test-tokens"},
+      dir_ + "/coordinator");
+  const int port = ReadPortFile(port_file);
+  ASSERT_GT(port, 0) << coordinator_->Stderr();
+  const std::string other = dir_ + "/other-ca";
+  Child make({"/bin/bash", std::string(HL_SOURCE_DIR) + "/scripts/dev-certs.sh", other},
+             dir_ + "/make-other");
+  ASSERT_EQ(make.Wait(absl::Seconds(60)), 0) << make.Stderr();
+  auto client_of = [&](const std::string& ca) {
+    rpc::TransportOptions options;
+    options.tls_ca = ca;
+    options.token = kAdminToken;
+    return v1::LayoutService::NewStub(*rpc::MakeChannel(absl::StrCat("127.0.0.1:", port), options));
+  };
+  auto list_code = [](v1::LayoutService::Stub* stub) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+    v1::ListJobsResponse response;
+    return stub->ListJobs(&context, v1::ListJobsRequest(), &response).error_code();
+  };
+  auto old_client = client_of(certs_ + "/ca.pem");
+  ASSERT_EQ(list_code(old_client.get()), grpc::StatusCode::OK);
+  // Renewal: write the new key and certificate in place (the key first, then the certificate).
+  fs::copy_file(other + "/server.key", tls + "/server.key", fs::copy_options::overwrite_existing);
+  fs::copy_file(other + "/server.pem", tls + "/server.pem", fs::copy_options::overwrite_existing);
+  auto new_client = client_of(other + "/ca.pem");
+  grpc::StatusCode code = grpc::StatusCode::UNKNOWN;
+  for (int i = 0; i < 40 && code != grpc::StatusCode::OK; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    new_client = client_of(other + "/ca.pem");
+    code = list_code(new_client.get());
+  }
+  EXPECT_EQ(code, grpc::StatusCode::OK) << "the renewed certificate was not picked up";
+  // The connection opened before the renewal keeps working.
+  EXPECT_EQ(list_code(old_client.get()), grpc::StatusCode::OK);
 }
 
 TEST_F(SecurityTest, PythonClientConnectsWithTlsAndAToken) {

@@ -469,8 +469,13 @@ TEST_F(RocksDbStoreTest, MissingStoreWithoutCreateIsAnError) {
   RocksDbStoreOptions options;
   options.create_if_missing = false;
   auto store = OpenRocksDbStore(dir_, options);
-  EXPECT_FALSE(store.ok());
+  EXPECT_EQ(store.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(std::string(store.status().message()), ::testing::HasSubstr(dir_));
+  // A mistyped path leaves nothing behind, read-only or not.
+  EXPECT_FALSE(std::filesystem::exists(dir_));
+  options.read_only = true;
+  EXPECT_EQ(OpenRocksDbStore(dir_, options).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_FALSE(std::filesystem::exists(dir_));
 }
 
 // Overwrites the raw value under `key` in column family `family` of the closed DB at `dir`.
