@@ -1,6 +1,10 @@
 #include "coordinator/journal.h"
 
+#include <sys/statvfs.h>
+
+#include <cstdint>
 #include <cstdlib>
+#include <string>
 #include <utility>
 
 #include "absl/strings/match.h"
@@ -8,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "core/base/mutex.h"
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
 
@@ -28,9 +33,18 @@ absl::Status Corrupt(absl::string_view key) {
 
 constexpr absl::string_view kProbeKey = "p/probe";
 
+// The free space below which the journal takes no write. RocksDB must never see a full disk: a
+// failed write-ahead-log append leaves its writer in a state where the next write aborts the
+// process. The reserve covers two memtables' flushes (4 MB each), the log and the manifest.
+constexpr uint64_t kReserveBytes = uint64_t{16} << 20;
+constexpr size_t kMemtableBytes = size_t{4} << 20;
+constexpr uint64_t kSpaceCheckBytes = uint64_t{256} << 10;  // written between two checks
+
+// Thread-safe: writes are serialised by mu_ (the scheduler writes from one thread anyway).
 class RocksDbJournal final : public Journal {
  public:
-  explicit RocksDbJournal(std::unique_ptr<rocksdb::DB> db) : db_(std::move(db)) {}
+  RocksDbJournal(std::string dir, std::unique_ptr<rocksdb::DB> db)
+      : dir_(std::move(dir)), db_(std::move(db)) {}
 
   absl::Status PutJob(const v1::JobRecord& job) override {
     return Put(absl::StrCat("j/", job.job_id()), job.SerializeAsString());
@@ -51,14 +65,21 @@ class RocksDbJournal final : public Journal {
   }
 
   absl::Status Resume() override {
-    // After a background error (ENOSPC) RocksDB refuses writes until resumed; Resume() fails
-    // while the cause lasts. A probe write tells whether writes go through.
-    rocksdb::Status resumed = db_->Resume();
-    if (!resumed.ok()) return FromRocks(resumed, "journal: resume");
+    {
+      hl::base::MutexLock lock(&mu_);
+      if (failed_.ok()) return absl::OkStatus();
+      // A write RocksDB itself failed is not retried in this process (see kReserveBytes): the
+      // journal stays failed until a restart, which replays what it holds.
+      if (!refused_for_space_) return failed_;
+      if (absl::Status space = CheckSpace(0); !space.ok()) return space;
+      failed_ = absl::OkStatus();
+      refused_for_space_ = false;
+    }
     return Put(std::string(kProbeKey), "1");
   }
 
   absl::Status Replay(const Visitor& visitor) const override {
+    hl::base::MutexLock lock(&mu_);
     std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions()));
     for (it->SeekToFirst(); it->Valid(); it->Next()) {
       const rocksdb::Slice key = it->key(), value = it->value();
@@ -72,12 +93,43 @@ class RocksDbJournal final : public Journal {
 
  private:
   absl::Status Put(const std::string& key, const std::string& value) {
+    hl::base::MutexLock lock(&mu_);
+    if (!failed_.ok()) return failed_;
+    if (bytes_since_check_ + value.size() >= kSpaceCheckBytes) {
+      bytes_since_check_ = 0;
+      if (absl::Status space = CheckSpace(value.size()); !space.ok()) {
+        failed_ = space;
+        refused_for_space_ = true;
+        return failed_;
+      }
+    }
+    bytes_since_check_ += key.size() + value.size();
     rocksdb::WriteOptions options;
     options.sync = false;
-    return FromRocks(db_->Put(options, key, value), absl::StrCat("journal: put ", key));
+    absl::Status written =
+        FromRocks(db_->Put(options, key, value), absl::StrCat("journal: put ", key));
+    if (!written.ok()) failed_ = written;
+    return written;
   }
 
+  // ResourceExhausted when the journal's file system has less than the reserve (and `bytes`)
+  // free.
+  absl::Status CheckSpace(size_t bytes) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    struct statvfs fs {};
+    if (statvfs(dir_.c_str(), &fs) != 0) return absl::OkStatus();  // unknown: let RocksDB try
+    const uint64_t free_bytes = uint64_t{fs.f_bavail} * fs.f_frsize;
+    if (free_bytes >= kReserveBytes + bytes + kSpaceCheckBytes) return absl::OkStatus();
+    return absl::ResourceExhaustedError(absl::StrCat("journal '", dir_, "': ", free_bytes,
+                                                     " bytes free, below the reserve of ",
+                                                     kReserveBytes, " bytes (disk full?)"));
+  }
+
+  const std::string dir_;
+  mutable hl::base::Mutex mu_;
   std::unique_ptr<rocksdb::DB> db_;
+  absl::Status failed_ ABSL_GUARDED_BY(mu_);
+  bool refused_for_space_ ABSL_GUARDED_BY(mu_) = false;
+  uint64_t bytes_since_check_ ABSL_GUARDED_BY(mu_) = kSpaceCheckBytes;  // check the first write
 };
 
 class NullJournal final : public Journal {
@@ -146,10 +198,11 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   rocksdb::Options options;
   options.create_if_missing = true;
   options.max_background_jobs = 1;
+  options.write_buffer_size = kMemtableBytes;
   rocksdb::DB* raw = nullptr;
   rocksdb::Status s = rocksdb::DB::Open(options, dir, &raw);
   if (!s.ok()) return FromRocks(s, absl::StrCat("journal: open '", dir, "'"));
-  return std::unique_ptr<Journal>(new RocksDbJournal(std::unique_ptr<rocksdb::DB>(raw)));
+  return std::unique_ptr<Journal>(new RocksDbJournal(dir, std::unique_ptr<rocksdb::DB>(raw)));
 }
 
 std::unique_ptr<Journal> NewNullJournal() { return std::make_unique<NullJournal>(); }

@@ -278,6 +278,12 @@ absl::Status Scheduler::SealJob(const std::string& job_id) {
   Job* job = FindJob(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) return absl::OkStatus();
+  if (!job->ephemeral && journal_failed()) return JournalUnavailable();
+  if (!job->ephemeral && !job->submitting) {
+    // The submission was stopped (a room the journal could not store): sealing now would drop
+    // the rooms after it.
+    return absl::UnavailableError(absl::StrCat("job '", job_id, "': ", job->message));
+  }
   job->sealed = true;
   job->submitting = false;
   job->message.clear();

@@ -649,7 +649,12 @@ TEST_F(SchedulerTest, RoomTheJournalCannotStoreStopsTheSubmissionForAResume) {
   EXPECT_EQ(scheduler_->AddRoom(*job, Encoded(MakeRoom("r1")), absl::OkStatus()).code(),
             absl::StatusCode::kUnavailable);
   EXPECT_EQ(scheduler_->ResumeSubmission(*job).status().code(), absl::StatusCode::kUnavailable);
+  // Sealing now would drop the refused room: refused too, also once the journal is back.
+  EXPECT_EQ(scheduler_->SealJob(*job).code(), absl::StatusCode::kUnavailable);
   journal->full = false;
+  scheduler_->Tick();
+  EXPECT_EQ(scheduler_->SealJob(*job).code(), absl::StatusCode::kUnavailable);
+  EXPECT_FALSE(scheduler_->GetJob(*job)->sealed());
   scheduler_->Tick();
   absl::StatusOr<int> have = scheduler_->ResumeSubmission(*job);
   ASSERT_TRUE(have.ok()) << have.status();
