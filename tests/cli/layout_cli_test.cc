@@ -268,8 +268,8 @@ TEST_F(LayoutCliTest, BadRoomsAreNamedAndTheGoodRoomIsLaidOut) {
   // Each failure is a line of errors.jsonl naming the file and the room.
   const std::string errors = ReadFile(out / "errors.jsonl");
   EXPECT_EQ(std::count(errors.begin(), errors.end(), '\n'), 2) << errors;
-  EXPECT_THAT(errors, AllOf(HasSubstr("{\"file\":\"mixed.json\",\"room\":\"bowtie\""),
-                            HasSubstr("\"room\":\"nanroom\""), HasSubstr("roomShape")));
+  EXPECT_THAT(errors, AllOf(HasSubstr("{\"file\":\"mixed.json\""), HasSubstr("room 'bowtie'"),
+                            HasSubstr("room 'nanroom'"), HasSubstr("roomShape")));
 
   // A file none of whose rooms is laid out gets no layout file, only its errors.
   const fs::path only_bad = r / "only_bad";
@@ -299,7 +299,10 @@ TEST_F(LayoutCliTest, UsageErrorsExitTwoAndMissingPathsAreNamedErrors) {
   RunResult run = RunHyperlayout("layotu --in x", r);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_THAT(run.err, HasSubstr("unknown command 'layotu'"));
-  run = RunHyperlayout("layout --store " + (r / "S").string() + " --bogus", r);
+  run =
+      RunHyperlayout("layout --store " + (r / "S").string() + " --in " + (r / "B/rooms").string() +
+                         " --out " + (r / "O_bogus").string() + " --bogus",
+                     r);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_THAT(run.err, HasSubstr("--bogus"));
   run = RunHyperlayout("--log-level loud corpus --rooms 1 --out " + (r / "C_loud").string(), r);
