@@ -39,7 +39,10 @@ hl_add_test(hl_rpc_test rpc hl_rpc hl_store)
 # The security suite runs the cluster's processes too (their helpers are the cluster suite's).
 hl_add_test(hl_security_test security hl_rpc hl_coordinator hl_formats hl_corpus hl_store hl_priors)
 target_sources(hl_security_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
-foreach(t hl_cluster_test hl_security_test)
+# Faults injected into real processes (a full disk needs root to mount its tmpfs).
+hl_add_test(hl_chaos_test chaos hl_coordinator hl_formats hl_corpus hl_store hl_priors)
+target_sources(hl_chaos_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
+foreach(t hl_cluster_test hl_security_test hl_chaos_test)
   add_dependencies(${t} hyperlayout)
 endforeach()
 
