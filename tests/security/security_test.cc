@@ -320,6 +320,32 @@ TEST_F(SecurityTest, TokensRolesAndOwnersGiveTheRightCodes) {
   EXPECT_TRUE(health.ok()) << health.error_message();
 }
 
+// `hyperlayout jobs` as a user runs it: a client lists and cancels its own jobs only.
+TEST_F(SecurityTest, JobsCommandShowsAndCancelsOnlyTheCallersJobs) {
+  const int port = StartCoordinator();
+  ASSERT_TRUE(SubmitJob(port, kAliceToken, "alice-job").ok());
+  ASSERT_TRUE(SubmitJob(port, kBobToken, "bob-job").ok());
+  WriteText(dir_ + "/alice.token", kAliceToken);
+  WriteText(dir_ + "/admin.token", kAdminToken);
+  auto jobs = [&](std::vector<std::string> args, const std::string& token_file) {
+    args.insert(args.begin(), "jobs");
+    args.insert(args.end(), {"--coordinator", absl::StrCat("127.0.0.1:", port), "--tls-ca",
+                             certs_ + "/ca.pem", "--token-file", token_file});
+    return std::make_unique<Child>(args, dir_ + "/jobs-" + args[1]);
+  };
+  auto alice_list = jobs({"list"}, dir_ + "/alice.token");
+  ASSERT_EQ(alice_list->Wait(), 0) << alice_list->Stderr();
+  EXPECT_THAT(alice_list->Stdout(), HasSubstr("alice-job"));
+  EXPECT_THAT(alice_list->Stdout(), ::testing::Not(HasSubstr("bob-job")));
+  auto alice_cancel = jobs({"cancel", "bob-job"}, dir_ + "/alice.token");
+  EXPECT_EQ(alice_cancel->Wait(), 1);
+  EXPECT_THAT(alice_cancel->Stderr(), HasSubstr("NOT_FOUND"));
+  auto admin_cancel = jobs({"cancel", "bob-job", "--json"}, dir_ + "/admin.token");
+  ASSERT_EQ(admin_cancel->Wait(), 0) << admin_cancel->Stderr();
+  EXPECT_THAT(admin_cancel->Stdout(), HasSubstr("\"state\":\"JOB_CANCELLED\""));
+  EXPECT_THAT(admin_cancel->Stdout(), HasSubstr("\"owner\":\"bob\""));
+}
+
 TEST_F(SecurityTest, FakeWorkerWithoutACertificateAndPriorWritesFromClientsAreRefused) {
   const int port = StartCoordinator();
   auto connect = [&](const std::string& token, bool certificate) {
