@@ -86,7 +86,9 @@ class RocksDbJournal final : public Journal {
       absl::Status decoded =
           DecodeJournalEntry(absl::string_view(key.data(), key.size()),
                              absl::string_view(value.data(), value.size()), visitor);
-      if (!decoded.ok()) return decoded;
+      if (decoded.ok()) continue;
+      if (!visitor.corrupt) return decoded;
+      visitor.corrupt(key.ToString(), decoded);
     }
     return FromRocks(it->status(), "journal: replay");
   }

@@ -52,6 +52,9 @@ class Journal {
     std::function<void(const std::string& job_id, v1::JobEvent event)> event;
     std::function<void(const std::string& job_id, int unit, int attempts)> attempts;
     std::function<void(const v1::HyperDoneRecord&)> hyper;
+    // An entry that cannot be decoded (DataLoss naming its key). Set: the replay goes on past it;
+    // unset: the replay stops with that error.
+    std::function<void(const std::string& key, const absl::Status& error)> corrupt;
   };
   [[nodiscard]] virtual absl::Status Replay(const Visitor& visitor) const = 0;
 };

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "absl/hash/hash.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
@@ -1156,8 +1157,29 @@ absl::Status Scheduler::Recover() {
   };
   visitor.attempts = [&](const std::string& job, int unit, int n) { attempts[job][unit] = n; };
   visitor.hyper = [&](const v1::HyperDoneRecord& r) { hyper.push_back(r); };
+  // A corrupt entry fails its job alone (DATA_LOSS in its status); the other jobs recover.
+  std::map<std::string, std::string> corrupt;  // job id -> why
+  visitor.corrupt = [&](const std::string& key, const absl::Status& error) {
+    std::string job;
+    if (absl::StartsWith(key, "j/")) {
+      job = key.substr(2);
+    } else if (key.size() > 2 && key[1] == '/' && key[0] != 'h' && key.rfind('/') > 2) {
+      job = key.substr(2, key.rfind('/') - 2);
+    }
+    spdlog::error("coordinator: {}{}", error.ToString(),
+                  job.empty() ? " (skipped)" : absl::StrCat(" (job '", job, "' fails)"));
+    if (!job.empty() && !corrupt.contains(job)) corrupt[job] = std::string(error.message());
+  };
   absl::Status replay = journal_->Replay(visitor);
   if (!replay.ok()) return replay;
+  // A job whose own record is lost is still reported, as failed.
+  for (const auto& [id, why] : corrupt) {
+    if (records.contains(id)) continue;
+    v1::JobRecord& r = records[id];
+    r.set_job_id(id);
+    r.set_state(v1::JOB_FAILED);
+    r.set_sealed(true);
+  }
 
   for (const auto& r : hyper) {
     if (r.prior_version() != prior_version_) continue;
@@ -1192,14 +1214,17 @@ absl::Status Scheduler::Recover() {
     job->message = record->message();
     // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
     if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > 1000) {
-      return absl::DataLossError(absl::StrCat(
-          "journal: job '", job->id,
-          "': options.layouts_per_room out of range: ", job->options.layouts_per_room()));
+      corrupt.emplace(job->id, absl::StrCat("journal: job '", job->id,
+                                            "': options.layouts_per_room out of range: ",
+                                            job->options.layouts_per_room()));
+      job->options.set_layouts_per_room(1);
     }
     if (job->options.max_attempts() < 0 || job->options.max_attempts() > kMaxAttempts ||
         job->options.shard_size() < 0 || job->options.shard_size() > kMaxShardSize) {
-      return absl::DataLossError(absl::StrCat(
-          "journal: job '", job->id, "': options.max_attempts or shard_size out of range"));
+      corrupt.emplace(job->id, absl::StrCat("journal: job '", job->id,
+                                            "': options.max_attempts or shard_size out of range"));
+      job->options.set_max_attempts(0);
+      job->options.set_shard_size(0);
     }
     job->layouts = std::max(1, job->options.layouts_per_room());
     job->max_attempts =
@@ -1215,8 +1240,9 @@ absl::Status Scheduler::Recover() {
       if (index != static_cast<int>(job->rooms.size())) break;  // a gap: keep the prefix
       v1::Room structured;
       if (!structured.ParseFromString(entry.room())) {
-        return absl::DataLossError(absl::StrCat("journal: job '", job->id, "' room ", index,
-                                                ": the room cannot be parsed"));
+        corrupt.emplace(job->id, absl::StrCat("journal: job '", job->id, "' room ", index,
+                                              ": the room cannot be parsed"));
+        break;
       }
       EncodedRoom& stored = job->rooms.emplace_back();
       stored.id = structured.id();
@@ -1255,6 +1281,23 @@ absl::Status Scheduler::Recover() {
         job->state = v1::JOB_DONE;
     } else if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) {
       job->state = v1::JOB_RUNNING;
+    }
+    if (auto bad = corrupt.find(job->id); bad != corrupt.end()) {
+      // Its entries cannot all be trusted: it fails, saying why; its events so far stay readable.
+      job->state = v1::JOB_FAILED;
+      job->sealed = true;
+      job->message =
+          absl::StrCat("DATA_LOSS: ", bad->second, "; the job is not resumed (resubmit its rooms)");
+      spdlog::error("coordinator: job {}: {}", job->id, job->message);
+      if (!finished) {
+        v1::JobEvent event;
+        auto* summary = event.mutable_summary();
+        summary->set_state(v1::JOB_FAILED);
+        *summary->mutable_progress() = ProgressOf(*job);
+        summary->set_message(job->message);
+        event.set_sequence(job->log->last_sequence() + 1);
+        job->log->Restore(std::move(event));  // not journalled: recomputed at every start
+      }
     }
     const std::string id = job->id;
     job_order_.push_back(id);

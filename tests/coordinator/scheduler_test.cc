@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "rocksdb/db.h"
 
 namespace hl::coordinator {
 namespace {
@@ -662,6 +663,52 @@ TEST_F(SchedulerTest, RoomTheJournalCannotStoreStopsTheSubmissionForAResume) {
   ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(MakeRoom("r1")), absl::OkStatus()).ok());
   ASSERT_TRUE(scheduler_->SealJob(*job).ok());
   EXPECT_EQ(scheduler_->GetJob(*job)->rooms_received(), 2);
+}
+
+}  // namespace
+}  // namespace hl::coordinator
+
+namespace hl::coordinator {
+namespace {
+
+// A corrupt journal entry fails its own job with DATA_LOSS naming it; the other job recovers and
+// finishes.
+TEST_F(SchedulerTest, CorruptJournalEntryFailsItsJobAndTheOthersRecover) {
+  const std::string dir = ::testing::TempDir() + "/scheduler_journal_corrupt";
+  std::filesystem::remove_all(dir);
+  absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(journal.ok()) << journal.status();
+  Make(*std::move(journal));
+  const std::string good = Submit(2);
+  const std::string bad = Submit(2);
+  scheduler_.reset();
+  journal_.reset();
+  {
+    rocksdb::DB* raw = nullptr;
+    ASSERT_TRUE(rocksdb::DB::Open(rocksdb::Options(), dir, &raw).ok());
+    std::unique_ptr<rocksdb::DB> db(raw);
+    ASSERT_TRUE(
+        db->Put(rocksdb::WriteOptions(), "r/" + bad + "/0000000001", "\xff\xff not a room").ok());
+    ASSERT_TRUE(db->Put(rocksdb::WriteOptions(), "x/garbage", "?").ok());
+  }
+  journal = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(journal.ok()) << journal.status();
+  Make(*std::move(journal));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  absl::StatusOr<v1::JobStatus> failed = scheduler_->GetJob(bad);
+  ASSERT_TRUE(failed.ok());
+  EXPECT_EQ(failed->state(), v1::JOB_FAILED);
+  EXPECT_THAT(failed->message(), ::testing::HasSubstr("DATA_LOSS"));
+  EXPECT_THAT(failed->message(), ::testing::HasSubstr(bad));
+  std::vector<v1::JobEvent> events = Events(bad);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().summary().state(), v1::JOB_FAILED);  // a re-attached client is told
+
+  EXPECT_EQ(scheduler_->GetJob(good)->state(), v1::JOB_RUNNING);
+  Connect(1, 10);
+  for (int round = 0; round < 3; ++round) Complete(1);
+  EXPECT_EQ(ResultCounts(good).size(), 2u);
+  EXPECT_EQ(scheduler_->GetJob(good)->state(), v1::JOB_DONE);
 }
 
 }  // namespace
