@@ -74,4 +74,11 @@ std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_d
 
 std::string ReadFile(const std::string& path);
 
+// Generates the Python stubs of the client API (scene.proto, cluster.proto) into `dir`/py with
+// Debian's grpc_tools and returns that folder; "" (and a test failure) when protoc fails.
+// Debian's grpc_tools bundles a protoc older than proto3 `optional`; the label only changes the
+// generated API (explicit presence), not the wire format, so the stubs are generated from copies
+// of the protos without it.
+std::string GeneratePythonStubs(const std::string& dir);
+
 }  // namespace hl::cluster_test

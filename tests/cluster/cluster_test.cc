@@ -341,23 +341,8 @@ TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {
   const int port = StartCoordinator();
   ASSERT_GT(port, 0);
   StartWorkers(1, port);
-  const std::string stubs = dir_ + "/py";
-  fs::create_directories(stubs);
-  // Debian's grpc_tools bundles a protoc older than proto3 `optional`; the label only changes the
-  // generated API (explicit presence), not the wire format, so the Python stubs are generated from
-  // copies of the protos without it.
-  const std::string proto_dir = dir_ + "/proto";
-  fs::create_directories(proto_dir + "/hyperlayout/v1");
-  for (const char* name : {"scene.proto", "cluster.proto"}) {
-    const std::string text = ReadFile(std::string(HL_SOURCE_DIR) + "/proto/hyperlayout/v1/" + name);
-    std::ofstream(proto_dir + "/hyperlayout/v1/" + name)
-        << std::regex_replace(text, std::regex("\\boptional "), "");
-  }
-  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out",
-                stubs, "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
-                proto_dir + "/hyperlayout/v1/cluster.proto"},
-               dir_ + "/protoc");
-  ASSERT_EQ(protoc.Wait(absl::Seconds(60)), 0) << protoc.Stderr();
+  const std::string stubs = GeneratePythonStubs(dir_);
+  ASSERT_FALSE(stubs.empty());
   std::vector<fs::path> rooms;
   for (const auto& e : fs::directory_iterator(in_)) rooms.push_back(e.path());
   std::sort(rooms.begin(), rooms.end());

@@ -724,20 +724,8 @@ TEST_F(SecurityTest, RenewedCertificateIsServedWithoutARestart) {
 TEST_F(SecurityTest, PythonClientConnectsWithTlsAndAToken) {
   const int port = StartCoordinator();
   StartWorker(port, "w0");
-  const std::string stubs = dir_ + "/py";
-  const std::string proto_dir = dir_ + "/proto";
-  fs::create_directories(stubs);
-  fs::create_directories(proto_dir + "/hyperlayout/v1");
-  for (const char* name : {"scene.proto", "cluster.proto"}) {
-    const std::string text = ReadFile(std::string(HL_SOURCE_DIR) + "/proto/hyperlayout/v1/" + name);
-    std::ofstream(proto_dir + "/hyperlayout/v1/" + name)
-        << std::regex_replace(text, std::regex("\\boptional "), "");
-  }
-  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out",
-                stubs, "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
-                proto_dir + "/hyperlayout/v1/cluster.proto"},
-               dir_ + "/protoc");
-  ASSERT_EQ(protoc.Wait(absl::Seconds(60)), 0) << protoc.Stderr();
+  const std::string stubs = GeneratePythonStubs(dir_);
+  ASSERT_FALSE(stubs.empty());
   std::vector<fs::path> rooms;
   for (const auto& e : fs::directory_iterator(in_)) rooms.push_back(e.path());
   std::sort(rooms.begin(), rooms.end());
