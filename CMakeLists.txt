@@ -26,6 +26,13 @@ find_package(TBB CONFIG REQUIRED)
 find_package(Protobuf REQUIRED)          # module mode: Debian ships no Protobuf CMake config
 find_package(gRPC CONFIG REQUIRED)
 find_package(RocksDB CONFIG REQUIRED)
+# The shared library: links faster than the 30 MB archive, and ThreadSanitizer's suppressions can
+# name it (its internal synchronisation is invisible to an instrumented build).
+if(TARGET RocksDB::rocksdb-shared)
+  set(HL_ROCKSDB RocksDB::rocksdb-shared)
+else()
+  set(HL_ROCKSDB RocksDB::rocksdb)
+endif()
 find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(RapidJSON CONFIG REQUIRED)
@@ -110,7 +117,7 @@ add_subdirectory(proto)
 find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
 hl_add_library(hl_rpc rpc hl_base gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
                spdlog::spdlog)
-hl_add_library(hl_store store hl_priors hl_proto hl_rpc RocksDB::rocksdb)
+hl_add_library(hl_store store hl_priors hl_proto hl_rpc ${HL_ROCKSDB})
 hl_add_library(hl_coordinator coordinator hl_worker hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
 hl_add_library(hl_worker worker hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
 

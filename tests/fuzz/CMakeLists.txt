@@ -36,7 +36,7 @@ if(HL_FUZZ)
       ${PROJECT_SOURCE_DIR}/coordinator/crowding_stats.cc
       ${PROJECT_SOURCE_DIR}/coordinator/job_event_log.cc)
   target_include_directories(hl_fuzz_cluster PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(hl_fuzz_cluster PUBLIC hl_fuzz_codec RocksDB::rocksdb spdlog::spdlog)
+  target_link_libraries(hl_fuzz_cluster PUBLIC hl_fuzz_codec ${HL_ROCKSDB} spdlog::spdlog)
   foreach(t hl_fuzz_codec hl_fuzz_cluster)
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link ${HL_FUZZ_SAN})
   endforeach()
