@@ -5,7 +5,6 @@
 #include <grpcpp/grpcpp.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -31,6 +30,7 @@
 #include "coordinator/embedded.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
+#include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
 #include "core/layout/batch.h"
@@ -188,7 +188,7 @@ int RunBench(const BenchFlags& flags) {
     const store::CachingPriorSource cached(prior_store.get());
     tbb::task_arena arena(cores);
     arena.execute([&] {
-      tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
+      hl::base::ParallelFor(size_t{0}, rooms.size(), [&](size_t i) {
         (void)layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
                                           base::SeedFor(seed, rooms[i].id, 0));
       });
@@ -205,7 +205,7 @@ int RunBench(const BenchFlags& flags) {
     auto start = std::chrono::steady_clock::now();
     const double cpu0 = ProcessCpuSeconds();
     arena.execute([&] {
-      tbb::parallel_for(size_t{0}, rooms.size(), [&](size_t i) {
+      hl::base::ParallelFor(size_t{0}, rooms.size(), [&](size_t i) {
         absl::StatusOr<scene::RoomLayout> layout =
             layout::LayoutRoomInProcess(rooms[i], cached, prior_store.get(), layout_options, {},
                                         base::SeedFor(seed, rooms[i].id, 0));

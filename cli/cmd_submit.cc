@@ -26,6 +26,8 @@ struct SubmitFlags {
   std::string out = "out";
   uint64_t seed = 1;
   std::string job;
+  std::string job_id;
+  double reconnect_s = 300;
   uint64_t from = 0;
   int layouts_per_room = 1;
   std::string hyper = "wait";
@@ -84,7 +86,9 @@ int RunSubmit(const SubmitFlags& flags) {
     options.job.mutable_layout()->set_hyper(hyperlayout::v1::HYPER_WAIT);
   }
   if (flags.server_side) options.job.set_dataset_path(flags.in);
+  if (!flags.job_id.empty()) options.job.set_job_id(flags.job_id);
   options.job_id = flags.job;
+  options.reconnect_for = absl::Seconds(flags.reconnect_s);
   options.from_sequence = flags.from;
   options.out_dir = flags.out;
   options.previews = !flags.no_previews && cached != nullptr;
@@ -141,6 +145,13 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
   sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)");
   sub->add_option("--seed", flags->seed, "Job seed");
   sub->add_option("--job", flags->job, "Re-attach to this job instead of submitting");
+  sub->add_option("--job-id", flags->job_id,
+                  "Id of the new job (default: one chosen by the client, printed first)")
+      ->excludes("--job");
+  sub->add_option("--reconnect-s", flags->reconnect_s,
+                  "While the coordinator is away, keep trying this long since the last progress, "
+                  "then resume where it stopped (0: give up at once)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--from", flags->from,
                   "Re-attach from this event sequence number (default: after the last saved)");
   sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")

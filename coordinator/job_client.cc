@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <utility>
 
 #include "absl/container/flat_hash_map.h"
@@ -251,8 +252,94 @@ void DrawBar(int64_t done, int64_t total, double seconds) {
                 seconds > 0 ? static_cast<double>(done) / seconds : 0.0);
 }
 
+// A job id chosen by the client: unique enough that two clients never pick the same one.
+std::string NewJobId() {
+  std::random_device random;
+  const uint64_t bits = (static_cast<uint64_t>(random()) << 32) | random();
+  return absl::StrFormat("job-%s-%012x",
+                         absl::FormatTime("%Y%m%d-%H%M%S", absl::Now(), absl::UTCTimeZone()),
+                         bits & 0xffffffffffffULL);
+}
+
+absl::StatusOr<v1::JobStatus> GetJob(v1::LayoutService::Stub& stub, const std::string& job_id) {
+  grpc::ClientContext context;
+  v1::GetJobRequest request;
+  request.set_job_id(job_id);
+  v1::JobStatus status;
+  grpc::Status s = stub.GetJob(&context, request, &status);
+  if (!s.ok()) return FromGrpc(s);
+  return status;
+}
+
+// Keeps a client going while the coordinator is away (restarting, or refusing work while its
+// journal cannot be written): waits with exponential backoff and jitter, for up to `window` since
+// the last progress.
+class Reconnector {
+ public:
+  explicit Reconnector(absl::Duration window) : window_(window) {}
+
+  // True (after a wait) when `s` is worth retrying and the window is not over.
+  bool Wait(const absl::Status& s, absl::string_view what) {
+    if (!reached_ || (!absl::IsUnavailable(s) && !absl::IsAborted(s))) return false;
+    const absl::Time now = absl::Now();
+    if (!waiting_) {
+      waiting_ = true;
+      since_ = now;
+    }
+    if (now - since_ >= window_) return false;
+    std::uniform_real_distribution<double> jitter(0.5, 1.0);
+    const absl::Duration delay = std::min(backoff_ * jitter(random_), since_ + window_ - now);
+    absl::FPrintF(stderr, "submit: %s: %s; trying again in %.1f s\n", what, s.message(),
+                  absl::ToDoubleSeconds(delay));
+    absl::SleepFor(delay);
+    backoff_ = std::min(backoff_ * 2, absl::Seconds(5));
+    retried_ = true;
+    return true;
+  }
+  // Progress was made: the next fault gets a whole window again.
+  void Reset() {
+    waiting_ = false;
+    backoff_ = absl::Milliseconds(200);
+  }
+  bool retried() const { return retried_; }
+  // The coordinator answered once: from now on, its absence is a fault to wait out (before, it is
+  // a wrong address or credentials, reported at once).
+  void Reached() { reached_ = true; }
+
+ private:
+  const absl::Duration window_;
+  bool reached_ = false;
+  bool waiting_ = false;
+  bool retried_ = false;
+  absl::Time since_;
+  absl::Duration backoff_ = absl::Milliseconds(200);
+  std::minstd_rand random_{std::random_device{}()};
+};
+
 constexpr int kSubmitBatchRooms = 64;
 constexpr size_t kSubmitBatchBytes = 1 << 20;
+
+// When the job's submission did not finish (a broken stream, a coordinator restart), sends the
+// rest through `submit` (the rooms from JobStatus.rooms_received on). True when it resumed.
+template <typename Submit>
+absl::StatusOr<bool> ResumeIfCut(v1::LayoutService::Stub& stub, const std::string& job_id,
+                                 Submit& submit) {
+  absl::StatusOr<v1::JobStatus> status = GetJob(stub, job_id);
+  if (!status.ok()) return status.status();
+  // A server-side dataset is read by the coordinator: nothing to send.
+  if (status->sealed() || !status->options().dataset_path().empty() ||
+      (status->state() != v1::JOB_RECEIVING && status->state() != v1::JOB_RUNNING)) {
+    return false;
+  }
+  absl::FPrintF(stderr, "submit: job '%s': %s; sending the rooms from %d on\n", job_id,
+                status->message(), status->rooms_received());
+  v1::JobOptions resume;
+  resume.set_job_id(job_id);
+  resume.set_resume(true);
+  v1::SubmitJobResponse response;
+  HL_RETURN_IF_ERROR(submit(resume, status->rooms_received(), &response));
+  return true;
+}
 
 }  // namespace
 
@@ -309,32 +396,58 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     writer->WritesDone();
     return FromGrpc(writer->Finish());
   };
+  Reconnector reconnect(options.reconnect_for);
   if (options.job_id.empty()) {
-    v1::SubmitJobResponse response;
-    HL_RETURN_IF_ERROR(submit(job_options, 0, &response));
-    report.job_id = response.job_id();
+    // The id is chosen here, before the first room goes out, so that a submission cut by a
+    // coordinator restart can be found again and resumed.
+    if (job_options.job_id().empty()) job_options.set_job_id(NewJobId());
+    report.job_id = job_options.job_id();
+    if (absl::StatusOr<v1::JobStatus> probe = GetJob(*stub, report.job_id); probe.ok()) {
+      return absl::AlreadyExistsError(absl::StrCat("job '", report.job_id, "' already exists"));
+    } else if (!absl::IsNotFound(probe.status())) {
+      return probe.status();
+    }
+    reconnect.Reached();
+    if (options.on_job_id) options.on_job_id(report.job_id);
+    bool created = false;  // the coordinator may have the job (an earlier attempt reached it)
+    int lookups = 0;       // ALREADY_EXISTS taken as "created by the attempt that was cut"
+    while (true) {
+      v1::SubmitJobResponse response;
+      absl::Status s;
+      if (!created) {
+        s = submit(job_options, 0, &response);
+        // (A job of that id this principal cannot see exists too, but only with a chosen id.)
+        if (absl::IsAlreadyExists(s) && reconnect.retried() && ++lookups <= 3) {
+          created = true;  // the attempt that was cut had created it
+          continue;
+        }
+      } else {
+        absl::StatusOr<bool> resumed = ResumeIfCut(*stub, report.job_id, submit);
+        if (!resumed.ok() && absl::IsNotFound(resumed.status())) {
+          created = false;  // the coordinator died before it journalled the job
+          continue;
+        }
+        s = resumed.status();
+      }
+      if (s.ok()) break;
+      if (!reconnect.Wait(s, "submitting")) return s;
+      created = true;
+    }
   } else {
     report.job_id = options.job_id;
-    grpc::ClientContext context;
-    v1::GetJobRequest request;
-    request.set_job_id(report.job_id);
-    v1::JobStatus status;
-    grpc::Status s = stub->GetJob(&context, request, &status);
-    if (!s.ok()) return FromGrpc(s);
-    job_options = status.options();
-    if (!status.sealed() && job_options.dataset_path().empty() &&
-        (status.state() == v1::JOB_RECEIVING || status.state() == v1::JOB_RUNNING)) {
-      // Its submission did not finish (a broken stream, a coordinator restart): send the rest.
-      absl::FPrintF(stderr, "submit: job '%s': %s; sending the rooms from %d on\n", report.job_id,
-                    status.message(), status.rooms_received());
-      v1::JobOptions resume;
-      resume.set_job_id(report.job_id);
-      resume.set_resume(true);
-      v1::SubmitJobResponse response;
-      HL_RETURN_IF_ERROR(submit(resume, status.rooms_received(), &response));
+    while (true) {
+      absl::StatusOr<v1::JobStatus> status = GetJob(*stub, report.job_id);
+      absl::Status s = status.status();
+      if (status.ok()) {
+        reconnect.Reached();
+        job_options = status->options();
+        s = ResumeIfCut(*stub, report.job_id, submit).status();
+      }
+      if (s.ok()) break;
+      if (!reconnect.Wait(s, "re-attaching")) return s;
     }
+    if (options.on_job_id) options.on_job_id(report.job_id);
   }
-  if (options.on_job_id) options.on_job_id(report.job_id);
 
   const int per_room = std::max(1, job_options.layouts_per_room());
   OutputAssembler outputs(dataset, per_room, previews_source,
@@ -361,46 +474,58 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
   }
   if (from == 0) from = 1;
 
-  grpc::ClientContext context;
-  v1::StreamJobEventsRequest request;
-  request.set_job_id(report.job_id);
-  request.set_from_sequence(from);
-  auto reader = stub->StreamJobEvents(&context, request);
   // Each batch is parsed into an arena, dropped at once when it has been handled.
   google::protobuf::Arena arena;
   const int64_t total = static_cast<int64_t>(outputs.submissions()) * per_room;
-  while (true) {
-    auto* batch = google::protobuf::Arena::CreateMessage<v1::JobEventBatch>(&arena);
-    if (!reader->Read(batch)) break;
-    for (const v1::JobEvent& event : batch->events()) {
-      if (event.has_room()) {
-        ++report.received;
-        report.last_sequence = event.sequence();
-        events_file.Append(event);
-        if (options.print_events) {
-          absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(),
-                       event.room().layout_index(), event.room().has_error() ? "error" : "ok");
-          std::fflush(stdout);
+  while (!report.finished) {
+    grpc::ClientContext context;
+    v1::StreamJobEventsRequest request;
+    request.set_job_id(report.job_id);
+    request.set_from_sequence(from);
+    auto reader = stub->StreamJobEvents(&context, request);
+    while (true) {
+      auto* batch = google::protobuf::Arena::CreateMessage<v1::JobEventBatch>(&arena);
+      if (!reader->Read(batch)) break;
+      for (const v1::JobEvent& event : batch->events()) {
+        if (event.sequence() != 0) {  // durable: handled once, even if a reconnect resends it
+          if (event.sequence() < from) continue;
+          from = event.sequence() + 1;
         }
-        HL_RETURN_IF_ERROR(outputs.Add(event.room()));
-      } else if (event.has_summary()) {
-        report.last_sequence = event.sequence();
-        report.finished = true;
-        report.summary = event.summary();
+        if (event.has_room()) {
+          ++report.received;
+          report.last_sequence = event.sequence();
+          events_file.Append(event);
+          if (options.print_events) {
+            absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(),
+                         event.room().layout_index(), event.room().has_error() ? "error" : "ok");
+            std::fflush(stdout);
+          }
+          HL_RETURN_IF_ERROR(outputs.Add(event.room()));
+          reconnect.Reset();
+        } else if (event.has_summary()) {
+          report.last_sequence = event.sequence();
+          report.finished = true;
+          report.summary = event.summary();
+        }
       }
+      events_file.Flush();
+      if (options.progress_bar) {
+        DrawBar(static_cast<int64_t>(outputs.received()), total,
+                absl::ToDoubleSeconds(absl::Now() - start));
+      }
+      arena.Reset();
     }
-    events_file.Flush();
-    if (options.progress_bar) {
-      DrawBar(static_cast<int64_t>(outputs.received()), total,
-              absl::ToDoubleSeconds(absl::Now() - start));
+    absl::Status status = FromGrpc(reader->Finish());
+    if (report.finished) break;
+    if (status.ok()) {
+      // The coordinator closed the stream without the summary (it is shutting down).
+      status = absl::UnavailableError(
+          absl::StrCat("job '", report.job_id, "': stream ended before the job's summary"));
     }
-    arena.Reset();
+    if (options.progress_bar) absl::FPrintF(stderr, "\n");
+    if (!reconnect.Wait(status, "receiving events")) return status;
   }
-  grpc::Status status = reader->Finish();
   if (options.progress_bar) absl::FPrintF(stderr, "\n");
-  if (!status.ok()) return FromGrpc(status);
-  if (!report.finished)
-    return absl::UnavailableError(absl::StrCat("job '", report.job_id, "': stream ended early"));
   report.records = outputs.Records();
   if (!options.out_dir.empty()) {
     std::error_code ec;

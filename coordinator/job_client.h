@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "coordinator/room_intake.h"
 #include "core/layout/crowding_stats.h"
 #include "core/priors/prior_source.h"
@@ -36,6 +37,11 @@ struct JobClientOptions {
   bool progress_bar = false;  // redraw a bar on stderr
   bool print_events = false;  // one line per room result on stdout ("room <seq> <id> <k> ok|error")
   std::function<void(const std::string& job_id)> on_job_id;  // as soon as the id is known
+  // While the coordinator is away (UNAVAILABLE: restarting, or its journal cannot be written),
+  // the client tries again with backoff for this long since its last progress, resuming the
+  // submission after the rooms the coordinator has and the events after the last one received.
+  // Zero: the first such error ends the run.
+  absl::Duration reconnect_for = absl::ZeroDuration();
 };
 
 struct JobClientReport {
@@ -48,9 +54,11 @@ struct JobClientReport {
   double seconds = 0;
 };
 
-// Runs the job to its summary. `previews_source` labels previews (catalog categories); null
-// writes no previews. Errors: the RPCs' statuses (UNAVAILABLE when the coordinator goes away: the
-// report so far is lost, re-attach with job_id), I/O errors writing outputs.
+// Runs the job to its summary. A new job gets a client-chosen id (JobOptions.job_id when set),
+// passed to on_job_id before the first room is sent. `previews_source` labels previews (catalog
+// categories); null writes no previews. Errors: the RPCs' statuses (UNAVAILABLE when the
+// coordinator stayed away longer than reconnect_for: re-attach with job_id), I/O errors writing
+// outputs.
 [[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(
     const std::shared_ptr<grpc::Channel>& channel, const Dataset& dataset,
     const priors::PriorSource* previews_source, const JobClientOptions& options);

@@ -1,6 +1,5 @@
 #include "core/layout/batch.h"
 
-#include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
 #include "core/layout/openings.h"
@@ -169,8 +169,8 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   std::vector<absl::StatusOr<formats::SkScene>> scenes(paths.size(),
                                                        absl::UnknownError("not read"));
   arena.execute([&] {
-    tbb::parallel_for(size_t{0}, paths.size(),
-                      [&](size_t i) { scenes[i] = formats::ReadSkFile(paths[i]); });
+    hl::base::ParallelFor(size_t{0}, paths.size(),
+                          [&](size_t i) { scenes[i] = formats::ReadSkFile(paths[i]); });
   });
 
   // One task per (file, room, layout index); results land in their own slot.
@@ -189,7 +189,7 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   std::vector<absl::StatusOr<scene::RoomLayout>> results(tasks.size(),
                                                          absl::UnknownError("not run"));
   arena.execute([&] {
-    tbb::parallel_for(size_t{0}, tasks.size(), [&](size_t t) {
+    hl::base::ParallelFor(size_t{0}, tasks.size(), [&](size_t t) {
       const Task& task = tasks[t];
       const auto& room_or = scenes[task.file]->rooms[task.room];
       if (!room_or.ok()) {

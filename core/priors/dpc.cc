@@ -6,10 +6,10 @@
 #include <numeric>
 #include <utility>
 
+#include "core/base/parallel.h"
 #include "core/priors/internal/dpc_internal.h"
 #include "tbb/blocked_range.h"
 #include "tbb/enumerable_thread_specific.h"
-#include "tbb/parallel_for.h"
 
 namespace hl::priors {
 namespace internal {
@@ -64,11 +64,13 @@ size_t PairIndex(size_t i, size_t j, size_t k) { return i * (2 * k - i - 1) / 2 
 template <typename Fn>
 void ForEachPair(const std::vector<Point4>& points, double w, Fn&& fn) {
   const size_t k = points.size();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k - 1), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      for (size_t j = i + 1; j < k; ++j) fn(i, j, Distance4(points[i], points[j], w));
-    }
-  });
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, k - 1),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                            for (size_t j = i + 1; j < k; ++j)
+                              fn(i, j, Distance4(points[i], points[j], w));
+                          }
+                        });
 }
 
 // The position-th smallest (1-based) of all pair distances, exactly. Selection runs on the

@@ -5,13 +5,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/priors/dpc.h"
 #include "core/priors/pattern_chains.h"
 #include "core/priors/relative_poses.h"
 #include "core/priors/wall_priors.h"
 #include "tbb/blocked_range.h"
-#include "tbb/parallel_for.h"
 
 namespace hl::priors {
 namespace {
@@ -41,12 +41,12 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
   absl::Time phase = begin;
 
   std::vector<absl::Status> status(rooms.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, rooms.size(), 32),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        status[i] = scene::ValidateRoom(rooms[i]);
-                      }
-                    });
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, rooms.size(), 32),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                            status[i] = scene::ValidateRoom(rooms[i]);
+                          }
+                        });
   std::vector<const scene::Room*> valid;
   valid.reserve(rooms.size());
   for (size_t i = 0; i < rooms.size(); ++i) {
@@ -76,18 +76,18 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
   // Pairs are independent; each one's DPC and chains are deterministic, so the parallel order
   // does not matter. Chunks of one pair: large pairs dominate the cost.
   std::vector<PairwisePriors> denoised(raw.pairs.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, raw.pairs.size(), 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        DpcOptions dpc;
-                        dpc.w_theta = options.w_theta;
-                        dpc.rho_min = options.rho_min;
-                        dpc.delta_min = options.delta_min;
-                        dpc.min_mean_neighbours = options.min_mean_neighbours;
-                        dpc.seed = PairSeed(options.seed, raw.pairs[i]);
-                        denoised[i] = DenoisePairwise(raw.pairs[i], dpc);
-                      }
-                    });
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, raw.pairs.size(), 1),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                            DpcOptions dpc;
+                            dpc.w_theta = options.w_theta;
+                            dpc.rho_min = options.rho_min;
+                            dpc.delta_min = options.delta_min;
+                            dpc.min_mean_neighbours = options.min_mean_neighbours;
+                            dpc.seed = PairSeed(options.seed, raw.pairs[i]);
+                            denoised[i] = DenoisePairwise(raw.pairs[i], dpc);
+                          }
+                        });
   for (size_t i = 0; i < denoised.size(); ++i) {
     report.samples += raw.pairs[i].poses.size();
     report.samples_removed += denoised[i].samples_removed;
@@ -105,17 +105,17 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
   out.chains.resize(out.pairwise.size());
   ChainOptions chain_options;
   chain_options.chain_gap_m = options.chain_gap_m;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, out.pairwise.size(), 1),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        const PairwisePriors& pair = out.pairwise[i];
-                        // Present: extraction only pairs objects with catalog models.
-                        const scene::Model* secondary = catalog.Find(pair.secondary);
-                        out.chains[i] =
-                            BuildPatternChains(pair, *secondary, chain_options,
-                                               base::HashCombine(PairSeed(options.seed, pair), 1));
-                      }
-                    });
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, out.pairwise.size(), 1),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                            const PairwisePriors& pair = out.pairwise[i];
+                            // Present: extraction only pairs objects with catalog models.
+                            const scene::Model* secondary = catalog.Find(pair.secondary);
+                            out.chains[i] = BuildPatternChains(
+                                pair, *secondary, chain_options,
+                                base::HashCombine(PairSeed(options.seed, pair), 1));
+                          }
+                        });
   for (const PatternChains& c : out.chains) report.chains += c.chains.size();
   report.chains_s = Lap(phase);
 

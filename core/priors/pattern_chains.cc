@@ -4,10 +4,10 @@
 #include <bit>
 #include <vector>
 
+#include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/priors/internal/prior_footprint.h"
 #include "tbb/blocked_range.h"
-#include "tbb/parallel_for.h"
 
 namespace hl::priors {
 namespace {
@@ -61,52 +61,56 @@ PatternChains BuildPatternChains(const PairwisePriors& priors, const scene::Mode
   // Upper triangle first (each row written by one task), then the full matrix, each row reading
   // its lower half from the finished upper one: exactly symmetric, each pair tested once.
   ConflictMatrix upper(k);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k, 32), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      for (size_t j = i + 1; j < k; ++j) {
-        if (internal::Collide(footprints[i], footprints[j], options.chain_gap_m)) upper.Set(i, j);
-      }
-    }
-  });
+  hl::base::ParallelFor(
+      tbb::blocked_range<size_t>(0, k, 32), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          for (size_t j = i + 1; j < k; ++j) {
+            if (internal::Collide(footprints[i], footprints[j], options.chain_gap_m))
+              upper.Set(i, j);
+          }
+        }
+      });
   ConflictMatrix conflicts(k);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k, 64), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      conflicts.CopyRow(upper, i);
-      conflicts.Set(i, i);
-      for (size_t j = 0; j < i; ++j) {
-        if (upper.Get(j, i)) conflicts.Set(i, j);
-      }
-    }
-  });
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, k, 64),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                            conflicts.CopyRow(upper, i);
+                            conflicts.Set(i, i);
+                            for (size_t j = 0; j < i; ++j) {
+                              if (upper.Get(j, i)) conflicts.Set(i, j);
+                            }
+                          }
+                        });
 
   out.chains.resize(k);
   const size_t words = conflicts.words();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k, 16), [&](const tbb::blocked_range<size_t>& r) {
-    std::vector<uint64_t> remaining(words);
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      base::Rng rng(base::HashCombine(seed, i));
-      std::vector<uint32_t>& chain = out.chains[i];
-      chain.push_back(static_cast<uint32_t>(i));
-      uint64_t count = 0;
-      const uint64_t* row = conflicts.Row(i);
-      for (size_t w = 0; w < words; ++w) {
-        // Bits past k stay 0: the last word is masked.
-        const uint64_t valid = (w + 1) * 64 <= k ? ~uint64_t{0} : (uint64_t{1} << (k % 64)) - 1;
-        remaining[w] = ~row[w] & valid;
-        count += static_cast<uint64_t>(std::popcount(remaining[w]));
-      }
-      while (count > 0) {
-        const uint32_t next = SelectBit(remaining, rng.Below(count));
-        chain.push_back(next);
-        const uint64_t* next_row = conflicts.Row(next);
-        count = 0;
-        for (size_t w = 0; w < words; ++w) {
-          remaining[w] &= ~next_row[w];
-          count += static_cast<uint64_t>(std::popcount(remaining[w]));
+  hl::base::ParallelFor(
+      tbb::blocked_range<size_t>(0, k, 16), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<uint64_t> remaining(words);
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          base::Rng rng(base::HashCombine(seed, i));
+          std::vector<uint32_t>& chain = out.chains[i];
+          chain.push_back(static_cast<uint32_t>(i));
+          uint64_t count = 0;
+          const uint64_t* row = conflicts.Row(i);
+          for (size_t w = 0; w < words; ++w) {
+            // Bits past k stay 0: the last word is masked.
+            const uint64_t valid = (w + 1) * 64 <= k ? ~uint64_t{0} : (uint64_t{1} << (k % 64)) - 1;
+            remaining[w] = ~row[w] & valid;
+            count += static_cast<uint64_t>(std::popcount(remaining[w]));
+          }
+          while (count > 0) {
+            const uint32_t next = SelectBit(remaining, rng.Below(count));
+            chain.push_back(next);
+            const uint64_t* next_row = conflicts.Row(next);
+            count = 0;
+            for (size_t w = 0; w < words; ++w) {
+              remaining[w] &= ~next_row[w];
+              count += static_cast<uint64_t>(std::popcount(remaining[w]));
+            }
+          }
         }
-      }
-    }
-  });
+      });
   return out;
 }
 

@@ -6,9 +6,9 @@
 #include <utility>
 
 #include "absl/container/flat_hash_map.h"
+#include "core/base/parallel.h"
 #include "core/geometry/geometry.h"
 #include "tbb/blocked_range.h"
-#include "tbb/parallel_for.h"
 
 namespace hl::priors {
 namespace {
@@ -66,12 +66,12 @@ RelativePoseSet ExtractRelativePoses(absl::Span<const scene::Room* const> rooms,
                                      const scene::ModelCatalog& catalog,
                                      const RelativePoseOptions& options) {
   std::vector<RoomSamples> per_room(rooms.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, rooms.size(), 16),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        per_room[i] = ExtractRoom(*rooms[i], catalog, options.max_pair_distance_m);
-                      }
-                    });
+  hl::base::ParallelFor(
+      tbb::blocked_range<size_t>(0, rooms.size(), 16), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          per_room[i] = ExtractRoom(*rooms[i], catalog, options.max_pair_distance_m);
+        }
+      });
 
   RelativePoseSet out;
   out.stats.rooms = rooms.size();

@@ -6,10 +6,10 @@
 #include <map>
 #include <string>
 
+#include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/geometry/geometry.h"
 #include "tbb/blocked_range.h"
-#include "tbb/parallel_for.h"
 
 namespace hl::priors {
 namespace {
@@ -47,19 +47,19 @@ std::vector<WallPriors> ExtractWallPriors(absl::Span<const scene::Room* const> r
                                           const scene::ModelCatalog& catalog,
                                           const WallPriorOptions& options) {
   std::vector<std::vector<ModelSample>> per_room(rooms.size());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, rooms.size(), 16),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      for (size_t i = r.begin(); i != r.end(); ++i) {
-                        const scene::Room& room = *rooms[i];
-                        for (const scene::Object& object : room.objects) {
-                          const scene::Model* model = catalog.Find(object.model_id);
-                          if (model == nullptr || !model->dominant) continue;
-                          if (auto s = WallSampleOf(room, object, model->bbox)) {
-                            per_room[i].push_back({&model->id, *s});
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, rooms.size(), 16),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                            const scene::Room& room = *rooms[i];
+                            for (const scene::Object& object : room.objects) {
+                              const scene::Model* model = catalog.Find(object.model_id);
+                              if (model == nullptr || !model->dominant) continue;
+                              if (auto s = WallSampleOf(room, object, model->bbox)) {
+                                per_room[i].push_back({&model->id, *s});
+                              }
+                            }
                           }
-                        }
-                      }
-                    });
+                        });
 
   // Ordered by model id; samples appended in room order.
   std::map<std::string, std::vector<WallSample>> by_model;

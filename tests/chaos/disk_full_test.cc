@@ -64,7 +64,7 @@ TEST_F(DiskFullTest, FullJournalDiskRefusesWorkAndTheJobRunsWholeOnceThereIsRoom
     return std::make_unique<Child>(
         std::vector<std::string>{"submit", "--coordinator", absl::StrCat("127.0.0.1:", port),
                                  "--in", dir_ + "/corpus/rooms", "--out", out, "--print-events",
-                                 "--no-previews"},
+                                 "--no-previews", "--reconnect-s", "0"},
         out);
   };
   auto refused = submit(dir_ + "/full");

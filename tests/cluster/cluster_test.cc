@@ -180,7 +180,8 @@ TEST_F(ClusterTest, RestartedCoordinatorResumesAndReattachedClientGetsTheRest) {
   ASSERT_GT(port, 0);
   StartWorkers(2, port);
   const std::string out = dir_ + "/cluster";
-  auto first = Submit(port, out, {"--layouts-per-room", "4"}, "submit1");
+  // This client gives up when the coordinator goes away; a second one re-attaches.
+  auto first = Submit(port, out, {"--layouts-per-room", "4", "--reconnect-s", "0"}, "submit1");
   ASSERT_TRUE(WaitForResults(first->stdout_path(), 40)) << first->Stderr();
   coordinator_->Signal(SIGKILL);
   EXPECT_NE(first->Wait(absl::Seconds(30)), 0);  // its stream broke
@@ -205,6 +206,38 @@ TEST_F(ClusterTest, RestartedCoordinatorResumesAndReattachedClientGetsTheRest) {
   EXPECT_EQ(before.size() + after.size(), 600u);
   EXPECT_EQ(LayoutsWithoutTiming(out).size(), 600u);
   StopCluster();
+}
+
+// The coordinator is killed twice while a client submits and receives, and restarted on the same
+// port: the one client (which reconnects by default) resumes the submission and the event stream
+// by itself, and ends with every unit exactly once, with the single-process layouts.
+TEST_F(ClusterTest, ClientReconnectsThroughCoordinatorRestartsAndGetsEveryRoomOnce) {
+  Prepare(300, 150);
+  const int port = StartCoordinator(0, {"--shard-size", "2"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  const std::string out = dir_ + "/cluster";
+  auto submit = Submit(port, out, {"--layouts-per-room", "4"}, "submit");
+  for (const int results : {30, 200}) {
+    ASSERT_TRUE(WaitForResults(submit->stdout_path(), results)) << submit->Stderr();
+    coordinator_->Signal(SIGKILL);
+    coordinator_->Wait();
+    absl::SleepFor(absl::Milliseconds(500));
+    ASSERT_EQ(StartCoordinator(port, {"--shard-size", "2"}), port);
+  }
+  ASSERT_EQ(submit->Wait(absl::Seconds(120)), 0) << submit->Stderr();
+  EXPECT_THAT(submit->Stderr(), HasSubstr("trying again"));
+  const auto received = ParseReceived(submit->Stdout());
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : received) ++counts[key];
+  EXPECT_EQ(counts.size(), 600u);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  StopCluster();
+  const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
+  const std::map<std::string, std::string> single =
+      LayoutsWithoutTiming(SingleProcessLayouts({"--layouts-per-room", "4"}));
+  ASSERT_EQ(cluster.size(), 600u);
+  EXPECT_EQ(cluster, single);
 }
 
 TEST_F(ClusterTest, StandaloneStoreServesTheClusterAndFinishedJobsAreListed) {

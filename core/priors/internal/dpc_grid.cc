@@ -7,10 +7,10 @@
 #include <tuple>
 
 #include "absl/container/flat_hash_map.h"
+#include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/priors/internal/dpc_internal.h"
 #include "tbb/blocked_range.h"
-#include "tbb/parallel_for.h"
 
 namespace hl::priors::internal {
 namespace {
@@ -165,27 +165,27 @@ void RunDpcGrid(const std::vector<Point4>& points, const DpcOptions& options, Dp
   const double cell = d_c > 0 ? d_c * (1 + 1e-9) : 1.0;
   const Grid grid(points, cell, w);
 
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, grid.cell_count()),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      std::vector<uint32_t> near;
-                      for (size_t c = r.begin(); c != r.end(); ++c) {
-                        near.clear();
-                        const CellKey& key = grid.cell_key(c);
-                        grid.ForRing(key, 0, [&](uint32_t j) { near.push_back(j); });
-                        grid.ForRing(key, 1, [&](uint32_t j) { near.push_back(j); });
-                        grid.ForCell(c, [&](uint32_t i) {
-                          uint32_t count = 0;
-                          for (uint32_t j : near) {
-                            if (j != i && Distance4(points[i], points[j], w) <= d_c) ++count;
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, grid.cell_count()),
+                        [&](const tbb::blocked_range<size_t>& r) {
+                          std::vector<uint32_t> near;
+                          for (size_t c = r.begin(); c != r.end(); ++c) {
+                            near.clear();
+                            const CellKey& key = grid.cell_key(c);
+                            grid.ForRing(key, 0, [&](uint32_t j) { near.push_back(j); });
+                            grid.ForRing(key, 1, [&](uint32_t j) { near.push_back(j); });
+                            grid.ForCell(c, [&](uint32_t i) {
+                              uint32_t count = 0;
+                              for (uint32_t j : near) {
+                                if (j != i && Distance4(points[i], points[j], w) <= d_c) ++count;
+                              }
+                              result->rho[i] = count;
+                            });
                           }
-                          result->rho[i] = count;
                         });
-                      }
-                    });
 
   std::vector<uint32_t> rank, order;
   RankByDensity(result->rho, &rank, &order);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, k), [&](const tbb::blocked_range<size_t>& r) {
+  hl::base::ParallelFor(tbb::blocked_range<size_t>(0, k), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       if (rank[i] == 0) {
         result->delta[i] = FarthestDistance(points, static_cast<uint32_t>(i), w);
