@@ -63,6 +63,9 @@ int main(int argc, char** argv) {
          "trace, debug, info, warn, error or off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   int exit_code = 0;
+  // spdlog's registry is made here, before any thread: made by the first thread that logs, its
+  // construction (inside libspdlog) would race with the others' reads of the level.
+  spdlog::default_logger_raw();
   auto& registry = hl::cli::CommandRegistry();
   std::sort(registry.begin(), registry.end(),
             [](const auto& a, const auto& b) { return a.order < b.order; });
