@@ -45,12 +45,12 @@ set +e
 ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}" \
 UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppressions=$PWD/tests/fuzz/ubsan.supp}" \
   "$build_dir/tests/fuzz/$target" "${args[@]}" "$@" "$work/corpus" 2>&1 | tee "$log" \
-  | grep -v '^#[0-9]*.*\(NEW\|REDUCE\)'
+  | grep -a -v '^#[0-9]*.*\(NEW\|REDUCE\)'
 status=${PIPESTATUS[0]}
 set -e
 echo "---- $target, ${seconds}s"
-grep -E '^#[0-9]+[[:space:]]+DONE|stat::average_exec_per_sec|stat::number_of_executed_units|stat::peak_rss_mb' "$log" || true
-last=$(grep -E '^#[0-9]+[[:space:]]' "$log" | tail -1 || true)
+grep -a -E '^#[0-9]+[[:space:]]+DONE|stat::average_exec_per_sec|stat::number_of_executed_units|stat::peak_rss_mb' "$log" || true
+last=$(grep -a -E '^#[0-9]+[[:space:]]' "$log" | tail -1 || true)
 echo "final: $last"
 echo "corpus: $(ls "$work/corpus" | wc -l) inputs in $work/corpus"
 if ls "$work/crashes/"* >/dev/null 2>&1; then

@@ -3,10 +3,9 @@
 // Debian's oneTBB is built without ThreadSanitizer, so a TSan build cannot see that a loop body
 // runs after what its caller did before the loop (and after oneTBB copied the body), nor that
 // the caller's code after the loop runs after every body. The body handed to oneTBB announces
-// both edges (core/base/mutex.h HappensBefore and HappensAfter, no-ops outside TSan builds): each
-// copy of it releases, each run acquires before and releases after, and the caller acquires at
-// the end. Nothing orders two bodies, so a race between bodies stays visible. Use these instead
-// of tbb::parallel_for.
+// these edges (core/base/mutex.h HappensBefore and HappensAfter, no-ops outside TSan builds) and
+// no others, so a race between two runs of the body stays visible. Use these instead of
+// tbb::parallel_for.
 #pragma once
 
 #include "core/base/mutex.h"
@@ -17,31 +16,34 @@ namespace hl::base {
 
 namespace internal {
 
-struct LoopEdges {
-  char start = 0;  // the caller's code before the loop, and every copy of the body -> each body
-  char end = 0;    // every body -> the caller's code after the loop
-};
-
+// What oneTBB runs: a pointer to the caller's body, announced per object. Each copy (made by the
+// thread that splits the range) acquires its source and releases itself, and a run acquires its
+// object, so a run sees what the caller did before the loop and what the splitting thread did
+// before the split; a copy made where an earlier one was (oneTBB recycles task memory) comes
+// after that one's last run. These are the hand-offs oneTBB makes inside its library.
 template <typename Range, typename Body>
 class AnnouncedBody {
  public:
-  AnnouncedBody(const Body* body, LoopEdges* edges) : body_(body), edges_(edges) {
-    HappensBefore(&edges_->start);
-  }
-  AnnouncedBody(const AnnouncedBody& other) : body_(other.body_), edges_(other.edges_) {
-    HappensBefore(&edges_->start);
+  AnnouncedBody(const Body* body, char* end) : body_(body), end_(end) { HappensBefore(this); }
+  AnnouncedBody(const AnnouncedBody& other) {
+    HappensAfter(this);  // oneTBB recycles task memory: after the last use of this address
+    HappensAfter(&other);
+    body_ = other.body_;
+    end_ = other.end_;
+    HappensBefore(this);
   }
   AnnouncedBody& operator=(const AnnouncedBody&) = delete;
 
   void operator()(const Range& part) const {
-    HappensAfter(&edges_->start);
+    HappensAfter(this);
     (*body_)(part);
-    HappensBefore(&edges_->end);
+    HappensBefore(end_);
+    HappensBefore(this);
   }
 
  private:
   const Body* body_;
-  LoopEdges* edges_;
+  char* end_;  // every run -> the caller's code after the loop
 };
 
 }  // namespace internal
@@ -49,9 +51,9 @@ class AnnouncedBody {
 // tbb::parallel_for(range, body): body(const Range&) for sub-ranges of `range`.
 template <typename Range, typename Body>
 void ParallelFor(const Range& range, const Body& body) {
-  internal::LoopEdges edges;
-  tbb::parallel_for(range, internal::AnnouncedBody<Range, Body>(&body, &edges));
-  HappensAfter(&edges.end);
+  char end = 0;
+  tbb::parallel_for(range, internal::AnnouncedBody<Range, Body>(&body, &end));
+  HappensAfter(&end);
 }
 
 // tbb::parallel_for(first, last, body): body(i) for every i in [first, last).
