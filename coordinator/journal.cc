@@ -27,6 +27,15 @@ absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
   return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
 }
 
+// What an operator does about a damaged journal.
+absl::Status WithSalvageHint(const absl::Status& s, absl::string_view dir) {
+  if (!absl::IsDataLoss(s)) return s;
+  return absl::DataLossError(absl::StrCat(
+      s.message(), "; `hyperlayout journal verify --state ", dir,
+      "` says which jobs are damaged, `hyperlayout journal salvage --state ", dir,
+      "` keeps every readable entry (the damaged jobs are then failed, the others resume)"));
+}
+
 absl::Status Corrupt(absl::string_view key) {
   return absl::DataLossError(absl::StrCat("journal: entry '", key, "' cannot be parsed"));
 }
@@ -90,7 +99,7 @@ class RocksDbJournal final : public Journal {
       if (!visitor.corrupt) return decoded;
       visitor.corrupt(key.ToString(), decoded);
     }
-    return FromRocks(it->status(), "journal: replay");
+    return WithSalvageHint(FromRocks(it->status(), "journal: replay"), dir_);
   }
 
  private:
@@ -159,6 +168,10 @@ absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
     if (visitor.job) visitor.job(job);
     return absl::OkStatus();
   }
+  if (absl::StartsWith(key, "d/") && key.size() > 2) {
+    if (visitor.damaged) visitor.damaged(std::string(key.substr(2)), std::string(value));
+    return absl::OkStatus();
+  }
   if (absl::StartsWith(key, "h/")) {
     v1::HyperDoneRecord record;
     if (!record.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);
@@ -196,14 +209,48 @@ absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
   }
 }
 
+absl::Status CheckJobEntries(const std::string& job_id, const v1::JobRecord* record,
+                             const std::vector<int>& room_indices,
+                             const std::vector<uint64_t>& sequences) {
+  if (record == nullptr) {
+    return absl::DataLossError(absl::StrCat("journal: job '", job_id, "': its record is lost (",
+                                            room_indices.size(), " rooms and ", sequences.size(),
+                                            " events remain)"));
+  }
+  if (record->sealed()) {
+    int whole = 0;  // rooms 0 .. whole - 1 are there
+    while (whole < static_cast<int>(room_indices.size()) && room_indices[whole] == whole) ++whole;
+    if (whole < record->rooms()) {
+      return absl::DataLossError(absl::StrCat("journal: job '", job_id, "': room ", whole, " of ",
+                                              record->rooms(), " is lost"));
+    }
+  }
+  const bool finished = record->state() == v1::JOB_DONE || record->state() == v1::JOB_FAILED ||
+                        record->state() == v1::JOB_CANCELLED;
+  if (finished && record->rooms() > 0 && sequences.empty()) {
+    return absl::DataLossError(absl::StrCat("journal: job '", job_id, "': its events are lost"));
+  }
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    if (sequences[i] != i + 1) {
+      return absl::DataLossError(
+          absl::StrCat("journal: job '", job_id, "': event ", i + 1, " is lost"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir) {
   rocksdb::Options options;
   options.create_if_missing = true;
   options.max_background_jobs = 1;
   options.write_buffer_size = kMemtableBytes;
+  options.paranoid_checks = true;
+  // A record cut by a crash at the end of the log is dropped (it was never acknowledged); damage
+  // anywhere else stops the open instead of silently dropping what follows it.
+  options.wal_recovery_mode = rocksdb::WALRecoveryMode::kTolerateCorruptedTailRecords;
   rocksdb::DB* raw = nullptr;
   rocksdb::Status s = rocksdb::DB::Open(options, dir, &raw);
-  if (!s.ok()) return FromRocks(s, absl::StrCat("journal: open '", dir, "'"));
+  if (!s.ok()) return WithSalvageHint(FromRocks(s, absl::StrCat("journal: open '", dir, "'")), dir);
   return std::unique_ptr<Journal>(new RocksDbJournal(dir, std::unique_ptr<rocksdb::DB>(raw)));
 }
 

@@ -9,6 +9,7 @@
 //   e/<job>/<sequence:%016d>     JobEvent
 //   a/<job>/<unit:%010d>         attempts used so far (decimal text)
 //   h/<version:%020d>/<key>      HyperDoneRecord
+//   d/<job>                      why a salvaged job is damaged (text): it is recovered as failed
 //   p/probe                      a write that tells whether the journal is writable again
 #pragma once
 
@@ -16,6 +17,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -52,6 +54,7 @@ class Journal {
     std::function<void(const std::string& job_id, v1::JobEvent event)> event;
     std::function<void(const std::string& job_id, int unit, int attempts)> attempts;
     std::function<void(const v1::HyperDoneRecord&)> hyper;
+    std::function<void(const std::string& job_id, const std::string& why)> damaged;
     // An entry that cannot be decoded (DataLoss naming its key). Set: the replay goes on past it;
     // unset: the replay stops with that error.
     std::function<void(const std::string& key, const absl::Status& error)> corrupt;
@@ -65,7 +68,17 @@ class Journal {
 [[nodiscard]] absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
                                               const Journal::Visitor& visitor);
 
-// The RocksDB journal in directory `dir` (created when absent).
+// Whether one job's entries are whole, as far as they tell: its record is there; when it is
+// sealed, its rooms are 0 .. record.rooms - 1; its events are numbered 1, 2, ... without a gap,
+// and a finished job with rooms has events.
+// `room_indices` and `sequences` ascending. DataLoss naming the job and what is missing.
+[[nodiscard]] absl::Status CheckJobEntries(const std::string& job_id, const v1::JobRecord* record,
+                                           const std::vector<int>& room_indices,
+                                           const std::vector<uint64_t>& sequences);
+
+// The RocksDB journal in directory `dir` (created when absent). A write-ahead log damaged
+// anywhere but in its last record (a write cut by a crash), or a damaged table read by Replay,
+// is DataLoss naming the file and `hyperlayout journal salvage` (coordinator/journal_check.h).
 [[nodiscard]] absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir);
 // A journal that keeps nothing: for embedded runs without --state and for tests. Thread-safe.
 std::unique_ptr<Journal> NewNullJournal();

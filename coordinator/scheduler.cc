@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <utility>
 
 #include "absl/hash/hash.h"
@@ -1170,8 +1171,33 @@ absl::Status Scheduler::Recover() {
                   job.empty() ? " (skipped)" : absl::StrCat(" (job '", job, "' fails)"));
     if (!job.empty() && !corrupt.contains(job)) corrupt[job] = std::string(error.message());
   };
+  // A job `hyperlayout journal salvage` found damaged fails, saying why.
+  visitor.damaged = [&](const std::string& job, const std::string& why) {
+    spdlog::error("coordinator: journal: job '{}' is damaged ({}): it fails", job, why);
+    corrupt.emplace(job, why);
+  };
   absl::Status replay = journal_->Replay(visitor);
   if (!replay.ok()) return replay;
+  // Entries lost below what they should hold (a record dropped from a damaged log, a damaged
+  // table salvaged) fail their job too; an unsealed job keeps the prefix of rooms it has.
+  std::set<std::string> job_ids;
+  for (const auto& [id, r] : records) job_ids.insert(id);
+  for (const auto& [id, r] : rooms) job_ids.insert(id);
+  for (const auto& [id, e] : events) job_ids.insert(id);
+  for (const std::string& id : job_ids) {
+    if (corrupt.contains(id)) continue;
+    std::vector<int> indices;
+    for (const auto& [index, room] : rooms[id]) indices.push_back(index);
+    std::vector<uint64_t> sequences;
+    for (const v1::JobEvent& e : events[id]) sequences.push_back(e.sequence());
+    auto record = records.find(id);
+    absl::Status whole = CheckJobEntries(id, record == records.end() ? nullptr : &record->second,
+                                         indices, sequences);
+    if (!whole.ok()) {
+      spdlog::error("coordinator: {} (job '{}' fails)", std::string(whole.message()), id);
+      corrupt.emplace(id, std::string(whole.message()));
+    }
+  }
   // A job whose own record is lost is still reported, as failed.
   for (const auto& [id, why] : corrupt) {
     if (records.contains(id)) continue;

@@ -36,8 +36,9 @@ absl::Status FromRocks(const rocksdb::Status& s, absl::string_view context) {
   switch (s.code()) {
     case rocksdb::Status::kNotFound:
       return absl::NotFoundError(message);
-    case rocksdb::Status::kCorruption:
-      return absl::DataLossError(message);
+    case rocksdb::Status::kCorruption:  // a checksum mismatch: the bytes on disk are damaged
+      return absl::DataLossError(
+          absl::StrCat(context, ": damaged on disk (DATA_LOSS): ", s.ToString()));
     case rocksdb::Status::kNotSupported:
       return absl::UnimplementedError(message);
     case rocksdb::Status::kInvalidArgument:
@@ -149,7 +150,8 @@ class RocksDbStore final : public PriorStore {
     for (it->Seek(prefix); it->Valid() && it->key().starts_with(prefix); it->Next()) {
       out->emplace_back(it->key().data() + prefix.size(), it->key().size() - prefix.size());
     }
-    HL_RETURN_IF_ERROR(FromRocks(it->status(), path_));
+    HL_RETURN_IF_ERROR(FromRocks(it->status(), absl::StrCat("prior store '", path_, "' values ",
+                                                            internal::DescribeKey(prefix))));
     return std::shared_ptr<const std::vector<std::string>>(std::move(out));
   }
 
@@ -356,7 +358,8 @@ class RocksDbStore final : public PriorStore {
     rocksdb::PinnableSlice value;
     rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), handles_[family], key, &value);
     if (s.IsNotFound()) return std::shared_ptr<const T>();
-    HL_RETURN_IF_ERROR(FromRocks(s, path_));
+    HL_RETURN_IF_ERROR(
+        FromRocks(s, absl::StrCat("prior store '", path_, "' value ", internal::DescribeKey(key))));
     key_of.v = VersionOfKey(key);
     HL_ASSIGN_OR_RETURN(
         T decoded,
@@ -377,7 +380,8 @@ class RocksDbStore final : public PriorStore {
                          absl::string_view(it->value().data(), it->value().size()), key, key_of)));
       HL_RETURN_IF_ERROR(visit(decoded));
     }
-    return FromRocks(it->status(), path_);
+    return FromRocks(it->status(), absl::StrCat("prior store '", path_, "' values ",
+                                                internal::DescribeKey(prefix)));
   }
 
   static uint64_t VersionOfKey(absl::string_view key) {

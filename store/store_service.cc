@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/base/status_macros.h"
 #include "rpc/status.h"
+#include "spdlog/spdlog.h"
 #include "store/record_convert.h"
 
 namespace hl::store {
@@ -90,6 +91,18 @@ grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext* context,
     return rpc::ToGrpcStatus(p.status());
   }
   auto stats = store_->Stats();
+  if (absl::IsDataLoss(stats.status())) {
+    // Damaged entries fail the rooms that need them (DATA_LOSS naming the key), not the store:
+    // the version is all a client needs to read the rest; the counts stay 0.
+    spdlog::error("store: GetInfo: {}; serving the version without counts",
+                  std::string(stats.status().message()));
+    absl::StatusOr<StoreMeta> meta = store_->GetMeta();
+    if (!meta.ok()) return rpc::ToGrpcStatus(meta.status());
+    out->set_version(meta->version);
+    out->set_learn_params(meta->learn_params);
+    out->set_corpus_digest(meta->corpus_digest);
+    return grpc::Status::OK;
+  }
   if (!stats.ok()) return rpc::ToGrpcStatus(stats.status());
   out->set_version(stats->meta.version);
   out->set_learn_params(stats->meta.learn_params);

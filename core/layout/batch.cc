@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -235,7 +236,12 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
         record.stats = results[t]->stats;
         by_index[task.index].push_back(*results[t]);
       } else {
-        record.error = std::string(results[t].status().message());
+        // Every error names its room (the stderr lines as much as errors.jsonl).
+        const std::string prefix = absl::StrCat("room '", record.room_id, "': ");
+        const absl::string_view message = results[t].status().message();
+        record.error = record.room_id.empty() || absl::StartsWith(message, prefix)
+                           ? std::string(message)
+                           : absl::StrCat(prefix, message);
       }
       report.records.push_back(std::move(record));
     }

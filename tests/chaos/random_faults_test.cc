@@ -174,7 +174,7 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
 
   // Jobs, one after another, until the time is up.
   const absl::Time end = absl::Now() + absl::Seconds(seconds);
-  int jobs = 0, units = 0, lost = 0, duplicated = 0, failed = 0;
+  int jobs = 0, units = 0, lost = 0, duplicated = 0, failed = 0, not_started = 0;
   std::vector<std::string> outs;
   while (absl::Now() < end || jobs == 0) {
     const std::string out = absl::StrCat(dir_, "/job", ++jobs);
@@ -183,6 +183,14 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
                   "--no-previews", "--reconnect-s", "120"},
                  out);
     const int code = submit.Wait(absl::Seconds(600));
+    if (code == 1 && submit.Stdout().find("job ") == std::string::npos) {
+      // Started while the coordinator was down: a client that never reached it fails at once
+      // (a wrong address is reported, not waited for) and submitted nothing. Start it again.
+      ++not_started;
+      --jobs;
+      absl::SleepFor(absl::Milliseconds(300));
+      continue;
+    }
     // 0: all laid out; 2: some rooms failed (each with a result naming it).
     EXPECT_TRUE(code == 0 || code == 2) << "job " << jobs << " exit " << code << "\n"
                                         << submit.Stderr();
@@ -209,8 +217,9 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
   }
   const std::string figures = absl::StrFormat(
       "chaos: %d s, %d faults (%s), %d jobs, %d room layouts submitted, %d lost, %d duplicated, "
-      "%d failed with a named error",
-      seconds, total_faults, absl::StrJoin(kinds, ", "), jobs, units, lost, duplicated, failed);
+      "%d failed with a named error (%d clients started while the coordinator was down, again)",
+      seconds, total_faults, absl::StrJoin(kinds, ", "), jobs, units, lost, duplicated, failed,
+      not_started);
   std::printf("%s\n", figures.c_str());
   RecordProperty("figures", figures);
   EXPECT_EQ(lost, 0);

@@ -192,4 +192,26 @@ std::string GeneratePythonStubs(const std::string& dir) {
   return code == 0 ? stubs : "";
 }
 
+std::string DamageLargestFile(const std::string& dir, const std::string& suffix, double share,
+                              int bytes) {
+  std::string largest;
+  uintmax_t size = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() < suffix.size() ||
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0 ||
+        entry.file_size() <= size) {
+      continue;
+    }
+    largest = entry.path().string();
+    size = entry.file_size();
+  }
+  if (largest.empty()) return "";
+  std::fstream file(largest, std::ios::in | std::ios::out | std::ios::binary);
+  file.seekp(static_cast<std::streamoff>(static_cast<double>(size) * share));
+  const std::string junk(static_cast<size_t>(bytes), '\x5a');
+  file.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  return largest;
+}
+
 }  // namespace hl::cluster_test

@@ -74,6 +74,12 @@ std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_d
 
 std::string ReadFile(const std::string& path);
 
+// Damages a RocksDB directory on disk: overwrites `bytes` bytes at `share` of the length of its
+// largest file ending in `suffix` (".sst" a table, ".log" the write-ahead log). Returns that
+// file's path, "" when there is none.
+std::string DamageLargestFile(const std::string& dir, const std::string& suffix, double share,
+                              int bytes = 256);
+
 // Generates the Python stubs of the client API (scene.proto, cluster.proto) into `dir`/py with
 // Debian's grpc_tools and returns that folder; "" (and a test failure) when protoc fails.
 // Debian's grpc_tools bundles a protoc older than proto3 `optional`; the label only changes the

@@ -1,0 +1,288 @@
+#include "coordinator/journal_check.h"
+
+#include <algorithm>
+#include <ctime>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "coordinator/journal.h"
+#include "rocksdb/db.h"
+#include "rocksdb/env.h"
+#include "rocksdb/options.h"
+#include "rocksdb/write_batch.h"
+
+namespace hl::coordinator {
+namespace {
+
+namespace fs = std::filesystem;
+
+absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
+  if (s.ok()) return absl::OkStatus();
+  if (s.IsCorruption()) return absl::DataLossError(absl::StrCat(what, ": ", s.ToString()));
+  if (s.IsIOError()) return absl::UnavailableError(absl::StrCat(what, ": ", s.ToString()));
+  return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
+}
+
+// The entry kinds of coordinator/journal.h, in key order.
+constexpr absl::string_view kKinds = "adehjpr";
+
+// The job an entry belongs to; empty for entries of no job (h/, p/).
+std::string JobOfKey(absl::string_view key) {
+  if (key.size() < 3 || key[1] != '/') return "";
+  if (key[0] == 'j' || key[0] == 'd') return std::string(key.substr(2));
+  if (key[0] != 'r' && key[0] != 'e' && key[0] != 'a') return "";
+  const size_t last = key.rfind('/');
+  return last > 2 ? std::string(key.substr(2, last - 2)) : "";
+}
+
+// Where to go on after a damaged part that follows `last` (the last entry read), trying harder
+// each `level`: the rest of that job's entries of that kind, then the next kinds. Empty: give up.
+std::string SkipTarget(const std::string& last, int level) {
+  size_t next = static_cast<size_t>(level) + 1;  // damage before the first entry: the next kinds
+  if (!last.empty()) {
+    if (level == 0) {
+      const size_t slash = last.rfind('/');
+      if (last[0] == 'j' || last[0] == 'd' || slash <= 1) return last + '\0';
+      return last.substr(0, slash) + '0';  // just after "<kind>/<job>/..."
+    }
+    const size_t kind = kKinds.find(last[0]);
+    next = (kind == absl::string_view::npos ? kKinds.size() : kind) + static_cast<size_t>(level);
+  }
+  if (next >= kKinds.size()) return "";
+  return std::string(1, kKinds[next]) + "/";
+}
+
+struct Scan {
+  std::map<std::string, v1::JobRecord> records;
+  std::map<std::string, std::vector<int>> rooms;
+  std::map<std::string, std::vector<uint64_t>> events;
+  std::map<std::string, std::string> damaged;   // job -> why (the first reason found)
+  std::map<std::string, std::string> salvaged;  // job -> why, recorded by an earlier salvage
+  JournalCheck check;
+};
+
+// Opens `dir` read-only; a log damaged before its last record is reported and read past.
+absl::StatusOr<std::unique_ptr<rocksdb::DB>> OpenForInspection(const std::string& dir,
+                                                               std::vector<std::string>* damage) {
+  std::error_code ec;
+  if (!fs::exists(fs::path(dir) / "CURRENT", ec)) {
+    return absl::NotFoundError(absl::StrCat("journal: no journal in '", dir, "'"));
+  }
+  rocksdb::Options options;
+  options.paranoid_checks = true;
+  options.wal_recovery_mode = rocksdb::WALRecoveryMode::kTolerateCorruptedTailRecords;
+  rocksdb::DB* raw = nullptr;
+  rocksdb::Status s = rocksdb::DB::OpenForReadOnly(options, dir, &raw);
+  if (s.IsCorruption()) {
+    damage->push_back(absl::StrCat("write-ahead log or manifest: ", s.ToString()));
+    options.paranoid_checks = false;
+    options.wal_recovery_mode = rocksdb::WALRecoveryMode::kSkipAnyCorruptedRecords;
+    s = rocksdb::DB::OpenForReadOnly(options, dir, &raw);
+  }
+  if (!s.ok()) return FromRocks(s, absl::StrCat("journal: open '", dir, "'"));
+  return std::unique_ptr<rocksdb::DB>(raw);
+}
+
+// Reads every entry it can in key order into `scan`, handing each decodable one to `keep`
+// (may be empty); a damaged part of a table is skipped past and named.
+void ScanReadable(rocksdb::DB* db, Scan* scan,
+                  const std::function<void(const rocksdb::Slice&, const rocksdb::Slice&)>& keep) {
+  Journal::Visitor visitor;
+  visitor.job = [&](const v1::JobRecord& r) { scan->records[r.job_id()] = r; };
+  visitor.room = [&](const std::string& job, int index, v1::JournalRoom) {
+    scan->rooms[job].push_back(index);
+  };
+  visitor.event = [&](const std::string& job, v1::JobEvent e) {
+    scan->events[job].push_back(e.sequence());
+  };
+  visitor.damaged = [&](const std::string& job, const std::string& why) {
+    scan->salvaged.emplace(job, why);
+  };
+  auto damage_job = [&](const std::string& job, const std::string& why) {
+    if (!job.empty()) scan->damaged.emplace(job, why);
+  };
+  rocksdb::ReadOptions read;
+  read.verify_checksums = true;
+  read.fill_cache = false;
+  std::unique_ptr<rocksdb::Iterator> it(db->NewIterator(read));
+  it->SeekToFirst();
+  std::string last;  // the last entry read
+  int level = 0;     // how far the current damage has been skipped
+  while (true) {
+    for (; it->Valid(); it->Next()) {
+      const std::string key = it->key().ToString();
+      level = 0;
+      last = key;
+      ++scan->check.entries;
+      const absl::Status decoded = DecodeJournalEntry(
+          key, absl::string_view(it->value().data(), it->value().size()), visitor);
+      if (!decoded.ok()) {
+        damage_job(JobOfKey(key), std::string(decoded.message()));
+        scan->check.damage.push_back(std::string(decoded.message()));
+        continue;
+      }
+      if (keep) keep(it->key(), it->value());
+    }
+    if (it->status().ok()) break;
+    const std::string target = SkipTarget(last, level++);
+    scan->check.damage.push_back(absl::StrCat(
+        "entries after '", last.empty() ? "(the first)" : last, "' up to '",
+        target.empty() ? "(the end)" : target, "' cannot be read: ", it->status().ToString()));
+    // The job the damage starts in may have lost its last entries, which nothing else shows;
+    // the jobs after it lost their first ones, which CheckJobEntries finds.
+    damage_job(JobOfKey(last), absl::StrCat("journal: entries after '", last,
+                                            "' are in a damaged part of a table"));
+    if (target.empty()) break;
+    it.reset(db->NewIterator(read));
+    it->Seek(target);
+  }
+}
+
+// Each job's check, after the scan (CheckJobEntries, and what the scan found damaged).
+void CheckJobs(Scan* scan) {
+  std::map<std::string, bool> ids;
+  for (const auto& [id, r] : scan->records) ids[id] = true;
+  for (const auto& [id, r] : scan->rooms) ids[id] = true;
+  for (const auto& [id, e] : scan->events) ids[id] = true;
+  for (const auto& [id, why] : scan->damaged) ids[id] = true;
+  for (const auto& [id, why] : scan->salvaged) ids[id] = true;
+  for (const auto& [id, unused] : ids) {
+    JournalJobCheck job;
+    job.job_id = id;
+    std::vector<int>& rooms = scan->rooms[id];
+    std::vector<uint64_t>& events = scan->events[id];
+    std::sort(rooms.begin(), rooms.end());
+    std::sort(events.begin(), events.end());
+    job.rooms = static_cast<int>(rooms.size());
+    job.events = static_cast<int>(events.size());
+    auto record = scan->records.find(id);
+    const v1::JobRecord* r = record == scan->records.end() ? nullptr : &record->second;
+    job.state = r ? v1::JobState_Name(r->state()) : "unknown";
+    job.sealed = r && r->sealed();
+    if (auto known = scan->salvaged.find(id); known != scan->salvaged.end()) {
+      job.damage = known->second;
+      job.salvaged = true;
+    } else if (auto bad = scan->damaged.find(id); bad != scan->damaged.end()) {
+      job.damage = bad->second;
+    } else if (absl::Status whole = CheckJobEntries(id, r, rooms, events); !whole.ok()) {
+      job.damage = std::string(whole.message());
+      scan->damaged.emplace(id, job.damage);
+    }
+    scan->check.jobs.push_back(std::move(job));
+  }
+}
+
+absl::Status WriteBatch(rocksdb::DB* db, rocksdb::WriteBatch* batch, const std::string& dir) {
+  if (batch->Count() == 0) return absl::OkStatus();
+  rocksdb::Status s = db->Write(rocksdb::WriteOptions(), batch);
+  batch->Clear();
+  return FromRocks(s, absl::StrCat("journal salvage: write '", dir, "'"));
+}
+
+}  // namespace
+
+int JournalCheck::damaged_jobs() const {
+  return static_cast<int>(std::count_if(
+      jobs.begin(), jobs.end(), [](const auto& j) { return !j.damage.empty() && !j.salvaged; }));
+}
+
+absl::StatusOr<JournalCheck> VerifyJournal(const std::string& dir) {
+  Scan scan;
+  absl::StatusOr<std::unique_ptr<rocksdb::DB>> db = OpenForInspection(dir, &scan.check.damage);
+  if (!db.ok()) return db.status();
+  if (rocksdb::Status s = (*db)->VerifyChecksum(); !s.ok()) {
+    scan.check.damage.push_back(absl::StrCat("tables: ", s.ToString()));
+  }
+  ScanReadable(db->get(), &scan, nullptr);
+  CheckJobs(&scan);
+  return scan.check;
+}
+
+absl::StatusOr<SalvageReport> SalvageJournal(const std::string& dir) {
+  // The journal's own lock: no coordinator may run on it while it is replaced.
+  rocksdb::Env* env = rocksdb::Env::Default();
+  rocksdb::FileLock* lock = nullptr;
+  std::error_code ec;
+  if (!fs::exists(fs::path(dir) / "CURRENT", ec)) {
+    return absl::NotFoundError(absl::StrCat("journal: no journal in '", dir, "'"));
+  }
+  if (rocksdb::Status s = env->LockFile((fs::path(dir) / "LOCK").string(), &lock); !s.ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("journal '", dir, "' is in use (stop the coordinator first): ", s.ToString()));
+  }
+  struct Unlock {
+    rocksdb::Env* env;
+    rocksdb::FileLock** lock;
+    ~Unlock() {
+      if (*lock) (void)env->UnlockFile(*lock);
+    }
+  } unlock{env, &lock};
+
+  SalvageReport report;
+  Scan scan;
+  absl::StatusOr<std::unique_ptr<rocksdb::DB>> source = OpenForInspection(dir, &scan.check.damage);
+  if (!source.ok()) return source.status();
+  if (rocksdb::Status s = (*source)->VerifyChecksum(); !s.ok()) {
+    scan.check.damage.push_back(absl::StrCat("tables: ", s.ToString()));
+  }
+
+  const std::string fresh = dir + ".salvage";
+  fs::remove_all(fresh, ec);
+  rocksdb::Options options;
+  options.create_if_missing = true;
+  options.error_if_exists = true;
+  rocksdb::DB* raw = nullptr;
+  if (rocksdb::Status s = rocksdb::DB::Open(options, fresh, &raw); !s.ok()) {
+    return FromRocks(s, absl::StrCat("journal salvage: create '", fresh, "'"));
+  }
+  std::unique_ptr<rocksdb::DB> target(raw);
+  rocksdb::WriteBatch batch;
+  absl::Status written = absl::OkStatus();
+  ScanReadable(source->get(), &scan, [&](const rocksdb::Slice& key, const rocksdb::Slice& value) {
+    if (!written.ok()) return;
+    if (!batch.Put(key, value).ok()) written = absl::InternalError("journal salvage: batch");
+    ++report.kept;
+    if (batch.GetDataSize() >= (size_t{4} << 20)) written = WriteBatch(target.get(), &batch, fresh);
+  });
+  CheckJobs(&scan);
+  for (const auto& [job, why] : scan.damaged) {
+    if (!batch.Put(absl::StrCat("d/", job), why).ok()) written = absl::InternalError("batch");
+  }
+  if (written.ok()) written = WriteBatch(target.get(), &batch, fresh);
+  if (!written.ok()) return written;
+  rocksdb::FlushOptions flush;
+  flush.wait = true;
+  if (rocksdb::Status s = target->Flush(flush); !s.ok()) {
+    return FromRocks(s, absl::StrCat("journal salvage: flush '", fresh, "'"));
+  }
+  if (rocksdb::Status s = target->Close(); !s.ok()) {
+    return FromRocks(s, absl::StrCat("journal salvage: close '", fresh, "'"));
+  }
+  target.reset();
+  source->reset();
+
+  report.damaged_copy = absl::StrCat(dir, ".damaged-", std::time(nullptr));
+  (void)env->UnlockFile(lock);
+  lock = nullptr;
+  fs::rename(dir, report.damaged_copy, ec);
+  if (ec) {
+    return absl::UnavailableError(absl::StrCat("journal salvage: move '", dir, "' to '",
+                                               report.damaged_copy, "': ", ec.message()));
+  }
+  fs::rename(fresh, dir, ec);
+  if (ec) {
+    return absl::UnavailableError(absl::StrCat("journal salvage: move '", fresh, "' to '", dir,
+                                               "': ", ec.message(), " (the damaged journal is in '",
+                                               report.damaged_copy, "')"));
+  }
+  report.found = std::move(scan.check);
+  return report;
+}
+
+}  // namespace hl::coordinator
