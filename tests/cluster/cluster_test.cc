@@ -440,6 +440,28 @@ TEST_F(ClusterTest, BadInputGetsTheRightStatusAndTheOtherRoomsGoOn) {
     EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
     EXPECT_THAT(s.error_message(), HasSubstr("huge"));
   }
+  {  // A layout index out of range, without a deadline: INVALID_ARGUMENT at once.
+    grpc::ClientContext context;
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("minus-one");
+    request.mutable_room()->set_sk_json(room_json(files[0]));
+    request.set_layout_index(-1);
+    v1::LayoutRoomResponse response;
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_THAT(s.error_message(), HasSubstr("layout_index"));
+  }
+  {  // SK JSON nested 100,000 levels deep: INVALID_ARGUMENT, and the coordinator lives on.
+    grpc::ClientContext context;
+    v1::LayoutRoomRequest request;
+    request.mutable_room()->set_id("deep");
+    request.mutable_room()->set_sk_json(std::string(100000, '[') + std::string(100000, ']'));
+    v1::LayoutRoomResponse response;
+    grpc::Status s = stub->LayoutRoom(&context, request, &response);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+    EXPECT_THAT(s.error_message(), HasSubstr("deep"));
+    EXPECT_TRUE(coordinator_->running());
+  }
   {  // Unknown job id: NOT_FOUND from every call that names one.
     grpc::ClientContext c1, c2, c3;
     v1::GetJobRequest get;
