@@ -13,6 +13,14 @@ if ! [[ $minutes =~ ^[0-9]+$ ]] || [ "$minutes" -eq 0 ]; then
   exit 2
 fi
 scripts/build.sh >/dev/null
-HL_CHAOS_SECONDS=$((minutes * 60)) "${HL_BUILD_DIR:-build}/tests/hl_chaos_test" \
-  --gtest_filter='RandomFaultsTest.*' 2>&1 | grep -E '^chaos:|^\[  (PASSED|FAILED) |Failure|Expected|Which is|exit' || true
-exit "${PIPESTATUS[0]}"
+test_binary=$PWD/${HL_BUILD_DIR:-build}/tests/hl_chaos_test
+# A process that dies of a signal leaves its core in a scratch folder, named at the end.
+scratch=$(mktemp -d)
+cd "$scratch"
+ulimit -c unlimited 2>/dev/null || true
+set +e
+HL_CHAOS_SECONDS=$((minutes * 60)) "$test_binary" --gtest_filter='RandomFaultsTest.*' 2>&1 |
+  grep -E '^chaos:|^\[  (PASSED|FAILED) |Failure|Expected|Which is|exit'
+status=${PIPESTATUS[0]}
+if ls "$scratch"/core* >/dev/null 2>&1; then echo "cores: $(ls "$scratch"/core*)"; fi
+exit "$status"

@@ -135,7 +135,11 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
       std::vector<Process*> all = All();
       for (Process* p : all) {
         if (!p->child->running()) {
-          crashes.push_back(absl::StrCat(p->name, " exited by itself: ", p->child->Stderr()));
+          crashes.push_back(absl::StrCat(p->name, " exited by itself (exit code ",
+                                         p->child->Wait(absl::ZeroDuration()),
+                                         "; 128 + signal "
+                                         "when killed), log ",
+                                         p->child->stdout_path(), ": ", p->child->Stderr()));
           Start(*p);
         }
       }
