@@ -95,10 +95,10 @@ void ScanReadable(rocksdb::DB* db, Scan* scan,
                   const std::function<void(const rocksdb::Slice&, const rocksdb::Slice&)>& keep) {
   Journal::Visitor visitor;
   visitor.job = [&](const v1::JobRecord& r) { scan->records[r.job_id()] = r; };
-  visitor.room = [&](const std::string& job, int index, v1::JournalRoom) {
+  visitor.room = [&](const std::string& job, int index, const v1::JournalRoom&) {
     scan->rooms[job].push_back(index);
   };
-  visitor.event = [&](const std::string& job, v1::JobEvent e) {
+  visitor.event = [&](const std::string& job, const v1::JobEvent& e) {
     scan->events[job].push_back(e.sequence());
   };
   visitor.damaged = [&](const std::string& job, const std::string& why) {
