@@ -209,6 +209,13 @@ absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
   }
 }
 
+std::string JobOfJournalKey(absl::string_view key) {
+  if (key.size() < 3 || key[1] != '/' || key[0] == 'h') return "";
+  if (key[0] == 'j' || key[0] == 'd') return std::string(key.substr(2));
+  const size_t last = key.rfind('/');
+  return last > 2 ? std::string(key.substr(2, last - 2)) : "";
+}
+
 absl::Status CheckJobEntries(const std::string& job_id, const v1::JobRecord* record,
                              const std::vector<int>& room_indices,
                              const std::vector<uint64_t>& sequences) {

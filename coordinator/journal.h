@@ -68,6 +68,10 @@ class Journal {
 [[nodiscard]] absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
                                               const Journal::Visitor& visitor);
 
+// The job a journal key belongs to ("j/<job>", "d/<job>", "<kind>/<job>/<number>"); empty for the
+// keys of no job (h/, p/probe) and for keys of no known shape.
+std::string JobOfJournalKey(absl::string_view key);
+
 // Whether one job's entries are whole, as far as they tell: its record is there; when it is
 // sealed, its rooms are 0 .. record.rooms - 1; its events are numbered 1, 2, ... without a gap,
 // and a finished job with rooms has events.

@@ -32,15 +32,6 @@ absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
 // The entry kinds of coordinator/journal.h, in key order.
 constexpr absl::string_view kKinds = "adehjpr";
 
-// The job an entry belongs to; empty for entries of no job (h/, p/).
-std::string JobOfKey(absl::string_view key) {
-  if (key.size() < 3 || key[1] != '/') return "";
-  if (key[0] == 'j' || key[0] == 'd') return std::string(key.substr(2));
-  if (key[0] != 'r' && key[0] != 'e' && key[0] != 'a') return "";
-  const size_t last = key.rfind('/');
-  return last > 2 ? std::string(key.substr(2, last - 2)) : "";
-}
-
 // Where to go on after a damaged part that follows `last` (the last entry read), trying harder
 // each `level`: the rest of that job's entries of that kind, then the next kinds. Empty: give up.
 std::string SkipTarget(const std::string& last, int level) {
@@ -123,7 +114,7 @@ void ScanReadable(rocksdb::DB* db, Scan* scan,
       const absl::Status decoded = DecodeJournalEntry(
           key, absl::string_view(it->value().data(), it->value().size()), visitor);
       if (!decoded.ok()) {
-        damage_job(JobOfKey(key), std::string(decoded.message()));
+        damage_job(JobOfJournalKey(key), std::string(decoded.message()));
         scan->check.damage.push_back(std::string(decoded.message()));
         continue;
       }
@@ -136,8 +127,8 @@ void ScanReadable(rocksdb::DB* db, Scan* scan,
         target.empty() ? "(the end)" : target, "' cannot be read: ", it->status().ToString()));
     // The job the damage starts in may have lost its last entries, which nothing else shows;
     // the jobs after it lost their first ones, which CheckJobEntries finds.
-    damage_job(JobOfKey(last), absl::StrCat("journal: entries after '", last,
-                                            "' are in a damaged part of a table"));
+    damage_job(JobOfJournalKey(last), absl::StrCat("journal: entries after '", last,
+                                                   "' are in a damaged part of a table"));
     if (target.empty()) break;
     it.reset(db->NewIterator(read));
     it->Seek(target);

@@ -1161,12 +1161,7 @@ absl::Status Scheduler::Recover() {
   // A corrupt entry fails its job alone (DATA_LOSS in its status); the other jobs recover.
   std::map<std::string, std::string> corrupt;  // job id -> why
   visitor.corrupt = [&](const std::string& key, const absl::Status& error) {
-    std::string job;
-    if (absl::StartsWith(key, "j/")) {
-      job = key.substr(2);
-    } else if (key.size() > 2 && key[1] == '/' && key[0] != 'h' && key.rfind('/') > 2) {
-      job = key.substr(2, key.rfind('/') - 2);
-    }
+    const std::string job = JobOfJournalKey(key);
     spdlog::error("coordinator: {}{}", error.ToString(),
                   job.empty() ? " (skipped)" : absl::StrCat(" (job '", job, "' fails)"));
     if (!job.empty() && !corrupt.contains(job)) corrupt[job] = std::string(error.message());
