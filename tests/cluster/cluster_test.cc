@@ -582,6 +582,16 @@ v1::JobStatus GetJobStatus(v1::LayoutService::Stub* stub, const std::string& job
   return status;
 }
 
+// The rooms a job has received; -1 while the job does not exist yet (a poll may run before the
+// coordinator has read the submission's options).
+int RoomsReceived(v1::LayoutService::Stub* stub, const std::string& job) {
+  grpc::ClientContext context;
+  v1::GetJobRequest request;
+  request.set_job_id(job);
+  v1::JobStatus status;
+  return stub->GetJob(&context, request, &status).ok() ? status.rooms_received() : -1;
+}
+
 // One object id with an invalid UTF-8 byte in one room of a RoomBatch: that room alone gets an
 // INVALID_ARGUMENT naming it; the batch's other rooms and the job go on (before, the whole batch
 // failed to parse and was taken as the end of the stream: job DONE, rooms silently lost).
@@ -661,8 +671,7 @@ TEST_F(ClusterTest, UnsealedJobIsNeverDoneAfterRestartAndItsSubmissionResumes) {
       ASSERT_TRUE(writer->Write(one));
     }
     // Wait until the coordinator has the 12 rooms, then kill it mid-submission.
-    for (int tries = 0; tries < 200 && GetJobStatus(stub.get(), "cut").rooms_received() < 12;
-         ++tries) {
+    for (int tries = 0; tries < 200 && RoomsReceived(stub.get(), "cut") < 12; ++tries) {
       absl::SleepFor(absl::Milliseconds(50));
     }
     ASSERT_EQ(GetJobStatus(stub.get(), "cut").rooms_received(), 12);
@@ -757,8 +766,7 @@ TEST_F(ClusterTest, SubmitWithJobFinishesACutSubmission) {
     v1::SubmitJobRequest batch;
     for (int i = 0; i < 9; ++i) *batch.mutable_rooms()->add_rooms() = rooms[i];
     ASSERT_TRUE(writer->Write(batch));
-    for (int tries = 0; tries < 200 && GetJobStatus(stub.get(), "cut2").rooms_received() < 9;
-         ++tries) {
+    for (int tries = 0; tries < 200 && RoomsReceived(stub.get(), "cut2") < 9; ++tries) {
       absl::SleepFor(absl::Milliseconds(50));
     }
     ASSERT_EQ(GetJobStatus(stub.get(), "cut2").rooms_received(), 9);
