@@ -9,7 +9,8 @@
 namespace hl::coordinator {
 
 // Blocks SIGINT and SIGTERM in the calling thread and every thread it starts afterwards, so that
-// WaitForTerminationSignal receives them. Call first thing in the subcommand.
+// WaitForTerminationSignal receives them, and ignores SIGPIPE: a server meets a peer that closed
+// its end as an error on that write, never as its own death. Call first thing in the subcommand.
 void BlockTerminationSignals();
 // Waits for SIGINT or SIGTERM (blocked with BlockTerminationSignals); returns the signal number.
 int WaitForTerminationSignal();

@@ -56,6 +56,15 @@ struct Process {
   std::unique_ptr<Child> child;
 };
 
+// The last `n` lines of `text`.
+std::string LastLines(const std::string& text, int n) {
+  size_t start = text.size();
+  for (int i = 0; i <= n && start != std::string::npos && start > 0; ++i) {
+    start = text.rfind('\n', start - 1);
+  }
+  return start == std::string::npos || start == 0 ? text : text.substr(start + 1);
+}
+
 class RandomFaultsTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -139,7 +148,9 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
                                          p->child->Wait(absl::ZeroDuration()),
                                          "; 128 + signal "
                                          "when killed), log ",
-                                         p->child->stdout_path(), ": ", p->child->Stderr()));
+                                         p->child->stdout_path(), ", its end:\n",
+                                         LastLines(ReadFile(p->child->stdout_path()), 8),
+                                         "stderr: ", p->child->Stderr()));
           Start(*p);
         }
       }
