@@ -121,9 +121,42 @@ hl_add_library(hl_store store hl_priors hl_proto hl_rpc ${HL_ROCKSDB})
 hl_add_library(hl_coordinator coordinator hl_worker hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
 hl_add_library(hl_worker worker hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
 
+# report/: the report page of every run. Three.js is Debian's libjs-three; report/assets.cc embeds
+# it and the page's own script and styles into the binary (.incbin), so a report is complete
+# wherever it is written and opens offline.
+set(HL_THREE_DIR /usr/share/javascript/three)
+set(HL_REPORT_ASSETS
+    HL_ASSET_THREE=${HL_THREE_DIR}/build/three.min.js
+    HL_ASSET_ORBIT=${HL_THREE_DIR}/examples/js/controls/OrbitControls.js
+    HL_ASSET_THREE_COPYRIGHT=/usr/share/doc/libjs-three/copyright
+    HL_ASSET_REPORT_JS=${PROJECT_SOURCE_DIR}/report/report.js
+    HL_ASSET_REPORT_CSS=${PROJECT_SOURCE_DIR}/report/report.css)
+hl_add_library(hl_report report hl_layout hl_render)
+set(asset_files "")
+set(asset_hash "")
+foreach(asset ${HL_REPORT_ASSETS})
+  string(REGEX REPLACE "^([A-Z_]+)=(.*)$" "\\1;\\2" parts "${asset}")
+  list(GET parts 0 name)
+  list(GET parts 1 file)
+  if(NOT EXISTS "${file}")
+    message(FATAL_ERROR "${file} is missing: install the packages of scripts/install-deps.sh "
+                        "(libjs-three)")
+  endif()
+  target_compile_definitions(hl_report PRIVATE ${name}="${file}")
+  list(APPEND asset_files "${file}")
+  file(SHA256 "${file}" sha)
+  string(APPEND asset_hash "${sha}")
+endforeach()
+# The assembler reads the files, the compiler never sees them: their hash on the command line
+# makes ccache tell versions apart, and a changed file re-runs CMake and recompiles assets.cc.
+string(SHA256 asset_hash "${asset_hash}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${asset_files})
+set_source_files_properties(report/assets.cc PROPERTIES
+    OBJECT_DEPENDS "${asset_files}" COMPILE_DEFINITIONS HL_ASSETS_SHA256="${asset_hash}")
+
 file(GLOB HL_CLI_SRCS CONFIGURE_DEPENDS cli/*.cc)
 add_executable(hyperlayout ${HL_CLI_SRCS})
-target_link_libraries(hyperlayout PRIVATE hl_rpc hl_coordinator hl_worker hl_store hl_layout hl_eval
+target_link_libraries(hyperlayout PRIVATE hl_rpc hl_coordinator hl_worker hl_store hl_report hl_layout hl_eval
                       hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog ${HL_TCMALLOC})
 
 if(HL_BUILD_TESTS)

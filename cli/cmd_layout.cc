@@ -7,6 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "core/layout/batch.h"
+#include "report/report_writer.h"
 #include "store/caching_prior_source.h"
 #include "store/rocksdb_store.h"
 
@@ -22,6 +23,7 @@ struct LayoutFlags {
   std::string hyper = "wait";
   int threads = 0;
   bool no_previews = false;
+  bool overwrite = false;
 };
 
 int RunLayout(const LayoutFlags& flags) {
@@ -36,6 +38,10 @@ int RunLayout(const LayoutFlags& flags) {
     options.layout.hyper = layout::HyperMode::kFallback;
   } else {
     options.layout.hyper = layout::HyperMode::kOff;
+  }
+  if (absl::Status s = report::PrepareOutDir(flags.out, flags.overwrite); !s.ok()) {
+    absl::FPrintF(stderr, "layout: %s\n", s.message());
+    return 1;
   }
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = false;
@@ -67,8 +73,23 @@ int RunLayout(const LayoutFlags& flags) {
                   failed - kErrorsShown, flags.out);
   }
   const layout::RecordTotals totals = layout::Totals(report->records);
+  report::IndexPage page;
+  page.title = "hyperlayout layout";
+  page.records = report->records;
+  page.layouts_per_room = flags.layouts_per_room;
+  page.seconds = seconds;
+  page.previews = options.previews;
+  page.summary = absl::StrFormat(
+      "%d files of %s, %d room layouts (%d failed), %d objects discarded, %.3f s, seed %d.",
+      report->files, flags.in, report->records.size(), report->records.size() - totals.rooms_ok,
+      totals.objects_discarded, seconds, flags.seed);
+  if (absl::Status s = report::WriteReport(flags.out, page); !s.ok()) {
+    absl::FPrintF(stderr, "layout: %s\n", s.ToString());
+    return 1;
+  }
   absl::PrintF(
-      "layout: %d files, %d room layouts (%d failed), %d objects, %d discarded, %.3f s -> %s\n",
+      "layout: %d files, %d room layouts (%d failed), %d objects, %d discarded, %.3f s -> "
+      "%s/index.html\n",
       report->files, report->records.size(), report->records.size() - totals.rooms_ok,
       totals.objects, totals.objects_discarded, seconds, flags.out);
   absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
@@ -81,7 +102,8 @@ HL_REGISTER_COMMAND("layout", 40, [](CLI::App& app, int& exit_code) {
       app.add_subcommand("layout", "Lay out SK-format rooms with the priors of a store");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
   sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
-  sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)")
+  sub->add_option("--out", flags->out,
+                  "Output directory (index.html, layouts/, previews/, scenes/, stats.json)")
       ->required();
   sub->add_option("--seed", flags->seed, "Job seed");
   sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
@@ -91,7 +113,10 @@ HL_REGISTER_COMMAND("layout", 40, [](CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"wait", "fallback", "off"}));
   sub->add_option("--threads", flags->threads, "Threads (0: all cores)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
+  sub->add_flag("--no-previews", flags->no_previews,
+                "Do not write previews/*.svg and scenes/*.js (the 3D views)");
+  sub->add_flag("--overwrite", flags->overwrite,
+                "Replace the report in a non-empty --out (refused otherwise)");
   sub->callback([flags, &exit_code] { exit_code = RunLayout(*flags); });
 });
 

@@ -16,12 +16,12 @@
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "coordinator/embedded.h"
-#include "coordinator/index_html.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
 #include "core/base/status_macros.h"
 #include "core/corpus/corpus.h"
 #include "core/priors/learn.h"
+#include "report/report_writer.h"
 #include "spdlog/spdlog.h"
 #include "store/caching_prior_source.h"
 #include "store/publish.h"
@@ -40,6 +40,7 @@ struct RunFlags {
   int workers = 0;
   int layouts_per_room = 1;
   bool no_previews = false;
+  bool overwrite = false;
 };
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
@@ -99,6 +100,10 @@ absl::Status EnsurePriors(const RunFlags& flags, const std::string& corpus_dir,
 
 int RunEmbedded(const RunFlags& flags) {
   spdlog::set_level(spdlog::level::warn);  // one process: the component logs are noise here
+  if (absl::Status s = report::PrepareOutDir(flags.out, flags.overwrite); !s.ok()) {
+    absl::FPrintF(stderr, "run: %s\n", s.message());
+    return 1;
+  }
   const std::string corpus_dir = (fs::path(flags.var) / "corpus").string();
   const std::string priors_dir = (fs::path(flags.var) / "priors").string();
   std::error_code ec;
@@ -153,11 +158,12 @@ int RunEmbedded(const RunFlags& flags) {
     return 1;
   }
   const layout::RecordTotals totals = layout::Totals(report->records);
-  coordinator::IndexPage page;
+  report::IndexPage page;
   page.records = report->records;
   page.layouts_per_room = flags.layouts_per_room;
   page.seconds = report->seconds;
   page.workers = workers;
+  page.previews = !flags.no_previews;
   page.summary = absl::StrFormat(
       "%d room layouts (%d failed), %d objects discarded, %d hyper-relations generated, %.2f s on "
       "%d workers "
@@ -165,18 +171,15 @@ int RunEmbedded(const RunFlags& flags) {
       report->records.size(), report->records.size() - totals.rooms_ok, totals.objects_discarded,
       report->summary.hyper_generated(), report->seconds, workers,
       report->seconds > 0 ? report->records.size() / report->seconds : 0.0, flags.seed);
-  {
-    std::ofstream html(fs::path(flags.out) / "index.html", std::ios::trunc);
-    html << coordinator::IndexHtml(page);
-    if (!html) {
-      absl::FPrintF(stderr, "run: cannot write %s/index.html\n", flags.out);
-      return 1;
-    }
+  if (absl::Status s = report::WriteReport(flags.out, page); !s.ok()) {
+    absl::FPrintF(stderr, "run: %s\n", s.ToString());
+    return 1;
   }
   absl::PrintF("run: %s\n", page.summary);
   absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
-  absl::PrintF("run: wrote %s/index.html, %s/layouts/, %s/previews/, %s/stats.json\n", flags.out,
-               flags.out, flags.out, flags.out);
+  absl::PrintF("run: wrote %s/index.html (open it in a browser), layouts/, previews/, scenes/, "
+               "stats.json\n",
+               flags.out);
   return 0;
 }
 
@@ -193,7 +196,10 @@ HL_REGISTER_COMMAND("run", 5, [](CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
       ->check(CLI::PositiveNumber);
-  sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
+  sub->add_flag("--no-previews", flags->no_previews,
+                "Do not write previews/*.svg and scenes/*.js (the 3D views)");
+  sub->add_flag("--overwrite", flags->overwrite,
+                "Replace the report in a non-empty --out (refused otherwise)");
   sub->callback([flags, &exit_code] { exit_code = RunEmbedded(*flags); });
 });
 

@@ -8,11 +8,13 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "cli/transport_flags.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
+#include "report/report_writer.h"
 #include "store/caching_prior_source.h"
 #include "store/store_service.h"
 
@@ -34,10 +36,18 @@ struct SubmitFlags {
   bool server_side = false;
   bool no_previews = false;
   bool print_events = false;
+  bool overwrite = false;
   TransportFlags transport;
 };
 
 int RunSubmit(const SubmitFlags& flags) {
+  // Re-attaching to a job goes on writing the folder its first client wrote.
+  if (flags.job.empty()) {
+    if (absl::Status s = report::PrepareOutDir(flags.out, flags.overwrite); !s.ok()) {
+      absl::FPrintF(stderr, "submit: %s\n", s.message());
+      return 1;
+    }
+  }
   absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(flags.in);
   if (!dataset.ok()) {
     absl::FPrintF(stderr, "submit: %s\n", dataset.status().ToString());
@@ -122,6 +132,23 @@ int RunSubmit(const SubmitFlags& flags) {
                   failed - kErrorsShown, flags.out);
   }
   const layout::RecordTotals totals = layout::Totals(report->records);
+  report::IndexPage page;
+  page.title = absl::StrCat("hyperlayout job ", report->job_id);
+  page.records = report->records;
+  page.layouts_per_room = flags.layouts_per_room;
+  page.seconds = report->seconds;
+  page.previews = options.previews;
+  page.summary = absl::StrFormat(
+      "Job %s on %s: %d room layouts (%d failed), %d objects discarded, %d hyper-relations "
+      "generated, %d reassignments, %.3f s, seed %d.",
+      report->job_id, flags.coordinator, report->records.size(),
+      report->records.size() - totals.rooms_ok, totals.objects_discarded,
+      report->summary.hyper_generated(), report->summary.progress().reassignments(),
+      report->seconds, flags.seed);
+  if (absl::Status s = report::WriteReport(flags.out, page); !s.ok()) {
+    absl::FPrintF(stderr, "submit: %s\n", s.ToString());
+    return 1;
+  }
   absl::PrintF(
       "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d "
       "hyper-relations "
@@ -142,7 +169,8 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
   sub->add_option("--store-addr", flags->store_addr,
                   "Prior store for preview labels (default: the coordinator)");
   sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
-  sub->add_option("--out", flags->out, "Output directory (layouts/, previews/, stats.json)");
+  sub->add_option("--out", flags->out,
+                  "Output directory (index.html, layouts/, previews/, scenes/, stats.json)");
   sub->add_option("--seed", flags->seed, "Job seed");
   sub->add_option("--job", flags->job, "Re-attach to this job instead of submitting");
   sub->add_option("--job-id", flags->job_id,
@@ -161,7 +189,11 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"wait", "fallback", "off"}));
   sub->add_flag("--server-side", flags->server_side,
                 "The coordinator reads --in from its own file system");
-  sub->add_flag("--no-previews", flags->no_previews, "Do not write previews/*.svg");
+  sub->add_flag("--no-previews", flags->no_previews,
+                "Do not write previews/*.svg and scenes/*.js (the 3D views)");
+  sub->add_flag(
+      "--overwrite", flags->overwrite,
+      "Replace the report in a non-empty --out (refused otherwise; not needed with --job)");
   sub->add_flag("--print-events", flags->print_events, "Print one line per room result");
   AddClientTransportFlags(sub, &flags->transport);
   sub->callback([flags, &exit_code] { exit_code = RunSubmit(*flags); });

@@ -5,4 +5,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh hyperlayout
-exec "${HL_BUILD_DIR:-build}/hyperlayout" run "$@"
+exec "${HL_BUILD_DIR:-build}/hyperlayout" run --overwrite "$@"

@@ -13,6 +13,7 @@
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
 #include "core/layout/openings.h"
+#include "core/render/scene_script.h"
 #include "core/render/svg.h"
 
 namespace hl::layout {
@@ -102,6 +103,13 @@ std::string PreviewFileName(absl::string_view file_name, absl::string_view room_
   return SafeFileStem(raw) + ".svg";
 }
 
+std::string SceneFileName(absl::string_view file_name, absl::string_view room_id, int layout_index,
+                          int layouts_per_room) {
+  std::string name = PreviewFileName(file_name, room_id, layout_index, layouts_per_room);
+  name.replace(name.size() - 4, 4, ".js");
+  return name;
+}
+
 std::string SafeFileStem(absl::string_view raw) {
   std::string name = Sanitize(raw);
   // Safe on every file system (a name is at most 255 bytes) and unique: a name that had to
@@ -117,6 +125,22 @@ std::string SafeFileStem(absl::string_view raw) {
   return name;
 }
 
+namespace {
+
+// Object i's catalog category, else its model id.
+std::vector<std::string> CategoryLabels(const scene::Room& room,
+                                        const priors::PriorSource& source) {
+  std::vector<std::string> labels;
+  for (const scene::Object& o : room.objects) {
+    absl::StatusOr<std::shared_ptr<const scene::Model>> model = source.GetModel(o.model_id);
+    const bool named = model.ok() && *model != nullptr && !(*model)->category.empty();
+    labels.push_back(named ? (*model)->category : o.model_id);
+  }
+  return labels;
+}
+
+}  // namespace
+
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
                           const priors::PriorSource& source, const LayoutOptions& options) {
   std::vector<render::Clearance> clearances;
@@ -124,13 +148,27 @@ std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layo
        MakeOpeningBlocks(room, options.door_clearance_m, options.window_clearance_m)) {
     clearances.push_back({b.box, b.kind == scene::OpeningKind::kDoor});
   }
-  std::vector<std::string> labels;
+  return render::RenderSvg(room, layout, clearances, CategoryLabels(room, source));
+}
+
+std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& layout,
+                              const priors::PriorSource& source, absl::string_view file_name,
+                              absl::string_view stem) {
+  render::SceneScriptInput input;
+  input.stem = std::string(stem);
+  input.file = std::string(file_name);
+  input.room = &room;
+  input.layout = &layout;
+  input.labels = CategoryLabels(room, source);
   for (const scene::Object& o : room.objects) {
     absl::StatusOr<std::shared_ptr<const scene::Model>> model = source.GetModel(o.model_id);
-    const bool named = model.ok() && *model != nullptr && !(*model)->category.empty();
-    labels.push_back(named ? (*model)->category : o.model_id);
+    if (model.ok() && *model != nullptr) {
+      input.input_boxes.emplace_back((*model)->bbox);
+    } else {
+      input.input_boxes.push_back(o.local_bbox);
+    }
   }
-  return render::RenderSvg(room, layout, clearances, labels);
+  return render::SceneScript(input);
 }
 
 absl::Status WriteFileOutputs(const formats::SkScene& scene,
@@ -140,9 +178,13 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
                               bool previews) {
   const fs::path layouts_dir = fs::path(out_dir) / "layouts";
   const fs::path previews_dir = fs::path(out_dir) / "previews";
+  const fs::path scenes_dir = fs::path(out_dir) / "scenes";
   std::error_code ec;
   fs::create_directories(layouts_dir, ec);
-  if (previews) fs::create_directories(previews_dir, ec);
+  if (previews) {
+    fs::create_directories(previews_dir, ec);
+    fs::create_directories(scenes_dir, ec);
+  }
   // A file none of whose rooms was laid out has no layout file: its failures are in errors.jsonl.
   if (layouts.empty()) return absl::OkStatus();
   HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
@@ -152,9 +194,14 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
   for (const scene::RoomLayout& layout : layouts) {
     for (const auto& room : scene.rooms) {
       if (!room.ok() || room->room.id != layout.room_id) continue;
-      HL_RETURN_IF_ERROR(WriteText(previews_dir / PreviewFileName(scene.file_name, layout.room_id,
-                                                                  layout_index, layouts_per_room),
-                                   RenderPreview(room->room, layout, source, options)));
+      const std::string preview =
+          PreviewFileName(scene.file_name, layout.room_id, layout_index, layouts_per_room);
+      HL_RETURN_IF_ERROR(
+          WriteText(previews_dir / preview, RenderPreview(room->room, layout, source, options)));
+      const std::string stem = preview.substr(0, preview.size() - 4);
+      HL_RETURN_IF_ERROR(
+          WriteText(scenes_dir / (stem + ".js"),
+                    RenderSceneScript(room->room, layout, source, scene.file_name, stem)));
     }
   }
   return absl::OkStatus();

@@ -50,14 +50,23 @@ std::string LayoutFileName(absl::string_view file_name, int layout_index, int la
 std::string SafeFileStem(absl::string_view raw);
 std::string PreviewFileName(absl::string_view file_name, absl::string_view room_id,
                             int layout_index, int layouts_per_room);
+// The 3D view's data beside the preview: scenes/<the preview's stem>.js (render::SceneScript).
+std::string SceneFileName(absl::string_view file_name, absl::string_view room_id, int layout_index,
+                          int layouts_per_room);
 
 // The preview of one laid-out room: clearances from `options`, labels from the catalog categories.
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
                           const priors::PriorSource& source, const LayoutOptions& options);
+// The 3D view's data of one laid-out room (render::SceneScript): labels and the input's boxes
+// from the catalog, the input object's own box for a model the catalog does not know.
+std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& layout,
+                              const priors::PriorSource& source, absl::string_view file_name,
+                              absl::string_view stem);
 
 // Writes `out_dir`/layouts/<LayoutFileName> (formats::WriteSkScene with `layouts`, rooms without a
 // layout unchanged; no file when `layouts` is empty: failures go to errors.jsonl) and, when
-// `previews`, one SVG per layout. Creates the folders.
+// `previews`, per layout one SVG in previews/ and the 3D view's data in scenes/. Creates the
+// folders.
 [[nodiscard]] absl::Status WriteFileOutputs(const formats::SkScene& scene,
                                             absl::Span<const scene::RoomLayout> layouts,
                                             int layout_index, int layouts_per_room,

@@ -195,7 +195,7 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
     const std::string out = absl::StrCat(dir_, "/job", ++jobs);
     Child submit({"submit", "--coordinator", target, "--in", in_, "--out", out, "--seed", "7",
                   "--layouts-per-room", absl::StrCat(kLayoutsPerRoom), "--print-events",
-                  "--no-previews", "--reconnect-s", "120"},
+                  "--no-previews", "--reconnect-s", "120", "--overwrite"},
                  out);
     const int code = submit.Wait(absl::Seconds(600));
     if (code == 1 && submit.Stdout().find("job ") == std::string::npos) {

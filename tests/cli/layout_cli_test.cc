@@ -133,6 +133,72 @@ TEST_F(LayoutCliTest, OneLayoutFilePerInputWithPreviewsAndStats) {
   EXPECT_EQ(stats["per_room"].Size(), 40u);
 }
 
+// The report: index.html with one figure per room whose preview and 3D scene exist, the page's
+// scripts and styles beside it (nothing fetched from elsewhere), and per room the 3D view's data:
+// the room's floor, openings and every object as a box.
+TEST_F(LayoutCliTest, TheReportPageHasEveryRoomsPreviewAndThreeDimensionalScene) {
+  const fs::path& r = *root_;
+  const std::string index = ReadFile(r / "O/index.html");
+  ASSERT_FALSE(index.empty());
+  for (const char* asset :
+       {"report.js", "report.css", "vendor/three.min.js", "vendor/OrbitControls.js"}) {
+    EXPECT_GT(fs::file_size(r / "O" / asset), 0u) << asset;
+    EXPECT_THAT(index, HasSubstr(std::string("\"") + asset + "\""));
+  }
+  EXPECT_GT(fs::file_size(r / "O/vendor/three.min.js"), 100000u);
+  EXPECT_THAT(ReadFile(r / "O/vendor/three.min.js"), HasSubstr("WebGLRenderer"));
+  EXPECT_FALSE(std::regex_search(index, std::regex("(src|href)=\"(https?:)?//")));
+
+  static const std::regex kScene("data-scene=\"(scenes/[^\"]+)\"");
+  int figures = 0;
+  for (auto it = std::sregex_iterator(index.begin(), index.end(), kScene);
+       it != std::sregex_iterator(); ++it, ++figures) {
+    const std::string scene = ReadFile(r / "O" / (*it)[1].str());
+    ASSERT_TRUE(scene.rfind("hlScene({", 0) == 0) << (*it)[1];
+    rapidjson::Document doc;
+    const std::string json = scene.substr(8, scene.rfind(')') - 8);
+    doc.Parse(json.c_str());
+    ASSERT_FALSE(doc.HasParseError()) << (*it)[1];
+    EXPECT_GE(doc["floor"].Size(), 3u);
+    EXPECT_GT(doc["height"].GetDouble(), 1.0);
+    EXPECT_GT(doc["openings"].Size(), 0u);
+    ASSERT_GT(doc["after"].Size(), 0u);
+    for (const auto& o : doc["after"].GetArray()) {
+      EXPECT_EQ(o["size"].Size(), 3u);
+      EXPECT_GT(o["size"][1].GetDouble(), 0.0);
+      EXPECT_TRUE(o["placed"].IsBool());
+    }
+    // Corpus rooms come furnished: the input's own layout is shown as "before".
+    ASSERT_TRUE(doc.HasMember("before")) << (*it)[1];
+    EXPECT_EQ(doc["before"].Size(), doc["after"].Size());
+  }
+  EXPECT_EQ(figures, 40);
+  EXPECT_EQ(std::distance(fs::directory_iterator(r / "O/scenes"), fs::directory_iterator{}), 40);
+}
+
+// A second run into a folder that has a report is refused unless --overwrite, which replaces the
+// report and leaves other files alone.
+TEST_F(LayoutCliTest, ANonEmptyOutputFolderIsRefusedUnlessOverwrite) {
+  const fs::path& r = *root_;
+  const fs::path out = r / "O_again";
+  const std::string args = "layout --store " + (r / "S").string() + " --in " +
+                           (r / "B/rooms").string() + " --out " + out.string() + " --no-previews";
+  ASSERT_EQ(RunHyperlayout(args, r).exit_code, 0);
+  WriteFile(out / "notes.txt", "mine");
+  WriteFile(out / "layouts/stale.json", "{}");
+  const RunResult refused = RunHyperlayout(args, r);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("'" + out.string() + "' is not empty"));
+  EXPECT_TRUE(fs::exists(out / "layouts/stale.json"));
+
+  const RunResult replaced = RunHyperlayout(args + " --overwrite", r);
+  ASSERT_EQ(replaced.exit_code, 0) << replaced.err;
+  EXPECT_FALSE(fs::exists(out / "layouts/stale.json"));
+  EXPECT_EQ(JsonNames(out / "layouts").size(), 40u);
+  EXPECT_EQ(ReadFile(out / "notes.txt"), "mine");
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+}
+
 TEST_F(LayoutCliTest, EvalFindsNothingOutOfBoundsAndNoCollisionBetweenGroups) {
   const fs::path& r = *root_;
   const RunResult eval = RunHyperlayout(

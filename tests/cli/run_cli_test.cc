@@ -58,10 +58,26 @@ TEST(RunCliTest, LaysOutTheDefaultCorpusLikeTheSingleProcessAndAgainWhenRerun) {
   ASSERT_EQ(single.exit_code, 0) << single.err;
   EXPECT_EQ(Layouts(root / "single/layouts"), layouts);
 
-  // A second run reuses the corpus and the priors in --var and writes the same layouts.
-  const RunResult second = RunHyperlayout(args, root);
+  // A second run into the same folder is refused (it would mix old files with new ones) and
+  // leaves the folder as it was.
+  const RunResult refused = RunHyperlayout(args, root);
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_THAT(refused.err, HasSubstr("'" + out + "' is not empty"));
+  EXPECT_THAT(refused.err, HasSubstr("--overwrite"));
+  EXPECT_EQ(Layouts(out + "/layouts"), layouts);
+
+  // With --overwrite it reuses the corpus and the priors in --var and writes the same layouts.
+  const RunResult second = RunHyperlayout(args + " --overwrite", root);
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_EQ(Layouts(out + "/layouts"), layouts);
+
+  // A smaller run replaces the report: none of the 150 rooms' files stays beside its 20.
+  const RunResult smaller = RunHyperlayout(
+      "run --rooms 20 --overwrite --var " + (root / "var20").string() + " --out " + out, root);
+  ASSERT_EQ(smaller.exit_code, 0) << smaller.err;
+  EXPECT_EQ(Layouts(out + "/layouts").size(), 20u);
+  EXPECT_EQ(std::distance(fs::directory_iterator(out + "/previews"), fs::directory_iterator{}),
+            20);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "coordinator/index_html.h"
+#include "report/index_html.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "core/layout/batch.h"
 #include "core/render/svg.h"
 
-namespace hl::coordinator {
+namespace hl::report {
 namespace {
 
 // Latency [ms] against crowding degree: one dot per room, p50 and p90 per 0.1 bucket as lines.
@@ -86,17 +86,12 @@ std::string LatencyPlot(const std::vector<layout::RoomRecord>& records) {
 }  // namespace
 
 std::string IndexHtml(const IndexPage& page) {
-  std::string html = absl::StrCat(
-      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>",
-      render::EscapeXml(page.title),
-      "</title>\n<style>\nbody{font-family:sans-serif;margin:24px;color:#222}\n"
-      "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:3px "
-      "8px;text-align:right}\n"
-      ".grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;width:260px}\n"
-      ".grid img{width:260px;border:1px solid #ccc;background:#fff}\n"
-      "figcaption{font-size:12px}\n.error{color:#b00}\n</style>\n</head>\n<body>\n<h1>",
-      render::EscapeXml(page.title), "</h1>\n<p>", render::EscapeXml(page.summary),
-      "</p>\n<h2>Latency against crowding degree</h2>\n", LatencyPlot(page.records));
+  std::string html =
+      absl::StrCat("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>",
+                   render::EscapeXml(page.title),
+                   "</title>\n<link rel=\"stylesheet\" href=\"report.css\">\n</head>\n<body>\n<h1>",
+                   render::EscapeXml(page.title), "</h1>\n<p>", render::EscapeXml(page.summary),
+                   "</p>\n<h2>Latency against crowding degree</h2>\n", LatencyPlot(page.records));
   html +=
       "<h2>Stats by crowding degree</h2>\n<table>\n<tr><th>crowding</th><th>rooms</th><th>ok</th>"
       "<th>objects discarded</th><th>p50 ms</th><th>p90 ms</th><th>p99 ms</th><th>max "
@@ -109,7 +104,7 @@ std::string IndexHtml(const IndexPage& page) {
         b.crowding_lo, b.crowding_hi, b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p90_ms,
         b.p99_ms, b.max_ms);
   }
-  html += "</table>\n<h2>Layouts</h2>\n<div class=\"grid\">\n";
+  html += "</table>\n<h2>Layouts</h2>\n<div id=\"legend\"></div>\n<div class=\"grid\">\n";
   for (const auto& r : page.records) {
     if (!r.ok) {
       absl::StrAppendFormat(
@@ -117,21 +112,35 @@ std::string IndexHtml(const IndexPage& page) {
           render::EscapeXml(r.room_id.empty() ? r.file : r.room_id), render::EscapeXml(r.error));
       continue;
     }
-    const std::string preview =
-        layout::PreviewFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room);
-    absl::StrAppendFormat(
-        &html,
-        "<figure><a href=\"previews/%s\"><img loading=\"lazy\" src=\"previews/%s\" alt=\"%s\"></a>"
-        "<figcaption>%s &middot; crowding %.2f &middot; %.2f ms%s</figcaption></figure>\n",
-        render::EscapeXml(preview), render::EscapeXml(preview), render::EscapeXml(r.room_id),
-        render::EscapeXml(r.room_id), r.stats.crowding,
-        static_cast<double>(r.stats.total_us) / 1000.0,
+    const std::string caption = absl::StrFormat(
+        "%s &middot; crowding %.2f &middot; %.2f ms%s", render::EscapeXml(r.room_id),
+        r.stats.crowding, static_cast<double>(r.stats.total_us) / 1000.0,
         r.stats.objects_discarded
             ? absl::StrCat(" &middot; ", r.stats.objects_discarded, " discarded")
             : "");
+    if (!page.previews) {
+      absl::StrAppendFormat(&html, "<figure><figcaption>%s</figcaption></figure>\n", caption);
+      continue;
+    }
+    const std::string preview = render::EscapeXml(
+        layout::PreviewFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room));
+    const std::string scene = render::EscapeXml(
+        layout::SceneFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room));
+    absl::StrAppendFormat(
+        &html,
+        "<figure data-scene=\"scenes/%s\" data-room=\"%s\"><a href=\"previews/%s\"><img "
+        "loading=\"lazy\" src=\"previews/%s\" alt=\"%s\"></a>"
+        "<figcaption>%s <button type=\"button\" class=\"view3d\">3D</button></figcaption>"
+        "</figure>\n",
+        scene, render::EscapeXml(r.room_id), preview, preview, render::EscapeXml(r.room_id),
+        caption);
   }
-  html += "</div>\n</body>\n</html>\n";
+  html +=
+      "</div>\n<div id=\"viewer\" hidden></div>\n"
+      "<script src=\"vendor/three.min.js\"></script>\n"
+      "<script src=\"vendor/OrbitControls.js\"></script>\n"
+      "<script src=\"report.js\"></script>\n</body>\n</html>\n";
   return html;
 }
 
-}  // namespace hl::coordinator
+}  // namespace hl::report
