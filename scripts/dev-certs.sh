@@ -2,7 +2,8 @@
 # Makes what a secured local cluster needs, with openssl, into DIR (default: certs/):
 #   ca.pem ca.key           a CA for this cluster only
 #   server.pem server.key   coordinator and store certificate (names: localhost, 127.0.0.1, ::1,
-#                           coordinator, store and $HL_CERT_NAMES, space separated)
+#                           coordinator, store and $HL_CERT_NAMES, space separated; an IPv4 or
+#                           IPv6 address there becomes an IP name, anything else a DNS name)
 #   worker.pem worker.key   a worker client certificate (mutual TLS)
 #   tokens                  the servers' tokens file (SHA-256 hashes only)
 #   client.token worker.token admin.token   the secrets, one per role
@@ -23,7 +24,13 @@ openssl req -x509 -newkey rsa:2048 -nodes -sha256 -days "$days" -subj "/CN=hyper
   -keyout ca.key -out ca.pem 2>/dev/null
 
 sans="DNS:localhost,IP:127.0.0.1,IP:::1,DNS:coordinator,DNS:store"
-for name in ${HL_CERT_NAMES:-}; do sans="$sans,DNS:$name"; done
+for name in ${HL_CERT_NAMES:-}; do
+  if [[ $name =~ ^[0-9]+(\.[0-9]+){3}$ || $name == *:* ]]; then
+    sans="$sans,IP:$name"
+  else
+    sans="$sans,DNS:$name"
+  fi
+done
 
 issue() {  # issue NAME CN USAGE SANS
   local name=$1 cn=$2 usage=$3 alt=$4
