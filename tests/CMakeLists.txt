@@ -46,4 +46,10 @@ foreach(t hl_cluster_test hl_security_test hl_chaos_test)
   add_dependencies(${t} hyperlayout)
 endforeach()
 
+# A cluster over network namespaces (root and iproute2; it fails without them): one host goes
+# mid-job without a FIN. Its names and addresses are private to the run, so it needs no RUN_SERIAL.
+add_test(NAME netns_multi_host
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns/multi_host_test.sh $<TARGET_FILE:hyperlayout>)
+set_tests_properties(netns_multi_host PROPERTIES TIMEOUT 300 LABELS netns)
+
 add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)
