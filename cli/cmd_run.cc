@@ -177,9 +177,10 @@ int RunEmbedded(const RunFlags& flags) {
   }
   absl::PrintF("run: %s\n", page.summary);
   absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
-  absl::PrintF("run: wrote %s/index.html (open it in a browser), layouts/, previews/, scenes/, "
-               "stats.json\n",
-               flags.out);
+  absl::PrintF(
+      "run: wrote %s/index.html (open it in a browser), layouts/, previews/, scenes/, "
+      "stats.json\n",
+      flags.out);
   return 0;
 }
 

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   rapidjson-dev libcli11-dev libspdlog-dev libfmt-dev libgoogle-perftools-dev
   python3-grpcio python3-protobuf python3-grpc-tools iproute2
+  libjs-three chromium
   clang libclang-rt-14-dev clang-format clang-tidy
 )
 

@@ -52,4 +52,13 @@ add_test(NAME netns_multi_host
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/netns/multi_host_test.sh $<TARGET_FILE:hyperlayout>)
 set_tests_properties(netns_multi_host PROPERTIES TIMEOUT 300 LABELS netns)
 
+# The report page in headless Chromium (Debian's chromium; it fails without it): no console error,
+# no request outside the report, a 3D view that draws (tests/report/).
+add_test(NAME report_page_in_chromium
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/report_page_test.sh $<TARGET_FILE:hyperlayout>)
+set_tests_properties(report_page_in_chromium PROPERTIES TIMEOUT 180 LABELS report)
+add_test(NAME report_checker_self_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py --self-test)
+set_tests_properties(report_checker_self_test PROPERTIES TIMEOUT 120 LABELS report)
+
 add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)
