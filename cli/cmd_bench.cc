@@ -35,6 +35,8 @@
 #include "core/corpus/corpus.h"
 #include "core/layout/batch.h"
 #include "core/priors/learn.h"
+#include "rapidjson/stringbuffer.h"
+#include "rapidjson/writer.h"
 #include "rpc/transport.h"
 #include "spdlog/spdlog.h"
 #include "store/caching_prior_source.h"
@@ -53,6 +55,7 @@ struct BenchFlags {
   int rounds = 5;
   bool skip_processes = false;
   std::string tls_dir;  // scripts/dev-certs.sh's files: also time a secured 2-worker cluster
+  bool json = false;    // the figures as one JSON object on stdout, the text on stderr
 };
 
 // User + system CPU time of this process [s].
@@ -129,7 +132,88 @@ struct Figure {
   double seconds = 0;
 };
 
+// `bench --json`: the figures of the text report, for scripts and dashboards.
+struct BenchJson {
+  int rooms = 0;
+  int cores = 0;
+  std::vector<Figure> figures;  // figures[0] is the engine alone: ratios are to it
+  double embedded_ratio = 0;    // embedded cluster / engine alone, median of the rounds
+  double dispatch_per_s = 0;
+  double secured_ratio = 0;  // secured / plaintext 2-worker cluster; 0 when not timed
+  std::vector<std::string> cold_jobs;
+  std::vector<layout::CrowdingBucket> buckets;
+};
+
+std::string WriteBenchJson(const BenchJson& b) {
+  rapidjson::StringBuffer buffer;
+  rapidjson::Writer<rapidjson::StringBuffer> w(buffer);
+  w.StartObject();
+  w.Key("rooms");
+  w.Int(b.rooms);
+  w.Key("cores");
+  w.Int(b.cores);
+  w.Key("configurations");
+  w.StartArray();
+  for (size_t i = 0; i < b.figures.size(); ++i) {
+    const Figure& f = b.figures[i];
+    w.StartObject();
+    w.Key("name");
+    w.String(f.name.c_str());
+    w.Key("rooms_per_s");
+    w.Double(f.rooms_per_s);
+    w.Key("seconds");
+    w.Double(f.seconds);
+    w.Key("ratio");
+    w.Double(i == 1 ? b.embedded_ratio : f.rooms_per_s / b.figures[0].rooms_per_s);
+    w.EndObject();
+  }
+  w.EndArray();
+  w.Key("embedded_ratio");
+  w.Double(b.embedded_ratio);
+  w.Key("dispatch_tasks_per_s");
+  w.Double(b.dispatch_per_s);
+  if (b.secured_ratio > 0) {
+    w.Key("secured_ratio");
+    w.Double(b.secured_ratio);
+  }
+  w.Key("cold_first_jobs");
+  w.StartArray();
+  for (const std::string& c : b.cold_jobs) w.String(c.c_str());
+  w.EndArray();
+  w.Key("crowding");
+  w.StartArray();
+  for (const layout::CrowdingBucket& k : b.buckets) {
+    w.StartObject();
+    w.Key("crowding_lo");
+    w.Double(k.crowding_lo);
+    w.Key("crowding_hi");
+    w.Double(k.crowding_hi);
+    w.Key("rooms");
+    w.Int(k.rooms);
+    w.Key("p50_ms");
+    w.Double(k.p50_ms);
+    w.Key("p90_ms");
+    w.Double(k.p90_ms);
+    w.Key("p99_ms");
+    w.Double(k.p99_ms);
+    w.Key("max_ms");
+    w.Double(k.max_ms);
+    w.EndObject();
+  }
+  w.EndArray();
+  w.Key("budgets");
+  w.StartObject();
+  w.Key("embedded_ratio_at_least_0_80");
+  w.Bool(b.embedded_ratio >= 0.8);
+  w.Key("dispatch_at_least_20000_per_s");
+  w.Bool(b.dispatch_per_s >= 20000);
+  w.EndObject();
+  w.EndObject();
+  return buffer.GetString();
+}
+
 int RunBench(const BenchFlags& flags) {
+  std::FILE* text = flags.json ? stderr : stdout;
   spdlog::set_level(spdlog::level::warn);  // one process: the component logs are noise here
   const std::string dir =
       flags.dir.empty()
@@ -177,8 +261,8 @@ int RunBench(const BenchFlags& flags) {
       if (r.ok()) rooms.push_back(r->room);
     }
   }
-  absl::PrintF("bench: %d rooms, priors learnt in %.2f s, %d cores\n", rooms.size(), Seconds(t0),
-               cores);
+  absl::FPrintF(text, "bench: %d rooms, priors learnt in %.2f s, %d cores\n", rooms.size(),
+                Seconds(t0), cores);
   std::fflush(stdout);
 
   // Warm-up: generates every missing hyper-relation once, so all runs below see the same store.
@@ -264,8 +348,9 @@ int RunBench(const BenchFlags& flags) {
   const double warm_engine = engine_alone();
   const double warm_embedded = embedded();
   if (warm_embedded == 0) return 1;
-  absl::PrintF("warm-up round, not counted (rooms/s): engine alone %.0f, embedded cluster %.0f\n",
-               warm_engine, warm_embedded);
+  absl::FPrintF(text,
+                "warm-up round, not counted (rooms/s): engine alone %.0f, embedded cluster %.0f\n",
+                warm_engine, warm_embedded);
   std::vector<double> engine_runs, embedded_runs, ratios;
   for (int round = 0; round < flags.rounds; ++round) {
     engine_runs.push_back(engine_alone());
@@ -276,15 +361,16 @@ int RunBench(const BenchFlags& flags) {
   const double engine_median = Median(engine_runs);
   const double embedded_median = Median(embedded_runs);
   const double embedded_ratio = Median(ratios);
-  absl::PrintF("rounds (rooms/s, engine alone / embedded cluster = ratio):");
+  absl::FPrintF(text, "rounds (rooms/s, engine alone / embedded cluster = ratio):");
   for (size_t r = 0; r < ratios.size(); ++r) {
-    absl::PrintF(" %.0f/%.0f=%.2f", engine_runs[r], embedded_runs[r], ratios[r]);
+    absl::FPrintF(text, " %.0f/%.0f=%.2f", engine_runs[r], embedded_runs[r], ratios[r]);
   }
-  absl::PrintF("\n");
-  absl::PrintF(
-      "busy cores (CPU s per wall s, last round): engine alone %.2f, embedded cluster %.2f\n",
+  absl::FPrintF(text, "\n");
+  absl::FPrintF(
+      text, "busy cores (CPU s per wall s, last round): engine alone %.2f, embedded cluster %.2f\n",
       engine_cpu_per_wall, embedded_cpu_per_wall);
-  absl::PrintF(
+  absl::FPrintF(
+      text,
       "engine time per room (mean, last round): engine alone %.3f ms, in the embedded cluster "
       "%.3f ms\n",
       engine_ms_per_room, embedded_engine_ms_per_room);
@@ -423,31 +509,46 @@ int RunBench(const BenchFlags& flags) {
   }
 
   const double base = figures[0].rooms_per_s;
-  absl::PrintF("\n%-52s %12s %10s %10s\n", "configuration (medians)", "rooms/s", "seconds",
-               "ratio");
+  absl::FPrintF(text, "\n%-52s %12s %10s %10s\n", "configuration (medians)", "rooms/s", "seconds",
+                "ratio");
   for (size_t i = 0; i < figures.size(); ++i) {
     const Figure& f = figures[i];
-    absl::PrintF("%-52s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
-                 i == 1 ? embedded_ratio : f.rooms_per_s / base);
+    absl::FPrintF(text, "%-52s %12.1f %10.3f %10.2f\n", f.name, f.rooms_per_s, f.seconds,
+                  i == 1 ? embedded_ratio : f.rooms_per_s / base);
   }
   if (!cold_jobs.empty()) {
-    absl::PrintF("loopback first jobs (workers connecting, caches cold): %s\n",
-                 absl::StrJoin(cold_jobs, ", "));
+    absl::FPrintF(text, "loopback first jobs (workers connecting, caches cold): %s\n",
+                  absl::StrJoin(cold_jobs, ", "));
   }
   if (secure_rooms_per_s > 0 && plain_rooms_per_s > 0) {
-    absl::PrintF("secured / plaintext 2-worker cluster: %.2f (budget >= 0.90: %s)\n",
-                 secure_rooms_per_s / plain_rooms_per_s,
-                 secure_rooms_per_s >= 0.9 * plain_rooms_per_s ? "PASS" : "FAIL");
+    absl::FPrintF(text, "secured / plaintext 2-worker cluster: %.2f (budget >= 0.90: %s)\n",
+                  secure_rooms_per_s / plain_rooms_per_s,
+                  secure_rooms_per_s >= 0.9 * plain_rooms_per_s ? "PASS" : "FAIL");
   }
-  absl::PrintF(
-      "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
+  absl::FPrintF(
+      text, "\ncoordinator dispatch, no-op tasks: %.0f tasks/s (%d tasks, %d in-process workers)\n",
       dispatch_per_s, flags.noop_tasks, cores);
-  absl::PrintF("\nlatency by crowding degree (embedded cluster, engine time per room):\n%s",
-               layout::CrowdingTable(buckets));
-  absl::PrintF(
+  absl::FPrintF(text, "\nlatency by crowding degree (embedded cluster, engine time per room):\n%s",
+                layout::CrowdingTable(buckets));
+  absl::FPrintF(
+      text,
       "\nbudgets: embedded cluster >= 0.80 x engine: %.2f %s; dispatch >= 20000 tasks/s: %.0f %s\n",
       embedded_ratio, embedded_ratio >= 0.8 ? "PASS" : "FAIL", dispatch_per_s,
       dispatch_per_s >= 20000 ? "PASS" : "FAIL");
+  if (flags.json) {
+    BenchJson json;
+    json.rooms = static_cast<int>(rooms.size());
+    json.cores = cores;
+    json.figures = figures;
+    json.embedded_ratio = embedded_ratio;
+    json.dispatch_per_s = dispatch_per_s;
+    json.secured_ratio = secure_rooms_per_s > 0 && plain_rooms_per_s > 0
+                             ? secure_rooms_per_s / plain_rooms_per_s
+                             : 0;
+    json.cold_jobs = cold_jobs;
+    json.buckets = buckets;
+    absl::PrintF("%s\n", WriteBenchJson(json));
+  }
   if (flags.dir.empty()) fs::remove_all(dir, ec);
   return 0;
 }
@@ -463,6 +564,8 @@ HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
   sub->add_option("--rounds", flags->rounds, "Alternating engine/embedded rounds (medians)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--skip-processes", flags->skip_processes, "Leave out the multi-process clusters");
+  sub->add_flag("--json", flags->json,
+                "Print the figures as one JSON object on stdout (the text goes to stderr)");
   sub->add_option("--tls-dir", flags->tls_dir,
                   "Also time a secured 2-worker cluster with these files (scripts/dev-certs.sh)");
   sub->callback([flags, &exit_code] { exit_code = RunBench(*flags); });

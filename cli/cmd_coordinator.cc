@@ -14,6 +14,7 @@
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "spdlog/spdlog.h"
+#include "store/catalog_proxy.h"
 #include "store/rocksdb_store.h"
 #include "store/store_service.h"
 
@@ -69,6 +70,7 @@ int RunCoordinator(const CoordinatorFlags& flags) {
 
   std::unique_ptr<store::PriorStore> prior_store;
   std::unique_ptr<store::StoreServiceImpl> store_service;
+  std::unique_ptr<store::CatalogProxyService> catalog_proxy;
   if (flags.store_addr.empty()) {
     if (flags.store.empty()) {
       absl::FPrintF(stderr,
@@ -111,6 +113,8 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     }
     options.prior_version = (*remote)->version();
     options.scheduler.store_address = flags.store_addr;
+    catalog_proxy = std::make_unique<store::CatalogProxyService>(*channel, transport->auth);
+    options.extra_services.push_back(catalog_proxy.get());
   }
   absl::StatusOr<std::unique_ptr<coordinator::Coordinator>> started =
       coordinator::Coordinator::Start(std::move(options));

@@ -14,6 +14,8 @@
 #include "cli/transport_flags.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
+#include "rapidjson/stringbuffer.h"
+#include "rapidjson/writer.h"
 #include "report/report_writer.h"
 #include "store/caching_prior_source.h"
 #include "store/store_service.h"
@@ -37,8 +39,43 @@ struct SubmitFlags {
   bool no_previews = false;
   bool print_events = false;
   bool overwrite = false;
+  bool json = false;
   TransportFlags transport;
 };
+
+// `submit --json`: the summary line's figures and the job's state as one JSON object.
+std::string SummaryJson(const coordinator::JobClientReport& report,
+                        const layout::RecordTotals& totals, const std::string& out) {
+  rapidjson::StringBuffer buffer;
+  rapidjson::Writer<rapidjson::StringBuffer> w(buffer);
+  w.StartObject();
+  w.Key("job");
+  w.String(report.job_id.c_str());
+  w.Key("state");
+  w.String(hyperlayout::v1::JobState_Name(report.summary.state()).c_str());
+  w.Key("room_layouts");
+  w.Int(static_cast<int>(report.records.size()));
+  w.Key("failed");
+  w.Int(static_cast<int>(report.records.size()) - totals.rooms_ok);
+  w.Key("objects");
+  w.Int(totals.objects);
+  w.Key("objects_discarded");
+  w.Int(totals.objects_discarded);
+  w.Key("received");
+  w.Int64(report.received);
+  w.Key("hyper_generated");
+  w.Int64(report.summary.hyper_generated());
+  w.Key("rooms_waited_for_hyper");
+  w.Int64(report.summary.rooms_waited_for_hyper());
+  w.Key("reassignments");
+  w.Int64(report.summary.progress().reassignments());
+  w.Key("seconds");
+  w.Double(report.seconds);
+  w.Key("out");
+  w.String(out.c_str());
+  w.EndObject();
+  return buffer.GetString();
+}
 
 int RunSubmit(const SubmitFlags& flags) {
   // Re-attaching to a job goes on writing the folder its first client wrote.
@@ -104,9 +141,11 @@ int RunSubmit(const SubmitFlags& flags) {
   options.previews = !flags.no_previews && cached != nullptr;
   options.progress_bar = isatty(STDERR_FILENO) != 0;
   options.print_events = flags.print_events;
-  options.on_job_id = [](const std::string& id) {
-    absl::PrintF("job %s\n", id);
-    std::fflush(stdout);
+  // The job id comes first, before any room is sent: a cut submission can always be found again.
+  std::FILE* text = flags.json ? stderr : stdout;
+  options.on_job_id = [text](const std::string& id) {
+    absl::FPrintF(text, "job %s\n", id);
+    std::fflush(text);
   };
   absl::StatusOr<coordinator::JobClientReport> report =
       coordinator::RunJobClient(channel, *dataset, cached.get(), options);
@@ -149,15 +188,18 @@ int RunSubmit(const SubmitFlags& flags) {
     absl::FPrintF(stderr, "submit: %s\n", s.ToString());
     return 1;
   }
-  absl::PrintF(
-      "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d "
-      "hyper-relations "
-      "generated (%d rooms waited for them), %d reassignments, %.3f s -> %s\n",
-      report->job_id, report->records.size(), report->records.size() - totals.rooms_ok,
-      totals.objects, totals.objects_discarded, report->received, report->summary.hyper_generated(),
-      report->summary.rooms_waited_for_hyper(), report->summary.progress().reassignments(),
-      report->seconds, flags.out);
-  absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
+  if (flags.json) {
+    absl::PrintF("%s\n", SummaryJson(*report, totals, flags.out));
+  } else {
+    absl::PrintF(
+        "submit: job %s: %d room layouts (%d failed), %d objects, %d discarded, %d received, %d "
+        "hyper-relations generated (%d rooms waited for them), %d reassignments, %.3f s -> %s\n",
+        report->job_id, report->records.size(), report->records.size() - totals.rooms_ok,
+        totals.objects, totals.objects_discarded, report->received,
+        report->summary.hyper_generated(), report->summary.rooms_waited_for_hyper(),
+        report->summary.progress().reassignments(), report->seconds, flags.out);
+    absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
+  }
   return totals.rooms_ok == static_cast<int>(report->records.size()) ? 0 : 2;
 }
 
@@ -195,6 +237,9 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
       "--overwrite", flags->overwrite,
       "Replace the report in a non-empty --out (refused otherwise; not needed with --job)");
   sub->add_flag("--print-events", flags->print_events, "Print one line per room result");
+  sub->add_flag("--json", flags->json,
+                "Print the summary as one JSON object on stdout (the job id and messages go to "
+                "stderr)");
   AddClientTransportFlags(sub, &flags->transport);
   sub->callback([flags, &exit_code] { exit_code = RunSubmit(*flags); });
 });

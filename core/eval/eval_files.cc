@@ -71,6 +71,8 @@ absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view 
       ol.object_id = o.id;
       ol.transform = o.transform;
       ol.local_bbox = o.local_bbox.value_or(scene::Aabb3{});
+      // A scene without hyperlayout's flags (a ground-truth scene) has every object in the room.
+      ol.placed = true;
       if (obj_list.IsArray()) {
         for (const auto& e : obj_list.GetArray()) {
           if (!e.IsObject() || !e.HasMember("id") || !e["id"].IsString() ||

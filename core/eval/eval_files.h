@@ -12,6 +12,8 @@ namespace hl::eval {
 
 // The layout fields of an SK document written by `hyperlayout layout` (translate/rotate, placed,
 // groupId, parentId, localBbox), one RoomLayout per room that has them, objects in objList order.
+// An object without a `placed` member counts as placed: a ground-truth scene is evaluated as the
+// layout it is.
 // InvalidArgument naming `name` for text that is not an SK document.
 [[nodiscard]] absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(
     absl::string_view json_text, absl::string_view name);

@@ -21,6 +21,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
+#include "rapidjson/document.h"
 #include "store/rocksdb_store.h"
 #include "tests/cluster/cluster_helpers.h"
 
@@ -30,6 +31,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace v1 = ::hyperlayout::v1;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 void WriteFileText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -269,6 +271,30 @@ TEST_F(ClusterTest, StandaloneStoreServesTheClusterAndFinishedJobsAreListed) {
   EXPECT_EQ(jobs.jobs(0).state(), v1::JOB_DONE);
   EXPECT_EQ(jobs.jobs(0).progress().units_total(), 30);
   EXPECT_EQ(jobs.jobs(0).progress().units_done() + jobs.jobs(0).progress().units_failed(), 30);
+
+  // A second submission with previews and --json: its report page has every room's preview and
+  // 3D scene, labelled from the standalone store through the coordinator, and its summary is one
+  // JSON object on stdout.
+  const std::string reported = dir_ + "/reported";
+  Child second({"submit", "--coordinator", absl::StrCat("127.0.0.1:", port), "--in", in_, "--out",
+                reported, "--seed", "7", "--json"},
+               dir_ + "/submit-json");
+  ASSERT_EQ(second.Wait(absl::Seconds(60)), 0) << second.Stderr();
+  EXPECT_THAT(second.Stderr(), Not(HasSubstr("no previews")));
+  rapidjson::Document summary;
+  summary.Parse(second.Stdout().c_str());
+  ASSERT_FALSE(summary.HasParseError()) << second.Stdout();
+  EXPECT_EQ(std::string(summary["state"].GetString()), "JOB_DONE");
+  EXPECT_EQ(summary["room_layouts"].GetInt(), 30);
+  EXPECT_EQ(summary["failed"].GetInt(), 0);
+  EXPECT_EQ(std::string(summary["out"].GetString()), reported);
+  EXPECT_TRUE(fs::exists(reported + "/index.html"));
+  EXPECT_TRUE(fs::exists(reported + "/vendor/three.min.js"));
+  for (const char* folder : {"/previews", "/scenes"}) {
+    EXPECT_EQ(std::distance(fs::directory_iterator(reported + folder), fs::directory_iterator{}),
+              30)
+        << folder;
+  }
   StopCluster();
   store.Signal(SIGTERM);
   ASSERT_EQ(store.Wait(absl::Seconds(10)), 0) << store.Stderr();

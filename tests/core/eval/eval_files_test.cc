@@ -69,6 +69,29 @@ TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
   fs::remove_all(dir);
 }
 
+// A ground-truth scene (no placed flags: every object stands where the data put it) is evaluated
+// as a layout with everything placed, not as one with nothing placed.
+TEST(EvalFilesTest, AGroundTruthSceneWithoutFlagsHasEveryObjectPlaced) {
+  scene::ModelCatalog catalog;
+  catalog.Add({"box", "cabinet", {{-0.5, 0, -0.5}, {0.5, 1, 0.5}}, scene::Tier::kFloor, false});
+  scene::Room room;
+  room.id = "gt";
+  room.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
+  for (const auto& [id, x] : {std::pair{"a", 1.0}, std::pair{"b", 3.0}}) {
+    scene::Object o;
+    o.id = id;
+    o.model_id = "box";
+    o.transform = {x, 0, 2, 0};
+    room.objects.push_back(o);
+  }
+  const std::string scene = formats::WriteSkDocument({room}, catalog, "test");
+  ASSERT_EQ(scene.find("\"placed\""), std::string::npos);
+  absl::StatusOr<std::vector<scene::RoomLayout>> parsed = ParseSkLayouts(scene, "gt.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  ASSERT_EQ(parsed->size(), 1u);
+  for (const scene::ObjectLayout& o : (*parsed)[0].objects) EXPECT_TRUE(o.placed) << o.object_id;
+}
+
 TEST(EvalFilesTest, MissingInputIsNotFound) {
   EXPECT_EQ(EvaluateFiles("/nonexistent/in.json", "/nonexistent/out", nullptr).status().code(),
             absl::StatusCode::kNotFound);
