@@ -387,8 +387,8 @@ int RunBench(const BenchFlags& flags) {
     options.listen = "";
     absl::StatusOr<std::unique_ptr<coordinator::Coordinator>> started =
         coordinator::Coordinator::Start(options);
-    if (!started.ok()) {
-      absl::FPrintF(stderr, "bench: %s\n", started.status().ToString());
+    if (!started.ok() || !(*started)->WaitRecovered().ok()) {
+      absl::FPrintF(stderr, "bench: the coordinator did not start\n");
       return 1;
     }
     coordinator::Coordinator* c = started->get();

@@ -128,6 +128,13 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     absl::FPrintF(stderr, "coordinator: %s\n", announced.ToString());
     return 1;
   }
+  // Listening (health NOT_SERVING) while the journal is read: a long history delays serving, not
+  // answering. A journal that cannot be recovered stops the coordinator.
+  if (absl::Status recovered = (*started)->WaitRecovered(); !recovered.ok()) {
+    absl::FPrintF(stderr, "coordinator: %s\n", recovered.ToString());
+    (*started)->Shutdown();
+    return 1;
+  }
   int signal = coordinator::WaitForTerminationSignal();
   spdlog::info("coordinator: signal {}, shutting down", signal);
   (*started)->Shutdown();

@@ -34,8 +34,6 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   c->scheduler_ = std::make_unique<Scheduler>(c->options_.scheduler, &c->clock_, c->journal_.get(),
                                               &RenderSkRoom);
   c->scheduler_->set_prior_version(c->options_.prior_version);
-  absl::Status recovered = c->scheduler_->Recover();
-  if (!recovered.ok()) return recovered;
   if (!c->options_.transport) {
     absl::StatusOr<rpc::ServerTransport> plain =
         rpc::MakeServerTransport({}, c->options_.listen.empty() ? "127.0.0.1" : c->options_.listen);
@@ -48,6 +46,8 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
                                                            c->options_.service, transport.auth);
   c->worker_service_ =
       std::make_unique<WorkerServiceImpl>(c->scheduler_.get(), c->executor_.get(), transport.auth);
+  c->layout_service_->set_recovered(&c->recovered_);
+  c->worker_service_->set_recovered(&c->recovered_);
 
   rpc::EnableHealthAndReflection();
   grpc::ServerBuilder builder;
@@ -73,8 +73,35 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
     return absl::UnavailableError(
         absl::StrCat("coordinator: cannot bind '", c->options_.listen, "'"));
   }
+  if (grpc::HealthCheckServiceInterface* health = c->server_->GetHealthCheckService()) {
+    health->SetServingStatus(false);
+  }
+  c->executor_->Post([raw = c.get()] { raw->Recover(); });
   c->timer_ = std::thread([raw = c.get()] { raw->TimerLoop(); });
   return c;
+}
+
+void Coordinator::Recover() {
+  const absl::Time start = absl::Now();
+  recovery_ = scheduler_->Recover();
+  if (recovery_.ok()) {
+    recovered_.store(true, std::memory_order_release);
+    if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
+      health->SetServingStatus(!scheduler_->journal_failed());
+    }
+    if (!options_.state_dir.empty()) {
+      spdlog::info("coordinator: journal recovered in {:.2f} s; serving",
+                   absl::ToDoubleSeconds(absl::Now() - start));
+    }
+  } else {
+    spdlog::error("coordinator: {}", recovery_.ToString());
+  }
+  recovery_done_.Notify();
+}
+
+absl::Status Coordinator::WaitRecovered() {
+  recovery_done_.WaitForNotification();
+  return recovery_;
 }
 
 Coordinator::~Coordinator() { Shutdown(); }
@@ -96,7 +123,9 @@ void Coordinator::TimerLoop() {
   while (!stop_.WaitForNotificationWithTimeout(options_.tick)) {
     executor_->Post([this] { scheduler_->Tick(); });
     layout_service_->CancelIdleSubmissions();
-    // Health follows the journal: NOT_SERVING while it cannot be written.
+    // Recover() sets health once the journal is read; from then on it follows the journal:
+    // NOT_SERVING while it cannot be written.
+    if (!recovered_.load(std::memory_order_acquire)) continue;
     if (const bool writable = !scheduler_->journal_failed(); writable != serving) {
       serving = writable;
       if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {

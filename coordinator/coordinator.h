@@ -5,6 +5,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -44,11 +45,16 @@ struct CoordinatorOptions {
 // Thread-safe.
 class Coordinator {
  public:
-  // Opens the journal, recovers unfinished jobs, and starts serving.
+  // Opens the journal and starts listening at once: health answers NOT_SERVING and every call is
+  // refused with UNAVAILABLE while the journal's unfinished jobs are recovered on the executor;
+  // then health turns SERVING. WaitRecovered() tells how the recovery ended.
   [[nodiscard]] static absl::StatusOr<std::unique_ptr<Coordinator>> Start(
       CoordinatorOptions options);
   ~Coordinator();
 
+  // Blocks until the journal is recovered: OK, or why it could not be (a damaged journal: the
+  // coordinator then serves nothing and should be shut down).
+  [[nodiscard]] absl::Status WaitRecovered();
   // The bound TCP port (0 when listening on none).
   int port() const { return port_; }
   // A channel to this server that bypasses the network (embedded mode).
@@ -63,6 +69,8 @@ class Coordinator {
  private:
   explicit Coordinator(CoordinatorOptions options);
   void TimerLoop();
+  // Runs on the executor, first: Scheduler::Recover, then opens the services.
+  void Recover();
 
   CoordinatorOptions options_;
   RealClock clock_;
@@ -73,6 +81,9 @@ class Coordinator {
   std::unique_ptr<WorkerServiceImpl> worker_service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
+  std::atomic<bool> recovered_{false};
+  absl::Status recovery_;  // written by Recover before recovery_done_ is notified
+  hl::base::Notification recovery_done_;
   hl::base::Notification stop_;
   std::thread timer_;
 };

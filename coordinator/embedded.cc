@@ -20,6 +20,7 @@ absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(
   coordinator.extra_services.push_back(cluster->store_service_.get());
   absl::StatusOr<std::unique_ptr<Coordinator>> started = Coordinator::Start(std::move(coordinator));
   if (!started.ok()) return started.status();
+  if (absl::Status recovered = (*started)->WaitRecovered(); !recovered.ok()) return recovered;
   cluster->coordinator_ = *std::move(started);
   const int n = options.workers > 0
                     ? options.workers

@@ -402,7 +402,16 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     // coordinator restart can be found again and resumed.
     if (job_options.job_id().empty()) job_options.set_job_id(NewJobId());
     report.job_id = job_options.job_id();
-    if (absl::StatusOr<v1::JobStatus> probe = GetJob(*stub, report.job_id); probe.ok()) {
+    absl::StatusOr<v1::JobStatus> probe = GetJob(*stub, report.job_id);
+    // UNAVAILABLE over a connected channel is the coordinator itself answering: up, but not
+    // serving yet (recovering its journal, or unable to write it). Reached, so waited for.
+    while (absl::IsUnavailable(probe.status()) && channel->GetState(false) == GRPC_CHANNEL_READY) {
+      reconnect.Reached();
+      if (!reconnect.Wait(probe.status(), "waiting for the coordinator")) break;
+      probe = GetJob(*stub, report.job_id);
+    }
+    reconnect.Reset();
+    if (probe.ok()) {
       return absl::AlreadyExistsError(absl::StrCat("job '", report.job_id, "' already exists"));
     } else if (!absl::IsNotFound(probe.status())) {
       return probe.status();

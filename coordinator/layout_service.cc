@@ -178,6 +178,12 @@ void LayoutServiceImpl::CancelIdleSubmissions() {
   }
 }
 
+grpc::Status RecoveryGate::Check() const {
+  if (recovered_ == nullptr || recovered_->load(std::memory_order_acquire)) return grpc::Status::OK;
+  return grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                      "the coordinator is recovering its journal; try again shortly");
+}
+
 absl::Status LayoutServiceImpl::CheckAccess(const rpc::Principal& principal,
                                             const std::string& job_id) const {
   absl::StatusOr<std::string> owner = scheduler_->JobOwner(job_id);
@@ -230,6 +236,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<grpc::ByteBuffer, grpc::ByteBuffer>* reader,
     v1::SubmitJobResponse* response) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
   SubmissionSlot slot(this, context, principal->name);
@@ -525,6 +532,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
 grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
                                                 const v1::StreamJobEventsRequest* request,
                                                 grpc::ServerWriter<v1::JobEventBatch>* writer) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
   absl::StatusOr<std::shared_ptr<JobEventLog>> log =
@@ -569,6 +577,7 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
 
 grpc::Status LayoutServiceImpl::GetJob(grpc::ServerContext* context,
                                        const v1::GetJobRequest* request, v1::JobStatus* response) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
   absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(executor_, [&] {
@@ -585,6 +594,7 @@ grpc::Status LayoutServiceImpl::GetJob(grpc::ServerContext* context,
 grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext* context,
                                          const v1::ListJobsRequest* request,
                                          v1::ListJobsResponse* response) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
   constexpr int kDefaultPage = 100;
@@ -613,6 +623,7 @@ grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext* context,
 grpc::Status LayoutServiceImpl::CancelJob(grpc::ServerContext* context,
                                           const v1::CancelJobRequest* request,
                                           v1::JobStatus* response) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
   absl::StatusOr<v1::JobStatus> status = OnExecutor<absl::StatusOr<v1::JobStatus>>(executor_, [&] {
@@ -629,6 +640,7 @@ grpc::Status LayoutServiceImpl::CancelJob(grpc::ServerContext* context,
 grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
                                            const v1::LayoutRoomRequest* request,
                                            v1::LayoutRoomResponse* response) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
   v1::SubmitRoom room;

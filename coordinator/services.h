@@ -34,6 +34,19 @@ struct ServiceOptions {
   DatasetConfinement datasets;  // where JobOptions.dataset_path may point
 };
 
+// The coordinator listens before its journal is recovered, so that health answers at once; until
+// then every call is refused with this UNAVAILABLE (clients and workers try again). Open when
+// `recovered` is null or true.
+class RecoveryGate {
+ public:
+  void set(const std::atomic<bool>* recovered) { recovered_ = recovered; }
+  // OK, or UNAVAILABLE "the coordinator is recovering its journal".
+  grpc::Status Check() const;
+
+ private:
+  const std::atomic<bool>* recovered_ = nullptr;
+};
+
 // The client API (cluster.proto LayoutService). Thread-safe.
 class LayoutServiceImpl final : public v1::LayoutService::Service {
  public:
@@ -67,6 +80,8 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
   // Cancels submission streams idle for longer than the timeout (called by the coordinator's
   // timer).
   void CancelIdleSubmissions();
+  // Calls wait for `recovered` (see RecoveryGate); set before the server starts.
+  void set_recovered(const std::atomic<bool>* recovered) { gate_.set(recovered); }
 
  private:
   // An open SubmitJob stream, from its first moment (before it sent anything).
@@ -84,6 +99,7 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
   SerialExecutor* const executor_;
   const ServiceOptions options_;
   const std::shared_ptr<const rpc::Authenticator> auth_;
+  RecoveryGate gate_;
   hl::base::Mutex submissions_mu_;
   uint64_t next_submission_ ABSL_GUARDED_BY(submissions_mu_) = 1;
   absl::flat_hash_map<uint64_t, OpenSubmission> submissions_ ABSL_GUARDED_BY(submissions_mu_);
@@ -102,11 +118,14 @@ class WorkerServiceImpl final : public v1::WorkerService::Service {
   grpc::Status Connect(
       grpc::ServerContext* context,
       grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) override;
+  // Streams wait for `recovered` (see RecoveryGate); set before the server starts.
+  void set_recovered(const std::atomic<bool>* recovered) { gate_.set(recovered); }
 
  private:
   Scheduler* const scheduler_;
   SerialExecutor* const executor_;
   const std::shared_ptr<const rpc::Authenticator> auth_;
+  RecoveryGate gate_;
   std::atomic<WorkerId> next_id_{1};
 };
 

@@ -82,6 +82,7 @@ class StreamLink final : public WorkerLink {
 grpc::Status WorkerServiceImpl::Connect(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::CoordinatorMessage, v1::WorkerMessage>* stream) {
+  if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal =
       auth_->Authorize(*context, rpc::kWorkerStream, /*needs_certificate=*/true);
   if (!principal.ok()) return rpc::ToGrpcStatus(principal.status());

@@ -95,8 +95,9 @@ TEST_F(JournalDamageTest, DamagedJobFailsWithDataLossAndTheWholeOneIsServedAfter
   }
   ASSERT_NE(DamageLargestFile(state_, ".sst", 0.3), "");
 
-  // The coordinator does not start on it, and says what to do.
-  EXPECT_EQ(StartCoordinator(port), 0);
+  // The coordinator listens (health answers at once) but does not serve it: it exits 1 once the
+  // recovery finds the damage, and says what to do.
+  StartCoordinator(port);
   EXPECT_EQ(coordinator_->Wait(), 1);
   EXPECT_THAT(coordinator_->Stderr(), HasSubstr("hyperlayout journal salvage --state " + state_));
 
