@@ -76,8 +76,7 @@ TEST(RunCliTest, LaysOutTheDefaultCorpusLikeTheSingleProcessAndAgainWhenRerun) {
       "run --rooms 20 --overwrite --var " + (root / "var20").string() + " --out " + out, root);
   ASSERT_EQ(smaller.exit_code, 0) << smaller.err;
   EXPECT_EQ(Layouts(out + "/layouts").size(), 20u);
-  EXPECT_EQ(std::distance(fs::directory_iterator(out + "/previews"), fs::directory_iterator{}),
-            20);
+  EXPECT_EQ(std::distance(fs::directory_iterator(out + "/previews"), fs::directory_iterator{}), 20);
 }
 
 }  // namespace
