@@ -174,21 +174,12 @@ std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_d
 }
 
 std::string GeneratePythonStubs(const std::string& dir) {
+  // The README's way: scripts/python-stubs.sh with Debian's grpc_tools.
   const std::string stubs = dir + "/py";
-  const std::string proto_dir = dir + "/proto";
-  fs::create_directories(stubs);
-  fs::create_directories(proto_dir + "/hyperlayout/v1");
-  for (const char* name : {"scene.proto", "cluster.proto"}) {
-    const std::string text = ReadFile(std::string(HL_SOURCE_DIR) + "/proto/hyperlayout/v1/" + name);
-    std::ofstream(proto_dir + "/hyperlayout/v1/" + name)
-        << std::regex_replace(text, std::regex("\\boptional "), "");
-  }
-  Child protoc({"/usr/bin/python3", "-m", "grpc_tools.protoc", "-I", proto_dir, "--python_out",
-                stubs, "--grpc_python_out", stubs, proto_dir + "/hyperlayout/v1/scene.proto",
-                proto_dir + "/hyperlayout/v1/cluster.proto"},
-               dir + "/protoc");
-  const int code = protoc.Wait(absl::Seconds(60));
-  EXPECT_EQ(code, 0) << protoc.Stderr();
+  Child generate({"/bin/bash", std::string(HL_SOURCE_DIR) + "/scripts/python-stubs.sh", stubs},
+                 dir + "/python-stubs");
+  const int code = generate.Wait(absl::Seconds(60));
+  EXPECT_EQ(code, 0) << generate.Stderr();
   return code == 0 ? stubs : "";
 }
 
