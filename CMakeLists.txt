@@ -115,7 +115,7 @@ endforeach()
 
 add_subdirectory(proto)
 find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
-hl_add_library(hl_rpc rpc hl_base gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
+hl_add_library(hl_rpc rpc hl_base hl_proto gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
                spdlog::spdlog)
 hl_add_library(hl_store store hl_priors hl_proto hl_rpc ${HL_ROCKSDB})
 hl_add_library(hl_coordinator coordinator hl_worker hl_store hl_layout hl_formats hl_proto spdlog::spdlog)

@@ -11,6 +11,7 @@
 #include "cli/transport_flags.h"
 #include "coordinator/coordinator.h"
 #include "coordinator/process.h"
+#include "rpc/reflection_v1.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "spdlog/spdlog.h"
@@ -167,6 +168,7 @@ int RunStoreServer(const StoreFlags& flags) {
   store::StoreServiceImpl service(opened->get(), transport->auth);
   rpc::EnableHealthAndReflection();
   grpc::ServerBuilder builder;
+  rpc::AddReflectionV1(builder);
   int port = 0;
   builder.AddListeningPort(flags.listen, transport->credentials, &port);
   builder.SetMaxReceiveMessageSize(64 << 20);

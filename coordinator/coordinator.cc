@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/formats/sk_format.h"
+#include "rpc/reflection_v1.h"
 #include "spdlog/spdlog.h"
 #include "worker/codec.h"
 
@@ -51,6 +52,7 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
 
   rpc::EnableHealthAndReflection();
   grpc::ServerBuilder builder;
+  rpc::AddReflectionV1(builder);
   if (!c->options_.listen.empty()) {
     builder.AddListeningPort(c->options_.listen, transport.credentials, &c->port_);
   }
