@@ -144,13 +144,12 @@ TEST_F(RandomFaultsTest, EveryRoomEndsWithExactlyOneResultAndTheLayoutsOfASingle
       std::vector<Process*> all = All();
       for (Process* p : all) {
         if (!p->child->running()) {
-          crashes.push_back(absl::StrCat(p->name, " exited by itself (exit code ",
-                                         p->child->Wait(absl::ZeroDuration()),
-                                         "; 128 + signal "
-                                         "when killed), log ",
-                                         p->child->stdout_path(), ", its end:\n",
-                                         LastLines(ReadFile(p->child->stdout_path()), 8),
-                                         "stderr: ", p->child->Stderr()));
+          crashes.push_back(absl::StrCat(
+              p->name, " exited by itself (exit code ", p->child->Wait(absl::ZeroDuration()),
+              "; 128 + signal "
+              "when killed), log ",
+              p->child->stdout_path(), ", its end:\n",
+              LastLines(ReadFile(p->child->stdout_path()), 8), "stderr: ", p->child->Stderr()));
           Start(*p);
         }
       }
