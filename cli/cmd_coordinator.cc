@@ -11,6 +11,7 @@
 #include "cli/transport_flags.h"
 #include "coordinator/coordinator.h"
 #include "coordinator/process.h"
+#include "rpc/health_server.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "spdlog/spdlog.h"
@@ -26,6 +27,7 @@ struct CoordinatorFlags {
   std::string store;
   std::string store_addr;
   std::string port_file;
+  HealthFlags health;
   int shard_size = 16;
   int max_attempts = 3;
   double lease_s = 60;
@@ -46,6 +48,7 @@ int RunCoordinator(const CoordinatorFlags& flags) {
   coordinator::BlockTerminationSignals();
   coordinator::CoordinatorOptions options;
   options.listen = flags.listen;
+  options.health_listen = flags.health.listen;
   options.state_dir = flags.state;
   options.scheduler.shard_size = flags.shard_size;
   options.scheduler.max_attempts = flags.max_attempts;
@@ -120,6 +123,10 @@ int RunCoordinator(const CoordinatorFlags& flags) {
   }
   absl::Status announced = coordinator::AnnounceListening("coordinator", flags.listen,
                                                           (*started)->port(), flags.port_file);
+  if (announced.ok() && !flags.health.listen.empty()) {
+    announced = coordinator::AnnounceListening("coordinator health", flags.health.listen,
+                                               (*started)->health_port(), flags.health.port_file);
+  }
   if (!announced.ok()) {
     absl::FPrintF(stderr, "coordinator: %s\n", announced.ToString());
     return 1;
@@ -134,6 +141,7 @@ struct StoreFlags {
   std::string listen = "127.0.0.1:7071";
   std::string store;
   std::string port_file;
+  HealthFlags health;
   TransportFlags transport;
 };
 
@@ -168,11 +176,24 @@ int RunStoreServer(const StoreFlags& flags) {
   }
   absl::Status announced =
       coordinator::AnnounceListening("store", flags.listen, port, flags.port_file);
+  // The store's health never changes while it serves: "" is SERVING until shutdown.
+  std::unique_ptr<rpc::HealthServer> health;
+  if (announced.ok() && !flags.health.listen.empty()) {
+    absl::StatusOr<std::unique_ptr<rpc::HealthServer>> started =
+        rpc::HealthServer::Start(flags.health.listen, /*serving=*/true);
+    announced = started.status();
+    if (started.ok()) {
+      health = *std::move(started);
+      announced = coordinator::AnnounceListening("store health", flags.health.listen,
+                                                 health->port(), flags.health.port_file);
+    }
+  }
   if (!announced.ok()) {
     absl::FPrintF(stderr, "store: %s\n", announced.ToString());
     return 1;
   }
   coordinator::WaitForTerminationSignal();
+  if (health) health->Shutdown();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
   return 0;
 }
@@ -219,6 +240,8 @@ HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
   sub->add_option("--submission-idle-timeout-s", flags->submission_idle_timeout_s,
                   "A submission stream silent this long is cancelled [s]")
       ->check(CLI::PositiveNumber);
+  AddHealthFlags(sub, &flags->health,
+                 "as the main port's (NOT_SERVING while the journal cannot be written)");
   AddServerTransportFlags(sub, &flags->transport);
   AddClientTransportFlags(sub, &flags->transport, /*also_server=*/true);
   sub->callback([flags, &exit_code] { exit_code = RunCoordinator(*flags); });
@@ -231,6 +254,7 @@ HL_REGISTER_COMMAND("store", 61, [](CLI::App& app, int& exit_code) {
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
   sub->add_option("--port-file", flags->port_file, "Write the bound port to this file");
+  AddHealthFlags(sub, &flags->health, "SERVING while the store serves");
   AddServerTransportFlags(sub, &flags->transport);
   sub->callback([flags, &exit_code] { exit_code = RunStoreServer(*flags); });
 });

@@ -7,6 +7,7 @@
 #include "cli/command.h"
 #include "cli/transport_flags.h"
 #include "coordinator/process.h"
+#include "rpc/health_server.h"
 #include "spdlog/spdlog.h"
 #include "worker/worker.h"
 
@@ -20,6 +21,7 @@ struct WorkerFlags {
   int cache_mb = 256;
   std::string id;
   TransportFlags transport;
+  HealthFlags health;
 };
 
 int RunWorker(const WorkerFlags& flags) {
@@ -40,10 +42,27 @@ int RunWorker(const WorkerFlags& flags) {
   options.prefetch = flags.prefetch;
   options.cache_bytes = static_cast<size_t>(flags.cache_mb) << 20;
   options.worker_id = flags.id;
+  std::unique_ptr<rpc::HealthServer> health;
+  if (!flags.health.listen.empty()) {
+    absl::StatusOr<std::unique_ptr<rpc::HealthServer>> started =
+        rpc::HealthServer::Start(flags.health.listen, /*serving=*/false);
+    absl::Status announced = started.status();
+    if (started.ok()) {
+      health = *std::move(started);
+      announced = coordinator::AnnounceListening("worker health", flags.health.listen,
+                                                 health->port(), flags.health.port_file);
+    }
+    if (!announced.ok()) {
+      absl::FPrintF(stderr, "worker: %s\n", announced.ToString());
+      return 1;
+    }
+    options.on_health = [raw = health.get()](bool serving) { raw->SetServing(serving); };
+  }
   worker::Worker worker(std::move(options));
   worker.Start();
   int signal = coordinator::WaitForTerminationSignal();
   spdlog::info("worker {}: signal {}, stopping", worker.id(), signal);
+  if (health) health->Shutdown();
   worker.Stop();
   return 0;
 }
@@ -60,6 +79,8 @@ HL_REGISTER_COMMAND("worker", 62, [](CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--id", flags->id, "Worker id in logs (default: host-pid)");
   AddClientTransportFlags(sub, &flags->transport);
+  AddHealthFlags(sub, &flags->health,
+                 "SERVING while the stream to the coordinator is up and the prior store answers");
   sub->callback([flags, &exit_code] { exit_code = RunWorker(*flags); });
 });
 

@@ -31,6 +31,16 @@ void AddClientTransportFlags(CLI::App* command, TransportFlags* flags, bool also
                       "File whose first line is the token (default: $HYPERLAYOUT_TOKEN)");
 }
 
+void AddHealthFlags(CLI::App* command, HealthFlags* flags, const std::string& status) {
+  command->add_option(
+      "--health-listen", flags->listen,
+      "Also serve gRPC health checking, and nothing else, in plaintext on host:port, for probes "
+      "that speak no TLS (the kubelet's gRPC probe). It exposes only health status: service '' " +
+          status + ", 'liveness' SERVING while the process runs. Default: off");
+  command->add_option("--health-port-file", flags->port_file,
+                      "Write the bound health port to this file");
+}
+
 absl::StatusOr<rpc::TransportOptions> ClientTransport(const TransportFlags& flags) {
   rpc::TransportOptions options = flags.options;
   absl::StatusOr<std::string> token = rpc::ReadClientToken(flags.token_file);

@@ -73,6 +73,12 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
     return absl::UnavailableError(
         absl::StrCat("coordinator: cannot bind '", c->options_.listen, "'"));
   }
+  if (!c->options_.health_listen.empty()) {
+    absl::StatusOr<std::unique_ptr<rpc::HealthServer>> health =
+        rpc::HealthServer::Start(c->options_.health_listen, /*serving=*/true);
+    if (!health.ok()) return health.status();
+    c->health_ = *std::move(health);
+  }
   c->timer_ = std::thread([raw = c.get()] { raw->TimerLoop(); });
   return c;
 }
@@ -102,6 +108,7 @@ void Coordinator::TimerLoop() {
       if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
         health->SetServingStatus(serving);
       }
+      if (health_) health_->SetServing(serving);
     }
     if (absl::Now() >= next_live) {
       next_live = absl::Now() + absl::Seconds(1);
@@ -113,6 +120,7 @@ void Coordinator::TimerLoop() {
 void Coordinator::Shutdown() {
   if (!stop_.HasBeenNotified()) stop_.Notify();
   if (timer_.joinable()) timer_.join();
+  if (health_) health_->Shutdown();  // probes see NOT_SERVING while the server stops
   if (server_) {
     server_->Shutdown(absl::ToChronoTime(absl::Now() + absl::Milliseconds(500)));
   }

@@ -20,12 +20,16 @@
 #include "coordinator/serial_executor.h"
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
+#include "rpc/health_server.h"
 #include "rpc/transport.h"
 
 namespace hl::coordinator {
 
 struct CoordinatorOptions {
   std::string listen = "127.0.0.1:0";  // host:port; port 0 lets the OS choose
+  // host:port of a plaintext server with health checking only (rpc/health_server.h), reporting
+  // the main server's status; empty: none.
+  std::string health_listen;
   // Credentials and the check of calls (rpc/transport.h); unset: plaintext without tokens, which
   // only a loopback `listen` allows.
   std::optional<rpc::ServerTransport> transport;
@@ -51,6 +55,8 @@ class Coordinator {
 
   // The bound TCP port (0 when listening on none).
   int port() const { return port_; }
+  // The health server's bound port (0 without `health_listen`).
+  int health_port() const { return health_ ? health_->port() : 0; }
   // A channel to this server that bypasses the network (embedded mode).
   std::shared_ptr<grpc::Channel> InProcessChannel();
   // Runs `fn` on the scheduler's executor and waits for it (tests, benchmarks).
@@ -73,6 +79,7 @@ class Coordinator {
   std::unique_ptr<WorkerServiceImpl> worker_service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
+  std::unique_ptr<rpc::HealthServer> health_;
   hl::base::Notification stop_;
   std::thread timer_;
 };

@@ -105,6 +105,13 @@ void Worker::Run() {
   }
 }
 
+void Worker::ReportHealth(bool serving) {
+  hl::base::MutexLock lock(&health_mu_);
+  if (serving == serving_) return;
+  serving_ = serving;
+  if (options_.on_health) options_.on_health(serving);
+}
+
 void Worker::ServeConnection() {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options_.max_message_bytes);
@@ -158,6 +165,7 @@ void Worker::ServeConnection() {
           if (!state->alive) return;
           channel_now = store_channel;
         }
+        ReportHealth(false);
         spdlog::warn("worker {}: prior store unreachable: taking no tasks until it answers", id_);
         absl::Duration backoff = options_.backoff_initial;
         absl::Status status;
@@ -193,6 +201,7 @@ void Worker::ServeConnection() {
         state->store_down = false;
         state->credits += state->withheld;
         state->withheld = 0;
+        ReportHealth(true);
       }
     });
     writer = std::thread([&, state] {
@@ -260,6 +269,9 @@ void Worker::ServeConnection() {
           std::atomic_store(&access, std::shared_ptr<PriorAccess>(*std::move(made)));
           spdlog::info("worker {}: connected to {} (prior version {})", id_, options_.coordinator,
                        welcome.prior_version());
+          // Under the lock: a task failing on the store meanwhile reports false after this.
+          hl::base::MutexLock lock(&state->mu);
+          if (!state->store_down) ReportHealth(true);
         }
       }
       for (const auto& cancel : message.cancels()) runner_.Cancel(cancel.task_id());
@@ -297,6 +309,7 @@ void Worker::ServeConnection() {
   }
   if (writer.joinable()) writer.join();
   if (prober.joinable()) prober.join();
+  ReportHealth(false);
   if (std::shared_ptr<PriorAccess> a = std::atomic_load(&access)) {
     const v1::CacheCounters cache = a->counters();
     const int64_t lookups = cache.hits() + cache.misses();

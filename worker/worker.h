@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -39,6 +40,10 @@ struct WorkerOptions {
   priors::HyperOptions hyper;
   // Builds the prior access per connection; default: RemotePriorAccess(cache_bytes).
   PriorAccessFactory prior_access;
+  // Called with true when the worker can take tasks (its stream to the coordinator is up and
+  // the prior store answers) and with false when it no longer can; only on changes, in order,
+  // from the worker's threads. Starts as false.
+  std::function<void(bool serving)> on_health;
 };
 
 // Thread-safe. Runs until Stop().
@@ -61,6 +66,8 @@ class Worker {
  private:
   // One connection; returns when the stream ends.
   void ServeConnection();
+  // Calls options_.on_health when `serving` differs from the last call's.
+  void ReportHealth(bool serving);
 
   WorkerOptions options_;
   std::string id_;
@@ -71,6 +78,8 @@ class Worker {
   std::thread thread_;
   std::atomic<int64_t> tasks_done_{0};
   std::atomic<int64_t> connections_{0};
+  hl::base::Mutex health_mu_;
+  bool serving_ ABSL_GUARDED_BY(health_mu_) = false;
 };
 
 }  // namespace hl::worker

@@ -1,6 +1,7 @@
 // Faults a deployment meets, injected into real processes. A full disk under the coordinator's
 // journal (a small tmpfs, so the test needs root to mount it): the coordinator refuses work with
-// UNAVAILABLE instead of aborting, and once the disk has room it takes the same job whole.
+// UNAVAILABLE instead of aborting (its health NOT_SERVING, on the health port too), and once the
+// disk has room it takes the same job whole.
 #include <sys/mount.h>
 #include <unistd.h>
 
@@ -50,12 +51,18 @@ class DiskFullTest : public ::testing::Test {
 TEST_F(DiskFullTest, FullJournalDiskRefusesWorkAndTheJobRunsWholeOnceThereIsRoom) {
   MakeCorpusAndStore(300, dir_ + "/corpus", dir_ + "/store");
   const std::string port_file = dir_ + "/port";
+  const std::string health_port_file = dir_ + "/health-port";
   coordinator_ = std::make_unique<Child>(
       std::vector<std::string>{"coordinator", "--listen", "127.0.0.1:0", "--port-file", port_file,
-                               "--state", state_fs_ + "/state", "--store", dir_ + "/store"},
+                               "--state", state_fs_ + "/state", "--store", dir_ + "/store",
+                               "--health-listen", "127.0.0.1:0", "--health-port-file",
+                               health_port_file},
       dir_ + "/coordinator");
   const int port = ReadPortFile(port_file);
   ASSERT_GT(port, 0) << coordinator_->Stderr();
+  const int health_port = ReadPortFile(health_port_file);
+  ASSERT_GT(health_port, 0) << coordinator_->Stderr();
+  EXPECT_EQ(HealthCheck(health_port), "SERVING");
   worker_ = std::make_unique<Child>(
       std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
                                "--slots", "1"},
@@ -72,6 +79,9 @@ TEST_F(DiskFullTest, FullJournalDiskRefusesWorkAndTheJobRunsWholeOnceThereIsRoom
   EXPECT_THAT(refused->Stderr(), HasSubstr("cannot write its journal"));
   EXPECT_TRUE(ParseReceived(refused->Stdout()).empty());  // nothing published unpersisted
   EXPECT_TRUE(coordinator_->running()) << coordinator_->Stderr();
+  // The plaintext health port tells probes what the main port's health service does.
+  EXPECT_EQ(AwaitHealth(health_port, "NOT_SERVING"), "NOT_SERVING");
+  EXPECT_EQ(HealthCheck(health_port, "liveness"), "SERVING");
 
   ASSERT_EQ(mount("tmpfs", state_fs_.c_str(), "tmpfs", MS_REMOUNT, "size=96m"), 0);
   std::unique_ptr<Child> accepted;
@@ -88,6 +98,7 @@ TEST_F(DiskFullTest, FullJournalDiskRefusesWorkAndTheJobRunsWholeOnceThereIsRoom
     EXPECT_TRUE(result.ok) << room.first;
   }
   EXPECT_TRUE(coordinator_->running());
+  EXPECT_EQ(AwaitHealth(health_port, "SERVING"), "SERVING");
 }
 
 }  // namespace

@@ -1,20 +1,26 @@
 #include "tests/cluster/cluster_helpers.h"
 
 #include <fcntl.h>
-#include <signal.h>
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
+#include "core/base/mutex.h"
 #include "core/corpus/corpus.h"
 #include "core/priors/learn.h"
 #include "gtest/gtest.h"
@@ -29,6 +35,7 @@ Child::Child(std::vector<std::string> args, const std::string& log_prefix)
     : out_(log_prefix + ".out"), err_(log_prefix + ".err") {
   if (args.empty() || args[0].empty() || args[0][0] != '/') args.insert(args.begin(), HL_BINARY);
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_ = fork();
@@ -87,8 +94,7 @@ std::string ReadFile(const std::string& path) {
 }
 
 std::string TestDir(const std::string& name) {
-  const std::string dir =
-      ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
+  std::string dir = ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir, ec);
@@ -136,6 +142,49 @@ int ReadPortFile(const std::string& path, absl::Duration timeout) {
     absl::SleepFor(absl::Milliseconds(20));
   }
   return 0;
+}
+
+std::string HealthCheck(int port, const std::string& service) {
+  grpc::GenericStub generic(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  // HealthCheckRequest: field 1, the service name (shorter than 128 bytes here).
+  std::string encoded;
+  if (!service.empty()) {
+    encoded = absl::StrCat("\x0a", std::string(1, static_cast<char>(service.size())), service);
+  }
+  grpc::Slice slice(encoded);
+  grpc::ByteBuffer request(&slice, 1), response;
+  hl::base::Notification done;
+  grpc::Status status;
+  generic.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                    &response, [&](grpc::Status s) {
+                      status = std::move(s);
+                      done.Notify();
+                    });
+  done.WaitForNotification();
+  if (!status.ok()) return absl::StrCat("code ", status.error_code());
+  std::vector<grpc::Slice> slices;
+  if (!response.Dump(&slices).ok()) return "unreadable response";
+  std::string bytes;
+  for (const grpc::Slice& s : slices) {
+    bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  }
+  // HealthCheckResponse: field 1, the status (1 SERVING, 2 NOT_SERVING).
+  if (bytes == std::string("\x08\x01", 2)) return "SERVING";
+  if (bytes == std::string("\x08\x02", 2)) return "NOT_SERVING";
+  return "unexpected response";
+}
+
+std::string AwaitHealth(int port, const std::string& want, absl::Duration timeout) {
+  const absl::Time deadline = absl::Now() + timeout;
+  std::string seen = HealthCheck(port);
+  while (seen != want && absl::Now() < deadline) {
+    absl::SleepFor(absl::Milliseconds(50));
+    seen = HealthCheck(port);
+  }
+  return seen;
 }
 
 std::multimap<std::pair<std::string, int>, ReceivedRoom> ParseReceived(

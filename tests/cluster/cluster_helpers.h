@@ -56,6 +56,13 @@ void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir)
 // Polls `path` until it holds a port number; 0 after `timeout`.
 int ReadPortFile(const std::string& path, absl::Duration timeout = absl::Seconds(20));
 
+// grpc.health.v1.Health/Check of `service` over plaintext to 127.0.0.1:`port` (a --health-listen
+// port): "SERVING", "NOT_SERVING", or "code N" with the call's error code (5: NOT_FOUND).
+std::string HealthCheck(int port, const std::string& service = "");
+// Polls HealthCheck(port) until it answers `want`; returns the last answer.
+std::string AwaitHealth(int port, const std::string& want,
+                        absl::Duration timeout = absl::Seconds(20));
+
 // Lines "room <seq> <room id> <layout index> ok|error" a `submit --print-events` printed:
 // (room id, layout index) -> sequence numbers (more than one: a duplicate).
 struct ReceivedRoom {
