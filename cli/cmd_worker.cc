@@ -9,6 +9,7 @@
 #include "coordinator/process.h"
 #include "rpc/health_server.h"
 #include "spdlog/spdlog.h"
+#include "worker/cpu_budget.h"
 #include "worker/worker.h"
 
 namespace hl::cli {
@@ -38,7 +39,14 @@ int RunWorker(const WorkerFlags& flags) {
     return 1;
   }
   options.transport = *std::move(transport);
-  options.slots = flags.slots;
+  if (flags.slots > 0) {
+    options.slots = flags.slots;
+    spdlog::info("worker: slots {} (--slots)", options.slots);
+  } else {
+    const worker::CpuBudget budget = worker::DetectCpuBudget();
+    options.slots = budget.cpus;
+    spdlog::info("worker: slots {} ({})", options.slots, budget.reason);
+  }
   options.prefetch = flags.prefetch;
   options.cache_bytes = static_cast<size_t>(flags.cache_mb) << 20;
   options.worker_id = flags.id;
@@ -71,7 +79,10 @@ HL_REGISTER_COMMAND("worker", 62, [](CLI::App& app, int& exit_code) {
   auto flags = std::make_shared<WorkerFlags>();
   CLI::App* sub = app.add_subcommand("worker", "Run layout tasks for a coordinator");
   sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
-  sub->add_option("--slots", flags->slots, "Tasks run at once (0: one per core)")
+  sub->add_option(
+         "--slots", flags->slots,
+         "Tasks run at once (0: one per CPU the process may use: its affinity mask, bounded by "
+         "its cgroup's CPU quota, e.g. a container's CPU limit)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--prefetch", flags->prefetch,
                   "Tasks queued beyond the slots (-1: as many as slots)");

@@ -1,11 +1,10 @@
 #include "coordinator/embedded.h"
 
-#include <algorithm>
-#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "worker/cpu_budget.h"
 
 namespace hl::coordinator {
 
@@ -21,9 +20,7 @@ absl::StatusOr<std::unique_ptr<EmbeddedCluster>> EmbeddedCluster::Start(
   absl::StatusOr<std::unique_ptr<Coordinator>> started = Coordinator::Start(std::move(coordinator));
   if (!started.ok()) return started.status();
   cluster->coordinator_ = *std::move(started);
-  const int n = options.workers > 0
-                    ? options.workers
-                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int n = options.workers > 0 ? options.workers : worker::DetectCpuBudget().cpus;
   Coordinator* raw = cluster->coordinator_.get();
   // One process, one prior cache: what one worker fetched, the others find.
   worker::PriorAccessFactory priors = worker::SharedRemotePriorAccess(options.cache_bytes);

@@ -16,7 +16,7 @@
 namespace hl::coordinator {
 
 struct EmbeddedOptions {
-  int workers = 0;                         // 0: one per hardware thread
+  int workers = 0;                         // 0: one per CPU it may use (worker/cpu_budget.h)
   int slots_per_worker = 1;                // tasks each worker runs at once
   int prefetch = 1;                        // tasks each worker queues beyond its slots
   size_t cache_bytes = size_t{256} << 20;  // the prior cache the workers share. [bytes]

@@ -10,15 +10,13 @@
 #include "absl/strings/str_cat.h"
 #include "spdlog/spdlog.h"
 #include "worker/codec.h"
+#include "worker/cpu_budget.h"
 #include "worker/credit_window.h"
 
 namespace hl::worker {
 namespace {
 
-int DefaultSlots(int slots) {
-  if (slots > 0) return slots;
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-}
+int DefaultSlots(int slots) { return slots > 0 ? slots : DetectCpuBudget().cpus; }
 
 std::string DefaultId(const std::string& id) {
   if (!id.empty()) return id;

@@ -30,7 +30,7 @@ struct WorkerOptions {
   // Channels instead of an address (embedded mode: the coordinator's in-process channel). When
   // set, `coordinator` is only used in logs.
   std::function<std::shared_ptr<grpc::Channel>()> channel_factory;
-  int slots = 0;                           // tasks run at once; 0: one per hardware thread
+  int slots = 0;                           // tasks run at once; 0: DetectCpuBudget (cpu_budget.h)
   int prefetch = -1;                       // tasks queued beyond the slots; <0: as many as slots
   std::string worker_id;                   // empty: "<host>-<pid>-<n>"
   size_t cache_bytes = size_t{256} << 20;  // prior cache bound. [bytes]
