@@ -453,7 +453,7 @@ int RunBench(const BenchFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<BenchFlags>();
+  auto flags = NewCommandFlags<BenchFlags>();
   CLI::App* sub =
       app.add_subcommand("bench", "Cluster throughput against the engine alone, and dispatch rate");
   sub->add_option("--rooms", flags->rooms, "Corpus rooms to lay out")->check(CLI::PositiveNumber);

@@ -199,7 +199,7 @@ int RunStoreServer(const StoreFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<CoordinatorFlags>();
+  auto flags = NewCommandFlags<CoordinatorFlags>();
   CLI::App* sub = app.add_subcommand("coordinator",
                                      "Run the cluster's coordinator (jobs, workers, prior store)");
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");
@@ -248,7 +248,7 @@ HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
 });
 
 HL_REGISTER_COMMAND("store", 61, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<StoreFlags>();
+  auto flags = NewCommandFlags<StoreFlags>();
   CLI::App* sub =
       app.add_subcommand("store", "Serve a prior store to a cluster (standalone store server)");
   sub->add_option("--listen", flags->listen, "host:port to serve on (port 0: chosen by the OS)");

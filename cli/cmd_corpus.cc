@@ -64,7 +64,7 @@ int RunCorpus(const CorpusFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("corpus", 10, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<CorpusFlags>();
+  auto flags = NewCommandFlags<CorpusFlags>();
   CLI::App* sub = app.add_subcommand(
       "corpus", "Generate the synthetic designer corpus (SK-format rooms + models.json)");
   sub->add_option("--rooms", flags->rooms, "Number of rooms")->check(CLI::Range(1, 10000000));

@@ -155,7 +155,7 @@ int RunImportFront(const ImportFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("import-front", 15, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<ImportFlags>();
+  auto flags = NewCommandFlags<ImportFlags>();
   CLI::App* sub = app.add_subcommand(
       "import-front",
       "Convert 3D-FRONT houses into SK-format rooms + models.json (exit 2: some input rejected)");

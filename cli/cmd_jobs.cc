@@ -130,7 +130,7 @@ int RunGetOrCancel(const JobsFlags& flags, bool cancel) {
 }
 
 HL_REGISTER_COMMAND("jobs", 64, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<JobsFlags>();
+  auto flags = NewCommandFlags<JobsFlags>();
   CLI::App* jobs = app.add_subcommand("jobs", "List, show or cancel a coordinator's jobs");
   jobs->require_subcommand(1);
   auto common = [flags](CLI::App* sub) {

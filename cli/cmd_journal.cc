@@ -60,7 +60,7 @@ int RunSalvage(const JournalFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("journal", 65, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<JournalFlags>();
+  auto flags = NewCommandFlags<JournalFlags>();
   CLI::App* journal =
       app.add_subcommand("journal", "Check a coordinator's journal, or salvage a damaged one");
   journal->require_subcommand(1);

@@ -76,7 +76,7 @@ int RunLayout(const LayoutFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("layout", 40, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<LayoutFlags>();
+  auto flags = NewCommandFlags<LayoutFlags>();
   CLI::App* sub =
       app.add_subcommand("layout", "Lay out SK-format rooms with the priors of a store");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();

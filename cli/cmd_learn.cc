@@ -121,7 +121,7 @@ int RunLearn(const LearnFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("learn", 20, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<LearnFlags>();
+  auto flags = NewCommandFlags<LearnFlags>();
   CLI::App* sub =
       app.add_subcommand("learn", "Learn priors from a corpus folder into a prior store");
   sub->add_option("--corpus", flags->corpus, "Corpus folder: rooms/*.json and models.json")

@@ -237,7 +237,7 @@ int RunDump(const PriorsFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("priors", 30, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<PriorsFlags>();
+  auto flags = NewCommandFlags<PriorsFlags>();
   CLI::App* priors = app.add_subcommand("priors", "Manage a prior store: import, stats, dump");
   priors->require_subcommand(1);
 

@@ -181,7 +181,7 @@ int RunEmbedded(const RunFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("run", 5, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<RunFlags>();
+  auto flags = NewCommandFlags<RunFlags>();
   CLI::App* sub = app.add_subcommand(
       "run", "The main job: default corpus, priors, embedded cluster, layouts and out/index.html");
   sub->add_option("--rooms", flags->rooms, "Rooms of the default corpus to generate and lay out")

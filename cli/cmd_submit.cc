@@ -135,7 +135,7 @@ int RunSubmit(const SubmitFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<SubmitFlags>();
+  auto flags = NewCommandFlags<SubmitFlags>();
   CLI::App* sub =
       app.add_subcommand("submit", "Lay out SK-format rooms on a cluster and write the results");
   sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");

@@ -76,7 +76,7 @@ int RunWorker(const WorkerFlags& flags) {
 }
 
 HL_REGISTER_COMMAND("worker", 62, [](CLI::App& app, int& exit_code) {
-  auto flags = std::make_shared<WorkerFlags>();
+  auto flags = NewCommandFlags<WorkerFlags>();
   CLI::App* sub = app.add_subcommand("worker", "Run layout tasks for a coordinator");
   sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
   sub->add_option(

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,19 @@ struct CommandEntry {
 };
 
 std::vector<CommandEntry>& CommandRegistry();
+
+// Keeps `flags` alive until the process exits.
+void KeepUntilExit(std::shared_ptr<void> flags);
+
+// A command's flags struct, with its defaults. The command's options write into it while CLI11
+// parses, so its callback must not be its only owner: parse-only mode (main.cc) replaces every
+// callback before parsing.
+template <class Flags>
+std::shared_ptr<Flags> NewCommandFlags() {
+  auto flags = std::make_shared<Flags>();
+  KeepUntilExit(flags);
+  return flags;
+}
 
 struct CommandRegistrar {
   CommandRegistrar(std::string name, int order, CommandSetup setup) {
