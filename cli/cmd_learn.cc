@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,8 +23,21 @@ namespace {
 struct LearnFlags {
   std::string corpus;
   std::string store;
+  bool if_empty = false;
   priors::LearnOptions options;
 };
+
+// The current prior version of the store at `dir`: 0 when there is none yet (no folder, an empty
+// one, or a store never published to).
+absl::StatusOr<uint64_t> CurrentVersion(const std::string& dir) {
+  std::error_code ec;
+  if (!std::filesystem::exists(dir, ec) || std::filesystem::is_empty(dir, ec)) return 0;
+  store::RocksDbStoreOptions options;
+  options.create_if_missing = false;
+  absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(dir, options);
+  if (!opened.ok()) return opened.status();
+  return (*opened)->version();
+}
 
 // FNV-1a 64 over the corpus files (models.json, rooms/*.json sorted by name): names and bytes.
 // Identifies the input a version was learnt from; not a security digest.
@@ -56,6 +70,18 @@ std::string CorpusDigest(const std::string& dir) {
 
 int RunLearn(const LearnFlags& flags) {
   const auto start = std::chrono::steady_clock::now();
+  if (flags.if_empty) {
+    absl::StatusOr<uint64_t> version = CurrentVersion(flags.store);
+    if (!version.ok()) {
+      absl::FPrintF(stderr, "learn: %s\n", version.status().ToString());
+      return 1;
+    }
+    if (*version != 0) {
+      absl::PrintF("learn: %s already holds prior version %d: nothing to do (--if-empty)\n",
+                   flags.store, *version);
+      return 0;
+    }
+  }
   absl::StatusOr<corpus::Corpus> corpus = corpus::ReadCorpus(flags.corpus);
   if (!corpus.ok()) {
     absl::FPrintF(stderr, "learn: %s\n", corpus.status().ToString());
@@ -128,6 +154,9 @@ HL_REGISTER_COMMAND("learn", 20, [](CLI::App& app, int& exit_code) {
       ->required();
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB; created if missing)")
       ->required();
+  sub->add_flag("--if-empty", flags->if_empty,
+                "Learn only when --store holds no prior version yet; else exit 0 at once, the "
+                "corpus unread (bootstraps a store once, e.g. from an init container)");
   sub->add_option("--max-pair-distance", flags->options.max_pair_distance_m,
                   "Pair objects whose centres are this close [m]")
       ->capture_default_str();
