@@ -1,5 +1,7 @@
 # hyperlayout image: one binary, every role (coordinator, worker, store, run).
-# Build from the repository root: docker build -f deploy/Dockerfile -t hyperlayout .
+# Build from the repository root: docker build -f deploy/Dockerfile -t hyperlayout:0.1.0 .
+# It runs as the user hyperlayout, uid and gid 10001 (deploy/k8s names the same ids), and needs
+# no writable file outside its volumes: a read-only root filesystem suits it.
 FROM debian:12 AS build
 WORKDIR /src
 COPY scripts/install-deps.sh scripts/install-deps.sh
@@ -13,9 +15,14 @@ RUN apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --
       libtcmalloc-minimal4 \
     && rm -rf /var/lib/apt/lists/*
 COPY --from=build /build/hyperlayout /usr/local/bin/hyperlayout
-RUN useradd --system --home /var/lib/hyperlayout hyperlayout && mkdir -p /var/lib/hyperlayout \
-    && chown hyperlayout /var/lib/hyperlayout
-USER hyperlayout
+# A fixed, numeric user: Kubernetes can check runAsNonRoot only against a numeric USER.
+RUN groupadd --system --gid 10001 hyperlayout \
+    && useradd --system --uid 10001 --gid 10001 --home-dir /var/lib/hyperlayout --no-create-home \
+         --shell /usr/sbin/nologin hyperlayout \
+    && mkdir -p /var/lib/hyperlayout && chown 10001:10001 /var/lib/hyperlayout
+USER 10001:10001
 WORKDIR /var/lib/hyperlayout
+# The cluster's gRPC port and the plaintext health-only port (--health-listen).
+EXPOSE 7070 7072
 ENTRYPOINT ["/usr/local/bin/hyperlayout"]
 CMD ["--help"]

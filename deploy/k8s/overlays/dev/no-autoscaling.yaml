@@ -1,0 +1,6 @@
+# One worker, always.
+$patch: delete
+apiVersion: autoscaling/v2
+kind: HorizontalPodAutoscaler
+metadata:
+  name: hyperlayout-worker
