@@ -9,7 +9,7 @@ packages=(
   libabsl-dev libtbb-dev librocksdb-dev libssl-dev openssl
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   rapidjson-dev libcli11-dev libspdlog-dev libfmt-dev libgoogle-perftools-dev
-  python3-grpcio python3-protobuf python3-grpc-tools
+  python3-grpcio python3-protobuf python3-grpc-tools python3-yaml
   clang libclang-rt-14-dev clang-format clang-tidy
 )
 

@@ -46,4 +46,13 @@ foreach(t hl_cluster_test hl_security_test hl_chaos_test)
   add_dependencies(${t} hyperlayout)
 endforeach()
 
+# deploy/: the manifests' structure, and every hyperlayout command line of the manifests, the
+# compose file and the systemd units parsed by the binary (HYPERLAYOUT_PARSE_ONLY=1). Debian's
+# python3, which has python3-yaml, whatever python3 comes first on PATH.
+set(HL_DEPLOY_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/check_deploy.py)
+add_test(NAME deploy.manifests COMMAND ${HL_DEPLOY_CHECK} manifests ${PROJECT_SOURCE_DIR})
+add_test(NAME deploy.command_lines
+         COMMAND ${HL_DEPLOY_CHECK} commands ${PROJECT_SOURCE_DIR} $<TARGET_FILE:hyperlayout>)
+set_tests_properties(deploy.manifests deploy.command_lines PROPERTIES TIMEOUT 300)
+
 add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)
