@@ -75,6 +75,12 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
     return absl::UnavailableError(
         absl::StrCat("coordinator: cannot bind '", c->options_.listen, "'"));
   }
+  if (!c->options_.health_listen.empty()) {
+    absl::StatusOr<std::unique_ptr<rpc::HealthServer>> health =
+        rpc::HealthServer::Start(c->options_.health_listen, /*serving=*/false);
+    if (!health.ok()) return health.status();
+    c->health_ = *std::move(health);
+  }
   if (grpc::HealthCheckServiceInterface* health = c->server_->GetHealthCheckService()) {
     health->SetServingStatus(false);
   }
@@ -88,9 +94,11 @@ void Coordinator::Recover() {
   recovery_ = scheduler_->Recover();
   if (recovery_.ok()) {
     recovered_.store(true, std::memory_order_release);
+    const bool serving = !scheduler_->journal_failed();
     if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
-      health->SetServingStatus(!scheduler_->journal_failed());
+      health->SetServingStatus(serving);
     }
+    if (health_) health_->SetServing(serving);
     if (!options_.state_dir.empty()) {
       spdlog::info("coordinator: journal recovered in {:.2f} s; serving",
                    absl::ToDoubleSeconds(absl::Now() - start));
@@ -133,6 +141,7 @@ void Coordinator::TimerLoop() {
       if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
         health->SetServingStatus(serving);
       }
+      if (health_) health_->SetServing(serving);
     }
     if (absl::Now() >= next_live) {
       next_live = absl::Now() + absl::Seconds(1);
@@ -144,6 +153,7 @@ void Coordinator::TimerLoop() {
 void Coordinator::Shutdown() {
   if (!stop_.HasBeenNotified()) stop_.Notify();
   if (timer_.joinable()) timer_.join();
+  if (health_) health_->Shutdown();  // probes see NOT_SERVING while the server stops
   if (server_) {
     server_->Shutdown(absl::ToChronoTime(absl::Now() + absl::Milliseconds(500)));
   }

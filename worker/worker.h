@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -29,7 +30,7 @@ struct WorkerOptions {
   // Channels instead of an address (embedded mode: the coordinator's in-process channel). When
   // set, `coordinator` is only used in logs.
   std::function<std::shared_ptr<grpc::Channel>()> channel_factory;
-  int slots = 0;                           // tasks run at once; 0: one per hardware thread
+  int slots = 0;                           // tasks run at once; 0: DetectCpuBudget (cpu_budget.h)
   int prefetch = -1;                       // tasks queued beyond the slots; <0: as many as slots
   std::string worker_id;                   // empty: "<host>-<pid>-<n>"
   size_t cache_bytes = size_t{256} << 20;  // prior cache bound. [bytes]
@@ -39,6 +40,10 @@ struct WorkerOptions {
   priors::HyperOptions hyper;
   // Builds the prior access per connection; default: RemotePriorAccess(cache_bytes).
   PriorAccessFactory prior_access;
+  // Called with true when the worker can take tasks (its stream to the coordinator is up and
+  // the prior store answers) and with false when it no longer can; only on changes, in order,
+  // from the worker's threads. Starts as false.
+  std::function<void(bool serving)> on_health;
 };
 
 // Thread-safe. Runs until Stop().
@@ -61,6 +66,8 @@ class Worker {
  private:
   // One connection; returns when the stream ends.
   void ServeConnection();
+  // Calls options_.on_health when `serving` differs from the last call's.
+  void ReportHealth(bool serving);
 
   WorkerOptions options_;
   std::string id_;
@@ -71,6 +78,8 @@ class Worker {
   std::thread thread_;
   std::atomic<int64_t> tasks_done_{0};
   std::atomic<int64_t> connections_{0};
+  hl::base::Mutex health_mu_;
+  bool serving_ ABSL_GUARDED_BY(health_mu_) = false;
 };
 
 }  // namespace hl::worker
