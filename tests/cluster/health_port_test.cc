@@ -1,6 +1,6 @@
-// The plaintext health port (--health-listen) of real processes: a TLS coordinator answers
-// plaintext health checks there and nothing else; a worker's health follows its stream to the
-// coordinator and the prior store; a standalone store's health port serves while it does.
+// The plaintext health port (--health-listen) of real processes: a coordinator answers health
+// checks there and nothing else (tests/security: one with TLS); a worker's health follows its
+// stream to the coordinator and the prior store; a standalone store's serves while it does.
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 
@@ -16,7 +16,6 @@
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
 #include "hyperlayout/v1/store.grpc.pb.h"
-#include "rpc/transport.h"
 #include "tests/cluster/cluster_helpers.h"
 
 namespace hl::cluster_test {
@@ -52,19 +51,13 @@ class HealthPortTest : public ::testing::Test {
   std::string dir_, store_;
 };
 
-TEST_F(HealthPortTest, TlsCoordinatorAnswersPlaintextHealthChecksAndNothingElseThere) {
-  const std::string certs = dir_ + "/certs";
-  Child make({"/bin/bash", std::string(HL_SOURCE_DIR) + "/scripts/dev-certs.sh", certs},
-             dir_ + "/certs-make");
-  ASSERT_EQ(make.Wait(absl::Seconds(60)), 0) << make.Stderr();
+TEST_F(HealthPortTest, CoordinatorHealthPortAnswersHealthChecksAndNothingElse) {
   const std::string port_file = dir_ + "/coordinator.port";
   std::unique_ptr<Child> coordinator;
-  const int health_port =
-      StartWithHealth(&coordinator,
-                      {"coordinator", "--listen", "127.0.0.1:0", "--port-file", port_file,
-                       "--store", store_, "--tls-cert", certs + "/server.pem", "--tls-key",
-                       certs + "/server.key", "--tokens", certs + "/tokens"},
-                      "coordinator");
+  const int health_port = StartWithHealth(
+      &coordinator,
+      {"coordinator", "--listen", "127.0.0.1:0", "--port-file", port_file, "--store", store_},
+      "coordinator");
   const int port = ReadPortFile(port_file);
   ASSERT_GT(port, 0) << coordinator->Stderr();
   ASSERT_GT(health_port, 0);
@@ -74,8 +67,7 @@ TEST_F(HealthPortTest, TlsCoordinatorAnswersPlaintextHealthChecksAndNothingElseT
   EXPECT_EQ(HealthCheck(health_port, "liveness"), "SERVING");
   EXPECT_EQ(HealthCheck(health_port, "hyperlayout.v1.LayoutService"),
             absl::StrCat("code ", grpc::StatusCode::NOT_FOUND));
-  // The main port speaks TLS only: a plaintext check fails there.
-  EXPECT_NE(HealthCheck(port), "SERVING");
+  EXPECT_EQ(HealthCheck(port), "SERVING");  // the main port's own health service agrees
 
   // No other service on the health port: the client API, the store the coordinator hosts and
   // reflection are UNIMPLEMENTED there.
@@ -114,16 +106,9 @@ TEST_F(HealthPortTest, TlsCoordinatorAnswersPlaintextHealthChecksAndNothingElseT
     while (cq.Next(&tag, &ok)) {
     }
   }
-  // The same call on the main port, with TLS and the admin token, is served.
+  // The main port serves the client API.
   {
-    rpc::TransportOptions options;
-    options.tls_ca = certs + "/ca.pem";
-    options.token = ReadFile(certs + "/admin.token");
-    while (!options.token.empty() && options.token.back() == '\n') options.token.pop_back();
-    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel =
-        rpc::MakeChannel(absl::StrCat("127.0.0.1:", port), options);
-    ASSERT_TRUE(channel.ok()) << channel.status();
-    auto stub = v1::LayoutService::NewStub(*channel);
+    auto stub = v1::LayoutService::NewStub(Plaintext(port));
     grpc::ClientContext context;
     context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
     v1::ListJobsResponse response;

@@ -5,11 +5,11 @@
 // the limits, and returning forged layouts.
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
-#include <signal.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -318,6 +318,29 @@ TEST_F(SecurityTest, TokensRolesAndOwnersGiveTheRightCodes) {
   // Health stays open: no token needed.
   grpc::Status health = HealthCheck(Channel(port, ""));
   EXPECT_TRUE(health.ok()) << health.error_message();
+}
+
+// The kubelet's gRPC probe speaks plaintext: a TLS coordinator's --health-listen port answers it
+// without a token, and serves nothing but health checking.
+TEST_F(SecurityTest, HealthPortAnswersPlaintextProbesOfATlsCoordinatorAndNothingElse) {
+  const std::string health_port_file = dir_ + "/health.port";
+  const int port =
+      StartCoordinator({"--health-listen", "127.0.0.1:0", "--health-port-file", health_port_file});
+  const int health_port = ReadPortFile(health_port_file);
+  ASSERT_GT(health_port, 0) << coordinator_->Stderr();
+  EXPECT_EQ(cluster_test::HealthCheck(health_port), "SERVING");
+  EXPECT_EQ(cluster_test::HealthCheck(health_port, "liveness"), "SERVING");
+  EXPECT_NE(cluster_test::HealthCheck(port), "SERVING");  // the main port speaks TLS only
+  auto list_jobs = [](const std::shared_ptr<grpc::Channel>& channel) {
+    auto stub = v1::LayoutService::NewStub(channel);
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    v1::ListJobsResponse response;
+    return stub->ListJobs(&context, v1::ListJobsRequest(), &response).error_code();
+  };
+  EXPECT_EQ(list_jobs(Channel(health_port, kAdminToken, false, /*plaintext=*/true)),
+            grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_EQ(list_jobs(Channel(port, kAdminToken)), grpc::StatusCode::OK);
 }
 
 // `hyperlayout jobs` as a user runs it: a client lists and cancels its own jobs only.
