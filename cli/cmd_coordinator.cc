@@ -7,6 +7,7 @@
 #include <string>
 
 #include "absl/strings/str_format.h"
+#include "absl/time/time.h"
 #include "cli/command.h"
 #include "cli/transport_flags.h"
 #include "coordinator/coordinator.h"
@@ -35,6 +36,7 @@ struct CoordinatorFlags {
   double lease_s = 60;
   int heartbeat_timeout_ms = 3000;
   int heartbeat_interval_ms = 250;
+  std::string retain = "168h";
   TransportFlags transport;
   std::string data_root;
   int max_room_vertices = coordinator::RoomLimits{}.max_vertices;
@@ -57,6 +59,7 @@ int RunCoordinator(const CoordinatorFlags& flags) {
   options.scheduler.lease = absl::Seconds(flags.lease_s);
   options.scheduler.heartbeat_timeout = absl::Milliseconds(flags.heartbeat_timeout_ms);
   options.scheduler.heartbeat_interval = absl::Milliseconds(flags.heartbeat_interval_ms);
+  (void)absl::ParseDuration(flags.retain, &options.scheduler.retain);  // checked when parsed
   options.service.room.max_vertices = flags.max_room_vertices;
   options.service.room.max_objects = flags.max_room_objects;
   options.service.max_rooms_per_job = flags.max_rooms_per_job;
@@ -230,6 +233,17 @@ HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
   sub->add_option("--heartbeat-timeout-ms", flags->heartbeat_timeout_ms,
                   "Worker silence before re-assignment [ms]")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--retain", flags->retain,
+                  "Keep a finished job (its events, for re-attaching) this long, then delete it "
+                  "from the journal: 168h, 30m, 10s; 0 keeps every job")
+      ->check(CLI::Validator(
+          [](const std::string& value) {
+            absl::Duration d;
+            return absl::ParseDuration(value, &d) && d >= absl::ZeroDuration()
+                       ? std::string()
+                       : "not a duration (e.g. 168h, 30m, 10s, 0)";
+          },
+          "DURATION"));
   sub->add_option("--heartbeat-interval-ms", flags->heartbeat_interval_ms,
                   "Heartbeat period asked of workers [ms]")
       ->check(CLI::PositiveNumber);

@@ -13,8 +13,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "core/base/mutex.h"
+#include "core/base/status_macros.h"
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
+#include "rocksdb/write_batch.h"
 
 namespace hl::coordinator {
 namespace {
@@ -71,6 +73,33 @@ class RocksDbJournal final : public Journal {
   absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
     return Put(absl::StrFormat("h/%020d/%s", record.prior_version(), record.key()),
                record.SerializeAsString());
+  }
+
+  absl::Status DeleteJob(absl::string_view job_id) override {
+    hl::base::MutexLock lock(&mu_);
+    if (!failed_.ok()) return failed_;
+    // '/' + 1 is '0': [kind/job/, kind/job0) holds exactly the job's numbered entries.
+    std::vector<std::pair<std::string, std::string>> ranges;
+    for (const char* kind : {"r", "e", "a"}) {
+      ranges.emplace_back(absl::StrCat(kind, "/", job_id, "/"),
+                          absl::StrCat(kind, "/", job_id, "0"));
+    }
+    rocksdb::WriteBatch batch;
+    for (const auto& [begin, end] : ranges) batch.DeleteRange(begin, end);
+    batch.Delete(absl::StrCat("j/", job_id));
+    batch.Delete(absl::StrCat("d/", job_id));
+    const std::string what = absl::StrCat("journal: delete job ", job_id);
+    absl::Status deleted = FromRocks(db_->Write(rocksdb::WriteOptions(), &batch), what);
+    if (!deleted.ok()) {
+      failed_ = deleted;
+      return deleted;
+    }
+    for (const auto& [begin, end] : ranges) {
+      const rocksdb::Slice from(begin), to(end);
+      HL_RETURN_IF_ERROR(
+          FromRocks(db_->CompactRange(rocksdb::CompactRangeOptions(), &from, &to), what));
+    }
+    return absl::OkStatus();
   }
 
   absl::Status Resume() override {
@@ -154,6 +183,7 @@ class NullJournal final : public Journal {
   }
   absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
   absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
+  absl::Status DeleteJob(absl::string_view) override { return absl::OkStatus(); }
   absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }
 };
 

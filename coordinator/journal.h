@@ -43,6 +43,9 @@ class Journal {
   [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit,
                                                  int attempts) = 0;
   [[nodiscard]] virtual absl::Status PutHyperDone(const v1::HyperDoneRecord& record) = 0;
+  // Deletes every entry of job `job_id` (j/, r/, e/, a/ and d/ keys) and compacts their key
+  // ranges, so that the space on disk goes too (retention of finished jobs).
+  [[nodiscard]] virtual absl::Status DeleteJob(absl::string_view job_id) = 0;
   // After a failed write (a full disk): makes the journal writable again if it can be (RocksDB
   // stays read-only after such an error until resumed). OK when writes may be retried.
   [[nodiscard]] virtual absl::Status Resume() { return absl::OkStatus(); }

@@ -358,6 +358,7 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   summary->set_wall_seconds(absl::ToDoubleSeconds(clock_->Now() - job->started));
   summary->set_message("cancelled");
   event.set_sequence(job->log->last_sequence() + 1);
+  MarkFinished(*job);
   if (!job->ephemeral) {
     (void)Persisted(journal_->PutEvent(job->id, event));
     JournalJob(*job);
@@ -459,6 +460,7 @@ v1::JobRecord Scheduler::JobRecordOf(const Job& job) const {
   record.set_sealed(job.sealed);
   record.set_rooms(static_cast<int>(job.rooms.size()));
   record.set_created_unix_ms(job.created_unix_ms);
+  record.set_finished_unix_ms(job.finished_unix_ms);
   record.set_hyper_generated(job.hyper_generated);
   record.set_rooms_waited_for_hyper(job.rooms_waited);
   record.set_prior_version(prior_version_);
@@ -1038,8 +1040,36 @@ void Scheduler::MaybeFinishJob(Job& job) {
     return;
   }
   job.log->SetLive(summary->progress(), summary->stats());
+  MarkFinished(job);
   JournalJob(job);
   job.log->Append(std::move(event));
+}
+
+void Scheduler::MarkFinished(Job& job) const {
+  job.finished_unix_ms = absl::ToUnixMillis(clock_->Now());
+}
+
+void Scheduler::ExpireFinishedJobs(absl::Time now) {
+  if (options_.retain <= absl::ZeroDuration() || now < next_expiry_ || journal_failed()) return;
+  next_expiry_ = now + absl::Seconds(1);
+  const int64_t cutoff = absl::ToUnixMillis(now - options_.retain);
+  std::vector<std::string> expired;
+  for (const std::string& id : job_order_) {
+    const Job* job = FindJob(id);
+    if (job != nullptr && job->finished_unix_ms > 0 && job->finished_unix_ms <= cutoff) {
+      expired.push_back(id);
+    }
+  }
+  if (expired.empty()) return;
+  absl::flat_hash_set<std::string> gone;
+  for (const std::string& id : expired) {
+    if (!Persisted(journal_->DeleteJob(id))) break;  // tried again once the journal is back
+    jobs_.erase(id);
+    gone.insert(id);
+  }
+  std::erase_if(job_order_, [&](const std::string& id) { return gone.contains(id); });
+  spdlog::info("coordinator: {} finished job(s) older than {} deleted (retention)", gone.size(),
+               absl::FormatDuration(options_.retain));
 }
 
 bool Scheduler::Persisted(const absl::Status& write) {
@@ -1113,6 +1143,7 @@ void Scheduler::Tick() {
     if (task.worker != 0 && task.lease_deadline < now) expired.push_back(id);
   }
   std::sort(expired.begin(), expired.end());
+  ExpireFinishedJobs(now);
   for (uint64_t id : expired) {
     WorkerId holder = tasks_[id].worker;
     if (auto w = workers_.find(holder); w != workers_.end()) {
@@ -1300,6 +1331,9 @@ absl::Status Scheduler::Recover() {
     if (finished) {
       if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING)
         job->state = v1::JOB_DONE;
+      // A record from before finish times were kept: its retention starts now.
+      job->finished_unix_ms = record->finished_unix_ms() > 0 ? record->finished_unix_ms()
+                                                             : absl::ToUnixMillis(clock_->Now());
     } else if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) {
       job->state = v1::JOB_RUNNING;
     }
@@ -1307,6 +1341,7 @@ absl::Status Scheduler::Recover() {
       // Its entries cannot all be trusted: it fails, saying why; its events so far stay readable.
       job->state = v1::JOB_FAILED;
       job->sealed = true;
+      if (job->finished_unix_ms == 0) job->finished_unix_ms = absl::ToUnixMillis(clock_->Now());
       job->message =
           absl::StrCat("DATA_LOSS: ", bad->second, "; the job is not resumed (resubmit its rooms)");
       spdlog::error("coordinator: job {}: {}", job->id, job->message);

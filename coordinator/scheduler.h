@@ -38,6 +38,9 @@ struct SchedulerOptions {
   absl::Duration heartbeat_timeout = absl::Seconds(3);  // silence after which a worker is dead
   absl::Duration heartbeat_interval = absl::Milliseconds(250);  // asked of workers
   std::string store_address;  // told to workers; empty: the coordinator's own server
+  // A finished job (DONE, FAILED, CANCELLED) is deleted from memory and the journal this long
+  // after it finished; zero keeps every job.
+  absl::Duration retain = absl::Hours(24 * 7);
 };
 
 // A worker connection as the scheduler sees it. Implementations are thread-safe and must not
@@ -201,6 +204,7 @@ class Scheduler {
     int64_t rooms_waited = 0;
     int64_t reassignments = 0;
     int64_t created_unix_ms = 0;
+    int64_t finished_unix_ms = 0;  // 0 while unfinished
     absl::Time started;
     CrowdingStats stats;
     std::shared_ptr<JobEventLog> log;
@@ -245,6 +249,10 @@ class Scheduler {
   hyperlayout::v1::JobStatus StatusOf(const Job& job) const;
   hyperlayout::v1::Progress ProgressOf(const Job& job) const;
   void JournalJob(const Job& job);
+  // The job reached DONE, FAILED or CANCELLED now.
+  void MarkFinished(Job& job) const;
+  // Deletes the finished jobs older than options_.retain from memory and the journal.
+  void ExpireFinishedJobs(absl::Time now);
 
   // Moves units into the job's open shard; full shards (all when `flush`) become queued tasks.
   void EnqueueUnits(Job& job, const std::vector<int>& units, bool flush);
@@ -282,7 +290,8 @@ class Scheduler {
   uint64_t prior_version_ = 0;
 
   absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
-  std::vector<std::string> job_order_;  // creation order, for ListJobs
+  std::vector<std::string> job_order_;             // creation order, for ListJobs
+  absl::Time next_expiry_ = absl::InfinitePast();  // retention runs at most once a second
   absl::flat_hash_map<uint64_t, Task> tasks_;
   std::deque<uint64_t> ready_;                          // queued task ids (stale ids are skipped)
   absl::flat_hash_map<std::string, HyperEntry> hyper_;  // by HyperEntryKey

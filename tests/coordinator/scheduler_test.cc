@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,7 @@ class FullDiskJournal final : public Journal {
   }
   absl::Status PutAttempts(absl::string_view, int, int) override { return Write(); }
   absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return Write(); }
+  absl::Status DeleteJob(absl::string_view) override { return Write(); }
   absl::Status Resume() override { return Write(); }
   absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }
 
@@ -571,6 +573,64 @@ TEST_F(SchedulerTest, RecoversUnfinishedJobFromTheJournal) {
   EXPECT_EQ(counts.size(), 6u);
   for (const auto& [unit, n] : counts) EXPECT_EQ(n, 1) << unit;
   EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+}
+
+// Retention: a finished job leaves memory and the journal `retain` after it finished (also after
+// a restart, from the time the journal keeps); unfinished jobs and younger ones stay; the
+// journal's entries for it are gone.
+TEST_F(SchedulerTest, FinishedJobsAreDeletedAfterTheRetentionAndUnfinishedOnesStay) {
+  const std::string dir = ::testing::TempDir() + "/scheduler_journal_" +
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::remove_all(dir);
+  options_.retain = absl::Hours(1);
+  absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(journal.ok()) << journal.status();
+  Make(*std::move(journal));
+  FakeLink* link = Connect(1, 100);
+  const std::string old_job = Submit(4);
+  Complete(1);
+  ASSERT_EQ(scheduler_->GetJob(old_job)->state(), v1::JOB_DONE);
+  clock_.Advance(absl::Minutes(40));
+  const std::string young_job = Submit(2);
+  Complete(1);
+  ASSERT_EQ(scheduler_->GetJob(young_job)->state(), v1::JOB_DONE);
+  link->Take();
+  Connect(2, 0);  // no credits: the unfinished job stays unfinished
+  scheduler_->WorkerDisconnected(1);
+  const std::string open_job = Submit(2);
+
+  // Restart: retention counts from the finish times the journal kept.
+  scheduler_.reset();
+  journal_.reset();
+  journal = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(journal.ok()) << journal.status();
+  Make(*std::move(journal));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  clock_.Advance(absl::Minutes(25));  // old_job finished 65 min ago, young_job 25 min ago
+  scheduler_->Tick();
+  EXPECT_EQ(scheduler_->GetJob(old_job).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(scheduler_->GetJob(young_job)->state(), v1::JOB_DONE);
+  EXPECT_EQ(scheduler_->GetJob(open_job)->state(), v1::JOB_RUNNING);
+  EXPECT_EQ(scheduler_->ListJobs().size(), 2u);
+
+  std::set<std::string> jobs_in_journal;
+  Journal::Visitor visitor;
+  visitor.job = [&](const v1::JobRecord& r) { jobs_in_journal.insert(r.job_id()); };
+  visitor.room = [&](const std::string& id, int, const v1::JournalRoom&) {
+    jobs_in_journal.insert(id);
+  };
+  visitor.event = [&](const std::string& id, const v1::JobEvent&) { jobs_in_journal.insert(id); };
+  visitor.attempts = [&](const std::string& id, int, int) { jobs_in_journal.insert(id); };
+  visitor.hyper = [](const v1::HyperDoneRecord&) {};
+  visitor.damaged = [](const std::string&, const std::string&) {};
+  ASSERT_TRUE(journal_->Replay(visitor).ok());
+  EXPECT_EQ(jobs_in_journal, (std::set<std::string>{young_job, open_job}));
+
+  // An hour after it finished, the younger one goes too; the unfinished one never does.
+  clock_.Advance(absl::Minutes(40));
+  scheduler_->Tick();
+  EXPECT_EQ(scheduler_->GetJob(young_job).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(scheduler_->GetJob(open_job)->state(), v1::JOB_RUNNING);
 }
 
 TEST_F(SchedulerTest, NoopTasksAreDispatchedAndCounted) {

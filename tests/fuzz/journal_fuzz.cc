@@ -28,6 +28,7 @@ class InputJournal final : public Journal {
   }
   absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
   absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
+  absl::Status DeleteJob(absl::string_view) override { return absl::OkStatus(); }
   absl::Status Replay(const Visitor& visitor) const override {
     for (const auto& [key, value] : entries_) {
       absl::Status decoded = DecodeJournalEntry(key, value, visitor);
