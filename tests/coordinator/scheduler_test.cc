@@ -138,6 +138,24 @@ class SchedulerTest : public ::testing::Test {
     scheduler_->set_prior_version(7);
   }
 
+  // This test's journal folder, emptied.
+  static std::string FreshJournalDir() {
+    std::string dir = ::testing::TempDir() + "/scheduler_journal_" +
+                      ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::remove_all(dir);
+    return dir;
+  }
+
+  // A fresh scheduler on the RocksDB journal in `dir`: a restart when one ran on it before.
+  // (Call inside ASSERT_NO_FATAL_FAILURE.)
+  void OpenJournal(const std::string& dir) {
+    scheduler_.reset();
+    journal_.reset();
+    absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
+    ASSERT_TRUE(journal.ok()) << journal.status();
+    Make(*std::move(journal));
+  }
+
   FakeLink* Connect(WorkerId id, int credits) {
     auto link = std::make_shared<FakeLink>();
     links_[id] = link;
@@ -536,12 +554,8 @@ TEST_F(SchedulerTest, CancelStopsDispatchAndTellsWorkers) {
 }
 
 TEST_F(SchedulerTest, RecoversUnfinishedJobFromTheJournal) {
-  const std::string dir = ::testing::TempDir() + "/scheduler_journal_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  std::filesystem::remove_all(dir);
-  absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
-  ASSERT_TRUE(journal.ok()) << journal.status();
-  Make(*std::move(journal));
+  const std::string dir = FreshJournalDir();
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
   FakeLink* link = Connect(1, 1);
   const std::string job = Submit(6);  // 3 tasks
   std::vector<v1::Task> first = link->Take();
@@ -550,11 +564,7 @@ TEST_F(SchedulerTest, RecoversUnfinishedJobFromTheJournal) {
   ASSERT_EQ(ResultCounts(job).size(), 2u);
 
   // Restart: a fresh scheduler on the same journal.
-  scheduler_.reset();
-  journal_.reset();
-  journal = OpenRocksDbJournal(dir);
-  ASSERT_TRUE(journal.ok()) << journal.status();
-  Make(*std::move(journal));
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
   ASSERT_TRUE(scheduler_->Recover().ok());
   absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
   ASSERT_TRUE(status.ok());
@@ -579,13 +589,9 @@ TEST_F(SchedulerTest, RecoversUnfinishedJobFromTheJournal) {
 // a restart, from the time the journal keeps); unfinished jobs and younger ones stay; the
 // journal's entries for it are gone.
 TEST_F(SchedulerTest, FinishedJobsAreDeletedAfterTheRetentionAndUnfinishedOnesStay) {
-  const std::string dir = ::testing::TempDir() + "/scheduler_journal_" +
-                          ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  std::filesystem::remove_all(dir);
+  const std::string dir = FreshJournalDir();
   options_.retain = absl::Hours(1);
-  absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
-  ASSERT_TRUE(journal.ok()) << journal.status();
-  Make(*std::move(journal));
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
   FakeLink* link = Connect(1, 100);
   const std::string old_job = Submit(4);
   Complete(1);
@@ -600,11 +606,7 @@ TEST_F(SchedulerTest, FinishedJobsAreDeletedAfterTheRetentionAndUnfinishedOnesSt
   const std::string open_job = Submit(2);
 
   // Restart: retention counts from the finish times the journal kept.
-  scheduler_.reset();
-  journal_.reset();
-  journal = OpenRocksDbJournal(dir);
-  ASSERT_TRUE(journal.ok()) << journal.status();
-  Make(*std::move(journal));
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
   ASSERT_TRUE(scheduler_->Recover().ok());
   clock_.Advance(absl::Minutes(25));  // old_job finished 65 min ago, young_job 25 min ago
   scheduler_->Tick();
