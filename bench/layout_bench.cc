@@ -1,6 +1,8 @@
 // Layout engine latency (issue 4): per room by crowding bucket (median, p99) with priors cached,
-// hyper-relation generation time, and the cost of a cold room (RocksDB freshly opened). Budget
-// (design 9): median under 0.5 ms for rooms of up to 20 objects, a cold room under 5 ms.
+// hyper-relation generation time, and the cost of a cold room (RocksDB freshly opened). Budgets
+// (design 9): median under 0.5 ms for rooms of up to 20 objects, a cold room under 5 ms; (issue 9)
+// over all rooms median <= 0.1 ms, p99 <= 1 ms, mean <= 2 x median, on the default corpus and on
+// furnished rooms of the user's own ($HL_BENCH_ROOMS with $HL_BENCH_STORE).
 //
 // Priors are learnt from a 600-room corpus (seed 101); the rooms laid out come from a disjoint
 // corpus (seed 202). The summary tables print first, then the Google Benchmark micro loops.
@@ -9,6 +11,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -16,6 +19,7 @@
 
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
+#include "core/formats/sk_format.h"
 #include "core/layout/batch.h"
 #include "core/layout/crowding_stats.h"
 #include "core/priors/learn.h"
@@ -99,18 +103,24 @@ void PrintHyperGeneration(Fixture& f) {
       hl::layout::Percentile(ms, 1.0));
 }
 
-void PrintWarmLatency(Fixture& f) {
-  // Warm the cache once, then time several layouts per room on one core.
+// Lays out `rooms` once to warm `cached` (and, with `sink`, to generate missing hyper-relations),
+// then times kRepeats layouts per room on one core and prints the crowding table and the issue-9
+// budgets: median <= 0.1 ms, p99 <= 1 ms, mean <= 2 x median over all rooms.
+void PrintWarmLatency(const char* label, const std::vector<hl::scene::Room>& rooms,
+                      const hl::priors::PriorSource& cached, hl::priors::PriorSink* sink) {
   hl::layout::LayoutOptions options;
-  for (const auto& room : f.rooms.rooms) (void)hl::layout::LayoutRoom(room, *f.cached, options, 1);
+  for (const auto& room : rooms) {
+    if (sink != nullptr) (void)hl::layout::LayoutRoomInProcess(room, cached, sink, options, {}, 1);
+    (void)hl::layout::LayoutRoom(room, cached, options, 1);
+  }
   constexpr int kRepeats = 5;
   std::vector<hl::layout::RoomRecord> records;
-  std::vector<double> small_rooms_ms;
+  std::vector<double> all_ms, small_rooms_ms;
+  int objects = 0, discarded = 0;
   for (int rep = 0; rep < kRepeats; ++rep) {
-    for (const auto& room : f.rooms.rooms) {
+    for (const auto& room : rooms) {
       const auto start = Clock::now();
-      auto out =
-          hl::layout::LayoutRoom(room, *f.cached, options, hl::base::SeedFor(rep, room.id, 0));
+      auto out = hl::layout::LayoutRoom(room, cached, options, hl::base::SeedFor(rep, room.id, 0));
       const double ms = MsSince(start);
       if (!out.ok()) continue;
       hl::layout::RoomRecord r;
@@ -120,21 +130,76 @@ void PrintWarmLatency(Fixture& f) {
       r.stats = out->layout.stats;
       r.stats.total_us = static_cast<int64_t>(ms * 1000);
       records.push_back(r);
+      all_ms.push_back(ms);
+      objects += r.objects;
+      discarded += r.stats.objects_discarded;
       if (room.objects.size() <= 20) small_rooms_ms.push_back(ms);
     }
   }
-  std::printf("\nwarm layout (priors cached, one core), %zu rooms x %d seeds:\n",
-              f.rooms.rooms.size(), kRepeats);
+  std::printf("\nwarm layout, %s (priors cached, one core), %zu rooms x %d seeds:\n", label,
+              rooms.size(), kRepeats);
   std::printf("%-14s %6s %8s %9s %10s %10s %10s\n", "crowding", "rooms", "rooms_ok", "discarded",
               "median ms", "p99 ms", "max ms");
   for (const auto& b : hl::layout::BucketByCrowding(records)) {
     std::printf("[%.1f, %.1f)     %6d %8d %9d %10.3f %10.3f %10.3f\n", b.crowding_lo, b.crowding_hi,
                 b.rooms, b.rooms_ok, b.objects_discarded, b.p50_ms, b.p99_ms, b.max_ms);
   }
-  const double median = hl::layout::Percentile(small_rooms_ms, 0.5);
+  const double median = hl::layout::Percentile(all_ms, 0.5);
+  const double p99 = hl::layout::Percentile(all_ms, 0.99);
+  double mean = 0;
+  for (double ms : all_ms) mean += ms;
+  mean = all_ms.empty() ? 0 : mean / static_cast<double>(all_ms.size());
+  auto verdict = [](bool ok) { return ok ? "PASS" : "FAIL"; };
   std::printf(
-      "rooms of <= 20 objects: median %.3f ms, p99 %.3f ms; budget 0.5 ms -> %.2fx of budget\n",
-      median, hl::layout::Percentile(small_rooms_ms, 0.99), median / 0.5);
+      "all rooms: median %.3f ms (budget 0.1: %s), p99 %.3f ms (budget 1: %s), mean %.3f ms = "
+      "%.2f x median (budget 2: %s); objects discarded %d of %d (%.2f %%)\n",
+      median, verdict(median <= 0.1), p99, verdict(p99 <= 1.0), mean,
+      median > 0 ? mean / median : 0, verdict(mean <= 2 * median), discarded, objects,
+      objects > 0 ? 100.0 * discarded / objects : 0);
+  if (!small_rooms_ms.empty()) {
+    const double small = hl::layout::Percentile(small_rooms_ms, 0.5);
+    std::printf(
+        "rooms of <= 20 objects: median %.3f ms, p99 %.3f ms; budget 0.5 ms -> %.2fx of budget\n",
+        small, hl::layout::Percentile(small_rooms_ms, 0.99), small / 0.5);
+  }
+}
+
+// Furnished rooms of the user's own: SK-format files in $HL_BENCH_ROOMS laid out with the RocksDB
+// prior store in $HL_BENCH_STORE (bench/real_frames.sh prepares both from the reference data).
+// Missing hyper-relations are generated into the store during the warm-up.
+void PrintUserRooms() {
+  const char* rooms_dir = std::getenv("HL_BENCH_ROOMS");
+  const char* store_dir = std::getenv("HL_BENCH_STORE");
+  if (rooms_dir == nullptr || store_dir == nullptr) {
+    std::printf(
+        "\n(set HL_BENCH_ROOMS and HL_BENCH_STORE to time furnished rooms of your own: "
+        "bench/real_frames.sh)\n");
+    return;
+  }
+  absl::StatusOr<std::vector<std::string>> files = hl::layout::ListSkInputs(rooms_dir);
+  if (!files.ok()) {
+    std::fprintf(stderr, "HL_BENCH_ROOMS: %s\n", files.status().ToString().c_str());
+    std::exit(1);
+  }
+  std::vector<hl::scene::Room> rooms;
+  for (const std::string& path : *files) {
+    absl::StatusOr<hl::formats::SkScene> scene = hl::formats::ReadSkFile(path);
+    if (!scene.ok()) {
+      std::fprintf(stderr, "%s\n", scene.status().ToString().c_str());
+      continue;
+    }
+    for (auto& room : scene->rooms) {
+      if (room.ok()) rooms.push_back(std::move(room->room));
+    }
+  }
+  auto rocks = hl::store::OpenRocksDbStore(store_dir);
+  if (!rocks.ok()) {
+    std::fprintf(stderr, "HL_BENCH_STORE: %s\n", rocks.status().ToString().c_str());
+    std::exit(1);
+  }
+  hl::store::CachingPriorSource cached(rocks->get());
+  const std::string label = std::string("rooms of ") + rooms_dir;
+  PrintWarmLatency(label.c_str(), rooms, cached, rocks->get());
 }
 
 void PrintColdRooms(Fixture& f) {
@@ -188,7 +253,8 @@ BENCHMARK(BM_LayoutRoomWarm)->Unit(benchmark::kMicrosecond);
 int main(int argc, char** argv) {
   Fixture& f = GetFixture();
   PrintHyperGeneration(f);
-  PrintWarmLatency(f);
+  PrintWarmLatency("default corpus", f.rooms.rooms, *f.cached, nullptr);
+  PrintUserRooms();
   PrintColdRooms(f);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -61,6 +61,13 @@ add_test(NAME report_checker_self_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py --self-test)
 set_tests_properties(report_checker_self_test PROPERTIES TIMEOUT 120 LABELS report)
 
+# Layout quality on a held-out set (issue 9): the project's frames furnished as a user would,
+# laid out with imported reference-format priors and scored by `hyperlayout eval`.
+add_test(NAME quality.furnished_frames
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/quality/furnished_frames_test.sh
+                 $<TARGET_FILE:hyperlayout>)
+set_tests_properties(quality.furnished_frames PROPERTIES TIMEOUT 120)
+
 # deploy/: the manifests' structure, and every hyperlayout command line of the manifests, the
 # compose file and the systemd units parsed by the binary (HYPERLAYOUT_PARSE_ONLY=1). Debian's
 # python3, which has python3-yaml, whatever python3 comes first on PATH.

@@ -46,7 +46,20 @@ struct PlacedOnWall {
   int wall = -1;
   double lo = 0, hi = 0;  // [m] from the wall's start
   bool floor_layer = true;
+  double depth = 0;  // [m] how far its floor boxes reach into the room from the wall
+  int follows = -1;  // GroupShape::follows
 };
+
+// A hung wall object: its wall, its centre along it and its extent.
+struct HungOnWall {
+  int wall = -1;
+  double along = 0, width = 0, depth = 0;  // [m]
+  int follows = -1;                        // WallObjectShape::follows
+};
+
+constexpr double kRunGap = 0.03;      // [m] between hung cabinets of a run
+constexpr int kMaxRunSteps = 64;      // pieces of a run a new piece is tried beside, at most
+constexpr double kCornerReach = 0.1;  // [m] a piece this close to a wall's end stands in its corner
 
 struct Block {
   Obb box;
@@ -78,7 +91,11 @@ Obb Turned(const Obb& local, double theta, double cos_t, double sin_t) {
 class Arranger {
  public:
   Arranger(const scene::Room& room, const LayoutOptions& options, base::Rng& rng)
-      : room_(room), options_(options), rng_(rng) {
+      : room_(room),
+        options_(options),
+        rng_(rng),
+        clearance_(options.group_gap_m),
+        random_cap_(options.max_random_poses) {
     const auto& shape = room.shape;
     walls_.reserve(shape.size());
     for (size_t i = 0; i < shape.size(); ++i) {
@@ -106,6 +123,41 @@ class Arranger {
 
   std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, int64_t& tried) {
     if (g.boxes.empty() && g.rugs.empty()) return std::nullopt;
+    // A run goes on beside one of its pieces, the latest first: along that piece's wall either
+    // way, then round the corner at the wall's end or start (clear of the piece's depth).
+    candidates_.clear();
+    const int n = static_cast<int>(walls_.size());
+    const double run_gap = options_.group_gap_m * 1.5;
+    for (int f = g.follows, steps = 0; f >= 0 && static_cast<size_t>(f) < placed_by_group_.size() &&
+                                       placed_by_group_[f] && steps < kMaxRunSteps;
+         f = placed_by_group_[f]->follows, ++steps) {
+      const PlacedOnWall& p = *placed_by_group_[f];
+      if (p.wall < 0) continue;
+      const int next = (p.wall + 1) % n, prev = (p.wall + n - 1) % n;
+      candidates_.push_back({p.wall, Candidate::kStartFlush, p.hi + run_gap});
+      candidates_.push_back({p.wall, Candidate::kEndFlush, p.lo - run_gap});
+      // Round the corner only from a piece that stands in it.
+      if (p.hi >= walls_[p.wall].length - kCornerReach)
+        candidates_.push_back({next, Candidate::kStartFlush, p.depth + run_gap});
+      if (p.lo <= kCornerReach)
+        candidates_.push_back(
+            {prev, Candidate::kEndFlush, walls_[prev].length - p.depth - run_gap});
+    }
+    if (auto pose = TryAll(g, tried)) return pose;
+    // First keeping a passage to the other groups, then as close as group_gap_m.
+    if (options_.passage_m > options_.group_gap_m) {
+      clearance_ = options_.passage_m;
+      random_cap_ = std::min(options_.max_random_poses, options_.max_passage_random_poses);
+      std::optional<PlacedGroup> pose = PlaceFromSpans(g, tried);
+      clearance_ = options_.group_gap_m;
+      random_cap_ = options_.max_random_poses;
+      if (pose) return pose;
+    }
+    return PlaceFromSpans(g, tried);
+  }
+
+  // The free-span search of PlaceGroup at the current clearance_ between groups.
+  std::optional<PlacedGroup> PlaceFromSpans(const GroupShape& g, int64_t& tried) {
     const bool has_priors = g.wall != nullptr && !g.wall->samples.empty();
     double max_lift = 0;
     if (has_priors) {
@@ -131,6 +183,13 @@ class Arranger {
       candidates_.push_back({s.wall, Candidate::kEndFlush, s.hi});
     }
     rng_.Shuffle(candidates_);
+    if (g.starts_run) {
+      // A run's first piece: the ends in a corner first, so the run can turn it.
+      std::stable_partition(candidates_.begin(), candidates_.end(), [&](const Candidate& c) {
+        return c.kind == Candidate::kStartFlush ? c.along <= 1e-6
+                                                : c.along >= walls_[c.wall].length - 1e-6;
+      });
+    }
     if (auto pose = TryAll(g, tried)) return pose;
     // Random poses inside the spans with slack, 2^n per metre of slack.
     int64_t random_tried = 0;
@@ -145,10 +204,10 @@ class Arranger {
           candidates_.push_back({s.wall, Candidate::kStartFlush, s.lo + rng_.Uniform() * slack});
         }
       }
-      if (candidates_.empty() || random_tried >= options_.max_random_poses) break;
+      if (candidates_.empty() || random_tried >= random_cap_) break;
       rng_.Shuffle(candidates_);
-      if (static_cast<int64_t>(candidates_.size()) > options_.max_random_poses - random_tried) {
-        candidates_.resize(options_.max_random_poses - random_tried);
+      if (static_cast<int64_t>(candidates_.size()) > random_cap_ - random_tried) {
+        candidates_.resize(random_cap_ - random_tried);
       }
       random_tried += static_cast<int64_t>(candidates_.size());
       if (auto pose = TryAll(g, tried)) return pose;
@@ -162,14 +221,52 @@ class Arranger {
     }
     for (const PlacedOnWall& p : placed_groups_) {
       if (p.wall < 0 || p.floor_layer != g.floor_layer()) continue;
-      candidates_.push_back({p.wall, Candidate::kStartFlush, p.hi + options_.group_gap_m * 1.5});
-      candidates_.push_back({p.wall, Candidate::kEndFlush, p.lo - options_.group_gap_m * 1.5});
+      candidates_.push_back({p.wall, Candidate::kStartFlush, p.hi + clearance_ * 1.5});
+      candidates_.push_back({p.wall, Candidate::kEndFlush, p.lo - clearance_ * 1.5});
     }
     rng_.Shuffle(candidates_);
     return TryAll(g, tried);
   }
 
-  std::optional<scene::Transform> PlaceWallObject(const WallObjectShape& s, int64_t& tried) {
+  std::optional<scene::Transform> PlaceWallObject(const WallObjectShape& s, int index,
+                                                  int64_t& tried) {
+    if (hung_by_index_.size() <= static_cast<size_t>(index)) hung_by_index_.resize(index + 1);
+    // A run of hung cabinets: beside one of its pieces, the latest first, or round the corner
+    // (see PlaceGroup).
+    candidates_.clear();
+    const int n = static_cast<int>(walls_.size());
+    const double half = s.width / 2;
+    for (int f = s.follows, steps = 0; f >= 0 && static_cast<size_t>(f) < hung_by_index_.size() &&
+                                       hung_by_index_[f] && steps < kMaxRunSteps;
+         f = hung_by_index_[f]->follows, ++steps) {
+      const HungOnWall& p = *hung_by_index_[f];
+      const int next = (p.wall + 1) % n, prev = (p.wall + n - 1) % n;
+      candidates_.push_back({p.wall, Candidate::kCentre, p.along + p.width / 2 + kRunGap + half});
+      candidates_.push_back({p.wall, Candidate::kCentre, p.along - p.width / 2 - kRunGap - half});
+      if (p.along + p.width / 2 >= walls_[p.wall].length - kCornerReach)
+        candidates_.push_back({next, Candidate::kCentre, p.depth + kRunGap + half});
+      if (p.along - p.width / 2 <= kCornerReach)
+        candidates_.push_back(
+            {prev, Candidate::kCentre, walls_[prev].length - p.depth - kRunGap - half});
+    }
+    if (s.starts_run) {
+      for (int w = 0; w < n; ++w) {
+        candidates_.push_back({w, Candidate::kCentre, half});
+        candidates_.push_back({w, Candidate::kCentre, walls_[w].length - half});
+      }
+      rng_.Shuffle(candidates_);
+    }
+    auto try_candidates = [&]() -> std::optional<scene::Transform> {
+      for (const Candidate& c : candidates_) {
+        ++tried;
+        if (auto pose = TryWallObject(s, c)) {
+          hung_by_index_[index] = HungOnWall{c.wall, c.along, s.width, s.depth, s.follows};
+          return pose;
+        }
+      }
+      return std::nullopt;
+    };
+    if (auto pose = try_candidates()) return pose;
     for (int level = 0; level <= options_.max_density_level; ++level) {
       candidates_.clear();
       const double per_metre = std::ldexp(1.0, level);
@@ -182,18 +279,15 @@ class Arranger {
         }
       }
       rng_.Shuffle(candidates_);
-      for (const Candidate& c : candidates_) {
-        ++tried;
-        if (auto pose = TryWallObject(s, c)) return pose;
-      }
+      if (auto pose = try_candidates()) return pose;
     }
     return std::nullopt;
   }
 
-  void AddPlaced(const PlacedGroup& p, const GroupShape& g) {
+  void AddPlaced(const PlacedGroup& p, const GroupShape& g, int index) {
     const double cos_t = std::cos(p.pose.theta), sin_t = std::sin(p.pose.theta);
     const Vec2 origin{p.pose.x, p.pose.z};
-    PlacedOnWall on_wall{p.wall, 1e300, -1e300, g.floor_layer()};
+    PlacedOnWall on_wall{p.wall, 1e300, -1e300, g.floor_layer(), 0, g.follows};
     auto add = [&](const Obb& local, double top, std::vector<PlacedBox>& to) {
       Obb box = Turned(local, p.pose.theta, cos_t, sin_t);
       box.center = box.center + origin;
@@ -205,11 +299,15 @@ class Arranger {
         const double base = geometry::Dot(w.a, w.d);
         on_wall.lo = std::min(on_wall.lo, lo - base);
         on_wall.hi = std::max(on_wall.hi, hi - base);
+        ProjectObb(box, w.n, lo, hi);
+        on_wall.depth = std::max(on_wall.depth, hi - geometry::Dot(w.a, w.n));
       }
     };
     for (const MemberBox& b : g.boxes) add(b.box, b.top, floor_);
     for (const Obb& r : g.rugs) add(r, 0, rugs_);
     placed_groups_.push_back(on_wall);
+    if (placed_by_group_.size() <= static_cast<size_t>(index)) placed_by_group_.resize(index + 1);
+    placed_by_group_[index] = on_wall;
   }
 
  private:
@@ -272,7 +370,7 @@ class Arranger {
       if (vhi <= -grow || vlo >= depth + grow) return;
       blocked_.push_back({ulo - grow, uhi + grow});
     };
-    const double gap = options_.group_gap_m + 1e-4;
+    const double gap = clearance_ + 1e-4;
     if (g.floor_layer()) {
       for (const PlacedBox& p : floor_) block_box(p.box, gap);
       for (const Block& b : blocks_) {
@@ -358,7 +456,7 @@ class Arranger {
     }
     for (Obb& r : world_rugs_) r.center = r.center + origin;
     // Cheap rejections first: placed boxes and blocks by AABB, then SAT, then the polygon.
-    const double gap = options_.group_gap_m;
+    const double gap = clearance_;
     if (!world_.empty()) {
       for (const PlacedBox& p : floor_) {
         if (!geometry::Overlaps(all, p.bounds, gap)) continue;
@@ -435,6 +533,11 @@ class Arranger {
   std::vector<PlacedBox> floor_;  // every placed group's member boxes
   std::vector<PlacedBox> rugs_;   // every placed group's rugs
   std::vector<PlacedOnWall> placed_groups_;
+  // Clearance between groups in the current pass, and its random-pose budget (PlaceGroup).
+  double clearance_;
+  int64_t random_cap_;
+  std::vector<std::optional<PlacedOnWall>> placed_by_group_;  // by group index
+  std::vector<std::optional<HungOnWall>> hung_by_index_;      // by wall object index
   std::vector<Obb> hung_;
   std::vector<WallObjectShape> hung_shapes_;
   // Scratch, reused across candidates.
@@ -492,18 +595,33 @@ ArrangeResult ArrangeGroups(const scene::Room& room, std::vector<GroupShape>& gr
   result.groups.resize(groups.size());
   result.wall_objects.resize(wall_objects.size());
   Arranger arranger(room, options, rng);
-  // Largest footprint first (paper 5.2); ties keep input order.
+  // Largest footprint first (paper 5.2); ties keep input order. A run goes as one block, at its
+  // first piece's turn, its pieces in order.
+  const int count = static_cast<int>(groups.size());
+  std::vector<int> head(count), depth(count, 0);
+  for (int i = 0; i < count; ++i) {
+    head[i] = i;
+    for (int f = groups[i].follows; f >= 0 && f < count && depth[i] < count;
+         f = groups[f].follows) {
+      head[i] = f;
+      ++depth[i];
+    }
+  }
   std::vector<int> queue(groups.size());
   std::iota(queue.begin(), queue.end(), 0);
-  std::stable_sort(queue.begin(), queue.end(),
-                   [&](int a, int b) { return groups[a].area > groups[b].area; });
+  std::stable_sort(queue.begin(), queue.end(), [&](int a, int b) {
+    const double area_a = groups[head[a]].area, area_b = groups[head[b]].area;
+    if (area_a != area_b) return area_a > area_b;
+    if (head[a] != head[b]) return head[a] < head[b];
+    return depth[a] < depth[b];
+  });
   for (size_t q = 0; q < queue.size(); ++q) {
     const int i = queue[q];
     int resamples = 0;
     bool degraded = false;
     for (;;) {
       if (auto placed = arranger.PlaceGroup(groups[i], result.poses_tried)) {
-        arranger.AddPlaced(*placed, groups[i]);
+        arranger.AddPlaced(*placed, groups[i], i);
         result.groups[i] = *placed;
         break;
       }
@@ -527,7 +645,8 @@ ArrangeResult ArrangeGroups(const scene::Room& room, std::vector<GroupShape>& gr
     }
   }
   for (size_t i = 0; i < wall_objects.size(); ++i) {
-    result.wall_objects[i] = arranger.PlaceWallObject(wall_objects[i], result.poses_tried);
+    result.wall_objects[i] =
+        arranger.PlaceWallObject(wall_objects[i], static_cast<int>(i), result.poses_tried);
   }
   return result;
 }

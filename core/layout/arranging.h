@@ -38,6 +38,11 @@ struct GroupShape {
   double turn = 0;
   // Lifting/orientation samples; nullptr or empty: flush, facing in (turned by `turn`).
   const priors::WallPriors* wall = nullptr;
+  // A run (counters, wardrobes, shelving: scene::RunFamilyForCategory): the index of the group
+  // this one continues, placed just before it; it is first tried beside that group along the same
+  // wall, then around the corner onto the next or the previous wall. -1: not in a run.
+  int follows = -1;
+  bool starts_run = false;  // the first piece of a run: tried in the walls' corners first
 
   // False for a rug-only group: it only avoids other rugs.
   bool floor_layer() const { return !boxes.empty(); }
@@ -58,6 +63,8 @@ struct WallObjectShape {
   double depth = 0;   // away from the wall [m]
   double bottom = 0;  // [m] above the floor
   double top = 0;     // [m]
+  int follows = -1;   // a run of hung cabinets: the wall object this one continues (see GroupShape)
+  bool starts_run = false;  // the first of such a run: tried in the walls' corners first
 };
 
 // Where a placed group ended up (world frame).

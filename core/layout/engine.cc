@@ -9,6 +9,7 @@
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
 #include "core/layout/arranging.h"
+#include "core/layout/ceiling.h"
 #include "core/layout/grouping.h"
 #include "core/layout/sampling.h"
 
@@ -217,14 +218,61 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   // A member that still collides with one placed before it after the in-group draws stands on its
   // own (with what it carries): the priors do not force a collision into a group. Such groups are
   // not re-sampled (their members' frames changed).
+  // A surface object first looks for another spot on the top of the member it stands on (a laptop
+  // beside the computer rather than alone on the floor): a grid over that top, nearest its drawn
+  // pose first.
+  auto collides_before = [&](const Unit& unit, size_t i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (MembersCollide(sample_nodes, local, unit.members[i], unit.members[j])) return true;
+    }
+    return false;
+  };
+  auto move_on_support = [&](const Unit& unit, size_t i) {
+    const int m = unit.members[i];
+    const int p = grouping.parent[m];
+    if (p < 0 || resolved[m].tier != scene::Tier::kSurface) return false;
+    const scene::Object& po = room.objects[p];
+    const scene::Object& mo = room.objects[m];
+    const geometry::Obb top = scene::Footprint(resolved[p].bbox, po.scale, local[p]);
+    const double top_y = scene::TopHeight(resolved[p].bbox, po.scale, local[p]);
+    const scene::Transform drawn = local[m];
+    const scene::Vec3 c = resolved[m].bbox.Center();
+    const geometry::Vec2 offset =
+        geometry::Rotate({c.x * mo.scale.x, c.z * mo.scale.z}, drawn.theta);
+    const geometry::Vec2 drawn_centre{drawn.x + offset.x, drawn.z + offset.z};
+    // The object's half extents along the top's axes; its centre ranges over what keeps it on top.
+    const scene::Vec3 size = resolved[m].bbox.Size();
+    const double hx = size.x * mo.scale.x / 2, hz = size.z * mo.scale.z / 2;
+    const double turn = drawn.theta - top.theta;
+    const double ex = std::abs(std::cos(turn)) * hx + std::abs(std::sin(turn)) * hz;
+    const double ez = std::abs(std::sin(turn)) * hx + std::abs(std::cos(turn)) * hz;
+    const double room_x = top.half.x - ex, room_z = top.half.z - ez;
+    if (room_x < 0 || room_z < 0) return false;
+    constexpr int kAcross = 13, kDeep = 5;
+    std::vector<geometry::Vec2> spots;
+    for (int a = 0; a < kAcross; ++a) {
+      for (int b = 0; b < kDeep; ++b) {
+        const geometry::Vec2 u{room_x * (2.0 * a / (kAcross - 1) - 1),
+                               room_z * (2.0 * b / (kDeep - 1) - 1)};
+        spots.push_back(top.center + geometry::Rotate(u, top.theta));
+      }
+    }
+    std::stable_sort(spots.begin(), spots.end(), [&](geometry::Vec2 x, geometry::Vec2 y) {
+      return geometry::Distance(x, drawn_centre) < geometry::Distance(y, drawn_centre);
+    });
+    for (const geometry::Vec2& spot : spots) {
+      local[m] = {spot.x - offset.x, top_y - resolved[m].bbox.min.y * mo.scale.y, spot.z - offset.z,
+                  drawn.theta};
+      if (!collides_before(unit, i)) return true;
+    }
+    local[m] = drawn;
+    return false;
+  };
   std::vector<bool> split(units.size(), false);
   for (size_t k = 0; k < first_shed; ++k) {
     for (size_t i = 1; i < units[k].members.size(); ++i) {
       const int m = units[k].members[i];
-      bool hit = false;
-      for (size_t j = 0; j < i && !hit; ++j)
-        hit = MembersCollide(sample_nodes, local, m, units[k].members[j]);
-      if (!hit) continue;
+      if (!collides_before(units[k], i) || move_on_support(units[k], i)) continue;
       Unit part = detach(units[k], m);
       units.push_back(std::move(part));
       split[k] = true;
@@ -235,8 +283,12 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   // A unit's shape: the union of its members' oriented footprints in the unit frame.
   auto shape_of = [&](const Unit& unit, GroupShape& s) {
     const priors::WallPriors* wall = s.wall;
+    const int follows = s.follows;
+    const bool starts_run = s.starts_run;
     s = GroupShape{};
     s.wall = wall;
+    s.follows = follows;
+    s.starts_run = starts_run;
     std::vector<geometry::Obb> secondaries;
     geometry::Aabb2 root_bounds;
     for (int m : unit.members) {
@@ -265,6 +317,29 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     footprint_sum += shapes[k].area;
   }
   stats.crowding = footprint_sum / room.shape.Area();
+  // Runs: the pieces of one run family (counters, wardrobes, shelving) follow one another along
+  // the walls, in input order.
+  auto chain_runs = [&](size_t count, auto root_of, auto set_follows) {
+    std::vector<std::pair<absl::string_view, int>> last;  // family -> its latest piece
+    for (size_t k = 0; k < count; ++k) {
+      const absl::string_view family = scene::RunFamilyForCategory(resolved[root_of(k)].category);
+      if (family.empty()) continue;
+      auto it =
+          std::find_if(last.begin(), last.end(), [&](const auto& e) { return e.first == family; });
+      if (it == last.end()) {
+        last.emplace_back(family, static_cast<int>(k));
+      } else {
+        set_follows(k, it->second);
+        it->second = static_cast<int>(k);
+      }
+    }
+  };
+  chain_runs(
+      units.size(), [&](size_t k) { return units[k].root; },
+      [&](size_t k, int f) {
+        shapes[k].follows = f;
+        shapes[f].starts_run = shapes[f].follows < 0;
+      });
 
   if (!outcome.missing_hyper.empty()) {
     // The room waits for its hyper-relations (design 5): no layout yet.
@@ -289,6 +364,12 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     s.bottom = y + bottom_offset;
     s.top = s.bottom + height;
   }
+  chain_runs(
+      wall_objects.size(), [&](size_t k) { return wall_objects[k]; },
+      [&](size_t k, int f) {
+        hung[k].follows = f;
+        hung[f].starts_run = hung[f].follows < 0;
+      });
   // A group that does not fit gets another in-group sample (its own stream, so the other groups'
   // draws do not change).
   base::Rng resample_rng = root_rng.Fork(4);
@@ -352,8 +433,6 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     ol.group_id = grouping.group_of[i];
     ol.local_bbox = resolved[i].bbox;
     if (grouping.parent[i] >= 0) ol.parent_id = room.objects[grouping.parent[i]].id;
-    // Ceiling objects keep the pose (and height) they were given.
-    ol.placed = resolved[i].tier == scene::Tier::kCeiling;
   }
   for (size_t k = 0; k < units.size(); ++k) {
     const Unit& unit = units[k];
@@ -388,6 +467,50 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     const double bottom_offset = resolved[i].bbox.min.y * o.scale.y;
     layout.objects[i].transform = {c.x - offset.x, c.y - bottom_offset, c.z - offset.z, c.theta};
     layout.objects[i].placed = true;
+  }
+  // Ceiling objects last: they hang clear of everything that stands tall enough to reach them.
+  std::vector<CeilingObject> ceiling;
+  std::vector<int> ceiling_index;
+  std::vector<PlacedExtent> standing;
+  for (size_t i = 0; i < n; ++i) {
+    const scene::Object& o = room.objects[i];
+    if (resolved[i].tier == scene::Tier::kCeiling) {
+      ceiling.push_back({&resolved[i].bbox, o.scale, o.transform});
+      ceiling_index.push_back(static_cast<int>(i));
+      continue;
+    }
+    if (!layout.objects[i].placed) continue;
+    const scene::Transform& t = layout.objects[i].transform;
+    const double bottom = t.y + resolved[i].bbox.min.y * o.scale.y;
+    standing.push_back({scene::Footprint(resolved[i].bbox, o.scale, t), bottom,
+                        scene::TopHeight(resolved[i].bbox, o.scale, t)});
+  }
+  if (!ceiling.empty()) {
+    std::vector<size_t> by_area;
+    for (size_t k = 0; k < units.size(); ++k) {
+      if (arranged.groups[k]) by_area.push_back(k);
+    }
+    std::stable_sort(by_area.begin(), by_area.end(),
+                     [&](size_t a, size_t b) { return shapes[a].area > shapes[b].area; });
+    std::vector<geometry::Vec2> anchors;
+    for (size_t k : by_area) {
+      const int r = units[k].root;
+      anchors.push_back(
+          scene::Footprint(resolved[r].bbox, room.objects[r].scale, layout.objects[r].transform)
+              .center);
+    }
+    const std::vector<std::optional<scene::Transform>> poses =
+        PlaceCeilingObjects(room, ceiling, standing, anchors);
+    for (size_t k = 0; k < poses.size(); ++k) {
+      scene::ObjectLayout& ol = layout.objects[ceiling_index[k]];
+      if (!poses[k]) {
+        ++stats.groups_discarded;
+        ++stats.objects_discarded;
+        continue;
+      }
+      ol.transform = *poses[k];
+      ol.placed = true;
+    }
   }
   stats.total_us = MicrosSince(start);
   return outcome;

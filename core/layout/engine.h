@@ -27,6 +27,13 @@ struct LayoutOptions {
   int max_random_poses = 256;  // random poses per placement attempt, at most (bounds failing rooms)
   double wall_gap_m = 0.0;     // extra gap between a group's back and its wall. [m]
   double group_gap_m = 0.02;   // clearance between groups. [m]
+  // Free width a group first tries to keep from the others, so that groups standing side by side
+  // or back to front leave a way between them (PhyScene's walkable area grows footprints by 0.15 m:
+  // a gap under 0.3 m closes). Where no such pose exists, groups stand group_gap_m apart. 0: off.
+  // [m]
+  double passage_m = 0.32;
+  // Random poses per attempt while keeping that passage (the span ends are always tried).
+  int max_passage_random_poses = 32;
   // A group that finds no pose is re-sampled in-group (another hyper-prior, chain or pairwise
   // draw, so another footprint) and tried again up to this many times before it sheds secondaries.
   int max_resamples = 4;

@@ -83,6 +83,38 @@ std::string NormalizeCategory(absl::string_view category) {
   return out;
 }
 
+absl::string_view RunFamilyForCategory(absl::string_view category) {
+  struct Entry {
+    const char* name;
+    const char* family;
+  };
+  static constexpr Entry kTable[] = {
+      {"kitchen_cabinet", "kitchen_cabinet"},
+      {"kitchen_counter", "kitchen_cabinet"},
+      {"base_cabinet", "kitchen_cabinet"},
+      {"counter", "kitchen_cabinet"},
+      {"cabinet", "kitchen_cabinet"},
+      {"sink_cabinet", "kitchen_cabinet"},
+      {"wardrobe", "wardrobe"},
+      {"wardrobe_cabinet", "wardrobe"},
+      {"closet", "wardrobe"},
+      {"children_cabinet", "wardrobe"},
+      {"shelving", "shelving"},
+      {"shelf", "shelving"},
+      {"bookshelf", "shelving"},
+      {"bookcase", "shelving"},
+      {"bookcase_jewelry_armoire", "shelving"},
+      {"shoes_cabinet", "shelving"},
+      {"hanging_kitchen_cabinet", "hanging_cabinet"},
+      {"wall_cabinet", "hanging_cabinet"},
+  };
+  const std::string name = NormalizeCategory(category);
+  for (const Entry& e : kTable) {
+    if (name == e.name) return e.family;
+  }
+  return "";
+}
+
 Tier DefaultTierForCategory(absl::string_view category) {
   // Whole normalized names only: a category absent here is floor furniture. Names from the
   // default corpus, 3D-FUTURE (model_info categories and super-categories) and the reference

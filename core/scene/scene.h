@@ -62,6 +62,10 @@ std::string NormalizeCategory(absl::string_view category);
 // an explicit table of whole normalized category names (never substrings: `tv_stand` is floor
 // furniture, `Lighting` hangs from the ceiling); a category not in the table is floor furniture.
 Tier DefaultTierForCategory(absl::string_view category);
+// Pieces that stand in runs along a wall and turn its corners (kitchen counters, wardrobes,
+// shelving): the run's name ("kitchen_cabinet", "wardrobe", "shelving", "hanging_cabinet"), or ""
+// for a category that stands alone. An explicit table of whole normalized category names.
+absl::string_view RunFamilyForCategory(absl::string_view category);
 // Dominant-capable by default (case-insensitive, matched on words: "Double_Bed", "coffee table").
 bool DefaultDominantForCategory(absl::string_view category);
 

@@ -366,14 +366,14 @@ int64_t HyperCount(const std::string& store_dir) {
   return stats.ok() ? static_cast<int64_t>(stats->hyper) : -1;
 }
 
-TEST_F(ClusterTest, EachMissingHyperRelationIsGeneratedOnce) {
+TEST_F(ClusterTest, EachMissingHyperRelationIsGeneratedOnceAndLayoutsDoNotDependOnTheStore) {
   Prepare(300, 150);
   ASSERT_EQ(HyperCount(store_), 0);
   // How many distinct keys the job needs: a single-process run on a copy of the fresh store.
   const std::string fresh = dir_ + "/store-copy";
   CopyDir(store_, fresh);
-  Child single({"layout", "--store", fresh, "--in", in_, "--out", dir_ + "/single", "--seed", "7",
-                "--layouts-per-room", "3", "--no-previews"},
+  Child single({"layout", "--store", fresh, "--in", in_, "--out", dir_ + "/single-fresh", "--seed",
+                "7", "--layouts-per-room", "3", "--no-previews"},
                dir_ + "/layout");
   ASSERT_EQ(single.Wait(absl::Seconds(60)), 0) << single.Stderr();
   const int64_t distinct = HyperCount(fresh);
@@ -381,7 +381,7 @@ TEST_F(ClusterTest, EachMissingHyperRelationIsGeneratedOnce) {
 
   const int port = StartCoordinator(0, {"--shard-size", "4"});
   ASSERT_GT(port, 0);
-  StartWorkers(3, port);
+  StartWorkers(2, port);
   auto submit = Submit(port, dir_ + "/cluster", {"--layouts-per-room", "3"}, "submit");
   ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
   const std::string printed = submit->Stdout();
@@ -393,6 +393,17 @@ TEST_F(ClusterTest, EachMissingHyperRelationIsGeneratedOnce) {
   EXPECT_GT(waited, 1) << printed;
   EXPECT_EQ(generated, distinct) << printed;
   EXPECT_EQ(HyperCount(store_), distinct);
+  // Layouts do not depend on the store's state (issue 9 item 7): the cluster's, whose
+  // hyper-relations one worker generated for the other, equal those of the single process that
+  // generated them itself on a fresh store, and those of a single process on the warmed store.
+  const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(dir_ + "/cluster");
+  const std::map<std::string, std::string> fresh_single =
+      LayoutsWithoutTiming(dir_ + "/single-fresh");
+  const std::map<std::string, std::string> warmed_single =
+      LayoutsWithoutTiming(SingleProcessLayouts({"--layouts-per-room", "3"}));
+  ASSERT_EQ(cluster.size(), 450u);  // 150 files x 3 layouts
+  EXPECT_TRUE(cluster == fresh_single);
+  EXPECT_TRUE(cluster == warmed_single);
 }
 
 TEST_F(ClusterTest, PythonClientGeneratedFromTheProtosLaysOutARoom) {

@@ -36,6 +36,7 @@ struct LayoutRun {
   std::vector<eval::RoomMetrics> metrics;
   std::vector<double> crowding;
   int hyper_used = 0;
+  int groups_degraded = 0;  // groups whose members collided (split off) or that shed a secondary
 };
 
 LayoutRun LayOut(const corpus::Corpus& rooms, store::PriorStore& s, HyperMode mode) {
@@ -50,6 +51,7 @@ LayoutRun LayOut(const corpus::Corpus& rooms, store::PriorStore& s, HyperMode mo
     run.metrics.push_back(eval::EvaluateRoom(room, *layout, &rooms.catalog));
     run.crowding.push_back(layout->stats.crowding);
     run.hyper_used += layout->stats.hyper_used;
+    run.groups_degraded += layout->stats.groups_degraded;
   }
   return run;
 }
@@ -80,13 +82,16 @@ TEST(CorpusAcceptanceTest, ReLayoutWithPriorsFromADisjointCorpus) {
   const LayoutRun off = LayOut(test_corpus, *s, HyperMode::kOff);
   const eval::TotalMetrics hyper_total = eval::Summarize(with_hyper.metrics);
   const eval::TotalMetrics off_total = eval::Summarize(off.metrics);
-  EXPECT_GT(off_total.sibling_collisions, 0);
-  EXPECT_LE(hyper_total.sibling_collisions * 5, off_total.sibling_collisions);
+  // Without hyper-relations, independent pairwise draws put siblings on one another; the engine
+  // splits such a member off its group (a degraded group) rather than leave the collision. With
+  // hyper-relations no sibling collides and no more groups degrade than without.
+  EXPECT_EQ(hyper_total.sibling_collisions, 0);
+  EXPECT_LE(with_hyper.groups_degraded, off.groups_degraded);
   std::printf(
-      "placed (crowding < 0.35) %.4f; sibling collisions: hyper %d, off %d; col_scene siblings "
-      "%.3f vs %.3f\n",
+      "placed (crowding < 0.35) %.4f; sibling collisions: hyper %d, off %d; degraded groups: "
+      "hyper %d, off %d\n",
       placed_share, hyper_total.sibling_collisions, off_total.sibling_collisions,
-      hyper_total.col_scene_siblings, off_total.col_scene_siblings);
+      with_hyper.groups_degraded, off.groups_degraded);
 }
 
 }  // namespace

@@ -155,8 +155,9 @@ TEST_F(FittingTest, AGroupWithNoWideEnoughSpanFailsAtOnce) {
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_FALSE(out->layout.objects[0].placed);
-  // Only the corner and flush heuristics: two per wall.
-  EXPECT_LE(out->layout.stats.poses_tried, 8);
+  // Only the corner and flush heuristics: two per wall, in each of the two passes (keeping a
+  // passage to other groups, then not).
+  EXPECT_LE(out->layout.stats.poses_tried, 16);
 }
 
 TEST_F(FittingTest, ATvStandCountsInItsGroupsFootprint) {
@@ -200,6 +201,131 @@ TEST_F(FittingTest, APendantLampKeepsItsHeightAndTakesNoFloorSpace) {
   // The bed and its nightstand still fit: the lamp above them takes no floor space.
   EXPECT_TRUE(l.objects[0].placed);
   EXPECT_TRUE(l.objects[1].placed);
+}
+
+// A model list without poses gives ceiling objects at floor level: they hang from the ceiling,
+// inside the room, clear of each other and of anything tall enough to reach them.
+TEST_F(FittingTest, CeilingObjectsGivenAtFloorLevelHangFromTheCeilingInsideTheRoom) {
+  priors_.AddModel(MakeModel("chandelier", "chandelier", 1.0, 0.8, 1.0,
+                             scene::DefaultTierForCategory("chandelier"), false));
+  priors_.AddModel(MakeModel("shelf", "bookshelf", 0.9, 2.5, 0.4));  // tall: reaches 2.5 m
+  scene::Room room = RectRoom("r", 4.0, 3.0);
+  room.height = 3.0;
+  room.objects = {Obj("b", "bed"),         Obj("n1", "nightstand"), Obj("s", "shelf"),
+                  Obj("c1", "chandelier"), Obj("c2", "chandelier"), Obj("c3", "chandelier")};
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const scene::RoomLayout& l = out->layout;
+    for (size_t i = 3; i < 6; ++i) {
+      ASSERT_TRUE(l.objects[i].placed) << "seed " << seed << " object " << i;
+      // Its top at the ceiling.
+      EXPECT_NEAR(l.objects[i].transform.y + 0.8, room.height, 1e-9) << "seed " << seed;
+      const geometry::Obb fi = LaidOutFootprint(room, l, i);
+      EXPECT_TRUE(geometry::Contains(room.shape, fi, 1e-6)) << "seed " << seed << " object " << i;
+      for (size_t j = 2; j < i; ++j) {  // the shelf and the lamps before it reach its height
+        if (!l.objects[j].placed) continue;
+        EXPECT_FALSE(geometry::Overlaps(fi, LaidOutFootprint(room, l, j)))
+            << "seed " << seed << " objects " << j << ", " << i;
+      }
+    }
+    // The first lamp hangs in the middle of the room.
+    const geometry::Obb first = LaidOutFootprint(room, l, 3);
+    EXPECT_NEAR(first.center.x, 2.0, 1e-9) << "seed " << seed;
+    EXPECT_NEAR(first.center.z, 1.5, 1e-9) << "seed " << seed;
+  }
+}
+
+// A ceiling object that cannot hang anywhere inside the room is not placed, and counted.
+TEST_F(FittingTest, ACeilingObjectWiderThanTheRoomIsNotPlaced) {
+  priors_.AddModel(MakeModel("wide", "chandelier", 5.0, 0.5, 0.5, scene::Tier::kCeiling, false));
+  scene::Room room = RectRoom("r", 4.0, 3.0);
+  room.objects = {Obj("w", "wide")};
+  auto out = LayoutRoom(room, priors_, options_, 1);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_FALSE(out->layout.objects[0].placed);
+  EXPECT_EQ(out->layout.stats.objects_discarded, 1);
+}
+
+// Distance of `box` to the nearest edge of a w x d rectangle room, and how many edges it touches.
+int WallsTouched(const geometry::Obb& box, double w, double d, double tolerance = 1e-3) {
+  const geometry::Aabb2 b = box.Bounds();
+  return (b.min.x < tolerance) + (b.min.z < tolerance) + (b.max.x > w - tolerance) +
+         (b.max.z > d - tolerance);
+}
+
+// Kitchen counters stand in a run: each beside the one before it, along the wall and round the
+// corner (paper section 6 names runs along walls as the method's weak point).
+TEST_F(FittingTest, KitchenCountersStandInARunThatTurnsTheCorner) {
+  priors_.AddModel(MakeModel("counter", "kitchen_cabinet", 1.0, 0.9, 0.6));
+  scene::Room room = RectRoom("k", 3.2, 2.6);
+  room.objects = {Obj("c1", "counter"), Obj("c2", "counter"), Obj("c3", "counter"),
+                  Obj("c4", "counter")};
+  int turned = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const scene::RoomLayout& l = out->layout;
+    ExpectClean(room, l, seed);
+    for (size_t i = 0; i < 4; ++i) {
+      ASSERT_TRUE(l.objects[i].placed) << "seed " << seed << " counter " << i;
+      EXPECT_GE(WallsTouched(LaidOutFootprint(room, l, i), 3.2, 2.6), 1) << "seed " << seed;
+    }
+    // Each counter stands beside one before it (within the run's gap, 1.5 x group_gap_m): the
+    // run is connected.
+    bool turns = false;
+    for (size_t i = 1; i < 4; ++i) {
+      const geometry::Obb b = LaidOutFootprint(room, l, i);
+      bool beside = false;
+      for (size_t j = 0; j < i; ++j) {
+        beside = beside || geometry::Overlaps(LaidOutFootprint(room, l, j), b,
+                                              1.5 * options_.group_gap_m + 1e-3);
+        turns = turns || std::abs(geometry::WrapAngle(l.objects[i].transform.theta -
+                                                      l.objects[j].transform.theta)) > 0.1;
+      }
+      EXPECT_TRUE(beside) << "seed " << seed << " counter " << i;
+    }
+    turned += turns ? 1 : 0;
+  }
+  // Four 1 m counters never fit one 3.2 m wall with their gaps: a connected run turns a corner.
+  EXPECT_EQ(turned, 20);
+}
+
+TEST_F(FittingTest, HungCabinetsStandInARun) {
+  priors_.AddModel(MakeModel("upper", "hanging_kitchen_cabinet", 0.8, 0.7, 0.35,
+                             scene::DefaultTierForCategory("hanging_kitchen_cabinet"), false));
+  scene::Room room = RectRoom("k", 3.0, 2.4);
+  room.objects = {Obj("u1", "upper"), Obj("u2", "upper"), Obj("u3", "upper"), Obj("u4", "upper"),
+                  Obj("u5", "upper")};
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const scene::RoomLayout& l = out->layout;
+    for (size_t i = 1; i < room.objects.size(); ++i) {
+      ASSERT_TRUE(l.objects[i].placed) << "seed " << seed << " cabinet " << i;
+      const geometry::Obb b = LaidOutFootprint(room, l, i);
+      bool beside = false;
+      for (size_t j = 0; j < i; ++j) {
+        const geometry::Obb a = LaidOutFootprint(room, l, j);
+        beside = beside || geometry::Overlaps(a, b, 0.05);
+        EXPECT_FALSE(geometry::Overlaps(a, b)) << "seed " << seed << " cabinets " << j << ", " << i;
+      }
+      EXPECT_TRUE(beside) << "seed " << seed << " cabinet " << i;
+    }
+  }
+}
+
+// A group alone in a room stands in a corner, against two walls.
+TEST_F(FittingTest, AGroupAloneStandsInACorner) {
+  priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.6, 2.2, 0.6));
+  scene::Room room = RectRoom("r", 4.0, 3.5);
+  room.objects = {Obj("w", "wardrobe")};
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    ASSERT_TRUE(out->layout.objects[0].placed);
+    EXPECT_EQ(WallsTouched(LaidOutFootprint(room, out->layout, 0), 4.0, 3.5), 2) << "seed " << seed;
+  }
 }
 
 TEST_F(FittingTest, WithoutWallPriorsTheChairsOfADeskFaceTheRoom) {
@@ -246,6 +372,36 @@ TEST_F(FittingTest, AMemberTheGroupsPriorsPutIntoAnotherStandsOnItsOwn) {
     EXPECT_EQ(l.stats.objects_alone, 1);
     EXPECT_EQ(l.stats.groups_degraded, 1);
     EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, l, 0), LaidOutFootprint(room, l, 1)));
+  }
+}
+
+// A surface object its priors put onto another on the same support moves to a free spot of that
+// support's top: it stays in its group, on the desk, instead of standing alone on the floor.
+TEST_F(FittingTest, ASurfaceObjectThatCollidesOnItsSupportMovesToAFreeSpotOfIt) {
+  priors_.AddModel(MakeModel("desk", "desk", 1.6, 0.75, 0.66, scene::Tier::kFloor, true));
+  priors_.AddModel(MakeModel("computer", "computer", 0.65, 0.5, 0.36, scene::Tier::kSurface));
+  priors_.AddModel(MakeModel("laptop", "laptop", 0.32, 0.03, 0.23, scene::Tier::kSurface));
+  // Both drawn at the desk's centre, on its top.
+  priors_.AddPairwise("desk", "computer", {{0, 0.75, 0, 0}});
+  priors_.AddPairwise("desk", "laptop", {{0.1, 0.75, 0.05, 0}});
+  scene::Room room = RectRoom("r", 4, 3);
+  room.objects = {Obj("d", "desk"), Obj("c", "computer"), Obj("l", "laptop")};
+  options_.hyper = HyperMode::kFallback;  // pairwise draws: no hyper-relation for the pair
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const scene::RoomLayout& l = out->layout;
+    ASSERT_EQ(l.objects.size(), 3u);
+    ASSERT_TRUE(l.objects[0].placed && l.objects[1].placed && l.objects[2].placed);
+    EXPECT_EQ(l.objects[2].group_id, l.objects[0].group_id) << "seed " << seed;
+    EXPECT_EQ(l.stats.objects_alone, 0) << "seed " << seed;
+    EXPECT_NEAR(l.objects[2].transform.y, 0.75, 1e-9) << "seed " << seed;
+    const geometry::Obb desk = LaidOutFootprint(room, l, 0);
+    const geometry::Obb laptop = LaidOutFootprint(room, l, 2);
+    for (const geometry::Vec2& corner : laptop.Corners())
+      EXPECT_TRUE(geometry::Contains(desk, corner + (desk.center - corner) * 1e-9))
+          << "seed " << seed;
+    EXPECT_LE(geometry::OverlapArea(laptop, LaidOutFootprint(room, l, 1)), 1e-3) << "seed " << seed;
   }
 }
 
