@@ -5,17 +5,15 @@
 # formats (default: $HL_REFERENCE_DIR, else tests/data/reference, the project's own fixtures).
 # The frames are furnished (bench/furnish_frames.py, 2 furnishings each) with models that have
 # priors, the priors are imported with `priors import --denoise`, the rooms laid out with `layout`
-# and scored by `hyperlayout eval` and, when given or found at ../shared/tools/check_layouts.py,
-# by that independent checker (needs python3-shapely and python3-numpy). The default corpus
-# (1,000 rooms, seed 8; priors learnt from a disjoint corpus, seed 7) is scored the same way.
+# and scored by `hyperlayout eval` and, when CHECKER is given, by that independent checker script
+# too (run with /usr/bin/python3 as `CHECKER --input IN --output OUT/layouts --models FILE`). The
+# default corpus (1,000 rooms, seed 8; priors learnt from a disjoint corpus, seed 7) is scored the
+# same way.
 # Then hl_layout_bench times both sets per room with priors cached (median, p99, mean).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 ref="${1:-${HL_REFERENCE_DIR:-$root/tests/data/reference}}"
 checker="${2:-}"
-if [[ -z "$checker" && -f "$root/../shared/tools/check_layouts.py" ]]; then
-  checker="$root/../shared/tools/check_layouts.py"
-fi
 build="${HL_BUILD_DIR:-$root/build}"
 "$root/scripts/build.sh" hyperlayout hl_layout_bench >/dev/null
 hl="$build/hyperlayout"

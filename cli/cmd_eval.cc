@@ -34,6 +34,15 @@ int RunEval(const EvalFlags& flags) {
     return 1;
   }
   absl::PrintF("%s", flags.json ? eval::ReportJson(*report) + "\n" : eval::ReportText(*report));
+  if (report->objects_without_box > 0 || report->objects_without_category > 0) {
+    // The figures are still computed, from what the files hold: say what they rest on.
+    absl::FPrintF(stderr,
+                  "eval: note: %d input objects carry no bbox (sized from the layout output) and "
+                  "%d no coarseSemantic (tier from height: above 5 cm stands on a surface)%s; "
+                  "--models gives the catalog's sizes, categories and tiers\n",
+                  report->objects_without_box, report->objects_without_category,
+                  flags.models.empty() ? "" : ", their models not being in --models");
+  }
   return report->errors.empty() ? 0 : 2;
 }
 

@@ -136,6 +136,10 @@ absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::st
       scene::RoomLayout ordered;
       ordered.room_id = room.id;
       for (const scene::Object& o : room.objects) {
+        if (catalog == nullptr || catalog->Find(o.model_id) == nullptr) {
+          report.objects_without_box += o.local_bbox ? 0 : 1;
+          report.objects_without_category += o.category.empty() ? 1 : 0;
+        }
         scene::ObjectLayout ol;
         ol.object_id = o.id;
         for (const auto& x : layout->objects) {

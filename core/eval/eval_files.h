@@ -22,6 +22,10 @@ struct EvalReport {
   std::vector<RoomMetrics> rooms;   // in input order (files sorted by name)
   std::vector<std::string> errors;  // rooms that could not be evaluated, and why
   TotalMetrics total;
+  // Input objects whose model the catalog (if any) does not know and that carry no box (their size
+  // then comes from the layout output) or no category (their tier then from their height).
+  int objects_without_box = 0;
+  int objects_without_category = 0;
 };
 
 // Evaluates every room of `input` (an SK file or a folder of them) against `output_dir`/layouts/

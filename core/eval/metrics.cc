@@ -137,9 +137,14 @@ RoomMetrics EvaluateRoom(const scene::Room& room, const scene::RoomLayout& layou
   for (size_t i = 0; i < n; ++i) {
     const scene::Object& obj = room.objects[i];
     const scene::ObjectLayout& ol = layout.objects[i];
+    // The catalog's category and tier; else the input's own category and the same tier table the
+    // catalog readers use (so inputs that carry their boxes and categories score the same with and
+    // without --models); else an object above 5 cm stands on a surface.
     const scene::Model* model = catalog != nullptr ? catalog->Find(obj.model_id) : nullptr;
-    scene::Tier tier = model != nullptr
-                           ? model->tier
+    const std::string& category = model != nullptr ? model->category : obj.category;
+    scene::Tier tier = model != nullptr ? model->tier
+                       : !category.empty()
+                           ? scene::DefaultTierForCategory(category)
                            : (ol.transform.y > 0.05 ? scene::Tier::kSurface : scene::Tier::kFloor);
     if (tier == scene::Tier::kCeiling) continue;
     ++m.furniture;
@@ -150,11 +155,8 @@ RoomMetrics EvaluateRoom(const scene::Room& room, const scene::RoomLayout& layou
     it.bottom = ol.transform.y + ol.local_bbox.min.y * obj.scale.y;
     it.top = ol.transform.y + ol.local_bbox.max.y * obj.scale.y;
     it.tier = tier;
-    if (model != nullptr) {
-      it.seat = HasWord(model->category, "chair") || HasWord(model->category, "stool") ||
-                HasWord(model->category, "seat");
-      it.support = HasWord(model->category, "table") || HasWord(model->category, "desk");
-    }
+    it.seat = HasWord(category, "chair") || HasWord(category, "stool") || HasWord(category, "seat");
+    it.support = HasWord(category, "table") || HasWord(category, "desk");
     it.group = ol.group_id;
     it.index = static_cast<int>(i);
     if (!ol.parent_id.empty()) {

@@ -58,8 +58,10 @@ struct TotalMetrics {
 };
 
 // `layout.objects[i]` belongs to `room.objects[i]`. `catalog` (may be null) gives tiers and
-// categories (a seat tucked under its table or desk is no collision); without it, an object above
-// 5 cm is taken as standing on a surface. Pure, thread-safe.
+// categories (a seat tucked under its table or desk is no collision); for a model it does not
+// know, the input object's own category (scene::Object::category) with the catalog readers' tier
+// table; without either, an object above 5 cm is taken as standing on a surface. Pure,
+// thread-safe.
 RoomMetrics EvaluateRoom(const scene::Room& room, const scene::RoomLayout& layout,
                          const scene::ModelCatalog* catalog, const EvalOptions& options = {});
 

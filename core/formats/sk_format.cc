@@ -152,6 +152,8 @@ absl::StatusOr<scene::Object> ParseFurniture(const JsonValue& e, absl::string_vi
                         internal::ReadAabb3(bbox, prefix, absl::StrCat(field, ".bbox")));
     object.local_bbox = LocalBboxFromWorld(world, object.scale, object.transform);
   }
+  if (const JsonValue* c = FindMember(e, "coarseSemantic"); c != nullptr && c->IsString())
+    object.category.assign(c->GetString(), c->GetStringLength());
   return object;
 }
 

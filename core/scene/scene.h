@@ -93,6 +93,9 @@ struct Object {
   // Model-space AABB when the input carries one (SK `bbox` is world-space; readers convert);
   // used when the catalog does not know the model.
   std::optional<Aabb3> local_bbox;
+  // The input's own category (SK `coarseSemantic`), when it gives one. Only the evaluator reads
+  // it, for a model the catalog does not know; the layout engine goes by the catalog.
+  std::string category;
 };
 
 enum class OpeningKind { kDoor, kWindow };

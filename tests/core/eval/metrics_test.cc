@@ -27,6 +27,8 @@ class MetricsTest : public ::testing::Test {
     scene::Object o;
     o.id = "o" + std::to_string(room_.objects.size());
     o.model_id = model;
+    o.local_bbox = catalog_.Find(model)->bbox;  // as an SK input carries them
+    o.category = catalog_.Find(model)->category;
     room_.objects.push_back(o);
     scene::ObjectLayout ol;
     ol.object_id = o.id;
@@ -75,6 +77,26 @@ TEST_F(MetricsTest, SeatTuckedUnderItsDeskIsNoCollision) {
   Put("chair", 2, 0.6, 0, "o0", geometry::kPi);
   const RoomMetrics m = Eval();
   EXPECT_EQ(m.col_objects, 0);
+}
+
+// Inputs that carry their boxes and categories score the same without the catalog: the
+// category gives the tier (a ceiling lamp is no furniture) and seats (tucked under the desk).
+TEST_F(MetricsTest, InputsWithBoxesAndCategoriesScoreTheSameWithoutTheCatalog) {
+  Add("lamp", "chandelier", 0.8, 0.6, 0.8, scene::Tier::kCeiling);
+  Put("desk", 2, 0.3, 0);
+  Put("chair", 2, 0.6, 0, "o0", geometry::kPi);
+  Put("lamp", 2, 0.4, 1);
+  Put("box", 0.5, 3.5, 2);
+  Put("tall", 1.2, 3.5, 3);  // overlaps the box
+  const RoomMetrics with = Eval();
+  const RoomMetrics without = EvaluateRoom(room_, layout_, nullptr);
+  EXPECT_EQ(with.furniture, 4);  // the lamp hangs: not furniture
+  EXPECT_EQ(without.furniture, with.furniture);
+  EXPECT_EQ(without.placed, with.placed);
+  EXPECT_EQ(with.col_objects, 2);
+  EXPECT_EQ(without.col_objects, with.col_objects);
+  EXPECT_EQ(without.col_between_groups, with.col_between_groups);
+  EXPECT_DOUBLE_EQ(without.walkable, with.walkable);
 }
 
 TEST_F(MetricsTest, SeparatedHeightsDoNotCollide) {

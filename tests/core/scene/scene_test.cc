@@ -16,7 +16,7 @@ Room SquareRoom() {
   room.id = "r1";
   room.shape = Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
   room.objects.push_back(
-      {"bed", "m-bed", {1, 1, 1}, {2, 0, 2, 0}, Aabb3{{-1, 0, -1}, {1, 0.5, 1}}});
+      {"bed", "m-bed", {1, 1, 1}, {2, 0, 2, 0}, Aabb3{{-1, 0, -1}, {1, 0.5, 1}}, "bed"});
   return room;
 }
 
