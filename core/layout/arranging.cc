@@ -121,7 +121,8 @@ class Arranger {
     candidates_.reserve(1024);
   }
 
-  std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, int64_t& tried) {
+  // `keep_passage`: try first with options_.passage_m between groups (a group's first attempt).
+  std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, bool keep_passage, int64_t& tried) {
     if (g.boxes.empty() && g.rugs.empty()) return std::nullopt;
     // A run goes on beside one of its pieces, the latest first: along that piece's wall either
     // way, then round the corner at the wall's end or start (clear of the piece's depth).
@@ -145,7 +146,7 @@ class Arranger {
     }
     if (auto pose = TryAll(g, tried)) return pose;
     // First keeping a passage to the other groups, then as close as group_gap_m.
-    if (options_.passage_m > options_.group_gap_m) {
+    if (keep_passage && options_.passage_m > options_.group_gap_m) {
       clearance_ = options_.passage_m;
       random_cap_ = std::min(options_.max_random_poses, options_.max_passage_random_poses);
       std::optional<PlacedGroup> pose = PlaceFromSpans(g, tried);
@@ -473,6 +474,26 @@ class Arranger {
         if (geometry::Overlaps(r, p.box)) return std::nullopt;
       }
     }
+    if (clearance_ > options_.group_gap_m) {
+      // Keeping a passage: a rug may run under another group's furniture, but not stop short of
+      // it by less than the passage (the walkable area counts rugs as floor taken).
+      auto narrow = [&](const Obb& a, const Aabb2& a_bounds, const PlacedBox& b) {
+        return geometry::Overlaps(a_bounds, b.bounds, clearance_) &&
+               geometry::Overlaps(a, b.box, clearance_) && !geometry::Overlaps(a, b.box);
+      };
+      for (const Obb& r : world_rugs_) {
+        const Aabb2 rb = r.Bounds();
+        for (const PlacedBox& p : floor_) {
+          if (narrow(r, rb, p)) return std::nullopt;
+        }
+      }
+      for (const PlacedBox& p : rugs_) {
+        if (!geometry::Overlaps(all, p.bounds, clearance_)) continue;
+        for (size_t i = 0; i < world_.size(); ++i) {
+          if (narrow(world_[i], world_bounds_[i], p)) return std::nullopt;
+        }
+      }
+    }
     for (const Block& b : blocks_) {
       // A rug is no obstacle, but one that reaches into a door's swing is something to trip on.
       if (!b.window) {
@@ -620,7 +641,10 @@ ArrangeResult ArrangeGroups(const scene::Room& room, std::vector<GroupShape>& gr
     int resamples = 0;
     bool degraded = false;
     for (;;) {
-      if (auto placed = arranger.PlaceGroup(groups[i], result.poses_tried)) {
+      // The passage between groups is kept on a group's first attempt only: a re-sampled or
+      // degraded group is one that hardly fits.
+      const bool first_attempt = resamples == 0 && !degraded;
+      if (auto placed = arranger.PlaceGroup(groups[i], first_attempt, result.poses_tried)) {
         arranger.AddPlaced(*placed, groups[i], i);
         result.groups[i] = *placed;
         break;

@@ -32,20 +32,27 @@ double PriorCoherence(const priors::PairwisePriors& priors) {
     cells[i] = {static_cast<int64_t>(std::floor(p.x / 0.25)),
                 static_cast<int64_t>(std::floor(p.z / 0.25)), ((turn % 8) + 8) % 8};
   }
-  std::vector<Cell> sorted = cells;
-  std::sort(sorted.begin(), sorted.end());
+  std::sort(cells.begin(), cells.end());
+  // Distinct cells with their counts: learnt priors cluster, so there are far fewer than poses.
+  std::vector<std::pair<Cell, size_t>> counts;
+  for (const Cell& c : cells) {
+    if (counts.empty() || counts.back().first != c) counts.push_back({c, 0});
+    ++counts.back().second;
+  }
   // A pose is in a dense spot when its cell and the 8 around it (same heading) hold >= 3 poses.
   size_t dense = 0;
-  for (const Cell& c : cells) {
+  for (const auto& [c, count] : counts) {
     size_t around = 0;
     for (int64_t dx = -1; dx <= 1; ++dx) {
       for (int64_t dz = -1; dz <= 1; ++dz) {
         const Cell n{std::get<0>(c) + dx, std::get<1>(c) + dz, std::get<2>(c)};
-        const auto range = std::equal_range(sorted.begin(), sorted.end(), n);
-        around += static_cast<size_t>(range.second - range.first);
+        const auto it = std::lower_bound(
+            counts.begin(), counts.end(), n,
+            [](const std::pair<Cell, size_t>& e, const Cell& key) { return e.first < key; });
+        if (it != counts.end() && it->first == n) around += it->second;
       }
     }
-    if (around >= 3) ++dense;
+    if (around >= 3) dense += count;
   }
   return static_cast<double>(dense) / static_cast<double>(k);
 }
