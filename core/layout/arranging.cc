@@ -118,6 +118,11 @@ class Arranger {
       blocks_.push_back(b);
       openings_.push_back(ob);
     }
+    for (size_t i = 0; i < shape.size(); ++i) {
+      const Vec2 prev = shape.EdgeStart((i + shape.size() - 1) % shape.size());
+      const Vec2 v = shape.EdgeStart(i), next = shape.EdgeEnd(i);
+      if (geometry::Cross(v - prev, next - v) < -1e-9) reflex_.push_back(v);  // a right turn
+    }
     candidates_.reserve(1024);
   }
 
@@ -493,6 +498,21 @@ class Arranger {
           if (narrow(world_[i], world_bounds_[i], p)) return std::nullopt;
         }
       }
+      // Nor within the passage of a reflex corner: the arms of an L meet there.
+      auto near = [&](const Obb& b, Vec2 corner) {
+        const Vec2 d = geometry::Rotate(corner - b.center, -b.theta);
+        const double dx = std::max(0.0, std::abs(d.x) - b.half.x);
+        const double dz = std::max(0.0, std::abs(d.z) - b.half.z);
+        return dx * dx + dz * dz < clearance_ * clearance_;
+      };
+      for (const Vec2& corner : reflex_) {
+        for (const Obb& b : world_) {
+          if (near(b, corner)) return std::nullopt;
+        }
+        for (const Obb& r : world_rugs_) {
+          if (near(r, corner)) return std::nullopt;
+        }
+      }
     }
     for (const Block& b : blocks_) {
       // A rug is no obstacle, but one that reaches into a door's swing is something to trip on.
@@ -554,6 +574,7 @@ class Arranger {
   std::vector<PlacedBox> floor_;  // every placed group's member boxes
   std::vector<PlacedBox> rugs_;   // every placed group's rugs
   std::vector<PlacedOnWall> placed_groups_;
+  std::vector<Vec2> reflex_;  // the room's reflex (inward) corners
   // Clearance between groups in the current pass, and its random-pose budget (PlaceGroup).
   double clearance_;
   int64_t random_cap_;

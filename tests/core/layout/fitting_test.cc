@@ -315,6 +315,29 @@ TEST_F(FittingTest, HungCabinetsStandInARun) {
   }
 }
 
+// Where the room allows it, groups keep a passage between them (LayoutOptions::passage_m) rather
+// than standing 2 cm apart: side by side they would wall the floor in two.
+TEST_F(FittingTest, GroupsKeepAPassageBetweenThemWhereTheRoomAllowsIt) {
+  priors_.AddModel(MakeModel("dresser", "dresser", 1.6, 0.9, 0.5));
+  priors_.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6));
+  priors_.AddModel(MakeModel("armchair", "armchair", 0.8, 0.9, 0.8));
+  scene::Room room = RectRoom("r", 4.0, 3.0);
+  room.objects = {Obj("d", "dresser"), Obj("k", "desk"), Obj("a", "armchair")};
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    auto out = LayoutRoom(room, priors_, options_, seed);
+    ASSERT_TRUE(out.ok()) << out.status();
+    const scene::RoomLayout& l = out->layout;
+    for (size_t i = 0; i < 3; ++i) {
+      ASSERT_TRUE(l.objects[i].placed) << "seed " << seed;
+      for (size_t j = 0; j < i; ++j) {
+        EXPECT_FALSE(geometry::Overlaps(LaidOutFootprint(room, l, i), LaidOutFootprint(room, l, j),
+                                        options_.passage_m - 1e-3))
+            << "seed " << seed << " objects " << j << ", " << i;
+      }
+    }
+  }
+}
+
 // A group alone in a room stands in a corner, against two walls.
 TEST_F(FittingTest, AGroupAloneStandsInACorner) {
   priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.6, 2.2, 0.6));

@@ -99,7 +99,7 @@ Golden LayOutGoldenSet() {
 }
 
 // The pinned layouts of the golden set. Update deliberately, see the header comment.
-constexpr uint64_t kGoldenHash = 0x6da350f71f0511f1ull;
+constexpr uint64_t kGoldenHash = 0xc87c12aa2f1e637full;
 
 TEST(GoldenLayoutTest, PinnedHashOfTheGoldenSet) {
   const Golden golden = LayOutGoldenSet();
