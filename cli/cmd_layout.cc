@@ -1,7 +1,11 @@
 // `hyperlayout layout`: lays out SK-format rooms with the priors of a store, in one process, and
 // writes layouts/, previews/ and stats.json (design 6).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <string>
 
 #include "absl/strings/str_format.h"
@@ -13,6 +17,15 @@
 
 namespace hl::cli {
 namespace {
+
+// Set by the first Ctrl-C (SIGINT); the second one ends the process as usual.
+std::atomic<bool> interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void OnInterrupt(int) {
+  interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);
+}
 
 struct LayoutFlags {
   std::string store;
@@ -55,8 +68,25 @@ int RunLayout(const LayoutFlags& flags) {
   // Absent hyper-relations are not cached, so a room retried after generating one sees it.
   const store::CachingPriorSource cached(&prior_store);
   const auto start = std::chrono::steady_clock::now();
+  std::signal(SIGINT, OnInterrupt);
+  options.cancelled = [] { return interrupted.load(std::memory_order_relaxed); };
+  // Progress on a terminal only: a line rewritten at most 10 times a second.
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  auto last_shown = start;
+  options.progress = [&](const layout::BatchProgress& p) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!tty || (now - last_shown < std::chrono::milliseconds(100) && p.files_done < p.files))
+      return;
+    last_shown = now;
+    const double s = std::chrono::duration<double>(now - start).count();
+    absl::FPrintF(stderr, "\rlayout: %d/%d files, %d room layouts (%d failed), %.0f rooms/s ",
+                  p.files_done, p.files, p.layouts_done, p.layouts_failed,
+                  s > 0 ? p.layouts_done / s : 0);
+  };
   absl::StatusOr<layout::BatchReport> report =
       layout::LayoutInputs(flags.in, cached, &prior_store, options, flags.out);
+  std::signal(SIGINT, SIG_DFL);
+  if (tty) absl::FPrintF(stderr, "\n");
   if (!report.ok()) {
     absl::FPrintF(stderr, "layout: %s\n", report.status().ToString());
     return 1;
@@ -93,6 +123,13 @@ int RunLayout(const LayoutFlags& flags) {
       report->files, report->records.size(), report->records.size() - totals.rooms_ok,
       totals.objects, totals.objects_discarded, seconds, flags.out);
   absl::PrintF("%s", layout::CrowdingTable(layout::BucketByCrowding(report->records)));
+  if (report->interrupted) {
+    absl::FPrintF(stderr,
+                  "layout: interrupted: %d room layouts of %d files are written to %s (stats.json "
+                  "and the report cover them); the other files were not laid out\n",
+                  report->records.size(), report->files, flags.out);
+    return 130;  // as a shell reports a process ended by SIGINT
+  }
   return totals.rooms_ok == static_cast<int>(report->records.size()) ? 0 : 2;
 }
 

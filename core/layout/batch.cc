@@ -207,101 +207,134 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
   return absl::OkStatus();
 }
 
+namespace {
+
+// One input file laid out and its outputs written: its records (room order, then layout index),
+// or a fatal error (outputs that cannot be written for want of space or rights).
+struct FileResult {
+  bool done = false;
+  std::vector<RoomRecord> records;
+  absl::Status fatal;
+};
+
+FileResult LayOutFile(const std::string& path, const priors::PriorSource& source,
+                      priors::PriorSink* sink, const BatchOptions& options,
+                      const std::string& out_dir) {
+  FileResult result;
+  result.done = true;
+  const int per_room = std::max(1, options.layouts_per_room);
+  const std::string file = fs::path(path).filename().string();
+  absl::StatusOr<formats::SkScene> scene_or = formats::ReadSkFile(path);
+  if (!scene_or.ok()) {
+    result.records.push_back({file, "", 0, false, std::string(scene_or.status().message()), 0, {}});
+    return result;
+  }
+  const formats::SkScene& scene = *scene_or;
+  if (scene.rooms.empty()) {
+    result.records.push_back(
+        {file, "", 0, false, absl::StrFormat("file '%s': rooms: empty room list", file), 0, {}});
+  }
+  // One task per (room, layout index); a house of many rooms spreads over the cores too.
+  const size_t tasks = scene.rooms.size() * static_cast<size_t>(per_room);
+  std::vector<absl::StatusOr<scene::RoomLayout>> results(tasks, absl::UnknownError("not run"));
+  auto run = [&](size_t t) {
+    const auto& room_or = scene.rooms[t / per_room];
+    const int index = static_cast<int>(t % per_room);
+    if (!room_or.ok()) {
+      results[t] = room_or.status();
+      return;
+    }
+    const scene::Room& room = room_or->room;
+    results[t] = LayoutRoomInProcess(room, source, sink, options.layout, options.hyper,
+                                     base::SeedFor(options.seed, room.id, index));
+    if (results[t].ok()) results[t]->layout_index = index;
+  };
+  if (tasks > 1) {
+    base::ParallelFor(size_t{0}, tasks, run);
+  } else if (tasks == 1) {
+    run(0);
+  }
+  std::vector<std::vector<scene::RoomLayout>> by_index(per_room);
+  for (size_t t = 0; t < tasks; ++t) {
+    const auto& room_or = scene.rooms[t / per_room];
+    RoomRecord record;
+    record.file = file;
+    record.layout_index = static_cast<int>(t % per_room);
+    if (room_or.ok()) {
+      record.room_id = room_or->room.id;
+      record.objects = static_cast<int>(room_or->room.objects.size());
+    }
+    if (results[t].ok()) {
+      record.ok = true;
+      record.stats = results[t]->stats;
+      by_index[record.layout_index].push_back(*std::move(results[t]));
+    } else {
+      // Every error names its room (the stderr lines as much as errors.jsonl).
+      const std::string prefix = absl::StrCat("room '", record.room_id, "': ");
+      const absl::string_view message = results[t].status().message();
+      record.error = record.room_id.empty() || absl::StartsWith(message, prefix)
+                         ? std::string(message)
+                         : absl::StrCat(prefix, message);
+    }
+    result.records.push_back(std::move(record));
+  }
+  for (int k = 0; k < per_room; ++k) {
+    const absl::Status written = WriteFileOutputs(scene, by_index[k], k, per_room, source,
+                                                  options.layout, out_dir, options.previews);
+    if (written.code() == absl::StatusCode::kInvalidArgument) {
+      // The document cannot be written back (e.g. a NaN it was read with): a per-file result.
+      result.records.push_back({file, "", k, false, std::string(written.message()), 0, {}});
+    } else if (!written.ok()) {
+      result.fatal = written;
+      return result;
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
 absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                          const priors::PriorSource& source, priors::PriorSink* sink,
                                          const BatchOptions& options, const std::string& out_dir) {
   HL_ASSIGN_OR_RETURN(std::vector<std::string> paths, ListSkInputs(input));
-  const int per_room = std::max(1, options.layouts_per_room);
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-
-  std::vector<absl::StatusOr<formats::SkScene>> scenes(paths.size(),
-                                                       absl::UnknownError("not read"));
-  arena.execute([&] {
-    hl::base::ParallelFor(size_t{0}, paths.size(),
-                          [&](size_t i) { scenes[i] = formats::ReadSkFile(paths[i]); });
-  });
-
-  // One task per (file, room, layout index); results land in their own slot.
-  struct Task {
-    size_t file;
-    size_t room;
-    int index;
-  };
-  std::vector<Task> tasks;
-  for (size_t f = 0; f < scenes.size(); ++f) {
-    if (!scenes[f].ok()) continue;
-    for (size_t r = 0; r < scenes[f]->rooms.size(); ++r) {
-      for (int k = 0; k < per_room; ++k) tasks.push_back({f, r, k});
-    }
-  }
-  std::vector<absl::StatusOr<scene::RoomLayout>> results(tasks.size(),
-                                                         absl::UnknownError("not run"));
-  arena.execute([&] {
-    hl::base::ParallelFor(size_t{0}, tasks.size(), [&](size_t t) {
-      const Task& task = tasks[t];
-      const auto& room_or = scenes[task.file]->rooms[task.room];
-      if (!room_or.ok()) {
-        results[t] = room_or.status();
-        return;
-      }
-      const scene::Room& room = room_or->room;
-      results[t] = LayoutRoomInProcess(room, source, sink, options.layout, options.hyper,
-                                       base::SeedFor(options.seed, room.id, task.index));
-      if (results[t].ok()) results[t]->layout_index = task.index;
-    });
-  });
-
   BatchReport report;
   report.files = static_cast<int>(paths.size());
-  // Records and outputs per file, in order.
-  size_t t = 0;
-  for (size_t f = 0; f < scenes.size(); ++f) {
-    const std::string file = fs::path(paths[f]).filename().string();
-    if (!scenes[f].ok()) {
-      report.records.push_back(
-          {file, "", 0, false, std::string(scenes[f].status().message()), 0, {}});
-      continue;
+  auto cancelled = [&] { return options.cancelled && options.cancelled(); };
+  // Files go in chunks: each chunk's files are read, laid out and written on all cores, each as
+  // it finishes; between chunks the records are gathered in input order and progress reported.
+  // Memory holds one chunk.
+  constexpr size_t kChunk = 256;
+  BatchProgress progress;
+  progress.files = report.files;
+  for (size_t begin = 0; begin < paths.size(); begin += kChunk) {
+    if (cancelled()) {
+      report.interrupted = true;
+      break;
     }
-    const formats::SkScene& scene = *scenes[f];
-    if (scene.rooms.empty()) {
-      report.records.push_back(
-          {file, "", 0, false, absl::StrFormat("file '%s': rooms: empty room list", file), 0, {}});
-    }
-    std::vector<std::vector<scene::RoomLayout>> by_index(per_room);
-    for (; t < tasks.size() && tasks[t].file == f; ++t) {
-      const Task& task = tasks[t];
-      const auto& room_or = scene.rooms[task.room];
-      RoomRecord record;
-      record.file = file;
-      record.layout_index = task.index;
-      if (room_or.ok()) {
-        record.room_id = room_or->room.id;
-        record.objects = static_cast<int>(room_or->room.objects.size());
+    const size_t end = std::min(paths.size(), begin + kChunk);
+    std::vector<FileResult> results(end - begin);
+    arena.execute([&] {
+      hl::base::ParallelFor(begin, end, [&](size_t i) {
+        if (cancelled()) return;
+        results[i - begin] = LayOutFile(paths[i], source, sink, options, out_dir);
+      });
+    });
+    for (FileResult& r : results) {
+      if (!r.done) {
+        report.interrupted = true;
+        continue;
       }
-      if (results[t].ok()) {
-        record.ok = true;
-        record.stats = results[t]->stats;
-        by_index[task.index].push_back(*results[t]);
-      } else {
-        // Every error names its room (the stderr lines as much as errors.jsonl).
-        const std::string prefix = absl::StrCat("room '", record.room_id, "': ");
-        const absl::string_view message = results[t].status().message();
-        record.error = record.room_id.empty() || absl::StartsWith(message, prefix)
-                           ? std::string(message)
-                           : absl::StrCat(prefix, message);
-      }
-      report.records.push_back(std::move(record));
-    }
-    for (int k = 0; k < per_room; ++k) {
-      const absl::Status written = WriteFileOutputs(scene, by_index[k], k, per_room, source,
-                                                    options.layout, out_dir, options.previews);
-      if (written.code() == absl::StatusCode::kInvalidArgument) {
-        // The document cannot be written back (e.g. a NaN it was read with): a per-file result.
-        report.records.push_back({file, "", k, false, std::string(written.message()), 0, {}});
-      } else if (!written.ok()) {
-        return written;
+      if (!r.fatal.ok()) return r.fatal;
+      ++progress.files_done;
+      for (RoomRecord& record : r.records) {
+        ++progress.layouts_done;
+        progress.layouts_failed += record.ok ? 0 : 1;
+        report.records.push_back(std::move(record));
       }
     }
+    if (options.progress) options.progress(progress);
   }
   std::error_code ec;
   fs::create_directories(out_dir, ec);

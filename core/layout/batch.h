@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,14 @@
 
 namespace hl::layout {
 
+// How far a batch is, after each chunk of files.
+struct BatchProgress {
+  int files = 0;       // input files in all
+  int files_done = 0;  // read, laid out and written
+  int layouts_done = 0;
+  int layouts_failed = 0;
+};
+
 struct BatchOptions {
   LayoutOptions layout;
   uint64_t seed = 1;           // job seed; room seed = base::SeedFor(seed, room id, layout index)
@@ -24,6 +33,11 @@ struct BatchOptions {
   int threads = 0;             // TBB threads; 0: all cores
   bool previews = true;        // write previews/*.svg
   priors::HyperOptions hyper;  // generation of missing hyper-relations (HyperMode::kWait)
+  // Polled between files: true stops the batch; the files finished so far stay written and are
+  // reported (BatchReport::interrupted). May be called from any thread.
+  std::function<bool()> cancelled;
+  // Called after each chunk of files, on the calling thread.
+  std::function<void(const BatchProgress&)> progress;
 };
 
 // The seed a missing hyper-relation is generated with, in-process or by a cluster task: depends on
@@ -77,10 +91,12 @@ std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& 
 struct BatchReport {
   std::vector<RoomRecord> records;  // file order, room order, layout index; unreadable files too
   int files = 0;
+  bool interrupted = false;  // BatchOptions::cancelled stopped it: some files were not laid out
 };
 
-// Lays out every room of `input` (file or folder) on `options.threads` TBB threads, writes the
-// outputs and `out_dir`/stats.json. Errors: NotFound for a missing input, I/O errors writing
+// Lays out every room of `input` (file or folder) on `options.threads` TBB threads, writing each
+// file's outputs as soon as it is laid out (reading, laying out and writing overlap on all cores),
+// then `out_dir`/stats.json and errors.jsonl for the files done. Errors: NotFound for a missing input, I/O errors writing
 // outputs; bad files and rooms are records with ok = false, the others go on.
 [[nodiscard]] absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                                        const priors::PriorSource& source,

@@ -1,7 +1,10 @@
 // `hyperlayout corpus | learn | layout | eval` end to end: outputs of design 6, quality of design
 // 7, determinism for one seed, and a bad input folder.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <regex>
 #include <set>
@@ -14,6 +17,7 @@
 #include "rapidjson/stringbuffer.h"
 #include "rapidjson/writer.h"
 #include "tests/cli/cli_test_helpers.h"
+#include "tests/cluster/cluster_helpers.h"
 
 namespace hl::cli_test {
 namespace {
@@ -360,6 +364,38 @@ TEST_F(LayoutCliTest, BadRoomsAreNamedAndTheGoodRoomIsLaidOut) {
 
 // The command line's conventions: usage errors exit 2 naming the argument, errors exit 1 naming
 // the path, and a command that reads a store never creates one.
+// Ctrl-C: the files finished so far stay on disk, whole, and stats.json covers exactly them.
+TEST_F(LayoutCliTest, CtrlCLeavesEveryFinishedRoomOnDiskAndSaysHowMany) {
+  const fs::path r = FreshDir("layout-interrupt");
+  ASSERT_EQ(
+      RunHyperlayout("corpus --rooms 10000 --seed 5 --out " + (r / "C").string(), r).exit_code, 0);
+  const fs::path out = r / "O";
+  hl::cluster_test::Child layout(
+      {"layout", "--store", (*root_ / "S").string(), "--in", (r / "C/rooms").string(), "--out",
+       out.string(), "--seed", "7", "--threads", "1", "--no-previews"},
+      (r / "layout").string());
+  // Interrupted once some rooms are written.
+  for (int i = 0; i < 3000 && JsonNames(out / "layouts").size() < 50; ++i) usleep(10'000);
+  ASSERT_GE(JsonNames(out / "layouts").size(), 50u);
+  layout.Signal(SIGINT);
+  ASSERT_EQ(layout.Wait(absl::Seconds(60)), 130) << layout.Stderr();
+  EXPECT_THAT(layout.Stderr(), HasSubstr("layout: interrupted: "));
+  const std::vector<std::string> written = JsonNames(out / "layouts");
+  EXPECT_LT(written.size(), 10000u);
+  rapidjson::Document stats;
+  stats.Parse(ReadFile(out / "stats.json").c_str());
+  ASSERT_TRUE(stats.IsObject() && stats.HasMember("per_room"));
+  std::set<std::string> reported;
+  for (const auto& room : stats["per_room"].GetArray()) reported.insert(room["file"].GetString());
+  EXPECT_EQ(reported, std::set<std::string>(written.begin(), written.end()));
+  for (const std::string& name : written) {
+    rapidjson::Document d;
+    d.Parse(ReadFile(out / "layouts" / name).c_str());
+    ASSERT_FALSE(d.HasParseError()) << name;
+  }
+  EXPECT_THAT(layout.Stderr(), HasSubstr(std::to_string(written.size()) + " room layouts"));
+}
+
 TEST_F(LayoutCliTest, UsageErrorsExitTwoAndMissingPathsAreNamedErrors) {
   const fs::path& r = *root_;
   RunResult run = RunHyperlayout("layotu --in x", r);
