@@ -118,8 +118,10 @@ find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
 hl_add_library(hl_rpc rpc hl_base hl_proto gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
                spdlog::spdlog)
 hl_add_library(hl_store store hl_priors hl_proto hl_rpc ${HL_ROCKSDB})
-hl_add_library(hl_coordinator coordinator hl_worker hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
-hl_add_library(hl_worker worker hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
+# codec/: conversions between the wire types and the core's, shared by coordinator and worker.
+hl_add_library(hl_codec codec hl_layout hl_proto)
+hl_add_library(hl_coordinator coordinator hl_codec hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
+hl_add_library(hl_worker worker hl_codec hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
 
 # report/: the report page of every run. Three.js is Debian's libjs-three; report/assets.cc embeds
 # it and the page's own script and styles into the binary (.incbin), so a report is complete
@@ -166,3 +168,40 @@ endif()
 if(HL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# The dependency graph points one way (cli -> coordinator, worker -> store -> core): the
+# coordinator and the worker are peers and neither links the other, directly or through another
+# library. Checked at configure time, so a side edge fails the build.
+function(hl_collect_links target out)
+  set(seen ${${out}})
+  get_target_property(libs ${target} LINK_LIBRARIES)
+  if(NOT libs)
+    return()
+  endif()
+  foreach(lib ${libs})
+    if(TARGET ${lib} AND lib MATCHES "^hl_" AND NOT lib IN_LIST seen)
+      list(APPEND seen ${lib})
+      set(${out} ${seen})
+      hl_collect_links(${lib} ${out})
+      set(seen ${${out}})
+    endif()
+  endforeach()
+  set(${out} ${seen} PARENT_SCOPE)
+endfunction()
+function(hl_assert_no_link target forbidden)
+  set(links "")
+  hl_collect_links(${target} links)
+  if(forbidden IN_LIST links)
+    message(FATAL_ERROR "${target} links ${forbidden} (through: ${links}): a side edge in the "
+                        "dependency graph")
+  endif()
+endfunction()
+hl_assert_no_link(hl_coordinator hl_worker)
+hl_assert_no_link(hl_worker hl_coordinator)
+hl_assert_no_link(hl_store hl_coordinator)
+hl_assert_no_link(hl_store hl_worker)
+foreach(t ${HL_CORE_TARGETS})
+  foreach(app hl_store hl_rpc hl_proto hl_coordinator hl_worker hl_codec)
+    hl_assert_no_link(${t} ${app})
+  endforeach()
+endforeach()

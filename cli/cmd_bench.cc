@@ -27,7 +27,7 @@
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "cli/command.h"
-#include "coordinator/embedded.h"
+#include "cli/embedded.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
 #include "core/base/parallel.h"

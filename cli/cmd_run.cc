@@ -15,7 +15,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
-#include "coordinator/embedded.h"
+#include "cli/embedded.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
 #include "core/base/status_macros.h"

@@ -6,16 +6,16 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "codec/codec.h"
 #include "core/formats/sk_format.h"
 #include "rpc/reflection_v1.h"
 #include "spdlog/spdlog.h"
-#include "worker/codec.h"
 
 namespace hl::coordinator {
 
 absl::StatusOr<std::string> RenderSkRoom(const std::string& sk_json,
                                          const hyperlayout::v1::RoomLayout& layout) {
-  scene::RoomLayout core = worker::RoomLayoutFromProto(layout);
+  scene::RoomLayout core = codec::RoomLayoutFromProto(layout);
   // The submitted id may rename the room (NormalizeRoom): match objects, not the JSON's own id.
   core.room_id.clear();
   return formats::WriteSkRoom(sk_json, core);

@@ -16,12 +16,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "codec/codec.h"
 #include "coordinator/scheduler.h"
 #include "core/base/status_macros.h"
 #include "core/layout/batch.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
 #include "store/prior_store.h"
-#include "worker/codec.h"
 
 namespace hl::coordinator {
 
@@ -139,7 +139,7 @@ class OutputAssembler {
     if (out_dir_.empty()) return absl::OkStatus();
     if (!result.has_error()) {
       scene::RoomLayout& layout = pending_[key];
-      layout = worker::RoomLayoutFromProto(result.layout());
+      layout = codec::RoomLayoutFromProto(result.layout());
       layout.layout_index = layout_index;
     }
     int& count = counts_[{f, layout_index}];
@@ -460,7 +460,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
 
   const int per_room = std::max(1, job_options.layouts_per_room());
   OutputAssembler outputs(dataset, per_room, previews_source,
-                          worker::LayoutOptionsFromProto(job_options.layout()), options.out_dir,
+                          codec::LayoutOptionsFromProto(job_options.layout()), options.out_dir,
                           options.previews);
   HL_RETURN_IF_ERROR(outputs.WriteEmptyFiles());
 

@@ -10,12 +10,12 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/types/span.h"
+#include "codec/codec.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
 #include "hyperlayout/v1/intake.pb.h"
 #include "spdlog/spdlog.h"
-#include "worker/codec.h"
 
 namespace hl::coordinator {
 
@@ -703,7 +703,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
       return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
     }
   }
-  if (result->has_error()) return ToGrpc(worker::ErrorInfoToStatus(result->error()));
+  if (result->has_error()) return ToGrpc(codec::ErrorInfoToStatus(result->error()));
   // Units of lower layout indices of this ephemeral job are not needed: cancel the remainder.
   if (wanted > 0) executor_->Post([this, id = *job_id] { (void)scheduler_->CancelJob(id); });
   *response->mutable_layout() = result->layout();

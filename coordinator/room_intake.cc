@@ -6,8 +6,8 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "codec/codec.h"
 #include "core/layout/batch.h"
-#include "worker/codec.h"
 
 namespace hl::coordinator {
 
@@ -52,10 +52,10 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, const RoomLimits& limits) {
     // The id the client read (formats::ParseSkScene names id-less rooms after their file) wins, so
     // seeds and output files match `hyperlayout layout`'s.
     if (!room->id().empty()) parsed->id = room->id();
-    worker::RoomToProto(*parsed, room);
+    codec::RoomToProto(*parsed, room);
     return CheckCounts(*submit, limits);
   }
-  absl::StatusOr<scene::Room> checked = worker::RoomFromProto(*room);
+  absl::StatusOr<scene::Room> checked = codec::RoomFromProto(*room);
   if (!checked.ok() && !submit->file().empty()) {
     return absl::Status(checked.status().code(),
                         absl::StrCat("file '", submit->file(), "': ", checked.status().message()));
@@ -152,7 +152,7 @@ std::vector<v1::SubmitRoom> DatasetRooms(const Dataset& dataset, bool with_sk_js
 void FillSubmitRoom(const std::string& file, const formats::SkRoom& room, bool with_sk_json,
                     v1::SubmitRoom* out) {
   out->set_file(file);
-  worker::RoomToProto(room.room, out->mutable_room());
+  codec::RoomToProto(room.room, out->mutable_room());
   if (with_sk_json) out->mutable_room()->set_sk_json(room.source_json);
 }
 

@@ -12,10 +12,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "codec/codec.h"
 #include "core/base/random.h"
 #include "core/layout/batch.h"
 #include "spdlog/spdlog.h"
-#include "worker/codec.h"
 
 namespace hl::coordinator {
 
@@ -78,7 +78,7 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
   record.ok = !result.has_error();
   record.error = result.error().message();
   record.objects = objects;
-  if (record.ok) record.stats = worker::LayoutStatsFromProto(result.layout().stats());
+  if (record.ok) record.stats = codec::LayoutStatsFromProto(result.layout().stats());
   return record;
 }
 
@@ -529,7 +529,7 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
       auto it = hyper_.find(task.hyper_key);
       if (it == hyper_.end()) return false;
       auto* hyper = out->mutable_hyper();
-      worker::HyperKeyToProto(it->second.key, hyper->mutable_key());
+      codec::HyperKeyToProto(it->second.key, hyper->mutable_key());
       hyper->set_prior_version(prior_version_);
       hyper->set_seed(layout::HyperSeed(it->second.key, prior_version_));
       return true;
@@ -816,7 +816,7 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
         }
       }
       if (!missing.empty()) {
-        const absl::Status error = worker::ErrorInfoToStatus(result.error());
+        const absl::Status error = codec::ErrorInfoToStatus(result.error());
         if (!result.has_error() || result.infrastructure()) {
           // Stopped early, or on an infrastructure error (the store unreachable): not the rooms'
           // fault, so no attempt is charged to them.
@@ -858,7 +858,7 @@ void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
     return;
   }
   if (outcome.has_error()) {
-    FinishUnit(job, unit, nullptr, worker::ErrorInfoToStatus(outcome.error()));
+    FinishUnit(job, unit, nullptr, codec::ErrorInfoToStatus(outcome.error()));
     return;
   }
   const EncodedRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
@@ -873,7 +873,7 @@ void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
     FinishUnit(job, unit, nullptr,
                absl::UnavailableError(
                    absl::StrCat("room '", room.id, "': hyper-relation '",
-                                worker::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
+                                codec::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
                                 "' still missing after ", job.max_attempts, " generations")));
     return;
   }
@@ -881,7 +881,7 @@ void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
   u.state = UnitState::kWaitingHyper;
   u.pending_keys = 0;
   for (const auto& key_proto : outcome.missing_hyper()) {
-    priors::HyperKey key = worker::HyperKeyFromProto(key_proto);
+    priors::HyperKey key = codec::HyperKeyFromProto(key_proto);
     std::string entry_key = HyperEntryKey(key.Encode());
     auto [it, inserted] = hyper_.try_emplace(entry_key);
     HyperEntry& entry = it->second;
@@ -922,7 +922,7 @@ void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result
   }
   if (result.has_error()) {
     entry.state = HyperState::kFailed;
-    entry.error = worker::ErrorInfoToStatus(result.error());
+    entry.error = codec::ErrorInfoToStatus(result.error());
   } else {
     entry.state = HyperState::kDone;
   }
@@ -992,7 +992,7 @@ void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout, const abs
       }
     }
   }
-  if (!status.ok()) worker::StatusToErrorInfo(status, result->mutable_error());
+  if (!status.ok()) codec::StatusToErrorInfo(status, result->mutable_error());
   if (!job.ephemeral) {
     // Journal first, then publish: a client never sees a sequence number the journal lacks. A
     // result the journal cannot take is dropped, and its unit runs again once it can.

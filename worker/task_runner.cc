@@ -10,15 +10,15 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "codec/codec.h"
 #include "core/layout/engine.h"
 #include "store/store_service.h"
-#include "worker/codec.h"
 
 namespace hl::worker {
 namespace {
 
 void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* result) {
-  const layout::LayoutOptions options = LayoutOptionsFromProto(shard.layout());
+  const layout::LayoutOptions options = codec::LayoutOptionsFromProto(shard.layout());
   google::protobuf::Arena arena;  // each unit's decoded room, dropped at once
   for (const auto& unit : shard.units()) {
     arena.Reset();
@@ -26,15 +26,15 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
     out->set_unit(unit.unit());
     v1::Room& encoded = *google::protobuf::Arena::CreateMessage<v1::Room>(&arena);
     if (!encoded.ParseFromString(unit.room())) {
-      StatusToErrorInfo(absl::InvalidArgumentError(
-                            absl::StrCat("unit ", unit.unit(), ": room: cannot be parsed")),
-                        out->mutable_error());
+      codec::StatusToErrorInfo(absl::InvalidArgumentError(
+                                   absl::StrCat("unit ", unit.unit(), ": room: cannot be parsed")),
+                               out->mutable_error());
       continue;
     }
-    absl::StatusOr<scene::Room> room =
-        RoomFromProto(encoded, shard.rooms_validated() ? Validation::kTrusted : Validation::kCheck);
+    absl::StatusOr<scene::Room> room = codec::RoomFromProto(
+        encoded, shard.rooms_validated() ? codec::Validation::kTrusted : codec::Validation::kCheck);
     if (!room.ok()) {
-      StatusToErrorInfo(room.status(), out->mutable_error());
+      codec::StatusToErrorInfo(room.status(), out->mutable_error());
       continue;
     }
     priors.Prefetch(*room);
@@ -45,31 +45,33 @@ void RunShard(const v1::ShardTask& shard, PriorAccess& priors, v1::TaskResult* r
       // coordinator's queue without an attempt charged to them.
       result->mutable_units()->RemoveLast();
       result->set_infrastructure(true);
-      StatusToErrorInfo(outcome.status(), result->mutable_error());
+      codec::StatusToErrorInfo(outcome.status(), result->mutable_error());
       return;
     }
     if (!outcome.ok()) {
       // Every room error names the room.
       const std::string prefix = absl::StrCat("room '", room->id, "': ");
       absl::string_view message = outcome.status().message();
-      StatusToErrorInfo(absl::StartsWith(message, prefix)
-                            ? outcome.status()
-                            : absl::Status(outcome.status().code(), absl::StrCat(prefix, message)),
-                        out->mutable_error());
+      codec::StatusToErrorInfo(
+          absl::StartsWith(message, prefix)
+              ? outcome.status()
+              : absl::Status(outcome.status().code(), absl::StrCat(prefix, message)),
+          out->mutable_error());
       continue;
     }
     if (!outcome->missing_hyper.empty()) {
-      for (const auto& key : outcome->missing_hyper) HyperKeyToProto(key, out->add_missing_hyper());
+      for (const auto& key : outcome->missing_hyper)
+        codec::HyperKeyToProto(key, out->add_missing_hyper());
       continue;
     }
     outcome->layout.layout_index = unit.layout_index();
-    RoomLayoutToProto(outcome->layout, out->mutable_layout());
+    codec::RoomLayoutToProto(outcome->layout, out->mutable_layout());
   }
 }
 
 absl::Status RunHyper(const v1::HyperTask& task, PriorAccess& priors,
                       const priors::HyperOptions& hyper) {
-  const priors::HyperKey key = HyperKeyFromProto(task.key());
+  const priors::HyperKey key = codec::HyperKeyFromProto(task.key());
   absl::StatusOr<priors::HyperRelation> relation =
       priors::GenerateHyperRelation(key, priors.source(), hyper, task.seed());
   if (!relation.ok()) return relation.status();
@@ -90,14 +92,14 @@ v1::TaskResult RunTask(const v1::Task& task, PriorAccess& priors,
       break;
     case v1::Task::kHyper: {
       absl::Status s = RunHyper(task.hyper(), priors, hyper);
-      if (!s.ok()) StatusToErrorInfo(s, result.mutable_error());
+      if (!s.ok()) codec::StatusToErrorInfo(s, result.mutable_error());
       if (store::IsInfrastructureError(s)) result.set_infrastructure(true);
       break;
     }
     case v1::Task::kNoop:
       break;
     default:
-      StatusToErrorInfo(
+      codec::StatusToErrorInfo(
           absl::InvalidArgumentError(absl::StrCat("task ", task.task_id(), ": no kind")),
           result.mutable_error());
   }
@@ -161,33 +163,34 @@ void TaskRunner::Submit(v1::Task task, std::shared_ptr<PriorAccess> priors,
   ++pending_;
   // The task's captures are handed over inside oneTBB, which ThreadSanitizer cannot see.
   base::HappensBefore(&pending_);
-  arena_.enqueue([this, task = std::move(task), priors = std::move(priors),
-                  done = std::move(done)] {
-    base::HappensAfter(&pending_);
-    bool cancelled;
-    {
-      hl::base::MutexLock lock(&mu_);
-      cancelled = cancelled_.erase(task.task_id()) > 0;
-    }
-    v1::TaskResult result;
-    if (!priors && !cancelled) {
-      result.set_task_id(task.task_id());
-      result.set_infrastructure(true);
-      StatusToErrorInfo(absl::UnavailableError(absl::StrCat("task ", task.task_id(),
-                                                            ": the worker has no prior store")),
-                        result.mutable_error());
-    } else if (cancelled) {
-      result.set_task_id(task.task_id());
-      StatusToErrorInfo(absl::CancelledError(absl::StrCat("task ", task.task_id(), " cancelled")),
-                        result.mutable_error());
-    } else {
-      ++running_;
-      result = RunTask(task, *priors, hyper_);
-      --running_;
-    }
-    done(std::move(result));
-    --pending_;
-  });
+  arena_.enqueue(
+      [this, task = std::move(task), priors = std::move(priors), done = std::move(done)] {
+        base::HappensAfter(&pending_);
+        bool cancelled;
+        {
+          hl::base::MutexLock lock(&mu_);
+          cancelled = cancelled_.erase(task.task_id()) > 0;
+        }
+        v1::TaskResult result;
+        if (!priors && !cancelled) {
+          result.set_task_id(task.task_id());
+          result.set_infrastructure(true);
+          codec::StatusToErrorInfo(absl::UnavailableError(absl::StrCat(
+                                       "task ", task.task_id(), ": the worker has no prior store")),
+                                   result.mutable_error());
+        } else if (cancelled) {
+          result.set_task_id(task.task_id());
+          codec::StatusToErrorInfo(
+              absl::CancelledError(absl::StrCat("task ", task.task_id(), " cancelled")),
+              result.mutable_error());
+        } else {
+          ++running_;
+          result = RunTask(task, *priors, hyper_);
+          --running_;
+        }
+        done(std::move(result));
+        --pending_;
+      });
 }
 
 void TaskRunner::Cancel(uint64_t task_id) {

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "codec/codec.h"
 #include "spdlog/spdlog.h"
-#include "worker/codec.h"
 #include "worker/cpu_budget.h"
 #include "worker/credit_window.h"
 
@@ -280,8 +280,9 @@ void Worker::ServeConnection() {
           // it.
           v1::TaskResult refusal;
           refusal.set_task_id(task.task_id());
-          StatusToErrorInfo(absl::ResourceExhaustedError("worker: task beyond the credits granted"),
-                            refusal.mutable_error());
+          codec::StatusToErrorInfo(
+              absl::ResourceExhaustedError("worker: task beyond the credits granted"),
+              refusal.mutable_error());
           state->outbox.push_back(std::move(refusal));
           continue;
         }

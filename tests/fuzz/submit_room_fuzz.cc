@@ -6,12 +6,12 @@
 // must decode and validate on the worker side, and its SK text (if any) must render.
 #include <vector>
 
+#include "codec/codec.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/scheduler.h"
 #include "coordinator/services.h"
 #include "core/formats/sk_format.h"
 #include "tests/fuzz/fuzz_util.h"
-#include "worker/codec.h"
 
 namespace {
 
@@ -22,7 +22,7 @@ void Intake(hl::coordinator::v1::SubmitRoom* submit) {
   coordinator::EncodedRoom encoded = coordinator::EncodeRoom(submit);
   hyperlayout::v1::Room decoded;
   fuzz::Check(decoded.ParseFromString(encoded.entry.room()), "an encoded room parses");
-  absl::StatusOr<scene::Room> room = worker::RoomFromProto(decoded, worker::Validation::kCheck);
+  absl::StatusOr<scene::Room> room = codec::RoomFromProto(decoded, codec::Validation::kCheck);
   fuzz::Check(room.ok(), "a room the coordinator accepted validates on the worker");
   if (!encoded.entry.sk_json().empty()) {
     (void)formats::WriteSkRoom(encoded.entry.sk_json(), fuzz::LayoutOf(*room));

@@ -12,13 +12,13 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "codec/codec.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/scheduler.h"
 #include "core/corpus/corpus.h"
 #include "core/formats/catalog_json.h"
 #include "core/formats/sk_format.h"
 #include "store/record_convert.h"
-#include "worker/codec.h"
 
 namespace {
 

@@ -9,13 +9,13 @@
 #include <vector>
 
 #include "absl/time/clock.h"
+#include "codec/codec.h"
 #include "core/base/mutex.h"
 #include "core/layout/engine.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/worker.grpc.pb.h"
 #include "store/prior_store.h"
-#include "worker/codec.h"
 #include "worker/credit_window.h"
 #include "worker/task_runner.h"
 
@@ -62,7 +62,7 @@ scene::Room SmallRoom() {
 // A room as shard units carry it: a serialized v1::Room.
 std::string Encoded(const scene::Room& room) {
   v1::Room proto;
-  RoomToProto(room, &proto);
+  codec::RoomToProto(room, &proto);
   return proto.SerializeAsString();
 }
 
@@ -98,7 +98,7 @@ TEST(TaskRunnerTest, ShardUnitsGetTheEnginesLayout) {
   absl::StatusOr<layout::LayoutOutcome> direct = layout::LayoutRoom(SmallRoom(), *store, {}, 99);
   ASSERT_TRUE(direct.ok());
   v1::RoomLayout expected;
-  RoomLayoutToProto(direct->layout, &expected);
+  codec::RoomLayoutToProto(direct->layout, &expected);
   // Same layout bit for bit, timing aside.
   v1::RoomLayout got = result.units(0).layout();
   expected.mutable_stats()->clear_grouping_us();

@@ -11,7 +11,7 @@
 #include "hyperlayout/v1/scene.pb.h"
 #include "hyperlayout/v1/worker.pb.h"
 
-namespace hl::worker {
+namespace hl::codec {
 
 namespace v1 = ::hyperlayout::v1;
 
@@ -38,4 +38,4 @@ void HyperKeyToProto(const priors::HyperKey& key, v1::HyperRelationKey* proto);
 void StatusToErrorInfo(const absl::Status& status, v1::ErrorInfo* info);
 absl::Status ErrorInfoToStatus(const v1::ErrorInfo& info);
 
-}  // namespace hl::worker
+}  // namespace hl::codec

@@ -1,11 +1,11 @@
-#include "worker/codec.h"
+#include "codec/codec.h"
 
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 
-namespace hl::worker {
+namespace hl::codec {
 namespace {
 
 scene::Vec3 FromProto(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
@@ -219,4 +219,4 @@ absl::Status ErrorInfoToStatus(const v1::ErrorInfo& info) {
   return absl::Status(static_cast<absl::StatusCode>(info.code()), info.message());
 }
 
-}  // namespace hl::worker
+}  // namespace hl::codec

@@ -1,4 +1,4 @@
-#include "coordinator/embedded.h"
+#include "cli/embedded.h"
 
 #include <utility>
 
