@@ -96,8 +96,9 @@ struct BatchReport {
 
 // Lays out every room of `input` (file or folder) on `options.threads` TBB threads, writing each
 // file's outputs as soon as it is laid out (reading, laying out and writing overlap on all cores),
-// then `out_dir`/stats.json and errors.jsonl for the files done. Errors: NotFound for a missing input, I/O errors writing
-// outputs; bad files and rooms are records with ok = false, the others go on.
+// then `out_dir`/stats.json and errors.jsonl for the files done. Errors: NotFound for a missing
+// input, I/O errors writing outputs; bad files and rooms are records with ok = false, the others go
+// on.
 [[nodiscard]] absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                                        const priors::PriorSource& source,
                                                        priors::PriorSink* sink,
