@@ -100,8 +100,8 @@ hl_add_library(hl_scene core/scene hl_geometry)
 hl_add_library(hl_formats core/formats hl_scene hl_priors)  # hl_priors: prior value types for the reference-prior import
 # RapidJSON is header-only in /usr/include (its Debian config defines no target).
 hl_add_library(hl_priors core/priors hl_scene TBB::tbb)
-hl_add_library(hl_layout core/layout hl_priors hl_formats hl_render)
-hl_add_library(hl_eval core/eval hl_scene hl_layout)
+hl_add_library(hl_layout core/layout hl_priors)
+hl_add_library(hl_eval core/eval hl_scene hl_layout hl_formats)
 hl_add_library(hl_render core/render hl_scene)
 hl_add_library(hl_corpus core/corpus hl_scene hl_formats)
 set(HL_CORE_TARGETS hl_base hl_geometry hl_scene hl_formats hl_priors hl_layout hl_eval hl_render hl_corpus)
@@ -118,9 +118,12 @@ find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
 hl_add_library(hl_rpc rpc hl_base hl_proto gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
                spdlog::spdlog)
 hl_add_library(hl_store store hl_priors hl_proto hl_rpc ${HL_ROCKSDB})
+# pipeline/: file-to-file batch runs (SK files in, layouts, previews and stats out), shared by
+# `layout` and the job client.
+hl_add_library(hl_pipeline pipeline hl_layout hl_formats hl_render TBB::tbb)
 # codec/: conversions between the wire types and the core's, shared by coordinator and worker.
 hl_add_library(hl_codec codec hl_layout hl_proto)
-hl_add_library(hl_coordinator coordinator hl_codec hl_store hl_layout hl_formats hl_proto spdlog::spdlog)
+hl_add_library(hl_coordinator coordinator hl_codec hl_store hl_pipeline hl_layout hl_formats hl_proto spdlog::spdlog)
 hl_add_library(hl_worker worker hl_codec hl_store hl_layout hl_proto TBB::tbb spdlog::spdlog)
 
 # report/: the report page of every run. Three.js is Debian's libjs-three; report/assets.cc embeds
@@ -133,7 +136,7 @@ set(HL_REPORT_ASSETS
     HL_ASSET_THREE_COPYRIGHT=/usr/share/doc/libjs-three/copyright
     HL_ASSET_REPORT_JS=${PROJECT_SOURCE_DIR}/report/report.js
     HL_ASSET_REPORT_CSS=${PROJECT_SOURCE_DIR}/report/report.css)
-hl_add_library(hl_report report hl_layout hl_render)
+hl_add_library(hl_report report hl_pipeline hl_layout hl_render)
 set(asset_files "")
 set(asset_hash "")
 foreach(asset ${HL_REPORT_ASSETS})
@@ -158,7 +161,7 @@ set_source_files_properties(report/assets.cc PROPERTIES
 
 file(GLOB HL_CLI_SRCS CONFIGURE_DEPENDS cli/*.cc)
 add_executable(hyperlayout ${HL_CLI_SRCS})
-target_link_libraries(hyperlayout PRIVATE hl_rpc hl_coordinator hl_worker hl_store hl_report hl_layout hl_eval
+target_link_libraries(hyperlayout PRIVATE hl_rpc hl_coordinator hl_worker hl_store hl_report hl_pipeline hl_layout hl_eval
                       hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog ${HL_TCMALLOC})
 
 if(HL_BUILD_TESTS)
@@ -200,8 +203,11 @@ hl_assert_no_link(hl_coordinator hl_worker)
 hl_assert_no_link(hl_worker hl_coordinator)
 hl_assert_no_link(hl_store hl_coordinator)
 hl_assert_no_link(hl_store hl_worker)
+# The engine reads and writes no files: the SK readers and the renderers are the pipeline's.
+hl_assert_no_link(hl_layout hl_formats)
+hl_assert_no_link(hl_layout hl_render)
 foreach(t ${HL_CORE_TARGETS})
-  foreach(app hl_store hl_rpc hl_proto hl_coordinator hl_worker hl_codec)
+  foreach(app hl_store hl_rpc hl_proto hl_coordinator hl_worker hl_codec hl_pipeline)
     hl_assert_no_link(${t} ${app})
   endforeach()
 endforeach()

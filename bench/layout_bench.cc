@@ -20,9 +20,9 @@
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
 #include "core/formats/sk_format.h"
-#include "core/layout/batch.h"
 #include "core/layout/crowding_stats.h"
 #include "core/priors/learn.h"
+#include "pipeline/batch.h"
 #include "store/caching_prior_source.h"
 #include "store/prior_store.h"
 #include "store/rocksdb_store.h"
@@ -176,7 +176,7 @@ void PrintUserRooms() {
         "bench/real_frames.sh)\n");
     return;
   }
-  absl::StatusOr<std::vector<std::string>> files = hl::layout::ListSkInputs(rooms_dir);
+  absl::StatusOr<std::vector<std::string>> files = hl::pipeline::ListSkInputs(rooms_dir);
   if (!files.ok()) {
     std::fprintf(stderr, "HL_BENCH_ROOMS: %s\n", files.status().ToString().c_str());
     std::exit(1);

@@ -33,7 +33,7 @@
 #include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
-#include "core/layout/batch.h"
+#include "core/layout/in_process.h"
 #include "core/priors/learn.h"
 #include "rapidjson/stringbuffer.h"
 #include "rapidjson/writer.h"

@@ -10,7 +10,7 @@
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
-#include "core/layout/batch.h"
+#include "pipeline/batch.h"
 #include "report/report_writer.h"
 #include "store/caching_prior_source.h"
 #include "store/rocksdb_store.h"
@@ -40,7 +40,7 @@ struct LayoutFlags {
 };
 
 int RunLayout(const LayoutFlags& flags) {
-  layout::BatchOptions options;
+  pipeline::BatchOptions options;
   options.seed = flags.seed;
   options.layouts_per_room = flags.layouts_per_room;
   options.threads = flags.threads;
@@ -73,7 +73,7 @@ int RunLayout(const LayoutFlags& flags) {
   // Progress on a terminal only: a line rewritten at most 10 times a second.
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   auto last_shown = start;
-  options.progress = [&](const layout::BatchProgress& p) {
+  options.progress = [&](const pipeline::BatchProgress& p) {
     const auto now = std::chrono::steady_clock::now();
     if (!tty || (now - last_shown < std::chrono::milliseconds(100) && p.files_done < p.files))
       return;
@@ -83,8 +83,8 @@ int RunLayout(const LayoutFlags& flags) {
                   p.files_done, p.files, p.layouts_done, p.layouts_failed,
                   s > 0 ? p.layouts_done / s : 0);
   };
-  absl::StatusOr<layout::BatchReport> report =
-      layout::LayoutInputs(flags.in, cached, &prior_store, options, flags.out);
+  absl::StatusOr<pipeline::BatchReport> report =
+      pipeline::LayoutInputs(flags.in, cached, &prior_store, options, flags.out);
   std::signal(SIGINT, SIG_DFL);
   if (tty) absl::FPrintF(stderr, "\n");
   if (!report.ok()) {

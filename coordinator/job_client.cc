@@ -19,8 +19,8 @@
 #include "codec/codec.h"
 #include "coordinator/scheduler.h"
 #include "core/base/status_macros.h"
-#include "core/layout/batch.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
+#include "pipeline/batch.h"
 #include "store/prior_store.h"
 
 namespace hl::coordinator {
@@ -38,7 +38,7 @@ absl::Status FromGrpc(const grpc::Status& s) {
 class EventsFile {
  public:
   static std::string PathFor(const std::string& out_dir, const std::string& job_id) {
-    return (fs::path(out_dir) / ".submit" / (layout::SafeFileStem(job_id) + ".events")).string();
+    return (fs::path(out_dir) / ".submit" / (pipeline::SafeFileStem(job_id) + ".events")).string();
   }
 
   static std::vector<v1::JobEvent> Load(const std::string& path) {
@@ -150,7 +150,7 @@ class OutputAssembler {
 
   size_t received() const { return records_.size(); }
 
-  // Every (room, layout) of the dataset in input order, as layout::LayoutInputs lists them.
+  // Every (room, layout) of the dataset in input order, as pipeline::LayoutInputs lists them.
   std::vector<layout::RoomRecord> Records() const {
     std::vector<layout::RoomRecord> records;
     int index = 0;
@@ -214,8 +214,8 @@ class OutputAssembler {
       layouts.push_back(std::move(it->second));
       pending_.erase(it);
     }
-    absl::Status written = layout::WriteFileOutputs(scene, layouts, k, per_room_, *source_,
-                                                    options_, out_dir_, previews_);
+    absl::Status written = pipeline::WriteFileOutputs(scene, layouts, k, per_room_, *source_,
+                                                      options_, out_dir_, previews_);
     if (written.code() == absl::StatusCode::kInvalidArgument) {
       // The document cannot be written back (e.g. two rooms of one id): a per-file result, as
       // `hyperlayout layout` reports it; the other files go on.

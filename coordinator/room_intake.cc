@@ -7,7 +7,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "codec/codec.h"
-#include "core/layout/batch.h"
+#include "pipeline/batch.h"
 
 namespace hl::coordinator {
 
@@ -64,7 +64,7 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, const RoomLimits& limits) {
 }
 
 absl::StatusOr<Dataset> ReadDataset(const std::string& path) {
-  absl::StatusOr<std::vector<std::string>> paths = layout::ListSkInputs(path);
+  absl::StatusOr<std::vector<std::string>> paths = pipeline::ListSkInputs(path);
   if (!paths.ok()) return paths.status();
   Dataset dataset;
   for (const auto& file : *paths) {

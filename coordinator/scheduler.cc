@@ -14,7 +14,7 @@
 #include "absl/strings/str_split.h"
 #include "codec/codec.h"
 #include "core/base/random.h"
-#include "core/layout/batch.h"
+#include "core/layout/in_process.h"
 #include "spdlog/spdlog.h"
 
 namespace hl::coordinator {

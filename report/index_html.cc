@@ -5,8 +5,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "core/layout/batch.h"
 #include "core/render/svg.h"
+#include "pipeline/batch.h"
 
 namespace hl::report {
 namespace {
@@ -123,9 +123,9 @@ std::string IndexHtml(const IndexPage& page) {
       continue;
     }
     const std::string preview = render::EscapeXml(
-        layout::PreviewFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room));
+        pipeline::PreviewFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room));
     const std::string scene = render::EscapeXml(
-        layout::SceneFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room));
+        pipeline::SceneFileName(r.file, r.room_id, r.layout_index, page.layouts_per_room));
     absl::StrAppendFormat(
         &html,
         "<figure data-scene=\"scenes/%s\" data-room=\"%s\"><a href=\"previews/%s\"><img "

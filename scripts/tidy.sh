@@ -10,7 +10,7 @@ shift
 [ -f "$build_dir/compile_commands.json" ] || { echo "tidy: no $build_dir/compile_commands.json" >&2; exit 2; }
 files=("$@")
 if [ ${#files[@]} -eq 0 ]; then
-  mapfile -t files < <(git ls-files 'core/*.cc' 'rpc/*.cc' 'store/*.cc' 'codec/*.cc' 'coordinator/*.cc' 'worker/*.cc' 'cli/*.cc')
+  mapfile -t files < <(git ls-files 'core/*.cc' 'rpc/*.cc' 'store/*.cc' 'codec/*.cc' 'pipeline/*.cc' 'coordinator/*.cc' 'worker/*.cc' 'cli/*.cc')
 fi
 tidy=$(command -v clang-tidy-14 || command -v clang-tidy)
 printf '%s\n' "${files[@]}" | xargs -P "${HL_JOBS:-$(nproc)}" -n 4 \

@@ -18,18 +18,18 @@ if(HL_FUZZ)
   set(HL_FUZZ_SAN -fsanitize=address,undefined -fno-sanitize-recover=all
                   -fsanitize-recover=pointer-overflow -fno-omit-frame-pointer)
   foreach(t hl_base hl_geometry hl_scene hl_formats hl_priors hl_layout hl_eval hl_render
-            hl_corpus hl_proto hl_store hl_coordinator hl_worker)
+            hl_corpus hl_proto hl_pipeline hl_codec hl_store hl_coordinator hl_worker)
     get_target_property(kind ${t} TYPE)
     if(NOT kind STREQUAL "INTERFACE_LIBRARY")
       target_compile_options(${t} PRIVATE -fsanitize=fuzzer-no-link ${HL_FUZZ_SAN})
     endif()
   endforeach()
-  # The cluster targets need a few files of coordinator/, worker/ and store/: a library of just
+  # The cluster targets need a few files of coordinator/, codec/ and store/: a library of just
   # those (built instrumented) instead of the whole gRPC service stack.
-  add_library(hl_fuzz_codec STATIC ${PROJECT_SOURCE_DIR}/worker/codec.cc
+  add_library(hl_fuzz_codec STATIC ${PROJECT_SOURCE_DIR}/codec/codec.cc
                                    ${PROJECT_SOURCE_DIR}/store/record_convert.cc)
   target_include_directories(hl_fuzz_codec PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(hl_fuzz_codec PUBLIC hl_layout hl_formats hl_proto)
+  target_link_libraries(hl_fuzz_codec PUBLIC hl_pipeline hl_layout hl_formats hl_proto)
   add_library(hl_fuzz_cluster STATIC
       ${PROJECT_SOURCE_DIR}/coordinator/room_intake.cc ${PROJECT_SOURCE_DIR}/coordinator/scheduler.cc
       ${PROJECT_SOURCE_DIR}/coordinator/journal.cc

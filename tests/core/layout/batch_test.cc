@@ -1,5 +1,5 @@
 // The single-process batch: outputs of design 6, bad input per room, byte-identical reruns.
-#include "core/layout/batch.h"
+#include "pipeline/batch.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -91,10 +91,10 @@ class BatchTest : public ::testing::Test {
 };
 
 TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
-  BatchOptions options;
+  pipeline::BatchOptions options;
   options.threads = 2;
-  absl::StatusOr<BatchReport> report =
-      LayoutInputs((dir_ / "in").string(), *store_, store_.get(), options, (dir_ / "out").string());
+  absl::StatusOr<pipeline::BatchReport> report = pipeline::LayoutInputs(
+      (dir_ / "in").string(), *store_, store_.get(), options, (dir_ / "out").string());
   ASSERT_TRUE(report.ok()) << report.status();
   EXPECT_EQ(report->files, 4);
   std::map<std::string, const RoomRecord*> by_key;
@@ -132,15 +132,15 @@ TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
 }
 
 TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPerRoom) {
-  BatchOptions options;
+  pipeline::BatchOptions options;
   options.layouts_per_room = 2;
   options.threads = 1;
-  ASSERT_TRUE(LayoutInputs((dir_ / "in" / "a.json").string(), *store_, store_.get(), options,
-                           (dir_ / "one").string())
+  ASSERT_TRUE(pipeline::LayoutInputs((dir_ / "in" / "a.json").string(), *store_, store_.get(),
+                                     options, (dir_ / "one").string())
                   .ok());
   options.threads = 2;
-  absl::StatusOr<BatchReport> two = LayoutInputs((dir_ / "in" / "a.json").string(), *store_,
-                                                 store_.get(), options, (dir_ / "two").string());
+  absl::StatusOr<pipeline::BatchReport> two = pipeline::LayoutInputs(
+      (dir_ / "in" / "a.json").string(), *store_, store_.get(), options, (dir_ / "two").string());
   ASSERT_TRUE(two.ok());
   for (const char* name : {"a_0.json", "a_1.json"}) {
     const std::string a = WithoutTiming(Slurp(dir_ / "one" / "layouts" / name));

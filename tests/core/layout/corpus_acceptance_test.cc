@@ -7,7 +7,7 @@
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
 #include "core/eval/metrics.h"
-#include "core/layout/batch.h"
+#include "core/layout/in_process.h"
 #include "core/priors/learn.h"
 #include "store/prior_store.h"
 

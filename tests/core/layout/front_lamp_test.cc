@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/formats/front_house.h"
-#include "core/layout/batch.h"
+#include "core/layout/in_process.h"
 #include "store/prior_store.h"
 
 namespace hl::layout {

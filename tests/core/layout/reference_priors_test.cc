@@ -15,7 +15,7 @@
 #include "core/eval/metrics.h"
 #include "core/formats/catalog_json.h"
 #include "core/formats/sk_format.h"
-#include "core/layout/batch.h"
+#include "pipeline/batch.h"
 #include "store/prior_store.h"
 #include "store/reference_import.h"
 
@@ -80,7 +80,7 @@ class ReferencePriorsTest : public ::testing::Test {
   Furnished FurnishFrames(const std::vector<std::string>& models) {
     Furnished out;
     out.relative.resize(models.size());
-    absl::StatusOr<std::vector<std::string>> files = ListSkInputs(kReference + "/frames");
+    absl::StatusOr<std::vector<std::string>> files = pipeline::ListSkInputs(kReference + "/frames");
     EXPECT_TRUE(files.ok()) << files.status();
     if (!files.ok()) return out;
     for (const std::string& path : *files) {

@@ -8,7 +8,7 @@
 
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
-#include "core/layout/batch.h"
+#include "core/layout/in_process.h"
 #include "core/priors/learn.h"
 #include "store/prior_store.h"
 #include "tests/core/layout/layout_test_helpers.h"

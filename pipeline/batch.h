@@ -1,6 +1,6 @@
-// Laying out a batch of SK-format rooms and writing the outputs of design 6: layouts/, previews/
-// and stats.json. `hyperlayout layout` runs it in one process; the cluster reuses the per-room and
-// per-file pieces so its outputs are byte-identical (timing aside).
+// File-to-file batch runs: laying out a batch of SK-format rooms and writing the outputs of design
+// 6: layouts/, previews/ and stats.json. `hyperlayout layout` runs it in one process; the cluster
+// reuses the per-room and per-file pieces so its outputs are byte-identical (timing aside).
 #pragma once
 
 #include <cstdint>
@@ -13,10 +13,11 @@
 #include "core/formats/sk_format.h"
 #include "core/layout/crowding_stats.h"
 #include "core/layout/engine.h"
+#include "core/layout/in_process.h"
 #include "core/priors/hyper_relation.h"
 #include "core/priors/prior_source.h"
 
-namespace hl::layout {
+namespace hl::pipeline {
 
 // How far a batch is, after each chunk of files.
 struct BatchProgress {
@@ -27,7 +28,7 @@ struct BatchProgress {
 };
 
 struct BatchOptions {
-  LayoutOptions layout;
+  layout::LayoutOptions layout;
   uint64_t seed = 1;           // job seed; room seed = base::SeedFor(seed, room id, layout index)
   int layouts_per_room = 1;    // N >= 1 layouts per room
   int threads = 0;             // TBB threads; 0: all cores
@@ -39,18 +40,6 @@ struct BatchOptions {
   // Called after each chunk of files, on the calling thread.
   std::function<void(const BatchProgress&)> progress;
 };
-
-// The seed a missing hyper-relation is generated with, in-process or by a cluster task: depends on
-// the key and the prior version only, so every worker generates the same relation.
-uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version);
-
-// LayoutRoom; in HyperMode::kWait with a `sink`, every missing hyper-relation is generated
-// (GenerateHyperRelation with HyperSeed), stored with sink->PutHyper and the room retried, so the
-// result is the one the cluster gives after its generation tasks. Without a sink, missing keys are
-// an error (FailedPrecondition naming the room and the keys). `source` must see what `sink` writes.
-[[nodiscard]] absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(
-    const scene::Room& room, const priors::PriorSource& source, priors::PriorSink* sink,
-    const LayoutOptions& options, const priors::HyperOptions& hyper_options, uint64_t seed);
 
 // Input files of `path`: the file itself, or the *.json files of a folder sorted by name.
 // NotFound when `path` does not exist.
@@ -70,7 +59,7 @@ std::string SceneFileName(absl::string_view file_name, absl::string_view room_id
 
 // The preview of one laid-out room: clearances from `options`, labels from the catalog categories.
 std::string RenderPreview(const scene::Room& room, const scene::RoomLayout& layout,
-                          const priors::PriorSource& source, const LayoutOptions& options);
+                          const priors::PriorSource& source, const layout::LayoutOptions& options);
 // The 3D view's data of one laid-out room (render::SceneScript): labels and the input's boxes
 // from the catalog, the input object's own box for a model the catalog does not know.
 std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& layout,
@@ -85,11 +74,12 @@ std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& 
                                             absl::Span<const scene::RoomLayout> layouts,
                                             int layout_index, int layouts_per_room,
                                             const priors::PriorSource& source,
-                                            const LayoutOptions& options,
+                                            const layout::LayoutOptions& options,
                                             const std::string& out_dir, bool previews);
 
 struct BatchReport {
-  std::vector<RoomRecord> records;  // file order, room order, layout index; unreadable files too
+  std::vector<layout::RoomRecord>
+      records;  // file order, room order, layout index; unreadable files too
   int files = 0;
   bool interrupted = false;  // BatchOptions::cancelled stopped it: some files were not laid out
 };
@@ -105,4 +95,4 @@ struct BatchReport {
                                                        const BatchOptions& options,
                                                        const std::string& out_dir);
 
-}  // namespace hl::layout
+}  // namespace hl::pipeline

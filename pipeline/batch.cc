@@ -1,4 +1,4 @@
-#include "core/layout/batch.h"
+#include "pipeline/batch.h"
 
 #include <tbb/task_arena.h>
 
@@ -12,11 +12,21 @@
 #include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
+#include "core/layout/crowding_stats.h"
 #include "core/layout/openings.h"
 #include "core/render/scene_script.h"
 #include "core/render/svg.h"
 
-namespace hl::layout {
+namespace hl::pipeline {
+
+using layout::ErrorsJsonl;
+using layout::LayoutOptions;
+using layout::LayoutRoomInProcess;
+using layout::MakeOpeningBlocks;
+using layout::OpeningBlock;
+using layout::RoomRecord;
+using layout::StatsJson;
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -46,32 +56,6 @@ std::string Stem(absl::string_view file_name) {
 }
 
 }  // namespace
-
-uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version) {
-  return base::HashCombine(base::HashString(key.Encode()), prior_version);
-}
-
-absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(
-    const scene::Room& room, const priors::PriorSource& source, priors::PriorSink* sink,
-    const LayoutOptions& options, const priors::HyperOptions& hyper_options, uint64_t seed) {
-  HL_ASSIGN_OR_RETURN(LayoutOutcome outcome, LayoutRoom(room, source, options, seed));
-  if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
-  if (sink != nullptr) {
-    for (const priors::HyperKey& key : outcome.missing_hyper) {
-      HL_ASSIGN_OR_RETURN(priors::HyperRelation relation,
-                          priors::GenerateHyperRelation(key, source, hyper_options,
-                                                        HyperSeed(key, source.version())));
-      relation.prior_version = source.version();
-      HL_RETURN_IF_ERROR(sink->PutHyper(relation));
-    }
-    HL_ASSIGN_OR_RETURN(outcome, LayoutRoom(room, source, options, seed));
-    if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
-  }
-  std::vector<std::string> keys;
-  for (const auto& k : outcome.missing_hyper) keys.push_back(k.Encode());
-  return absl::FailedPreconditionError(
-      absl::StrFormat("room '%s': hyper-relations missing: %s", room.id, absl::StrJoin(keys, " ")));
-}
 
 absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path) {
   std::error_code ec;
@@ -343,4 +327,4 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   return report;
 }
 
-}  // namespace hl::layout
+}  // namespace hl::pipeline
