@@ -24,7 +24,10 @@ hl_add_test(hl_scene_test core/scene hl_scene)
 hl_add_test(hl_formats_test core/formats hl_formats)
 hl_add_test(hl_corpus_test core/corpus hl_corpus hl_formats)
 hl_add_test(hl_priors_test core/priors hl_priors hl_formats hl_corpus)
-hl_add_test(hl_layout_test core/layout hl_layout hl_pipeline hl_eval hl_formats hl_corpus hl_store)
+hl_add_test(hl_layout_test core/layout hl_layout hl_eval hl_corpus)
+# The engine with a prior store, files and the pipeline: golden set, corpus acceptance, batches.
+hl_add_test(hl_pipeline_test pipeline hl_pipeline hl_layout hl_eval hl_formats hl_corpus hl_store)
+target_sources(hl_pipeline_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core/layout/layout_test_helpers.cc)
 hl_add_test(hl_eval_test core/eval hl_eval hl_formats)
 hl_add_test(hl_render_test core/render hl_render)
 hl_add_test(hl_store_test store hl_store hl_formats hl_corpus)
@@ -79,3 +82,12 @@ add_test(NAME deploy.command_lines
 set_tests_properties(deploy.manifests deploy.command_lines PROPERTIES TIMEOUT 300)
 
 add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)
+
+# The core's own tests link no store, RPC or application library (the stores are tested in
+# hl_store_test, the engine with a store in hl_pipeline_test).
+foreach(t hl_geometry_test hl_scene_test hl_formats_test hl_corpus_test hl_priors_test
+          hl_layout_test hl_eval_test hl_render_test)
+  foreach(app hl_store hl_rpc hl_proto hl_coordinator hl_worker hl_codec hl_pipeline)
+    hl_assert_no_link(${t} ${app})
+  endforeach()
+endforeach()
