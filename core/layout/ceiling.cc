@@ -80,6 +80,13 @@ std::vector<std::optional<scene::Transform>> PlaceCeilingObjects(
     });
     candidates.insert(candidates.end(), grid.begin(), grid.end());
   };
+  // Footprint extents (axis-aligned) and heights of objects that found no spot: one at least as
+  // wide, deep and tall finds none either (what is hung only grows), so a room of thousands of
+  // equal lamps costs one search, not thousands.
+  struct Failed {
+    double wx, wz, height;
+  };
+  std::vector<Failed> failed;
   for (size_t k = 0; k < objects.size(); ++k) {
     const CeilingObject& o = objects[k];
     const double height = o.bbox->Size().y * o.scale.y;
@@ -93,6 +100,13 @@ std::vector<std::optional<scene::Transform>> PlaceCeilingObjects(
       }
     }
     const double bottom = std::max(0.0, room.height - height);
+    const geometry::Aabb2 extent =
+        HangAt(o, bottom, {0, 0}, o.given.theta).extent.footprint.Bounds();
+    const Failed self{extent.Width(), extent.Depth(), height};
+    const bool hopeless = std::any_of(failed.begin(), failed.end(), [&](const Failed& f) {
+      return self.wx >= f.wx && self.wz >= f.wz && self.height >= f.height;
+    });
+    if (hopeless) continue;
     auto fits = [&](const Hung& h) {
       if (!geometry::Contains(room.shape, h.extent.footprint, 1e-6)) return false;
       for (const PlacedExtent& s : standing) {
@@ -113,6 +127,7 @@ std::vector<std::optional<scene::Transform>> PlaceCeilingObjects(
       out[k] = h.pose;
       hung.push_back(h.extent);
     }
+    if (!out[k]) failed.push_back(self);
   }
   return out;
 }
