@@ -339,6 +339,7 @@ class Arranger {
   // exactly.
   void AddFreeSpans(const GroupShape& g, int w, double width, double depth) {
     const Wall& wall = walls_[w];
+    if (wall.length < width - 1e-9) return;  // no span of it can be wide enough
     blocked_.clear();
     auto to_wall = [&](Vec2 p, double& u, double& v) {
       u = geometry::Dot(p - wall.a, wall.d);
@@ -361,6 +362,7 @@ class Arranger {
       }
       if (t0 > t1) continue;
       const double ua = u0 + (u1 - u0) * t0, ub = u0 + (u1 - u0) * t1;
+      if (std::max(ua, ub) < 0 || std::min(ua, ub) > wall.length) continue;  // beyond the wall
       blocked_.push_back({std::min(ua, ub), std::max(ua, ub)});
     }
     auto block_box = [&](const Obb& box, double grow) {
@@ -374,6 +376,7 @@ class Arranger {
         vhi = std::max(vhi, v);
       }
       if (vhi <= -grow || vlo >= depth + grow) return;
+      if (uhi + grow < 0 || ulo - grow > wall.length) return;  // beyond the wall
       blocked_.push_back({ulo - grow, uhi + grow});
     };
     const double gap = clearance_ + 1e-4;
@@ -505,7 +508,12 @@ class Arranger {
         const double dz = std::max(0.0, std::abs(d.z) - b.half.z);
         return dx * dx + dz * dz < clearance_ * clearance_;
       };
+      Aabb2 reach = all;
+      for (const Obb& r : world_rugs_) reach = Merge(reach, r.Bounds());
       for (const Vec2& corner : reflex_) {
+        if (corner.x < reach.min.x - clearance_ || corner.x > reach.max.x + clearance_ ||
+            corner.z < reach.min.z - clearance_ || corner.z > reach.max.z + clearance_)
+          continue;
         for (const Obb& b : world_) {
           if (near(b, corner)) return std::nullopt;
         }
