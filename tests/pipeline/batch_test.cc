@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -151,6 +152,57 @@ TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPe
             Slurp(dir_ / "one" / "layouts" / "a_1.json"));
   EXPECT_TRUE(fs::exists(dir_ / "two" / "previews" / "a_1_study.svg"));
   EXPECT_EQ(StatsJson(two->records, false), StatsJson(two->records, false));
+}
+
+// Progress comes after each chunk of files, in order; a cancel between chunks stops the batch with
+// the files done so far written and reported, and the rest not laid out.
+TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
+  scene::Room study = testing::RectRoom("study", 3.5, 3);
+  study.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  fs::create_directories(dir_ / "many");
+  constexpr int kFiles = 600;  // three chunks of at most 256
+  for (int i = 0; i < kFiles; ++i) {
+    study.id = "s" + std::to_string(i);
+    char name[32];
+    std::snprintf(name, sizeof name, "f%04d.json", i);
+    Spit(dir_ / "many" / name, formats::WriteSkDocument({study}, catalog_, "test"));
+  }
+  std::vector<pipeline::BatchProgress> seen;
+  pipeline::BatchOptions options;
+  options.threads = 2;
+  options.previews = false;
+  options.progress = [&](const pipeline::BatchProgress& p) { seen.push_back(p); };
+  absl::StatusOr<pipeline::BatchReport> whole = pipeline::LayoutInputs(
+      (dir_ / "many").string(), *store_, store_.get(), options, (dir_ / "all").string());
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_FALSE(whole->interrupted);
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_EQ(seen[0].files_done, 256);
+  EXPECT_EQ(seen[1].files_done, 512);
+  EXPECT_EQ(seen[2].files_done, kFiles);
+  EXPECT_EQ(seen[2].layouts_done, kFiles);
+  EXPECT_EQ(seen[2].layouts_failed, 0);
+
+  // Cancelled once the first chunk is reported.
+  std::atomic<bool> cancel{false};
+  options.progress = [&](const pipeline::BatchProgress&) { cancel = true; };
+  options.cancelled = [&] { return cancel.load(); };
+  absl::StatusOr<pipeline::BatchReport> cut = pipeline::LayoutInputs(
+      (dir_ / "many").string(), *store_, store_.get(), options, (dir_ / "cut").string());
+  ASSERT_TRUE(cut.ok()) << cut.status();
+  EXPECT_TRUE(cut->interrupted);
+  EXPECT_EQ(cut->files, kFiles);
+  ASSERT_EQ(cut->records.size(), 256u);
+  size_t written = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "cut" / "layouts"))
+    written += e.is_regular_file();
+  EXPECT_EQ(written, 256u);
+  // What was laid out is what the whole run laid out, byte for byte (timing aside).
+  for (const auto& r : cut->records) {
+    EXPECT_EQ(WithoutTiming(Slurp(dir_ / "cut" / "layouts" / r.file)),
+              WithoutTiming(Slurp(dir_ / "all" / "layouts" / r.file)))
+        << r.file;
+  }
 }
 
 }  // namespace
