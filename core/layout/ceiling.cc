@@ -41,12 +41,8 @@ struct Hung {
   PlacedExtent extent;
 };
 Hung HangAt(const CeilingObject& object, double bottom, geometry::Vec2 centre, double theta) {
-  const scene::Vec3 c = object.bbox->Center();
-  const geometry::Vec2 offset =
-      geometry::Rotate({c.x * object.scale.x, c.z * object.scale.z}, theta);
   Hung h;
-  h.pose = {centre.x - offset.x, bottom - object.bbox->min.y * object.scale.y, centre.z - offset.z,
-            theta};
+  h.pose = scene::PoseForFootprint(*object.bbox, object.scale, centre, bottom, theta);
   h.extent.footprint = scene::Footprint(*object.bbox, object.scale, h.pose);
   h.extent.bottom = bottom;
   h.extent.top = bottom + object.bbox->Size().y * object.scale.y;

@@ -215,12 +215,9 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     for (int m : part.members) local[m] = scene::Relative(base, local[m]);
     return part;
   };
-  // A member that still collides with one placed before it after the in-group draws stands on its
-  // own (with what it carries): the priors do not force a collision into a group. Such groups are
-  // not re-sampled (their members' frames changed).
-  // A surface object first looks for another spot on the top of the member it stands on (a laptop
-  // beside the computer rather than alone on the floor): a grid over that top, nearest its drawn
-  // pose first.
+  // A surface object that collides with a member placed before it first looks for another spot on
+  // the top of the member it stands on (a laptop beside the computer rather than alone on the
+  // floor): a grid over that top, nearest its drawn pose first.
   auto collides_before = [&](const Unit& unit, size_t i) {
     for (size_t j = 0; j < i; ++j) {
       if (MembersCollide(sample_nodes, local, unit.members[i], unit.members[j])) return true;
@@ -236,10 +233,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     const geometry::Obb top = scene::Footprint(resolved[p].bbox, po.scale, local[p]);
     const double top_y = scene::TopHeight(resolved[p].bbox, po.scale, local[p]);
     const scene::Transform drawn = local[m];
-    const scene::Vec3 c = resolved[m].bbox.Center();
-    const geometry::Vec2 offset =
-        geometry::Rotate({c.x * mo.scale.x, c.z * mo.scale.z}, drawn.theta);
-    const geometry::Vec2 drawn_centre{drawn.x + offset.x, drawn.z + offset.z};
+    const geometry::Vec2 drawn_centre = scene::Footprint(resolved[m].bbox, mo.scale, drawn).center;
     // The object's half extents along the top's axes; its centre ranges over what keeps it on top.
     const scene::Vec3 size = resolved[m].bbox.Size();
     const double hx = size.x * mo.scale.x / 2, hz = size.z * mo.scale.z / 2;
@@ -261,13 +255,15 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       return geometry::Distance(x, drawn_centre) < geometry::Distance(y, drawn_centre);
     });
     for (const geometry::Vec2& spot : spots) {
-      local[m] = {spot.x - offset.x, top_y - resolved[m].bbox.min.y * mo.scale.y, spot.z - offset.z,
-                  drawn.theta};
+      local[m] = scene::PoseForFootprint(resolved[m].bbox, mo.scale, spot, top_y, drawn.theta);
       if (!collides_before(unit, i)) return true;
     }
     local[m] = drawn;
     return false;
   };
+  // A member that still collides with one placed before it after the in-group draws stands on its
+  // own (with what it carries): the priors do not force a collision into a group. Such groups are
+  // not re-sampled (their members' frames changed).
   std::vector<bool> split(units.size(), false);
   for (size_t k = 0; k < first_shed; ++k) {
     for (size_t i = 1; i < units[k].members.size(); ++i) {
@@ -461,31 +457,28 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       continue;
     }
     const scene::Transform& c = *arranged.wall_objects[k];
-    const scene::Object& o = room.objects[i];
-    const scene::Vec3 bc = resolved[i].bbox.Center();
-    const geometry::Vec2 offset = geometry::Rotate({bc.x * o.scale.x, bc.z * o.scale.z}, c.theta);
-    const double bottom_offset = resolved[i].bbox.min.y * o.scale.y;
-    layout.objects[i].transform = {c.x - offset.x, c.y - bottom_offset, c.z - offset.z, c.theta};
+    layout.objects[i].transform =
+        scene::PoseForFootprint(resolved[i].bbox, room.objects[i].scale, {c.x, c.z}, c.y, c.theta);
     layout.objects[i].placed = true;
   }
   // Ceiling objects last: they hang clear of everything that stands tall enough to reach them.
   std::vector<CeilingObject> ceiling;
   std::vector<int> ceiling_index;
-  std::vector<PlacedExtent> standing;
   for (size_t i = 0; i < n; ++i) {
-    const scene::Object& o = room.objects[i];
-    if (resolved[i].tier == scene::Tier::kCeiling) {
-      ceiling.push_back({&resolved[i].bbox, o.scale, o.transform});
-      ceiling_index.push_back(static_cast<int>(i));
-      continue;
-    }
-    if (!layout.objects[i].placed) continue;
-    const scene::Transform& t = layout.objects[i].transform;
-    const double bottom = t.y + resolved[i].bbox.min.y * o.scale.y;
-    standing.push_back({scene::Footprint(resolved[i].bbox, o.scale, t), bottom,
-                        scene::TopHeight(resolved[i].bbox, o.scale, t)});
+    if (resolved[i].tier != scene::Tier::kCeiling) continue;
+    ceiling.push_back({&resolved[i].bbox, room.objects[i].scale, room.objects[i].transform});
+    ceiling_index.push_back(static_cast<int>(i));
   }
   if (!ceiling.empty()) {
+    std::vector<PlacedExtent> standing;
+    for (size_t i = 0; i < n; ++i) {
+      if (resolved[i].tier == scene::Tier::kCeiling || !layout.objects[i].placed) continue;
+      const scene::Vec3& scale = room.objects[i].scale;
+      const scene::Transform& t = layout.objects[i].transform;
+      standing.push_back({scene::Footprint(resolved[i].bbox, scale, t),
+                          t.y + resolved[i].bbox.min.y * scale.y,
+                          scene::TopHeight(resolved[i].bbox, scale, t)});
+    }
     std::vector<size_t> by_area;
     for (size_t k = 0; k < units.size(); ++k) {
       if (arranged.groups[k]) by_area.push_back(k);

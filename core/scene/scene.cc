@@ -315,4 +315,11 @@ double TopHeight(const Aabb3& bbox, const Vec3& scale, const Transform& transfor
   return transform.y + bbox.max.y * scale.y;
 }
 
+Transform PoseForFootprint(const Aabb3& bbox, const Vec3& scale, Vec2 centre, double bottom,
+                           double theta) {
+  const Vec3 c = bbox.Center();
+  const Vec2 offset = geometry::Rotate({c.x * scale.x, c.z * scale.z}, theta);
+  return {centre.x - offset.x, bottom - bbox.min.y * scale.y, centre.z - offset.z, theta};
+}
+
 }  // namespace hl::scene

@@ -128,6 +128,10 @@ inline constexpr size_t kMaxRoomOpenings = 1000;
 Obb Footprint(const Aabb3& bbox, const Vec3& scale, const Transform& transform);
 // Top of the object above the floor [m].
 double TopHeight(const Aabb3& bbox, const Vec3& scale, const Transform& transform);
+// The transform that puts the footprint centre of an object of model box `bbox` at `centre`,
+// turned by `theta`, with its bottom at `bottom` [m]: Footprint and the box's bottom inverted.
+Transform PoseForFootprint(const Aabb3& bbox, const Vec3& scale, Vec2 centre, double bottom,
+                           double theta);
 
 // What the layout engine decided for one object.
 struct ObjectLayout {
