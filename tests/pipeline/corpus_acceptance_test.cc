@@ -10,6 +10,7 @@
 #include "core/layout/in_process.h"
 #include "core/priors/learn.h"
 #include "store/prior_store.h"
+#include "tests/pipeline/pipeline_test_helpers.h"
 
 namespace hl::layout {
 namespace {
@@ -18,16 +19,8 @@ constexpr int kLearnRooms = 600;
 constexpr int kTestRooms = 200;
 
 std::unique_ptr<store::PriorStore> StoreFromCorpus(const corpus::Corpus& c) {
-  const priors::LearnedPriors learned =
-      priors::LearnPriors(c.rooms, c.catalog, priors::LearnOptions{});
-  store::WriteBatch batch;
-  batch.version = 1;
-  for (const std::string& id : c.catalog.SortedIds()) batch.models.push_back(*c.catalog.Find(id));
-  batch.pairwise = learned.pairwise;
-  batch.chains = learned.chains;
-  batch.walls = learned.wall;
-  auto s = store::NewMemoryStore();
-  EXPECT_TRUE(s->Write(batch).ok());
+  std::unique_ptr<store::PriorStore> s = testing::StoreOfLearnedPriors(
+      c, priors::LearnPriors(c.rooms, c.catalog, priors::LearnOptions{}));
   EXPECT_TRUE(s->PutMeta({1, "corpus seed 101", ""}).ok());
   return s;
 }

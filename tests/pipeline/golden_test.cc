@@ -17,6 +17,7 @@
 #include "core/layout/in_process.h"
 #include "core/priors/learn.h"
 #include "store/prior_store.h"
+#include "tests/pipeline/pipeline_test_helpers.h"
 
 namespace hl::layout {
 namespace {
@@ -70,16 +71,7 @@ Golden LayOutGoldenSet() {
   const corpus::Corpus rooms = corpus::GenerateCorpus({60, 202});
   const priors::LearnedPriors learned =
       priors::LearnPriors(learn_corpus.rooms, learn_corpus.catalog, priors::LearnOptions{});
-  store::WriteBatch batch;
-  batch.version = 1;
-  for (const std::string& id : learn_corpus.catalog.SortedIds()) {
-    batch.models.push_back(*learn_corpus.catalog.Find(id));
-  }
-  batch.pairwise = learned.pairwise;
-  batch.chains = learned.chains;
-  batch.walls = learned.wall;
-  std::unique_ptr<store::PriorStore> s = store::NewMemoryStore();
-  EXPECT_TRUE(s->Write(batch).ok());
+  std::unique_ptr<store::PriorStore> s = testing::StoreOfLearnedPriors(learn_corpus, learned);
 
   Golden golden;
   Fnv1a hash;

@@ -12,24 +12,10 @@
 #include "core/priors/learn.h"
 #include "store/prior_store.h"
 #include "tests/core/layout/layout_test_helpers.h"
+#include "tests/pipeline/pipeline_test_helpers.h"
 
 namespace hl::layout {
 namespace {
-
-std::unique_ptr<store::PriorStore> FreshStore(const corpus::Corpus& learn_corpus,
-                                              const priors::LearnedPriors& learned) {
-  store::WriteBatch batch;
-  batch.version = 1;
-  for (const std::string& id : learn_corpus.catalog.SortedIds()) {
-    batch.models.push_back(*learn_corpus.catalog.Find(id));
-  }
-  batch.pairwise = learned.pairwise;
-  batch.chains = learned.chains;
-  batch.walls = learned.wall;
-  std::unique_ptr<store::PriorStore> s = store::NewMemoryStore();
-  EXPECT_TRUE(s->Write(batch).ok());
-  return s;
-}
 
 // Hashes of the layouts of `rooms` taken in `order`, reported in room order.
 std::vector<uint64_t> LayOut(const std::vector<scene::Room>& rooms,
@@ -56,10 +42,10 @@ TEST(StoreStateTest, FreshWarmedAndOtherwiseWarmedStoresGiveTheSameLayouts) {
     forward[i] = i;
     backward[i] = forward.size() - 1 - i;
   }
-  std::unique_ptr<store::PriorStore> fresh = FreshStore(learn_corpus, learned);
+  std::unique_ptr<store::PriorStore> fresh = testing::StoreOfLearnedPriors(learn_corpus, learned);
   const std::vector<uint64_t> generated = LayOut(rooms.rooms, forward, *fresh);
   const std::vector<uint64_t> warmed = LayOut(rooms.rooms, forward, *fresh);
-  std::unique_ptr<store::PriorStore> other = FreshStore(learn_corpus, learned);
+  std::unique_ptr<store::PriorStore> other = testing::StoreOfLearnedPriors(learn_corpus, learned);
   const std::vector<uint64_t> other_order = LayOut(rooms.rooms, backward, *other);
   EXPECT_EQ(generated, warmed);
   EXPECT_EQ(generated, other_order);
