@@ -26,7 +26,7 @@ Coordinator::Coordinator(CoordinatorOptions options) : options_(std::move(option
 absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptions options) {
   std::unique_ptr<Coordinator> c(new Coordinator(std::move(options)));
   if (c->options_.state_dir.empty()) {
-    c->journal_ = NewNullJournal();
+    c->journal_ = NewMemoryJournal();
   } else {
     absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(c->options_.state_dir);
     if (!journal.ok()) return journal.status();

@@ -2,8 +2,22 @@
 
 namespace hl::coordinator {
 
+void CrowdingStats::Add(const layout::RoomRecord& record) {
+  if (!record.ok) return;  // a failed room has no crowding degree
+  Bucket& b = buckets_[layout::CrowdingBucketIndex(record.stats.crowding)];
+  ++b.rooms;
+  b.rooms_ok += record.stats.objects_discarded == 0 ? 1 : 0;
+  b.objects_discarded += record.stats.objects_discarded;
+  b.ms.push_back(layout::RoomMs(record.stats));
+}
+
 v1::StatsSnapshot CrowdingStats::Snapshot() const {
-  return StatsToProto(layout::BucketByCrowding(records_));
+  std::vector<layout::CrowdingBucket> buckets;
+  for (const auto& [index, b] : buckets_) {
+    buckets.push_back(layout::MakeCrowdingBucket(index, layout::kCrowdingBucketWidth, b.rooms,
+                                                 b.rooms_ok, b.objects_discarded, b.ms));
+  }
+  return StatsToProto(buckets);
 }
 
 v1::StatsSnapshot StatsToProto(const std::vector<layout::CrowdingBucket>& buckets) {

@@ -2,6 +2,7 @@
 // same buckets `hyperlayout layout` writes (core/layout/crowding_stats.h).
 #pragma once
 
+#include <map>
 #include <vector>
 
 #include "core/layout/crowding_stats.h"
@@ -11,15 +12,23 @@ namespace hl::coordinator {
 
 namespace v1 = ::hyperlayout::v1;
 
-// Confined to its owner (the scheduler's executor).
+// Confined to its owner (the scheduler's executor). Keeps per bucket its counts and one time per
+// room (8 bytes), not the rooms' records: a job of a million rooms holds 8 MB here.
 class CrowdingStats {
  public:
-  void Add(layout::RoomRecord record) { records_.push_back(std::move(record)); }
+  // A room's result: its crowding degree, objects discarded and time count when it was laid out.
+  void Add(const layout::RoomRecord& record);
+  // The same buckets as layout::BucketByCrowding over every record added.
   v1::StatsSnapshot Snapshot() const;
-  const std::vector<layout::RoomRecord>& records() const { return records_; }
 
  private:
-  std::vector<layout::RoomRecord> records_;
+  struct Bucket {
+    int rooms = 0;
+    int rooms_ok = 0;
+    int objects_discarded = 0;
+    std::vector<double> ms;
+  };
+  std::map<int, Bucket> buckets_;
 };
 
 v1::StatsSnapshot StatsToProto(const std::vector<layout::CrowdingBucket>& buckets);

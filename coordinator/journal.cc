@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <map>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -51,21 +53,34 @@ constexpr uint64_t kReserveBytes = uint64_t{16} << 20;
 constexpr size_t kMemtableBytes = size_t{4} << 20;
 constexpr uint64_t kSpaceCheckBytes = uint64_t{256} << 10;  // written between two checks
 
-// Thread-safe: writes are serialised by mu_ (the scheduler writes from one thread anyway).
-class RocksDbJournal final : public Journal {
- public:
-  RocksDbJournal(std::string dir, std::unique_ptr<rocksdb::DB> db)
-      : dir_(std::move(dir)), db_(std::move(db)) {}
+std::string JobKey(absl::string_view job_id) { return absl::StrCat("j/", job_id); }
+std::string DamagedKey(absl::string_view job_id) { return absl::StrCat("d/", job_id); }
+std::string RoomKey(absl::string_view job_id, int room_index) {
+  return absl::StrFormat("r/%s/%010d", job_id, room_index);
+}
+std::string EventKey(absl::string_view job_id, uint64_t sequence) {
+  return absl::StrFormat("e/%s/%016d", job_id, sequence);
+}
+// '/' + 1 is '0': [kind/job/, kind/job0) holds the job's numbered entries (and those of any job
+// whose id extends "job/", which readers filter out).
+std::pair<std::string, std::string> NumberedRange(char kind, absl::string_view job_id) {
+  return {absl::StrCat(std::string(1, kind), "/", job_id, "/"),
+          absl::StrCat(std::string(1, kind), "/", job_id, "0")};
+}
 
+// A journal as an ordered map of keys to values: the entries' encoding is here once, the storage
+// in the subclasses.
+class KeyValueJournal : public Journal {
+ public:
   absl::Status PutJob(const v1::JobRecord& job) override {
-    return Put(absl::StrCat("j/", job.job_id()), job.SerializeAsString());
+    return Put(JobKey(job.job_id()), job.SerializeAsString());
   }
   absl::Status PutRoom(absl::string_view job_id, int room_index,
                        const v1::JournalRoom& room) override {
-    return Put(absl::StrFormat("r/%s/%010d", job_id, room_index), room.SerializeAsString());
+    return Put(RoomKey(job_id, room_index), room.SerializeAsString());
   }
   absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) override {
-    return Put(absl::StrFormat("e/%s/%016d", job_id, event.sequence()), event.SerializeAsString());
+    return Put(EventKey(job_id, event.sequence()), event.SerializeAsString());
   }
   absl::Status PutAttempts(absl::string_view job_id, int unit, int attempts) override {
     return Put(absl::StrFormat("a/%s/%010d", job_id, unit), absl::StrCat(attempts));
@@ -74,33 +89,26 @@ class RocksDbJournal final : public Journal {
     return Put(absl::StrFormat("h/%020d/%s", record.prior_version(), record.key()),
                record.SerializeAsString());
   }
-
   absl::Status DeleteJob(absl::string_view job_id) override {
-    hl::base::MutexLock lock(&mu_);
-    if (!failed_.ok()) return failed_;
-    // '/' + 1 is '0': [kind/job/, kind/job0) holds exactly the job's numbered entries.
     std::vector<std::pair<std::string, std::string>> ranges;
-    for (const char* kind : {"r", "e", "a"}) {
-      ranges.emplace_back(absl::StrCat(kind, "/", job_id, "/"),
-                          absl::StrCat(kind, "/", job_id, "0"));
-    }
-    rocksdb::WriteBatch batch;
-    for (const auto& [begin, end] : ranges) batch.DeleteRange(begin, end);
-    batch.Delete(absl::StrCat("j/", job_id));
-    batch.Delete(absl::StrCat("d/", job_id));
-    const std::string what = absl::StrCat("journal: delete job ", job_id);
-    absl::Status deleted = FromRocks(db_->Write(rocksdb::WriteOptions(), &batch), what);
-    if (!deleted.ok()) {
-      failed_ = deleted;
-      return deleted;
-    }
-    for (const auto& [begin, end] : ranges) {
-      const rocksdb::Slice from(begin), to(end);
-      HL_RETURN_IF_ERROR(
-          FromRocks(db_->CompactRange(rocksdb::CompactRangeOptions(), &from, &to), what));
-    }
-    return absl::OkStatus();
+    for (char kind : {'r', 'e', 'a'}) ranges.push_back(NumberedRange(kind, job_id));
+    return Erase(job_id, ranges, {JobKey(job_id), DamagedKey(job_id)});
   }
+
+ protected:
+  virtual absl::Status Put(const std::string& key, const std::string& value) = 0;
+  // Deletes the keys and the key ranges [first, second) of job `job_id`.
+  virtual absl::Status Erase(absl::string_view job_id,
+                             const std::vector<std::pair<std::string, std::string>>& ranges,
+                             const std::vector<std::string>& keys) = 0;
+};
+
+// Thread-safe: writes are serialised by mu_ (the scheduler writes from one thread anyway); reads
+// go to RocksDB directly, which is thread-safe.
+class RocksDbJournal final : public KeyValueJournal {
+ public:
+  RocksDbJournal(std::string dir, std::unique_ptr<rocksdb::DB> db)
+      : dir_(std::move(dir)), db_(std::move(db)) {}
 
   absl::Status Resume() override {
     {
@@ -116,23 +124,24 @@ class RocksDbJournal final : public Journal {
     return Put(std::string(kProbeKey), "1");
   }
 
-  absl::Status Replay(const Visitor& visitor) const override {
-    hl::base::MutexLock lock(&mu_);
-    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(rocksdb::ReadOptions()));
-    for (it->SeekToFirst(); it->Valid(); it->Next()) {
+  absl::Status Scan(absl::string_view begin, absl::string_view end,
+                    const EntryFn& entry) const override {
+    rocksdb::ReadOptions read;
+    const rocksdb::Slice upper(end.data(), end.size());
+    if (!end.empty()) read.iterate_upper_bound = &upper;
+    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read));
+    for (it->Seek(rocksdb::Slice(begin.data(), begin.size())); it->Valid(); it->Next()) {
       const rocksdb::Slice key = it->key(), value = it->value();
-      absl::Status decoded =
-          DecodeJournalEntry(absl::string_view(key.data(), key.size()),
-                             absl::string_view(value.data(), value.size()), visitor);
-      if (decoded.ok()) continue;
-      if (!visitor.corrupt) return decoded;
-      visitor.corrupt(key.ToString(), decoded);
+      if (!entry(absl::string_view(key.data(), key.size()),
+                 absl::string_view(value.data(), value.size()))) {
+        break;
+      }
     }
-    return WithSalvageHint(FromRocks(it->status(), "journal: replay"), dir_);
+    return WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_);
   }
 
- private:
-  absl::Status Put(const std::string& key, const std::string& value) {
+ protected:
+  absl::Status Put(const std::string& key, const std::string& value) override {
     hl::base::MutexLock lock(&mu_);
     if (!failed_.ok()) return failed_;
     if (bytes_since_check_ + value.size() >= kSpaceCheckBytes) {
@@ -152,6 +161,29 @@ class RocksDbJournal final : public Journal {
     return written;
   }
 
+  absl::Status Erase(absl::string_view job_id,
+                     const std::vector<std::pair<std::string, std::string>>& ranges,
+                     const std::vector<std::string>& keys) override {
+    hl::base::MutexLock lock(&mu_);
+    if (!failed_.ok()) return failed_;
+    rocksdb::WriteBatch batch;
+    for (const auto& [begin, end] : ranges) batch.DeleteRange(begin, end);
+    for (const std::string& key : keys) batch.Delete(key);
+    const std::string what = absl::StrCat("journal: delete job ", job_id);
+    absl::Status deleted = FromRocks(db_->Write(rocksdb::WriteOptions(), &batch), what);
+    if (!deleted.ok()) {
+      failed_ = deleted;
+      return deleted;
+    }
+    for (const auto& [begin, end] : ranges) {
+      const rocksdb::Slice from(begin), to(end);
+      HL_RETURN_IF_ERROR(
+          FromRocks(db_->CompactRange(rocksdb::CompactRangeOptions(), &from, &to), what));
+    }
+    return absl::OkStatus();
+  }
+
+ private:
   // ResourceExhausted when the journal's file system has less than the reserve (and `bytes`)
   // free.
   absl::Status CheckSpace(size_t bytes) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
@@ -172,22 +204,130 @@ class RocksDbJournal final : public Journal {
   uint64_t bytes_since_check_ ABSL_GUARDED_BY(mu_) = kSpaceCheckBytes;  // check the first write
 };
 
-class NullJournal final : public Journal {
+class MemoryJournal final : public KeyValueJournal {
  public:
-  absl::Status PutJob(const v1::JobRecord&) override { return absl::OkStatus(); }
-  absl::Status PutRoom(absl::string_view, int, const v1::JournalRoom&) override {
+  absl::Status Scan(absl::string_view begin, absl::string_view end,
+                    const EntryFn& entry) const override {
+    hl::base::MutexLock lock(&mu_);
+    for (auto it = entries_.lower_bound(begin);
+         it != entries_.end() && (end.empty() || it->first < end); ++it) {
+      if (!entry(it->first, it->second)) break;
+    }
     return absl::OkStatus();
   }
-  absl::Status PutEvent(absl::string_view, const v1::JobEvent&) override {
+
+ protected:
+  absl::Status Put(const std::string& key, const std::string& value) override {
+    hl::base::MutexLock lock(&mu_);
+    entries_[key] = value;
     return absl::OkStatus();
   }
-  absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
-  absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
-  absl::Status DeleteJob(absl::string_view) override { return absl::OkStatus(); }
-  absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }
+  absl::Status Erase(absl::string_view,
+                     const std::vector<std::pair<std::string, std::string>>& ranges,
+                     const std::vector<std::string>& keys) override {
+    hl::base::MutexLock lock(&mu_);
+    for (const auto& [begin, end] : ranges) {
+      entries_.erase(entries_.lower_bound(begin), entries_.lower_bound(end));
+    }
+    for (const std::string& key : keys) entries_.erase(key);
+    return absl::OkStatus();
+  }
+
+ private:
+  mutable hl::base::Mutex mu_;
+  std::map<std::string, std::string, std::less<>> entries_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace
+
+absl::Status Journal::ReplayRange(absl::string_view begin, absl::string_view end,
+                                  const Visitor& visitor) const {
+  absl::Status stopped;
+  HL_RETURN_IF_ERROR(Scan(begin, end, [&](absl::string_view key, absl::string_view value) {
+    absl::Status decoded = DecodeJournalEntry(key, value, visitor);
+    if (decoded.ok()) return true;
+    if (!visitor.corrupt) {
+      stopped = std::move(decoded);
+      return false;
+    }
+    visitor.corrupt(std::string(key), decoded);
+    return true;
+  }));
+  return stopped;
+}
+
+absl::Status Journal::Replay(const Visitor& visitor) const { return ReplayRange("", "", visitor); }
+
+absl::Status Journal::ReplayJobs(const Visitor& visitor) const {
+  for (absl::string_view kind : {"d", "h", "j"}) {
+    HL_RETURN_IF_ERROR(ReplayRange(absl::StrCat(kind, "/"), absl::StrCat(kind, "0"), visitor));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Journal::ReplayJob(absl::string_view job_id, const Visitor& visitor) const {
+  // Only this job's entries: a job whose id extends "<job_id>/" shares the key prefix.
+  const std::string id(job_id);
+  Visitor own = visitor;
+  if (visitor.room) {
+    own.room = [&](const std::string& job, int index, v1::JournalRoom room) {
+      if (job == id) visitor.room(job, index, std::move(room));
+    };
+  }
+  if (visitor.event) {
+    own.event = [&](const std::string& job, v1::JobEvent event) {
+      if (job == id) visitor.event(job, std::move(event));
+    };
+  }
+  if (visitor.attempts) {
+    own.attempts = [&](const std::string& job, int unit, int attempts) {
+      if (job == id) visitor.attempts(job, unit, attempts);
+    };
+  }
+  for (char kind : {'r', 'e', 'a'}) {
+    const auto [begin, end] = NumberedRange(kind, job_id);
+    HL_RETURN_IF_ERROR(ReplayRange(begin, end, own));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<v1::JournalRoom> Journal::GetRoom(absl::string_view job_id, int room_index) const {
+  const std::string key = RoomKey(job_id, room_index);
+  std::optional<v1::JournalRoom> found;
+  bool parsed = true;
+  HL_RETURN_IF_ERROR(Scan(key, absl::StrCat(key, std::string(1, '\0')),
+                          [&](absl::string_view, absl::string_view value) {
+                            parsed = found.emplace().ParseFromArray(value.data(),
+                                                                    static_cast<int>(value.size()));
+                            return false;
+                          }));
+  if (!found) {
+    return absl::NotFoundError(
+        absl::StrCat("journal: job '", job_id, "' has no room ", room_index));
+  }
+  if (!parsed) return Corrupt(key);
+  return *std::move(found);
+}
+
+absl::StatusOr<std::vector<v1::JobEvent>> Journal::ReadEvents(absl::string_view job_id,
+                                                              uint64_t from, size_t max) const {
+  std::vector<v1::JobEvent> events;
+  if (max == 0) return events;
+  const std::string id(job_id);
+  Visitor visitor;
+  visitor.event = [&](const std::string& job, v1::JobEvent event) {
+    if (job == id) events.push_back(std::move(event));
+  };
+  absl::Status decoded;
+  HL_RETURN_IF_ERROR(Scan(EventKey(job_id, std::max<uint64_t>(from, 1)),
+                          NumberedRange('e', job_id).second,
+                          [&](absl::string_view key, absl::string_view value) {
+                            decoded = DecodeJournalEntry(key, value, visitor);
+                            return decoded.ok() && events.size() < max;
+                          }));
+  HL_RETURN_IF_ERROR(decoded);
+  return events;
+}
 
 absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
                                 const Journal::Visitor& visitor) {
@@ -291,6 +431,6 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   return std::unique_ptr<Journal>(new RocksDbJournal(dir, std::unique_ptr<rocksdb::DB>(raw)));
 }
 
-std::unique_ptr<Journal> NewNullJournal() { return std::make_unique<NullJournal>(); }
+std::unique_ptr<Journal> NewMemoryJournal() { return std::make_unique<MemoryJournal>(); }
 
 }  // namespace hl::coordinator

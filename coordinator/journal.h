@@ -31,6 +31,11 @@ namespace v1 = ::hyperlayout::v1;
 
 // Thread-safe. Writes are not synced to disk one by one (the write-ahead log survives a killed
 // process; a machine crash may lose the last writes, which are then redone).
+//
+// The journal is the source of truth of the coordinator's jobs: the scheduler keeps in memory only
+// what is in flight, and reads a job's rooms when they are dispatched and its events when a client
+// re-attaches (GetRoom, ReadEvents). Every read is built on one primitive, Scan, so a journal is
+// its writes and Scan.
 class Journal {
  public:
   virtual ~Journal() = default;
@@ -50,7 +55,14 @@ class Journal {
   // stays read-only after such an error until resumed). OK when writes may be retried.
   [[nodiscard]] virtual absl::Status Resume() { return absl::OkStatus(); }
 
-  // Replays everything, jobs in id order, each job's rooms, events and attempts in key order.
+  // Calls `entry` with every stored entry whose key is in [begin, end) (`end` empty: to the last
+  // key), in bytewise key order, until it returns false. An entry that cannot be read ends the
+  // scan with its error.
+  using EntryFn = std::function<bool(absl::string_view key, absl::string_view value)>;
+  [[nodiscard]] virtual absl::Status Scan(absl::string_view begin, absl::string_view end,
+                                          const EntryFn& entry) const = 0;
+
+  // What an entry decodes to (DecodeJournalEntry).
   struct Visitor {
     std::function<void(const v1::JobRecord&)> job;
     std::function<void(const std::string& job_id, int room_index, v1::JournalRoom room)> room;
@@ -62,7 +74,28 @@ class Journal {
     // unset: the replay stops with that error.
     std::function<void(const std::string& key, const absl::Status& error)> corrupt;
   };
-  [[nodiscard]] virtual absl::Status Replay(const Visitor& visitor) const = 0;
+  // Replays everything, jobs in id order, each job's rooms, events and attempts in key order
+  // (`hyperlayout journal verify` and tests).
+  [[nodiscard]] absl::Status Replay(const Visitor& visitor) const;
+  // What recovery reads whatever the history: every job record, damage mark and generated
+  // hyper-relation key (j/, d/ and h/ entries), not the jobs' rooms and events.
+  [[nodiscard]] absl::Status ReplayJobs(const Visitor& visitor) const;
+  // One job's rooms, events and attempts, in that order, each in key order.
+  [[nodiscard]] absl::Status ReplayJob(absl::string_view job_id, const Visitor& visitor) const;
+
+  // Room `room_index` of job `job_id`: NotFound when the journal lacks it, DataLoss naming the key
+  // when it cannot be parsed.
+  [[nodiscard]] absl::StatusOr<v1::JournalRoom> GetRoom(absl::string_view job_id,
+                                                        int room_index) const;
+  // Up to `max` events of job `job_id` with sequence >= `from`, in sequence order. DataLoss naming
+  // the key of an event that cannot be parsed.
+  [[nodiscard]] absl::StatusOr<std::vector<v1::JobEvent>> ReadEvents(absl::string_view job_id,
+                                                                     uint64_t from,
+                                                                     size_t max) const;
+
+ private:
+  absl::Status ReplayRange(absl::string_view begin, absl::string_view end,
+                           const Visitor& visitor) const;
 };
 
 // Decodes one stored entry (as Replay reads it from the journal, keys as above) and hands it to
@@ -87,7 +120,8 @@ std::string JobOfJournalKey(absl::string_view key);
 // anywhere but in its last record (a write cut by a crash), or a damaged table read by Replay,
 // is DataLoss naming the file and `hyperlayout journal salvage` (coordinator/journal_check.h).
 [[nodiscard]] absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& dir);
-// A journal that keeps nothing: for embedded runs without --state and for tests. Thread-safe.
-std::unique_ptr<Journal> NewNullJournal();
+// A journal in memory (lost with the process): for embedded runs without --state and for tests.
+// Thread-safe.
+std::unique_ptr<Journal> NewMemoryJournal();
 
 }  // namespace hl::coordinator

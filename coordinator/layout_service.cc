@@ -548,10 +548,13 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
   absl::Time last_live = absl::InfinitePast();
   while (!context->IsCancelled()) {
     bool closed = (*log)->closed();  // read before the events: a closed log has them all
-    const std::vector<std::shared_ptr<const v1::JobEvent>> events =
+    absl::StatusOr<std::vector<std::shared_ptr<const v1::JobEvent>>> read =
         (*log)->Read(next, kEventsPerRead);
-    const bool more = events.size() == kEventsPerRead;
+    if (!read.ok()) return ToGrpc(read.status());
+    const std::vector<std::shared_ptr<const v1::JobEvent>>& events = *read;
     if (!events.empty()) next = events.back()->sequence() + 1;
+    // A read may stop short of the batch where the journal meets the log's tail.
+    const bool more = !events.empty() && next <= (*log)->last_sequence();
     if (!WriteEvents(writer, events))
       return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
     if (more) continue;

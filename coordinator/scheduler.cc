@@ -7,7 +7,8 @@
 #include <set>
 #include <utility>
 
-#include "absl/hash/hash.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -61,6 +62,20 @@ absl::Status CheckLayoutOptions(const std::string& id, const v1::LayoutOptions& 
   return absl::OkStatus();
 }
 
+// A job id names the job's journal keys ("r/<job>/<n>"): letters, digits, '.', '_', '-' and ':'
+// only, so that no id is a prefix of another's keys.
+absl::Status CheckJobId(const std::string& id) {
+  constexpr size_t kMaxJobIdBytes = 128;
+  const bool valid = id.size() <= kMaxJobIdBytes && std::all_of(id.begin(), id.end(), [](char c) {
+                       return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '.' ||
+                              c == '_' || c == '-' || c == ':';
+                     });
+  if (valid) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("options.job_id: '", absl::CHexEscape(id.substr(0, kMaxJobIdBytes)),
+                   "' must be at most ", kMaxJobIdBytes, " letters, digits, '.', '_', '-' or ':'"));
+}
+
 // The room behind a unit: room_index = unit / layouts, layout_index = unit % layouts.
 struct UnitRef {
   int room_index;
@@ -85,7 +100,7 @@ layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
 RoomShapeCheck ShapeCheckOf(const v1::Room& room) {
   RoomShapeCheck check;
   for (const v1::Object& o : room.objects()) {
-    check.object_ids_digest += absl::HashOf(o.id());
+    check.object_ids_digest += base::HashString(o.id());
   }
   if (room.shape_size() > 0) {
     check.min_x = check.max_x = room.shape(0).x();
@@ -111,7 +126,7 @@ absl::Status CheckLayout(const EncodedRoom& room, const v1::RoomLayout& layout, 
   }
   uint64_t digest = 0;
   for (const v1::ObjectLayout& o : layout.objects()) {
-    digest += absl::HashOf(o.object_id());
+    digest += base::HashString(o.object_id());
     const v1::Transform& t = o.transform();
     if (!std::isfinite(t.x()) || !std::isfinite(t.y()) || !std::isfinite(t.z()) ||
         !std::isfinite(t.theta())) {
@@ -146,7 +161,38 @@ EncodedRoom EncodeRoom(v1::SubmitRoom* room) {
   encoded.entry.set_sk_json(std::move(*structured->mutable_sk_json()));
   structured->clear_sk_json();
   structured->SerializeToString(encoded.entry.mutable_room());
+  v1::JournalRoom& e = encoded.entry;
+  e.set_has_check(true);
+  e.set_room_id(encoded.id);
+  e.set_objects(encoded.objects);
+  e.set_object_ids_digest(encoded.check.object_ids_digest);
+  e.set_min_x(encoded.check.min_x);
+  e.set_min_z(encoded.check.min_z);
+  e.set_max_x(encoded.check.max_x);
+  e.set_max_z(encoded.check.max_z);
   return encoded;
+}
+
+absl::StatusOr<EncodedRoom> DecodeRoom(const std::string& job_id, int room_index,
+                                       v1::JournalRoom entry) {
+  EncodedRoom room;
+  if (entry.has_check()) {
+    room.id = entry.room_id();
+    room.objects = entry.objects();
+    room.check = {entry.object_ids_digest(), entry.min_x(), entry.min_z(), entry.max_x(),
+                  entry.max_z()};
+  } else {
+    v1::Room structured;
+    if (!structured.ParseFromString(entry.room())) {
+      return absl::DataLossError(absl::StrCat("journal: job '", job_id, "' room ", room_index,
+                                              ": the room cannot be parsed"));
+    }
+    room.id = structured.id();
+    room.objects = structured.objects_size();
+    room.check = ShapeCheckOf(structured);
+  }
+  room.entry = std::move(entry);
+  return room;
 }
 
 Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal,
@@ -187,6 +233,8 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
     } while (jobs_.contains(id));
   } else if (jobs_.contains(id)) {
     return absl::AlreadyExistsError(absl::StrCat("job '", id, "' already exists"));
+  } else if (absl::Status valid = CheckJobId(id); !valid.ok()) {
+    return valid;
   }
   if (options.layouts_per_room() < 0 || options.layouts_per_room() > 1000) {
     return absl::InvalidArgumentError(
@@ -213,7 +261,7 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
   job->shard_size = options.shard_size() > 0 ? options.shard_size() : options_.shard_size;
   job->started = clock_->Now();
   job->created_unix_ms = absl::ToUnixMillis(absl::Now());
-  job->log = std::make_shared<JobEventLog>();
+  job->log = NewEventLog(*job);
   job->submitting = true;
   jobs_[id] = std::move(job);
   if (!ephemeral) {
@@ -241,12 +289,12 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
   }
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
   // Unit indices (room index x layouts + layout index) are ints: a job holds at most that many.
-  if (job->rooms.size() >= static_cast<size_t>(std::numeric_limits<int>::max() / job->layouts)) {
+  if (job->rooms >= std::numeric_limits<int>::max() / job->layouts) {
     return absl::ResourceExhaustedError(
         absl::StrCat("job '", job_id, "': more rooms than a job holds (",
                      std::numeric_limits<int>::max() / job->layouts, ")"));
   }
-  const int room_index = static_cast<int>(job->rooms.size());
+  const int room_index = job->rooms;
   if (!job->ephemeral) {
     // A room the journal lacks is not the job's: the submission stops, to be resumed from the
     // rooms the job has (JobStatus.rooms_received) once the journal is writable.
@@ -259,7 +307,9 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
       return JournalUnavailable();
     }
   }
-  job->rooms.push_back(std::move(room));
+  ++job->rooms;
+  std::shared_ptr<const EncodedRoom> held = std::make_shared<const EncodedRoom>(std::move(room));
+  if (job->ephemeral) job->held_rooms.push_back(held);
   std::vector<int> units;
   for (int l = 0; l < job->layouts; ++l) {
     job->units.emplace_back();
@@ -267,7 +317,7 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
   }
   job->live_dirty = true;
   if (!validation.ok()) {
-    for (int unit : units) FinishUnit(*job, unit, nullptr, validation);
+    for (int unit : units) FinishUnit(*job, unit, *held, nullptr, validation);
     return absl::OkStatus();
   }
   if (job->state == v1::JOB_RECEIVING) job->state = v1::JOB_RUNNING;
@@ -309,8 +359,8 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
   Job* job = FindJob(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "job '", job_id, "': its submission is finished (", job->rooms.size(), " rooms)"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("job '", job_id, "': its submission is finished (", job->rooms, " rooms)"));
   }
   if (job->submitting) {
     return absl::AbortedError(
@@ -319,7 +369,7 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
   if (journal_failed()) return JournalUnavailable();
   job->submitting = true;
   job->message.clear();
-  return static_cast<int>(job->rooms.size());
+  return job->rooms;
 }
 
 absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
@@ -359,13 +409,15 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   summary->set_message("cancelled");
   event.set_sequence(job->log->last_sequence() + 1);
   MarkFinished(*job);
-  if (!job->ephemeral) {
-    (void)Persisted(journal_->PutEvent(job->id, event));
-    JournalJob(*job);
-  }
+  if (!job->ephemeral) (void)Persisted(journal_->PutEvent(job->id, event));
   job->log->Append(std::move(event));
   v1::JobStatus status = StatusOf(*job);
-  if (job->ephemeral) jobs_.erase(job_id);
+  if (job->ephemeral) {
+    jobs_.erase(job_id);
+    return status;
+  }
+  JournalJob(*job);
+  ReleaseFinishedJob(*job);
   return status;
 }
 
@@ -380,6 +432,7 @@ v1::Progress Scheduler::ProgressOf(const Job& job) const {
 }
 
 v1::JobStatus Scheduler::StatusOf(const Job& job) const {
+  if (job.released) return job.final_status;
   v1::JobStatus s;
   s.set_job_id(job.id);
   s.set_owner(job.owner);
@@ -388,7 +441,7 @@ v1::JobStatus Scheduler::StatusOf(const Job& job) const {
   *s.mutable_progress() = ProgressOf(job);
   s.set_last_sequence(job.log->last_sequence());
   s.set_sealed(job.sealed);
-  s.set_rooms_received(static_cast<int32_t>(job.rooms.size()));
+  s.set_rooms_received(job.rooms);
   s.set_message(job.message);
   s.set_hyper_generated(job.hyper_generated);
   s.set_rooms_waited_for_hyper(job.rooms_waited);
@@ -458,14 +511,88 @@ v1::JobRecord Scheduler::JobRecordOf(const Job& job) const {
   *record.mutable_options() = job.options;
   record.set_state(job.state);
   record.set_sealed(job.sealed);
-  record.set_rooms(static_cast<int>(job.rooms.size()));
+  record.set_rooms(job.rooms);
   record.set_created_unix_ms(job.created_unix_ms);
   record.set_finished_unix_ms(job.finished_unix_ms);
   record.set_hyper_generated(job.hyper_generated);
   record.set_rooms_waited_for_hyper(job.rooms_waited);
   record.set_prior_version(prior_version_);
   record.set_message(job.message);
+  if (job.finished_unix_ms > 0) *record.mutable_final_status() = StatusOf(job);
   return record;
+}
+
+std::shared_ptr<JobEventLog> Scheduler::NewEventLog(const Job& job) const {
+  if (job.ephemeral) return std::make_shared<JobEventLog>();
+  return std::make_shared<JobEventLog>(
+      [journal = journal_, id = job.id](uint64_t from, size_t max) {
+        return journal->ReadEvents(id, from, max);
+      });
+}
+
+void Scheduler::ReleaseFinishedJob(Job& job) {
+  if (job.released) return;
+  std::vector<uint64_t> live(job.tasks.begin(), job.tasks.end());
+  std::sort(live.begin(), live.end());
+  for (uint64_t id : live) {
+    auto it = tasks_.find(id);
+    if (it == tasks_.end()) continue;
+    if (it->second.worker != 0) {
+      if (auto w = workers_.find(it->second.worker); w != workers_.end()) {
+        v1::CoordinatorMessage message;
+        message.add_cancels()->set_task_id(id);
+        w->second.link->Send(std::move(message));
+      }
+    }
+    RemoveTask(id);
+  }
+  job.final_status = StatusOf(job);
+  job.released = true;
+  job.held_rooms = {};
+  job.units = {};
+  job.open_shard = {};
+  job.tasks = {};
+  job.stats = CrowdingStats();
+  job.on_result = nullptr;
+  job.log->ReleaseTail();
+}
+
+absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(const Job& job,
+                                                                       int room_index) const {
+  if (job.ephemeral) {
+    if (room_index < 0 || room_index >= static_cast<int>(job.held_rooms.size())) {
+      return absl::NotFoundError(absl::StrCat("job '", job.id, "' has no room ", room_index));
+    }
+    return job.held_rooms[room_index];
+  }
+  absl::StatusOr<v1::JournalRoom> entry = journal_->GetRoom(job.id, room_index);
+  if (!entry.ok()) return entry.status();
+  absl::StatusOr<EncodedRoom> room = DecodeRoom(job.id, room_index, *std::move(entry));
+  if (!room.ok()) return room.status();
+  return std::make_shared<const EncodedRoom>(*std::move(room));
+}
+
+void Scheduler::RoomUnreadable(Job& job, int unit, const absl::Status& error) {
+  if (absl::IsUnavailable(error) || absl::IsResourceExhausted(error)) {
+    // The journal cannot be read now: the unit waits for it like an unpersisted result.
+    (void)Persisted(error);
+    job.units[unit].state = UnitState::kParked;
+    parked_.emplace_back(job.id, unit);
+    return;
+  }
+  EncodedRoom unknown;
+  unknown.id = absl::StrCat("#", RefOf(unit, job.layouts).room_index);
+  FinishUnit(job, unit, unknown, nullptr, error);
+}
+
+void Scheduler::FailUnit(Job& job, int unit, const absl::Status& error) {
+  absl::StatusOr<std::shared_ptr<const EncodedRoom>> room =
+      LoadRoom(job, RefOf(unit, job.layouts).room_index);
+  if (!room.ok()) {
+    RoomUnreadable(job, unit, room.status());
+    return;
+  }
+  FinishUnit(job, unit, **room, nullptr, error);
 }
 
 void Scheduler::JournalJob(const Job& job) { (void)Persisted(journal_->PutJob(JobRecordOf(job))); }
@@ -518,7 +645,7 @@ uint64_t Scheduler::NewTask(TaskKind kind, const std::string& job_id, std::vecto
   return id;
 }
 
-bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
+bool Scheduler::FillTask(Task& task, v1::Task* out) {
   out->set_task_id(task.id);
   out->set_attempt(task.attempt);
   switch (task.kind) {
@@ -535,17 +662,39 @@ bool Scheduler::FillTask(const Task& task, v1::Task* out) const {
       return true;
     }
     case TaskKind::kShard: {
-      const Job* job = FindJob(task.job_id);
-      if (!job) return false;
+      Job* job = FindJob(task.job_id);
+      if (!job || job->released) return false;
+      // The rooms come from the journal now and stay with the task until its result.
+      std::vector<int> units;
+      task.rooms.clear();
+      std::shared_ptr<const EncodedRoom> last;  // the layouts of one room are adjacent units
+      int last_index = -1;
+      for (int unit : task.units) {
+        const int room_index = RefOf(unit, job->layouts).room_index;
+        if (room_index != last_index) {
+          absl::StatusOr<std::shared_ptr<const EncodedRoom>> room = LoadRoom(*job, room_index);
+          if (!room.ok()) {
+            last_index = -1;
+            RoomUnreadable(*job, unit, room.status());
+            continue;
+          }
+          last = *std::move(room);
+          last_index = room_index;
+        }
+        units.push_back(unit);
+        task.rooms.push_back(last);
+      }
+      task.units = std::move(units);
+      if (task.units.empty()) return false;
       auto* shard = out->mutable_shard();
       shard->set_job_id(job->id);
       *shard->mutable_layout() = job->options.layout();
       shard->set_rooms_validated(true);  // AddRoom dispatches only rooms that passed validation
-      for (int unit : task.units) {
-        UnitRef ref = RefOf(unit, job->layouts);
-        const EncodedRoom& room = job->rooms[ref.room_index];
+      for (size_t i = 0; i < task.units.size(); ++i) {
+        UnitRef ref = RefOf(task.units[i], job->layouts);
+        const EncodedRoom& room = *task.rooms[i];
         auto* u = shard->add_units();
-        u->set_unit(unit);
+        u->set_unit(task.units[i]);
         u->set_layout_index(ref.layout_index);
         u->set_seed(base::SeedFor(job->options.seed(), room.id, ref.layout_index));
         u->set_room(room.entry.room());
@@ -583,7 +732,10 @@ void Scheduler::Dispatch() {
     v1::Task* out = batches[chosen->id].add_tasks();
     if (!FillTask(task, out)) {
       batches[chosen->id].mutable_tasks()->RemoveLast();
+      const std::string job_id = task.job_id;
       RemoveTask(id);
+      // Its units may all have failed on rooms the journal could not give back.
+      if (Job* job = FindJob(job_id); job && !job->released) MaybeFinishJob(*job);
       continue;
     }
     task.worker = chosen->id;
@@ -663,9 +815,9 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
     }
     case TaskKind::kShard: {
       Job* job = FindJob(task.job_id);
-      if (!job) return;
+      if (!job || job->released) return;
       ++job->reassignments;
-      RetryUnits(*job, task.units, why);
+      RetryUnits(*job, task, task.units, why);
       MaybeFinishJob(*job);
       return;
     }
@@ -680,7 +832,8 @@ bool Scheduler::IsRetriable(const absl::Status& status) {
          absl::IsCancelled(status) || absl::IsAborted(status);
 }
 
-void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why) {
+void Scheduler::RetryUnits(Job& job, const Task& task, const std::vector<int>& units,
+                           absl::string_view why) {
   job.live_dirty = true;
   std::vector<int> retry;
   for (int unit : units) {
@@ -689,8 +842,9 @@ void Scheduler::RetryUnits(Job& job, const std::vector<int>& units, absl::string
     ++u.attempts;
     if (!job.ephemeral) (void)Persisted(journal_->PutAttempts(job.id, unit, u.attempts));
     if (u.attempts >= job.max_attempts) {
-      const EncodedRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
-      FinishUnit(job, unit, nullptr,
+      const size_t at = std::find(task.units.begin(), task.units.end(), unit) - task.units.begin();
+      const EncodedRoom& room = *task.rooms[at];
+      FinishUnit(job, unit, room, nullptr,
                  absl::UnavailableError(absl::StrCat("room '", room.id, "': gave up after ",
                                                      u.attempts, " attempts (", why, ")")));
     } else {
@@ -777,27 +931,29 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
       break;
     case TaskKind::kShard: {
       Job* job = FindJob(task.job_id);
-      if (!job) break;
-      absl::flat_hash_set<int> in_task(task.units.begin(), task.units.end());
+      if (!job || job->released) break;
+      absl::flat_hash_map<int, size_t> in_task;  // unit -> its index in the task
+      for (size_t i = 0; i < task.units.size(); ++i) in_task[task.units[i]] = i;
       absl::flat_hash_set<int> answered;
       std::vector<int> rejected;
       for (auto& outcome : *result.mutable_units()) {
-        if (!in_task.contains(outcome.unit()) || !answered.insert(outcome.unit()).second) continue;
+        auto at = in_task.find(outcome.unit());
+        if (at == in_task.end() || !answered.insert(outcome.unit()).second) continue;
+        const EncodedRoom& room = *task.rooms[at->second];
         if (outcome.has_layout()) {
-          const EncodedRoom& room = job->rooms[RefOf(outcome.unit(), job->layouts).room_index];
           if (absl::Status checked = CheckLayout(room, outcome.layout()); !checked.ok()) {
             spdlog::warn("coordinator: worker {}: {}",
                          workers_.contains(id) ? workers_[id].name : "?",
                          std::string(checked.message()));
             if (++job->units[outcome.unit()].rejections > kMaxRejections) {
-              FinishUnit(*job, outcome.unit(), nullptr, checked);
+              FinishUnit(*job, outcome.unit(), room, nullptr, checked);
             } else if (job->units[outcome.unit()].state == UnitState::kQueued) {
               rejected.push_back(outcome.unit());
             }
             continue;
           }
         }
-        HandleUnitOutcome(*job, outcome);
+        HandleUnitOutcome(*job, room, outcome);
       }
       // Rejected results are the worker's fault, not the room's: the units go back to the queue
       // uncharged, and a worker that keeps sending them is disconnected.
@@ -830,9 +986,11 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
           }
           EnqueueUnits(*job, missing, /*flush=*/true);
         } else if (IsRetriable(error)) {
-          RetryUnits(*job, missing, std::string(error.message()));
+          RetryUnits(*job, task, missing, std::string(error.message()));
         } else {
-          for (int unit : missing) FinishUnit(*job, unit, nullptr, error);
+          for (int unit : missing) {
+            FinishUnit(*job, unit, *task.rooms[in_task[unit]], nullptr, error);
+          }
         }
       }
       FlushOpenShard(*job, /*all=*/true);
@@ -849,28 +1007,27 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
   Dispatch();
 }
 
-void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
+void Scheduler::HandleUnitOutcome(Job& job, const EncodedRoom& room, v1::UnitOutcome& outcome) {
   const int unit = outcome.unit();
   Unit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;  // dedupe by (room, layout index)
   if (outcome.has_layout() && outcome.missing_hyper_size() == 0) {
-    FinishUnit(job, unit, outcome.mutable_layout(), absl::OkStatus());
+    FinishUnit(job, unit, room, outcome.mutable_layout(), absl::OkStatus());
     return;
   }
   if (outcome.has_error()) {
-    FinishUnit(job, unit, nullptr, codec::ErrorInfoToStatus(outcome.error()));
+    FinishUnit(job, unit, room, nullptr, codec::ErrorInfoToStatus(outcome.error()));
     return;
   }
-  const EncodedRoom& room = job.rooms[RefOf(unit, job.layouts).room_index];
   if (outcome.missing_hyper_size() == 0) {
     FinishUnit(
-        job, unit, nullptr,
+        job, unit, room, nullptr,
         absl::InternalError(absl::StrCat("room '", room.id, "': worker returned no layout")));
     return;
   }
   // The room waits for a generation task of every key it misses (one per key cluster-wide).
   if (++u.hyper_waits > job.max_attempts) {
-    FinishUnit(job, unit, nullptr,
+    FinishUnit(job, unit, room, nullptr,
                absl::UnavailableError(
                    absl::StrCat("room '", room.id, "': hyper-relation '",
                                 codec::HyperKeyFromProto(outcome.missing_hyper(0)).Encode(),
@@ -898,7 +1055,7 @@ void Scheduler::HandleUnitOutcome(Job& job, v1::UnitOutcome& outcome) {
         ++u.pending_keys;
         break;
       case HyperState::kFailed:
-        FinishUnit(job, unit, nullptr, entry.error);
+        FinishUnit(job, unit, room, nullptr, entry.error);
         return;
       case HyperState::kDone:
         break;  // generated meanwhile: the retry below will find it
@@ -941,11 +1098,11 @@ void Scheduler::ReleaseHyperWaiters(HyperEntry& entry) {
   std::vector<Job*> touched;
   for (const auto& [job_id, unit] : waiters) {
     Job* job = FindJob(job_id);
-    if (!job || job->state == v1::JOB_CANCELLED) continue;
+    if (!job || job->state != v1::JOB_RUNNING) continue;
     Unit& u = job->units[unit];
     if (u.state != UnitState::kWaitingHyper) continue;
     if (entry.state == HyperState::kFailed) {
-      FinishUnit(*job, unit, nullptr, entry.error);
+      FailUnit(*job, unit, entry.error);
     } else if (--u.pending_keys == 0) {
       EnqueueUnits(*job, {unit}, /*flush=*/false);
     }
@@ -964,12 +1121,12 @@ std::string Scheduler::HyperEntryKey(const std::string& encoded) const {
 // ---------------------------------------------------------------------------------------------
 // Results
 
-void Scheduler::FinishUnit(Job& job, int unit, v1::RoomLayout* layout, const absl::Status& error) {
+void Scheduler::FinishUnit(Job& job, int unit, const EncodedRoom& room, v1::RoomLayout* layout,
+                           const absl::Status& error) {
   Unit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;
   u.state = UnitState::kDone;
   UnitRef ref = RefOf(unit, job.layouts);
-  const EncodedRoom& room = job.rooms[ref.room_index];
   v1::JobEvent event;
   v1::RoomResult* result = event.mutable_room();
   result->set_room_id(room.id);
@@ -1041,8 +1198,9 @@ void Scheduler::MaybeFinishJob(Job& job) {
   }
   job.log->SetLive(summary->progress(), summary->stats());
   MarkFinished(job);
-  JournalJob(job);
   job.log->Append(std::move(event));
+  JournalJob(job);  // with its final status: recovery reads nothing else of a finished job
+  ReleaseFinishedJob(job);
 }
 
 void Scheduler::MarkFinished(Job& job) const {
@@ -1174,23 +1332,16 @@ void Scheduler::AddNoopTasks(int count) {
 // Recovery
 
 absl::Status Scheduler::Recover() {
+  // Every job's record, damage mark and the generated hyper-relation keys: what recovery reads
+  // whatever the history. A finished job's record carries its final status; only unfinished
+  // jobs (and finished ones from before final statuses were kept) have their entries read.
   std::map<std::string, v1::JobRecord> records;
-  std::map<std::string, std::map<int, v1::JournalRoom>> rooms;
-  std::map<std::string, std::vector<v1::JobEvent>> events;
-  std::map<std::string, std::map<int, int>> attempts;
   std::vector<v1::HyperDoneRecord> hyper;
-  Journal::Visitor visitor;
-  visitor.job = [&](const v1::JobRecord& r) { records[r.job_id()] = r; };
-  visitor.room = [&](const std::string& job, int index, v1::JournalRoom room) {
-    rooms[job][index] = std::move(room);
-  };
-  visitor.event = [&](const std::string& job, v1::JobEvent e) {
-    events[job].push_back(std::move(e));
-  };
-  visitor.attempts = [&](const std::string& job, int unit, int n) { attempts[job][unit] = n; };
-  visitor.hyper = [&](const v1::HyperDoneRecord& r) { hyper.push_back(r); };
   // A corrupt entry fails its job alone (DATA_LOSS in its status); the other jobs recover.
   std::map<std::string, std::string> corrupt;  // job id -> why
+  Journal::Visitor visitor;
+  visitor.job = [&](const v1::JobRecord& r) { records[r.job_id()] = r; };
+  visitor.hyper = [&](const v1::HyperDoneRecord& r) { hyper.push_back(r); };
   visitor.corrupt = [&](const std::string& key, const absl::Status& error) {
     const std::string job = JobOfJournalKey(key);
     spdlog::error("coordinator: {}{}", error.ToString(),
@@ -1202,28 +1353,7 @@ absl::Status Scheduler::Recover() {
     spdlog::error("coordinator: journal: job '{}' is damaged ({}): it fails", job, why);
     corrupt.emplace(job, why);
   };
-  absl::Status replay = journal_->Replay(visitor);
-  if (!replay.ok()) return replay;
-  // Entries lost below what they should hold (a record dropped from a damaged log, a damaged
-  // table salvaged) fail their job too; an unsealed job keeps the prefix of rooms it has.
-  std::set<std::string> job_ids;
-  for (const auto& [id, r] : records) job_ids.insert(id);
-  for (const auto& [id, r] : rooms) job_ids.insert(id);
-  for (const auto& [id, e] : events) job_ids.insert(id);
-  for (const std::string& id : job_ids) {
-    if (corrupt.contains(id)) continue;
-    std::vector<int> indices;
-    for (const auto& [index, room] : rooms[id]) indices.push_back(index);
-    std::vector<uint64_t> sequences;
-    for (const v1::JobEvent& e : events[id]) sequences.push_back(e.sequence());
-    auto record = records.find(id);
-    absl::Status whole = CheckJobEntries(id, record == records.end() ? nullptr : &record->second,
-                                         indices, sequences);
-    if (!whole.ok()) {
-      spdlog::error("coordinator: {} (job '{}' fails)", std::string(whole.message()), id);
-      corrupt.emplace(id, std::string(whole.message()));
-    }
-  }
+  if (absl::Status read = journal_->ReplayJobs(visitor); !read.ok()) return read;
   // A job whose own record is lost is still reported, as failed.
   for (const auto& [id, why] : corrupt) {
     if (records.contains(id)) continue;
@@ -1253,129 +1383,182 @@ absl::Status Scheduler::Recover() {
   std::stable_sort(ordered.begin(), ordered.end(), [](const auto* a, const auto* b) {
     return a->created_unix_ms() < b->created_unix_ms();
   });
+  int finished_read = 0, resumed = 0;
   for (const v1::JobRecord* record : ordered) {
-    auto job = std::make_unique<Job>();
-    job->id = record->job_id();
-    job->owner = record->owner();
-    job->options = record->options();
-    job->state = record->state();
-    // A submission cut by the restart (never sealed) keeps the rooms that reached the journal and
-    // stays open to be resumed: it is never reported DONE with part of its rooms.
-    job->sealed = record->sealed() || job->state == v1::JOB_DONE ||
-                  job->state == v1::JOB_CANCELLED || job->state == v1::JOB_FAILED;
-    job->message = record->message();
-    // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
-    if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > 1000) {
-      corrupt.emplace(job->id, absl::StrCat("journal: job '", job->id,
-                                            "': options.layouts_per_room out of range: ",
-                                            job->options.layouts_per_room()));
-      job->options.set_layouts_per_room(1);
-    }
-    if (job->options.max_attempts() < 0 || job->options.max_attempts() > kMaxAttempts ||
-        job->options.shard_size() < 0 || job->options.shard_size() > kMaxShardSize) {
-      corrupt.emplace(job->id, absl::StrCat("journal: job '", job->id,
-                                            "': options.max_attempts or shard_size out of range"));
-      job->options.set_max_attempts(0);
-      job->options.set_shard_size(0);
-    }
-    job->layouts = std::max(1, job->options.layouts_per_room());
-    job->max_attempts =
-        job->options.max_attempts() > 0 ? job->options.max_attempts() : options_.max_attempts;
-    job->shard_size =
-        job->options.shard_size() > 0 ? job->options.shard_size() : options_.shard_size;
-    job->hyper_generated = record->hyper_generated();
-    job->rooms_waited = record->rooms_waited_for_hyper();
-    job->created_unix_ms = record->created_unix_ms();
-    job->started = clock_->Now();
-    job->log = std::make_shared<JobEventLog>();
-    for (auto& [index, entry] : rooms[job->id]) {
-      if (index != static_cast<int>(job->rooms.size())) break;  // a gap: keep the prefix
-      v1::Room structured;
-      if (!structured.ParseFromString(entry.room())) {
-        corrupt.emplace(job->id, absl::StrCat("journal: job '", job->id, "' room ", index,
-                                              ": the room cannot be parsed"));
-        break;
-      }
-      EncodedRoom& stored = job->rooms.emplace_back();
-      stored.id = structured.id();
-      stored.objects = structured.objects_size();
-      stored.check = ShapeCheckOf(structured);
-      stored.entry = std::move(entry);
-    }
-    job->units.resize(job->rooms.size() * job->layouts);
-    for (const auto& [unit, n] : attempts[job->id]) {
-      if (unit >= 0 && unit < static_cast<int>(job->units.size())) job->units[unit].attempts = n;
-    }
-    bool finished = false;
-    for (auto& e : events[job->id]) {
-      if (e.has_room()) {
-        const int room_index = e.room().room_index();
-        // 64-bit: indices read from the journal must not overflow.
-        const int64_t unit = int64_t{room_index} * job->layouts + e.room().layout_index();
-        if (room_index >= 0 && unit >= 0 && unit < static_cast<int64_t>(job->units.size()) &&
-            job->units[unit].state != UnitState::kDone) {
-          job->units[unit].state = UnitState::kDone;
-          if (e.room().has_error()) {
-            ++job->failed;
-          } else {
-            ++job->done;
-          }
-          job->stats.Add(RecordOf(e.room(), room_index < static_cast<int>(job->rooms.size())
-                                                ? job->rooms[room_index].objects
-                                                : 0));
-        }
-      }
-      if (e.has_summary()) finished = true;
-      job->log->Restore(std::move(e));
-    }
-    if (finished) {
-      if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING)
-        job->state = v1::JOB_DONE;
-      // A record from before finish times were kept: its retention starts now.
-      job->finished_unix_ms = record->finished_unix_ms() > 0 ? record->finished_unix_ms()
-                                                             : absl::ToUnixMillis(clock_->Now());
-    } else if (job->state == v1::JOB_RUNNING || job->state == v1::JOB_RECEIVING) {
-      job->state = v1::JOB_RUNNING;
-    }
-    if (auto bad = corrupt.find(job->id); bad != corrupt.end()) {
-      // Its entries cannot all be trusted: it fails, saying why; its events so far stay readable.
-      job->state = v1::JOB_FAILED;
-      job->sealed = true;
-      if (job->finished_unix_ms == 0) job->finished_unix_ms = absl::ToUnixMillis(clock_->Now());
-      job->message =
-          absl::StrCat("DATA_LOSS: ", bad->second, "; the job is not resumed (resubmit its rooms)");
-      spdlog::error("coordinator: job {}: {}", job->id, job->message);
-      if (!finished) {
-        v1::JobEvent event;
-        auto* summary = event.mutable_summary();
-        summary->set_state(v1::JOB_FAILED);
-        *summary->mutable_progress() = ProgressOf(*job);
-        summary->set_message(job->message);
-        event.set_sequence(job->log->last_sequence() + 1);
-        job->log->Restore(std::move(event));  // not journalled: recomputed at every start
-      }
-    }
+    std::unique_ptr<Job> job = JobOfRecord(*record, &corrupt);
     const std::string id = job->id;
     job_order_.push_back(id);
     Job& ref = *job;
     jobs_[id] = std::move(job);
-    if (ref.state != v1::JOB_RUNNING) continue;
-    std::vector<int> pending;
-    for (int unit = 0; unit < static_cast<int>(ref.units.size()); ++unit) {
-      if (ref.units[unit].state != UnitState::kDone) pending.push_back(unit);
+    const bool finished =
+        ref.state == v1::JOB_DONE || ref.state == v1::JOB_FAILED || ref.state == v1::JOB_CANCELLED;
+    if (finished && record->has_final_status() && !corrupt.contains(id)) {
+      ref.rooms = record->rooms();
+      ref.final_status = record->final_status();
+      ref.released = true;
+      ref.log->ResumeAt(ref.final_status.last_sequence(), /*closed=*/true);
+      continue;
     }
-    spdlog::info("coordinator: resuming job {} ({} of {} units left)", id, pending.size(),
-                 ref.units.size());
-    if (!ref.sealed) {
-      ref.message = absl::StrCat("submission cut by a coordinator restart after ", ref.rooms.size(),
-                                 " rooms: resume it (JobOptions.resume)");
-      spdlog::warn("coordinator: job {}: {}", id, ref.message);
+    if (finished) ++finished_read;
+    RecoverJobEntries(ref, *record, &corrupt);
+    if (ref.state == v1::JOB_RUNNING) {
+      ++resumed;
+      ResumeJob(ref);
+    } else if (!ref.released) {
+      // Finished before its final status was journalled: it is, for the next start.
+      if (!corrupt.contains(id)) JournalJob(ref);
+      ReleaseFinishedJob(ref);
     }
-    JournalJob(ref);
-    EnqueueUnits(ref, pending, /*flush=*/true);
-    MaybeFinishJob(ref);
   }
+  spdlog::info("coordinator: recovered {} job(s) ({} unfinished, {} finished read in full)",
+               ordered.size(), resumed, finished_read);
   return absl::OkStatus();
+}
+
+std::unique_ptr<Scheduler::Job> Scheduler::JobOfRecord(
+    const v1::JobRecord& record, std::map<std::string, std::string>* corrupt) {
+  auto job = std::make_unique<Job>();
+  job->id = record.job_id();
+  job->owner = record.owner();
+  job->options = record.options();
+  job->state = record.state();
+  // A submission cut by the restart (never sealed) keeps the rooms that reached the journal and
+  // stays open to be resumed: it is never reported DONE with part of its rooms.
+  job->sealed = record.sealed() || job->state == v1::JOB_DONE || job->state == v1::JOB_CANCELLED ||
+                job->state == v1::JOB_FAILED;
+  job->message = record.message();
+  // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
+  if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > 1000) {
+    corrupt->emplace(job->id, absl::StrCat("journal: job '", job->id,
+                                           "': options.layouts_per_room out of range: ",
+                                           job->options.layouts_per_room()));
+    job->options.set_layouts_per_room(1);
+  }
+  if (job->options.max_attempts() < 0 || job->options.max_attempts() > kMaxAttempts ||
+      job->options.shard_size() < 0 || job->options.shard_size() > kMaxShardSize) {
+    corrupt->emplace(job->id, absl::StrCat("journal: job '", job->id,
+                                           "': options.max_attempts or shard_size out of range"));
+    job->options.set_max_attempts(0);
+    job->options.set_shard_size(0);
+  }
+  job->layouts = std::max(1, job->options.layouts_per_room());
+  job->max_attempts =
+      job->options.max_attempts() > 0 ? job->options.max_attempts() : options_.max_attempts;
+  job->shard_size = job->options.shard_size() > 0 ? job->options.shard_size() : options_.shard_size;
+  job->hyper_generated = record.hyper_generated();
+  job->rooms_waited = record.rooms_waited_for_hyper();
+  job->created_unix_ms = record.created_unix_ms();
+  job->finished_unix_ms = record.finished_unix_ms();
+  job->started = clock_->Now();
+  job->log = NewEventLog(*job);
+  return job;
+}
+
+void Scheduler::RecoverJobEntries(Job& job, const v1::JobRecord& record,
+                                  std::map<std::string, std::string>* corrupt) {
+  std::vector<int> indices;
+  std::vector<uint64_t> sequences;
+  std::map<int, int> attempts;
+  bool rooms_whole = true;  // rooms 0 .. job.rooms - 1 are there and readable
+  bool summary = false;
+  Journal::Visitor visitor;
+  visitor.room = [&](const std::string&, int index, v1::JournalRoom room) {
+    indices.push_back(index);
+    if (!rooms_whole || index != job.rooms) {
+      rooms_whole = false;  // a gap: the job keeps the prefix
+      return;
+    }
+    if (absl::StatusOr<EncodedRoom> decoded = DecodeRoom(job.id, index, std::move(room));
+        !decoded.ok()) {
+      corrupt->emplace(job.id, std::string(decoded.status().message()));
+      rooms_whole = false;
+      return;
+    }
+    ++job.rooms;
+  };
+  visitor.event = [&](const std::string&, v1::JobEvent e) {
+    sequences.push_back(e.sequence());
+    if (e.has_summary()) summary = true;
+    if (!e.has_room()) return;
+    if (job.units.empty()) job.units.resize(static_cast<size_t>(job.rooms) * job.layouts);
+    const int room_index = e.room().room_index();
+    // 64-bit: indices read from the journal must not overflow.
+    const int64_t unit = int64_t{room_index} * job.layouts + e.room().layout_index();
+    if (room_index < 0 || unit < 0 || unit >= static_cast<int64_t>(job.units.size()) ||
+        job.units[unit].state == UnitState::kDone) {
+      return;
+    }
+    job.units[unit].state = UnitState::kDone;
+    if (e.room().has_error()) {
+      ++job.failed;
+    } else {
+      ++job.done;
+    }
+    job.stats.Add(RecordOf(e.room(), 0));
+  };
+  visitor.attempts = [&](const std::string&, int unit, int n) { attempts[unit] = n; };
+  visitor.corrupt = [&](const std::string& key, const absl::Status& error) {
+    spdlog::error("coordinator: {} (job '{}' fails)", error.ToString(), job.id);
+    corrupt->emplace(job.id, std::string(error.message()));
+  };
+  if (absl::Status read = journal_->ReplayJob(job.id, visitor); !read.ok()) {
+    corrupt->emplace(job.id, std::string(read.message()));
+  }
+  job.units.resize(static_cast<size_t>(job.rooms) * job.layouts);
+  for (const auto& [unit, n] : attempts) {
+    if (unit >= 0 && unit < static_cast<int>(job.units.size())) job.units[unit].attempts = n;
+  }
+  // Entries lost below what they should hold (a record dropped from a damaged log, a damaged
+  // table salvaged) fail their job too; an unsealed job keeps the prefix of rooms it has.
+  if (!corrupt->contains(job.id)) {
+    absl::Status whole = CheckJobEntries(job.id, &record, indices, sequences);
+    if (!whole.ok()) {
+      spdlog::error("coordinator: {} (job '{}' fails)", std::string(whole.message()), job.id);
+      corrupt->emplace(job.id, std::string(whole.message()));
+    }
+  }
+  job.log->ResumeAt(sequences.size(), summary);
+  if (summary) {
+    if (job.state == v1::JOB_RUNNING || job.state == v1::JOB_RECEIVING) job.state = v1::JOB_DONE;
+    // A record from before finish times were kept: its retention starts now.
+    if (job.finished_unix_ms == 0) job.finished_unix_ms = absl::ToUnixMillis(clock_->Now());
+  } else if (job.state == v1::JOB_RUNNING || job.state == v1::JOB_RECEIVING) {
+    job.state = v1::JOB_RUNNING;
+  }
+  auto bad = corrupt->find(job.id);
+  if (bad == corrupt->end()) return;
+  // Its entries cannot all be trusted: it fails, saying why; its events so far stay readable.
+  job.state = v1::JOB_FAILED;
+  job.sealed = true;
+  if (job.finished_unix_ms == 0) job.finished_unix_ms = absl::ToUnixMillis(clock_->Now());
+  job.message =
+      absl::StrCat("DATA_LOSS: ", bad->second, "; the job is not resumed (resubmit its rooms)");
+  spdlog::error("coordinator: job {}: {}", job.id, job.message);
+  if (!summary) {
+    v1::JobEvent event;
+    auto* failed = event.mutable_summary();
+    failed->set_state(v1::JOB_FAILED);
+    *failed->mutable_progress() = ProgressOf(job);
+    failed->set_message(job.message);
+    job.log->AppendUnjournalled(std::move(event));  // recomputed at every start
+  }
+}
+
+void Scheduler::ResumeJob(Job& job) {
+  std::vector<int> pending;
+  for (int unit = 0; unit < static_cast<int>(job.units.size()); ++unit) {
+    if (job.units[unit].state != UnitState::kDone) pending.push_back(unit);
+  }
+  spdlog::info("coordinator: resuming job {} ({} of {} units left)", job.id, pending.size(),
+               job.units.size());
+  if (!job.sealed) {
+    job.message = absl::StrCat("submission cut by a coordinator restart after ", job.rooms,
+                               " rooms: resume it (JobOptions.resume)");
+    spdlog::warn("coordinator: job {}: {}", job.id, job.message);
+  }
+  JournalJob(job);
+  EnqueueUnits(job, pending, /*flush=*/true);
+  MaybeFinishJob(job);
 }
 
 }  // namespace hl::coordinator

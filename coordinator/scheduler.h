@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -67,7 +68,7 @@ layout::RoomRecord RecordOf(const hyperlayout::v1::RoomResult& result, int objec
 // What a worker's layout of a room must agree with (CheckLayout): a digest of the room's object
 // ids and the bounds of its floor.
 struct RoomShapeCheck {
-  uint64_t object_ids_digest = 0;  // order-independent (a sum of per-id hashes)
+  uint64_t object_ids_digest = 0;  // order-independent (a sum of per-id stable hashes)
   double min_x = 0, min_z = 0, max_x = 0, max_z = 0;
 };
 RoomShapeCheck ShapeCheckOf(const hyperlayout::v1::Room& room);
@@ -76,10 +77,13 @@ struct EncodedRoom {
   std::string id;
   int objects = 0;
   RoomShapeCheck check;
-  hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json
+  hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json, check
 };
 // `*room` encoded: its sk_json (moved out of `*room`) apart, the rest of the room serialized.
 EncodedRoom EncodeRoom(hyperlayout::v1::SubmitRoom* room);
+// A room as the journal gave it back. DataLoss naming job and room when its bytes are no room.
+[[nodiscard]] absl::StatusOr<EncodedRoom> DecodeRoom(const std::string& job_id, int room_index,
+                                                     hyperlayout::v1::JournalRoom entry);
 
 // InvalidArgument unless `layout` is a layout of `room`: its id, each of its objects exactly once,
 // finite numbers, and every placed object within `margin_m` of the floor's bounds.
@@ -88,6 +92,10 @@ EncodedRoom EncodeRoom(hyperlayout::v1::SubmitRoom* room);
                                        double margin_m = 1.0);
 
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
+//
+// Memory holds what is in flight, the journal the rest: a job's rooms are read from the journal
+// when their shard is dispatched and held by the task until its result, its events are served from
+// the journal past a bounded tail (JobEventLog), and a finished job keeps only its final status.
 class Scheduler {
  public:
   Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal, SkRenderer render_sk);
@@ -195,7 +203,9 @@ class Scheduler {
     int layouts = 1;
     int max_attempts = 3;
     int shard_size = 16;
-    std::vector<EncodedRoom> rooms;
+    int rooms = 0;  // received
+    // Ephemeral jobs only (they are not journalled): their rooms.
+    std::vector<std::shared_ptr<const EncodedRoom>> held_rooms;
     std::vector<Unit> units;
     std::vector<int> open_shard;  // units not yet in a task
     int64_t done = 0;
@@ -211,6 +221,9 @@ class Scheduler {
     absl::flat_hash_set<uint64_t> tasks;  // its live task ids
     std::function<void(const hyperlayout::v1::RoomResult&)> on_result;
     bool live_dirty = true;
+    // Finished: units, stats and tasks are gone; StatusOf answers final_status.
+    bool released = false;
+    hyperlayout::v1::JobStatus final_status;
   };
   enum class TaskKind { kShard, kHyper, kNoop };
   struct Task {
@@ -218,6 +231,8 @@ class Scheduler {
     TaskKind kind = TaskKind::kShard;
     std::string job_id;
     std::vector<int> units;
+    // rooms[i] is the room of units[i], read from the journal when the task is dispatched.
+    std::vector<std::shared_ptr<const EncodedRoom>> rooms;
     std::string hyper_key;  // HyperKey::Encode()
     int attempt = 1;        // which assignment this is
     WorkerId worker = 0;    // 0: queued
@@ -247,6 +262,17 @@ class Scheduler {
   Job* FindJob(const std::string& id);
   const Job* FindJob(const std::string& id) const;
   hyperlayout::v1::JobStatus StatusOf(const Job& job) const;
+  std::shared_ptr<JobEventLog> NewEventLog(const Job& job) const;
+  // The job finished and its summary is published: everything but its status leaves memory (its
+  // tasks still out are cancelled).
+  void ReleaseFinishedJob(Job& job);
+  // Room `room_index` of `job`: held (ephemeral jobs) or read from the journal.
+  absl::StatusOr<std::shared_ptr<const EncodedRoom>> LoadRoom(const Job& job, int room_index) const;
+  // Finishes `unit` with `error` when its room cannot be read, or parks it when the journal is
+  // unavailable (it runs again once the journal is back).
+  void RoomUnreadable(Job& job, int unit, const absl::Status& error);
+  // Finishes `unit` with `error`, reading its room from the journal.
+  void FailUnit(Job& job, int unit, const absl::Status& error);
   hyperlayout::v1::Progress ProgressOf(const Job& job) const;
   void JournalJob(const Job& job);
   // The job reached DONE, FAILED or CANCELLED now.
@@ -259,17 +285,19 @@ class Scheduler {
   void FlushOpenShard(Job& job, bool all);
   uint64_t NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units, bool front);
   void Dispatch();
-  bool FillTask(const Task& task, hyperlayout::v1::Task* out) const;
+  // Fills `out` from `task`, reading its rooms (into task.rooms); false when nothing is left to
+  // send (its job went, or no room of it could be read).
+  bool FillTask(Task& task, hyperlayout::v1::Task* out);
   // The assignment of `task_id` failed (worker lost, lease expired): units retry or fail.
   void FailAssignment(uint64_t task_id, const char* why);
   void RemoveTask(uint64_t task_id);
   // Counts a failed assignment for each unit not done: re-queued, or an error after max_attempts.
-  void RetryUnits(Job& job, const std::vector<int>& units, absl::string_view why);
+  void RetryUnits(Job& job, const Task& task, const std::vector<int>& units, absl::string_view why);
   static bool IsRetriable(const absl::Status& status);
 
   void SplitAtJobEnd(Task& task);
-  void HandleUnitOutcome(Job& job, hyperlayout::v1::UnitOutcome& outcome);
-  void FinishUnit(Job& job, int unit, hyperlayout::v1::RoomLayout* layout,
+  void HandleUnitOutcome(Job& job, const EncodedRoom& room, hyperlayout::v1::UnitOutcome& outcome);
+  void FinishUnit(Job& job, int unit, const EncodedRoom& room, hyperlayout::v1::RoomLayout* layout,
                   const absl::Status& error);
   void HandleHyperResult(const Task& task, const hyperlayout::v1::TaskResult& result);
   void ReleaseHyperWaiters(HyperEntry& entry);
@@ -282,6 +310,16 @@ class Scheduler {
   absl::Status JournalUnavailable() const;
   // Resumes the journal, re-writes every job record, and re-queues the parked units.
   void RetryJournal();
+
+  // Recovery: a job as its record says (options the journal should not hold go to `corrupt`).
+  std::unique_ptr<Job> JobOfRecord(const hyperlayout::v1::JobRecord& record,
+                                   std::map<std::string, std::string>* corrupt);
+  // Reads the job's rooms, events and attempts: its rooms received, units done, stats and state;
+  // a job whose entries are damaged fails (its reason in `corrupt`).
+  void RecoverJobEntries(Job& job, const hyperlayout::v1::JobRecord& record,
+                         std::map<std::string, std::string>* corrupt);
+  // Re-queues the units of a recovered running job that have no result.
+  void ResumeJob(Job& job);
 
   SchedulerOptions options_;
   const Clock* clock_;

@@ -39,40 +39,56 @@ std::string Quote(absl::string_view s) {
 
 std::string Num(double v) { return std::isfinite(v) ? absl::StrFormat("%.6g", v) : "null"; }
 
+double PercentileOfSorted(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  const double rank = std::ceil(q * static_cast<double>(sorted.size()));
+  return sorted[static_cast<size_t>(std::clamp(rank, 1.0, static_cast<double>(sorted.size()))) - 1];
+}
+
 }  // namespace
 
 double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0;
   std::sort(values.begin(), values.end());
-  const double rank = std::ceil(q * static_cast<double>(values.size()));
-  const size_t index =
-      static_cast<size_t>(std::clamp(rank, 1.0, static_cast<double>(values.size()))) - 1;
-  return values[index];
+  return PercentileOfSorted(values, q);
+}
+
+int CrowdingBucketIndex(double crowding, double width) {
+  return static_cast<int>(std::floor(crowding / width));
+}
+
+CrowdingBucket MakeCrowdingBucket(int index, double width, int rooms, int rooms_ok,
+                                  int objects_discarded, std::vector<double> ms) {
+  CrowdingBucket b;
+  b.crowding_lo = index * width;
+  b.crowding_hi = (index + 1) * width;
+  b.rooms = rooms;
+  b.rooms_ok = rooms_ok;
+  b.objects_discarded = objects_discarded;
+  std::sort(ms.begin(), ms.end());
+  b.p50_ms = PercentileOfSorted(ms, 0.5);
+  b.p90_ms = PercentileOfSorted(ms, 0.9);
+  b.p99_ms = PercentileOfSorted(ms, 0.99);
+  b.max_ms = PercentileOfSorted(ms, 1.0);
+  return b;
 }
 
 std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> records, double width) {
   std::map<int, std::vector<const RoomRecord*>> by_bucket;
   for (const RoomRecord& r : records) {
     if (!r.ok) continue;
-    by_bucket[static_cast<int>(std::floor(r.stats.crowding / width))].push_back(&r);
+    by_bucket[CrowdingBucketIndex(r.stats.crowding, width)].push_back(&r);
   }
   std::vector<CrowdingBucket> out;
   for (const auto& [index, list] : by_bucket) {
-    CrowdingBucket b;
-    b.crowding_lo = index * width;
-    b.crowding_hi = (index + 1) * width;
+    int rooms_ok = 0, discarded = 0;
     std::vector<double> ms;
     for (const RoomRecord* r : list) {
-      ++b.rooms;
-      b.rooms_ok += r->stats.objects_discarded == 0 ? 1 : 0;
-      b.objects_discarded += r->stats.objects_discarded;
-      ms.push_back(static_cast<double>(r->stats.total_us) / 1000.0);
+      rooms_ok += r->stats.objects_discarded == 0 ? 1 : 0;
+      discarded += r->stats.objects_discarded;
+      ms.push_back(RoomMs(r->stats));
     }
-    b.p50_ms = Percentile(ms, 0.5);
-    b.p90_ms = Percentile(ms, 0.9);
-    b.p99_ms = Percentile(ms, 0.99);
-    b.max_ms = Percentile(ms, 1.0);
-    out.push_back(b);
+    out.push_back(MakeCrowdingBucket(index, width, static_cast<int>(list.size()), rooms_ok,
+                                     discarded, std::move(ms)));
   }
   return out;
 }

@@ -22,6 +22,8 @@ struct RoomRecord {
   scene::LayoutStats stats;
 };
 
+inline constexpr double kCrowdingBucketWidth = 0.1;
+
 struct CrowdingBucket {
   double crowding_lo = 0;  // [lo, lo + width)
   double crowding_hi = 0;
@@ -34,7 +36,17 @@ struct CrowdingBucket {
 // Buckets of `width` over the rooms that produced a layout (failed rooms have no crowding degree),
 // ascending, empty buckets left out. Percentiles are nearest-rank.
 std::vector<CrowdingBucket> BucketByCrowding(absl::Span<const RoomRecord> records,
-                                             double width = 0.1);
+                                             double width = kCrowdingBucketWidth);
+
+// What the buckets are made of, for callers that keep them as rooms arrive (the coordinator):
+// the bucket of a crowding degree, a room's engine time in ms, and a bucket from its counts and
+// times (`ms` in any order).
+int CrowdingBucketIndex(double crowding, double width = kCrowdingBucketWidth);
+inline double RoomMs(const scene::LayoutStats& stats) {
+  return static_cast<double>(stats.total_us) / 1000.0;
+}
+CrowdingBucket MakeCrowdingBucket(int index, double width, int rooms, int rooms_ok,
+                                  int objects_discarded, std::vector<double> ms);
 
 // Nearest-rank percentile (q in [0, 1]) of `values` (copied and sorted). 0 for none.
 double Percentile(std::vector<double> values, double q);

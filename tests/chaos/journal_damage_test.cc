@@ -1,8 +1,8 @@
 // A coordinator journal damaged on disk (a table block overwritten while the coordinator was
-// stopped): the coordinator refuses to start and names the salvage, `journal verify` names the
-// damaged job and the whole one, `journal salvage` keeps what can be read, and the restarted
-// coordinator fails the damaged job with DATA_LOSS while the whole one is served again, every
-// room once, with its first bytes.
+// stopped): the coordinator still starts (recovery reads no finished job's entries), `journal
+// verify` names the damaged job and the whole one, `journal salvage` keeps what can be read, and
+// the restarted coordinator fails the damaged job with DATA_LOSS while the whole one is served
+// again, every room once, with its first bytes.
 #include <signal.h>
 
 #include <filesystem>
@@ -95,11 +95,17 @@ TEST_F(JournalDamageTest, DamagedJobFailsWithDataLossAndTheWholeOneIsServedAfter
   }
   ASSERT_NE(DamageLargestFile(state_, ".sst", 0.3), "");
 
-  // The coordinator listens (health answers at once) but does not serve it: it exits 1 once the
-  // recovery finds the damage, and says what to do.
-  StartCoordinator(port);
-  EXPECT_EQ(coordinator_->Wait(), 1);
-  EXPECT_THAT(coordinator_->Stderr(), HasSubstr("hyperlayout journal salvage --state " + state_));
+  // Recovery reads no finished job's rooms or events, so the coordinator starts on the damaged
+  // journal and serves (damage in a finished job is met when its events are read, as DATA_LOSS).
+  ASSERT_EQ(StartCoordinator(port), port) << coordinator_->Stderr();
+  {
+    Child get({"jobs", "get", "small", "--coordinator", absl::StrCat("127.0.0.1:", port)},
+              dir_ + "/get-small");
+    EXPECT_EQ(get.Wait(), 0) << get.Stderr();
+    EXPECT_THAT(get.Stdout(), HasSubstr("done"));
+  }
+  coordinator_->Signal(SIGTERM);
+  ASSERT_EQ(coordinator_->Wait(), 0) << coordinator_->Stderr();
 
   Child verify({"journal", "verify", "--state", state_}, dir_ + "/verify");
   EXPECT_EQ(verify.Wait(), 1) << verify.Stderr();

@@ -21,7 +21,7 @@ using ::testing::HasSubstr;
 
 TEST(RecoveryGateTest, CallsAreUnavailableUntilTheJournalIsRecovered) {
   RealClock clock;
-  std::unique_ptr<Journal> journal = NewNullJournal();
+  std::unique_ptr<Journal> journal = NewMemoryJournal();
   Scheduler scheduler(SchedulerOptions{}, &clock, journal.get(), nullptr);
   SerialExecutor executor;
   LayoutServiceImpl layout(&scheduler, &executor, ServiceOptions{}, rpc::Authenticator::Open());

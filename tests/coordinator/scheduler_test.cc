@@ -3,6 +3,7 @@
 // missing hyper-relation key, and recovery from the journal.
 #include "coordinator/scheduler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -98,35 +100,89 @@ v1::TaskResult MissingHyper(const v1::Task& task, const std::string& dominant,
   return result;
 }
 
-// A journal whose writes fail while `full` is set, as on a full disk (Resume fails too).
+// A journal in memory whose writes fail while `full` is set, as on a full disk (Resume fails too).
 class FullDiskJournal final : public Journal {
  public:
-  absl::Status PutJob(const v1::JobRecord&) override { return Write(); }
-  absl::Status PutRoom(absl::string_view, int, const v1::JournalRoom&) override { return Write(); }
-  absl::Status PutEvent(absl::string_view, const v1::JobEvent& event) override {
-    absl::Status s = Write();
+  absl::Status PutJob(const v1::JobRecord& job) override {
+    return Write([&] { return memory_->PutJob(job); });
+  }
+  absl::Status PutRoom(absl::string_view job, int index, const v1::JournalRoom& room) override {
+    return Write([&] { return memory_->PutRoom(job, index, room); });
+  }
+  absl::Status PutEvent(absl::string_view job, const v1::JobEvent& event) override {
+    absl::Status s = Write([&] { return memory_->PutEvent(job, event); });
     if (s.ok()) sequences.push_back(event.sequence());
     return s;
   }
-  absl::Status PutAttempts(absl::string_view, int, int) override { return Write(); }
-  absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return Write(); }
-  absl::Status DeleteJob(absl::string_view) override { return Write(); }
-  absl::Status Resume() override { return Write(); }
-  absl::Status Replay(const Visitor&) const override { return absl::OkStatus(); }
+  absl::Status PutAttempts(absl::string_view job, int unit, int attempts) override {
+    return Write([&] { return memory_->PutAttempts(job, unit, attempts); });
+  }
+  absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
+    return Write([&] { return memory_->PutHyperDone(record); });
+  }
+  absl::Status DeleteJob(absl::string_view job) override {
+    return Write([&] { return memory_->DeleteJob(job); });
+  }
+  absl::Status Resume() override {
+    return Write([] { return absl::OkStatus(); });
+  }
+  absl::Status Scan(absl::string_view begin, absl::string_view end,
+                    const EntryFn& entry) const override {
+    return memory_->Scan(begin, end, entry);
+  }
 
   bool full = false;
   std::vector<uint64_t> sequences;  // of the events written
 
  private:
-  absl::Status Write() const {
+  absl::Status Write(const std::function<absl::Status()>& write) const {
     return full ? absl::ResourceExhaustedError("journal: put: IO error: No space left on device")
-                : absl::OkStatus();
+                : write();
   }
+  std::unique_ptr<Journal> memory_ = NewMemoryJournal();
+};
+
+// A journal that records the key of every entry its reads visit.
+class ReadRecordingJournal final : public Journal {
+ public:
+  explicit ReadRecordingJournal(std::unique_ptr<Journal> inner) : inner_(std::move(inner)) {}
+  absl::Status PutJob(const v1::JobRecord& job) override { return inner_->PutJob(job); }
+  absl::Status PutRoom(absl::string_view job, int index, const v1::JournalRoom& room) override {
+    return inner_->PutRoom(job, index, room);
+  }
+  absl::Status PutEvent(absl::string_view job, const v1::JobEvent& event) override {
+    return inner_->PutEvent(job, event);
+  }
+  absl::Status PutAttempts(absl::string_view job, int unit, int attempts) override {
+    return inner_->PutAttempts(job, unit, attempts);
+  }
+  absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
+    return inner_->PutHyperDone(record);
+  }
+  absl::Status DeleteJob(absl::string_view job) override { return inner_->DeleteJob(job); }
+  absl::Status Scan(absl::string_view begin, absl::string_view end,
+                    const EntryFn& entry) const override {
+    return inner_->Scan(begin, end, [&](absl::string_view key, absl::string_view value) {
+      keys_read.emplace_back(key);
+      return entry(key, value);
+    });
+  }
+  // Keys read that start with `prefix`.
+  int ReadsOf(absl::string_view prefix) const {
+    return static_cast<int>(std::count_if(keys_read.begin(), keys_read.end(), [&](const auto& k) {
+      return absl::StartsWith(k, prefix);
+    }));
+  }
+
+  mutable std::vector<std::string> keys_read;
+
+ private:
+  std::unique_ptr<Journal> inner_;
 };
 
 class SchedulerTest : public ::testing::Test {
  protected:
-  void SetUp() override { Make(NewNullJournal()); }
+  void SetUp() override { Make(NewMemoryJournal()); }
 
   void Make(std::unique_ptr<Journal> journal) {
     journal_ = std::move(journal);
@@ -185,7 +241,12 @@ class SchedulerTest : public ::testing::Test {
     absl::StatusOr<std::shared_ptr<JobEventLog>> log = scheduler_->EventLog(job);
     EXPECT_TRUE(log.ok());
     std::vector<v1::JobEvent> events;
-    for (const auto& e : (*log)->Read(1, 1 << 20)) events.push_back(*e);
+    while (true) {  // a read stops where the journal meets the log's tail
+      auto read = (*log)->Read(events.size() + 1, 1 << 20);
+      EXPECT_TRUE(read.ok()) << read.status();
+      if (!read.ok() || read->empty()) break;
+      for (const auto& e : *read) events.push_back(*e);
+    }
     return events;
   }
 
@@ -204,6 +265,10 @@ class SchedulerTest : public ::testing::Test {
       scheduler_->WorkerResult(id, LayoutAll(task));
       scheduler_->WorkerCredits(id, 1);
     }
+  }
+  // Completes every task worker `id` gets until it gets none.
+  void CompleteAll(WorkerId id) {
+    while (!links_[id]->tasks.empty()) Complete(id);
   }
 
   FakeClock clock_;
@@ -771,6 +836,109 @@ TEST_F(SchedulerTest, CorruptJournalEntryFailsItsJobAndTheOthersRecover) {
   for (int round = 0; round < 3; ++round) Complete(1);
   EXPECT_EQ(ResultCounts(good).size(), 2u);
   EXPECT_EQ(scheduler_->GetJob(good)->state(), v1::JOB_DONE);
+}
+
+// The journal is the source of truth: a job's rooms are read from it when their shard goes out,
+// not before (a queued job holds none of them in memory).
+TEST_F(SchedulerTest, RoomsAreReadFromTheJournalWhenTheirShardIsDispatched) {
+  auto owned = std::make_unique<ReadRecordingJournal>(NewMemoryJournal());
+  ReadRecordingJournal* journal = owned.get();
+  Make(std::move(owned));
+  const std::string job = Submit(10);  // 5 shards of 2 rooms
+  EXPECT_EQ(journal->ReadsOf("r/"), 0);
+  Connect(1, 2);
+  EXPECT_EQ(journal->ReadsOf("r/"), 4);  // two shards dispatched
+  CompleteAll(1);
+  EXPECT_EQ(journal->ReadsOf("r/"), 10);  // each room once
+  EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+  absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
+  EXPECT_EQ(counts.size(), 10u);
+  for (const auto& [unit, n] : counts) EXPECT_EQ(n, 1) << unit;
+}
+
+// A running job's events beyond the log's tail are read from the journal; a finished job keeps
+// only its status, and a client re-attaching from sequence 1 still gets every event once.
+TEST_F(SchedulerTest, AFinishedJobKeepsOnlyItsStatusAndItsEventsAreServedFromTheJournal) {
+  const int rooms = static_cast<int>(JobEventLog::kDefaultTail) + 100;
+  const std::string job = Submit(rooms);
+  std::shared_ptr<JobEventLog> log = *scheduler_->EventLog(job);
+  Connect(1, 1);
+  int completed = 0;
+  while (!links_[1]->tasks.empty()) {
+    Complete(1);
+    completed += 2;
+    EXPECT_LE(log->events_in_memory(), JobEventLog::kDefaultTail) << completed;
+  }
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->state(), v1::JOB_DONE);
+  EXPECT_EQ(status->progress().units_done(), rooms);
+  EXPECT_EQ(status->last_sequence(), static_cast<uint64_t>(rooms) + 1);
+  EXPECT_EQ(log->events_in_memory(), 0u);
+  std::vector<v1::JobEvent> events = Events(job);
+  ASSERT_EQ(events.size(), static_cast<size_t>(rooms) + 1);
+  std::set<std::string> seen;
+  for (size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(events[i].sequence(), i + 1);
+    if (events[i].has_room()) {
+      EXPECT_TRUE(seen.insert(events[i].room().room_id()).second);
+    }
+  }
+  EXPECT_EQ(seen.size(), static_cast<size_t>(rooms));
+  EXPECT_TRUE(events.back().has_summary());
+}
+
+// Recovery reads every job's record but no entry of a finished job: its restart time and memory
+// do not grow with finished history. The finished job still answers with its status and events.
+TEST_F(SchedulerTest, RecoveryReadsNoEntryOfAFinishedJob) {
+  const std::string dir = FreshJournalDir();
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  Connect(1, 100);
+  const std::string done = Submit(6);
+  CompleteAll(1);
+  ASSERT_EQ(scheduler_->GetJob(done)->state(), v1::JOB_DONE);
+  scheduler_->WorkerDisconnected(1);
+  const std::string open = Submit(4);
+
+  scheduler_.reset();
+  journal_.reset();
+  absl::StatusOr<std::unique_ptr<Journal>> reopened = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(reopened.ok()) << reopened.status();
+  auto owned = std::make_unique<ReadRecordingJournal>(*std::move(reopened));
+  ReadRecordingJournal* journal = owned.get();
+  Make(std::move(owned));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  for (const char* kind : {"r/", "e/", "a/"}) {
+    EXPECT_EQ(journal->ReadsOf(absl::StrCat(kind, done, "/")), 0) << kind;
+  }
+  EXPECT_EQ(journal->ReadsOf(absl::StrCat("r/", open, "/")), 4);
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(done);
+  ASSERT_TRUE(status.ok());
+  EXPECT_EQ(status->state(), v1::JOB_DONE);
+  EXPECT_EQ(status->progress().units_done(), 6);
+  EXPECT_EQ(status->last_sequence(), 7u);
+  EXPECT_EQ(Events(done).size(), 7u);
+  EXPECT_EQ(scheduler_->GetJob(open)->state(), v1::JOB_RUNNING);
+  Connect(2, 100);
+  CompleteAll(2);
+  EXPECT_EQ(scheduler_->GetJob(open)->state(), v1::JOB_DONE);
+}
+
+// Job ids name journal keys: one that could be read as part of another job's keys is refused.
+TEST_F(SchedulerTest, JobIdsOutsideTheSafeAlphabetAreRefused) {
+  for (const std::string& bad :
+       std::vector<std::string>{"a/b", "a b", std::string("a\0b", 3), std::string(129, 'x')}) {
+    v1::JobOptions options;
+    options.set_job_id(bad);
+    absl::StatusOr<std::string> id = scheduler_->CreateJob(options);
+    EXPECT_EQ(id.status().code(), absl::StatusCode::kInvalidArgument) << bad;
+    if (!id.ok()) {
+      EXPECT_THAT(std::string(id.status().message()), ::testing::HasSubstr("job_id"));
+    }
+  }
+  v1::JobOptions options;
+  options.set_job_id("Nightly-2026.12:run_1");
+  EXPECT_TRUE(scheduler_->CreateJob(options).ok());
 }
 
 }  // namespace

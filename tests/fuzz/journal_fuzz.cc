@@ -1,5 +1,5 @@
-// The coordinator's recovery from its journal (coordinator::DecodeJournalEntry, as
-// Journal::Replay calls it, and Scheduler::Recover on what it decodes): a journal whose entries
+// The coordinator's recovery from its journal (coordinator::DecodeJournalEntry, as the
+// journal's reads call it, and Scheduler::Recover on what it decodes): a journal whose entries
 // come from the input, read in key order as RocksDB iterates them.
 // Input: entries [key length: 1 byte][key][value length: 2 bytes, little endian][value]; a cut
 // entry at the end is dropped.
@@ -29,10 +29,11 @@ class InputJournal final : public Journal {
   absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
   absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
   absl::Status DeleteJob(absl::string_view) override { return absl::OkStatus(); }
-  absl::Status Replay(const Visitor& visitor) const override {
-    for (const auto& [key, value] : entries_) {
-      absl::Status decoded = DecodeJournalEntry(key, value, visitor);
-      if (!decoded.ok()) return decoded;
+  absl::Status Scan(absl::string_view begin, absl::string_view end,
+                    const EntryFn& entry) const override {
+    for (auto it = entries_.lower_bound(std::string(begin));
+         it != entries_.end() && (end.empty() || it->first < end); ++it) {
+      if (!entry(it->first, it->second)) break;
     }
     return absl::OkStatus();
   }
