@@ -16,8 +16,10 @@
 #include "absl/strings/str_split.h"
 #include "core/base/mutex.h"
 #include "core/base/status_macros.h"
+#include "rocksdb/cache.h"
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
+#include "rocksdb/table.h"
 #include "rocksdb/write_batch.h"
 
 namespace hl::coordinator {
@@ -50,7 +52,8 @@ constexpr absl::string_view kProbeKey = "p/probe";
 // failed write-ahead-log append leaves its writer in a state where the next write aborts the
 // process. The reserve covers two memtables' flushes (4 MB each), the log and the manifest.
 constexpr uint64_t kReserveBytes = uint64_t{16} << 20;
-constexpr size_t kMemtableBytes = size_t{4} << 20;
+constexpr size_t kMemtableBytes = size_t{1} << 20;
+constexpr size_t kBlockCacheBytes = size_t{1} << 20;
 constexpr uint64_t kSpaceCheckBytes = uint64_t{256} << 10;  // written between two checks
 
 std::string JobKey(absl::string_view job_id) { return absl::StrCat("j/", job_id); }
@@ -421,6 +424,12 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   options.create_if_missing = true;
   options.max_background_jobs = 1;
   options.write_buffer_size = kMemtableBytes;
+  // The journal's memory is bounded whatever its size on disk: index and filter blocks live in a
+  // small block cache instead of staying with every open table.
+  rocksdb::BlockBasedTableOptions table;
+  table.block_cache = rocksdb::NewLRUCache(kBlockCacheBytes);
+  table.cache_index_and_filter_blocks = true;
+  options.table_factory.reset(rocksdb::NewBlockBasedTableFactory(table));
   options.paranoid_checks = true;
   // A record cut by a crash at the end of the log is dropped (it was never acknowledged); damage
   // anywhere else stops the open instead of silently dropping what follows it.

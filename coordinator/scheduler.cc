@@ -1,5 +1,9 @@
 #include "coordinator/scheduler.h"
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -555,6 +559,11 @@ void Scheduler::ReleaseFinishedJob(Job& job) {
   job.stats = CrowdingStats();
   job.on_result = nullptr;
   job.log->ReleaseTail();
+#ifdef __GLIBC__
+  // What the job held goes back to the system, so that the coordinator's size follows what is in
+  // flight rather than the largest job it ever ran.
+  malloc_trim(0);
+#endif
 }
 
 absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(const Job& job,

@@ -72,7 +72,7 @@ asan() {
   ninja -C build-asan -j "$jobs" || return 1
   # detect_leaks: the suites must not leak. halt_on_error: the first report fails the test.
   ASAN_OPTIONS=detect_leaks=1:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    run_ctest build-asan --timeout 900
+    run_ctest build-asan --timeout 900 -LE '^hl_scale_test$'
 }
 
 tsan() {

@@ -38,6 +38,12 @@ if(TARGET hl_cli_test)
   add_dependencies(hl_cli_test hyperlayout)  # the tests run the binary (HL_BINARY)
 endif()
 hl_add_test(hl_cluster_test cluster hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
+# Jobs of 20,000 rooms through a loopback cluster (not run under the sanitizers: their size is
+# the point, and the cluster tests cover the same code there).
+hl_add_test(hl_scale_test scale hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
+if(TARGET hl_scale_test)
+  target_sources(hl_scale_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
+endif()
 hl_add_test(hl_rpc_test rpc hl_rpc hl_store)
 # The security suite runs the cluster's processes too (their helpers are the cluster suite's).
 hl_add_test(hl_security_test security hl_rpc hl_coordinator hl_formats hl_corpus hl_store hl_priors)
@@ -46,7 +52,7 @@ target_sources(hl_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_h
 # Faults injected into real processes (a full disk needs root to mount its tmpfs).
 hl_add_test(hl_chaos_test chaos hl_coordinator hl_formats hl_corpus hl_store hl_priors)
 target_sources(hl_chaos_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
-foreach(t hl_cluster_test hl_security_test hl_chaos_test)
+foreach(t hl_cluster_test hl_scale_test hl_security_test hl_chaos_test)
   add_dependencies(${t} hyperlayout)
 endforeach()
 
