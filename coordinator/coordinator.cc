@@ -59,7 +59,6 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   grpc::ResourceQuota quota("coordinator");
   quota.SetMaxThreads(c->options_.max_threads);
   builder.SetResourceQuota(quota);
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_BDP_PROBE, 0);
   builder.SetMaxReceiveMessageSize(c->options_.max_message_bytes);
   builder.SetMaxSendMessageSize(c->options_.max_message_bytes);
   // Keep sync-server threads for the long-lived streams (one per worker and per event stream).

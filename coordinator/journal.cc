@@ -52,8 +52,8 @@ constexpr absl::string_view kProbeKey = "p/probe";
 // failed write-ahead-log append leaves its writer in a state where the next write aborts the
 // process. The reserve covers two memtables' flushes (4 MB each), the log and the manifest.
 constexpr uint64_t kReserveBytes = uint64_t{16} << 20;
-constexpr size_t kMemtableBytes = size_t{1} << 20;
-constexpr size_t kBlockCacheBytes = size_t{1} << 20;
+constexpr size_t kMemtableBytes = size_t{4} << 20;
+constexpr size_t kBlockCacheBytes = size_t{4} << 20;
 constexpr uint64_t kSpaceCheckBytes = uint64_t{256} << 10;  // written between two checks
 
 std::string JobKey(absl::string_view job_id) { return absl::StrCat("j/", job_id); }
