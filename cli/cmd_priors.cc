@@ -182,38 +182,42 @@ absl::Status Dump(const store::PriorStore& store, const PriorsFlags& flags) {
       absl::PrintF("model %s: not in the store\n", flags.dominant);
     }
   } else if (flags.models) {
-    HL_RETURN_IF_ERROR(store.VisitModels(print_model));
+    HL_RETURN_IF_ERROR(store.Visit<hl::store::ModelKind>("", print_model));
   }
-  HL_RETURN_IF_ERROR(store.VisitPairwise(flags.dominant, [&](const priors::PairwisePriors& p) {
-    absl::PrintF("pairwise %s -> %s: %d priors (%d removed as noise)\n", p.dominant, p.secondary,
-                 p.poses.size(), p.samples_removed);
-    for (size_t i = 0; i < p.poses.size(); ++i) {
-      const auto& t = p.poses[i];
-      absl::PrintF("  [%4d] x %8.4f  y %8.4f  z %8.4f  theta %8.4f\n", i, t.x, t.y, t.z, t.theta);
-    }
-    return absl::OkStatus();
-  }));
-  HL_RETURN_IF_ERROR(store.VisitChains(flags.dominant, [&](const priors::PatternChains& c) {
-    absl::PrintF("chains %s -> %s: %d chains, capacity %d\n", c.dominant, c.secondary,
-                 c.chains.size(), c.Capacity());
-    for (size_t i = 0; i < c.chains.size(); ++i) {
-      std::string line;
-      for (uint32_t index : c.chains[i]) absl::StrAppendFormat(&line, " %d", index);
-      absl::PrintF("  [%4d]%s\n", i, line);
-    }
-    return absl::OkStatus();
-  }));
-  HL_RETURN_IF_ERROR(store.VisitHyper(flags.dominant, [&](const priors::HyperRelation& h) {
-    absl::PrintF("hyper %s (version %d): %d hyper-priors\n", h.key.Encode(), h.prior_version,
-                 h.priors.size());
-    for (size_t i = 0; i < h.priors.size(); ++i) {
-      std::string line;
-      for (uint32_t index : h.priors[i]) absl::StrAppendFormat(&line, " %d", index);
-      absl::PrintF("  [%4d]%s\n", i, line);
-    }
-    return absl::OkStatus();
-  }));
-  return store.VisitWalls(flags.dominant, [&](const priors::WallPriors& w) {
+  HL_RETURN_IF_ERROR(
+      store.Visit<hl::store::PairwiseKind>(flags.dominant, [&](const priors::PairwisePriors& p) {
+        absl::PrintF("pairwise %s -> %s: %d priors (%d removed as noise)\n", p.dominant,
+                     p.secondary, p.poses.size(), p.samples_removed);
+        for (size_t i = 0; i < p.poses.size(); ++i) {
+          const auto& t = p.poses[i];
+          absl::PrintF("  [%4d] x %8.4f  y %8.4f  z %8.4f  theta %8.4f\n", i, t.x, t.y, t.z,
+                       t.theta);
+        }
+        return absl::OkStatus();
+      }));
+  HL_RETURN_IF_ERROR(
+      store.Visit<hl::store::ChainsKind>(flags.dominant, [&](const priors::PatternChains& c) {
+        absl::PrintF("chains %s -> %s: %d chains, capacity %d\n", c.dominant, c.secondary,
+                     c.chains.size(), c.Capacity());
+        for (size_t i = 0; i < c.chains.size(); ++i) {
+          std::string line;
+          for (uint32_t index : c.chains[i]) absl::StrAppendFormat(&line, " %d", index);
+          absl::PrintF("  [%4d]%s\n", i, line);
+        }
+        return absl::OkStatus();
+      }));
+  HL_RETURN_IF_ERROR(
+      store.Visit<hl::store::HyperKind>(flags.dominant, [&](const priors::HyperRelation& h) {
+        absl::PrintF("hyper %s (version %d): %d hyper-priors\n", h.key.Encode(), h.prior_version,
+                     h.priors.size());
+        for (size_t i = 0; i < h.priors.size(); ++i) {
+          std::string line;
+          for (uint32_t index : h.priors[i]) absl::StrAppendFormat(&line, " %d", index);
+          absl::PrintF("  [%4d]%s\n", i, line);
+        }
+        return absl::OkStatus();
+      }));
+  return store.Visit<hl::store::WallKind>(flags.dominant, [&](const priors::WallPriors& w) {
     absl::PrintF("wall %s: %d samples\n", w.model, w.samples.size());
     for (size_t i = 0; i < w.samples.size(); ++i) {
       absl::PrintF("  [%4d] distance %8.4f  orientation %8.4f\n", i, w.samples[i].distance,

@@ -16,64 +16,78 @@ void WriteBatch::Clear() {
   walls.clear();
 }
 
+absl::Status PriorStore::Write(const WriteBatch& batch) {
+  HL_RETURN_IF_ERROR(CheckWritable());
+  const uint64_t v = batch.version != 0 ? batch.version : version();
+  std::vector<RawEntry> entries;
+  entries.reserve(batch.size());
+  HL_RETURN_IF_ERROR(AppendEntries<ModelKind>(batch.models, v, &entries));
+  HL_RETURN_IF_ERROR(AppendEntries<PairwiseKind>(batch.pairwise, v, &entries));
+  HL_RETURN_IF_ERROR(AppendEntries<ChainsKind>(batch.chains, v, &entries));
+  HL_RETURN_IF_ERROR(AppendEntries<HyperKind>(batch.hyper, v, &entries));
+  HL_RETURN_IF_ERROR(AppendEntries<WallKind>(batch.walls, v, &entries));
+  return WriteRaw(entries);
+}
+
 absl::Status PriorStore::PutModel(const scene::Model& model) {
-  return PutModels(absl::MakeConstSpan(&model, 1));
+  return Put<ModelKind>(absl::MakeConstSpan(&model, 1));
 }
 
 absl::Status PriorStore::PutModels(absl::Span<const scene::Model> models) {
-  WriteBatch batch;
-  batch.models.assign(models.begin(), models.end());
-  return Write(batch);
+  return Put<ModelKind>(models);
 }
 
 absl::Status PriorStore::PutPairwise(const priors::PairwisePriors& pairwise) {
-  WriteBatch batch;
-  batch.pairwise.push_back(pairwise);
-  return Write(batch);
+  return Put<PairwiseKind>(absl::MakeConstSpan(&pairwise, 1));
 }
 
 absl::Status PriorStore::PutChains(const priors::PatternChains& chains) {
-  WriteBatch batch;
-  batch.chains.push_back(chains);
-  return Write(batch);
+  return Put<ChainsKind>(absl::MakeConstSpan(&chains, 1));
 }
 
 absl::Status PriorStore::PutWall(const priors::WallPriors& wall) {
-  WriteBatch batch;
-  batch.walls.push_back(wall);
-  return Write(batch);
+  return Put<WallKind>(absl::MakeConstSpan(&wall, 1));
 }
 
 absl::Status PriorStore::PutHyper(const priors::HyperRelation& relation) {
-  WriteBatch batch;
-  batch.version = relation.prior_version;
-  batch.hyper.push_back(relation);
-  return Write(batch);
+  return Put<HyperKind>(absl::MakeConstSpan(&relation, 1), relation.prior_version);
+}
+
+absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> PriorStore::GetSecondaries(
+    absl::string_view dominant) const {
+  const std::string prefix = internal::DominantPrefix(version(), dominant);
+  auto out = std::make_shared<std::vector<std::string>>();
+  HL_RETURN_IF_ERROR(
+      ScanRaw(PairwiseKind::kName, prefix, true, [&](absl::string_view key, absl::string_view) {
+        out->emplace_back(internal::SecondaryOf(key, prefix.size()));
+        return absl::OkStatus();
+      }));
+  return std::shared_ptr<const std::vector<std::string>>(std::move(out));
 }
 
 absl::StatusOr<StoreStats> PriorStore::Stats() const {
   StoreStats stats;
   HL_ASSIGN_OR_RETURN(stats.meta, GetMeta());
-  HL_RETURN_IF_ERROR(VisitModels([&](const scene::Model&) {
+  HL_RETURN_IF_ERROR(Visit<ModelKind>("", [&](const scene::Model&) {
     ++stats.models;
     return absl::OkStatus();
   }));
-  HL_RETURN_IF_ERROR(VisitPairwise("", [&](const priors::PairwisePriors& p) {
+  HL_RETURN_IF_ERROR(Visit<PairwiseKind>("", [&](const priors::PairwisePriors& p) {
     ++stats.pairwise;
     stats.pairwise_samples += p.poses.size();
     stats.pairs.push_back(
         {p.dominant, p.secondary, static_cast<uint32_t>(p.poses.size()), p.samples_removed});
     return absl::OkStatus();
   }));
-  HL_RETURN_IF_ERROR(VisitChains("", [&](const priors::PatternChains&) {
+  HL_RETURN_IF_ERROR(Visit<ChainsKind>("", [&](const priors::PatternChains&) {
     ++stats.chains;
     return absl::OkStatus();
   }));
-  HL_RETURN_IF_ERROR(VisitHyper("", [&](const priors::HyperRelation&) {
+  HL_RETURN_IF_ERROR(Visit<HyperKind>("", [&](const priors::HyperRelation&) {
     ++stats.hyper;
     return absl::OkStatus();
   }));
-  HL_RETURN_IF_ERROR(VisitWalls("", [&](const priors::WallPriors&) {
+  HL_RETURN_IF_ERROR(Visit<WallKind>("", [&](const priors::WallPriors&) {
     ++stats.wall;
     return absl::OkStatus();
   }));

@@ -11,15 +11,19 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
+#include "core/base/status_macros.h"
 #include "core/priors/prior_source.h"
 #include "core/priors/prior_types.h"
 #include "core/scene/scene.h"
+#include "store/internal/keys.h"
+#include "store/prior_kind.h"
 
 namespace hl::store {
 
@@ -74,7 +78,10 @@ template <typename T>
 using Visitor = std::function<absl::Status(const T&)>;
 
 // A prior store. Implementations are thread-safe: any number of concurrent readers and writers.
-class PriorStore : public priors::PriorSource, public priors::PriorSink {
+// Every kind takes one path (prior_kind.h): typed reads, writes and walks are templates here over
+// the implementation's raw tables (one per kind, named PriorKind::kName, keys as StoreKey builds
+// them, values as internal::EncodeValue writes them).
+class PriorStore : public PriorSourceByKind<PriorStore>, public priors::PriorSink {
  public:
   // The current version (see the file comment).
   uint64_t version() const override = 0;
@@ -95,7 +102,30 @@ class PriorStore : public priors::PriorSource, public priors::PriorSink {
 
   // Writes every entry of `batch` under batch.version (0: the current version), atomically.
   // Entries with the same key replace each other.
-  [[nodiscard]] virtual absl::Status Write(const WriteBatch& batch) = 0;
+  [[nodiscard]] absl::Status Write(const WriteBatch& batch);
+
+  // The entry of `Kind` under `key` in the current version; OK nullptr when absent.
+  template <PriorKind Kind>
+  [[nodiscard]] absl::StatusOr<std::shared_ptr<const typename Kind::Value>> Get(
+      const typename Kind::Key& key) const {
+    const std::string store_key = StoreKey<Kind>(version(), key);
+    std::string value;
+    HL_ASSIGN_OR_RETURN(const bool found, ReadRaw(Kind::kName, store_key, &value));
+    if (!found) return std::shared_ptr<const typename Kind::Value>();
+    HL_ASSIGN_OR_RETURN(const absl::string_view payload, internal::Payload(value, store_key));
+    return DecodeRecord<Kind>(payload, store_key);
+  }
+
+  // Writes `values` of `Kind` under `version` (0: the current version), atomically.
+  template <PriorKind Kind>
+  [[nodiscard]] absl::Status Put(absl::Span<const typename Kind::Value> values,
+                                 uint64_t version = 0) {
+    HL_RETURN_IF_ERROR(CheckWritable());
+    const uint64_t v = version != 0 ? version : this->version();
+    std::vector<RawEntry> entries;
+    HL_RETURN_IF_ERROR(AppendEntries<Kind>(values, v, &entries));
+    return WriteRaw(entries);
+  }
 
   // Single-entry writes under the current version.
   [[nodiscard]] absl::Status PutModel(const scene::Model& model);
@@ -107,20 +137,72 @@ class PriorStore : public priors::PriorSource, public priors::PriorSink {
   // key is canonicalised (secondaries sorted, each hyper-prior's indices permuted alongside).
   [[nodiscard]] absl::Status PutHyper(const priors::HyperRelation& relation) override;
 
+  // Secondary ids that have pairwise priors with `dominant`, sorted ascending.
+  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
+      absl::string_view dominant) const override;
+
   // Iteration over the current version, deterministic order (see Visitor). An empty `dominant`
-  // visits all entries, otherwise those whose dominant (or model, for walls) equals it.
-  [[nodiscard]] virtual absl::Status VisitModels(const Visitor<scene::Model>& visit) const = 0;
-  [[nodiscard]] virtual absl::Status VisitPairwise(
-      absl::string_view dominant, const Visitor<priors::PairwisePriors>& visit) const = 0;
-  [[nodiscard]] virtual absl::Status VisitChains(
-      absl::string_view dominant, const Visitor<priors::PatternChains>& visit) const = 0;
-  [[nodiscard]] virtual absl::Status VisitHyper(
-      absl::string_view dominant, const Visitor<priors::HyperRelation>& visit) const = 0;
-  [[nodiscard]] virtual absl::Status VisitWalls(absl::string_view dominant,
-                                                const Visitor<priors::WallPriors>& visit) const = 0;
+  // visits all entries of `Kind`, otherwise those whose dominant (the key itself, for kinds not
+  // keyed by dominant) equals it.
+  template <PriorKind Kind>
+  [[nodiscard]] absl::Status Visit(absl::string_view dominant,
+                                   const Visitor<typename Kind::Value>& visit) const {
+    if constexpr (!Kind::kByDominant &&
+                  std::is_constructible_v<typename Kind::Key, absl::string_view>) {
+      if (!dominant.empty()) {
+        HL_ASSIGN_OR_RETURN(auto entry, Get<Kind>(typename Kind::Key(dominant)));
+        return entry ? visit(*entry) : absl::OkStatus();
+      }
+    }
+    const std::string prefix = dominant.empty() ? internal::VersionPrefix(version())
+                                                : internal::DominantPrefix(version(), dominant);
+    return ScanRaw(Kind::kName, prefix, !dominant.empty(),
+                   [&](absl::string_view key, absl::string_view value) -> absl::Status {
+                     HL_ASSIGN_OR_RETURN(const absl::string_view payload,
+                                         internal::Payload(value, key));
+                     HL_ASSIGN_OR_RETURN(auto entry, DecodeRecord<Kind>(payload, key));
+                     return visit(*entry);
+                   });
+  }
 
   // Counts of the current version (walks the whole version: for tools, not for the hot path).
   [[nodiscard]] absl::StatusOr<StoreStats> Stats() const;
+
+  // The raw tables. `table` is a PriorKind::kName; a table never written holds nothing.
+  struct RawEntry {
+    absl::string_view table;
+    std::string key;
+    std::string value;
+  };
+  using RawVisitor = std::function<absl::Status(absl::string_view key, absl::string_view value)>;
+  // Sets *value and returns true when `key` is present.
+  [[nodiscard]] virtual absl::StatusOr<bool> ReadRaw(absl::string_view table,
+                                                     const std::string& key,
+                                                     std::string* value) const = 0;
+  // Visits the entries whose key starts with `prefix`, in key order. `by_dominant`: the prefix is
+  // a DominantPrefix (lets RocksDB use its prefix filters). The visitor may call back into the
+  // store.
+  [[nodiscard]] virtual absl::Status ScanRaw(absl::string_view table, const std::string& prefix,
+                                             bool by_dominant, const RawVisitor& visit) const = 0;
+
+ protected:
+  // Writes `entries` atomically.
+  [[nodiscard]] virtual absl::Status WriteRaw(absl::Span<const RawEntry> entries) = 0;
+  // FailedPrecondition when the store refuses writes (checked before validation).
+  [[nodiscard]] virtual absl::Status CheckWritable() const { return absl::OkStatus(); }
+
+ private:
+  template <PriorKind Kind>
+  static absl::Status AppendEntries(absl::Span<const typename Kind::Value> values, uint64_t v,
+                                    std::vector<RawEntry>* entries) {
+    for (const auto& value : values) HL_RETURN_IF_ERROR(Kind::Validate(value));
+    for (const auto& value : values) {
+      HL_ASSIGN_OR_RETURN(const typename Kind::Value canonical, CanonicalForWrite<Kind>(value, v));
+      entries->push_back({Kind::kName, StoreKey<Kind>(v, Kind::KeyOf(canonical)),
+                          internal::EncodeValue(Kind::ToRecord(canonical))});
+    }
+    return absl::OkStatus();
+  }
 };
 
 // Returns `relation` with its key sorted and every hyper-prior's indices permuted to match.

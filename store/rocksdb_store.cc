@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/base/mutex.h"
@@ -17,15 +18,14 @@
 #include "rocksdb/slice_transform.h"
 #include "rocksdb/table.h"
 #include "rocksdb/write_batch.h"
-#include "store/internal/batch.h"
 #include "store/internal/keys.h"
+#include "store/prior_kind.h"
 #include "store/record_convert.h"
 
 namespace hl::store {
 namespace {
 
-enum Family : int { kModels = 0, kPairwise, kChains, kHyper, kWall, kMeta, kFamilyCount };
-
+constexpr char kMetaFamily[] = "meta";
 constexpr char kCurrentVersionKey[] = "current_version";
 constexpr char kAllocatedVersionKey[] = "allocated_version";
 constexpr char kMetaSuffix[] = "meta";
@@ -86,42 +86,28 @@ rocksdb::ReadOptions WalkOptions(bool by_dominant) {
   return ro;
 }
 
-// Decodes a value, checks it and that its ids match its key (a value stored under the wrong key is
-// as corrupt as a bad checksum).
-template <typename Record, typename T, typename KeyFn>
-absl::StatusOr<T> DecodeChecked(absl::string_view bytes, absl::string_view key, KeyFn key_of) {
-  Record record;
-  HL_RETURN_IF_ERROR(internal::DecodeValue(bytes, key, &record));
-  auto value = FromRecord(record);
-  if (!value.ok()) {
-    return absl::DataLossError(absl::StrCat("prior store value ", internal::DescribeKey(key), ": ",
-                                            value.status().message()));
-  }
-  if (key_of(*value) != key) {
-    return absl::DataLossError(absl::StrCat("prior store value ", internal::DescribeKey(key),
-                                            ": its ids do not match its key"));
-  }
-  return std::move(value).value();
-}
-
 class RocksDbStore final : public PriorStore {
  public:
-  RocksDbStore(std::string path, bool read_only, std::unique_ptr<rocksdb::DB> db,
-               std::vector<rocksdb::ColumnFamilyHandle*> handles)
+  using Families = absl::flat_hash_map<std::string, rocksdb::ColumnFamilyHandle*>;
+
+  RocksDbStore(std::string path, bool read_only, std::unique_ptr<rocksdb::DB> db, Families families,
+               rocksdb::ColumnFamilyOptions new_family_options)
       : path_(std::move(path)),
         read_only_(read_only),
         db_(std::move(db)),
-        handles_(std::move(handles)) {}
+        families_(std::move(families)),
+        new_family_options_(std::move(new_family_options)),
+        meta_(families_.at(kMetaFamily)) {}
 
   ~RocksDbStore() override {
-    for (auto* h : handles_) db_->DestroyColumnFamilyHandle(h).PermitUncheckedError();
+    for (auto& [name, h] : families_) db_->DestroyColumnFamilyHandle(h).PermitUncheckedError();
+    for (auto& [name, h] : created_) db_->DestroyColumnFamilyHandle(h).PermitUncheckedError();
     db_->Close().PermitUncheckedError();
   }
 
   absl::Status LoadVersion() {
     std::string value;
-    rocksdb::Status s =
-        db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kCurrentVersionKey, &value);
+    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), meta_, kCurrentVersionKey, &value);
     if (s.IsNotFound()) return absl::OkStatus();
     HL_RETURN_IF_ERROR(FromRocks(s, path_));
     if (value.size() != 8) {
@@ -136,57 +122,11 @@ class RocksDbStore final : public PriorStore {
 
   uint64_t version() const override { return version_.load(std::memory_order_acquire); }
 
-  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
-      absl::string_view model_id) const override {
-    return Get<pb::ModelRecord, scene::Model>(kModels, internal::ModelKey(version(), model_id),
-                                              ModelKeyOf());
-  }
-
-  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
-      absl::string_view dominant) const override {
-    const std::string prefix = internal::DominantPrefix(version(), dominant);
-    auto out = std::make_shared<std::vector<std::string>>();
-    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(WalkOptions(true), handles_[kPairwise]));
-    for (it->Seek(prefix); it->Valid() && it->key().starts_with(prefix); it->Next()) {
-      out->emplace_back(it->key().data() + prefix.size(), it->key().size() - prefix.size());
-    }
-    HL_RETURN_IF_ERROR(FromRocks(it->status(), absl::StrCat("prior store '", path_, "' values ",
-                                                            internal::DescribeKey(prefix))));
-    return std::shared_ptr<const std::vector<std::string>>(std::move(out));
-  }
-
-  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
-      absl::string_view dominant, absl::string_view secondary) const override {
-    return Get<pb::PairwiseRecord, priors::PairwisePriors>(
-        kPairwise, internal::PairKey(version(), dominant, secondary),
-        PairKeyOf<priors::PairwisePriors>());
-  }
-
-  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
-      absl::string_view dominant, absl::string_view secondary) const override {
-    return Get<pb::ChainsRecord, priors::PatternChains>(
-        kChains, internal::PairKey(version(), dominant, secondary),
-        PairKeyOf<priors::PatternChains>());
-  }
-
-  absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
-      const priors::HyperKey& key) const override {
-    const auto canonical = priors::HyperKey::Make(key.dominant, key.secondaries);
-    return Get<pb::HyperRecord, priors::HyperRelation>(
-        kHyper, internal::HyperStoreKey(version(), canonical), HyperKeyOf());
-  }
-
-  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
-      absl::string_view dominant) const override {
-    return Get<pb::WallRecord, priors::WallPriors>(kWall, internal::ModelKey(version(), dominant),
-                                                   WallKeyOf());
-  }
-
   absl::StatusOr<StoreMeta> GetMeta() const override {
     const uint64_t v = version();
     const std::string key = absl::StrCat(internal::VersionPrefix(v), kMetaSuffix);
     rocksdb::PinnableSlice value;
-    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), handles_[kMeta], key, &value);
+    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), meta_, key, &value);
     if (s.IsNotFound()) return StoreMeta{v, "", ""};
     HL_RETURN_IF_ERROR(FromRocks(s, path_));
     pb::MetaRecord record;
@@ -201,14 +141,13 @@ class RocksDbStore final : public PriorStore {
     rocksdb::WriteBatch batch;
     const std::string key = absl::StrCat(internal::VersionPrefix(meta.version), kMetaSuffix);
     HL_RETURN_IF_ERROR(
-        FromRocks(batch.Put(handles_[kMeta], key, internal::EncodeValue(ToRecord(meta))), path_));
+        FromRocks(batch.Put(meta_, key, internal::EncodeValue(ToRecord(meta))), path_));
     HL_RETURN_IF_ERROR(FromRocks(
-        batch.Put(handles_[kMeta], kCurrentVersionKey, internal::VersionPrefix(meta.version)),
-        path_));
+        batch.Put(meta_, kCurrentVersionKey, internal::VersionPrefix(meta.version)), path_));
     HL_RETURN_IF_ERROR(FromRocks(db_->Write(SyncedWrite(), &batch), path_));
     // A published version is read far more than written: move it from the memtables and WAL into
     // table files, so later opens (read-only ones included) need not replay the log.
-    HL_RETURN_IF_ERROR(FromRocks(db_->Flush(rocksdb::FlushOptions(), handles_), path_));
+    HL_RETURN_IF_ERROR(FromRocks(db_->Flush(rocksdb::FlushOptions(), AllFamilies()), path_));
     version_.store(meta.version, std::memory_order_release);
     return absl::OkStatus();
   }
@@ -217,17 +156,16 @@ class RocksDbStore final : public PriorStore {
     HL_RETURN_IF_ERROR(CheckWritable());
     hl::base::MutexLock lock(&allocate_mu_);
     std::string value;
-    rocksdb::Status s =
-        db_->Get(rocksdb::ReadOptions(), handles_[kMeta], kAllocatedVersionKey, &value);
+    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), meta_, kAllocatedVersionKey, &value);
     uint64_t allocated = 0;
     if (!s.IsNotFound()) {
       HL_RETURN_IF_ERROR(FromRocks(s, path_));
       allocated = VersionOfKey(value);
     }
     const uint64_t next = std::max(allocated, version()) + 1;
-    HL_RETURN_IF_ERROR(FromRocks(db_->Put(SyncedWrite(), handles_[kMeta], kAllocatedVersionKey,
-                                          internal::VersionPrefix(next)),
-                                 path_));
+    HL_RETURN_IF_ERROR(FromRocks(
+        db_->Put(SyncedWrite(), meta_, kAllocatedVersionKey, internal::VersionPrefix(next)),
+        path_));
     return next;
   }
 
@@ -242,146 +180,89 @@ class RocksDbStore final : public PriorStore {
     // and lie above any version prefix in use.
     const std::string begin = internal::VersionPrefix(0);
     const std::string end = internal::VersionPrefix(v);
-    for (auto* handle : handles_) {
+    for (auto* handle : AllFamilies()) {
       HL_RETURN_IF_ERROR(
           FromRocks(db_->DeleteRange(rocksdb::WriteOptions(), handle, begin, end), path_));
     }
     return absl::OkStatus();
   }
 
-  absl::Status Write(const WriteBatch& batch) override {
+  absl::StatusOr<bool> ReadRaw(absl::string_view table, const std::string& key,
+                               std::string* value) const override {
+    rocksdb::ColumnFamilyHandle* family = Family(table);
+    if (family == nullptr) return false;
+    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), family, key, value);
+    if (s.IsNotFound()) return false;
+    HL_RETURN_IF_ERROR(
+        FromRocks(s, absl::StrCat("prior store '", path_, "' value ", internal::DescribeKey(key))));
+    return true;
+  }
+
+  absl::Status ScanRaw(absl::string_view table, const std::string& prefix, bool by_dominant,
+                       const RawVisitor& visit) const override {
+    rocksdb::ColumnFamilyHandle* family = Family(table);
+    if (family == nullptr) return absl::OkStatus();
+    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(WalkOptions(by_dominant), family));
+    for (it->Seek(prefix); it->Valid() && it->key().starts_with(prefix); it->Next()) {
+      HL_RETURN_IF_ERROR(visit(absl::string_view(it->key().data(), it->key().size()),
+                               absl::string_view(it->value().data(), it->value().size())));
+    }
+    return FromRocks(it->status(), absl::StrCat("prior store '", path_, "' values ",
+                                                internal::DescribeKey(prefix)));
+  }
+
+ protected:
+  absl::Status WriteRaw(absl::Span<const RawEntry> entries) override {
     HL_RETURN_IF_ERROR(CheckWritable());
-    HL_RETURN_IF_ERROR(internal::ValidateBatch(batch));
-    const uint64_t v = batch.version != 0 ? batch.version : version();
     rocksdb::WriteBatch wb;
-    auto put = [&](Family f, const std::string& key, const google::protobuf::MessageLite& record) {
-      return FromRocks(wb.Put(handles_[f], key, internal::EncodeValue(record)), path_);
-    };
-    for (const auto& m : batch.models) {
-      HL_RETURN_IF_ERROR(put(kModels, internal::ModelKey(v, m.id), ToRecord(m)));
-    }
-    for (const auto& p : batch.pairwise) {
-      HL_RETURN_IF_ERROR(
-          put(kPairwise, internal::PairKey(v, p.dominant, p.secondary), ToRecord(p)));
-    }
-    for (const auto& c : batch.chains) {
-      HL_RETURN_IF_ERROR(put(kChains, internal::PairKey(v, c.dominant, c.secondary), ToRecord(c)));
-    }
-    for (const auto& h : batch.hyper) {
-      HL_ASSIGN_OR_RETURN(auto canonical, CanonicalHyperRelation(h));
-      canonical.prior_version = v;
-      HL_RETURN_IF_ERROR(
-          put(kHyper, internal::HyperStoreKey(v, canonical.key), ToRecord(canonical)));
-    }
-    for (const auto& w : batch.walls) {
-      HL_RETURN_IF_ERROR(put(kWall, internal::ModelKey(v, w.model), ToRecord(w)));
+    for (const auto& e : entries) {
+      HL_ASSIGN_OR_RETURN(rocksdb::ColumnFamilyHandle * family, FamilyForWrite(e.table));
+      HL_RETURN_IF_ERROR(FromRocks(wb.Put(family, e.key, e.value), path_));
     }
     return FromRocks(db_->Write(rocksdb::WriteOptions(), &wb), path_);
   }
 
-  absl::Status VisitModels(const Visitor<scene::Model>& visit) const override {
-    return Walk<pb::ModelRecord, scene::Model>(kModels, internal::VersionPrefix(version()), false,
-                                               ModelKeyOf(), visit);
-  }
-  absl::Status VisitPairwise(absl::string_view dominant,
-                             const Visitor<priors::PairwisePriors>& visit) const override {
-    return Walk<pb::PairwiseRecord, priors::PairwisePriors>(
-        kPairwise, Prefix(dominant), !dominant.empty(), PairKeyOf<priors::PairwisePriors>(), visit);
-  }
-  absl::Status VisitChains(absl::string_view dominant,
-                           const Visitor<priors::PatternChains>& visit) const override {
-    return Walk<pb::ChainsRecord, priors::PatternChains>(
-        kChains, Prefix(dominant), !dominant.empty(), PairKeyOf<priors::PatternChains>(), visit);
-  }
-  absl::Status VisitHyper(absl::string_view dominant,
-                          const Visitor<priors::HyperRelation>& visit) const override {
-    return Walk<pb::HyperRecord, priors::HyperRelation>(kHyper, Prefix(dominant), !dominant.empty(),
-                                                        HyperKeyOf(), visit);
-  }
-  absl::Status VisitWalls(absl::string_view dominant,
-                          const Visitor<priors::WallPriors>& visit) const override {
-    if (dominant.empty()) {
-      return Walk<pb::WallRecord, priors::WallPriors>(kWall, internal::VersionPrefix(version()),
-                                                      false, WallKeyOf(), visit);
-    }
-    HL_ASSIGN_OR_RETURN(auto wall, GetWall(dominant));
-    return wall ? visit(*wall) : absl::OkStatus();
-  }
-
- private:
-  // Key recomputation from a decoded value, at the version being read.
-  struct ModelKeyOf {
-    uint64_t v = 0;
-    std::string operator()(const scene::Model& m) const { return internal::ModelKey(v, m.id); }
-  };
-  template <typename T>
-  struct PairKeyOf {
-    uint64_t v = 0;
-    std::string operator()(const T& p) const {
-      return internal::PairKey(v, p.dominant, p.secondary);
-    }
-  };
-  struct HyperKeyOf {
-    uint64_t v = 0;
-    std::string operator()(const priors::HyperRelation& h) const {
-      return internal::HyperStoreKey(v, h.key);
-    }
-  };
-  struct WallKeyOf {
-    uint64_t v = 0;
-    std::string operator()(const priors::WallPriors& w) const {
-      return internal::ModelKey(v, w.model);
-    }
-  };
-
-  static rocksdb::WriteOptions SyncedWrite() {
-    rocksdb::WriteOptions wo;
-    wo.sync = true;
-    return wo;
-  }
-
-  absl::Status CheckWritable() const {
+  absl::Status CheckWritable() const override {
     if (read_only_) {
       return absl::FailedPreconditionError(absl::StrCat(path_, ": store opened read-only"));
     }
     return absl::OkStatus();
   }
 
-  std::string Prefix(absl::string_view dominant) const {
-    return dominant.empty() ? internal::VersionPrefix(version())
-                            : internal::DominantPrefix(version(), dominant);
+ private:
+  // The family of `table`; nullptr when it was never created (it holds nothing).
+  rocksdb::ColumnFamilyHandle* Family(absl::string_view table) const {
+    if (auto it = families_.find(table); it != families_.end()) return it->second;
+    hl::base::ReaderMutexLock lock(&created_mu_);
+    auto it = created_.find(table);
+    return it == created_.end() ? nullptr : it->second;
   }
 
-  template <typename Record, typename T, typename KeyFn>
-  absl::StatusOr<std::shared_ptr<const T>> Get(Family family, const std::string& key,
-                                               KeyFn key_of) const {
-    rocksdb::PinnableSlice value;
-    rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), handles_[family], key, &value);
-    if (s.IsNotFound()) return std::shared_ptr<const T>();
+  // The family of `table`, created on first use: a kind no store on disk had yet.
+  absl::StatusOr<rocksdb::ColumnFamilyHandle*> FamilyForWrite(absl::string_view table) {
+    if (rocksdb::ColumnFamilyHandle* family = Family(table)) return family;
+    hl::base::MutexLock lock(&created_mu_);
+    if (auto it = created_.find(table); it != created_.end()) return it->second;
+    rocksdb::ColumnFamilyHandle* family = nullptr;
     HL_RETURN_IF_ERROR(
-        FromRocks(s, absl::StrCat("prior store '", path_, "' value ", internal::DescribeKey(key))));
-    key_of.v = VersionOfKey(key);
-    HL_ASSIGN_OR_RETURN(
-        T decoded,
-        (DecodeChecked<Record, T>(absl::string_view(value.data(), value.size()), key, key_of)));
-    return std::make_shared<const T>(std::move(decoded));
+        FromRocks(db_->CreateColumnFamily(new_family_options_, std::string(table), &family),
+                  absl::StrCat("prior store '", path_, "': create column family ", table)));
+    created_.emplace(std::string(table), family);
+    return family;
   }
 
-  template <typename Record, typename T, typename KeyFn>
-  absl::Status Walk(Family family, const std::string& prefix, bool by_dominant, KeyFn key_of,
-                    const Visitor<T>& visit) const {
-    key_of.v = VersionOfKey(prefix);
-    std::unique_ptr<rocksdb::Iterator> it(
-        db_->NewIterator(WalkOptions(by_dominant), handles_[family]));
-    for (it->Seek(prefix); it->Valid() && it->key().starts_with(prefix); it->Next()) {
-      const absl::string_view key(it->key().data(), it->key().size());
-      HL_ASSIGN_OR_RETURN(
-          T decoded, (DecodeChecked<Record, T>(
-                         absl::string_view(it->value().data(), it->value().size()), key, key_of)));
-      HL_RETURN_IF_ERROR(visit(decoded));
-    }
-    return FromRocks(it->status(), absl::StrCat("prior store '", path_, "' values ",
-                                                internal::DescribeKey(prefix)));
+  std::vector<rocksdb::ColumnFamilyHandle*> AllFamilies() const {
+    std::vector<rocksdb::ColumnFamilyHandle*> out;
+    for (const auto& [name, h] : families_) out.push_back(h);
+    hl::base::ReaderMutexLock lock(&created_mu_);
+    for (const auto& [name, h] : created_) out.push_back(h);
+    return out;
+  }
+
+  static rocksdb::WriteOptions SyncedWrite() {
+    rocksdb::WriteOptions wo;
+    wo.sync = true;
+    return wo;
   }
 
   static uint64_t VersionOfKey(absl::string_view key) {
@@ -397,7 +278,13 @@ class RocksDbStore final : public PriorStore {
   std::atomic<uint64_t> version_{0};
   hl::base::Mutex allocate_mu_;  // serialises AllocateVersion's read-modify-write
   std::unique_ptr<rocksdb::DB> db_;
-  std::vector<rocksdb::ColumnFamilyHandle*> handles_;  // indexed by Family; owned, destroyed first
+  // The families open since Open (the built-in kinds' and any others on disk), immutable; and
+  // those created since. Handles owned, destroyed before db_ closes.
+  const Families families_;
+  const rocksdb::ColumnFamilyOptions new_family_options_;
+  rocksdb::ColumnFamilyHandle* const meta_;
+  mutable hl::base::Mutex created_mu_;
+  Families created_ ABSL_GUARDED_BY(created_mu_);
 };
 
 }  // namespace
@@ -426,22 +313,34 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
   std::shared_ptr<const rocksdb::SliceTransform> prefix =
       std::make_shared<DominantPrefixTransform>();
 
-  std::vector<rocksdb::ColumnFamilyDescriptor> families;
-  families.emplace_back(rocksdb::kDefaultColumnFamilyName, rocksdb::ColumnFamilyOptions());
-  for (int f = 0; f < kFamilyCount; ++f) {
-    rocksdb::ColumnFamilyOptions cf;
-    cf.table_factory = table_factory;
-    if (f == kPairwise || f == kChains || f == kHyper) {
-      cf.prefix_extractor = prefix;
-      cf.memtable_prefix_bloom_size_ratio = 0.05;
-    }
-    families.emplace_back(kColumnFamilies[f], cf);
-  }
+  rocksdb::ColumnFamilyOptions plain;
+  plain.table_factory = table_factory;
+  rocksdb::ColumnFamilyOptions by_dominant = plain;
+  by_dominant.prefix_extractor = prefix;
+  by_dominant.memtable_prefix_bloom_size_ratio = 0.05;
 
   rocksdb::DBOptions db_options;
   db_options.create_if_missing = options.create_if_missing;
   db_options.create_missing_column_families = options.create_if_missing;
   db_options.max_background_jobs = 2;
+
+  // Every family on disk must be opened (kinds this build does not know included), and the
+  // built-in kinds' families exist from the first open on.
+  std::vector<std::string> names;
+  if (!rocksdb::DB::ListColumnFamilies(db_options, path, &names).ok()) names.clear();
+  for (const KindInfo& kind : kBuiltInKinds) names.emplace_back(kind.name);
+  names.emplace_back(kMetaFamily);
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  std::vector<rocksdb::ColumnFamilyDescriptor> families;
+  for (const auto& name : names) {
+    if (name == rocksdb::kDefaultColumnFamilyName) continue;
+    const bool keyed_by_dominant =
+        std::any_of(std::begin(kBuiltInKinds), std::end(kBuiltInKinds),
+                    [&](const KindInfo& kind) { return kind.by_dominant && kind.name == name; });
+    families.emplace_back(name, keyed_by_dominant ? by_dominant : plain);
+  }
+  families.emplace_back(rocksdb::kDefaultColumnFamilyName, rocksdb::ColumnFamilyOptions());
 
   rocksdb::DB* raw = nullptr;
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
@@ -450,11 +349,13 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
                           : rocksdb::DB::Open(db_options, path, families, &handles, &raw);
   HL_RETURN_IF_ERROR(FromRocks(s, absl::StrCat("open prior store ", path)));
   std::unique_ptr<rocksdb::DB> db(raw);
-  // handles[0] is the default family, which the store does not use.
-  db->DestroyColumnFamilyHandle(handles[0]).PermitUncheckedError();
-  handles.erase(handles.begin());
-  auto store =
-      std::make_unique<RocksDbStore>(path, options.read_only, std::move(db), std::move(handles));
+  // The default family (last) is not used by the store.
+  db->DestroyColumnFamilyHandle(handles.back()).PermitUncheckedError();
+  handles.pop_back();
+  RocksDbStore::Families open;
+  for (auto* h : handles) open.emplace(h->GetName(), h);
+  auto store = std::make_unique<RocksDbStore>(path, options.read_only, std::move(db),
+                                              std::move(open), plain);
   HL_RETURN_IF_ERROR(store->LoadVersion());
   return std::unique_ptr<PriorStore>(std::move(store));
 }

@@ -1,5 +1,6 @@
-// The RocksDB prior store (design 4): one DB, column families `models`, `pairwise`, `chains`,
-// `hyper`, `wall`, `meta`; keys and values as in store/internal/keys.h.
+// The RocksDB prior store (design 4): one DB, one column family per prior kind (named
+// PriorKind::kName: `models`, `pairwise`, `chains`, `hyper`, `wall`, and any other kind's on its
+// first write) and `meta`; keys and values as in store/prior_kind.h and store/internal/keys.h.
 #pragma once
 
 #include <cstddef>
@@ -29,7 +30,7 @@ struct RocksDbStoreOptions {
 [[nodiscard]] absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(
     const std::string& path, const RocksDbStoreOptions& options = {});
 
-// The column family names, in creation order.
+// The column families every store has from its first open on.
 inline constexpr const char* kColumnFamilies[] = {"models", "pairwise", "chains",
                                                   "hyper",  "wall",     "meta"};
 

@@ -42,15 +42,6 @@ std::string DominantPrefix(uint64_t version, absl::string_view dominant) {
   return key;
 }
 
-std::string HyperStoreKey(uint64_t version, const priors::HyperKey& key) {
-  std::string out = DominantPrefix(version, key.dominant);
-  for (size_t i = 0; i < key.secondaries.size(); ++i) {
-    if (i > 0) out.push_back('\0');
-    out.append(key.secondaries[i]);
-  }
-  return out;
-}
-
 absl::string_view SecondaryOf(absl::string_view pair_key, size_t prefix_size) {
   return pair_key.substr(prefix_size);
 }
@@ -79,8 +70,7 @@ std::string EncodeValue(const google::protobuf::MessageLite& record) {
   return out;
 }
 
-absl::Status DecodeValue(absl::string_view bytes, absl::string_view key,
-                         google::protobuf::MessageLite* record) {
+absl::StatusOr<absl::string_view> Payload(absl::string_view bytes, absl::string_view key) {
   if (bytes.size() < 4) {
     return absl::DataLossError(absl::StrCat("prior store value ", DescribeKey(key), ": truncated (",
                                             bytes.size(), " bytes)"));
@@ -95,7 +85,14 @@ absl::Status DecodeValue(absl::string_view bytes, absl::string_view key,
     return absl::DataLossError(
         absl::StrCat("prior store value ", DescribeKey(key), ": checksum mismatch"));
   }
-  if (!record->ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
+  return payload;
+}
+
+absl::Status DecodeValue(absl::string_view bytes, absl::string_view key,
+                         google::protobuf::MessageLite* record) {
+  absl::StatusOr<absl::string_view> payload = Payload(bytes, key);
+  if (!payload.ok()) return payload.status();
+  if (!record->ParseFromArray(payload->data(), static_cast<int>(payload->size()))) {
     return absl::DataLossError(
         absl::StrCat("prior store value ", DescribeKey(key), ": record does not parse"));
   }

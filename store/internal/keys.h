@@ -9,9 +9,9 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
-#include "core/priors/prior_types.h"
 #include "google/protobuf/message_lite.h"
 
 namespace hl::store::internal {
@@ -23,8 +23,6 @@ std::string ModelKey(uint64_t version, absl::string_view id);
 std::string PairKey(uint64_t version, absl::string_view dominant, absl::string_view secondary);
 // version + dominant + '\0': the common prefix of all pair and hyper keys of `dominant`.
 std::string DominantPrefix(uint64_t version, absl::string_view dominant);
-// version + dominant + '\0' + secondaries joined by '\0'. `key` must be canonical (sorted).
-std::string HyperStoreKey(uint64_t version, const priors::HyperKey& key);
 
 // The secondary id of a pair key whose dominant prefix is `prefix_size` bytes long.
 absl::string_view SecondaryOf(absl::string_view pair_key, size_t prefix_size);
@@ -35,6 +33,9 @@ std::string DescribeKey(absl::string_view key);
 absl::Status CheckId(absl::string_view id, absl::string_view what);
 
 std::string EncodeValue(const google::protobuf::MessageLite& record);
+// The record bytes of a value EncodeValue wrote. DataLoss naming `key` when the value is truncated
+// or fails its checksum.
+absl::StatusOr<absl::string_view> Payload(absl::string_view bytes, absl::string_view key);
 // DataLoss naming `key` when the checksum or the record does not parse.
 absl::Status DecodeValue(absl::string_view bytes, absl::string_view key,
                          google::protobuf::MessageLite* record);

@@ -300,33 +300,34 @@ TEST_P(PriorStoreTest, VisitorsWalkInKeyOrderAndFilterByDominant) {
   ASSERT_TRUE(store_->Write(batch).ok());
   std::vector<std::string> seen;
   ASSERT_TRUE(store_
-                  ->VisitPairwise("",
-                                  [&](const priors::PairwisePriors& p) {
-                                    seen.push_back(p.dominant + ">" + p.secondary);
-                                    return absl::OkStatus();
-                                  })
+                  ->Visit<PairwiseKind>("",
+                                        [&](const priors::PairwisePriors& p) {
+                                          seen.push_back(p.dominant + ">" + p.secondary);
+                                          return absl::OkStatus();
+                                        })
                   .ok());
   EXPECT_THAT(seen, ElementsAre("a>y", "a>z", "b>y"));
   seen.clear();
   ASSERT_TRUE(store_
-                  ->VisitChains("b",
-                                [&](const priors::PatternChains& c) {
-                                  seen.push_back(c.dominant + ">" + c.secondary);
-                                  return absl::OkStatus();
-                                })
+                  ->Visit<ChainsKind>("b",
+                                      [&](const priors::PatternChains& c) {
+                                        seen.push_back(c.dominant + ">" + c.secondary);
+                                        return absl::OkStatus();
+                                      })
                   .ok());
   EXPECT_THAT(seen, ElementsAre("b>y"));
   seen.clear();
   ASSERT_TRUE(store_
-                  ->VisitModels([&](const scene::Model& m) {
-                    seen.push_back(m.id);
-                    return absl::OkStatus();
-                  })
+                  ->Visit<ModelKind>("",
+                                     [&](const scene::Model& m) {
+                                       seen.push_back(m.id);
+                                       return absl::OkStatus();
+                                     })
                   .ok());
   EXPECT_THAT(seen, ElementsAre("m1", "m2"));
   // A visitor's error stops the walk and comes back.
   int calls = 0;
-  auto status = store_->VisitWalls("", [&](const priors::WallPriors&) {
+  auto status = store_->Visit<WallKind>("", [&](const priors::WallPriors&) {
     ++calls;
     return absl::CancelledError("stop");
   });
@@ -368,6 +369,7 @@ TEST_P(PriorStoreTest, ConcurrentReadersSeeCompleteEntries) {
   ASSERT_TRUE(store_->PutPairwise(MakePairwise("desk", "chair", 50)).ok());
   std::atomic<int> failures{0};
   std::vector<std::thread> threads;
+  threads.reserve(4);
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
       for (int i = 0; i < 200; ++i) {
