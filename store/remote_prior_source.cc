@@ -13,13 +13,6 @@ namespace {
 
 namespace v1 = ::hyperlayout::v1;
 
-template <typename T>
-absl::StatusOr<std::shared_ptr<const T>> SharedOrAbsent(bool found, absl::StatusOr<T> value) {
-  if (!found) return std::shared_ptr<const T>();
-  if (!value.ok()) return value.status();
-  return std::make_shared<const T>(std::move(value).value());
-}
-
 // Runs `call` with a fresh context and the per-call deadline; retries infrastructure errors with
 // exponential backoff and full jitter until options.retry_budget has passed.
 template <typename Call>
@@ -61,16 +54,23 @@ absl::StatusOr<std::unique_ptr<RemotePriorSource>> RemotePriorSource::Connect(
       new RemotePriorSource(std::move(stub), options, info.version()));
 }
 
-absl::StatusOr<std::shared_ptr<const scene::Model>> RemotePriorSource::GetModel(
-    absl::string_view model_id) const {
-  v1::GetModelRequest request;
+absl::StatusOr<std::optional<std::string>> RemotePriorSource::GetRecord(
+    absl::string_view kind, absl::string_view key) const {
+  v1::GetEntriesRequest request;
   request.set_version(version_);
-  request.set_model_id(std::string(model_id));
-  v1::GetModelResponse response;
-  HL_RETURN_IF_ERROR(RetryCall(options_, "GetModel", [&](grpc::ClientContext* context) {
-    return stub_->GetModel(context, request, &response);
+  request.set_kind(std::string(kind));
+  request.add_keys(std::string(key));
+  v1::GetEntriesResponse response;
+  HL_RETURN_IF_ERROR(RetryCall(options_, "GetEntries", [&](grpc::ClientContext* context) {
+    return stub_->GetEntries(context, request, &response);
   }));
-  return SharedOrAbsent(response.found(), FromRecord(response.model()));
+  if (response.entries_size() != 1) {
+    return absl::InternalError(
+        absl::StrCat("prior store GetEntries: ", response.entries_size(), " entries for 1 key"));
+  }
+  v1::Entry* entry = response.mutable_entries(0);
+  if (!entry->found()) return std::nullopt;
+  return std::move(*entry->mutable_record());
 }
 
 absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> RemotePriorSource::GetSecondaries(
@@ -85,56 +85,6 @@ absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> RemotePriorSourc
   return std::shared_ptr<const std::vector<std::string>>(
       std::make_shared<const std::vector<std::string>>(response.secondaries().begin(),
                                                        response.secondaries().end()));
-}
-
-absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> RemotePriorSource::GetPairwise(
-    absl::string_view dominant, absl::string_view secondary) const {
-  v1::GetPairRequest request;
-  request.set_version(version_);
-  request.set_dominant(std::string(dominant));
-  request.set_secondary(std::string(secondary));
-  v1::GetPairwiseResponse response;
-  HL_RETURN_IF_ERROR(RetryCall(options_, "GetPairwise", [&](grpc::ClientContext* context) {
-    return stub_->GetPairwise(context, request, &response);
-  }));
-  return SharedOrAbsent(response.found(), FromRecord(response.pairwise()));
-}
-
-absl::StatusOr<std::shared_ptr<const priors::PatternChains>> RemotePriorSource::GetChains(
-    absl::string_view dominant, absl::string_view secondary) const {
-  v1::GetPairRequest request;
-  request.set_version(version_);
-  request.set_dominant(std::string(dominant));
-  request.set_secondary(std::string(secondary));
-  v1::GetChainsResponse response;
-  HL_RETURN_IF_ERROR(RetryCall(options_, "GetChains", [&](grpc::ClientContext* context) {
-    return stub_->GetChains(context, request, &response);
-  }));
-  return SharedOrAbsent(response.found(), FromRecord(response.chains()));
-}
-
-absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> RemotePriorSource::GetHyper(
-    const priors::HyperKey& key) const {
-  v1::GetHyperRequest request;
-  request.set_version(version_);
-  *request.mutable_key() = ToMessage(key);
-  v1::GetHyperResponse response;
-  HL_RETURN_IF_ERROR(RetryCall(options_, "GetHyper", [&](grpc::ClientContext* context) {
-    return stub_->GetHyper(context, request, &response);
-  }));
-  return SharedOrAbsent(response.found(), FromRecord(response.hyper()));
-}
-
-absl::StatusOr<std::shared_ptr<const priors::WallPriors>> RemotePriorSource::GetWall(
-    absl::string_view dominant) const {
-  v1::GetWallRequest request;
-  request.set_version(version_);
-  request.set_model_id(std::string(dominant));
-  v1::GetWallResponse response;
-  HL_RETURN_IF_ERROR(RetryCall(options_, "GetWall", [&](grpc::ClientContext* context) {
-    return stub_->GetWall(context, request, &response);
-  }));
-  return SharedOrAbsent(response.found(), FromRecord(response.wall()));
 }
 
 absl::StatusOr<RoomPriors> RemotePriorSource::GetRoomPriors(

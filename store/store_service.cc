@@ -6,10 +6,14 @@
 #include "core/base/status_macros.h"
 #include "rpc/status.h"
 #include "spdlog/spdlog.h"
+#include "store/internal/keys.h"
 #include "store/record_convert.h"
 
 namespace hl::store {
 namespace {
+
+// Bound on the keys of one batched read.
+constexpr int kMaxKeysPerRequest = 10000;
 
 template <typename T>
 absl::StatusOr<std::shared_ptr<const T>> Shared(absl::StatusOr<T> value) {
@@ -75,7 +79,8 @@ absl::StatusOr<RoomPriors> FromProto(const hyperlayout::v1::RoomPriorsResponse& 
   return out;
 }
 
-absl::Status StoreServiceImpl::CheckVersion(uint64_t requested) const {
+absl::Status StoreServiceImpl::AdmitRead(grpc::ServerContext& context, uint64_t requested) const {
+  if (auto p = auth_->Authorize(context, rpc::kAnyRole); !p.ok()) return p.status();
   const uint64_t served = store_->version();
   if (requested != 0 && requested != served) {
     return absl::FailedPreconditionError(
@@ -116,27 +121,54 @@ grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
+grpc::Status StoreServiceImpl::GetEntries(grpc::ServerContext* context,
+                                          const hyperlayout::v1::GetEntriesRequest* request,
+                                          hyperlayout::v1::GetEntriesResponse* out) {
+  if (auto s = AdmitRead(*context, request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
+  if (request->keys_size() > kMaxKeysPerRequest) {
+    return rpc::ToGrpcStatus(absl::InvalidArgumentError(
+        absl::StrCat("GetEntries: more than ", kMaxKeysPerRequest, " keys")));
+  }
+  // Values go out as read (checksum checked, record bytes not re-encoded); the client decodes.
+  const std::string prefix = internal::VersionPrefix(store_->version());
+  for (const auto& key : request->keys()) {
+    const std::string store_key = absl::StrCat(prefix, key);
+    std::string value;
+    absl::StatusOr<bool> found = store_->ReadRaw(request->kind(), store_key, &value);
+    if (!found.ok()) return rpc::ToGrpcStatus(found.status());
+    auto* entry = out->add_entries();
+    if (!*found) continue;
+    absl::StatusOr<absl::string_view> payload = internal::Payload(value, store_key);
+    if (!payload.ok()) return rpc::ToGrpcStatus(payload.status());
+    entry->set_found(true);
+    entry->set_record(payload->data(), payload->size());
+  }
+  return grpc::Status::OK;
+}
+
+template <PriorKind Kind, typename Response>
+grpc::Status StoreServiceImpl::GetOne(grpc::ServerContext* context, uint64_t version,
+                                      const typename Kind::Key& key, Response* out,
+                                      typename Kind::Record* (Response::*record)()) {
+  if (auto s = AdmitRead(*context, version); !s.ok()) return rpc::ToGrpcStatus(s);
+  auto value = store_->Get<Kind>(key);
+  if (!value.ok()) return rpc::ToGrpcStatus(value.status());
+  out->set_found(*value != nullptr);
+  if (*value) *(out->*record)() = Kind::ToRecord(**value);
+  return grpc::Status::OK;
+}
+
 grpc::Status StoreServiceImpl::GetModel(grpc::ServerContext* context,
                                         const hyperlayout::v1::GetModelRequest* request,
                                         hyperlayout::v1::GetModelResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
-  auto model = store_->GetModel(request->model_id());
-  if (!model.ok()) return rpc::ToGrpcStatus(model.status());
-  out->set_found(*model != nullptr);
-  if (*model) *out->mutable_model() = ToRecord(**model);
-  return grpc::Status::OK;
+  return GetOne<ModelKind>(context, request->version(), request->model_id(), out,
+                           &hyperlayout::v1::GetModelResponse::mutable_model);
 }
 
 grpc::Status StoreServiceImpl::GetSecondaries(grpc::ServerContext* context,
                                               const hyperlayout::v1::GetSecondariesRequest* request,
                                               hyperlayout::v1::GetSecondariesResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
+  if (auto s = AdmitRead(*context, request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
   auto list = store_->GetSecondaries(request->dominant());
   if (!list.ok()) return rpc::ToGrpcStatus(list.status());
   if (*list) {
@@ -148,71 +180,41 @@ grpc::Status StoreServiceImpl::GetSecondaries(grpc::ServerContext* context,
 grpc::Status StoreServiceImpl::GetPairwise(grpc::ServerContext* context,
                                            const hyperlayout::v1::GetPairRequest* request,
                                            hyperlayout::v1::GetPairwiseResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
-  auto p = store_->GetPairwise(request->dominant(), request->secondary());
-  if (!p.ok()) return rpc::ToGrpcStatus(p.status());
-  out->set_found(*p != nullptr);
-  if (*p) *out->mutable_pairwise() = ToRecord(**p);
-  return grpc::Status::OK;
+  return GetOne<PairwiseKind>(context, request->version(),
+                              {request->dominant(), request->secondary()}, out,
+                              &hyperlayout::v1::GetPairwiseResponse::mutable_pairwise);
 }
 
 grpc::Status StoreServiceImpl::GetChains(grpc::ServerContext* context,
                                          const hyperlayout::v1::GetPairRequest* request,
                                          hyperlayout::v1::GetChainsResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
-  auto c = store_->GetChains(request->dominant(), request->secondary());
-  if (!c.ok()) return rpc::ToGrpcStatus(c.status());
-  out->set_found(*c != nullptr);
-  if (*c) *out->mutable_chains() = ToRecord(**c);
-  return grpc::Status::OK;
+  return GetOne<ChainsKind>(context, request->version(),
+                            {request->dominant(), request->secondary()}, out,
+                            &hyperlayout::v1::GetChainsResponse::mutable_chains);
 }
 
 grpc::Status StoreServiceImpl::GetHyper(grpc::ServerContext* context,
                                         const hyperlayout::v1::GetHyperRequest* request,
                                         hyperlayout::v1::GetHyperResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
-  auto h = store_->GetHyper(FromMessage(request->key()));
-  if (!h.ok()) return rpc::ToGrpcStatus(h.status());
-  out->set_found(*h != nullptr);
-  if (*h) *out->mutable_hyper() = ToRecord(**h);
-  return grpc::Status::OK;
+  return GetOne<HyperKind>(context, request->version(), FromMessage(request->key()), out,
+                           &hyperlayout::v1::GetHyperResponse::mutable_hyper);
 }
 
 grpc::Status StoreServiceImpl::GetWall(grpc::ServerContext* context,
                                        const hyperlayout::v1::GetWallRequest* request,
                                        hyperlayout::v1::GetWallResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
-  auto w = store_->GetWall(request->model_id());
-  if (!w.ok()) return rpc::ToGrpcStatus(w.status());
-  out->set_found(*w != nullptr);
-  if (*w) *out->mutable_wall() = ToRecord(**w);
-  return grpc::Status::OK;
+  return GetOne<WallKind>(context, request->version(), request->model_id(), out,
+                          &hyperlayout::v1::GetWallResponse::mutable_wall);
 }
 
 grpc::Status StoreServiceImpl::GetRoomPriors(grpc::ServerContext* context,
                                              const hyperlayout::v1::GetRoomPriorsRequest* request,
                                              hyperlayout::v1::RoomPriorsResponse* out) {
-  if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
-    return rpc::ToGrpcStatus(p.status());
-  }
-  if (auto s = CheckVersion(request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
-  constexpr int kMaxRoomPriorKeys = 10000;
-  if (request->model_ids_size() > kMaxRoomPriorKeys ||
-      request->hyper_keys_size() > kMaxRoomPriorKeys) {
+  if (auto s = AdmitRead(*context, request->version()); !s.ok()) return rpc::ToGrpcStatus(s);
+  if (request->model_ids_size() > kMaxKeysPerRequest ||
+      request->hyper_keys_size() > kMaxKeysPerRequest) {
     return rpc::ToGrpcStatus(absl::InvalidArgumentError(
-        absl::StrCat("GetRoomPriors: more than ", kMaxRoomPriorKeys, " model ids or hyper keys")));
+        absl::StrCat("GetRoomPriors: more than ", kMaxKeysPerRequest, " model ids or hyper keys")));
   }
   std::vector<std::string> ids(request->model_ids().begin(), request->model_ids().end());
   std::vector<priors::HyperKey> keys;

@@ -3,15 +3,18 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "absl/types/span.h"
+#include "core/base/status_macros.h"
 #include "core/priors/prior_source.h"
 #include "hyperlayout/v1/store.grpc.pb.h"
 #include "rpc/auth.h"
+#include "store/prior_kind.h"
 #include "store/prior_store.h"
 #include "store/room_priors.h"
 
@@ -30,6 +33,9 @@ class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Servic
 
   grpc::Status GetInfo(grpc::ServerContext*, const hyperlayout::v1::GetInfoRequest*,
                        hyperlayout::v1::StoreInfo*) override;
+  grpc::Status GetEntries(grpc::ServerContext*, const hyperlayout::v1::GetEntriesRequest*,
+                          hyperlayout::v1::GetEntriesResponse*) override;
+  // The per-kind reads of clients that predate GetEntries.
   grpc::Status GetModel(grpc::ServerContext*, const hyperlayout::v1::GetModelRequest*,
                         hyperlayout::v1::GetModelResponse*) override;
   grpc::Status GetSecondaries(grpc::ServerContext*, const hyperlayout::v1::GetSecondariesRequest*,
@@ -48,7 +54,12 @@ class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Servic
                         hyperlayout::v1::PutHyperResponse*) override;
 
  private:
-  absl::Status CheckVersion(uint64_t requested) const;
+  // Authorizes a read and checks its version.
+  absl::Status AdmitRead(grpc::ServerContext& context, uint64_t requested) const;
+  // One entry of `Kind` as a legacy per-kind response.
+  template <PriorKind Kind, typename Response>
+  grpc::Status GetOne(grpc::ServerContext* context, uint64_t version, const typename Kind::Key& key,
+                      Response* out, typename Kind::Record* (Response::*record)());
 
   PriorStore* const store_;
   const std::shared_ptr<const rpc::Authenticator> auth_;
@@ -79,25 +90,27 @@ struct RemoteStoreInfo {
 // Pinned to the version the server served at Connect: if the server moves to another version,
 // calls fail with FailedPrecondition rather than mixing versions. Thread-safe; no caching (put a
 // CachingPriorSource in front).
-class RemotePriorSource final : public priors::PriorSource, public priors::PriorSink {
+class RemotePriorSource final : public PriorSourceByKind<RemotePriorSource>,
+                                public priors::PriorSink {
  public:
   // Asks the server for its version (GetInfo). Errors: the RPC's status.
   [[nodiscard]] static absl::StatusOr<std::unique_ptr<RemotePriorSource>> Connect(
       const std::shared_ptr<grpc::ChannelInterface>& channel, RemoteOptions options = {});
 
   uint64_t version() const override { return version_; }
-  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
-      absl::string_view model_id) const override;
   absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
       absl::string_view dominant) const override;
-  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
-      absl::string_view dominant, absl::string_view secondary) const override;
-  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
-      absl::string_view dominant, absl::string_view secondary) const override;
-  absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
-      const priors::HyperKey& key) const override;
-  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
-      absl::string_view dominant) const override;
+
+  // The entry of any kind under `key` (one GetEntries call); OK nullptr when absent.
+  template <PriorKind Kind>
+  [[nodiscard]] absl::StatusOr<std::shared_ptr<const typename Kind::Value>> Get(
+      const typename Kind::Key& key) const {
+    const std::string store_key = StoreKey<Kind>(version_, key);
+    HL_ASSIGN_OR_RETURN(std::optional<std::string> record,
+                        GetRecord(Kind::kName, absl::string_view(store_key).substr(8)));
+    if (!record) return std::shared_ptr<const typename Kind::Value>();
+    return DecodeRecord<Kind>(*record, store_key);
+  }
 
   // The fast path: one RPC for everything a room needs (see RoomPriors).
   [[nodiscard]] absl::StatusOr<RoomPriors> GetRoomPriors(
@@ -112,6 +125,10 @@ class RemotePriorSource final : public priors::PriorSource, public priors::Prior
   [[nodiscard]] absl::Status Ping(absl::Duration timeout) const;
 
  private:
+  // The serialised record of `kind` under `key` (encoded, no version prefix); nullopt: absent.
+  absl::StatusOr<std::optional<std::string>> GetRecord(absl::string_view kind,
+                                                       absl::string_view key) const;
+
   RemotePriorSource(std::unique_ptr<hyperlayout::v1::PriorStoreService::Stub> stub,
                     RemoteOptions options, uint64_t version)
       : stub_(std::move(stub)), options_(options), version_(version) {}

@@ -114,6 +114,50 @@ TEST_F(StoreServiceTest, AbsentEntriesComeBackAsNullptr) {
   EXPECT_EQ(*wall, nullptr);
 }
 
+// Clients built before GetEntries call one RPC per kind; those answer as before.
+TEST_F(StoreServiceTest, PerKindCallsOfOlderClientsStillAnswer) {
+  namespace v1 = ::hyperlayout::v1;
+  auto stub = v1::PriorStoreService::NewStub(channel_);
+  auto call = [](auto method) {
+    grpc::ClientContext context;
+    return method(&context);
+  };
+  v1::GetModelRequest model_request;
+  model_request.set_model_id("desk");
+  v1::GetModelResponse model;
+  ASSERT_TRUE(call([&](auto* c) { return stub->GetModel(c, model_request, &model); }).ok());
+  EXPECT_TRUE(model.found());
+  EXPECT_EQ(model.model().category(), "Desk");
+  v1::GetPairRequest pair_request;
+  pair_request.set_version(4);
+  pair_request.set_dominant("desk");
+  pair_request.set_secondary("chair");
+  v1::GetPairwiseResponse pairwise;
+  ASSERT_TRUE(call([&](auto* c) { return stub->GetPairwise(c, pair_request, &pairwise); }).ok());
+  EXPECT_TRUE(pairwise.found());
+  EXPECT_EQ(pairwise.pairwise().poses_size(), 4 * 6);
+  v1::GetChainsResponse chains;
+  ASSERT_TRUE(call([&](auto* c) { return stub->GetChains(c, pair_request, &chains); }).ok());
+  EXPECT_TRUE(chains.found());
+  v1::GetHyperRequest hyper_request;
+  hyper_request.mutable_key()->set_dominant("desk");
+  hyper_request.mutable_key()->add_secondaries("lamp");
+  hyper_request.mutable_key()->add_secondaries("chair");
+  v1::GetHyperResponse hyper;
+  ASSERT_TRUE(call([&](auto* c) { return stub->GetHyper(c, hyper_request, &hyper); }).ok());
+  EXPECT_TRUE(hyper.found());
+  EXPECT_THAT(hyper.hyper().secondaries(), ElementsAre("chair", "lamp"));
+  v1::GetWallRequest wall_request;
+  wall_request.set_model_id("lamp");
+  v1::GetWallResponse wall;
+  ASSERT_TRUE(call([&](auto* c) { return stub->GetWall(c, wall_request, &wall); }).ok());
+  EXPECT_FALSE(wall.found());
+  pair_request.set_version(3);
+  EXPECT_EQ(
+      call([&](auto* c) { return stub->GetPairwise(c, pair_request, &pairwise); }).error_code(),
+      grpc::StatusCode::FAILED_PRECONDITION);
+}
+
 TEST_F(StoreServiceTest, RoomPriorsInOneCallFeedTheCache) {
   const std::vector<std::string> room = {"desk", "chair", "chair", "lamp", "ghost"};
   const std::vector<priors::HyperKey> keys = {priors::HyperKey::Make("desk", {"chair", "lamp"})};
