@@ -26,6 +26,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
+#include "cli/bench_scale.h"
+#include "cli/bench_util.h"
 #include "cli/command.h"
 #include "cli/embedded.h"
 #include "coordinator/job_client.h"
@@ -56,69 +58,8 @@ struct BenchFlags {
   bool skip_processes = false;
   std::string tls_dir;  // scripts/dev-certs.sh's files: also time a secured 2-worker cluster
   bool json = false;    // the figures as one JSON object on stdout, the text on stderr
+  int64_t scale = 0;    // > 0: only `bench --scale` (cli/bench_scale.h) with this many rooms
 };
-
-// User + system CPU time of this process [s].
-double ProcessCpuSeconds() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-         (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
-}
-
-double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::string SelfExe() {
-  std::error_code ec;
-  fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("hyperlayout") : p.string();
-}
-
-// A `hyperlayout` child process; SIGTERM and reaped on destruction.
-struct ChildProcess {
-  pid_t pid = -1;
-  ChildProcess(const std::vector<std::string>& args, const std::string& log) {
-    std::vector<std::string> all = {SelfExe()};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    argv.reserve(all.size() + 1);
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid = fork();
-    if (pid == 0) {
-      FILE* f = std::fopen(log.c_str(), "w");
-      if (f) {
-        dup2(fileno(f), 1);
-        dup2(fileno(f), 2);
-      }
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
-  ~ChildProcess() {
-    if (pid <= 0) return;
-    kill(pid, SIGTERM);
-    int status = 0;
-    for (int i = 0; i < 500; ++i) {
-      if (waitpid(pid, &status, WNOHANG) == pid) return;
-      absl::SleepFor(absl::Milliseconds(10));
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, &status, 0);
-  }
-};
-
-int WaitPort(const std::string& path) {
-  for (int i = 0; i < 2000; ++i) {
-    std::ifstream in(path);
-    int port = 0;
-    if (in >> port && port > 0) return port;
-    absl::SleepFor(absl::Milliseconds(10));
-  }
-  return 0;
-}
 
 double Median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
@@ -222,45 +163,19 @@ int RunBench(const BenchFlags& flags) {
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir, ec);
-  const std::string corpus_dir = dir + "/corpus";
-  const std::string store_dir = dir + "/store";
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 
   // Corpus and priors.
   auto t0 = std::chrono::steady_clock::now();
-  corpus::CorpusOptions corpus_options;
-  corpus_options.rooms = flags.rooms;
-  const corpus::Corpus corpus = corpus::GenerateCorpus(corpus_options);
-  if (absl::Status s = corpus::WriteCorpus(corpus, corpus_dir); !s.ok()) {
-    absl::FPrintF(stderr, "bench: %s\n", s.ToString());
+  absl::StatusOr<BenchCorpus> made_corpus = MakeBenchCorpus(dir, flags.rooms);
+  if (!made_corpus.ok()) {
+    absl::FPrintF(stderr, "bench: %s\n", made_corpus.status().ToString());
     return 1;
   }
-  std::unique_ptr<store::PriorStore> prior_store;
-  {
-    absl::StatusOr<std::unique_ptr<store::PriorStore>> opened = store::OpenRocksDbStore(store_dir);
-    if (!opened.ok()) {
-      absl::FPrintF(stderr, "bench: %s\n", opened.status().ToString());
-      return 1;
-    }
-    prior_store = *std::move(opened);
-  }
-  const priors::LearnedPriors learned = priors::LearnPriors(corpus.rooms, corpus.catalog, {});
-  if (auto r = store::PublishLearnedPriors(*prior_store, learned, corpus.catalog); !r.ok()) {
-    absl::FPrintF(stderr, "bench: %s\n", r.status().ToString());
-    return 1;
-  }
-  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(corpus_dir + "/rooms");
-  if (!dataset.ok()) {
-    absl::FPrintF(stderr, "bench: %s\n", dataset.status().ToString());
-    return 1;
-  }
-  std::vector<scene::Room> rooms;
-  for (const auto& scene : dataset->scenes) {
-    if (!scene.ok()) continue;
-    for (const auto& r : scene->rooms) {
-      if (r.ok()) rooms.push_back(r->room);
-    }
-  }
+  const std::string& store_dir = made_corpus->store_dir;
+  std::unique_ptr<store::PriorStore> prior_store = std::move(made_corpus->store);
+  const coordinator::Dataset* dataset = &made_corpus->dataset;
+  const std::vector<scene::Room>& rooms = made_corpus->rooms;
   absl::FPrintF(text, "bench: %d rooms, priors learnt in %.2f s, %d cores\n", rooms.size(),
                 Seconds(t0), cores);
   std::fflush(stdout);
@@ -568,7 +483,13 @@ HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
                 "Print the figures as one JSON object on stdout (the text goes to stderr)");
   sub->add_option("--tls-dir", flags->tls_dir,
                   "Also time a secured 2-worker cluster with these files (scripts/dev-certs.sh)");
-  sub->callback([flags, &exit_code] { exit_code = RunBench(*flags); });
+  sub->add_option("--scale", flags->scale,
+                  "Instead: one job of this many rooms through loopback clusters, printing "
+                  "rooms/s, the coordinator's peak memory and the journal's size")
+      ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
+  sub->callback([flags, &exit_code] {
+    exit_code = flags->scale > 0 ? RunScaleBench(flags->scale, flags->dir) : RunBench(*flags);
+  });
 });
 
 }  // namespace

@@ -1,0 +1,204 @@
+#include "cli/bench_scale.h"
+
+#include <grpcpp/grpcpp.h>
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "cli/bench_util.h"
+#include "codec/codec.h"
+#include "core/base/parallel.h"
+#include "core/base/random.h"
+#include "core/layout/in_process.h"
+#include "hyperlayout/v1/cluster.grpc.pb.h"
+#include "spdlog/spdlog.h"
+#include "store/caching_prior_source.h"
+
+namespace hl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+namespace v1 = ::hyperlayout::v1;
+
+constexpr int kCorpusRooms = 1000;
+constexpr int kRoomsPerMessage = 64;
+constexpr uint64_t kSeed = 1;
+
+struct ScaleRun {
+  double seconds = 0;
+  int64_t results = 0;
+  int64_t failed = 0;
+  int64_t coordinator_peak_bytes = 0;
+  int64_t journal_bytes = 0;
+};
+
+// The engine alone over `rooms`, every core, priors cached: rooms/s (after a warm-up pass that
+// generates the missing hyper-relations, as the cluster's first rooms do).
+double EngineRoomsPerSecond(const std::vector<scene::Room>& rooms, store::PriorStore* store) {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const store::CachingPriorSource cached(store);
+  tbb::task_arena arena(cores);
+  auto pass = [&] {
+    arena.execute([&] {
+      base::ParallelFor(size_t{0}, rooms.size(), [&](size_t i) {
+        (void)layout::LayoutRoomInProcess(rooms[i], cached, store, {}, {},
+                                          base::SeedFor(kSeed, rooms[i].id, 0));
+      });
+    });
+  };
+  pass();
+  const auto start = std::chrono::steady_clock::now();
+  pass();
+  return static_cast<double>(rooms.size()) / Seconds(start);
+}
+
+// Streams `total` rooms (base[i % n] under the id "<id>~<i>") as job `job_id`, and reads its
+// events until the summary, counting results. Holds one message of rooms at a time.
+absl::Status RunJob(const std::shared_ptr<grpc::Channel>& channel, const std::string& job_id,
+                    const std::vector<v1::Room>& base, int64_t total, ScaleRun* run) {
+  auto stub = v1::LayoutService::NewStub(channel);
+  const auto start = std::chrono::steady_clock::now();
+  grpc::ClientContext submit_context;
+  v1::SubmitJobResponse response;
+  std::unique_ptr<grpc::ClientWriter<v1::SubmitJobRequest>> writer =
+      stub->SubmitJob(&submit_context, &response);
+  v1::SubmitJobRequest first;
+  first.mutable_options()->set_job_id(job_id);
+  first.mutable_options()->set_seed(kSeed);
+  if (!writer->Write(first)) return absl::UnavailableError("SubmitJob: the stream broke");
+  std::atomic<bool> submitted{false};
+  absl::Status submit_status;
+  std::thread submitter([&] {
+    for (int64_t i = 0; i < total; i += kRoomsPerMessage) {
+      v1::SubmitJobRequest request;
+      for (int64_t k = i; k < std::min(total, i + kRoomsPerMessage); ++k) {
+        v1::SubmitRoom* room = request.mutable_rooms()->add_rooms();
+        *room->mutable_room() = base[static_cast<size_t>(k) % base.size()];
+        room->mutable_room()->set_id(absl::StrCat(room->room().id(), "~", k));
+      }
+      if (!writer->Write(request)) break;
+    }
+    writer->WritesDone();
+    grpc::Status s = writer->Finish();
+    if (!s.ok()) submit_status = absl::UnavailableError("SubmitJob: " + s.error_message());
+    submitted = true;
+  });
+  // The job exists once its options are in: the events stream can start.
+  bool finished = false;
+  uint64_t next = 1;
+  for (int attempt = 0; attempt < 50 && !finished; ++attempt) {
+    grpc::ClientContext events_context;
+    v1::StreamJobEventsRequest request;
+    request.set_job_id(job_id);
+    request.set_from_sequence(next);
+    auto reader = stub->StreamJobEvents(&events_context, request);
+    v1::JobEventBatch batch;
+    while (reader->Read(&batch)) {
+      for (const v1::JobEvent& e : batch.events()) {
+        if (e.sequence() > 0) next = e.sequence() + 1;
+        if (e.has_room()) {
+          ++run->results;
+          if (e.room().has_error()) ++run->failed;
+        }
+        if (e.has_summary()) finished = true;
+      }
+    }
+    grpc::Status s = reader->Finish();
+    if (!finished) absl::SleepFor(absl::Milliseconds(100));  // NotFound before the job exists
+  }
+  submitter.join();
+  run->seconds = Seconds(start);
+  if (!submit_status.ok()) return submit_status;
+  if (!finished) return absl::UnavailableError("the job's events ended before its summary");
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
+  spdlog::set_level(spdlog::level::warn);
+  const std::string dir =
+      dir_flag.empty()
+          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-scale-", getpid())).string()
+          : dir_flag;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  absl::StatusOr<BenchCorpus> corpus = MakeBenchCorpus(dir, kCorpusRooms);
+  if (!corpus.ok()) {
+    absl::FPrintF(stderr, "bench: %s\n", corpus.status().ToString());
+    return 1;
+  }
+  const double engine = EngineRoomsPerSecond(corpus->rooms, corpus->store.get());
+  corpus->store.reset();  // the coordinators open it
+  std::vector<v1::Room> base;
+  for (const scene::Room& r : corpus->rooms) codec::RoomToProto(r, &base.emplace_back());
+  absl::PrintF("bench --scale: %d rooms per job (a %d-room corpus cycled), engine alone %.0f rooms/s\n",
+               rooms, base.size(), engine);
+  absl::PrintF("%-28s %10s %8s %8s %16s %12s %8s\n", "cluster", "rooms/s", "ratio", "seconds",
+               "coordinator peak", "journal", "failed");
+  struct Shape {
+    int workers, slots;
+  };
+  for (const auto [workers, slots] : {Shape{1, 2}, Shape{2, 1}}) {
+    const std::string name = absl::StrFormat("%dx%d", workers, slots);
+    const std::string state = absl::StrCat(dir, "/state-", name);
+    const std::string port_file = absl::StrCat(dir, "/port-", name);
+    ChildProcess coordinator({"coordinator", "--listen", "127.0.0.1:0", "--store",
+                              corpus->store_dir, "--state", state, "--port-file", port_file},
+                             absl::StrCat(dir, "/coordinator-", name, ".log"));
+    const int port = WaitPort(port_file);
+    if (port == 0) {
+      absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%s.log)\n",
+                    dir, name);
+      return 1;
+    }
+    std::vector<std::unique_ptr<ChildProcess>> children;
+    for (int i = 0; i < workers; ++i) {
+      children.push_back(std::make_unique<ChildProcess>(
+          std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
+                                   "--slots", absl::StrCat(slots)},
+          absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
+    }
+    grpc::ChannelArguments args;
+    args.SetMaxReceiveMessageSize(64 << 20);
+    auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
+                                             grpc::InsecureChannelCredentials(), args);
+    ScaleRun run;
+    if (absl::Status s = RunJob(channel, "scale", base, rooms, &run); !s.ok()) {
+      absl::FPrintF(stderr, "bench: %s cluster: %s\n", name, s.ToString());
+      return 1;
+    }
+    run.coordinator_peak_bytes = PeakResidentBytes(coordinator.pid);
+    run.journal_bytes = DirectoryBytes(state);
+    const double per_s = static_cast<double>(run.results) / run.seconds;
+    absl::PrintF("%-28s %10.0f %8.2f %8.1f %13.1f MB %9.1f MB %8d\n",
+                 absl::StrFormat("%d worker%s x %d slot%s", workers, workers > 1 ? "s" : "",
+                                 slots, slots > 1 ? "s" : ""),
+                 per_s, per_s / engine, run.seconds,
+                 static_cast<double>(run.coordinator_peak_bytes) / 1e6,
+                 static_cast<double>(run.journal_bytes) / 1e6, run.failed);
+    std::fflush(stdout);
+    if (run.results != rooms) {
+      absl::FPrintF(stderr, "bench: %s cluster: %d results for %d rooms\n", name, run.results,
+                    rooms);
+      return 1;
+    }
+  }
+  if (dir_flag.empty()) fs::remove_all(dir, ec);
+  return 0;
+}
+
+}  // namespace hl::cli
