@@ -145,8 +145,9 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
   corpus->store.reset();  // the coordinators open it
   std::vector<v1::Room> base;
   for (const scene::Room& r : corpus->rooms) codec::RoomToProto(r, &base.emplace_back());
-  absl::PrintF("bench --scale: %d rooms per job (a %d-room corpus cycled), engine alone %.0f rooms/s\n",
-               rooms, base.size(), engine);
+  absl::PrintF(
+      "bench --scale: %d rooms per job (a %d-room corpus cycled), engine alone %.0f rooms/s\n",
+      rooms, base.size(), engine);
   absl::PrintF("%-28s %10s %8s %8s %16s %12s %8s\n", "cluster", "rooms/s", "ratio", "seconds",
                "coordinator peak", "journal", "failed");
   struct Shape {
@@ -185,8 +186,8 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
     run.journal_bytes = DirectoryBytes(state);
     const double per_s = static_cast<double>(run.results) / run.seconds;
     absl::PrintF("%-28s %10.0f %8.2f %8.1f %13.1f MB %9.1f MB %8d\n",
-                 absl::StrFormat("%d worker%s x %d slot%s", workers, workers > 1 ? "s" : "",
-                                 slots, slots > 1 ? "s" : ""),
+                 absl::StrFormat("%d worker%s x %d slot%s", workers, workers > 1 ? "s" : "", slots,
+                                 slots > 1 ? "s" : ""),
                  per_s, per_s / engine, run.seconds,
                  static_cast<double>(run.coordinator_peak_bytes) / 1e6,
                  static_cast<double>(run.journal_bytes) / 1e6, run.failed);

@@ -121,7 +121,8 @@ absl::StatusOr<BenchCorpus> MakeBenchCorpus(const std::string& dir, int rooms) {
   if (auto r = store::PublishLearnedPriors(*out.store, learned, corpus.catalog); !r.ok()) {
     return r.status();
   }
-  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(out.corpus_dir + "/rooms");
+  absl::StatusOr<coordinator::Dataset> dataset =
+      coordinator::ReadDataset(out.corpus_dir + "/rooms");
   if (!dataset.ok()) return dataset.status();
   out.dataset = *std::move(dataset);
   for (const auto& scene : out.dataset.scenes) {
