@@ -167,6 +167,7 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
       return 1;
     }
     std::vector<std::unique_ptr<ChildProcess>> children;
+    children.reserve(static_cast<size_t>(workers));
     for (int i = 0; i < workers; ++i) {
       children.push_back(std::make_unique<ChildProcess>(
           std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),

@@ -1485,7 +1485,7 @@ void Scheduler::RecoverJobEntries(Job& job, const v1::JobRecord& record,
     }
     ++job.rooms;
   };
-  visitor.event = [&](const std::string&, v1::JobEvent e) {
+  visitor.event = [&](const std::string&, const v1::JobEvent& e) {
     sequences.push_back(e.sequence());
     if (e.has_summary()) summary = true;
     if (!e.has_room()) return;
