@@ -1,9 +1,5 @@
 #include "coordinator/scheduler.h"
 
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,6 +17,10 @@
 #include "core/base/random.h"
 #include "core/layout/in_process.h"
 #include "spdlog/spdlog.h"
+
+// gperftools' allocator, when the process runs on it (the hyperlayout binary links it; tests need
+// not): a finished job's memory goes back to the system instead of staying in its page heap.
+extern "C" void MallocExtension_ReleaseFreeMemory() __attribute__((weak));
 
 namespace hl::coordinator {
 
@@ -559,11 +559,9 @@ void Scheduler::ReleaseFinishedJob(Job& job) {
   job.stats = CrowdingStats();
   job.on_result = nullptr;
   job.log->ReleaseTail();
-#ifdef __GLIBC__
-  // What the job held goes back to the system, so that the coordinator's size follows what is in
-  // flight rather than the largest job it ever ran.
-  malloc_trim(0);
-#endif
+  if (!job.ephemeral && MallocExtension_ReleaseFreeMemory != nullptr) {
+    MallocExtension_ReleaseFreeMemory();
+  }
 }
 
 absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(const Job& job,
@@ -1223,7 +1221,9 @@ void Scheduler::ExpireFinishedJobs(absl::Time now) {
   std::vector<std::string> expired;
   for (const std::string& id : job_order_) {
     const Job* job = FindJob(id);
-    if (job != nullptr && job->finished_unix_ms > 0 && job->finished_unix_ms <= cutoff) {
+    // A job a client is still reading (its event stream holds the log) waits for the reader.
+    if (job != nullptr && job->finished_unix_ms > 0 && job->finished_unix_ms <= cutoff &&
+        job->log.use_count() == 1) {
       expired.push_back(id);
     }
   }

@@ -40,7 +40,7 @@ struct SchedulerOptions {
   absl::Duration heartbeat_interval = absl::Milliseconds(250);  // asked of workers
   std::string store_address;  // told to workers; empty: the coordinator's own server
   // A finished job (DONE, FAILED, CANCELLED) is deleted from memory and the journal this long
-  // after it finished; zero keeps every job.
+  // after it finished, once no client is reading its events; zero keeps every job.
   absl::Duration retain = absl::Hours(24 * 7);
 };
 

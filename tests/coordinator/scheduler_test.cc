@@ -941,5 +941,25 @@ TEST_F(SchedulerTest, JobIdsOutsideTheSafeAlphabetAreRefused) {
   EXPECT_TRUE(scheduler_->CreateJob(options).ok());
 }
 
+// Retention waits for a client still reading a finished job's events (its stream holds the log),
+// so that a slow reader is never cut off by the deletion.
+TEST_F(SchedulerTest, RetentionWaitsForAClientReadingTheJobsEvents) {
+  options_.retain = absl::Seconds(1);
+  Make(NewMemoryJournal());
+  Connect(1, 100);
+  const std::string job = Submit(4);
+  CompleteAll(1);
+  ASSERT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+  std::shared_ptr<JobEventLog> reader = *scheduler_->EventLog(job);
+  clock_.Advance(absl::Seconds(5));
+  scheduler_->Tick();
+  EXPECT_TRUE(scheduler_->GetJob(job).ok());
+  EXPECT_EQ(Events(job).size(), 5u);
+  reader.reset();
+  clock_.Advance(absl::Seconds(2));
+  scheduler_->Tick();
+  EXPECT_EQ(scheduler_->GetJob(job).status().code(), absl::StatusCode::kNotFound);
+}
+
 }  // namespace
 }  // namespace hl::coordinator
