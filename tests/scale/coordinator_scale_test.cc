@@ -54,9 +54,9 @@ class CoordinatorScaleTest : public ::testing::Test {
   void SetUp() override {
     dir_ = TestDir("coordinator_scale");
     MakeCorpusAndStore(300, dir_ + "/corpus", dir_ + "/store");
-    Child corpus({"corpus", "--rooms", absl::StrCat(kRooms), "--seed", "11", "--out",
-                  dir_ + "/rooms"},
-                 dir_ + "/make-rooms");
+    Child corpus(
+        {"corpus", "--rooms", absl::StrCat(kRooms), "--seed", "11", "--out", dir_ + "/rooms"},
+        dir_ + "/make-rooms");
     ASSERT_EQ(corpus.Wait(absl::Seconds(300)), 0) << corpus.Stderr();
   }
   void TearDown() override {
@@ -78,11 +78,10 @@ class CoordinatorScaleTest : public ::testing::Test {
 
   std::unique_ptr<Child> Submit(int port, const std::vector<std::string>& extra,
                                 const std::string& name) {
-    std::vector<std::string> args = {"submit",       "--coordinator",
-                                     absl::StrCat("127.0.0.1:", port),
-                                     "--in",         dir_ + "/rooms/rooms",
-                                     "--seed",       "7",
-                                     "--no-previews", "--print-events"};
+    std::vector<std::string> args = {
+        "submit", "--coordinator",       absl::StrCat("127.0.0.1:", port),
+        "--in",   dir_ + "/rooms/rooms", "--seed",
+        "7",      "--no-previews",       "--print-events"};
     args.insert(args.end(), extra.begin(), extra.end());
     return std::make_unique<Child>(args, dir_ + "/" + name);
   }
@@ -123,8 +122,8 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
 
   // Re-attaching to the finished first job from sequence 1: every room once, from the journal.
   {
-    auto again = Submit(port, {"--job", "first", "--from", "1", "--out", dir_ + "/again"},
-                        "reattach-first");
+    auto again =
+        Submit(port, {"--job", "first", "--from", "1", "--out", dir_ + "/again"}, "reattach-first");
     ASSERT_EQ(again->Wait(absl::Seconds(300)), 0) << again->Stderr();
     auto received = ParseReceived(again->Stdout());
     EXPECT_EQ(received.size(), static_cast<size_t>(kRooms));
@@ -132,9 +131,9 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
   }
 
   // A third job, cut by a killed coordinator.
-  auto third = Submit(port, {"--job-id", "third", "--out", dir_ + "/out-third", "--reconnect-s",
-                             "0"},
-                      "submit-third1");
+  auto third =
+      Submit(port, {"--job-id", "third", "--out", dir_ + "/out-third", "--reconnect-s", "0"},
+             "submit-third1");
   ASSERT_TRUE(WaitForResults(third->stdout_path(), 2000, absl::Seconds(300))) << third->Stderr();
   coordinator_->Signal(SIGKILL);
   coordinator_->Wait();
