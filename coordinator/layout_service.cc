@@ -1,6 +1,8 @@
 #include <google/protobuf/arena.h>
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -34,6 +36,50 @@ T OnExecutor(SerialExecutor* executor, Fn fn) {
   if (!out) return T(absl::UnavailableError("coordinator is shutting down"));
   return *std::move(out);
 }
+
+// Bounds the room batches one submission has posted to the executor and that have not run yet:
+// while the window is full the stream reads no further message, so a client faster than the
+// scheduler is held back by the stream's flow control instead of filling the coordinator's memory
+// with rooms waiting for the executor.
+class PostWindow {
+ public:
+  explicit PostWindow(int limit) : state_(std::make_shared<State>()), limit_(limit) {}
+
+  // Waits until the window has room, then posts `fn`. The slot is freed when `fn` has run or is
+  // dropped (an executor shutting down).
+  void Post(SerialExecutor* executor, std::function<void()> fn) {
+    {
+      hl::base::MutexLock lock(&state_->mu);
+      struct Args {
+        State* state;
+        int limit;
+      } args{state_.get(), limit_};
+      auto has_room = [](Args* a)
+                          ABSL_NO_THREAD_SAFETY_ANALYSIS { return a->state->posted < a->limit; };
+      state_->mu.Await(absl::Condition(+has_room, &args));
+      ++state_->posted;
+    }
+    auto slot = std::shared_ptr<void>(nullptr, [state = state_](void*) {
+      hl::base::MutexLock lock(&state->mu);
+      --state->posted;
+    });
+    executor->Post([fn = std::move(fn), slot = std::move(slot)]() mutable {
+      fn();
+      slot.reset();
+    });
+  }
+
+ private:
+  struct State {
+    hl::base::Mutex mu;
+    int posted ABSL_GUARDED_BY(mu) = 0;
+  };
+  std::shared_ptr<State> state_;
+  const int limit_;
+};
+
+// Room batches of one submission waiting for the executor (PostWindow): at most 64 messages.
+constexpr int kPostedBatchesPerSubmission = 64;
 
 constexpr size_t kEventsPerRead = 256;
 // A batch stays well under the clients' default 4 MB receive limit (a room result is a few kB).
@@ -328,6 +374,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
   // message at a time (a batch costs one trip through the executor).
   int accepted = 0;
   absl::Status index_error;  // a room past the next index: the submission stops
+  PostWindow window(kPostedBatchesPerSubmission);
   auto add = [&](absl::Span<v1::SubmitRoom* const> given) {
     // Rooms the job already has (resent after a resume) count once; a gap stops the submission.
     std::vector<v1::SubmitRoom*> rooms;
@@ -365,8 +412,8 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
       }
     }
     accepted += static_cast<int>(rooms.size());
-    executor_->Post([this, id = *job_id, encoded = std::move(encoded),
-                     validation = std::move(validation)]() mutable {
+    window.Post(executor_, [this, id = *job_id, encoded = std::move(encoded),
+                            validation = std::move(validation)]() mutable {
       for (size_t i = 0; i < encoded.size(); ++i) {
         // NotFound/FailedPrecondition only after a cancel: the rooms are dropped with the job.
         if (!scheduler_->AddRoom(id, std::move(encoded[i]), validation[i]).ok()) break;
