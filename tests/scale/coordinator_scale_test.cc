@@ -140,11 +140,10 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
   EXPECT_NE(third->Wait(absl::Seconds(60)), 0);
   const auto before = ParseReceived(third->Stdout());
   ASSERT_LT(before.size(), static_cast<size_t>(kRooms)) << "the job finished before the kill";
-  const int64_t journal_before = DirBytes(dir_ + "/state");
 
-  // Restart with a retention of 1 s: health answers at once, then the third job resumes.
+  // Restart: health answers at once, then the third job resumes.
   const absl::Time start = absl::Now();
-  ASSERT_EQ(StartCoordinator(port, "1s"), port) << coordinator_->Stderr();
+  ASSERT_EQ(StartCoordinator(port, "0"), port) << coordinator_->Stderr();
   std::string health;
   while (health.empty() && absl::Now() - start < absl::Seconds(2)) health = HealthCheck(port);
   EXPECT_FALSE(health.empty()) << "no health answer within 2 s of the restart";
@@ -157,14 +156,19 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
   EXPECT_EQ(counts.size(), static_cast<size_t>(kRooms));
   for (const auto& [key, n] : counts) ASSERT_EQ(n, 1) << key.first;
 
-  // The finished jobs expire (1 s) and leave the journal, and its files shrink.
+  // A restart with a retention of 1 s: the finished jobs expire and leave the journal, and its
+  // files shrink.
+  const int64_t journal_before = DirBytes(dir_ + "/state");
+  coordinator_->Signal(SIGTERM);
+  ASSERT_EQ(coordinator_->Wait(), 0) << coordinator_->Stderr();
+  ASSERT_EQ(StartCoordinator(port, "1s"), port) << coordinator_->Stderr();
   const absl::Time deadline = absl::Now() + absl::Seconds(60);
   int64_t journal_after = DirBytes(dir_ + "/state");
   while (journal_after * 2 >= journal_before && absl::Now() < deadline) {
     absl::SleepFor(absl::Milliseconds(200));
     journal_after = DirBytes(dir_ + "/state");
   }
-  std::printf("journal: %.1f MB before the restart, %.1f MB after the jobs expired\n",
+  std::printf("journal: %.1f MB with three finished jobs, %.1f MB after they expired\n",
               static_cast<double>(journal_before) / 1e6, static_cast<double>(journal_after) / 1e6);
   EXPECT_LT(journal_after * 2, journal_before);
   Child get({"jobs", "get", "first", "--coordinator", absl::StrCat("127.0.0.1:", port)},
