@@ -78,7 +78,6 @@ absl::Status RunJob(const std::shared_ptr<grpc::Channel>& channel, const std::st
   first.mutable_options()->set_job_id(job_id);
   first.mutable_options()->set_seed(kSeed);
   if (!writer->Write(first)) return absl::UnavailableError("SubmitJob: the stream broke");
-  std::atomic<bool> submitted{false};
   absl::Status submit_status;
   std::thread submitter([&] {
     for (int64_t i = 0; i < total; i += kRoomsPerMessage) {
@@ -93,7 +92,6 @@ absl::Status RunJob(const std::shared_ptr<grpc::Channel>& channel, const std::st
     writer->WritesDone();
     grpc::Status s = writer->Finish();
     if (!s.ok()) submit_status = absl::UnavailableError("SubmitJob: " + s.error_message());
-    submitted = true;
   });
   // The job exists once its options are in: the events stream can start.
   bool finished = false;
@@ -115,7 +113,7 @@ absl::Status RunJob(const std::shared_ptr<grpc::Channel>& channel, const std::st
         if (e.has_summary()) finished = true;
       }
     }
-    grpc::Status s = reader->Finish();
+    (void)reader->Finish();  // NotFound before the job exists: tried again below
     if (!finished) absl::SleepFor(absl::Milliseconds(100));  // NotFound before the job exists
   }
   submitter.join();
