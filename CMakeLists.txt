@@ -114,6 +114,9 @@ foreach(t ${HL_CORE_TARGETS})
 endforeach()
 
 add_subdirectory(proto)
+# process/: signals and the port announcement of the servers, child processes of this binary (for
+# `bench` and the cluster tests).
+hl_add_library(hl_process process hl_base)
 find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
 hl_add_library(hl_rpc rpc hl_base hl_proto gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
                spdlog::spdlog)
@@ -191,7 +194,7 @@ set_source_files_properties(report/assets.cc PROPERTIES
 
 file(GLOB HL_CLI_SRCS CONFIGURE_DEPENDS cli/*.cc)
 add_executable(hyperlayout ${HL_CLI_SRCS})
-target_link_libraries(hyperlayout PRIVATE hl_rpc hl_coordinator hl_worker hl_store hl_report hl_pipeline hl_layout hl_eval
+target_link_libraries(hyperlayout PRIVATE hl_process hl_rpc hl_coordinator hl_worker hl_store hl_report hl_pipeline hl_layout hl_eval
                       hl_render hl_corpus hl_formats CLI11::CLI11 spdlog::spdlog ${HL_TCMALLOC})
 
 if(HL_BUILD_TESTS)

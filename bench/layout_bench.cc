@@ -17,6 +17,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/base/env.h"
 #include "core/base/random.h"
 #include "core/corpus/corpus.h"
 #include "core/formats/sk_format.h"
@@ -176,7 +177,8 @@ void PrintUserRooms() {
         "bench/real_frames.sh)\n");
     return;
   }
-  absl::StatusOr<std::vector<std::string>> files = hl::pipeline::ListSkInputs(rooms_dir);
+  absl::StatusOr<std::vector<std::string>> files =
+      hl::base::ListJsonInputs(*hl::base::Env::Default(), rooms_dir);
   if (!files.ok()) {
     std::fprintf(stderr, "HL_BENCH_ROOMS: %s\n", files.status().ToString().c_str());
     std::exit(1);

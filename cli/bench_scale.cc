@@ -155,22 +155,22 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
     const std::string name = absl::StrFormat("%dx%d", workers, slots);
     const std::string state = absl::StrCat(dir, "/state-", name);
     const std::string port_file = absl::StrCat(dir, "/port-", name);
-    ChildProcess coordinator({"coordinator", "--listen", "127.0.0.1:0", "--store",
-                              corpus->store_dir, "--state", state, "--port-file", port_file},
-                             absl::StrCat(dir, "/coordinator-", name, ".log"));
-    const int port = WaitPort(port_file);
+    const std::unique_ptr<process::ChildProcess> coordinator =
+        StartSelf({"coordinator", "--listen", "127.0.0.1:0", "--store", corpus->store_dir,
+                   "--state", state, "--port-file", port_file},
+                  absl::StrCat(dir, "/coordinator-", name, ".log"));
+    const int port = process::WaitForPortFile(port_file);
     if (port == 0) {
       absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%s.log)\n",
                     dir, name);
       return 1;
     }
-    std::vector<std::unique_ptr<ChildProcess>> children;
+    std::vector<std::unique_ptr<process::ChildProcess>> children;
     children.reserve(static_cast<size_t>(workers));
     for (int i = 0; i < workers; ++i) {
-      children.push_back(std::make_unique<ChildProcess>(
-          std::vector<std::string>{"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
-                                   "--slots", absl::StrCat(slots)},
-          absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
+      children.push_back(StartSelf({"worker", "--coordinator", absl::StrCat("127.0.0.1:", port),
+                                    "--slots", absl::StrCat(slots)},
+                                   absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
     }
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(64 << 20);
@@ -181,8 +181,8 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
       absl::FPrintF(stderr, "bench: %s cluster: %s\n", name, s.ToString());
       return 1;
     }
-    run.coordinator_peak_bytes = PeakResidentBytes(coordinator.pid);
-    run.journal_bytes = DirectoryBytes(state);
+    run.coordinator_peak_bytes = process::PeakResidentBytes(coordinator->pid());
+    run.journal_bytes = process::DirectoryBytes(state);
     const double per_s = static_cast<double>(run.results) / run.seconds;
     absl::PrintF("%-28s %10.0f %8.2f %8.1f %13.1f MB %9.1f MB %8d\n",
                  absl::StrFormat("%d worker%s x %d slot%s", workers, workers > 1 ? "s" : "", slots,

@@ -1,25 +1,17 @@
 #include "cli/bench_util.h"
 
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <csignal>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/clock.h"
 #include "core/corpus/corpus.h"
 #include "core/priors/learn.h"
 #include "store/publish.h"
 #include "store/rocksdb_store.h"
 
 namespace hl::cli {
-
-namespace fs = std::filesystem;
 
 double ProcessCpuSeconds() {
   rusage usage{};
@@ -32,77 +24,14 @@ double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-namespace {
-
-std::string SelfExe() {
-  std::error_code ec;
-  fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("hyperlayout") : p.string();
-}
-
-}  // namespace
-
-ChildProcess::ChildProcess(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> all = {SelfExe()};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  argv.reserve(all.size() + 1);
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid = fork();
-  if (pid == 0) {
-    FILE* f = std::fopen(log.c_str(), "w");
-    if (f) {
-      dup2(fileno(f), 1);
-      dup2(fileno(f), 2);
-    }
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-}
-
-ChildProcess::~ChildProcess() {
-  if (pid <= 0) return;
-  kill(pid, SIGTERM);
-  int status = 0;
-  for (int i = 0; i < 500; ++i) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return;
-    absl::SleepFor(absl::Milliseconds(10));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-}
-
-int WaitPort(const std::string& path) {
-  for (int i = 0; i < 2000; ++i) {
-    std::ifstream in(path);
-    int port = 0;
-    if (in >> port && port > 0) return port;
-    absl::SleepFor(absl::Milliseconds(10));
-  }
-  return 0;
-}
-
-int64_t PeakResidentBytes(pid_t pid) {
-  std::ifstream status(absl::StrCat("/proc/", pid, "/status"));
-  std::string key;
-  while (status >> key) {
-    if (key == "VmHWM:") {
-      int64_t kb = 0;
-      status >> kb;
-      return kb * 1024;
-    }
-  }
-  return 0;
-}
-
-int64_t DirectoryBytes(const std::string& dir) {
-  int64_t bytes = 0;
-  std::error_code ec;
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
-    if (e.is_regular_file(ec)) bytes += static_cast<int64_t>(e.file_size(ec));
-  }
-  return bytes;
+std::unique_ptr<process::ChildProcess> StartSelf(std::vector<std::string> args,
+                                                 const std::string& log) {
+  args.insert(args.begin(), process::SelfExecutable());
+  process::ChildOptions options;
+  options.stdout_path = log;
+  options.stop_signal = SIGTERM;
+  options.stop_grace = absl::Seconds(5);
+  return std::make_unique<process::ChildProcess>(std::move(args), std::move(options));
 }
 
 absl::StatusOr<BenchCorpus> MakeBenchCorpus(const std::string& dir, int rooms) {

@@ -2,8 +2,6 @@
 // and learnt store they lay out.
 #pragma once
 
-#include <sys/types.h>
-
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -13,6 +11,7 @@
 #include "absl/status/statusor.h"
 #include "coordinator/room_intake.h"
 #include "core/scene/scene.h"
+#include "process/child_process.h"
 #include "store/prior_store.h"
 
 namespace hl::cli {
@@ -21,23 +20,10 @@ namespace hl::cli {
 double ProcessCpuSeconds();
 double Seconds(std::chrono::steady_clock::time_point start);
 
-// A `hyperlayout` child process (this binary) with stdout and stderr to `log`; SIGTERM and reaped
-// on destruction.
-struct ChildProcess {
-  ChildProcess(const std::vector<std::string>& args, const std::string& log);
-  ~ChildProcess();
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-  pid_t pid = -1;
-};
-
-// The port a server wrote to `path` (--port-file), waiting up to 20 s; 0 when none came.
-int WaitPort(const std::string& path);
-
-// A process's peak resident set (VmHWM) and current one (VmRSS) in bytes; 0 when unknown.
-int64_t PeakResidentBytes(pid_t pid);
-// The bytes of the regular files under `dir`.
-int64_t DirectoryBytes(const std::string& dir);
+// This binary with `args` as a child process, stdout and stderr to `log`; stopped with SIGTERM (5 s
+// grace, then SIGKILL) and reaped on destruction.
+std::unique_ptr<process::ChildProcess> StartSelf(std::vector<std::string> args,
+                                                 const std::string& log);
 
 // A generated corpus of `rooms` rooms written under `dir`/corpus, priors learnt from it and
 // published into the RocksDB store `dir`/store, and its rooms as read back from the files.

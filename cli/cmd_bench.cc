@@ -373,21 +373,22 @@ int RunBench(const BenchFlags& flags) {
         }
         client_transport.token = *token;
       }
-      ChildProcess coordinator(coordinator_args, absl::StrCat(dir, "/coordinator-", name, ".log"));
-      const int port = WaitPort(port_file);
+      const std::unique_ptr<process::ChildProcess> coordinator =
+          StartSelf(coordinator_args, absl::StrCat(dir, "/coordinator-", name, ".log"));
+      const int port = process::WaitForPortFile(port_file);
       if (port == 0) {
         absl::FPrintF(stderr, "bench: the coordinator did not start (see %s/coordinator-%d.log)\n",
                       dir, n);
         return 1;
       }
-      std::vector<std::unique_ptr<ChildProcess>> workers;
+      std::vector<std::unique_ptr<process::ChildProcess>> workers;
       workers.reserve(static_cast<size_t>(n));
       for (int i = 0; i < n; ++i) {
         std::vector<std::string> worker_args = {"worker", "--coordinator",
                                                 absl::StrCat("127.0.0.1:", port), "--slots", "1"};
         worker_args.insert(worker_args.end(), worker_tls.begin(), worker_tls.end());
-        workers.push_back(std::make_unique<ChildProcess>(
-            worker_args, absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
+        workers.push_back(
+            StartSelf(std::move(worker_args), absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
       }
       grpc::ChannelArguments args;
       args.SetMaxReceiveMessageSize(64 << 20);

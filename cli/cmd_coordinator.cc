@@ -11,7 +11,7 @@
 #include "cli/command.h"
 #include "cli/transport_flags.h"
 #include "coordinator/coordinator.h"
-#include "coordinator/process.h"
+#include "process/signals.h"
 #include "rpc/health_server.h"
 #include "rpc/reflection_v1.h"
 #include "rpc/status.h"
@@ -49,7 +49,7 @@ struct CoordinatorFlags {
 };
 
 int RunCoordinator(const CoordinatorFlags& flags) {
-  coordinator::BlockTerminationSignals();
+  process::BlockTerminationSignals();
   coordinator::CoordinatorOptions options;
   options.listen = flags.listen;
   options.health_listen = flags.health.listen;
@@ -129,11 +129,11 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     absl::FPrintF(stderr, "coordinator: %s\n", started.status().ToString());
     return 1;
   }
-  absl::Status announced = coordinator::AnnounceListening("coordinator", flags.listen,
-                                                          (*started)->port(), flags.port_file);
+  absl::Status announced =
+      process::AnnounceListening("coordinator", flags.listen, (*started)->port(), flags.port_file);
   if (announced.ok() && !flags.health.listen.empty()) {
-    announced = coordinator::AnnounceListening("coordinator health", flags.health.listen,
-                                               (*started)->health_port(), flags.health.port_file);
+    announced = process::AnnounceListening("coordinator health", flags.health.listen,
+                                           (*started)->health_port(), flags.health.port_file);
   }
   if (!announced.ok()) {
     absl::FPrintF(stderr, "coordinator: %s\n", announced.ToString());
@@ -146,7 +146,7 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     (*started)->Shutdown();
     return 1;
   }
-  int signal = coordinator::WaitForTerminationSignal();
+  int signal = process::WaitForTerminationSignal();
   spdlog::info("coordinator: signal {}, shutting down", signal);
   (*started)->Shutdown();
   return 0;
@@ -161,7 +161,7 @@ struct StoreFlags {
 };
 
 int RunStoreServer(const StoreFlags& flags) {
-  coordinator::BlockTerminationSignals();
+  process::BlockTerminationSignals();
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = false;
   absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
@@ -190,8 +190,7 @@ int RunStoreServer(const StoreFlags& flags) {
     absl::FPrintF(stderr, "store: cannot listen on '%s'\n", flags.listen);
     return 1;
   }
-  absl::Status announced =
-      coordinator::AnnounceListening("store", flags.listen, port, flags.port_file);
+  absl::Status announced = process::AnnounceListening("store", flags.listen, port, flags.port_file);
   // The store's health never changes while it serves: "" is SERVING until shutdown.
   std::unique_ptr<rpc::HealthServer> health;
   if (announced.ok() && !flags.health.listen.empty()) {
@@ -200,15 +199,15 @@ int RunStoreServer(const StoreFlags& flags) {
     announced = started.status();
     if (started.ok()) {
       health = *std::move(started);
-      announced = coordinator::AnnounceListening("store health", flags.health.listen,
-                                                 health->port(), flags.health.port_file);
+      announced = process::AnnounceListening("store health", flags.health.listen, health->port(),
+                                             flags.health.port_file);
     }
   }
   if (!announced.ok()) {
     absl::FPrintF(stderr, "store: %s\n", announced.ToString());
     return 1;
   }
-  coordinator::WaitForTerminationSignal();
+  process::WaitForTerminationSignal();
   if (health) health->Shutdown();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::milliseconds(500));
   return 0;

@@ -4,9 +4,7 @@
 // `layout --in DIR/rooms`. Room and object ids are the dataset's (room instanceid, child
 // instanceid), unique within a house.
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,54 +29,30 @@ struct ImportFlags {
   formats::FrontOptions options;
 };
 
-// The house file itself, or the *.json files of a folder sorted by name (deterministic output).
-absl::StatusOr<std::vector<fs::path>> HouseFiles(const std::string& path) {
-  std::error_code ec;
-  if (fs::is_regular_file(path, ec)) return std::vector<fs::path>{fs::path(path)};
-  if (!fs::is_directory(path, ec)) {
-    return absl::NotFoundError(absl::StrCat("no such file or folder '", path, "'"));
-  }
-  std::vector<fs::path> files;
-  for (const fs::directory_entry& e : fs::directory_iterator(path, ec)) {
-    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
-  }
-  if (ec) return absl::NotFoundError(absl::StrCat("cannot list '", path, "': ", ec.message()));
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-absl::Status WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) return absl::InternalError(absl::StrCat("cannot write '", path.string(), "'"));
-  return absl::OkStatus();
-}
-
 // Exit codes: 0 every house and room converted (rooms the filters skip are not errors), 2 some
 // file, room or furniture model was rejected (the rest is written), 1 nothing could be done
 // (missing input or model_info, unwritable output).
 int RunImportFront(const ImportFlags& flags) {
+  base::Env& env = *base::Env::Default();
   std::optional<formats::FrontModelInfo> info;
   if (!flags.model_info.empty()) {
-    absl::StatusOr<formats::FrontModelInfo> read = formats::ReadFrontModelInfo(flags.model_info);
+    absl::StatusOr<formats::FrontModelInfo> read =
+        formats::ReadFrontModelInfo(flags.model_info, &env);
     if (!read.ok()) {
       absl::FPrintF(stderr, "import-front: %s\n", read.status().ToString());
       return 1;
     }
     info = *std::move(read);
   }
-  absl::StatusOr<std::vector<fs::path>> files = HouseFiles(flags.house);
+  // The house file itself, or the *.json files of a folder sorted by name (deterministic output).
+  absl::StatusOr<std::vector<std::string>> files = base::ListJsonInputs(env, flags.house);
   if (!files.ok()) {
     absl::FPrintF(stderr, "import-front: %s\n", files.status().ToString());
     return 1;
   }
   const fs::path rooms_dir = fs::path(flags.out) / "rooms";
-  std::error_code ec;
-  fs::create_directories(rooms_dir, ec);
-  if (ec) {
-    absl::FPrintF(stderr, "import-front: cannot create '%s': %s\n", rooms_dir.string(),
-                  ec.message());
+  if (absl::Status s = env.CreateDirectories(rooms_dir.string()); !s.ok()) {
+    absl::FPrintF(stderr, "import-front: %s\n", s.message());
     return 1;
   }
 
@@ -86,9 +60,9 @@ int RunImportFront(const ImportFlags& flags) {
   int houses_written = 0, files_failed = 0, rooms_ok = 0, rooms_failed = 0, rooms_skipped = 0;
   int models_failed = 0, objects = 0, openings = 0;
   absl::flat_hash_set<std::string> written;  // file names under rooms/
-  for (const fs::path& file : *files) {
+  for (const fs::path file : *files) {
     absl::StatusOr<formats::FrontHouse> house =
-        formats::ReadFrontHouse(file.string(), info ? &*info : nullptr, flags.options);
+        formats::ReadFrontHouse(file.string(), info ? &*info : nullptr, flags.options, &env);
     if (!house.ok()) {
       absl::FPrintF(stderr, "import-front: %s\n", house.status().message());
       ++files_failed;
@@ -121,8 +95,8 @@ int RunImportFront(const ImportFlags& flags) {
     }
     // Named after the input file, so `layout` output names follow the dataset's file names.
     const fs::path target = rooms_dir / file.filename();
-    if (absl::Status s =
-            WriteText(target, formats::WriteSkDocument(rooms, house->catalog, house->house_id));
+    if (absl::Status s = env.WriteFileAtomically(
+            target.string(), formats::WriteSkDocument(rooms, house->catalog, house->house_id));
         !s.ok()) {
       absl::FPrintF(stderr, "import-front: %s\n", s.message());
       return 1;
@@ -135,14 +109,17 @@ int RunImportFront(const ImportFlags& flags) {
   }
   // Room files of an earlier import into the same folder that this one did not write would be
   // learnt from and laid out with the new catalog: remove them, as `corpus` does.
-  for (const fs::directory_entry& e : fs::directory_iterator(rooms_dir, ec)) {
-    if (e.is_regular_file() && e.path().extension() == ".json" &&
-        !written.contains(e.path().filename().string())) {
-      fs::remove(e.path(), ec);
+  if (absl::StatusOr<std::vector<std::string>> earlier = env.ListJsonFiles(rooms_dir.string());
+      earlier.ok()) {
+    for (const std::string& stale : *earlier) {
+      std::error_code ec;
+      if (!written.contains(fs::path(stale).filename().string())) fs::remove(stale, ec);
     }
   }
   const fs::path models = fs::path(flags.out) / "models.json";
-  if (absl::Status s = WriteText(models, formats::WriteModelCatalog(catalog)); !s.ok()) {
+  if (absl::Status s =
+          env.WriteFileAtomically(models.string(), formats::WriteModelCatalog(catalog));
+      !s.ok()) {
     absl::FPrintF(stderr, "import-front: %s\n", s.message());
     return 1;
   }

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <memory>
 #include <string>
@@ -42,15 +41,10 @@ absl::StatusOr<uint64_t> CurrentVersion(const std::string& dir) {
 // FNV-1a 64 over the corpus files (models.json, rooms/*.json sorted by name): names and bytes.
 // Identifies the input a version was learnt from; not a security digest.
 std::string CorpusDigest(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> files = {fs::path(dir) / "models.json"};
-  std::error_code ec;
-  std::vector<fs::path> rooms;
-  for (const auto& entry : fs::directory_iterator(fs::path(dir) / "rooms", ec)) {
-    if (entry.path().extension() == ".json") rooms.push_back(entry.path());
-  }
-  std::sort(rooms.begin(), rooms.end());
-  files.insert(files.end(), rooms.begin(), rooms.end());
+  base::Env& env = *base::Env::Default();
+  std::vector<std::string> files = {dir + "/models.json"};
+  absl::StatusOr<std::vector<std::string>> rooms = env.ListJsonFiles(dir + "/rooms");
+  if (rooms.ok()) files.insert(files.end(), rooms->begin(), rooms->end());
   uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const char* data, size_t n) {
     for (size_t i = 0; i < n; ++i) {
@@ -58,11 +52,10 @@ std::string CorpusDigest(const std::string& dir) {
       h *= 1099511628211ull;
     }
   };
-  for (const auto& file : files) {
-    const std::string name = file.filename().string();
+  for (const std::string& file : files) {
+    const std::string name = std::filesystem::path(file).filename().string();
     mix(name.data(), name.size() + 1);
-    std::ifstream in(file, std::ios::binary);
-    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string bytes = env.ReadFile(file).value_or("");
     mix(bytes.data(), bytes.size());
   }
   return absl::StrFormat("fnv1a64:%016x files=%d", h, files.size());

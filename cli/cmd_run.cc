@@ -16,6 +16,7 @@
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "cli/embedded.h"
+#include "cli/job_console.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
 #include "core/base/status_macros.h"
@@ -148,9 +149,11 @@ int RunEmbedded(const RunFlags& flags) {
   client.out_dir = flags.out;
   client.save_events = false;  // the in-process job ends with this process: nothing to resume
   client.previews = !flags.no_previews;
-  client.progress_bar = isatty(STDERR_FILENO) != 0;
+  JobConsole console("run", isatty(STDERR_FILENO) != 0, /*print_events=*/false);
+  console.Attach(client);
   absl::StatusOr<coordinator::JobClientReport> report =
       coordinator::RunJobClient((*cluster)->channel(), *dataset, &previews, client);
+  console.Finish();
   const int workers = (*cluster)->workers();
   cluster->reset();
   if (!report.ok()) {

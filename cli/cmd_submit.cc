@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "cli/job_console.h"
 #include "cli/transport_flags.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
@@ -139,8 +140,8 @@ int RunSubmit(const SubmitFlags& flags) {
   options.from_sequence = flags.from;
   options.out_dir = flags.out;
   options.previews = !flags.no_previews && cached != nullptr;
-  options.progress_bar = isatty(STDERR_FILENO) != 0;
-  options.print_events = flags.print_events;
+  JobConsole console("submit", isatty(STDERR_FILENO) != 0, flags.print_events);
+  console.Attach(options);
   // The job id comes first, before any room is sent: a cut submission can always be found again.
   std::FILE* text = flags.json ? stderr : stdout;
   options.on_job_id = [text](const std::string& id) {
@@ -149,6 +150,7 @@ int RunSubmit(const SubmitFlags& flags) {
   };
   absl::StatusOr<coordinator::JobClientReport> report =
       coordinator::RunJobClient(channel, *dataset, cached.get(), options);
+  console.Finish();
   if (!report.ok()) {
     absl::FPrintF(stderr, "submit: %s\n", report.status().ToString());
     return 1;

@@ -6,7 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "cli/transport_flags.h"
-#include "coordinator/process.h"
+#include "process/signals.h"
 #include "rpc/health_server.h"
 #include "spdlog/spdlog.h"
 #include "worker/cpu_budget.h"
@@ -26,7 +26,7 @@ struct WorkerFlags {
 };
 
 int RunWorker(const WorkerFlags& flags) {
-  coordinator::BlockTerminationSignals();
+  process::BlockTerminationSignals();
   worker::WorkerOptions options;
   options.coordinator = flags.coordinator;
   absl::StatusOr<rpc::TransportOptions> transport = ClientTransport(flags.transport);
@@ -57,8 +57,8 @@ int RunWorker(const WorkerFlags& flags) {
     absl::Status announced = started.status();
     if (started.ok()) {
       health = *std::move(started);
-      announced = coordinator::AnnounceListening("worker health", flags.health.listen,
-                                                 health->port(), flags.health.port_file);
+      announced = process::AnnounceListening("worker health", flags.health.listen, health->port(),
+                                             flags.health.port_file);
     }
     if (!announced.ok()) {
       absl::FPrintF(stderr, "worker: %s\n", announced.ToString());
@@ -68,7 +68,7 @@ int RunWorker(const WorkerFlags& flags) {
   }
   worker::Worker worker(std::move(options));
   worker.Start();
-  int signal = coordinator::WaitForTerminationSignal();
+  int signal = process::WaitForTerminationSignal();
   spdlog::info("worker {}: signal {}, stopping", worker.id(), signal);
   if (health) health->Shutdown();
   worker.Stop();

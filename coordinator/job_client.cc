@@ -93,12 +93,14 @@ class EventsFile {
 class OutputAssembler {
  public:
   OutputAssembler(const Dataset& dataset, int per_room, const priors::PriorSource* source,
-                  const layout::LayoutOptions& options, std::string out_dir, bool previews)
+                  const layout::LayoutOptions& options, std::string out_dir, bool previews,
+                  std::function<void(absl::string_view)> notice)
       : dataset_(dataset),
         per_room_(per_room),
         options_(options),
         out_dir_(std::move(out_dir)),
-        previews_(previews && source != nullptr) {
+        previews_(previews && source != nullptr),
+        notice_(std::move(notice)) {
     static const auto* empty = store::NewMemoryStore().release();
     source_ = source ? source : empty;
     for (size_t f = 0; f < dataset.scenes.size(); ++f) {
@@ -219,7 +221,7 @@ class OutputAssembler {
     if (written.code() == absl::StatusCode::kInvalidArgument) {
       // The document cannot be written back (e.g. two rooms of one id): a per-file result, as
       // `hyperlayout layout` reports it; the other files go on.
-      absl::FPrintF(stderr, "submit: %s\n", written.message());
+      if (notice_) notice_(written.message());
       file_errors_[f].push_back(
           {dataset_.files[f], "", k, false, std::string(written.message()), 0, {}});
       return absl::OkStatus();
@@ -233,6 +235,7 @@ class OutputAssembler {
   const layout::LayoutOptions options_;
   const std::string out_dir_;
   const bool previews_;
+  const std::function<void(absl::string_view)> notice_;
   std::vector<std::pair<size_t, size_t>> positions_;           // submission index -> (file, room)
   std::map<size_t, int> expected_;                             // file -> parseable rooms
   std::map<size_t, int> first_;                                // file -> its first submission index
@@ -241,16 +244,6 @@ class OutputAssembler {
   std::map<std::pair<int, int>, scene::RoomLayout> pending_;   // layouts of unwritten files
   std::map<size_t, std::vector<layout::RoomRecord>> file_errors_;  // file -> files not written
 };
-
-void DrawBar(int64_t done, int64_t total, double seconds) {
-  const int width = 40;
-  const double share = total > 0 ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
-  const int filled = static_cast<int>(share * width);
-  std::string bar(filled, '#');
-  bar.resize(width, ' ');
-  absl::FPrintF(stderr, "\r[%s] %d/%d rooms  %.1f rooms/s ", bar, done, total,
-                seconds > 0 ? static_cast<double>(done) / seconds : 0.0);
-}
 
 // A job id chosen by the client: unique enough that two clients never pick the same one.
 std::string NewJobId() {
@@ -276,7 +269,8 @@ absl::StatusOr<v1::JobStatus> GetJob(v1::LayoutService::Stub& stub, const std::s
 // the last progress.
 class Reconnector {
  public:
-  explicit Reconnector(absl::Duration window) : window_(window) {}
+  Reconnector(absl::Duration window, std::function<void(absl::string_view)> notice)
+      : window_(window), notice_(std::move(notice)) {}
 
   // True (after a wait) when `s` is worth retrying and the window is not over.
   bool Wait(const absl::Status& s, absl::string_view what) {
@@ -289,8 +283,10 @@ class Reconnector {
     if (now - since_ >= window_) return false;
     std::uniform_real_distribution<double> jitter(0.5, 1.0);
     const absl::Duration delay = std::min(backoff_ * jitter(random_), since_ + window_ - now);
-    absl::FPrintF(stderr, "submit: %s: %s; trying again in %.1f s\n", what, s.message(),
-                  absl::ToDoubleSeconds(delay));
+    if (notice_) {
+      notice_(absl::StrFormat("%s: %s; trying again in %.1f s", what, s.message(),
+                              absl::ToDoubleSeconds(delay)));
+    }
     absl::SleepFor(delay);
     backoff_ = std::min(backoff_ * 2, absl::Seconds(5));
     retried_ = true;
@@ -308,6 +304,7 @@ class Reconnector {
 
  private:
   const absl::Duration window_;
+  const std::function<void(absl::string_view)> notice_;
   bool reached_ = false;
   bool waiting_ = false;
   bool retried_ = false;
@@ -323,7 +320,8 @@ constexpr size_t kSubmitBatchBytes = 1 << 20;
 // rest through `submit` (the rooms from JobStatus.rooms_received on). True when it resumed.
 template <typename Submit>
 absl::StatusOr<bool> ResumeIfCut(v1::LayoutService::Stub& stub, const std::string& job_id,
-                                 Submit& submit) {
+                                 Submit& submit,
+                                 const std::function<void(absl::string_view)>& notice) {
   absl::StatusOr<v1::JobStatus> status = GetJob(stub, job_id);
   if (!status.ok()) return status.status();
   // A server-side dataset is read by the coordinator: nothing to send.
@@ -331,8 +329,10 @@ absl::StatusOr<bool> ResumeIfCut(v1::LayoutService::Stub& stub, const std::strin
       (status->state() != v1::JOB_RECEIVING && status->state() != v1::JOB_RUNNING)) {
     return false;
   }
-  absl::FPrintF(stderr, "submit: job '%s': %s; sending the rooms from %d on\n", job_id,
-                status->message(), status->rooms_received());
+  if (notice) {
+    notice(absl::StrFormat("job '%s': %s; sending the rooms from %d on", job_id, status->message(),
+                           status->rooms_received()));
+  }
   v1::JobOptions resume;
   resume.set_job_id(job_id);
   resume.set_resume(true);
@@ -396,7 +396,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     writer->WritesDone();
     return FromGrpc(writer->Finish());
   };
-  Reconnector reconnect(options.reconnect_for);
+  Reconnector reconnect(options.reconnect_for, options.on_notice);
   if (options.job_id.empty()) {
     // The id is chosen here, before the first room goes out, so that a submission cut by a
     // coordinator restart can be found again and resumed.
@@ -431,7 +431,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
           continue;
         }
       } else {
-        absl::StatusOr<bool> resumed = ResumeIfCut(*stub, report.job_id, submit);
+        absl::StatusOr<bool> resumed = ResumeIfCut(*stub, report.job_id, submit, options.on_notice);
         if (!resumed.ok() && absl::IsNotFound(resumed.status())) {
           created = false;  // the coordinator died before it journalled the job
           continue;
@@ -450,7 +450,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
       if (status.ok()) {
         reconnect.Reached();
         job_options = status->options();
-        s = ResumeIfCut(*stub, report.job_id, submit).status();
+        s = ResumeIfCut(*stub, report.job_id, submit, options.on_notice).status();
       }
       if (s.ok()) break;
       if (!reconnect.Wait(s, "re-attaching")) return s;
@@ -461,7 +461,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
   const int per_room = std::max(1, job_options.layouts_per_room());
   OutputAssembler outputs(dataset, per_room, previews_source,
                           codec::LayoutOptionsFromProto(job_options.layout()), options.out_dir,
-                          options.previews);
+                          options.previews, options.on_notice);
   HL_RETURN_IF_ERROR(outputs.WriteEmptyFiles());
 
   // What earlier runs of this client received for the job.
@@ -504,11 +504,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
           ++report.received;
           report.last_sequence = event.sequence();
           events_file.Append(event);
-          if (options.print_events) {
-            absl::PrintF("room %d %s %d %s\n", event.sequence(), event.room().room_id(),
-                         event.room().layout_index(), event.room().has_error() ? "error" : "ok");
-            std::fflush(stdout);
-          }
+          if (options.on_room) options.on_room(event);
           HL_RETURN_IF_ERROR(outputs.Add(event.room()));
           reconnect.Reset();
         } else if (event.has_summary()) {
@@ -518,9 +514,9 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
         }
       }
       events_file.Flush();
-      if (options.progress_bar) {
-        DrawBar(static_cast<int64_t>(outputs.received()), total,
-                absl::ToDoubleSeconds(absl::Now() - start));
+      if (options.on_progress) {
+        options.on_progress(static_cast<int64_t>(outputs.received()), total,
+                            absl::ToDoubleSeconds(absl::Now() - start));
       }
       arena.Reset();
     }
@@ -531,25 +527,11 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
       status = absl::UnavailableError(
           absl::StrCat("job '", report.job_id, "': stream ended before the job's summary"));
     }
-    if (options.progress_bar) absl::FPrintF(stderr, "\n");
     if (!reconnect.Wait(status, "receiving events")) return status;
   }
-  if (options.progress_bar) absl::FPrintF(stderr, "\n");
   report.records = outputs.Records();
   if (!options.out_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(options.out_dir, ec);
-    std::ofstream out(fs::path(options.out_dir) / "stats.json", std::ios::binary | std::ios::trunc);
-    out << layout::StatsJson(report.records);
-    if (!out)
-      return absl::UnavailableError(
-          absl::StrCat("cannot write '", options.out_dir, "/stats.json'"));
-    std::ofstream errors(fs::path(options.out_dir) / "errors.jsonl",
-                         std::ios::binary | std::ios::trunc);
-    errors << layout::ErrorsJsonl(report.records);
-    if (!errors)
-      return absl::UnavailableError(
-          absl::StrCat("cannot write '", options.out_dir, "/errors.jsonl'"));
+    HL_RETURN_IF_ERROR(pipeline::WriteRecordFiles(options.out_dir, report.records));
   }
   report.seconds = absl::ToDoubleSeconds(absl::Now() - start);
   return report;

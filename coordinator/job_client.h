@@ -34,9 +34,16 @@ struct JobClientOptions {
   // saved. Off for a job that cannot outlive this process (embedded mode).
   bool save_events = true;
   bool previews = true;
-  bool progress_bar = false;  // redraw a bar on stderr
-  bool print_events = false;  // one line per room result on stdout ("room <seq> <id> <k> ok|error")
+  // What the run reports as it goes, all on the calling thread; each may be empty. The client
+  // prints nothing itself (cli/job_console shows these to a user).
   std::function<void(const std::string& job_id)> on_job_id;  // as soon as the id is known
+  // Each room result once, as it arrives (a re-sent event is not passed again).
+  std::function<void(const hyperlayout::v1::JobEvent& event)> on_room;
+  // After each batch of events: results received so far, of `total`, in `seconds`.
+  std::function<void(int64_t done, int64_t total, double seconds)> on_progress;
+  // Something the run goes on after: a retry while the coordinator is away, a submission resumed,
+  // a file whose layouts cannot be written back (a record in errors.jsonl too).
+  std::function<void(absl::string_view message)> on_notice;
   // While the coordinator is away (UNAVAILABLE: restarting, or its journal cannot be written),
   // the client tries again with backoff for this long since its last progress, resuming the
   // submission after the rooms the coordinator has and the events after the last one received.

@@ -64,7 +64,8 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, const RoomLimits& limits) {
 }
 
 absl::StatusOr<Dataset> ReadDataset(const std::string& path) {
-  absl::StatusOr<std::vector<std::string>> paths = pipeline::ListSkInputs(path);
+  absl::StatusOr<std::vector<std::string>> paths =
+      base::ListJsonInputs(*base::Env::Default(), path);
   if (!paths.ok()) return paths.status();
   Dataset dataset;
   for (const auto& file : *paths) {
@@ -101,22 +102,15 @@ absl::StatusOr<Dataset> ReadConfinedDataset(const std::string& path,
   const fs::path given(path);
   const fs::path resolved = fs::canonical(given.is_absolute() ? given : root / given, ec);
   if (ec || !inside(resolved)) return refused();
-  std::vector<fs::path> files;
-  if (fs::is_directory(resolved, ec)) {
-    for (const auto& e : fs::directory_iterator(resolved, ec)) {
-      if (e.path().extension() != ".json") continue;
-      if (files.size() >= confinement.max_files) {
-        return absl::ResourceExhaustedError(
-            absl::StrCat("dataset_path '", path, "': more than ", confinement.max_files, " files"));
-      }
-      files.push_back(e.path());
-    }
-    std::sort(files.begin(), files.end());
-  } else {
-    files.push_back(resolved);
+  absl::StatusOr<std::vector<std::string>> listed =
+      base::ListJsonInputs(*base::Env::Default(), resolved.string(), confinement.max_files);
+  if (absl::IsResourceExhausted(listed.status())) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("dataset_path '", path, "': more than ", confinement.max_files, " files"));
   }
+  if (!listed.ok()) return refused();
   Dataset dataset;
-  for (const fs::path& file : files) {
+  for (const fs::path file : *listed) {
     dataset.files.push_back(file.filename().string());
     // Each file again: a link inside a folder may point out of the root.
     const fs::path real = fs::canonical(file, ec);

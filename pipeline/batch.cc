@@ -3,7 +3,6 @@
 #include <tbb/task_arena.h>
 
 #include <filesystem>
-#include <fstream>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -31,14 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-absl::Status WriteText(const fs::path& path, absl::string_view text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) return absl::UnavailableError(absl::StrCat("cannot write '", path.string(), "'"));
-  return absl::OkStatus();
-}
-
 std::string Sanitize(absl::string_view s) {
   std::string out(s);
   for (char& c : out) {
@@ -56,23 +47,6 @@ std::string Stem(absl::string_view file_name) {
 }
 
 }  // namespace
-
-absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec))
-    return absl::NotFoundError(absl::StrCat("input '", path, "' does not exist"));
-  std::vector<std::string> files;
-  if (fs::is_directory(path, ec)) {
-    for (const auto& e : fs::directory_iterator(path, ec)) {
-      if (e.is_regular_file() && e.path().extension() == ".json")
-        files.push_back(e.path().string());
-    }
-    std::sort(files.begin(), files.end());
-  } else {
-    files.push_back(path);
-  }
-  return files;
-}
 
 std::string LayoutFileName(absl::string_view file_name, int layout_index, int layouts_per_room) {
   if (layouts_per_room <= 1) return std::string(file_name);
@@ -159,33 +133,32 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
                               absl::Span<const scene::RoomLayout> layouts, int layout_index,
                               int layouts_per_room, const priors::PriorSource& source,
                               const LayoutOptions& options, const std::string& out_dir,
-                              bool previews) {
-  const fs::path layouts_dir = fs::path(out_dir) / "layouts";
-  const fs::path previews_dir = fs::path(out_dir) / "previews";
-  const fs::path scenes_dir = fs::path(out_dir) / "scenes";
-  std::error_code ec;
-  fs::create_directories(layouts_dir, ec);
+                              bool previews, base::Env* env) {
+  const std::string layouts_dir = out_dir + "/layouts";
+  const std::string previews_dir = out_dir + "/previews";
+  const std::string scenes_dir = out_dir + "/scenes";
+  HL_RETURN_IF_ERROR(env->CreateDirectories(layouts_dir));
   if (previews) {
-    fs::create_directories(previews_dir, ec);
-    fs::create_directories(scenes_dir, ec);
+    HL_RETURN_IF_ERROR(env->CreateDirectories(previews_dir));
+    HL_RETURN_IF_ERROR(env->CreateDirectories(scenes_dir));
   }
   // A file none of whose rooms was laid out has no layout file: its failures are in errors.jsonl.
   if (layouts.empty()) return absl::OkStatus();
   HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
-  HL_RETURN_IF_ERROR(WriteText(
-      layouts_dir / LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
+  HL_RETURN_IF_ERROR(env->WriteFileAtomically(
+      layouts_dir + "/" + LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
   if (!previews) return absl::OkStatus();
   for (const scene::RoomLayout& layout : layouts) {
     for (const auto& room : scene.rooms) {
       if (!room.ok() || room->room.id != layout.room_id) continue;
       const std::string preview =
           PreviewFileName(scene.file_name, layout.room_id, layout_index, layouts_per_room);
-      HL_RETURN_IF_ERROR(
-          WriteText(previews_dir / preview, RenderPreview(room->room, layout, source, options)));
+      HL_RETURN_IF_ERROR(env->WriteFileAtomically(
+          previews_dir + "/" + preview, RenderPreview(room->room, layout, source, options)));
       const std::string stem = preview.substr(0, preview.size() - 4);
-      HL_RETURN_IF_ERROR(
-          WriteText(scenes_dir / (stem + ".js"),
-                    RenderSceneScript(room->room, layout, source, scene.file_name, stem)));
+      HL_RETURN_IF_ERROR(env->WriteFileAtomically(
+          scenes_dir + "/" + stem + ".js",
+          RenderSceneScript(room->room, layout, source, scene.file_name, stem)));
     }
   }
   return absl::OkStatus();
@@ -208,7 +181,7 @@ FileResult LayOutFile(const std::string& path, const priors::PriorSource& source
   result.done = true;
   const int per_room = std::max(1, options.layouts_per_room);
   const std::string file = fs::path(path).filename().string();
-  absl::StatusOr<formats::SkScene> scene_or = formats::ReadSkFile(path);
+  absl::StatusOr<formats::SkScene> scene_or = formats::ReadSkFile(path, options.env);
   if (!scene_or.ok()) {
     result.records.push_back({file, "", 0, false, std::string(scene_or.status().message()), 0, {}});
     return result;
@@ -281,7 +254,7 @@ FileResult LayOutFile(const std::string& path, const priors::PriorSource& source
 absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                          const priors::PriorSource& source, priors::PriorSink* sink,
                                          const BatchOptions& options, const std::string& out_dir) {
-  HL_ASSIGN_OR_RETURN(std::vector<std::string> paths, ListSkInputs(input));
+  HL_ASSIGN_OR_RETURN(std::vector<std::string> paths, base::ListJsonInputs(*options.env, input));
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   BatchReport report;
   report.files = static_cast<int>(paths.size());
@@ -320,11 +293,15 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
     }
     if (options.progress) options.progress(progress);
   }
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  HL_RETURN_IF_ERROR(WriteText(fs::path(out_dir) / "stats.json", StatsJson(report.records)));
-  HL_RETURN_IF_ERROR(WriteText(fs::path(out_dir) / "errors.jsonl", ErrorsJsonl(report.records)));
+  HL_RETURN_IF_ERROR(WriteRecordFiles(out_dir, report.records, options.env));
   return report;
+}
+
+absl::Status WriteRecordFiles(const std::string& out_dir, absl::Span<const RoomRecord> records,
+                              base::Env* env) {
+  HL_RETURN_IF_ERROR(env->CreateDirectories(out_dir));
+  HL_RETURN_IF_ERROR(env->WriteFileAtomically(out_dir + "/stats.json", StatsJson(records)));
+  return env->WriteFileAtomically(out_dir + "/errors.jsonl", ErrorsJsonl(records));
 }
 
 }  // namespace hl::pipeline

@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
+#include "core/base/env.h"
 #include "core/formats/sk_format.h"
 #include "core/layout/crowding_stats.h"
 #include "core/layout/engine.h"
@@ -39,11 +40,8 @@ struct BatchOptions {
   std::function<bool()> cancelled;
   // Called after each chunk of files, on the calling thread.
   std::function<void(const BatchProgress&)> progress;
+  base::Env* env = base::Env::Default();  // reads the inputs and writes the outputs; not owned
 };
-
-// Input files of `path`: the file itself, or the *.json files of a folder sorted by name.
-// NotFound when `path` does not exist.
-[[nodiscard]] absl::StatusOr<std::vector<std::string>> ListSkInputs(const std::string& path);
 
 // Output names: layouts/<file name> for one layout per room, else layouts/<stem>_<k>.json;
 // previews/ <stem>[_<k>]_<room id>.svg (characters outside [A-Za-z0-9._-] become '_').
@@ -70,12 +68,10 @@ std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& 
 // layout unchanged; no file when `layouts` is empty: failures go to errors.jsonl) and, when
 // `previews`, per layout one SVG in previews/ and the 3D view's data in scenes/. Creates the
 // folders.
-[[nodiscard]] absl::Status WriteFileOutputs(const formats::SkScene& scene,
-                                            absl::Span<const scene::RoomLayout> layouts,
-                                            int layout_index, int layouts_per_room,
-                                            const priors::PriorSource& source,
-                                            const layout::LayoutOptions& options,
-                                            const std::string& out_dir, bool previews);
+[[nodiscard]] absl::Status WriteFileOutputs(
+    const formats::SkScene& scene, absl::Span<const scene::RoomLayout> layouts, int layout_index,
+    int layouts_per_room, const priors::PriorSource& source, const layout::LayoutOptions& options,
+    const std::string& out_dir, bool previews, base::Env* env = base::Env::Default());
 
 struct BatchReport {
   std::vector<layout::RoomRecord>
@@ -94,5 +90,11 @@ struct BatchReport {
                                                        priors::PriorSink* sink,
                                                        const BatchOptions& options,
                                                        const std::string& out_dir);
+
+// Writes `out_dir`/stats.json (layout::StatsJson) and errors.jsonl (layout::ErrorsJsonl) of
+// `records`, each replaced as one step. Creates the folder.
+[[nodiscard]] absl::Status WriteRecordFiles(const std::string& out_dir,
+                                            absl::Span<const layout::RoomRecord> records,
+                                            base::Env* env = base::Env::Default());
 
 }  // namespace hl::pipeline

@@ -1,9 +1,9 @@
 #include "report/report_writer.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "core/base/env.h"
 #include "report/assets.h"
 
 namespace hl::report {
@@ -12,13 +12,9 @@ namespace {
 namespace fs = std::filesystem;
 
 absl::Status WriteFile(const fs::path& path, absl::string_view text) {
-  std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) return absl::UnavailableError(absl::StrCat("cannot write '", path.string(), "'"));
-  return absl::OkStatus();
+  base::Env& env = *base::Env::Default();
+  if (absl::Status s = env.CreateDirectories(path.parent_path().string()); !s.ok()) return s;
+  return env.WriteFileAtomically(path.string(), text);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@ function(hl_add_test name dir)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS ${name})
 endfunction()
 
+hl_add_test(hl_base_test core/base hl_base)
 hl_add_test(hl_geometry_test core/geometry hl_geometry)
 hl_add_test(hl_scene_test core/scene hl_scene)
 hl_add_test(hl_formats_test core/formats hl_formats)
@@ -33,24 +34,24 @@ hl_add_test(hl_render_test core/render hl_render)
 hl_add_test(hl_store_test store hl_store hl_formats hl_corpus)
 hl_add_test(hl_coordinator_test coordinator hl_coordinator hl_worker)
 hl_add_test(hl_worker_test worker hl_worker hl_coordinator)
-hl_add_test(hl_cli_test cli hl_formats hl_store hl_corpus)
+hl_add_test(hl_cli_test cli hl_process hl_formats hl_store hl_corpus)
 if(TARGET hl_cli_test)
   add_dependencies(hl_cli_test hyperlayout)  # the tests run the binary (HL_BINARY)
 endif()
-hl_add_test(hl_cluster_test cluster hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
+hl_add_test(hl_cluster_test cluster hl_process hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
 # Jobs of 20,000 rooms through a loopback cluster (not run under the sanitizers: their size is
 # the point, and the cluster tests cover the same code there).
-hl_add_test(hl_scale_test scale hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
+hl_add_test(hl_scale_test scale hl_process hl_coordinator hl_worker hl_formats hl_corpus hl_store hl_priors)
 if(TARGET hl_scale_test)
   target_sources(hl_scale_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
 endif()
 hl_add_test(hl_rpc_test rpc hl_rpc hl_store)
 # The security suite runs the cluster's processes too (their helpers are the cluster suite's).
-hl_add_test(hl_security_test security hl_rpc hl_coordinator hl_formats hl_corpus hl_store hl_priors)
+hl_add_test(hl_security_test security hl_process hl_rpc hl_coordinator hl_formats hl_corpus hl_store hl_priors)
 target_sources(hl_security_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
 target_sources(hl_cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
 # Faults injected into real processes (a full disk needs root to mount its tmpfs).
-hl_add_test(hl_chaos_test chaos hl_coordinator hl_formats hl_corpus hl_store hl_priors)
+hl_add_test(hl_chaos_test chaos hl_process hl_coordinator hl_formats hl_corpus hl_store hl_priors)
 target_sources(hl_chaos_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
 foreach(t hl_cluster_test hl_scale_test hl_security_test hl_chaos_test)
   add_dependencies(${t} hyperlayout)
@@ -91,7 +92,7 @@ add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz
 
 # The core's own tests link no store, RPC or application library (the stores are tested in
 # hl_store_test, the engine with a store in hl_pipeline_test).
-foreach(t hl_geometry_test hl_scene_test hl_formats_test hl_corpus_test hl_priors_test
+foreach(t hl_base_test hl_geometry_test hl_scene_test hl_formats_test hl_corpus_test hl_priors_test
           hl_layout_test hl_eval_test hl_render_test)
   foreach(app hl_store hl_rpc hl_proto hl_coordinator hl_worker hl_codec hl_pipeline)
     hl_assert_no_link(${t} ${app})

@@ -26,6 +26,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "core/base/env.h"
 #include "core/scene/scene.h"
 
 namespace hl::corpus {
@@ -56,11 +57,13 @@ Corpus GenerateCorpus(const CorpusOptions& options);
 // Writes DIR/models.json (formats::WriteModelCatalog) and DIR/rooms/<room id>.json (one SK-format
 // document per room, formats::WriteSkDocument). Creates the folders; removes *.json files in
 // DIR/rooms that are not rooms of `corpus`, so a rewritten corpus is exactly this one.
-[[nodiscard]] absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir);
+[[nodiscard]] absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir,
+                                       base::Env* env = base::Env::Default());
 
 // Reads DIR/models.json and DIR/rooms/*.json (sorted by file name). Errors: NotFound when either
 // is missing, InvalidArgument when models.json is not JSON. Bad rooms and models are skipped and
 // listed in Corpus::errors.
-[[nodiscard]] absl::StatusOr<Corpus> ReadCorpus(const std::string& dir);
+[[nodiscard]] absl::StatusOr<Corpus> ReadCorpus(const std::string& dir,
+                                                base::Env* env = base::Env::Default());
 
 }  // namespace hl::corpus

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/base/status_macros.h"
 #include "core/formats/sk_format.h"
 #include "rapidjson/document.h"
 #include "rapidjson/stringbuffer.h"
@@ -29,20 +30,6 @@ std::optional<scene::Aabb3> ReadBox(const rapidjson::Value& v) {
   }
   return scene::Aabb3{{mn[0].GetDouble(), mn[1].GetDouble(), mn[2].GetDouble()},
                       {mx[0].GetDouble(), mx[1].GetDouble(), mx[2].GetDouble()}};
-}
-
-std::vector<std::string> ListInputs(const std::string& input) {
-  std::vector<std::string> files;
-  if (fs::is_directory(input)) {
-    for (const auto& e : fs::directory_iterator(input)) {
-      if (e.is_regular_file() && e.path().extension() == ".json")
-        files.push_back(e.path().string());
-    }
-    std::sort(files.begin(), files.end());
-  } else {
-    files.push_back(input);
-  }
-  return files;
 }
 
 }  // namespace
@@ -98,19 +85,18 @@ absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view 
 
 absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::string& output_dir,
                                          const scene::ModelCatalog* catalog,
-                                         const EvalOptions& options) {
-  if (!fs::exists(input))
-    return absl::NotFoundError(absl::StrCat("input '", input, "' does not exist"));
+                                         const EvalOptions& options, base::Env* env) {
+  HL_ASSIGN_OR_RETURN(const std::vector<std::string> inputs, base::ListJsonInputs(*env, input));
   EvalReport report;
-  for (const std::string& path : ListInputs(input)) {
+  for (const std::string& path : inputs) {
     const std::string file = fs::path(path).filename().string();
-    absl::StatusOr<formats::SkScene> in = formats::ReadSkFile(path);
+    absl::StatusOr<formats::SkScene> in = formats::ReadSkFile(path, env);
     if (!in.ok()) {
       report.errors.push_back(std::string(in.status().message()));
       continue;
     }
     const std::string out_path = (fs::path(output_dir) / "layouts" / file).string();
-    absl::StatusOr<formats::SkScene> out_scene = formats::ReadSkFile(out_path);
+    absl::StatusOr<formats::SkScene> out_scene = formats::ReadSkFile(out_path, env);
     std::vector<scene::RoomLayout> layouts;
     if (out_scene.ok()) {
       absl::StatusOr<std::vector<scene::RoomLayout>> parsed =

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/base/env.h"
 #include "core/eval/metrics.h"
 #include "core/scene/scene.h"
 
@@ -34,7 +35,8 @@ struct EvalReport {
 [[nodiscard]] absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input,
                                                        const std::string& output_dir,
                                                        const scene::ModelCatalog* catalog,
-                                                       const EvalOptions& options = {});
+                                                       const EvalOptions& options = {},
+                                                       base::Env* env = base::Env::Default());
 
 std::string ReportJson(const EvalReport& report);
 std::string ReportText(const EvalReport& report);

@@ -66,8 +66,8 @@ absl::StatusOr<CatalogReadResult> ParseModelCatalog(absl::string_view json_text,
   return result;
 }
 
-absl::StatusOr<CatalogReadResult> ReadModelCatalog(const std::string& path) {
-  HL_ASSIGN_OR_RETURN(const std::string text, internal::ReadTextFile(path));
+absl::StatusOr<CatalogReadResult> ReadModelCatalog(const std::string& path, base::Env* env) {
+  HL_ASSIGN_OR_RETURN(const std::string text, env->ReadFile(path));
   return ParseModelCatalog(text, internal::Basename(path));
 }
 

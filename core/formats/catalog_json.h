@@ -13,6 +13,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "core/base/env.h"
 #include "core/scene/scene.h"
 
 namespace hl::formats {
@@ -28,7 +29,8 @@ struct CatalogReadResult {
 [[nodiscard]] absl::StatusOr<CatalogReadResult> ParseModelCatalog(absl::string_view json_text,
                                                                   absl::string_view name);
 // Reads `path` (errors name its basename).
-[[nodiscard]] absl::StatusOr<CatalogReadResult> ReadModelCatalog(const std::string& path);
+[[nodiscard]] absl::StatusOr<CatalogReadResult> ReadModelCatalog(
+    const std::string& path, base::Env* env = base::Env::Default());
 
 // The catalog as JSON, ids ascending, every entry with category, bbox, tier and dominant.
 // Deterministic; ParseModelCatalog reads it back exactly.

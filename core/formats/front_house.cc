@@ -449,8 +449,8 @@ absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text,
   return info;
 }
 
-absl::StatusOr<FrontModelInfo> ReadFrontModelInfo(const std::string& path) {
-  HL_ASSIGN_OR_RETURN(const std::string text, internal::ReadTextFile(path));
+absl::StatusOr<FrontModelInfo> ReadFrontModelInfo(const std::string& path, base::Env* env) {
+  HL_ASSIGN_OR_RETURN(const std::string text, env->ReadFile(path));
   return ParseFrontModelInfo(text, internal::Basename(path));
 }
 
@@ -560,8 +560,8 @@ absl::StatusOr<FrontHouse> ParseFrontHouse(absl::string_view json_text, absl::st
 }
 
 absl::StatusOr<FrontHouse> ReadFrontHouse(const std::string& path, const FrontModelInfo* model_info,
-                                          const FrontOptions& options) {
-  HL_ASSIGN_OR_RETURN(const std::string text, internal::ReadTextFile(path));
+                                          const FrontOptions& options, base::Env* env) {
+  HL_ASSIGN_OR_RETURN(const std::string text, env->ReadFile(path));
   return ParseFrontHouse(text, internal::Basename(path), model_info, options);
 }
 

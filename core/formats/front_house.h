@@ -32,6 +32,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
+#include "core/base/env.h"
 #include "core/geometry/geometry.h"
 #include "core/scene/scene.h"
 
@@ -52,7 +53,8 @@ struct FrontModelInfo {
 // skipped. InvalidArgument naming `name` when the text is not JSON or neither form.
 [[nodiscard]] absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text,
                                                                  absl::string_view name);
-[[nodiscard]] absl::StatusOr<FrontModelInfo> ReadFrontModelInfo(const std::string& path);
+[[nodiscard]] absl::StatusOr<FrontModelInfo> ReadFrontModelInfo(
+    const std::string& path, base::Env* env = base::Env::Default());
 
 struct FrontOptions {
   double min_child_scale = 1e-5;  // smaller child scales reject the room
@@ -83,7 +85,8 @@ struct FrontHouse {
                                                          const FrontOptions& options = {});
 [[nodiscard]] absl::StatusOr<FrontHouse> ReadFrontHouse(const std::string& path,
                                                         const FrontModelInfo* model_info = nullptr,
-                                                        const FrontOptions& options = {});
+                                                        const FrontOptions& options = {},
+                                                        base::Env* env = base::Env::Default());
 
 // Outer boundary of the union of `triangles` (floor plane): vertices within `weld_m` are merged,
 // edges are split where another vertex lies on them (T-junctions), edges shared by two triangles

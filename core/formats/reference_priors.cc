@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
+#include "core/base/status_macros.h"
 #include "core/formats/internal/json.h"
 
 namespace hl::formats {
@@ -18,16 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using internal::JsonValue;
-
-std::vector<fs::path> JsonFiles(const fs::path& dir) {
-  std::vector<fs::path> files;
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
 
 struct Loaded {
   std::string name;  // as reported: "104.json", "hyper/104-a_b.json"
@@ -257,16 +248,17 @@ ReferencePriors Import(const std::vector<Source>& top, const std::vector<Source>
 
 }  // namespace
 
-absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    return absl::NotFoundError(absl::StrCat("no prior folder '", dir, "'"));
+absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir, base::Env* env) {
+  HL_ASSIGN_OR_RETURN(const std::vector<std::string> top_files, env->ListJsonFiles(dir));
+  // The hyper folder is optional.
+  absl::StatusOr<std::vector<std::string>> hyper_files = env->ListJsonFiles(dir + "/hyper");
+  if (!hyper_files.ok() && !absl::IsNotFound(hyper_files.status())) return hyper_files.status();
   std::vector<Source> top, hyper;
-  for (const fs::path& path : JsonFiles(dir)) {
-    top.push_back({path.filename().string(), internal::ReadTextFile(path.string())});
+  for (const std::string& path : top_files) {
+    top.push_back({internal::Basename(path), env->ReadFile(path)});
   }
-  for (const fs::path& path : JsonFiles(fs::path(dir) / "hyper")) {
-    hyper.push_back({"hyper/" + path.filename().string(), internal::ReadTextFile(path.string())});
+  for (const std::string& path : hyper_files.value_or(std::vector<std::string>{})) {
+    hyper.push_back({"hyper/" + internal::Basename(path), env->ReadFile(path)});
   }
   return Import(top, hyper);
 }

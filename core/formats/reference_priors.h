@@ -18,6 +18,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
+#include "core/base/env.h"
 #include "core/priors/prior_types.h"
 
 namespace hl::formats {
@@ -31,7 +32,8 @@ struct ReferencePriors {
 };
 
 // Reads `dir` (and dir/hyper when present). NotFound when `dir` is not a folder.
-[[nodiscard]] absl::StatusOr<ReferencePriors> ReadReferencePriors(const std::string& dir);
+[[nodiscard]] absl::StatusOr<ReferencePriors> ReadReferencePriors(
+    const std::string& dir, base::Env* env = base::Env::Default());
 
 // One file of a prior folder: `name` relative to the folder ("104.json", "hyper/104-a_b.json"; the
 // model ids come from its stem) and its content.

@@ -469,8 +469,8 @@ absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text, absl::string_v
   return scene;
 }
 
-absl::StatusOr<SkScene> ReadSkFile(const std::string& path) {
-  HL_ASSIGN_OR_RETURN(const std::string text, internal::ReadTextFile(path));
+absl::StatusOr<SkScene> ReadSkFile(const std::string& path, base::Env* env) {
+  HL_ASSIGN_OR_RETURN(const std::string text, env->ReadFile(path));
   return ParseSkScene(text, internal::Basename(path));
 }
 

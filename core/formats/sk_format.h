@@ -39,6 +39,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/types/span.h"
+#include "core/base/env.h"
 #include "core/scene/scene.h"
 
 namespace hl::formats {
@@ -60,7 +61,8 @@ struct SkScene {
 [[nodiscard]] absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text,
                                                    absl::string_view file_name);
 // Reads `path`; the file name is its basename.
-[[nodiscard]] absl::StatusOr<SkScene> ReadSkFile(const std::string& path);
+[[nodiscard]] absl::StatusOr<SkScene> ReadSkFile(const std::string& path,
+                                                 base::Env* env = base::Env::Default());
 
 // Parses one room object (as in SkRoom::source_json; its "id" is required here). `context`
 // prefixes errors, e.g. "file 'x.json'" or "request 7"; it may be empty. The height defaults to

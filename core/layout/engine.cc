@@ -1,7 +1,7 @@
 #include "core/layout/engine.h"
 
 #include <algorithm>
-#include <chrono>
+#include <cstdint>
 #include <memory>
 
 #include "absl/strings/match.h"
@@ -16,11 +16,7 @@
 namespace hl::layout {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-int64_t MicrosSince(Clock::time_point start) {
-  return std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count();
-}
+int64_t MicrosSince(base::Env& env, int64_t start_us) { return env.NowMicros() - start_us; }
 
 // Per-object facts the phases share.
 struct ResolvedObject {
@@ -88,7 +84,8 @@ bool Groupable(scene::Tier tier) {
 
 absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::PriorSource& priors,
                                          const LayoutOptions& options, uint64_t seed) {
-  const Clock::time_point start = Clock::now();
+  base::Env& env = *options.env;
+  const int64_t start = env.NowMicros();
   HL_RETURN_IF_ERROR(scene::ValidateRoom(room));
   LayoutOutcome outcome;
   scene::RoomLayout& layout = outcome.layout;
@@ -98,7 +95,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   const size_t n = room.objects.size();
 
   // Prior fetch: models, each dominant's secondaries, the pairwise priors and chains of each edge.
-  Clock::time_point phase = Clock::now();
+  int64_t phase = env.NowMicros();
   HL_ASSIGN_OR_RETURN(std::vector<ResolvedObject> resolved, ResolveObjects(room, priors));
   std::vector<EdgePriors> edge_priors;
   std::vector<GroupingEdge> edges;
@@ -136,19 +133,19 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       edges.push_back({static_cast<int>(a), static_cast<int>(b), capacity});
     }
   }
-  stats.prior_fetch_us += MicrosSince(phase);
+  stats.prior_fetch_us += MicrosSince(env, phase);
 
   // Coherent grouping.
-  phase = Clock::now();
+  phase = env.NowMicros();
   base::Rng root_rng(seed);
   base::Rng group_rng = root_rng.Fork(1);
   base::Rng sample_rng = root_rng.Fork(2);
   base::Rng arrange_rng = root_rng.Fork(3);
   const Grouping grouping = BuildCoherentGroups(nodes, edges, group_rng);
-  stats.grouping_us = MicrosSince(phase);
+  stats.grouping_us = MicrosSince(env, phase);
 
   // In-group sampling.
-  phase = Clock::now();
+  phase = env.NowMicros();
   std::vector<SampleNode> sample_nodes(n);
   for (size_t i = 0; i < n; ++i)
     sample_nodes[i] = {
@@ -167,7 +164,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       continue;
     }
     HL_RETURN_IF_ERROR(SampleGroup(group, grouping, sample_nodes, edge_priors, priors,
-                                   options.hyper, sample_rng, local, outcome.missing_hyper,
+                                   options.hyper, sample_rng, local, outcome.missing_hyper, env,
                                    counters));
     floor_groups.push_back(static_cast<int>(g));
   }
@@ -175,7 +172,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   stats.hyper_missing = counters.hyper_missing;
   stats.hyper_fallback = counters.hyper_fallback;
   stats.prior_fetch_us += counters.fetch_us;
-  stats.sampling_us = MicrosSince(phase) - counters.fetch_us;
+  stats.sampling_us = MicrosSince(env, phase) - counters.fetch_us;
   stats.groups = static_cast<int>(grouping.groups.size());
   std::sort(
       outcome.missing_hyper.begin(), outcome.missing_hyper.end(),
@@ -339,12 +336,12 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
 
   if (!outcome.missing_hyper.empty()) {
     // The room waits for its hyper-relations (design 5): no layout yet.
-    stats.total_us = MicrosSince(start);
+    stats.total_us = MicrosSince(env, start);
     return outcome;
   }
 
   // Geometric arranging.
-  phase = Clock::now();
+  phase = env.NowMicros();
   std::vector<WallObjectShape> hung(wall_objects.size());
   for (size_t k = 0; k < wall_objects.size(); ++k) {
     const scene::Object& o = room.objects[wall_objects[k]];
@@ -377,7 +374,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
     if (group.members.size() < 2) return false;
     SampleCounters ignored;
     callback_status = SampleGroup(group, grouping, sample_nodes, edge_priors, priors, options.hyper,
-                                  resample_rng, local, no_keys, ignored);
+                                  resample_rng, local, no_keys, env, ignored);
     if (!callback_status.ok()) return false;
     shape_of(units[k], shape);
     return true;
@@ -416,7 +413,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
   const ArrangeResult arranged =
       ArrangeGroups(room, shapes, hung, options, arrange_rng, resample, shed);
   HL_RETURN_IF_ERROR(callback_status);
-  stats.arranging_us = MicrosSince(phase);
+  stats.arranging_us = MicrosSince(env, phase);
   stats.poses_tried = arranged.poses_tried;
   stats.groups_degraded += arranged.groups_degraded;
 
@@ -505,7 +502,7 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
       ol.placed = true;
     }
   }
-  stats.total_us = MicrosSince(start);
+  stats.total_us = MicrosSince(env, start);
   return outcome;
 }
 

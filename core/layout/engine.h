@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/base/env.h"
 #include "core/priors/prior_source.h"
 #include "core/scene/scene.h"
 
@@ -41,6 +42,8 @@ struct LayoutOptions {
   // learnt from co-occurrence also relate objects that merely share rooms, and grouping those
   // would glue a wardrobe to the bed. 0 groups along every prior.
   double min_coherence = 0.5;
+  // The clock of LayoutStats' phase times (never of the layout itself); not owned.
+  base::Env* env = base::Env::Default();
 };
 
 struct LayoutOutcome {

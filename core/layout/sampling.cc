@@ -1,7 +1,7 @@
 #include "core/layout/sampling.h"
 
 #include <algorithm>
-#include <chrono>
+#include <cstdint>
 
 #include "absl/strings/str_format.h"
 #include "absl/types/span.h"
@@ -78,7 +78,8 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
                          absl::Span<const SampleNode> nodes, const std::vector<EdgePriors>& edges,
                          const priors::PriorSource& priors, HyperMode mode, base::Rng& rng,
                          std::vector<scene::Transform>& local,
-                         std::vector<priors::HyperKey>& missing, SampleCounters& counters) {
+                         std::vector<priors::HyperKey>& missing, base::Env& env,
+                         SampleCounters& counters) {
   local[group.root] = scene::Transform{};
   std::vector<int> kids;
   std::vector<int> placed = {group.root};  // members placed so far
@@ -135,11 +136,9 @@ absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
       models.reserve(children.size());
       for (int c : children) models.push_back(*nodes[c].model_id);
       priors::HyperKey key = priors::HyperKey::Make(parent_model, std::move(models));
-      const auto start = std::chrono::steady_clock::now();
+      const int64_t start = env.NowMicros();
       absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> hyper = priors.GetHyper(key);
-      counters.fetch_us += std::chrono::duration_cast<std::chrono::microseconds>(
-                               std::chrono::steady_clock::now() - start)
-                               .count();
+      counters.fetch_us += env.NowMicros() - start;
       if (!hyper.ok()) return hyper.status();
       if (*hyper != nullptr && !(*hyper)->priors.empty()) {
         const auto& relation = **hyper;

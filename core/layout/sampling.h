@@ -40,19 +40,20 @@ struct SampleCounters {
   int hyper_used = 0;
   int hyper_missing = 0;
   int hyper_fallback = 0;
-  int64_t fetch_us = 0;  // time spent in PriorSource::GetHyper
+  int64_t fetch_us = 0;  // time spent in PriorSource::GetHyper [us]
 };
 
 // Fills `local[m]` for every member of `group` (root at the origin facing +Z): pattern chains for
 // copies of one model, a hyper-relation for two or more distinct children, a pairwise prior for one
 // child. `edge_of(parent, child model)` returns the fetched edge priors. Keys a kWait room waits
-// for are appended to `missing`. Store errors pass through.
+// for are appended to `missing`. `env`'s clock times the hyper-relation fetches
+// (SampleCounters::fetch_us). Store errors pass through.
 [[nodiscard]] absl::Status SampleGroup(const CoherentGroup& group, const Grouping& grouping,
                                        absl::Span<const SampleNode> nodes,
                                        const std::vector<EdgePriors>& edges,
                                        const priors::PriorSource& priors, HyperMode mode,
                                        base::Rng& rng, std::vector<scene::Transform>& local,
-                                       std::vector<priors::HyperKey>& missing,
+                                       std::vector<priors::HyperKey>& missing, base::Env& env,
                                        SampleCounters& counters);
 
 // True when member `a` at `local[a]` collides with member `b` at `local[b]` (design 7's rule:

@@ -3,8 +3,6 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/time/clock.h"
-#include "absl/time/time.h"
 #include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/priors/dpc.h"
@@ -18,11 +16,11 @@ namespace {
 
 constexpr size_t kMaxRoomErrors = 16;
 
-// Seconds since `start`, and restarts it.
-double Lap(absl::Time& start) {
-  const absl::Time now = absl::Now();
-  const double s = absl::ToDoubleSeconds(now - start);
-  start = now;
+// Seconds since `start_us` on `env`'s clock, and restarts it.
+double Lap(base::Env& env, int64_t& start_us) {
+  const int64_t now = env.NowMicros();
+  const double s = static_cast<double>(now - start_us) * 1e-6;
+  start_us = now;
   return s;
 }
 
@@ -37,8 +35,9 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
                           const LearnOptions& options) {
   LearnedPriors out;
   LearnReport& report = out.report;
-  const absl::Time begin = absl::Now();
-  absl::Time phase = begin;
+  base::Env& env = *options.env;
+  const int64_t begin = env.NowMicros();
+  int64_t phase = begin;
 
   std::vector<absl::Status> status(rooms.size());
   hl::base::ParallelFor(tbb::blocked_range<size_t>(0, rooms.size(), 32),
@@ -60,7 +59,7 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
     }
   }
   report.rooms = rooms.size();
-  report.validate_s = Lap(phase);
+  report.validate_s = Lap(env, phase);
 
   RelativePoseOptions pose_options;
   pose_options.max_pair_distance_m = options.max_pair_distance_m;
@@ -71,7 +70,7 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
   report.object_pairs = raw.stats.object_pairs;
   report.model_pairs_seen = raw.stats.model_pairs;
   report.model_pairs_below_support = raw.stats.model_pairs_below_support;
-  report.extract_s = Lap(phase);
+  report.extract_s = Lap(env, phase);
 
   // Pairs are independent; each one's DPC and chains are deterministic, so the parallel order
   // does not matter. Chunks of one pair: large pairs dominate the cost.
@@ -100,7 +99,7 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
   }
   raw.pairs = {};
   report.pairs = out.pairwise.size();
-  report.denoise_s = Lap(phase);
+  report.denoise_s = Lap(env, phase);
 
   out.chains.resize(out.pairwise.size());
   ChainOptions chain_options;
@@ -117,7 +116,7 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
                           }
                         });
   for (const PatternChains& c : out.chains) report.chains += c.chains.size();
-  report.chains_s = Lap(phase);
+  report.chains_s = Lap(env, phase);
 
   WallPriorOptions wall_options;
   wall_options.max_wall_samples = options.max_wall_samples;
@@ -125,8 +124,8 @@ LearnedPriors LearnPriors(absl::Span<const scene::Room> rooms, const scene::Mode
   out.wall = ExtractWallPriors(valid, catalog, wall_options);
   report.wall_priors = out.wall.size();
   for (const WallPriors& w : out.wall) report.wall_samples += w.samples.size();
-  report.wall_s = Lap(phase);
-  report.total_s = absl::ToDoubleSeconds(absl::Now() - begin);
+  report.wall_s = Lap(env, phase);
+  report.total_s = static_cast<double>(env.NowMicros() - begin) * 1e-6;
   return out;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/types/span.h"
+#include "core/base/env.h"
 #include "core/priors/prior_types.h"
 #include "core/scene/scene.h"
 
@@ -26,6 +27,7 @@ struct LearnOptions {
   double chain_gap_m = 0.05;         // clearance between copies in a pattern chain. [m]
   size_t max_wall_samples = 256;     // per dominant model; 0 keeps all. [samples]
   uint64_t seed = 0;                 // seeds DPC pair sampling, chains and wall subsampling
+  base::Env* env = base::Env::Default();  // the clock of LearnReport's phase times; not owned
 };
 
 struct LearnReport {

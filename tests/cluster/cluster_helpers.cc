@@ -31,60 +31,27 @@ namespace hl::cluster_test {
 
 namespace fs = std::filesystem;
 
-Child::Child(std::vector<std::string> args, const std::string& log_prefix)
-    : out_(log_prefix + ".out"), err_(log_prefix + ".err") {
+namespace {
+
+std::vector<std::string> WithBinary(std::vector<std::string> args) {
   if (args.empty() || args[0].empty() || args[0][0] != '/') args.insert(args.begin(), HL_BINARY);
-  std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_ = fork();
-  if (pid_ == 0) {
-    int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(out, 1);
-    dup2(err, 2);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
+  return args;
 }
 
-Child::~Child() {
-  if (running()) {
-    Signal(SIGKILL);
-    Wait(absl::Seconds(10));
-  }
+process::ChildOptions LogFiles(const std::string& log_prefix) {
+  process::ChildOptions options;
+  options.stdout_path = log_prefix + ".out";
+  options.stderr_path = log_prefix + ".err";
+  return options;
 }
 
-void Child::Signal(int signal) {
-  if (pid_ > 0 && !reaped_) kill(pid_, signal);
-}
+}  // namespace
 
-bool Child::running() {
-  if (pid_ <= 0 || reaped_) return false;
-  int status = 0;
-  pid_t r = waitpid(pid_, &status, WNOHANG);
-  if (r == pid_) {
-    reaped_ = true;
-    status_ = status;
-    return false;
-  }
-  return true;
-}
+Child::Child(std::vector<std::string> args, const std::string& log_prefix)
+    : process::ChildProcess(WithBinary(std::move(args)), LogFiles(log_prefix)) {}
 
-int Child::Wait(absl::Duration timeout) {
-  const absl::Time deadline = absl::Now() + timeout;
-  while (running()) {
-    if (absl::Now() > deadline) return -1;
-    absl::SleepFor(absl::Milliseconds(10));
-  }
-  if (WIFEXITED(status_)) return WEXITSTATUS(status_);
-  if (WIFSIGNALED(status_)) return 128 + WTERMSIG(status_);
-  return -1;
-}
-
-std::string Child::Stdout() const { return ReadFile(out_); }
-std::string Child::Stderr() const { return ReadFile(err_); }
+std::string Child::Stdout() const { return ReadFile(stdout_path()); }
+std::string Child::Stderr() const { return ReadFile(stderr_path()); }
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -133,15 +100,7 @@ void CopyRooms(const std::string& corpus_dir, int count, const std::string& dir)
 }
 
 int ReadPortFile(const std::string& path, absl::Duration timeout) {
-  const absl::Time deadline = absl::Now() + timeout;
-  while (absl::Now() < deadline) {
-    int port = 0;
-    std::string text = ReadFile(path);
-    if (!text.empty() && absl::SimpleAtoi(absl::StripAsciiWhitespace(text), &port) && port > 0)
-      return port;
-    absl::SleepFor(absl::Milliseconds(20));
-  }
-  return 0;
+  return process::WaitForPortFile(path, timeout);
 }
 
 std::string HealthCheck(int port, const std::string& service) {

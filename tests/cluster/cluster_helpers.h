@@ -10,34 +10,20 @@
 #include <vector>
 
 #include "absl/time/time.h"
+#include "process/child_process.h"
 
 namespace hl::cluster_test {
 
 // A child process running HL_BINARY with `args` (or args[0] itself when it is an absolute path),
-// stdout and stderr to files. Killed (SIGKILL) and
-// reaped on destruction if still running.
-class Child {
+// stdout and stderr to `log_prefix`.out and .err. Killed (SIGKILL) and reaped on destruction if
+// still running.
+class Child : public process::ChildProcess {
  public:
   Child(std::vector<std::string> args, const std::string& log_prefix);
-  ~Child();
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
 
-  pid_t pid() const { return pid_; }
-  void Signal(int signal);
-  // Waits for the exit; returns the exit code (128 + signal when killed), -1 on timeout.
-  int Wait(absl::Duration timeout = absl::Seconds(30));
-  bool running();
+  bool running() { return Running(); }
   std::string Stdout() const;
   std::string Stderr() const;
-  const std::string& stdout_path() const { return out_; }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = -1;
-  bool reaped_ = false;
-  std::string out_;
-  std::string err_;
 };
 
 // A fresh directory for one test (removed first when present).

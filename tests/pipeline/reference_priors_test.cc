@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "core/base/env.h"
 #include "core/base/random.h"
 #include "core/eval/metrics.h"
 #include "core/formats/catalog_json.h"
@@ -80,7 +81,8 @@ class ReferencePriorsTest : public ::testing::Test {
   Furnished FurnishFrames(const std::vector<std::string>& models) {
     Furnished out;
     out.relative.resize(models.size());
-    absl::StatusOr<std::vector<std::string>> files = pipeline::ListSkInputs(kReference + "/frames");
+    absl::StatusOr<std::vector<std::string>> files =
+        base::ListJsonInputs(*base::Env::Default(), kReference + "/frames");
     EXPECT_TRUE(files.ok()) << files.status();
     if (!files.ok()) return out;
     for (const std::string& path : *files) {

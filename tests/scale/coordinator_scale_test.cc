@@ -7,7 +7,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
@@ -17,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
+#include "process/child_process.h"
 #include "tests/cluster/cluster_helpers.h"
 
 namespace hl::cluster_test {
@@ -25,29 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kRooms = 20000;
-
-// The resident set of process `pid` in bytes (VmRSS), 0 when unknown.
-int64_t ResidentBytes(pid_t pid) {
-  std::ifstream status(absl::StrCat("/proc/", pid, "/status"));
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      int64_t kb = 0;
-      status >> kb;
-      return kb * 1024;
-    }
-  }
-  return 0;
-}
-
-int64_t DirBytes(const std::string& dir) {
-  int64_t bytes = 0;
-  std::error_code ec;
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
-    if (e.is_regular_file(ec)) bytes += static_cast<int64_t>(e.file_size(ec));
-  }
-  return bytes;
-}
 
 class CoordinatorScaleTest : public ::testing::Test {
  protected:
@@ -108,8 +85,8 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
     auto submit = Submit(port, {"--job-id", job, "--out", dir_ + "/out-" + job}, "submit-" + job);
     ASSERT_EQ(submit->Wait(absl::Seconds(600)), 0) << submit->Stderr();
     EXPECT_EQ(ParseReceived(submit->Stdout()).size(), static_cast<size_t>(kRooms));
-    rss[job] = ResidentBytes(coordinator_->pid());
-    journal[job] = DirBytes(dir_ + "/state");
+    rss[job] = process::ResidentBytes(coordinator_->pid());
+    journal[job] = process::DirectoryBytes(dir_ + "/state");
   }
   std::printf("coordinator resident set after the first job: %.1f MB, after the second: %.1f MB\n",
               static_cast<double>(rss["first"]) / 1e6, static_cast<double>(rss["second"]) / 1e6);
@@ -158,15 +135,15 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
 
   // A restart with a retention of 1 s: the finished jobs expire and leave the journal, and its
   // files shrink.
-  const int64_t journal_before = DirBytes(dir_ + "/state");
+  const int64_t journal_before = process::DirectoryBytes(dir_ + "/state");
   coordinator_->Signal(SIGTERM);
   ASSERT_EQ(coordinator_->Wait(), 0) << coordinator_->Stderr();
   ASSERT_EQ(StartCoordinator(port, "1s"), port) << coordinator_->Stderr();
   const absl::Time deadline = absl::Now() + absl::Seconds(60);
-  int64_t journal_after = DirBytes(dir_ + "/state");
+  int64_t journal_after = process::DirectoryBytes(dir_ + "/state");
   while (journal_after * 2 >= journal_before && absl::Now() < deadline) {
     absl::SleepFor(absl::Milliseconds(200));
-    journal_after = DirBytes(dir_ + "/state");
+    journal_after = process::DirectoryBytes(dir_ + "/state");
   }
   std::printf("journal: %.1f MB with three finished jobs, %.1f MB after they expired\n",
               static_cast<double>(journal_before) / 1e6, static_cast<double>(journal_after) / 1e6);

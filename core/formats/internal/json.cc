@@ -15,30 +15,6 @@
 
 namespace hl::formats::internal {
 
-absl::StatusOr<std::string> ReadTextFile(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) return absl::NotFoundError(absl::StrCat("cannot open '", path, "'"));
-  std::string text;
-  char buffer[1 << 16];
-  size_t n;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), f)) > 0) text.append(buffer, n);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) return absl::InternalError(absl::StrCat("cannot read '", path, "'"));
-  return text;
-}
-
-absl::Status WriteTextFile(const std::string& path, absl::string_view text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return absl::InternalError(absl::StrCat("cannot create '", path, "'"));
-  const size_t written = std::fwrite(text.data(), 1, text.size(), f);
-  const bool closed = std::fclose(f) == 0;
-  if (written != text.size() || !closed) {
-    return absl::InternalError(absl::StrCat("cannot write '", path, "'"));
-  }
-  return absl::OkStatus();
-}
-
 std::string Basename(absl::string_view path) {
   const size_t slash = path.find_last_of('/');
   return std::string(slash == absl::string_view::npos ? path : path.substr(slash + 1));

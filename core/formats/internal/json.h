@@ -31,10 +31,6 @@ inline constexpr unsigned kParseFlags =
 // documents back, copy and compare values recurse). The formats nest 5 levels at most.
 inline constexpr int kMaxJsonDepth = 64;
 
-// Reads a whole file. NotFound / Internal (with the path) on failure.
-absl::StatusOr<std::string> ReadTextFile(const std::string& path);
-// Writes `text` to `path`, replacing it.
-absl::Status WriteTextFile(const std::string& path, absl::string_view text);
 // "dir/x.json" -> "x.json".
 std::string Basename(absl::string_view path);
 

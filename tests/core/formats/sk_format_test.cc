@@ -119,7 +119,7 @@ TEST(SkFormatTest, IdentityRoundTripOfDemoLosesNothing) {
   absl::StatusOr<std::string> written = WriteSkScene(*scene, layouts);
   ASSERT_TRUE(written.ok()) << written.status();
 
-  absl::StatusOr<std::string> original_text = internal::ReadTextFile(kDemo);
+  absl::StatusOr<std::string> original_text = base::Env::Default()->ReadFile(kDemo);
   ASSERT_TRUE(original_text.ok());
   const rapidjson::Document original = Parse(*original_text);
   const rapidjson::Document out = Parse(*written);

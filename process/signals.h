@@ -1,4 +1,4 @@
-// Process plumbing shared by the long-running subcommands (coordinator, worker, store): waiting
+// What the long-running subcommands (coordinator, worker, store) share as processes: waiting
 // for SIGINT/SIGTERM and announcing the bound port.
 #pragma once
 
@@ -6,7 +6,7 @@
 
 #include "absl/status/status.h"
 
-namespace hl::coordinator {
+namespace hl::process {
 
 // Blocks SIGINT and SIGTERM in the calling thread and every thread it starts afterwards, so that
 // WaitForTerminationSignal receives them, and ignores SIGPIPE: a server meets a peer that closed
@@ -20,4 +20,4 @@ int WaitForTerminationSignal();
 [[nodiscard]] absl::Status AnnounceListening(const std::string& what, const std::string& listen,
                                              int port, const std::string& port_file);
 
-}  // namespace hl::coordinator
+}  // namespace hl::process

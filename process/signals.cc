@@ -1,14 +1,13 @@
-#include "coordinator/process.h"
+#include "process/signals.h"
 
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/base/env.h"
 
-namespace hl::coordinator {
+namespace hl::process {
 namespace {
 
 sigset_t TerminationSignals() {
@@ -40,16 +39,7 @@ absl::Status AnnounceListening(const std::string& what, const std::string& liste
   absl::PrintF("%s listening on %s:%d\n", what, host, port);
   std::fflush(stdout);
   if (port_file.empty()) return absl::OkStatus();
-  const std::string tmp = port_file + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << port << "\n";
-    if (!out) return absl::UnavailableError(absl::StrCat("cannot write '", tmp, "'"));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, port_file, ec);
-  if (ec) return absl::UnavailableError(absl::StrCat("cannot rename '", tmp, "': ", ec.message()));
-  return absl::OkStatus();
+  return base::Env::Default()->WriteFileAtomically(port_file, absl::StrCat(port, "\n"));
 }
 
-}  // namespace hl::coordinator
+}  // namespace hl::process
