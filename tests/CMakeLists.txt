@@ -1,6 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# tests/testing/: the fixtures the test folders share (hand-made scenes, a prior source filled by
+# the test, the files of tests/data/). It links the core only, so the core's own tests may use it.
+file(GLOB HL_TESTING_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testing/*.cc)
+add_library(hl_testing STATIC ${HL_TESTING_SRCS})
+target_include_directories(hl_testing PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hl_testing PUBLIC hl_priors GTest::gtest)
+target_compile_definitions(hl_testing PRIVATE HL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+
 # One test binary per source folder: tests/<dir>/*_test.cc -> hl_<name>_test linked with DEPS.
 function(hl_add_test name dir)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cc
@@ -20,20 +28,20 @@ function(hl_add_test name dir)
 endfunction()
 
 hl_add_test(hl_geometry_test core/geometry hl_geometry)
-hl_add_test(hl_scene_test core/scene hl_scene)
-hl_add_test(hl_formats_test core/formats hl_formats)
-hl_add_test(hl_corpus_test core/corpus hl_corpus hl_formats)
-hl_add_test(hl_priors_test core/priors hl_priors hl_formats hl_corpus)
-hl_add_test(hl_layout_test core/layout hl_layout hl_eval hl_corpus)
+hl_add_test(hl_scene_test core/scene hl_scene hl_testing)
+hl_add_test(hl_formats_test core/formats hl_formats hl_testing)
+hl_add_test(hl_corpus_test core/corpus hl_corpus hl_formats hl_testing)
+hl_add_test(hl_priors_test core/priors hl_priors hl_formats hl_corpus hl_testing)
+hl_add_test(hl_layout_test core/layout hl_layout hl_eval hl_corpus hl_testing)
 # The engine with a prior store, files and the pipeline: golden set, corpus acceptance, batches.
-hl_add_test(hl_pipeline_test pipeline hl_pipeline hl_layout hl_eval hl_formats hl_corpus hl_store)
-target_sources(hl_pipeline_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core/layout/layout_test_helpers.cc)
-hl_add_test(hl_eval_test core/eval hl_eval hl_formats)
-hl_add_test(hl_render_test core/render hl_render)
-hl_add_test(hl_store_test store hl_store hl_formats hl_corpus)
+hl_add_test(hl_pipeline_test pipeline hl_pipeline hl_layout hl_eval hl_formats hl_corpus hl_store
+            hl_testing)
+hl_add_test(hl_eval_test core/eval hl_eval hl_formats hl_testing)
+hl_add_test(hl_render_test core/render hl_render hl_testing)
+hl_add_test(hl_store_test store hl_store hl_formats hl_corpus hl_testing)
 hl_add_test(hl_coordinator_test coordinator hl_coordinator hl_worker)
-hl_add_test(hl_worker_test worker hl_worker hl_coordinator)
-hl_add_test(hl_cli_test cli hl_formats hl_store hl_corpus)
+hl_add_test(hl_worker_test worker hl_worker hl_coordinator hl_testing)
+hl_add_test(hl_cli_test cli hl_formats hl_store hl_corpus hl_testing)
 if(TARGET hl_cli_test)
   add_dependencies(hl_cli_test hyperlayout)  # the tests run the binary (HL_BINARY)
 endif()
@@ -89,10 +97,10 @@ set_tests_properties(deploy.manifests deploy.command_lines PROPERTIES TIMEOUT 30
 
 add_subdirectory(fuzz)  # fuzz targets and their corpus replay tests (tests/fuzz/CMakeLists.txt)
 
-# The core's own tests link no store, RPC or application library (the stores are tested in
-# hl_store_test, the engine with a store in hl_pipeline_test).
+# The core's own tests, and hl_testing that they share, link no store, RPC or application library
+# (the stores are tested in hl_store_test, the engine with a store in hl_pipeline_test).
 foreach(t hl_geometry_test hl_scene_test hl_formats_test hl_corpus_test hl_priors_test
-          hl_layout_test hl_eval_test hl_render_test)
+          hl_layout_test hl_eval_test hl_render_test hl_testing)
   foreach(app hl_store hl_rpc hl_proto hl_coordinator hl_worker hl_codec hl_pipeline)
     hl_assert_no_link(${t} ${app})
   endforeach()

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/testing/test_data.h"
+
 namespace hl::cli_test {
 
 struct RunResult {
@@ -13,9 +15,9 @@ struct RunResult {
   std::string err;
 };
 
-// The whole file; empty when it cannot be read.
-std::string ReadFile(const std::filesystem::path& path);
-void WriteFile(const std::filesystem::path& path, const std::string& text);
+using ::hl::testing::ReadFile;
+using ::hl::testing::ReadTestData;
+using ::hl::testing::WriteFile;
 
 // A fresh, empty folder under the test temp dir named after `name` and the process id.
 std::filesystem::path FreshDir(const std::string& name);

@@ -17,88 +17,6 @@ using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-// House "house-1": "Bedroom-1" is an L-shaped room (4 x 4 without the quadrant x, z > 2, two
-// Floor meshes) with a door mesh, a window furniture entry, a bed, a nightstand and a wardrobe;
-// "Study-2" has one furniture item (skipped); "Hall-3" has a child scaled by 10 (rejected).
-// "f-nosize" has no size anywhere (a catalog error).
-constexpr char kHouseL[] = R"({
-  "uid": "house-1", "jobid": "j", "design_version": "1", "code_version": "1",
-  "furniture": [
-    {"uid": "f-bed", "jid": "bed-model", "valid": true, "bbox": [1.6, 1.0, 2.0]},
-    {"uid": "f-ns", "jid": "ns-model", "valid": true, "size": [0.5, 0.55, 0.4]},
-    {"uid": "f-wardrobe", "jid": "wardrobe-model", "valid": true, "bbox": [1.2, 2.1, 0.6]},
-    {"uid": "f-window", "jid": "window-model", "valid": true, "bbox": [1.0, 1.2, 0.1]},
-    {"uid": "f-nosize", "jid": "nosize-model", "valid": true}
-  ],
-  "mesh": [
-    {"uid": "floor-a", "type": "Floor", "xyz": [0,0,0, 2,0,0, 4,0,0, 4,0,2, 2,0,2, 0,0,2],
-     "faces": [0,1,4, 0,4,5, 1,2,3, 1,3,4]},
-    {"uid": "floor-b", "type": "Floor", "xyz": [0,0,2, 1,0,2, 2,0,2, 2,0,4, 0,0,4],
-     "faces": [0,1,4, 1,2,3, 1,3,4]},
-    {"uid": "wall-1", "type": "WallInner", "xyz": [0,0,0, 4,0,0, 4,2.7,0], "faces": [0,1,2]},
-    {"uid": "door-1", "type": "Door", "xyz": [3.9,0,0.5, 4.1,0,0.5, 4.1,2.1,1.4, 3.9,2.1,1.4],
-     "faces": [0,1,2, 0,2,3]},
-    {"uid": "floor-s", "type": "Floor", "xyz": [10,0,0, 13,0,0, 13,0,3, 10,0,3], "faces": [0,1,2, 0,2,3]}
-  ],
-  "scene": {"uid": "s", "room": [
-    {"type": "Bedroom", "instanceid": "Bedroom-1", "children": [
-       {"ref": "floor-a", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "floor-b", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "wall-1", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "door-1", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-bed", "instanceid": "furniture/0", "pos": [1,0,1],
-        "rot": [0,0.7071067811865476,0,0.7071067811865476], "scale": [1,1,1]},
-       {"ref": "f-ns", "instanceid": "furniture/1", "pos": [1.8,0,0.3], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-wardrobe", "instanceid": "furniture/2", "pos": [0.35,0,3.0],
-        "rot": [0,-0.7071067811865476,0,0.7071067811865476], "scale": [1,1,1]},
-       {"ref": "f-window", "instanceid": "furniture/3", "pos": [1,0.9,-0.05], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-nosize", "instanceid": "furniture/4", "pos": [1,0,1]}
-     ]},
-    {"type": "Study", "instanceid": "Study-2", "children": [
-       {"ref": "floor-s", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-ns", "instanceid": "furniture/0", "pos": [11,0,1], "rot": [0,0,0,1], "scale": [1,1,1]}]},
-    {"type": "Hall", "instanceid": "Hall-3", "children": [
-       {"ref": "floor-s", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-ns", "instanceid": "furniture/0", "pos": [11,0,1], "rot": [0,0,0,1], "scale": [10,1,1]},
-       {"ref": "f-bed", "instanceid": "furniture/1", "pos": [12,0,1], "rot": [0,0,0,1], "scale": [1,1,1]}]}
-  ]}
-})";
-
-// House "house-2": one 5 x 4 living room with a door, a sofa, a coffee table and a TV stand.
-constexpr char kHouseRect[] = R"({
-  "uid": "house-2",
-  "furniture": [
-    {"uid": "f-sofa", "jid": "sofa-model", "valid": true, "size": [2.0, 0.85, 0.9]},
-    {"uid": "f-table", "jid": "table-model", "valid": true, "size": [1.1, 0.45, 0.6]},
-    {"uid": "f-tv", "jid": "tv-model", "valid": true, "size": [1.6, 0.5, 0.45]}
-  ],
-  "mesh": [
-    {"uid": "floor", "type": "Floor", "xyz": [0,0,0, 5,0,0, 5,0,4, 0,0,4], "faces": [0,1,2, 0,2,3]},
-    {"uid": "ceiling", "type": "Ceiling", "xyz": [0,2.8,0, 5,2.8,0, 5,2.8,4], "faces": [0,1,2]},
-    {"uid": "door", "type": "Door", "xyz": [0,0,1, 0.1,0,1, 0.1,2.0,1.9, 0,2.0,1.9], "faces": [0,1,2, 0,2,3]}
-  ],
-  "scene": {"room": [
-    {"type": "LivingRoom", "instanceid": "LivingRoom-7", "children": [
-       {"ref": "floor", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "ceiling", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "door", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-sofa", "instanceid": "furniture/0", "pos": [2.5,0,3.4], "rot": [0,1,0,0], "scale": [1,1,1]},
-       {"ref": "f-table", "instanceid": "furniture/1", "pos": [2.5,0,2.2], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-tv", "instanceid": "furniture/2", "pos": [2.5,0,0.3], "rot": [0,0,0,1], "scale": [1,1,1]}
-     ]}
-  ]}
-})";
-
-constexpr char kModelInfo[] = R"([
-  {"model_id": "bed-model", "super-category": "Bed", "category": "King-size Bed"},
-  {"model_id": "ns-model", "super-category": "Cabinet/Shelf/Desk", "category": "Nightstand"},
-  {"model_id": "wardrobe-model", "super-category": "Cabinet/Shelf/Desk", "category": "Wardrobe"},
-  {"model_id": "window-model", "super-category": "Others", "category": "Window"},
-  {"model_id": "sofa-model", "super-category": "Sofa", "category": "Three-seat Sofa"},
-  {"model_id": "table-model", "super-category": "Table", "category": "Coffee Table"},
-  {"model_id": "tv-model", "super-category": "Cabinet/Shelf/Desk", "category": "TV Stand"}
-])";
-
 class ImportFrontCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -106,22 +24,23 @@ class ImportFrontCliTest : public ::testing::Test {
                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
     houses_ = dir_ / "houses";
     fs::create_directories(houses_);
-    WriteFile(houses_ / "a-house.json", kHouseL);
-    WriteFile(houses_ / "b-house.json", kHouseRect);
-    WriteFile(dir_ / "model_info.json", kModelInfo);
+    WriteFile(houses_ / "a-house.json", ReadTestData("front/house_l.json"));
+    WriteFile(houses_ / "b-house.json", house_rect_);
+    WriteFile(dir_ / "model_info.json", ReadTestData("front/model_info.json"));
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   RunResult Run(const std::string& args) { return RunHyperlayout(args, dir_); }
 
   fs::path dir_, houses_;
+  const std::string house_rect_ = ReadTestData("front/house_rect.json");
 };
 
 TEST_F(ImportFrontCliTest, HousesBecomeSkRoomsAndACatalog) {
-  WriteFile(houses_ / "c-truncated.json", std::string(kHouseRect).substr(0, 200));
+  WriteFile(houses_ / "c-truncated.json", house_rect_.substr(0, 200));
   const fs::path out = dir_ / "front";
   fs::create_directories(out / "rooms");
-  WriteFile(out / "rooms/c-truncated.json", kHouseRect);  // from an earlier import: removed
+  WriteFile(out / "rooms/c-truncated.json", house_rect_);  // from an earlier import: removed
   const RunResult run = Run("import-front --house " + houses_.string() + " --model-info " +
                             (dir_ / "model_info.json").string() + " --out " + out.string());
   EXPECT_EQ(run.exit_code, 2) << run.out << run.err;  // written, with rejected input

@@ -7,41 +7,32 @@
 
 #include <atomic>
 #include <filesystem>
-#include <fstream>
 #include <regex>
-#include <sstream>
 
 #include "core/formats/sk_format.h"
 #include "store/prior_store.h"
-#include "tests/core/layout/layout_test_helpers.h"
+#include "tests/testing/scene_builders.h"
+#include "tests/testing/test_data.h"
 
 namespace hl::layout {
 namespace {
 
 namespace fs = std::filesystem;
+using ::hl::testing::Door;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::ReadFile;
+using ::hl::testing::RectRoom;
+using ::hl::testing::WriteFile;
 using ::testing::HasSubstr;
-using testing::MakeModel;
-using testing::Obj;
 
 constexpr double kPi = geometry::kPi;
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The layout file without its timing fields (the only part allowed to differ between runs).
 std::string WithoutTiming(std::string json) {
   static const std::regex timing(
       "\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":[0-9]+");
   return std::regex_replace(json, timing, "");
-}
-
-void Spit(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
 }
 
 class BatchTest : public ::testing::Test {
@@ -55,10 +46,10 @@ class BatchTest : public ::testing::Test {
     store_ = store::NewMemoryStore();
     store::WriteBatch batch;
     batch.version = 1;
-    for (auto m : {MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true),
-                   MakeModel("chair", "chair", 0.5, 0.9, 0.5),
-                   MakeModel("lamp", "table lamp", 0.2, 0.4, 0.2, scene::Tier::kSurface),
-                   MakeModel("shelf", "bookshelf", 1.0, 2.0, 0.4)}) {
+    for (auto m : {MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true),
+                   MakeModel("chair", "chair", {0.5, 0.9, 0.5}),
+                   MakeModel("lamp", "table lamp", {0.2, 0.4, 0.2}, scene::Tier::kSurface),
+                   MakeModel("shelf", "bookshelf", {1.0, 2.0, 0.4})}) {
       catalog_.Add(m);
       batch.models.push_back(m);
     }
@@ -72,17 +63,18 @@ class BatchTest : public ::testing::Test {
     ASSERT_TRUE(store_->Write(batch).ok());
     ASSERT_TRUE(store_->PutMeta({1, "test", ""}).ok());
 
-    scene::Room study = testing::RectRoom("study", 3.5, 3);
-    study.openings = {testing::Door("door", 0.3, -0.05, 1.2, 0.05)};
-    study.objects = {Obj("d", "desk"), Obj("c", "chair"), Obj("l", "lamp"), Obj("s", "shelf")};
-    const scene::Room empty = testing::RectRoom("bare", 3, 3);
-    Spit(dir_ / "in" / "a.json", formats::WriteSkDocument({study, empty}, catalog_, "test"));
-    Spit(dir_ / "in" / "b_empty.json", "{\"rooms\": []}");
+    scene::Room study = RectRoom("study", 3.5, 3);
+    study.openings = {Door("door", 0.3, -0.05, 1.2, 0.05)};
+    study.objects = {MakeObject("d", "desk"), MakeObject("c", "chair"), MakeObject("l", "lamp"),
+                     MakeObject("s", "shelf")};
+    const scene::Room empty = RectRoom("bare", 3, 3);
+    WriteFile(dir_ / "in" / "a.json", formats::WriteSkDocument({study, empty}, catalog_, "test"));
+    WriteFile(dir_ / "in" / "b_empty.json", "{\"rooms\": []}");
     std::string bad = formats::WriteSkDocument({study}, catalog_, "test");
     const size_t at = bad.find("\"translate\":[", bad.find("\"modelId\":\"desk\""));
     bad = bad.substr(0, at) + "\"translate\":[NaN," + bad.substr(bad.find(',', at + 13) + 1);
-    Spit(dir_ / "in" / "c_nan.json", bad);
-    Spit(dir_ / "in" / "d_broken.json", "{\"rooms\": [");
+    WriteFile(dir_ / "in" / "c_nan.json", bad);
+    WriteFile(dir_ / "in" / "d_broken.json", "{\"rooms\": [");
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -123,11 +115,11 @@ TEST_F(BatchTest, WritesLayoutsPreviewsAndStatsAndReportsBadInputPerRoom) {
 
   EXPECT_TRUE(fs::exists(dir_ / "out" / "layouts" / "a.json"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "previews" / "a_study.svg"));
-  const std::string layout = Slurp(dir_ / "out" / "layouts" / "a.json");
+  const std::string layout = ReadFile(dir_ / "out" / "layouts" / "a.json");
   EXPECT_THAT(layout, HasSubstr("\"placed\":true"));
   EXPECT_THAT(layout, HasSubstr("\"parentId\":\"d\""));
   EXPECT_THAT(layout, HasSubstr("layoutStats"));
-  const std::string stats = Slurp(dir_ / "out" / "stats.json");
+  const std::string stats = ReadFile(dir_ / "out" / "stats.json");
   EXPECT_THAT(stats, HasSubstr("\"buckets\":[{\"crowding_lo\":0"));
   EXPECT_THAT(stats, HasSubstr("\"room\":\"study\""));
 }
@@ -144,12 +136,12 @@ TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPe
       (dir_ / "in" / "a.json").string(), *store_, store_.get(), options, (dir_ / "two").string());
   ASSERT_TRUE(two.ok());
   for (const char* name : {"a_0.json", "a_1.json"}) {
-    const std::string a = WithoutTiming(Slurp(dir_ / "one" / "layouts" / name));
+    const std::string a = WithoutTiming(ReadFile(dir_ / "one" / "layouts" / name));
     ASSERT_FALSE(a.empty()) << name;
-    EXPECT_EQ(a, WithoutTiming(Slurp(dir_ / "two" / "layouts" / name))) << name;
+    EXPECT_EQ(a, WithoutTiming(ReadFile(dir_ / "two" / "layouts" / name))) << name;
   }
-  EXPECT_NE(Slurp(dir_ / "one" / "layouts" / "a_0.json"),
-            Slurp(dir_ / "one" / "layouts" / "a_1.json"));
+  EXPECT_NE(ReadFile(dir_ / "one" / "layouts" / "a_0.json"),
+            ReadFile(dir_ / "one" / "layouts" / "a_1.json"));
   EXPECT_TRUE(fs::exists(dir_ / "two" / "previews" / "a_1_study.svg"));
   EXPECT_EQ(StatsJson(two->records, false), StatsJson(two->records, false));
 }
@@ -157,15 +149,15 @@ TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPe
 // Progress comes after each chunk of files, in order; a cancel between chunks stops the batch with
 // the files done so far written and reported, and the rest not laid out.
 TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
-  scene::Room study = testing::RectRoom("study", 3.5, 3);
-  study.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  scene::Room study = RectRoom("study", 3.5, 3);
+  study.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
   fs::create_directories(dir_ / "many");
   constexpr int kFiles = 600;  // three chunks of at most 256
   for (int i = 0; i < kFiles; ++i) {
     study.id = "s" + std::to_string(i);
     char name[32];
     std::snprintf(name, sizeof name, "f%04d.json", i);
-    Spit(dir_ / "many" / name, formats::WriteSkDocument({study}, catalog_, "test"));
+    WriteFile(dir_ / "many" / name, formats::WriteSkDocument({study}, catalog_, "test"));
   }
   std::vector<pipeline::BatchProgress> seen;
   pipeline::BatchOptions options;
@@ -199,8 +191,8 @@ TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
   EXPECT_EQ(written, 256u);
   // What was laid out is what the whole run laid out, byte for byte (timing aside).
   for (const auto& r : cut->records) {
-    EXPECT_EQ(WithoutTiming(Slurp(dir_ / "cut" / "layouts" / r.file)),
-              WithoutTiming(Slurp(dir_ / "all" / "layouts" / r.file)))
+    EXPECT_EQ(WithoutTiming(ReadFile(dir_ / "cut" / "layouts" / r.file)),
+              WithoutTiming(ReadFile(dir_ / "all" / "layouts" / r.file)))
         << r.file;
   }
 }

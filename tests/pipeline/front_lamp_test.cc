@@ -6,48 +6,19 @@
 #include "core/formats/front_house.h"
 #include "core/layout/in_process.h"
 #include "store/prior_store.h"
+#include "tests/testing/test_data.h"
 
 namespace hl::layout {
 namespace {
 
-// One 4 x 4 m bedroom: a bed, a nightstand, a pendant lamp hung at 2.35 m and a wall lamp.
-constexpr char kHouse[] = R"({
-  "uid": "house-lamp",
-  "furniture": [
-    {"uid": "f-bed", "jid": "bed-model", "valid": true, "bbox": [1.6, 1.0, 2.0]},
-    {"uid": "f-ns", "jid": "ns-model", "valid": true, "bbox": [0.5, 0.55, 0.4]},
-    {"uid": "f-pendant", "jid": "pendant-model", "valid": true, "bbox": [0.6, 0.4, 0.6]},
-    {"uid": "f-sconce", "jid": "sconce-model", "valid": true, "bbox": [0.2, 0.3, 0.15]}
-  ],
-  "mesh": [
-    {"uid": "floor", "type": "Floor", "xyz": [0,0,0, 4,0,0, 4,0,4, 0,0,4], "faces": [0,1,2, 0,2,3]},
-    {"uid": "wall", "type": "WallInner", "xyz": [0,0,0, 4,0,0, 4,2.8,0], "faces": [0,1,2]}
-  ],
-  "scene": {"uid": "s", "room": [
-    {"type": "Bedroom", "instanceid": "Bedroom-1", "children": [
-       {"ref": "floor", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "wall", "pos": [0,0,0], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-bed", "instanceid": "bed", "pos": [2,0,1.2], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-ns", "instanceid": "ns", "pos": [3.3,0,0.3], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-pendant", "instanceid": "pendant", "pos": [2,2.35,2], "rot": [0,0,0,1], "scale": [1,1,1]},
-       {"ref": "f-sconce", "instanceid": "sconce", "pos": [0.5,1.6,0.08], "rot": [0,0,0,1], "scale": [1,1,1]}
-     ]}
-  ]}
-})";
-
-constexpr char kModelInfo[] = R"([
-  {"model_id": "bed-model", "super-category": "Bed", "category": "Double Bed"},
-  {"model_id": "ns-model", "super-category": "Cabinet/Shelf/Desk", "category": "Nightstand"},
-  {"model_id": "pendant-model", "super-category": "Lighting", "category": "Pendant Lamp"},
-  {"model_id": "sconce-model", "super-category": "Lighting", "category": "Wall Lamp"}
-])";
-
+// tests/data/front/house_lamp.json: one 4 x 4 m bedroom with a bed, a nightstand, a pendant lamp
+// hung at 2.35 m and a wall lamp.
 TEST(FrontLampTest, ACeilingLampKeepsItsHeightAndTheFloorFurnitureStaysOnTheFloor) {
-  absl::StatusOr<formats::FrontModelInfo> info =
-      formats::ParseFrontModelInfo(kModelInfo, "model_info.json");
+  absl::StatusOr<formats::FrontModelInfo> info = formats::ParseFrontModelInfo(
+      ::hl::testing::ReadTestData("front/model_info_lamp.json"), "model_info.json");
   ASSERT_TRUE(info.ok()) << info.status();
-  absl::StatusOr<formats::FrontHouse> house =
-      formats::ParseFrontHouse(kHouse, "house.json", &*info);
+  absl::StatusOr<formats::FrontHouse> house = formats::ParseFrontHouse(
+      ::hl::testing::ReadTestData("front/house_lamp.json"), "house.json", &*info);
   ASSERT_TRUE(house.ok()) << house.status();
   ASSERT_EQ(house->rooms.size(), 1u);
   ASSERT_TRUE(house->rooms[0].ok()) << house->rooms[0].status();

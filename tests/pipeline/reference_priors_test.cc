@@ -18,6 +18,7 @@
 #include "pipeline/batch.h"
 #include "store/prior_store.h"
 #include "store/reference_import.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::layout {
 namespace {
@@ -92,10 +93,8 @@ class ReferencePriorsTest : public ::testing::Test {
         if (!room_or.ok()) continue;
         scene::Room room = room_or->room;
         for (size_t k = 0; k < models.size(); ++k) {
-          scene::Object o;
-          o.id = room.id + "_" + std::to_string(k);
-          o.model_id = models[k];
-          room.objects.push_back(o);
+          room.objects.push_back(
+              ::hl::testing::MakeObject(room.id + "_" + std::to_string(k), models[k]));
         }
         absl::StatusOr<scene::RoomLayout> layout =
             LayoutRoomInProcess(room, *store_, store_, LayoutOptions{}, priors::HyperOptions{},

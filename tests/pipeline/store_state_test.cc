@@ -11,12 +11,13 @@
 #include "core/layout/in_process.h"
 #include "core/priors/learn.h"
 #include "store/prior_store.h"
-#include "tests/core/layout/layout_test_helpers.h"
 #include "tests/pipeline/pipeline_test_helpers.h"
+#include "tests/testing/layouts.h"
 
 namespace hl::layout {
 namespace {
 
+using ::hl::testing::HashLayout;
 // Hashes of the layouts of `rooms` taken in `order`, reported in room order.
 std::vector<uint64_t> LayOut(const std::vector<scene::Room>& rooms,
                              const std::vector<size_t>& order, store::PriorStore& s) {
@@ -27,7 +28,7 @@ std::vector<uint64_t> LayOut(const std::vector<scene::Room>& rooms,
     absl::StatusOr<scene::RoomLayout> layout = LayoutRoomInProcess(
         rooms[i], s, &s, options, priors::HyperOptions{}, base::SeedFor(7, rooms[i].id, 0));
     EXPECT_TRUE(layout.ok()) << layout.status();
-    if (layout.ok()) hashes[i] = testing::HashLayout(*layout);
+    if (layout.ok()) hashes[i] = HashLayout(*layout);
   }
   return hashes;
 }

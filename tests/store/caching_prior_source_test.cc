@@ -12,8 +12,8 @@
 namespace hl::store {
 namespace {
 
+using ::hl::store::testing::DeskChairLampModels;
 using ::hl::store::testing::MakeChains;
-using ::hl::store::testing::MakeModel;
 using ::hl::store::testing::MakePairwise;
 using ::hl::store::testing::MakeWall;
 
@@ -64,9 +64,7 @@ class CachingPriorSourceTest : public ::testing::Test {
   void SetUp() override {
     WriteBatch batch;
     batch.version = 1;
-    batch.models = {MakeModel("desk", "Desk", 0.6, 0.35, true),
-                    MakeModel("chair", "Chair", 0.25, 0.25, false),
-                    MakeModel("lamp", "Lamp", 0.1, 0.1, false)};
+    batch.models = DeskChairLampModels();
     for (const char* s : {"a", "b", "c", "chair", "lamp"})
       batch.pairwise.push_back(MakePairwise("desk", s, 100));
     batch.chains = {MakeChains("desk", "chair")};

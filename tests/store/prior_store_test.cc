@@ -14,14 +14,15 @@
 #include "store/record_convert.h"
 #include "store/rocksdb_store.h"
 #include "tests/store/store_test_helpers.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::store {
 namespace {
 
 using ::hl::store::testing::MakeChains;
-using ::hl::store::testing::MakeModel;
 using ::hl::store::testing::MakePairwise;
 using ::hl::store::testing::MakeWall;
+using ::hl::testing::MakeModel;
 using ::testing::ElementsAre;
 
 std::string FreshDir(const std::string& name) {
@@ -62,9 +63,9 @@ TEST_P(PriorStoreTest, EmptyStoreHasVersionZeroAndNoEntries) {
 }
 
 TEST_P(PriorStoreTest, ModelRoundTrip) {
-  scene::Model desk = MakeModel("104", "Desk", 0.6, 0.35, true);
+  scene::Model desk = MakeModel("104", "Desk", {1.2, 0.75, 0.7}, scene::Tier::kFloor, true);
   desk.tier = scene::Tier::kFloor;
-  scene::Model lamp = MakeModel("s__7", "Lamp", 0.1, 0.1, false);
+  scene::Model lamp = MakeModel("s__7", "Lamp", {0.2, 0.75, 0.2});
   lamp.tier = scene::Tier::kSurface;
   ASSERT_TRUE(store_->PutModels({desk, lamp}).ok());
   auto got = store_->GetModel("s__7");
@@ -198,7 +199,7 @@ TEST_P(PriorStoreTest, GetSecondariesIsSortedAndStopsAtTheDominant) {
 TEST_P(PriorStoreTest, VersionsAreIsolated) {
   WriteBatch v1;
   v1.version = 1;
-  v1.models.push_back(MakeModel("desk", "Desk", 0.6, 0.3, true));
+  v1.models.push_back(MakeModel("desk", "Desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true));
   v1.pairwise.push_back(MakePairwise("desk", "chair", 3));
   v1.walls.push_back(MakeWall("desk", 2));
   ASSERT_TRUE(store_->Write(v1).ok());
@@ -295,8 +296,8 @@ TEST_P(PriorStoreTest, VisitorsWalkInKeyOrderAndFilterByDominant) {
                     MakePairwise("a", "y", 3)};
   batch.chains = {MakeChains("b", "y"), MakeChains("a", "y")};
   batch.walls = {MakeWall("b", 1), MakeWall("a", 1)};
-  batch.models = {MakeModel("m2", "Chair", 0.2, 0.2, false),
-                  MakeModel("m1", "Chair", 0.2, 0.2, false)};
+  batch.models = {MakeModel("m2", "Chair", {0.4, 0.75, 0.4}),
+                  MakeModel("m1", "Chair", {0.4, 0.75, 0.4})};
   ASSERT_TRUE(store_->Write(batch).ok());
   std::vector<std::string> seen;
   ASSERT_TRUE(store_
@@ -352,7 +353,7 @@ TEST_P(PriorStoreTest, BadEntriesAreRejectedWithTheirName) {
   auto status = store_->PutPairwise(nan);
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(status.message()), ::testing::HasSubstr("poses[1]"));
-  EXPECT_EQ(store_->PutModel(MakeModel("", "Desk", 1, 1, true)).code(),
+  EXPECT_EQ(store_->PutModel(MakeModel("", "Desk", {2, 0.75, 2}, scene::Tier::kFloor, true)).code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(store_->PutWall(MakeWall(std::string("a\0b", 3), 1)).code(),
             absl::StatusCode::kInvalidArgument);
@@ -414,7 +415,7 @@ TEST_F(RocksDbStoreTest, EntriesAndVersionPersistAcrossReopen) {
     ASSERT_NE(store, nullptr);
     WriteBatch batch;
     batch.version = 5;
-    batch.models.push_back(MakeModel("desk", "Desk", 0.6, 0.3, true));
+    batch.models.push_back(MakeModel("desk", "Desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true));
     batch.pairwise.push_back(MakePairwise("desk", "chair", 7, 2));
     batch.chains.push_back(MakeChains("desk", "chair"));
     batch.walls.push_back(MakeWall("desk", 3));
@@ -506,13 +507,15 @@ TEST_F(RocksDbStoreTest, CorruptedValuesAreDataLoss) {
     ASSERT_NE(store, nullptr);
     ASSERT_TRUE(store->PutPairwise(MakePairwise("desk", "chair", 4)).ok());
     ASSERT_TRUE(store->PutPairwise(MakePairwise("desk", "lamp", 4)).ok());
-    ASSERT_TRUE(store->PutModel(MakeModel("desk", "Desk", 1, 1, true)).ok());
+    ASSERT_TRUE(
+        store->PutModel(MakeModel("desk", "Desk", {2, 0.75, 2}, scene::Tier::kFloor, true)).ok());
   }
   const std::string chair_key = internal::PairKey(0, "desk", "chair");
   WriteRaw(dir_, "pairwise", chair_key, "garbage that is no record");
   // A well-formed value filed under another key is corrupt too.
   {
-    auto other = internal::EncodeValue(ToRecord(MakeModel("sofa", "Sofa", 1, 0.5, true)));
+    auto other = internal::EncodeValue(
+        ToRecord(MakeModel("sofa", "Sofa", {2, 0.75, 1}, scene::Tier::kFloor, true)));
     WriteRaw(dir_, "models", internal::ModelKey(0, "desk"), other);
   }
   auto store = OpenRocks(dir_);

@@ -13,17 +13,15 @@
 namespace hl::store {
 namespace {
 
+using ::hl::store::testing::DeskChairLampModels;
 using ::hl::store::testing::MakeChains;
-using ::hl::store::testing::MakeModel;
 using ::hl::store::testing::MakePairwise;
 using ::hl::store::testing::MakeWall;
 using ::testing::HasSubstr;
 
 scene::ModelCatalog SmallCatalog() {
   scene::ModelCatalog catalog;
-  catalog.Add(MakeModel("desk", "Desk", 0.6, 0.35, true));
-  catalog.Add(MakeModel("chair", "Chair", 0.25, 0.25, false));
-  catalog.Add(MakeModel("lamp", "Lamp", 0.1, 0.1, false));
+  for (scene::Model& m : DeskChairLampModels()) catalog.Add(std::move(m));
   return catalog;
 }
 

@@ -15,8 +15,8 @@
 namespace hl::store {
 namespace {
 
+using ::hl::store::testing::DeskChairLampModels;
 using ::hl::store::testing::MakeChains;
-using ::hl::store::testing::MakeModel;
 using ::hl::store::testing::MakePairwise;
 using ::hl::store::testing::MakeWall;
 using ::testing::ElementsAre;
@@ -26,9 +26,7 @@ class StoreServiceTest : public ::testing::Test {
   void SetUp() override {
     WriteBatch batch;
     batch.version = 4;
-    batch.models = {MakeModel("desk", "Desk", 0.6, 0.35, true),
-                    MakeModel("chair", "Chair", 0.25, 0.25, false),
-                    MakeModel("lamp", "Lamp", 0.1, 0.1, false)};
+    batch.models = DeskChairLampModels();
     batch.pairwise = {MakePairwise("desk", "chair", 6, 2), MakePairwise("desk", "lamp", 3),
                       MakePairwise("desk", "bin", 2)};
     batch.chains = {MakeChains("desk", "chair")};

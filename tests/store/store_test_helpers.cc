@@ -1,16 +1,14 @@
 #include "tests/store/store_test_helpers.h"
 
+#include "tests/testing/scene_builders.h"
+
 namespace hl::store::testing {
 
-scene::Model MakeModel(const std::string& id, const std::string& category, double half_x,
-                       double half_z, bool dominant) {
-  scene::Model m;
-  m.id = id;
-  m.category = category;
-  m.bbox = {{-half_x, 0, -half_z}, {half_x, 0.75, half_z}};
-  m.tier = scene::Tier::kFloor;
-  m.dominant = dominant;
-  return m;
+std::vector<scene::Model> DeskChairLampModels() {
+  using ::hl::testing::MakeModel;
+  return {MakeModel("desk", "Desk", {1.2, 0.75, 0.7}, scene::Tier::kFloor, true),
+          MakeModel("chair", "Chair", {0.5, 0.75, 0.5}),
+          MakeModel("lamp", "Lamp", {0.2, 0.75, 0.2})};
 }
 
 priors::PairwisePriors MakePairwise(const std::string& dominant, const std::string& secondary,

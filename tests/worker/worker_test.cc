@@ -16,6 +16,7 @@
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/worker.grpc.pb.h"
 #include "store/prior_store.h"
+#include "tests/testing/scene_builders.h"
 #include "worker/credit_window.h"
 #include "worker/task_runner.h"
 
@@ -48,14 +49,8 @@ TEST(CreditWindowTest, ReleaseWithoutTasksGrantsNothingAndResetForgetsHeldTasks)
 
 // A room with one table on a 4 m x 3 m floor.
 scene::Room SmallRoom() {
-  scene::Room room;
-  room.id = "tiny";
-  room.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 3}, {0, 3}});
-  scene::Object table;
-  table.id = "tiny_0";
-  table.model_id = "table-1";
-  table.transform = {2, 0, 1.5, 0};
-  room.objects.push_back(table);
+  scene::Room room = ::hl::testing::RectRoom("tiny", 4, 3);
+  room.objects.push_back(::hl::testing::MakeObject("tiny_0", "table-1", 2, 1.5));
   return room;
 }
 
@@ -71,11 +66,8 @@ std::unique_ptr<store::PriorStore> StoreWithTable() {
   store::StoreMeta meta;
   meta.version = 1;
   EXPECT_TRUE(store->PutMeta(meta).ok());
-  scene::Model table;
-  table.id = "table-1";
-  table.category = "table";
-  table.bbox = {{-0.6, 0, -0.4}, {0.6, 0.75, 0.4}};
-  table.dominant = true;
+  const scene::Model table = ::hl::testing::MakeModel("table-1", "table", {1.2, 0.75, 0.8},
+                                                      scene::Tier::kFloor, /*dominant=*/true);
   EXPECT_TRUE(store->PutModel(table).ok());
   return store;
 }

@@ -6,10 +6,10 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "core/formats/sk_format.h"
 #include "core/geometry/geometry.h"
+#include "tests/testing/test_data.h"
 
 namespace hl::corpus {
 namespace {
@@ -17,14 +17,8 @@ namespace {
 namespace fs = std::filesystem;
 using geometry::Obb;
 using geometry::Vec2;
+using ::hl::testing::ReadFile;
 using scene::Tier;
-
-std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path TempDir(const std::string& name) {
   const fs::path dir =
@@ -257,13 +251,13 @@ TEST(CorpusDeterminismTest, SameSeedSameBytesOtherSeedDiffers) {
   ASSERT_TRUE(WriteCorpus(a, da.string()).ok());
   ASSERT_TRUE(WriteCorpus(b, db.string()).ok());
   ASSERT_TRUE(WriteCorpus(c, dc.string()).ok());
-  EXPECT_EQ(Slurp(da / "models.json"), Slurp(db / "models.json"));
+  EXPECT_EQ(ReadFile(da / "models.json"), ReadFile(db / "models.json"));
   int differs = 0;
   for (const scene::Room& room : a.rooms) {
     const std::string name = room.id + ".json";
-    EXPECT_EQ(Slurp(da / "rooms" / name), Slurp(db / "rooms" / name)) << name;
+    EXPECT_EQ(ReadFile(da / "rooms" / name), ReadFile(db / "rooms" / name)) << name;
     differs += !fs::exists(dc / "rooms" / name) ||
-               Slurp(da / "rooms" / name) != Slurp(dc / "rooms" / name);
+               ReadFile(da / "rooms" / name) != ReadFile(dc / "rooms" / name);
   }
   EXPECT_GT(differs, 190);
   fs::remove_all(da);

@@ -8,25 +8,22 @@
 #include <fstream>
 
 #include "core/formats/sk_format.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::eval {
 namespace {
 
 namespace fs = std::filesystem;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 using ::testing::HasSubstr;
 
 TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
   scene::ModelCatalog catalog;
-  catalog.Add({"box", "cabinet", {{-0.5, 0, -0.5}, {0.5, 1, 0.5}}, scene::Tier::kFloor, false});
-  scene::Room room;
-  room.id = "r1";
-  room.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
-  for (const char* id : {"a", "b", "c"}) {
-    scene::Object o;
-    o.id = id;
-    o.model_id = "box";
-    room.objects.push_back(o);
-  }
+  catalog.Add(MakeModel("box", "cabinet", {1, 1, 1}));
+  scene::Room room = RectRoom("r1", 4, 4);
+  for (const char* id : {"a", "b", "c"}) room.objects.push_back(MakeObject(id, "box"));
   scene::RoomLayout layout;
   layout.room_id = "r1";
   const scene::Aabb3 box = catalog.Find("box")->bbox;
@@ -73,16 +70,10 @@ TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
 // as a layout with everything placed, not as one with nothing placed.
 TEST(EvalFilesTest, AGroundTruthSceneWithoutFlagsHasEveryObjectPlaced) {
   scene::ModelCatalog catalog;
-  catalog.Add({"box", "cabinet", {{-0.5, 0, -0.5}, {0.5, 1, 0.5}}, scene::Tier::kFloor, false});
-  scene::Room room;
-  room.id = "gt";
-  room.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
+  catalog.Add(MakeModel("box", "cabinet", {1, 1, 1}));
+  scene::Room room = RectRoom("gt", 4, 4);
   for (const auto& [id, x] : {std::pair{"a", 1.0}, std::pair{"b", 3.0}}) {
-    scene::Object o;
-    o.id = id;
-    o.model_id = "box";
-    o.transform = {x, 0, 2, 0};
-    room.objects.push_back(o);
+    room.objects.push_back(MakeObject(id, "box", x, 2));
   }
   const std::string scene = formats::WriteSkDocument({room}, catalog, "test");
   ASSERT_EQ(scene.find("\"placed\""), std::string::npos);

@@ -2,24 +2,26 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/testing/scene_builders.h"
+
 namespace hl::eval {
 namespace {
+
+using ::hl::testing::Door;
+using ::hl::testing::MakeModel;
+using ::hl::testing::RectRoom;
+using ::hl::testing::Window;
 
 class MetricsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    Add("box", "cabinet", 1.0, 1.0, 1.0, scene::Tier::kFloor);
-    Add("tall", "wardrobe", 1.0, 2.0, 0.6, scene::Tier::kFloor);
-    Add("low", "bench", 1.0, 0.4, 0.4, scene::Tier::kFloor);
-    Add("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor);
-    Add("chair", "chair", 0.5, 0.9, 0.5, scene::Tier::kFloor);
-    Add("wall", "divider", 0.1, 2.0, 4.0, scene::Tier::kFloor);
-    room_.id = "r";
-    room_.shape = geometry::Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
-  }
-  void Add(const std::string& id, const std::string& category, double w, double h, double d,
-           scene::Tier tier) {
-    catalog_.Add({id, category, {{-w / 2, 0, -d / 2}, {w / 2, h, d / 2}}, tier, false});
+    catalog_.Add(MakeModel("box", "cabinet", {1.0, 1.0, 1.0}));
+    catalog_.Add(MakeModel("tall", "wardrobe", {1.0, 2.0, 0.6}));
+    catalog_.Add(MakeModel("low", "bench", {1.0, 0.4, 0.4}));
+    catalog_.Add(MakeModel("desk", "desk", {1.2, 0.75, 0.6}));
+    catalog_.Add(MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
+    catalog_.Add(MakeModel("wall", "divider", {0.1, 2.0, 4.0}));
+    room_ = RectRoom("r", 4, 4);
   }
   // Places model `model` at (x, z) turned by theta, in group `group` with parent `parent`.
   void Put(const std::string& model, double x, double z, int group, const std::string& parent = "",
@@ -82,7 +84,7 @@ TEST_F(MetricsTest, SeatTuckedUnderItsDeskIsNoCollision) {
 // Inputs that carry their boxes and categories score the same without the catalog: the
 // category gives the tier (a ceiling lamp is no furniture) and seats (tucked under the desk).
 TEST_F(MetricsTest, InputsWithBoxesAndCategoriesScoreTheSameWithoutTheCatalog) {
-  Add("lamp", "chandelier", 0.8, 0.6, 0.8, scene::Tier::kCeiling);
+  catalog_.Add(MakeModel("lamp", "chandelier", {0.8, 0.6, 0.8}, scene::Tier::kCeiling));
   Put("desk", 2, 0.3, 0);
   Put("chair", 2, 0.6, 0, "o0", geometry::kPi);
   Put("lamp", 2, 0.4, 1);
@@ -108,7 +110,7 @@ TEST_F(MetricsTest, SeparatedHeightsDoNotCollide) {
 }
 
 TEST_F(MetricsTest, DoorBlockAndReach) {
-  room_.openings = {{"d", scene::OpeningKind::kDoor, {{1.5, 0, -0.05}, {2.5, 2.0, 0.05}}}};
+  room_.openings = {Door("d", 1.5, -0.05, 2.5, 0.05)};
   Put("box", 3.4, 3.4, 0);
   RoomMetrics m = Eval();
   EXPECT_EQ(m.doors, 1);
@@ -120,7 +122,7 @@ TEST_F(MetricsTest, DoorBlockAndReach) {
 }
 
 TEST_F(MetricsTest, OnlyTallObjectsBlockWindows) {
-  room_.openings = {{"w", scene::OpeningKind::kWindow, {{0.5, 0.9, -0.05}, {3.5, 2.1, 0.05}}}};
+  room_.openings = {Window("w", 0.5, -0.05, 3.5, 0.05, 0.9, 2.1)};
   Put("low", 1, 0.2, 0);
   Put("tall", 3, 0.3, 1);
   const RoomMetrics m = Eval();

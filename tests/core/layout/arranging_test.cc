@@ -6,36 +6,40 @@
 #include <cmath>
 
 #include "core/layout/openings.h"
-#include "tests/core/layout/layout_test_helpers.h"
+#include "tests/testing/fake_priors.h"
+#include "tests/testing/layouts.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::layout {
 namespace {
 
-using testing::Door;
-using testing::FakePriors;
-using testing::LaidOutFootprint;
-using testing::MakeModel;
-using testing::Obj;
-using testing::RectRoom;
-using testing::Window;
+using ::hl::testing::Door;
+using ::hl::testing::FakePriors;
+using ::hl::testing::LaidOutFootprint;
+using ::hl::testing::LRoom;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
+using ::hl::testing::Window;
 
 class ArrangingTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.5, 2.0, 0.6));
-    priors_.AddModel(MakeModel("cabinet", "cabinet", 0.8, 0.9, 0.5));
-    priors_.AddModel(MakeModel("bench", "bench", 1.2, 0.45, 0.4));
-    priors_.AddModel(MakeModel("tall", "bookshelf", 1.2, 2.0, 0.4));
-    priors_.AddModel(MakeModel("picture", "picture", 1.0, 0.6, 0.04, scene::Tier::kWall));
+    priors_.AddModel(MakeModel("wardrobe", "wardrobe", {1.5, 2.0, 0.6}));
+    priors_.AddModel(MakeModel("cabinet", "cabinet", {0.8, 0.9, 0.5}));
+    priors_.AddModel(MakeModel("bench", "bench", {1.2, 0.45, 0.4}));
+    priors_.AddModel(MakeModel("tall", "bookshelf", {1.2, 2.0, 0.4}));
+    priors_.AddModel(MakeModel("picture", "picture", {1.0, 0.6, 0.04}, scene::Tier::kWall));
   }
   FakePriors priors_;
   LayoutOptions options_;
 };
 
 TEST_F(ArrangingTest, LShapedRoomKeepsEveryGroupInsideAndApart) {
-  scene::Room room = testing::LRoom("L", 5, 5, 2.5, 2.5);
-  for (int i = 0; i < 6; ++i) room.objects.push_back(Obj("c" + std::to_string(i), "cabinet"));
-  room.objects.push_back(Obj("w", "wardrobe"));
+  scene::Room room = LRoom("L", 5, 5, 2.5, 2.5);
+  for (int i = 0; i < 6; ++i)
+    room.objects.push_back(MakeObject("c" + std::to_string(i), "cabinet"));
+  room.objects.push_back(MakeObject("w", "wardrobe"));
   for (uint64_t seed = 0; seed < 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -54,7 +58,8 @@ TEST_F(ArrangingTest, LShapedRoomKeepsEveryGroupInsideAndApart) {
 TEST_F(ArrangingTest, NoGroupEntersTheDoorClearance) {
   scene::Room room = RectRoom("door", 3, 3);
   room.openings = {Door("d", 1.0, -0.05, 2.0, 0.05)};
-  for (int i = 0; i < 4; ++i) room.objects.push_back(Obj("c" + std::to_string(i), "cabinet"));
+  for (int i = 0; i < 4; ++i)
+    room.objects.push_back(MakeObject("c" + std::to_string(i), "cabinet"));
   const OpeningBlock block = MakeOpeningBlock(room, 0, -1);
   EXPECT_NEAR(block.box.half.z * 2, 1.0, 1e-9);  // as deep as the door is wide
   for (uint64_t seed = 0; seed < 30; ++seed) {
@@ -72,7 +77,7 @@ TEST_F(ArrangingTest, OnlyGroupsTallerThanAWindowsMidHeightAvoidIt) {
   // The window covers most of the wall z = 0; its mid-height is 1.5 m.
   scene::Room room = RectRoom("win", 4, 3);
   room.openings = {Window("w", 0.2, -0.05, 3.8, 0.05, 0.9, 2.1)};
-  room.objects = {Obj("t", "tall"), Obj("b", "bench")};
+  room.objects = {MakeObject("t", "tall"), MakeObject("b", "bench")};
   const OpeningBlock block = MakeOpeningBlock(room, 0, options_.window_clearance_m);
   int bench_under_window = 0;
   for (uint64_t seed = 0; seed < 40; ++seed) {
@@ -92,7 +97,8 @@ TEST_F(ArrangingTest, OnlyGroupsTallerThanAWindowsMidHeightAvoidIt) {
 TEST_F(ArrangingTest, UnplaceableGroupIsDiscardedAndReported) {
   // Two 1.5 m wardrobes fit on opposite walls of a 2 m x 2 m room; the third finds no pose.
   scene::Room room = RectRoom("tiny", 2, 2);
-  room.objects = {Obj("w1", "wardrobe"), Obj("w2", "wardrobe"), Obj("w3", "wardrobe")};
+  room.objects = {MakeObject("w1", "wardrobe"), MakeObject("w2", "wardrobe"),
+                  MakeObject("w3", "wardrobe")};
   auto out = LayoutRoom(room, priors_, options_, 5);
   ASSERT_TRUE(out.ok()) << out.status();
   int placed = 0;
@@ -108,7 +114,7 @@ TEST_F(ArrangingTest, UnplaceableGroupIsDiscardedAndReported) {
 TEST_F(ArrangingTest, WallPriorsLiftTheGroupOffTheWall) {
   priors_.AddWall("cabinet", {{0.5, 0.0}});
   scene::Room room = RectRoom("lift", 4, 4);
-  room.objects = {Obj("c", "cabinet")};
+  room.objects = {MakeObject("c", "cabinet")};
   auto out = LayoutRoom(room, priors_, options_, 2);
   ASSERT_TRUE(out.ok()) << out.status();
   const geometry::Obb box = LaidOutFootprint(room, out->layout, 0);
@@ -125,7 +131,7 @@ TEST_F(ArrangingTest, WallPriorsLiftTheGroupOffTheWall) {
 
 TEST_F(ArrangingTest, WithoutWallPriorsTheBackIsOnTheWallFacingIn) {
   scene::Room room = RectRoom("flush", 4, 4);
-  room.objects = {Obj("c", "cabinet")};
+  room.objects = {MakeObject("c", "cabinet")};
   auto out = LayoutRoom(room, priors_, options_, 8);
   ASSERT_TRUE(out.ok()) << out.status();
   const geometry::Obb box = LaidOutFootprint(room, out->layout, 0);
@@ -146,7 +152,7 @@ TEST_F(ArrangingTest, WallObjectsHangOnFreeWallSpansNotOverOpenings) {
   // Doors over most of three walls; only wall x = 0 (the last edge) has room for the picture.
   room.openings = {Door("d0", 0.3, -0.05, 2.7, 0.05), Door("d1", 2.95, 0.3, 3.05, 2.7),
                    Door("d2", 0.3, 2.95, 2.7, 3.05)};
-  room.objects = {Obj("p", "picture")};
+  room.objects = {MakeObject("p", "picture")};
   room.objects[0].transform.y = 1.3;
   for (uint64_t seed = 0; seed < 10; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);

@@ -5,14 +5,19 @@
 
 #include "core/base/random.h"
 #include "core/layout/engine.h"
-#include "tests/core/layout/layout_test_helpers.h"
+#include "tests/testing/fake_priors.h"
+#include "tests/testing/layouts.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::layout {
 namespace {
 
-using testing::FakePriors;
-using testing::MakeModel;
-using testing::Obj;
+using ::hl::testing::Door;
+using ::hl::testing::FakePriors;
+using ::hl::testing::HashLayout;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 
 constexpr double kPi = geometry::kPi;
 
@@ -26,7 +31,7 @@ std::vector<uint64_t> LayOutAll(const std::vector<scene::Room>& rooms, const Fak
       options.hyper = HyperMode::kFallback;
       options.min_coherence = 0;  // hand-made priors: one pose per spot
       auto out = LayoutRoom(rooms[i], priors, options, base::SeedFor(job_seed, rooms[i].id, 0));
-      hashes[i] = out.ok() ? testing::HashLayout(out->layout) : 0;
+      hashes[i] = out.ok() ? HashLayout(out->layout) : 0;
     });
   });
   return hashes;
@@ -34,11 +39,11 @@ std::vector<uint64_t> LayOutAll(const std::vector<scene::Room>& rooms, const Fak
 
 TEST(DeterminismTest, SameSeedSameLayoutsWithOneAndTwoThreads) {
   FakePriors priors;
-  priors.AddModel(MakeModel("bed", "bed", 1.6, 0.5, 2.0, scene::Tier::kFloor, true));
-  priors.AddModel(MakeModel("night", "nightstand", 0.45, 0.5, 0.4));
-  priors.AddModel(MakeModel("wardrobe", "wardrobe", 1.2, 2.0, 0.6));
-  priors.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true));
-  priors.AddModel(MakeModel("chair", "chair", 0.5, 0.9, 0.5));
+  priors.AddModel(MakeModel("bed", "bed", {1.6, 0.5, 2.0}, scene::Tier::kFloor, true));
+  priors.AddModel(MakeModel("night", "nightstand", {0.45, 0.5, 0.4}));
+  priors.AddModel(MakeModel("wardrobe", "wardrobe", {1.2, 2.0, 0.6}));
+  priors.AddModel(MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true));
+  priors.AddModel(MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
   priors.AddPairwise("bed", "night",
                      {{-1.1, 0, -0.75, 0}, {1.1, 0, -0.75, 0}, {1.12, 0, -0.78, 0.02}});
   priors.AddChains("bed", "night", {{0, 1}, {1, 0}, {2, 0}});
@@ -46,12 +51,13 @@ TEST(DeterminismTest, SameSeedSameLayoutsWithOneAndTwoThreads) {
   priors.AddWall("bed", {{0, 0}, {0.05, 0.01}});
   std::vector<scene::Room> rooms;
   for (int r = 0; r < 40; ++r) {
-    scene::Room room = testing::RectRoom("room" + std::to_string(r), 3 + 0.1 * r, 3.5 + 0.05 * r);
-    room.openings = {testing::Door("d", 0.2, -0.05, 1.1, 0.05)};
-    room.objects = {Obj("b", "bed"), Obj("n1", "night"), Obj("n2", "night"), Obj("w", "wardrobe")};
+    scene::Room room = RectRoom("room" + std::to_string(r), 3 + 0.1 * r, 3.5 + 0.05 * r);
+    room.openings = {Door("d", 0.2, -0.05, 1.1, 0.05)};
+    room.objects = {MakeObject("b", "bed"), MakeObject("n1", "night"), MakeObject("n2", "night"),
+                    MakeObject("w", "wardrobe")};
     if (r % 2 == 0) {
-      room.objects.push_back(Obj("d", "desk"));
-      room.objects.push_back(Obj("c", "chair"));
+      room.objects.push_back(MakeObject("d", "desk"));
+      room.objects.push_back(MakeObject("c", "chair"));
     }
     rooms.push_back(std::move(room));
   }

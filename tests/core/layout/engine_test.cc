@@ -6,16 +6,17 @@
 
 #include <cmath>
 
-#include "tests/core/layout/layout_test_helpers.h"
+#include "tests/testing/fake_priors.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::layout {
 namespace {
 
-using testing::FakePriors;
+using ::hl::testing::FakePriors;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 using ::testing::HasSubstr;
-using testing::MakeModel;
-using testing::Obj;
-using testing::RectRoom;
 
 constexpr double kPi = geometry::kPi;
 
@@ -28,10 +29,10 @@ class EngineTest : public ::testing::Test {
  protected:
   void SetUp() override {
     options_.min_coherence = 0;  // the hand-made priors hold one pose per spot
-    priors_.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true));
-    priors_.AddModel(MakeModel("chair", "chair", 0.5, 0.9, 0.5));
-    priors_.AddModel(MakeModel("lamp", "lamp", 0.2, 0.4, 0.2, scene::Tier::kSurface));
-    priors_.AddModel(MakeModel("table", "table", 1.6, 0.75, 0.9, scene::Tier::kFloor, true));
+    priors_.AddModel(MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true));
+    priors_.AddModel(MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
+    priors_.AddModel(MakeModel("lamp", "lamp", {0.2, 0.4, 0.2}, scene::Tier::kSurface));
+    priors_.AddModel(MakeModel("table", "table", {1.6, 0.75, 0.9}, scene::Tier::kFloor, true));
     priors_.AddPairwise("desk", "chair", {{0.1, 0, 0.6, kPi}, {-0.2, 0, 0.55, kPi}});
     priors_.AddPairwise("desk", "lamp", {{-0.45, 0.75, -0.1, 0}, {0.45, 0.75, -0.1, 0}});
     // Six seats around a table; two chains.
@@ -55,7 +56,7 @@ class EngineTest : public ::testing::Test {
 
 TEST_F(EngineTest, OneChildTakesOnePairwisePrior) {
   scene::Room room = RectRoom("r", 4, 4);
-  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
   for (uint64_t seed = 0; seed < 8; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -70,7 +71,7 @@ TEST_F(EngineTest, OneChildTakesOnePairwisePrior) {
 
 TEST_F(EngineTest, RelativePositionScalesWithTheParent) {
   scene::Room room = RectRoom("r", 6, 6);
-  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
   room.objects[0].scale = {2, 1, 2};
   auto out = LayoutRoom(room, priors_, options_, 3);
   ASSERT_TRUE(out.ok()) << out.status();
@@ -80,8 +81,8 @@ TEST_F(EngineTest, RelativePositionScalesWithTheParent) {
 
 TEST_F(EngineTest, CopiesFollowTheFirstEntriesOfAPatternChain) {
   scene::Room room = RectRoom("r", 5, 5);
-  room.objects = {Obj("t", "table"), Obj("c1", "chair"), Obj("c2", "chair"), Obj("c3", "chair"),
-                  Obj("c4", "chair")};
+  room.objects = {MakeObject("t", "table"), MakeObject("c1", "chair"), MakeObject("c2", "chair"),
+                  MakeObject("c3", "chair"), MakeObject("c4", "chair")};
   const auto poses = priors_.GetPairwise("table", "chair").value()->poses;
   for (uint64_t seed = 0; seed < 8; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
@@ -106,7 +107,7 @@ TEST_F(EngineTest, DistinctChildrenUseTheHyperRelation) {
   h.priors = {{1, 0}};  // key order: chair, lamp
   priors_.AddHyper(h);
   scene::Room room = RectRoom("r", 4, 4);
-  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("l", "lamp"), MakeObject("c", "chair")};
   auto out = LayoutRoom(room, priors_, options_, 9);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_EQ(out->layout.stats.hyper_used, 1);
@@ -117,7 +118,7 @@ TEST_F(EngineTest, DistinctChildrenUseTheHyperRelation) {
 
 TEST_F(EngineTest, MissingHyperRelationIsReportedInWaitMode) {
   scene::Room room = RectRoom("r", 4, 4);
-  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("l", "lamp"), MakeObject("c", "chair")};
   auto out = LayoutRoom(room, priors_, options_, 9);
   ASSERT_TRUE(out.ok()) << out.status();
   ASSERT_EQ(out->missing_hyper.size(), 1u);
@@ -128,7 +129,7 @@ TEST_F(EngineTest, MissingHyperRelationIsReportedInWaitMode) {
 
 TEST_F(EngineTest, FallbackSamplesPairwiseAndSaysSo) {
   scene::Room room = RectRoom("r", 4, 4);
-  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("l", "lamp"), MakeObject("c", "chair")};
   options_.hyper = HyperMode::kFallback;
   auto out = LayoutRoom(room, priors_, options_, 9);
   ASSERT_TRUE(out.ok()) << out.status();
@@ -139,7 +140,7 @@ TEST_F(EngineTest, FallbackSamplesPairwiseAndSaysSo) {
 
 TEST_F(EngineTest, OffModeNeverReadsHyperRelations) {
   scene::Room room = RectRoom("r", 4, 4);
-  room.objects = {Obj("d", "desk"), Obj("l", "lamp"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("l", "lamp"), MakeObject("c", "chair")};
   options_.hyper = HyperMode::kOff;
   auto out = LayoutRoom(room, priors_, options_, 9);
   ASSERT_TRUE(out.ok()) << out.status();
@@ -160,7 +161,7 @@ TEST_F(EngineTest, SelfCrossingPolygonIsInvalidArgument) {
   scene::Room room;
   room.id = "bowtie";
   room.shape = geometry::Polygon({{0, 0}, {3, 3}, {3, 0}, {0, 3}});
-  room.objects = {Obj("d", "desk")};
+  room.objects = {MakeObject("d", "desk")};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_FALSE(out.ok());
   EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
@@ -169,7 +170,7 @@ TEST_F(EngineTest, SelfCrossingPolygonIsInvalidArgument) {
 
 TEST_F(EngineTest, NanIsInvalidArgument) {
   scene::Room room = RectRoom("nan", 3, 3);
-  room.objects = {Obj("d", "desk")};
+  room.objects = {MakeObject("d", "desk")};
   room.objects[0].transform.x = std::nan("");
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_FALSE(out.ok());
@@ -178,9 +179,9 @@ TEST_F(EngineTest, NanIsInvalidArgument) {
 }
 
 TEST_F(EngineTest, ObjectLargerThanTheRoomIsInvalidArgument) {
-  priors_.AddModel(MakeModel("huge", "wardrobe", 5, 2, 5));
+  priors_.AddModel(MakeModel("huge", "wardrobe", {5, 2, 5}));
   scene::Room room = RectRoom("small", 2, 2);
-  room.objects = {Obj("h", "huge")};
+  room.objects = {MakeObject("h", "huge")};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_FALSE(out.ok());
   EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
@@ -189,7 +190,7 @@ TEST_F(EngineTest, ObjectLargerThanTheRoomIsInvalidArgument) {
 
 TEST_F(EngineTest, UnknownModelWithoutBoxIsInvalidArgument) {
   scene::Room room = RectRoom("r", 3, 3);
-  room.objects = {Obj("x", "nowhere")};
+  room.objects = {MakeObject("x", "nowhere")};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_FALSE(out.ok());
   EXPECT_THAT(std::string(out.status().message()), HasSubstr("nowhere"));
@@ -197,7 +198,7 @@ TEST_F(EngineTest, UnknownModelWithoutBoxIsInvalidArgument) {
 
 TEST_F(EngineTest, UnknownModelUsesTheObjectsOwnBox) {
   scene::Room room = RectRoom("r", 3, 3);
-  room.objects = {Obj("x", "nowhere")};
+  room.objects = {MakeObject("x", "nowhere")};
   room.objects[0].local_bbox = scene::Aabb3{{-0.3, 0, -0.2}, {0.3, 1, 0.2}};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_TRUE(out.ok()) << out.status();
@@ -208,7 +209,7 @@ TEST_F(EngineTest, UnknownModelUsesTheObjectsOwnBox) {
 TEST_F(EngineTest, TwoCopiesOfASelfRelatedModelAreTwoGroups) {
   priors_.AddPairwise("table", "table", {{0, 0, 1.2, 0}});
   scene::Room room = RectRoom("r", 5, 5);
-  room.objects = {Obj("t1", "table"), Obj("t2", "table")};
+  room.objects = {MakeObject("t1", "table"), MakeObject("t2", "table")};
   auto out = LayoutRoom(room, priors_, options_, 4);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_EQ(out->layout.stats.groups, 2);
@@ -224,7 +225,7 @@ TEST_F(EngineTest, IncoherentPriorsDoNotGroup) {
   priors_.AddPairwise("desk", "chair", scattered);
   options_.min_coherence = 0.5;
   scene::Room room = RectRoom("r", 5, 5);
-  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_EQ(out->layout.stats.groups, 2);
@@ -233,7 +234,7 @@ TEST_F(EngineTest, IncoherentPriorsDoNotGroup) {
 
 TEST_F(EngineTest, CrowdingIsFootprintOverFloorArea) {
   scene::Room room = RectRoom("r", 4, 3);
-  room.objects = {Obj("t", "table")};
+  room.objects = {MakeObject("t", "table")};
   auto out = LayoutRoom(room, priors_, options_, 4);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_NEAR(out->layout.stats.crowding, 1.6 * 0.9 / 12, 1e-12);

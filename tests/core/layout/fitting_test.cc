@@ -8,17 +8,19 @@
 #include "core/layout/arranging.h"
 #include "core/layout/engine.h"
 #include "core/layout/openings.h"
-#include "tests/core/layout/layout_test_helpers.h"
+#include "tests/testing/fake_priors.h"
+#include "tests/testing/layouts.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::layout {
 namespace {
 
-using testing::Door;
-using testing::FakePriors;
-using testing::LaidOutFootprint;
-using testing::MakeModel;
-using testing::Obj;
-using testing::RectRoom;
+using ::hl::testing::Door;
+using ::hl::testing::FakePriors;
+using ::hl::testing::LaidOutFootprint;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 
 constexpr double kPi = geometry::kPi;
 
@@ -54,8 +56,8 @@ class FittingTest : public ::testing::Test {
   void SetUp() override {
     options_.min_coherence = 0;  // the hand-made priors hold one pose per spot
     // A 1.2 m x 2.0 m bed; 0.5 m x 0.45 m nightstands flank its head: the group spans 2.3 m.
-    priors_.AddModel(MakeModel("bed", "double_bed", 1.2, 0.9, 2.0, scene::Tier::kFloor, true));
-    priors_.AddModel(MakeModel("nightstand", "nightstand", 0.5, 0.5, 0.45));
+    priors_.AddModel(MakeModel("bed", "double_bed", {1.2, 0.9, 2.0}, scene::Tier::kFloor, true));
+    priors_.AddModel(MakeModel("nightstand", "nightstand", {0.5, 0.5, 0.45}));
     priors_.AddPairwise("bed", "nightstand", {{-0.9, 0, -0.775, 0}, {0.9, 0, -0.775, 0}});
     priors_.AddChains("bed", "nightstand", {{0, 1}, {1, 0}});
   }
@@ -70,7 +72,8 @@ TEST_F(FittingTest, BedWithNightstandsFitsAnLShapedRoomAsAUnionFootprint) {
   const scene::Room base =
       PolygonRoom("L", {{0, 0}, {2.6, 0}, {2.6, 3}, {0.8, 3}, {0.8, 1}, {0, 1}});
   scene::Room room = base;
-  room.objects = {Obj("b", "bed"), Obj("n1", "nightstand"), Obj("n2", "nightstand")};
+  room.objects = {MakeObject("b", "bed"), MakeObject("n1", "nightstand"),
+                  MakeObject("n2", "nightstand")};
   for (uint64_t seed = 0; seed < 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -88,7 +91,8 @@ TEST_F(FittingTest, BedWithNightstandsFitsAnLShapedRoomAsAUnionFootprint) {
 TEST_F(FittingTest, BedInACrowdedRoomShedsANightstandInsteadOfBeingDropped) {
   // 2.2 m x 2.25 m: the 2.3 m group fits on no wall; the bed with one nightstand (1.75 m) does.
   scene::Room room = RectRoom("small", 2.2, 2.25);
-  room.objects = {Obj("b", "bed"), Obj("n1", "nightstand"), Obj("n2", "nightstand")};
+  room.objects = {MakeObject("b", "bed"), MakeObject("n1", "nightstand"),
+                  MakeObject("n2", "nightstand")};
   for (uint64_t seed = 0; seed < 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -105,7 +109,8 @@ TEST_F(FittingTest, AShedNightstandIsPlacedOnItsOwn) {
   // 1.9 m x 3.4 m: the 2.3 m group fits on no wall (the long walls leave 1.9 m for the 2 m bed);
   // the bed with one nightstand stands against a short wall, the other nightstand by the far one.
   scene::Room room = RectRoom("long", 1.9, 3.4);
-  room.objects = {Obj("b", "bed"), Obj("n1", "nightstand"), Obj("n2", "nightstand")};
+  room.objects = {MakeObject("b", "bed"), MakeObject("n1", "nightstand"),
+                  MakeObject("n2", "nightstand")};
   int alone = 0;
   for (uint64_t seed = 0; seed < 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
@@ -136,7 +141,8 @@ TEST_F(FittingTest, ADominantIsDiscardedOnlyWhenItDoesNotFitAlone) {
   // The bed alone is 2.0 m deep; the room is 1.8 m deep and 1.8 m wide: nothing holds the bed,
   // both nightstands are placed on their own.
   scene::Room room = RectRoom("tiny", 1.8, 1.8);
-  room.objects = {Obj("b", "bed"), Obj("n1", "nightstand"), Obj("n2", "nightstand")};
+  room.objects = {MakeObject("b", "bed"), MakeObject("n1", "nightstand"),
+                  MakeObject("n2", "nightstand")};
   auto out = LayoutRoom(room, priors_, options_, 3);
   ASSERT_TRUE(out.ok()) << out.status();
   const scene::RoomLayout& l = out->layout;
@@ -149,9 +155,9 @@ TEST_F(FittingTest, ADominantIsDiscardedOnlyWhenItDoesNotFitAlone) {
 }
 
 TEST_F(FittingTest, AGroupWithNoWideEnoughSpanFailsAtOnce) {
-  priors_.AddModel(MakeModel("counter", "kitchen_cabinet", 2.5, 0.9, 0.6));
+  priors_.AddModel(MakeModel("counter", "kitchen_cabinet", {2.5, 0.9, 0.6}));
   scene::Room room = RectRoom("narrow", 2.0, 2.0);
-  room.objects = {Obj("c", "counter")};
+  room.objects = {MakeObject("c", "counter")};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_FALSE(out->layout.objects[0].placed);
@@ -163,18 +169,18 @@ TEST_F(FittingTest, AGroupWithNoWideEnoughSpanFailsAtOnce) {
 TEST_F(FittingTest, ATvStandCountsInItsGroupsFootprint) {
   // The TV stand's tier comes from the category table (floor furniture, although its category
   // begins with "tv"); it stands 2.4 m in front of the sofa, the TV on it.
-  priors_.AddModel(MakeModel("sofa", "sofa", 2.0, 0.85, 0.9, scene::Tier::kFloor, true));
-  priors_.AddModel(MakeModel("stand", "tv_stand", 1.6, 0.5, 0.45,
-                             scene::DefaultTierForCategory("tv_stand"), false));
+  priors_.AddModel(MakeModel("sofa", "sofa", {2.0, 0.85, 0.9}, scene::Tier::kFloor, true));
   priors_.AddModel(
-      MakeModel("tv", "tv", 1.2, 0.7, 0.1, scene::DefaultTierForCategory("tv"), false));
-  priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.5, 2.0, 0.6));
+      MakeModel("stand", "tv_stand", {1.6, 0.5, 0.45}, scene::DefaultTierForCategory("tv_stand")));
+  priors_.AddModel(MakeModel("tv", "tv", {1.2, 0.7, 0.1}, scene::DefaultTierForCategory("tv")));
+  priors_.AddModel(MakeModel("wardrobe", "wardrobe", {1.5, 2.0, 0.6}));
   priors_.AddPairwise("sofa", "stand", {{0, 0, 2.4, kPi}});
   priors_.AddPairwise("sofa", "tv", {{0, 0.5, 2.45, kPi}});
   ASSERT_EQ(scene::DefaultTierForCategory("tv_stand"), scene::Tier::kFloor);
   scene::Room room = RectRoom("living", 4.0, 3.6);
   room.openings = {Door("d", 1.2, -0.05, 2.1, 0.05)};
-  room.objects = {Obj("s", "sofa"), Obj("st", "stand"), Obj("t", "tv"), Obj("w", "wardrobe")};
+  room.objects = {MakeObject("s", "sofa"), MakeObject("st", "stand"), MakeObject("t", "tv"),
+                  MakeObject("w", "wardrobe")};
   options_.hyper = HyperMode::kFallback;
   for (uint64_t seed = 0; seed < 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
@@ -188,10 +194,11 @@ TEST_F(FittingTest, ATvStandCountsInItsGroupsFootprint) {
 
 TEST_F(FittingTest, APendantLampKeepsItsHeightAndTakesNoFloorSpace) {
   ASSERT_EQ(scene::DefaultTierForCategory("Lighting"), scene::Tier::kCeiling);
-  priors_.AddModel(MakeModel("pendant", "Lighting", 1.6, 0.7, 0.3,
-                             scene::DefaultTierForCategory("Lighting"), false));
+  priors_.AddModel(
+      MakeModel("pendant", "Lighting", {1.6, 0.7, 0.3}, scene::DefaultTierForCategory("Lighting")));
   scene::Room room = RectRoom("r", 2.2, 2.25);
-  room.objects = {Obj("b", "bed"), Obj("n1", "nightstand"), Obj("p", "pendant")};
+  room.objects = {MakeObject("b", "bed"), MakeObject("n1", "nightstand"),
+                  MakeObject("p", "pendant")};
   room.objects[2].transform = {1.1, 2.1, 1.1, 0.3};
   auto out = LayoutRoom(room, priors_, options_, 5);
   ASSERT_TRUE(out.ok()) << out.status();
@@ -206,13 +213,14 @@ TEST_F(FittingTest, APendantLampKeepsItsHeightAndTakesNoFloorSpace) {
 // A model list without poses gives ceiling objects at floor level: they hang from the ceiling,
 // inside the room, clear of each other and of anything tall enough to reach them.
 TEST_F(FittingTest, CeilingObjectsGivenAtFloorLevelHangFromTheCeilingInsideTheRoom) {
-  priors_.AddModel(MakeModel("chandelier", "chandelier", 1.0, 0.8, 1.0,
-                             scene::DefaultTierForCategory("chandelier"), false));
-  priors_.AddModel(MakeModel("shelf", "bookshelf", 0.9, 2.5, 0.4));  // tall: reaches 2.5 m
+  priors_.AddModel(MakeModel("chandelier", "chandelier", {1.0, 0.8, 1.0},
+                             scene::DefaultTierForCategory("chandelier")));
+  priors_.AddModel(MakeModel("shelf", "bookshelf", {0.9, 2.5, 0.4}));  // tall: reaches 2.5 m
   scene::Room room = RectRoom("r", 4.0, 3.0);
   room.height = 3.0;
-  room.objects = {Obj("b", "bed"),         Obj("n1", "nightstand"), Obj("s", "shelf"),
-                  Obj("c1", "chandelier"), Obj("c2", "chandelier"), Obj("c3", "chandelier")};
+  room.objects = {MakeObject("b", "bed"),         MakeObject("n1", "nightstand"),
+                  MakeObject("s", "shelf"),       MakeObject("c1", "chandelier"),
+                  MakeObject("c2", "chandelier"), MakeObject("c3", "chandelier")};
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -238,9 +246,9 @@ TEST_F(FittingTest, CeilingObjectsGivenAtFloorLevelHangFromTheCeilingInsideTheRo
 
 // A ceiling object that cannot hang anywhere inside the room is not placed, and counted.
 TEST_F(FittingTest, ACeilingObjectWiderThanTheRoomIsNotPlaced) {
-  priors_.AddModel(MakeModel("wide", "chandelier", 5.0, 0.5, 0.5, scene::Tier::kCeiling, false));
+  priors_.AddModel(MakeModel("wide", "chandelier", {5.0, 0.5, 0.5}, scene::Tier::kCeiling));
   scene::Room room = RectRoom("r", 4.0, 3.0);
-  room.objects = {Obj("w", "wide")};
+  room.objects = {MakeObject("w", "wide")};
   auto out = LayoutRoom(room, priors_, options_, 1);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_FALSE(out->layout.objects[0].placed);
@@ -257,10 +265,10 @@ int WallsTouched(const geometry::Obb& box, double w, double d, double tolerance 
 // Kitchen counters stand in a run: each beside the one before it, along the wall and round the
 // corner (paper section 6 names runs along walls as the method's weak point).
 TEST_F(FittingTest, KitchenCountersStandInARunThatTurnsTheCorner) {
-  priors_.AddModel(MakeModel("counter", "kitchen_cabinet", 1.0, 0.9, 0.6));
+  priors_.AddModel(MakeModel("counter", "kitchen_cabinet", {1.0, 0.9, 0.6}));
   scene::Room room = RectRoom("k", 3.2, 2.6);
-  room.objects = {Obj("c1", "counter"), Obj("c2", "counter"), Obj("c3", "counter"),
-                  Obj("c4", "counter")};
+  room.objects = {MakeObject("c1", "counter"), MakeObject("c2", "counter"),
+                  MakeObject("c3", "counter"), MakeObject("c4", "counter")};
   int turned = 0;
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
@@ -292,11 +300,11 @@ TEST_F(FittingTest, KitchenCountersStandInARunThatTurnsTheCorner) {
 }
 
 TEST_F(FittingTest, HungCabinetsStandInARun) {
-  priors_.AddModel(MakeModel("upper", "hanging_kitchen_cabinet", 0.8, 0.7, 0.35,
-                             scene::DefaultTierForCategory("hanging_kitchen_cabinet"), false));
+  priors_.AddModel(MakeModel("upper", "hanging_kitchen_cabinet", {0.8, 0.7, 0.35},
+                             scene::DefaultTierForCategory("hanging_kitchen_cabinet")));
   scene::Room room = RectRoom("k", 3.0, 2.4);
-  room.objects = {Obj("u1", "upper"), Obj("u2", "upper"), Obj("u3", "upper"), Obj("u4", "upper"),
-                  Obj("u5", "upper")};
+  room.objects = {MakeObject("u1", "upper"), MakeObject("u2", "upper"), MakeObject("u3", "upper"),
+                  MakeObject("u4", "upper"), MakeObject("u5", "upper")};
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -318,11 +326,11 @@ TEST_F(FittingTest, HungCabinetsStandInARun) {
 // Where the room allows it, groups keep a passage between them (LayoutOptions::passage_m) rather
 // than standing 2 cm apart: side by side they would wall the floor in two.
 TEST_F(FittingTest, GroupsKeepAPassageBetweenThemWhereTheRoomAllowsIt) {
-  priors_.AddModel(MakeModel("dresser", "dresser", 1.6, 0.9, 0.5));
-  priors_.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6));
-  priors_.AddModel(MakeModel("armchair", "armchair", 0.8, 0.9, 0.8));
+  priors_.AddModel(MakeModel("dresser", "dresser", {1.6, 0.9, 0.5}));
+  priors_.AddModel(MakeModel("desk", "desk", {1.2, 0.75, 0.6}));
+  priors_.AddModel(MakeModel("armchair", "armchair", {0.8, 0.9, 0.8}));
   scene::Room room = RectRoom("r", 4.0, 3.0);
-  room.objects = {Obj("d", "dresser"), Obj("k", "desk"), Obj("a", "armchair")};
+  room.objects = {MakeObject("d", "dresser"), MakeObject("k", "desk"), MakeObject("a", "armchair")};
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -340,9 +348,9 @@ TEST_F(FittingTest, GroupsKeepAPassageBetweenThemWhereTheRoomAllowsIt) {
 
 // A group alone in a room stands in a corner, against two walls.
 TEST_F(FittingTest, AGroupAloneStandsInACorner) {
-  priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.6, 2.2, 0.6));
+  priors_.AddModel(MakeModel("wardrobe", "wardrobe", {1.6, 2.2, 0.6}));
   scene::Room room = RectRoom("r", 4.0, 3.5);
-  room.objects = {Obj("w", "wardrobe")};
+  room.objects = {MakeObject("w", "wardrobe")};
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -354,11 +362,11 @@ TEST_F(FittingTest, AGroupAloneStandsInACorner) {
 TEST_F(FittingTest, WithoutWallPriorsTheChairsOfADeskFaceTheRoom) {
   // The chair sits at the desk's -Z (its back, where the arranger puts the wall): the group
   // turns so that the chair is between the desk and the room, not between the desk and the wall.
-  priors_.AddModel(MakeModel("desk", "desk", 1.2, 0.75, 0.6, scene::Tier::kFloor, true));
-  priors_.AddModel(MakeModel("chair", "office_chair", 0.6, 1.0, 0.6));
+  priors_.AddModel(MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true));
+  priors_.AddModel(MakeModel("chair", "office_chair", {0.6, 1.0, 0.6}));
   priors_.AddPairwise("desk", "chair", {{0, 0, -0.65, kPi}});
   scene::Room room = RectRoom("study", 4, 3.5);
-  room.objects = {Obj("d", "desk"), Obj("c", "chair")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
   auto wall_distance = [&](geometry::Vec2 p) {
     double nearest = 1e9;
     for (size_t e = 0; e < room.shape.size(); ++e) {
@@ -382,10 +390,10 @@ TEST_F(FittingTest, WithoutWallPriorsTheChairsOfADeskFaceTheRoom) {
 TEST_F(FittingTest, AMemberTheGroupsPriorsPutIntoAnotherStandsOnItsOwn) {
   // The wardrobe's only prior puts it half into the bed: no draw avoids that, so it leaves the
   // group and is arranged as a group of its own.
-  priors_.AddModel(MakeModel("wardrobe", "wardrobe", 1.0, 2.0, 0.6));
+  priors_.AddModel(MakeModel("wardrobe", "wardrobe", {1.0, 2.0, 0.6}));
   priors_.AddPairwise("bed", "wardrobe", {{0.6, 0, 0, 0}});
   scene::Room room = RectRoom("r", 4, 4);
-  room.objects = {Obj("b", "bed"), Obj("w", "wardrobe")};
+  room.objects = {MakeObject("b", "bed"), MakeObject("w", "wardrobe")};
   for (uint64_t seed = 0; seed < 10; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);
     ASSERT_TRUE(out.ok()) << out.status();
@@ -401,14 +409,14 @@ TEST_F(FittingTest, AMemberTheGroupsPriorsPutIntoAnotherStandsOnItsOwn) {
 // A surface object its priors put onto another on the same support moves to a free spot of that
 // support's top: it stays in its group, on the desk, instead of standing alone on the floor.
 TEST_F(FittingTest, ASurfaceObjectThatCollidesOnItsSupportMovesToAFreeSpotOfIt) {
-  priors_.AddModel(MakeModel("desk", "desk", 1.6, 0.75, 0.66, scene::Tier::kFloor, true));
-  priors_.AddModel(MakeModel("computer", "computer", 0.65, 0.5, 0.36, scene::Tier::kSurface));
-  priors_.AddModel(MakeModel("laptop", "laptop", 0.32, 0.03, 0.23, scene::Tier::kSurface));
+  priors_.AddModel(MakeModel("desk", "desk", {1.6, 0.75, 0.66}, scene::Tier::kFloor, true));
+  priors_.AddModel(MakeModel("computer", "computer", {0.65, 0.5, 0.36}, scene::Tier::kSurface));
+  priors_.AddModel(MakeModel("laptop", "laptop", {0.32, 0.03, 0.23}, scene::Tier::kSurface));
   // Both drawn at the desk's centre, on its top.
   priors_.AddPairwise("desk", "computer", {{0, 0.75, 0, 0}});
   priors_.AddPairwise("desk", "laptop", {{0.1, 0.75, 0.05, 0}});
   scene::Room room = RectRoom("r", 4, 3);
-  room.objects = {Obj("d", "desk"), Obj("c", "computer"), Obj("l", "laptop")};
+  room.objects = {MakeObject("d", "desk"), MakeObject("c", "computer"), MakeObject("l", "laptop")};
   options_.hyper = HyperMode::kFallback;  // pairwise draws: no hyper-relation for the pair
   for (uint64_t seed = 0; seed < 10; ++seed) {
     auto out = LayoutRoom(room, priors_, options_, seed);

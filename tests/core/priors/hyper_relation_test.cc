@@ -9,15 +9,15 @@
 #include "absl/container/flat_hash_map.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "tests/core/priors/priors_test_helpers.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::priors {
 namespace {
 
 using geometry::kPi;
+using ::hl::testing::MakeModel;
 using scene::Tier;
 using ::testing::HasSubstr;
-using testing::MakeModel;
 
 // A 1.4 m x 0.7 m desk with: chairs in front (z = 0.6) at x = -0.3, 0, 0.3 (neighbours overlap)
 // and tucked half under it (z = 0.3) at x = +-0.3; a rug under everything; a laptop on the desk
@@ -26,12 +26,12 @@ using testing::MakeModel;
 class HyperRelationTest : public ::testing::Test {
  protected:
   HyperRelationTest() {
-    catalog_.Add(MakeModel("desk", Tier::kFloor, true, 1.4, 0.75, 0.7));
-    catalog_.Add(MakeModel("chair", Tier::kFloor, false, 0.5, 0.9, 0.5));
-    catalog_.Add(MakeModel("rug", Tier::kRug, false, 2.0, 0.01, 1.6));
-    catalog_.Add(MakeModel("laptop", Tier::kSurface, false, 0.35, 0.03, 0.25));
-    catalog_.Add(MakeModel("lamp", Tier::kSurface, false, 0.2, 0.4, 0.2));
-    catalog_.Add(MakeModel("sofa", Tier::kFloor, false, 2.0, 0.8, 0.9));
+    catalog_.Add(MakeModel("desk", "desk", {1.4, 0.75, 0.7}, Tier::kFloor, true));
+    catalog_.Add(MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
+    catalog_.Add(MakeModel("rug", "rug", {2.0, 0.01, 1.6}, Tier::kRug));
+    catalog_.Add(MakeModel("laptop", "laptop", {0.35, 0.03, 0.25}, Tier::kSurface));
+    catalog_.Add(MakeModel("lamp", "lamp", {0.2, 0.4, 0.2}, Tier::kSurface));
+    catalog_.Add(MakeModel("sofa", "sofa", {2.0, 0.8, 0.9}));
     Add("chair", {{-0.3, 0, 0.6, kPi},
                   {0, 0, 0.6, kPi},
                   {0.3, 0, 0.6, kPi},

@@ -8,23 +8,23 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tbb/global_control.h"
-#include "tests/core/priors/priors_test_helpers.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::priors {
 namespace {
 
 using geometry::kPi;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 using scene::Tier;
 using ::testing::HasSubstr;
-using testing::MakeModel;
-using testing::MakeObject;
-using testing::RectRoom;
 
 scene::ModelCatalog Catalog() {
   scene::ModelCatalog catalog;
-  catalog.Add(MakeModel("desk", Tier::kFloor, true, 1.2, 0.75, 0.6));
-  catalog.Add(MakeModel("chair", Tier::kFloor, false, 0.5, 0.9, 0.5));
-  catalog.Add(MakeModel("lamp", Tier::kSurface, false, 0.2, 0.4, 0.2));
+  catalog.Add(MakeModel("desk", "desk", {1.2, 0.75, 0.6}, Tier::kFloor, true));
+  catalog.Add(MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
+  catalog.Add(MakeModel("lamp", "lamp", {0.2, 0.4, 0.2}, Tier::kSurface));
   return catalog;
 }
 

@@ -8,15 +8,15 @@
 #include "core/geometry/geometry.h"
 #include "gtest/gtest.h"
 #include "tbb/global_control.h"
-#include "tests/core/priors/priors_test_helpers.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::priors {
 namespace {
 
 using geometry::kPi;
-using testing::MakeModel;
+using ::hl::testing::MakeModel;
 
-const scene::Model kChair = MakeModel("chair", scene::Tier::kFloor, false, 0.5, 0.9, 0.5);
+const scene::Model kChair = MakeModel("chair", "chair", {0.5, 0.9, 0.5});
 
 // Chairs around a 1.6 m x 0.9 m dining table: two per long side and one per end, each seat
 // observed 4 times with a few centimetres of noise. Copies at one seat overlap each other, so a

@@ -4,19 +4,19 @@
 
 #include "core/geometry/geometry.h"
 #include "gtest/gtest.h"
-#include "tests/core/priors/priors_test_helpers.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::priors {
 namespace {
 
 using geometry::kPi;
+using ::hl::testing::MakeModel;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 using scene::Tier;
-using testing::MakeModel;
-using testing::MakeObject;
-using testing::RectRoom;
 
 // A 1.6 m x 2 m bed: its back (local -z) lies 1 m behind its centre.
-const scene::Model kBed = MakeModel("bed", Tier::kFloor, true, 1.6, 0.5, 2.0);
+const scene::Model kBed = MakeModel("bed", "bed", {1.6, 0.5, 2.0}, Tier::kFloor, true);
 
 TEST(WallPriorsTest, BackAgainstTheSouthWallFacingIn) {
   const scene::Room room = RectRoom("r", 4, 4);
@@ -52,8 +52,8 @@ TEST(WallPriorsTest, BackPokingThroughTheWallCountsAsZero) {
 TEST(WallPriorsTest, PerDominantModelSortedAndSubsampledDeterministically) {
   scene::ModelCatalog catalog;
   catalog.Add(kBed);
-  catalog.Add(MakeModel("desk", Tier::kFloor, true, 1.2, 0.75, 0.6));
-  catalog.Add(MakeModel("chair", Tier::kFloor, false, 0.5, 0.9, 0.5));
+  catalog.Add(MakeModel("desk", "desk", {1.2, 0.75, 0.6}, Tier::kFloor, true));
+  catalog.Add(MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
   std::vector<scene::Room> rooms;
   for (int i = 0; i < 300; ++i) {
     scene::Room room = RectRoom("r" + std::to_string(i), 5, 5);

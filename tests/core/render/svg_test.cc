@@ -3,21 +3,21 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/testing/scene_builders.h"
+
 namespace hl::render {
 namespace {
 
+using ::hl::testing::Door;
+using ::hl::testing::MakeObject;
+using ::hl::testing::RectRoom;
 using ::testing::HasSubstr;
 
 TEST(SvgTest, DrawsRoomOpeningsClearancesGroupsAndLabels) {
-  scene::Room room;
-  room.id = "r<1>";
-  room.shape = geometry::Polygon({{0, 0}, {3, 0}, {3, 2}, {0, 2}});
-  room.openings = {{"d", scene::OpeningKind::kDoor, {{1, 0, -0.05}, {2, 2, 0.05}}}};
+  scene::Room room = RectRoom("r<1>", 3, 2);
+  room.openings = {Door("d", 1, -0.05, 2, 0.05)};
   for (const char* id : {"a", "b", "c"}) {
-    scene::Object o;
-    o.id = id;
-    o.model_id = std::string("model_") + id;
-    room.objects.push_back(o);
+    room.objects.push_back(MakeObject(id, std::string("model_") + id));
   }
   scene::RoomLayout layout;
   const scene::Aabb3 box{{-0.2, 0, -0.2}, {0.2, 0.5, 0.2}};

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/base/random.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::scene {
 namespace {
@@ -12,9 +13,7 @@ namespace {
 using geometry::kPi;
 
 Room SquareRoom() {
-  Room room;
-  room.id = "r1";
-  room.shape = Polygon({{0, 0}, {4, 0}, {4, 4}, {0, 4}});
+  Room room = ::hl::testing::RectRoom("r1", 4, 4);
   room.objects.push_back(
       {"bed", "m-bed", {1, 1, 1}, {2, 0, 2, 0}, Aabb3{{-1, 0, -1}, {1, 0.5, 1}}, "bed"});
   return room;

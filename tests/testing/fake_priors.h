@@ -1,6 +1,7 @@
-// Hand-made priors and tiny rooms for the layout engine's tests.
+// A prior source the tests fill by hand, so that a layout test states the exact priors it needs.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -10,7 +11,7 @@
 #include "core/priors/prior_source.h"
 #include "core/scene/scene.h"
 
-namespace hl::layout::testing {
+namespace hl::testing {
 
 // A PriorSource over maps filled by the test. Filled before use, then read-only (thread-safe
 // reads).
@@ -49,23 +50,4 @@ class FakePriors : public priors::PriorSource {
   mutable int hyper_reads_ = 0;  // single-threaded tests only
 };
 
-// A model with a box centred on the origin in x and z, standing on y = 0. [m]
-scene::Model MakeModel(const std::string& id, const std::string& category, double width,
-                       double height, double depth, scene::Tier tier = scene::Tier::kFloor,
-                       bool dominant = false);
-
-scene::Room RectRoom(const std::string& id, double width, double depth);
-// An L: a width x depth rectangle without its top-right quarter (cut_w x cut_d).
-scene::Room LRoom(const std::string& id, double width, double depth, double cut_w, double cut_d);
-scene::Opening Door(const std::string& id, double x0, double z0, double x1, double z1,
-                    double height = 2.0);
-scene::Opening Window(const std::string& id, double x0, double z0, double x1, double z1,
-                      double bottom, double top);
-scene::Object Obj(const std::string& id, const std::string& model);
-
-// World footprint of layout object `i` of `room`.
-geometry::Obb LaidOutFootprint(const scene::Room& room, const scene::RoomLayout& layout, size_t i);
-// Hash of every transform and flag of `layout`.
-uint64_t HashLayout(const scene::RoomLayout& layout);
-
-}  // namespace hl::layout::testing
+}  // namespace hl::testing

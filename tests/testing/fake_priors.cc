@@ -1,11 +1,8 @@
-#include "tests/core/layout/layout_test_helpers.h"
+#include "tests/testing/fake_priors.h"
 
 #include <algorithm>
-#include <cstring>
 
-#include "core/base/random.h"
-
-namespace hl::layout::testing {
+namespace hl::testing {
 
 void FakePriors::AddModel(scene::Model model) {
   std::string id = model.id;
@@ -85,76 +82,4 @@ absl::StatusOr<std::shared_ptr<const priors::WallPriors>> FakePriors::GetWall(
   return it == wall_.end() ? nullptr : it->second;
 }
 
-scene::Model MakeModel(const std::string& id, const std::string& category, double width,
-                       double height, double depth, scene::Tier tier, bool dominant) {
-  scene::Model m;
-  m.id = id;
-  m.category = category;
-  m.bbox = {{-width / 2, 0, -depth / 2}, {width / 2, height, depth / 2}};
-  m.tier = tier;
-  m.dominant = dominant;
-  return m;
-}
-
-scene::Room RectRoom(const std::string& id, double width, double depth) {
-  scene::Room room;
-  room.id = id;
-  room.shape = geometry::Polygon({{0, 0}, {width, 0}, {width, depth}, {0, depth}});
-  return room;
-}
-
-scene::Room LRoom(const std::string& id, double width, double depth, double cut_w, double cut_d) {
-  scene::Room room;
-  room.id = id;
-  room.shape = geometry::Polygon({{0, 0},
-                                  {width, 0},
-                                  {width, depth - cut_d},
-                                  {width - cut_w, depth - cut_d},
-                                  {width - cut_w, depth},
-                                  {0, depth}});
-  return room;
-}
-
-scene::Opening Door(const std::string& id, double x0, double z0, double x1, double z1,
-                    double height) {
-  return {id, scene::OpeningKind::kDoor, {{x0, 0, z0}, {x1, height, z1}}};
-}
-
-scene::Opening Window(const std::string& id, double x0, double z0, double x1, double z1,
-                      double bottom, double top) {
-  return {id, scene::OpeningKind::kWindow, {{x0, bottom, z0}, {x1, top, z1}}};
-}
-
-scene::Object Obj(const std::string& id, const std::string& model) {
-  scene::Object o;
-  o.id = id;
-  o.model_id = model;
-  return o;
-}
-
-geometry::Obb LaidOutFootprint(const scene::Room& room, const scene::RoomLayout& layout, size_t i) {
-  return scene::Footprint(layout.objects[i].local_bbox, room.objects[i].scale,
-                          layout.objects[i].transform);
-}
-
-uint64_t HashLayout(const scene::RoomLayout& layout) {
-  uint64_t h = base::HashString(layout.room_id);
-  auto mix = [&](double v) {
-    uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    h = base::HashCombine(h, bits);
-  };
-  for (const scene::ObjectLayout& o : layout.objects) {
-    h = base::HashCombine(h, base::HashString(o.object_id));
-    mix(o.transform.x);
-    mix(o.transform.y);
-    mix(o.transform.z);
-    mix(o.transform.theta);
-    h = base::HashCombine(h, (o.placed ? 1u : 0u) + 2u * static_cast<uint64_t>(o.group_id + 1));
-    h = base::HashCombine(h, base::HashString(o.parent_id));
-  }
-  h = base::HashCombine(h, static_cast<uint64_t>(layout.stats.poses_tried));
-  return h;
-}
-
-}  // namespace hl::layout::testing
+}  // namespace hl::testing
