@@ -16,6 +16,7 @@
 namespace hl::formats {
 namespace {
 
+using geometry::Quaternion;
 using geometry::Vec2;
 using internal::FieldError;
 using internal::FindMember;
@@ -23,21 +24,6 @@ using internal::JsonValue;
 using scene::Vec3;
 
 constexpr double kDefaultHeight = 2.8;  // [m] when the room has no wall or ceiling mesh
-
-struct Quaternion {
-  double x = 0, y = 0, z = 0, w = 1;
-};
-
-Vec3 RotateByQuaternion(const Quaternion& q, const Vec3& v) {
-  // v' = v + 2w (q x v) + 2 q x (q x v)
-  const Vec3 u{q.x, q.y, q.z};
-  auto cross = [](const Vec3& a, const Vec3& b) {
-    return Vec3{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-  };
-  const Vec3 t = cross(u, v);
-  const Vec3 t2 = cross(u, t);
-  return {v.x + 2 * (q.w * t.x + t2.x), v.y + 2 * (q.w * t.y + t2.y), v.z + 2 * (q.w * t.z + t2.z)};
-}
 
 std::string Stem(absl::string_view name) {
   std::string s(name);
@@ -120,7 +106,7 @@ absl::StatusOr<std::vector<Vec3>> MeshVertices(const JsonValue& mesh, const Quat
       }
       c[k] = n.GetDouble();
     }
-    const Vec3 r = RotateByQuaternion(q, {c[0] * scale.x, c[1] * scale.y, c[2] * scale.z});
+    const Vec3 r = geometry::Rotate(Vec3{c[0] * scale.x, c[1] * scale.y, c[2] * scale.z}, q);
     out.push_back({r.x + pos.x, r.y + pos.y, r.z + pos.z});
   }
   return out;
@@ -196,7 +182,7 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
     if (auto f = index.furniture.find(ref); f != index.furniture.end()) {
       const Furniture& furniture = f->second;
       if (!furniture.bbox) continue;  // reported in catalog_errors
-      scene::Transform t{pos.x, pos.y, pos.z, YawFromQuaternion(q.x, q.y, q.z, q.w)};
+      scene::Transform t{pos.x, pos.y, pos.z, geometry::YawFromQuaternion(q)};
       scene::OpeningKind kind;
       if (IsOpeningCategory(furniture.category, kind)) {
         scene::Opening opening;
@@ -279,12 +265,6 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
 }
 
 }  // namespace
-
-double YawFromQuaternion(double x, double y, double z, double w) {
-  // The rotated local x axis is (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)); the design's rotation
-  // sends (1, 0) to (cos t, -sin t).
-  return geometry::WrapAngle(std::atan2(-2 * (x * z - w * y), 1 - 2 * (y * y + z * z)));
-}
 
 absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2, 3>> triangles,
                                                 double weld_m) {

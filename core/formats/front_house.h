@@ -4,7 +4,7 @@
 // Conventions:
 // - Only furniture entries with `valid: true` are used (an absent `valid` counts as true).
 // - A child's world point is R(rot) (v * scale) + pos with rot a quaternion [x, y, z, w]; an
-//   object's theta is the yaw of its rotated local x axis (the quaternion's rotation about Y).
+//   object's theta is the yaw of its rotated local x axis (geometry::YawFromQuaternion).
 // - Model sizes (full extents at scale 1, metres) come from the furniture entry's `bbox` or `size`
 //   ([x, y, z], or {"min", "max"}), else from model_info's toolbox `boundingBox` (centimetres).
 //   The model-space AABB is centred in x and z and stands on y = 0.
@@ -92,8 +92,5 @@ struct FrontHouse {
 // result is not a valid polygon.
 [[nodiscard]] absl::StatusOr<geometry::Polygon> OuterBoundary(
     absl::Span<const std::array<geometry::Vec2, 3>> triangles, double weld_m = 1e-4);
-
-// Yaw about +Y (design convention) of quaternion [x, y, z, w].
-double YawFromQuaternion(double x, double y, double z, double w);
 
 }  // namespace hl::formats

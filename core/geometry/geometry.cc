@@ -64,6 +64,23 @@ double WrapAngle(double theta) {
 
 Vec2 Rotate(Vec2 v, double theta) { return Rotate(v, std::cos(theta), std::sin(theta)); }
 
+Vec3 Rotate(const Vec3& v, const Quaternion& q) {
+  // v' = v + 2w (u x v) + 2 u x (u x v) with u = (q.x, q.y, q.z): q v q* expanded for unit q.
+  const Vec3 u{q.x, q.y, q.z};
+  auto cross = [](const Vec3& a, const Vec3& b) {
+    return Vec3{a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  };
+  const Vec3 t = cross(u, v);
+  const Vec3 t2 = cross(u, t);
+  return {v.x + 2 * (q.w * t.x + t2.x), v.y + 2 * (q.w * t.y + t2.y), v.z + 2 * (q.w * t.z + t2.z)};
+}
+
+double YawFromQuaternion(const Quaternion& q) {
+  // The rotated local x axis is (1 - 2(y^2 + z^2), 2(xy + wz), 2(xz - wy)); the design's rotation
+  // sends (1, 0) to (cos t, -sin t).
+  return WrapAngle(std::atan2(-2 * (q.x * q.z - q.w * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)));
+}
+
 bool Overlaps(const Aabb2& a, const Aabb2& b, double clearance) {
   return a.min.x - clearance < b.max.x && b.min.x < a.max.x + clearance &&
          a.min.z - clearance < b.max.z && b.min.z < a.max.z + clearance;

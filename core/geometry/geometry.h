@@ -42,6 +42,25 @@ inline Vec2 Rotate(Vec2 v, double cos_theta, double sin_theta) {
   return {cos_theta * v.x + sin_theta * v.z, -sin_theta * v.x + cos_theta * v.z};
 }
 
+// A point or direction in world space [m]: y up, the floor plane is (x, z).
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  friend bool operator==(const Vec3&, const Vec3&) = default;
+};
+
+// A rotation in world space as a unit quaternion [x, y, z, w] (w the scalar part), as 3D-FRONT's
+// `rot` stores it. The functions below assume unit length; normalise on input.
+struct Quaternion {
+  double x = 0, y = 0, z = 0, w = 1;
+};
+
+// q v q* for unit q.
+Vec3 Rotate(const Vec3& v, const Quaternion& q);
+// The rotation about +Y [rad] in the design's convention (the yaw of q's rotated local x axis,
+// its tilt out of the floor plane ignored), in (-pi, pi]. For a pure rotation by angle a about +Y,
+// q = [0, sin(a / 2), 0, cos(a / 2)], the result is WrapAngle(a).
+double YawFromQuaternion(const Quaternion& q);
+
 // Axis-aligned rectangle on the floor.
 struct Aabb2 {
   Vec2 min;

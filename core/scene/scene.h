@@ -17,11 +17,7 @@ namespace hl::scene {
 using geometry::Obb;
 using geometry::Polygon;
 using geometry::Vec2;
-
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-  friend bool operator==(const Vec3&, const Vec3&) = default;
-};
+using geometry::Vec3;
 
 struct Aabb3 {
   Vec3 min;

@@ -205,11 +205,5 @@ TEST(OuterBoundaryTest, ClockwiseTrianglesAndDegenerateOnesAreHandled) {
   EXPECT_FALSE(OuterBoundary({}).ok());
 }
 
-TEST(FrontYawTest, QuaternionAboutYGivesTheta) {
-  for (double a : {0.0, 0.4, 1.5, -2.0, 3.0}) {
-    EXPECT_NEAR(YawFromQuaternion(0, std::sin(a / 2), 0, std::cos(a / 2)), a, 1e-12);
-  }
-}
-
 }  // namespace
 }  // namespace hl::formats

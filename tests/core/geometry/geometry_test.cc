@@ -14,6 +14,50 @@ TEST(RotateTest, FollowsThreeJsRotationY) {
   EXPECT_NEAR(r.z, -1, 1e-12);
 }
 
+// The unit quaternion of a rotation by `angle` [rad] about the unit `axis`.
+Quaternion AboutAxis(Vec3 axis, double angle) {
+  const double s = std::sin(angle / 2);
+  return {axis.x * s, axis.y * s, axis.z * s, std::cos(angle / 2)};
+}
+
+TEST(QuaternionTest, RotationAboutYAgreesWithTheFloorRotation) {
+  for (double a : {0.0, 0.4, kPi / 2, -2.0, 3.0}) {
+    const Quaternion q = AboutAxis({0, 1, 0}, a);
+    const Vec3 r = Rotate(Vec3{0.3, 1.5, -2.0}, q);
+    const Vec2 expected = Rotate(Vec2{0.3, -2.0}, a);
+    EXPECT_NEAR(r.x, expected.x, 1e-12);
+    EXPECT_NEAR(r.y, 1.5, 1e-12);
+    EXPECT_NEAR(r.z, expected.z, 1e-12);
+  }
+}
+
+TEST(QuaternionTest, RotatesAboutOtherAxesAndKeepsLength) {
+  // A quarter turn about +X takes +Y to +Z (right-handed).
+  const Vec3 r = Rotate(Vec3{0, 1, 0}, AboutAxis({1, 0, 0}, kPi / 2));
+  EXPECT_NEAR(r.x, 0, 1e-12);
+  EXPECT_NEAR(r.y, 0, 1e-12);
+  EXPECT_NEAR(r.z, 1, 1e-12);
+  const Quaternion identity;
+  EXPECT_EQ(Rotate(Vec3{1, 2, 3}, identity), (Vec3{1, 2, 3}));
+}
+
+TEST(QuaternionTest, YawOfARotationAboutYIsItsAngle) {
+  for (double a : {0.0, 0.4, 1.5, -2.0, 3.0}) {
+    EXPECT_NEAR(YawFromQuaternion(AboutAxis({0, 1, 0}, a)), a, 1e-12);
+  }
+  EXPECT_NEAR(YawFromQuaternion(AboutAxis({0, 1, 0}, 3 * kPi / 2)), -kPi / 2, 1e-12);
+}
+
+TEST(QuaternionTest, YawIgnoresTiltAboutTheLocalXAxis) {
+  // Tilt about local x first, then turn by 0.7 about Y: the local x axis still lies in the floor.
+  const Quaternion tilt = AboutAxis({1, 0, 0}, 0.3), turn = AboutAxis({0, 1, 0}, 0.7);
+  const Quaternion q{turn.w * tilt.x + turn.x * tilt.w + turn.y * tilt.z - turn.z * tilt.y,
+                     turn.w * tilt.y - turn.x * tilt.z + turn.y * tilt.w + turn.z * tilt.x,
+                     turn.w * tilt.z + turn.x * tilt.y - turn.y * tilt.x + turn.z * tilt.w,
+                     turn.w * tilt.w - turn.x * tilt.x - turn.y * tilt.y - turn.z * tilt.z};
+  EXPECT_NEAR(YawFromQuaternion(q), 0.7, 1e-12);
+}
+
 TEST(WrapAngleTest, WrapsIntoHalfOpenInterval) {
   EXPECT_NEAR(WrapAngle(3 * kPi), kPi, 1e-12);
   EXPECT_NEAR(WrapAngle(-kPi), kPi, 1e-12);
