@@ -36,6 +36,7 @@ endif()
 find_package(spdlog CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(RapidJSON CONFIG REQUIRED)
+find_package(Boost REQUIRED)             # header-only: Boost.Geometry inside hl_geometry
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
 # Sanitizers (like box2d's option): HL_SANITIZE=address,undefined or HL_SANITIZE=thread builds every
 # target with them; .ci/run runs the suite under both. Errors abort (no recovery) so a test fails.
@@ -91,11 +92,16 @@ function(hl_add_library name dir)
   endif()
 endfunction()
 
-# core/: the paper's algorithms. Standard library, Abseil, TBB (and RapidJSON in formats) only.
+# core/: the paper's algorithms. Standard library, Abseil, TBB (and RapidJSON in formats,
+# Boost.Geometry in geometry's .cc files) only.
 set(HL_ABSL absl::status absl::statusor absl::strings absl::str_format absl::flat_hash_map
             absl::flat_hash_set absl::span absl::synchronization absl::time absl::hash)
 hl_add_library(hl_base core/base ${HL_ABSL})
 hl_add_library(hl_geometry core/geometry hl_base)
+# Private: no public header of core/ includes Boost (core/geometry/internal/ holds its adaptors).
+target_link_libraries(hl_geometry PRIVATE Boost::headers)
+# Boost 1.74 notes its own use of headers it deprecated on every include.
+target_compile_definitions(hl_geometry PRIVATE BOOST_ALLOW_DEPRECATED_HEADERS)
 hl_add_library(hl_scene core/scene hl_geometry)
 hl_add_library(hl_formats core/formats hl_scene hl_priors)  # hl_priors: prior value types for the reference-prior import
 # RapidJSON is header-only in /usr/include (its Debian config defines no target).

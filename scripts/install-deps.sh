@@ -8,7 +8,7 @@ packages=(
   libgrpc++-dev libgrpc-dev protobuf-compiler protobuf-compiler-grpc libprotobuf-dev
   libabsl-dev libtbb-dev librocksdb-dev libssl-dev openssl
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  rapidjson-dev libcli11-dev libspdlog-dev libfmt-dev libgoogle-perftools-dev
+  rapidjson-dev libcli11-dev libspdlog-dev libfmt-dev libgoogle-perftools-dev libboost-dev
   python3-grpcio python3-protobuf python3-grpc-tools python3-yaml iproute2
   libjs-three chromium
   clang libclang-rt-14-dev clang-format clang-tidy
