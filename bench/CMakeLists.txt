@@ -7,10 +7,6 @@ foreach(src ${HL_BENCHES})
   target_include_directories(hl_${stem} PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(hl_${stem} PRIVATE hl_coordinator hl_worker hl_store hl_pipeline hl_layout hl_eval
                         hl_corpus hl_formats benchmark::benchmark)
-  if(stem STREQUAL "geometry_bench")  # measures Boost.Geometry's counterparts directly
-    target_link_libraries(hl_${stem} PRIVATE Boost::headers)
-    target_compile_definitions(hl_${stem} PRIVATE BOOST_ALLOW_DEPRECATED_HEADERS)
-  endif()
   # The reference-format data the benchmarks read: $HL_REFERENCE_DIR when set, else this folder.
   target_compile_definitions(hl_${stem} PRIVATE
       HL_DEFAULT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data/reference")

@@ -1,8 +1,8 @@
 #include "core/formats/front_house.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <map>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -11,6 +11,7 @@
 #include "core/base/status_macros.h"
 #include "core/formats/internal/json.h"
 #include "core/formats/sk_format.h"
+#include "core/geometry/outline.h"
 #include "core/scene/tiers.h"
 
 namespace hl::formats {
@@ -254,7 +255,7 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
     }
   }
   if (floor.empty()) return FieldError(prefix, "children", "no Floor mesh");
-  absl::StatusOr<geometry::Polygon> shape = OuterBoundary(floor, options.weld_m);
+  absl::StatusOr<geometry::Polygon> shape = geometry::UnionOutline(floor, options.weld_m);
   if (!shape.ok()) return FieldError(prefix, "floor", shape.status().message());
   room.shape = *std::move(shape);
   room.height = top > 1.0 ? top : kDefaultHeight;
@@ -265,123 +266,6 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
 }
 
 }  // namespace
-
-absl::StatusOr<geometry::Polygon> OuterBoundary(absl::Span<const std::array<Vec2, 3>> triangles,
-                                                double weld_m) {
-  // Weld vertices on a grid of `weld_m`.
-  std::vector<Vec2> verts;
-  absl::flat_hash_map<std::pair<int64_t, int64_t>, int> ids;
-  auto vertex = [&](Vec2 p) {
-    const std::pair<int64_t, int64_t> key{std::llround(p.x / weld_m), std::llround(p.z / weld_m)};
-    auto [it, inserted] = ids.emplace(key, static_cast<int>(verts.size()));
-    if (inserted) verts.push_back(p);
-    return it->second;
-  };
-  std::vector<std::array<int, 3>> tris;
-  for (const auto& t : triangles) {
-    std::array<int, 3> v{vertex(t[0]), vertex(t[1]), vertex(t[2])};
-    if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
-    const double area = geometry::Cross(verts[v[1]] - verts[v[0]], verts[v[2]] - verts[v[0]]);
-    if (std::abs(area) < weld_m * weld_m) continue;
-    if (area < 0) std::swap(v[1], v[2]);
-    tris.push_back(v);
-  }
-  if (tris.empty()) return absl::InvalidArgumentError("no non-degenerate triangle");
-  // Directed edges, split where another vertex lies on them; opposite copies cancel.
-  std::map<std::pair<int, int>, int> net;  // (low, high) -> +1 per low->high, -1 per high->low
-  auto add_edge = [&](int a, int b) {
-    if (a < b)
-      ++net[{a, b}];
-    else
-      --net[{b, a}];
-  };
-  for (const auto& t : tris) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[k], b = t[(k + 1) % 3];
-      const Vec2 pa = verts[a], d = verts[b] - verts[a];
-      const double len2 = geometry::Dot(d, d);
-      std::vector<std::pair<double, int>> on_edge;
-      for (int v = 0; v < static_cast<int>(verts.size()); ++v) {
-        if (v == a || v == b) continue;
-        const double s = geometry::Dot(verts[v] - pa, d) / len2;
-        if (s <= 0 || s >= 1) continue;
-        if (geometry::DistanceToSegment(verts[v], pa, verts[b]) < weld_m / 2)
-          on_edge.push_back({s, v});
-      }
-      std::sort(on_edge.begin(), on_edge.end());
-      int from = a;
-      for (const auto& [s, v] : on_edge) {
-        add_edge(from, v);
-        from = v;
-      }
-      add_edge(from, b);
-    }
-  }
-  std::vector<std::pair<int, int>> edges;  // boundary, directed
-  for (const auto& [key, count] : net) {
-    if (count > 0) edges.push_back({key.first, key.second});
-    if (count < 0) edges.push_back({key.second, key.first});
-  }
-  std::vector<std::vector<int>> outgoing(verts.size());
-  for (int e = 0; e < static_cast<int>(edges.size()); ++e) outgoing[edges[e].first].push_back(e);
-  std::vector<bool> used(edges.size(), false);
-  std::vector<Vec2> best;
-  double best_area = 0;
-  for (int start = 0; start < static_cast<int>(edges.size()); ++start) {
-    if (used[start]) continue;
-    used[start] = true;
-    std::vector<int> loop = {edges[start].first};
-    int cur = edges[start].second;
-    bool closed = false;
-    while (true) {
-      if (cur == edges[start].first) {
-        closed = true;
-        break;
-      }
-      loop.push_back(cur);
-      int next = -1;
-      for (int e : outgoing[cur]) {
-        if (!used[e]) {
-          next = e;
-          break;
-        }
-      }
-      if (next < 0) break;
-      used[next] = true;
-      cur = edges[next].second;
-    }
-    if (!closed || loop.size() < 3) continue;
-    std::vector<Vec2> points;
-    points.reserve(loop.size());
-    for (int v : loop) points.push_back(verts[v]);
-    const double area = geometry::Polygon(points).SignedArea();
-    if (area > best_area) {
-      best_area = area;
-      best = std::move(points);
-    }
-  }
-  if (best.empty())
-    return absl::InvalidArgumentError("the floor triangles have no closed outer boundary");
-  // Drop collinear vertices (and spikes) until none is left.
-  bool changed = true;
-  while (changed && best.size() > 3) {
-    changed = false;
-    for (size_t i = 0; i < best.size() && best.size() > 3; ++i) {
-      const Vec2 prev = best[(i + best.size() - 1) % best.size()];
-      const Vec2 next = best[(i + 1) % best.size()];
-      const Vec2 a = best[i] - prev, b = next - best[i];
-      const double la = geometry::Length(a), lb = geometry::Length(b);
-      if (la < weld_m || lb < weld_m || std::abs(geometry::Cross(a, b)) <= 1e-4 * la * lb) {
-        best.erase(best.begin() + i);
-        changed = true;
-        --i;
-      }
-    }
-  }
-  geometry::Polygon polygon = geometry::Polygon(std::move(best)).CounterClockwise();
-  HL_RETURN_IF_ERROR(polygon.Validate());
-  return polygon;
-}
 
 absl::StatusOr<FrontModelInfo> ParseFrontModelInfo(absl::string_view json_text,
                                                    absl::string_view name) {

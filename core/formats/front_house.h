@@ -14,7 +14,7 @@
 //   world AABB of their vertices (empty meshes are skipped), and furniture whose category contains
 //   "door" or "window".
 // - Floor: meshes of type Floor (or ""); the polygon is the outer boundary of the union of their
-//   triangles (OuterBoundary).
+//   triangles (geometry::UnionOutline with weld_m).
 // - Room height: the highest vertex of the room's other meshes (walls, ceiling) when above 1 m,
 //   else 2.8 m.
 // - Filters: a child scale outside [min_child_scale, max_child_scale] makes the room an error;
@@ -22,7 +22,6 @@
 // Pure functions, thread-safe.
 #pragma once
 
-#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,7 +30,6 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "absl/types/span.h"
 #include "core/geometry/geometry.h"
 #include "core/scene/scene.h"
 
@@ -84,13 +82,5 @@ struct FrontHouse {
 [[nodiscard]] absl::StatusOr<FrontHouse> ReadFrontHouse(const std::string& path,
                                                         const FrontModelInfo* model_info = nullptr,
                                                         const FrontOptions& options = {});
-
-// Outer boundary of the union of `triangles` (floor plane): vertices within `weld_m` are merged,
-// edges are split where another vertex lies on them (T-junctions), edges shared by two triangles
-// cancel, the remaining edges are chained into loops and the loop of largest area is returned,
-// counter-clockwise and without collinear vertices. InvalidArgument when no loop closes or the
-// result is not a valid polygon.
-[[nodiscard]] absl::StatusOr<geometry::Polygon> OuterBoundary(
-    absl::Span<const std::array<geometry::Vec2, 3>> triangles, double weld_m = 1e-4);
 
 }  // namespace hl::formats

@@ -110,14 +110,15 @@ GridMultiPolygon CascadedUnion(std::vector<GridMultiPolygon> pieces) {
   return pieces.empty() ? GridMultiPolygon{} : std::move(pieces.front());
 }
 
-// A piece's outer ring in world coordinates with every welded vertex lying on it (within
-// weld_m / 2) inserted, rotated to start at the tail of the edge with the smallest
-// (lower id, higher id) key of weld ids, which it keeps.
+// A piece's outline in world coordinates and the weld ids of its first edge, lower one first.
 struct Loop {
   std::vector<Vec2> points;
   std::pair<int, int> first_key;
 };
 
+// A piece's outer ring in world coordinates with every welded vertex lying on it (within
+// weld_m / 2) inserted again (the union drops collinear ones), rotated to start at the tail of the
+// edge with the smallest (lower id, higher id) pair of weld ids.
 Loop SplitAndRotate(const GridPolygon::ring_type& ring, const Welder& welder, double weld_m) {
   const std::vector<Vec2>& verts = welder.vertices();
   constexpr int kNone = std::numeric_limits<int>::max();  // a point the union made

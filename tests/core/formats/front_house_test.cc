@@ -177,33 +177,5 @@ TEST(FrontHouseTest, BadInputNamesFileRoomAndField) {
   EXPECT_EQ(house->skipped.size(), 1u);
 }
 
-TEST(OuterBoundaryTest, RingOfTrianglesGivesItsOuterLoop) {
-  // A 3 x 3 square with the middle cell missing (a hole): the outer loop is the answer.
-  std::vector<std::array<Vec2, 3>> tris;
-  for (int x = 0; x < 3; ++x) {
-    for (int z = 0; z < 3; ++z) {
-      if (x == 1 && z == 1) continue;
-      tris.push_back(
-          {Vec2{double(x), double(z)}, Vec2{x + 1.0, double(z)}, Vec2{x + 1.0, z + 1.0}});
-      tris.push_back(
-          {Vec2{double(x), double(z)}, Vec2{x + 1.0, z + 1.0}, Vec2{double(x), z + 1.0}});
-    }
-  }
-  absl::StatusOr<geometry::Polygon> p = OuterBoundary(tris);
-  ASSERT_TRUE(p.ok()) << p.status();
-  EXPECT_EQ(p->size(), 4u);
-  EXPECT_NEAR(p->Area(), 9.0, 1e-12);
-}
-
-TEST(OuterBoundaryTest, ClockwiseTrianglesAndDegenerateOnesAreHandled) {
-  std::vector<std::array<Vec2, 3>> tris = {{Vec2{0, 0}, Vec2{0, 2}, Vec2{2, 2}},   // clockwise
-                                           {Vec2{0, 0}, Vec2{2, 2}, Vec2{2, 0}},   // clockwise
-                                           {Vec2{0, 0}, Vec2{1, 1}, Vec2{2, 2}}};  // zero area
-  absl::StatusOr<geometry::Polygon> p = OuterBoundary(tris);
-  ASSERT_TRUE(p.ok()) << p.status();
-  EXPECT_NEAR(p->SignedArea(), 4.0, 1e-12);
-  EXPECT_FALSE(OuterBoundary({}).ok());
-}
-
 }  // namespace
 }  // namespace hl::formats
