@@ -146,18 +146,21 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
   if (layouts.empty()) return absl::OkStatus();
   HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
   HL_RETURN_IF_ERROR(env->WriteFileAtomically(
-      layouts_dir + "/" + LayoutFileName(scene.file_name, layout_index, layouts_per_room), json));
+      absl::StrCat(layouts_dir, "/",
+                   LayoutFileName(scene.file_name, layout_index, layouts_per_room)),
+      json));
   if (!previews) return absl::OkStatus();
   for (const scene::RoomLayout& layout : layouts) {
     for (const auto& room : scene.rooms) {
       if (!room.ok() || room->room.id != layout.room_id) continue;
       const std::string preview =
           PreviewFileName(scene.file_name, layout.room_id, layout_index, layouts_per_room);
-      HL_RETURN_IF_ERROR(env->WriteFileAtomically(
-          previews_dir + "/" + preview, RenderPreview(room->room, layout, source, options)));
+      HL_RETURN_IF_ERROR(
+          env->WriteFileAtomically(absl::StrCat(previews_dir, "/", preview),
+                                   RenderPreview(room->room, layout, source, options)));
       const std::string stem = preview.substr(0, preview.size() - 4);
       HL_RETURN_IF_ERROR(env->WriteFileAtomically(
-          scenes_dir + "/" + stem + ".js",
+          absl::StrCat(scenes_dir, "/", stem, ".js"),
           RenderSceneScript(room->room, layout, source, scene.file_name, stem)));
     }
   }

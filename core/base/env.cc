@@ -142,7 +142,7 @@ class PosixEnv final : public Env {
     if (error != 0) return FileError(error, "list", dir);
     std::sort(names.begin(), names.end());
     const std::string prefix = absl::EndsWith(dir, "/") ? dir : dir + "/";
-    for (std::string& name : names) name = prefix + name;
+    for (std::string& name : names) name.insert(0, prefix);
     return names;
   }
 

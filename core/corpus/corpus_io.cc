@@ -28,8 +28,9 @@ absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir, base::Env
     if (!names.insert(name).second) {
       return absl::InvalidArgumentError(absl::StrCat("two rooms with id '", room.id, "'"));
     }
-    HL_RETURN_IF_ERROR(env->WriteFileAtomically(
-        rooms_dir + "/" + name, formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
+    HL_RETURN_IF_ERROR(
+        env->WriteFileAtomically(absl::StrCat(rooms_dir, "/", name),
+                                 formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
   }
   // Remove room files of an earlier, different corpus in the same folder.
   HL_ASSIGN_OR_RETURN(const std::vector<std::string> files, env->ListJsonFiles(rooms_dir));

@@ -4,7 +4,7 @@
 // Conventions:
 // - Only furniture entries with `valid: true` are used (an absent `valid` counts as true).
 // - A child's world point is R(rot) (v * scale) + pos with rot a quaternion [x, y, z, w]; an
-//   object's theta is the yaw of its rotated local x axis (the quaternion's rotation about Y).
+//   object's theta is the yaw of its rotated local x axis (geometry::YawFromQuaternion).
 // - Model sizes (full extents at scale 1, metres) come from the furniture entry's `bbox` or `size`
 //   ([x, y, z], or {"min", "max"}), else from model_info's toolbox `boundingBox` (centimetres).
 //   The model-space AABB is centred in x and z and stands on y = 0.
@@ -14,7 +14,7 @@
 //   world AABB of their vertices (empty meshes are skipped), and furniture whose category contains
 //   "door" or "window".
 // - Floor: meshes of type Floor (or ""); the polygon is the outer boundary of the union of their
-//   triangles (OuterBoundary).
+//   triangles (geometry::UnionOutline with weld_m).
 // - Room height: the highest vertex of the room's other meshes (walls, ceiling) when above 1 m,
 //   else 2.8 m.
 // - Filters: a child scale outside [min_child_scale, max_child_scale] makes the room an error;
@@ -22,7 +22,6 @@
 // Pure functions, thread-safe.
 #pragma once
 
-#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,7 +30,6 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "absl/types/span.h"
 #include "core/base/env.h"
 #include "core/geometry/geometry.h"
 #include "core/scene/scene.h"
@@ -87,16 +85,5 @@ struct FrontHouse {
                                                         const FrontModelInfo* model_info = nullptr,
                                                         const FrontOptions& options = {},
                                                         base::Env* env = base::Env::Default());
-
-// Outer boundary of the union of `triangles` (floor plane): vertices within `weld_m` are merged,
-// edges are split where another vertex lies on them (T-junctions), edges shared by two triangles
-// cancel, the remaining edges are chained into loops and the loop of largest area is returned,
-// counter-clockwise and without collinear vertices. InvalidArgument when no loop closes or the
-// result is not a valid polygon.
-[[nodiscard]] absl::StatusOr<geometry::Polygon> OuterBoundary(
-    absl::Span<const std::array<geometry::Vec2, 3>> triangles, double weld_m = 1e-4);
-
-// Yaw about +Y (design convention) of quaternion [x, y, z, w].
-double YawFromQuaternion(double x, double y, double z, double w);
 
 }  // namespace hl::formats
