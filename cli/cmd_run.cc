@@ -7,18 +7,19 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
 #include "cli/command.h"
 #include "cli/embedded.h"
 #include "cli/job_console.h"
 #include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
+#include "core/base/env.h"
 #include "core/base/status_macros.h"
 #include "core/corpus/corpus.h"
 #include "core/priors/learn.h"
@@ -51,20 +52,19 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 // The corpus in <var>/corpus, written unless the one there was generated with the same options.
 absl::Status EnsureCorpus(const RunFlags& flags, const std::string& dir) {
   const std::string want = absl::StrFormat("rooms=%d seed=%d", flags.rooms, flags.seed);
-  const fs::path stamp = fs::path(dir) / "corpus-options.txt";
-  {
-    std::ifstream in(stamp);
-    std::string have;
-    std::getline(in, have);
-    if (have == want && fs::exists(fs::path(dir) / "models.json")) return absl::OkStatus();
+  base::Env& env = *base::Env::Default();
+  const std::string stamp = dir + "/corpus-options.txt";
+  const std::string have = env.ReadFile(stamp).value_or("");
+  if (absl::StripTrailingAsciiWhitespace(have) == want &&
+      fs::exists(fs::path(dir) / "models.json")) {
+    return absl::OkStatus();
   }
   const auto start = std::chrono::steady_clock::now();
   corpus::CorpusOptions options;
   options.rooms = flags.rooms;
   options.seed = flags.seed;
   HL_RETURN_IF_ERROR(corpus::WriteCorpus(corpus::GenerateCorpus(options), dir));
-  std::ofstream out(stamp, std::ios::trunc);
-  out << want << "\n";
+  HL_RETURN_IF_ERROR(env.WriteFileAtomically(stamp, want + "\n"));
   absl::PrintF("run: generated the default corpus (%d rooms) in %s (%.2f s)\n", flags.rooms, dir,
                SecondsSince(start));
   return absl::OkStatus();
