@@ -15,19 +15,19 @@ bool Finite(const scene::Transform& t) {
 
 }  // namespace
 
-template <typename V, typename R>
-R ConvertedRecord<V, R>::ToRecord(const V& value) {
+template <priors::EntryKind E, typename R>
+R ConvertedRecord<E, R>::ToRecord(const typename E::Value& value) {
   return store::ToRecord(value);
 }
-template <typename V, typename R>
-absl::StatusOr<V> ConvertedRecord<V, R>::FromRecord(const R& record) {
+template <priors::EntryKind E, typename R>
+absl::StatusOr<typename E::Value> ConvertedRecord<E, R>::FromRecord(const R& record) {
   return store::FromRecord(record);
 }
-template struct ConvertedRecord<scene::Model, ::hyperlayout::v1::ModelRecord>;
-template struct ConvertedRecord<priors::PairwisePriors, ::hyperlayout::v1::PairwiseRecord>;
-template struct ConvertedRecord<priors::PatternChains, ::hyperlayout::v1::ChainsRecord>;
-template struct ConvertedRecord<priors::HyperRelation, ::hyperlayout::v1::HyperRecord>;
-template struct ConvertedRecord<priors::WallPriors, ::hyperlayout::v1::WallRecord>;
+template struct ConvertedRecord<priors::ModelEntry, ::hyperlayout::v1::ModelRecord>;
+template struct ConvertedRecord<priors::PairwiseEntry, ::hyperlayout::v1::PairwiseRecord>;
+template struct ConvertedRecord<priors::ChainsEntry, ::hyperlayout::v1::ChainsRecord>;
+template struct ConvertedRecord<priors::HyperEntry, ::hyperlayout::v1::HyperRecord>;
+template struct ConvertedRecord<priors::WallEntry, ::hyperlayout::v1::WallRecord>;
 
 absl::Status ModelKind::Validate(const Value& m) {
   HL_RETURN_IF_ERROR(internal::CheckId(m.id, "model"));
@@ -56,19 +56,6 @@ absl::Status PairwiseKind::Validate(const Value& p) {
 absl::Status ChainsKind::Validate(const Value& c) {
   HL_RETURN_IF_ERROR(internal::CheckId(c.dominant, "chains dominant"));
   return internal::CheckId(c.secondary, absl::StrCat("chains '", c.dominant, "' secondary"));
-}
-
-std::string HyperKind::EncodeKey(const Key& key) {
-  if (!std::is_sorted(key.secondaries.begin(), key.secondaries.end())) {
-    return EncodeKey(priors::HyperKey::Make(key.dominant, key.secondaries));
-  }
-  std::string out = key.dominant;
-  for (const auto& s : key.secondaries) {
-    out.push_back('\0');
-    out.append(s);
-  }
-  if (key.secondaries.empty()) out.push_back('\0');
-  return out;
 }
 
 absl::Status HyperKind::Validate(const Value& h) {

@@ -2,16 +2,10 @@
 // keeps is described once by a PriorKind, and the stores, the worker's cache, the remote client
 // and the store service each have one templated path that serves every kind.
 //
-// A kind is a struct with
-//   using Key = ...;     // what a lookup names; may view into the caller's strings
-//   using Value = ...;   // the core type, immutable once stored
+// A kind is a core entry kind (priors::EntryKind, core/priors/prior_kinds.h: Key, Value, kName
+// as the RocksDB column family and the kind named on the wire, kByDominant for prefix bloom
+// filters and Visit, EncodeKey as the key bytes after the version prefix, KeyOf) with
 //   using Record = ...;  // its store.proto message: the RocksDB value and the wire form
-//   static constexpr absl::string_view kName;  // table name: the RocksDB column family, the kind
-//                                              // named on the wire; never renamed once stored
-//   static constexpr bool kByDominant;  // encoded keys start with a dominant id and '\0' (prefix
-//                                       // bloom filters; Visit filters by dominant)
-//   static std::string EncodeKey(const Key&);  // the key bytes after the version prefix
-//   static Key KeyOf(const Value&);
 //   static Record ToRecord(const Value&);
 //   static absl::StatusOr<Value> FromRecord(const Record&);  // InvalidArgument on a bad shape
 //   static absl::Status Validate(const Value&);  // before a write: InvalidArgument naming the
@@ -34,6 +28,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "core/base/status_macros.h"
+#include "core/priors/prior_kinds.h"
 #include "core/priors/prior_source.h"
 #include "core/priors/prior_types.h"
 #include "core/scene/scene.h"
@@ -43,12 +38,8 @@
 namespace hl::store {
 
 template <typename K>
-concept PriorKind = requires(const typename K::Key& key, const typename K::Value& value,
-                             const typename K::Record& record) {
-  { K::kName } -> std::convertible_to<absl::string_view>;
-  { K::kByDominant } -> std::convertible_to<bool>;
-  { K::EncodeKey(key) } -> std::same_as<std::string>;
-  { K::KeyOf(value) } -> std::convertible_to<typename K::Key>;
+concept PriorKind = priors::EntryKind<K> &&
+    requires(const typename K::Value& value, const typename K::Record& record) {
   { K::ToRecord(value) } -> std::same_as<typename K::Record>;
   { K::FromRecord(record) } -> std::same_as<absl::StatusOr<typename K::Value>>;
   { K::Validate(value) } -> std::same_as<absl::Status>;
@@ -104,79 +95,40 @@ absl::StatusOr<std::shared_ptr<const typename Kind::Value>> DecodeRecord(
   return std::make_shared<const typename Kind::Value>(std::move(value).value());
 }
 
-// Building blocks of the kinds below.
+// The key shapes of core/priors/prior_kinds.h, for kinds defined here and in tests.
+using priors::IdKeyed;
+using priors::PairIds;
+using priors::PairKeyed;
 
-// Keyed by one id: the id itself.
-struct IdKeyed {
-  using Key = absl::string_view;
-  static constexpr bool kByDominant = false;
-  static std::string EncodeKey(Key id) { return std::string(id); }
-};
-
-// The key of the per-pair kinds.
-struct PairIds {
-  absl::string_view dominant;
-  absl::string_view secondary;
-};
-
-// Keyed by an ordered pair: dominant '\0' secondary.
-struct PairKeyed {
-  using Key = PairIds;
-  static constexpr bool kByDominant = true;
-  static std::string EncodeKey(const PairIds& k) {
-    return absl::StrCat(k.dominant, absl::string_view("\0", 1), k.secondary);
-  }
-};
-
-// Converted by store/record_convert.h (defined for the kinds below only).
-template <typename V, typename R>
-struct ConvertedRecord {
-  using Value = V;
+// A core entry kind converted by store/record_convert.h (defined for the kinds below only).
+template <priors::EntryKind Entry, typename R>
+struct ConvertedRecord : Entry {
   using Record = R;
-  static Record ToRecord(const Value& value);
-  static absl::StatusOr<Value> FromRecord(const Record& record);
+  static Record ToRecord(const typename Entry::Value& value);
+  static absl::StatusOr<typename Entry::Value> FromRecord(const Record& record);
 };
 
-// The kinds the layout engine reads (design 4). Their names are the column families of stores
-// on disk.
+// The kinds the layout engine reads (design 4): the core's entries with their records.
 
-struct ModelKind : IdKeyed, ConvertedRecord<scene::Model, ::hyperlayout::v1::ModelRecord> {
-  static constexpr absl::string_view kName = "models";
-  static Key KeyOf(const Value& m) { return m.id; }
+struct ModelKind : ConvertedRecord<priors::ModelEntry, ::hyperlayout::v1::ModelRecord> {
   static absl::Status Validate(const Value& m);
 };
 
-struct PairwiseKind : PairKeyed,
-                      ConvertedRecord<priors::PairwisePriors, ::hyperlayout::v1::PairwiseRecord> {
-  static constexpr absl::string_view kName = "pairwise";
-  static Key KeyOf(const Value& p) { return {p.dominant, p.secondary}; }
+struct PairwiseKind : ConvertedRecord<priors::PairwiseEntry, ::hyperlayout::v1::PairwiseRecord> {
   static absl::Status Validate(const Value& p);
 };
 
-struct ChainsKind : PairKeyed,
-                    ConvertedRecord<priors::PatternChains, ::hyperlayout::v1::ChainsRecord> {
-  static constexpr absl::string_view kName = "chains";
-  static Key KeyOf(const Value& c) { return {c.dominant, c.secondary}; }
+struct ChainsKind : ConvertedRecord<priors::ChainsEntry, ::hyperlayout::v1::ChainsRecord> {
   static absl::Status Validate(const Value& c);
 };
 
-struct HyperKind : ConvertedRecord<priors::HyperRelation, ::hyperlayout::v1::HyperRecord> {
-  using Key = priors::HyperKey;
-  static constexpr absl::string_view kName = "hyper";
-  static constexpr bool kByDominant = true;
-  // Hyper-relations appear after their version is published (generation tasks write them).
-  static constexpr bool kAbsentMayAppear = true;
-  // dominant '\0' the secondaries sorted and joined by '\0' (any order in `key`).
-  static std::string EncodeKey(const Key& key);
-  static const Key& KeyOf(const Value& h) { return h.key; }
+struct HyperKind : ConvertedRecord<priors::HyperEntry, ::hyperlayout::v1::HyperRecord> {
   static absl::Status Validate(const Value& h);
   // The key sorted, each hyper-prior's indices permuted alongside, prior_version = `version`.
   static absl::StatusOr<Value> Canonical(const Value& h, uint64_t version);
 };
 
-struct WallKind : IdKeyed, ConvertedRecord<priors::WallPriors, ::hyperlayout::v1::WallRecord> {
-  static constexpr absl::string_view kName = "wall";
-  static Key KeyOf(const Value& w) { return w.model; }  // the dominant model
+struct WallKind : ConvertedRecord<priors::WallEntry, ::hyperlayout::v1::WallRecord> {
   static absl::Status Validate(const Value& w);
 };
 
@@ -191,40 +143,11 @@ inline constexpr KindInfo kKindInfos[] = {KindInfo{Kinds::kName, Kinds::kByDomin
 inline constexpr auto& kBuiltInKinds =
     kKindInfos<ModelKind, PairwiseKind, ChainsKind, HyperKind, WallKind>;
 
-// Implements every per-kind read of PriorSource once, as Impl::Get<Kind>(key). Impl derives from
-// this class and defines
-//   template <PriorKind Kind>
-//   absl::StatusOr<std::shared_ptr<const typename Kind::Value>> Get(const typename Kind::Key&)
-//       const;
-// plus version() and GetSecondaries (not a kind: the list of a dominant's pairwise keys).
-// ReadFromSource is the reverse: a kind read through the core's accessor.
+// Every per-kind read of PriorSource as Impl::Get<Kind>(key) over the store's kinds (see
+// priors::PriorSourceByKind).
 template <typename Impl>
-class PriorSourceByKind : public priors::PriorSource {
- public:
-  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
-      absl::string_view model_id) const final {
-    return self().template Get<ModelKind>(model_id);
-  }
-  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
-      absl::string_view dominant, absl::string_view secondary) const final {
-    return self().template Get<PairwiseKind>({dominant, secondary});
-  }
-  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
-      absl::string_view dominant, absl::string_view secondary) const final {
-    return self().template Get<ChainsKind>({dominant, secondary});
-  }
-  absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
-      const priors::HyperKey& key) const final {
-    return self().template Get<HyperKind>(key);
-  }
-  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
-      absl::string_view dominant) const final {
-    return self().template Get<WallKind>(dominant);
-  }
-
- private:
-  const Impl& self() const { return static_cast<const Impl&>(*this); }
-};
+using PriorSourceByKind =
+    priors::PriorSourceByKind<Impl, ModelKind, PairwiseKind, ChainsKind, HyperKind, WallKind>;
 
 // The entry of `Kind` read through the core's PriorSource accessor (for the kinds it has).
 template <PriorKind Kind>
