@@ -6,11 +6,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/base/env.h"
 #include "core/corpus/corpus.h"
 #include "core/formats/sk_format.h"
 
@@ -19,10 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return hl::base::Env::Default()->ReadFile(path.string()).value_or("");
 }
 
 // A 500-room corpus written once per process into a temporary folder.
@@ -36,8 +32,10 @@ struct CorpusFiles {
     dir = fs::temp_directory_path() / ("hl_formats_bench_corpus_" + std::to_string(::getpid()));
     const hl::corpus::Corpus corpus = hl::corpus::GenerateCorpus({.rooms = 500, .seed = 1});
     if (!hl::corpus::WriteCorpus(corpus, dir.string()).ok()) std::abort();
-    for (const auto& e : fs::directory_iterator(dir / "rooms")) paths.push_back(e.path());
-    std::sort(paths.begin(), paths.end());
+    absl::StatusOr<std::vector<std::string>> listed =
+        hl::base::Env::Default()->ListJsonFiles((dir / "rooms").string());
+    if (!listed.ok()) std::abort();
+    paths.assign(listed->begin(), listed->end());
     for (const auto& p : paths) {
       texts.push_back(Slurp(p));
       bytes += static_cast<int64_t>(texts.back().size());

@@ -53,13 +53,6 @@ Child::Child(std::vector<std::string> args, const std::string& log_prefix)
 std::string Child::Stdout() const { return ReadFile(stdout_path()); }
 std::string Child::Stderr() const { return ReadFile(stderr_path()); }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string TestDir(const std::string& name) {
   std::string dir = ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
   std::error_code ec;

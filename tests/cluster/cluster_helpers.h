@@ -11,6 +11,7 @@
 
 #include "absl/time/time.h"
 #include "process/child_process.h"
+#include "tests/testing/test_data.h"
 
 namespace hl::cluster_test {
 
@@ -65,7 +66,7 @@ bool WaitForResults(const std::string& stdout_path, int rooms,
 // The files of `dir`/layouts with the layout stats' timing fields removed: name -> content.
 std::map<std::string, std::string> LayoutsWithoutTiming(const std::string& out_dir);
 
-std::string ReadFile(const std::string& path);
+using ::hl::testing::ReadFile;
 
 // Damages a RocksDB directory on disk: overwrites `bytes` bytes at `share` of the length of its
 // largest file ending in `suffix` (".sst" a table, ".log" the write-ahead log). Returns that

@@ -2,8 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
+#include "core/base/env.h"
 
 namespace hl::testing {
 
@@ -19,15 +18,12 @@ std::string ReadTestData(const std::string& relative_path) {
 }
 
 std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return base::Env::Default()->ReadFile(path.string()).value_or("");
 }
 
 void WriteFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
+  const absl::Status written = base::Env::Default()->WriteFileAtomically(path.string(), text);
+  if (!written.ok()) ADD_FAILURE() << written;
 }
 
 }  // namespace hl::testing
