@@ -34,7 +34,6 @@ namespace v1 = ::hyperlayout::v1;
 
 constexpr int kCorpusRooms = 1000;
 constexpr int kRoomsPerMessage = 64;
-constexpr uint64_t kSeed = 1;
 
 struct ScaleRun {
   double seconds = 0;
@@ -46,24 +45,6 @@ struct ScaleRun {
 
 // The engine alone over `rooms`, every core, priors cached: rooms/s (after a warm-up pass that
 // generates the missing hyper-relations, as the cluster's first rooms do).
-double EngineRoomsPerSecond(const std::vector<scene::Room>& rooms, store::PriorStore* store) {
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const store::CachingPriorSource cached(store);
-  tbb::task_arena arena(cores);
-  auto pass = [&] {
-    arena.execute([&] {
-      base::ParallelFor(size_t{0}, rooms.size(), [&](size_t i) {
-        (void)layout::LayoutRoomInProcess(rooms[i], cached, store, {}, {},
-                                          base::SeedFor(kSeed, rooms[i].id, 0));
-      });
-    });
-  };
-  pass();
-  const auto start = std::chrono::steady_clock::now();
-  pass();
-  return static_cast<double>(rooms.size()) / Seconds(start);
-}
-
 // Streams `total` rooms (base[i % n] under the id "<id>~<i>") as job `job_id`, and reads its
 // events until the summary, counting results. Holds one message of rooms at a time.
 absl::Status RunJob(const std::shared_ptr<grpc::Channel>& channel, const std::string& job_id,
@@ -139,7 +120,8 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
     absl::FPrintF(stderr, "bench: %s\n", corpus.status().ToString());
     return 1;
   }
-  const double engine = EngineRoomsPerSecond(corpus->rooms, corpus->store.get());
+  (void)TimeEngineAlone(*corpus->store, corpus->rooms, Cores());  // warm-up
+  const double engine = TimeEngineAlone(*corpus->store, corpus->rooms, Cores()).rooms_per_s;
   corpus->store.reset();  // the coordinators open it
   std::vector<v1::Room> base;
   for (const scene::Room& r : corpus->rooms) codec::RoomToProto(r, &base.emplace_back());

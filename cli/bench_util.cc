@@ -1,13 +1,21 @@
 #include "cli/bench_util.h"
 
 #include <sys/resource.h>
+#include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <atomic>
 #include <csignal>
+#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/base/parallel.h"
+#include "core/base/random.h"
 #include "core/corpus/corpus.h"
+#include "core/layout/in_process.h"
 #include "core/priors/learn.h"
+#include "store/caching_prior_source.h"
 #include "store/publish.h"
 #include "store/rocksdb_store.h"
 
@@ -61,6 +69,31 @@ absl::StatusOr<BenchCorpus> MakeBenchCorpus(const std::string& dir, int rooms) {
     }
   }
   return out;
+}
+
+int Cores() { return std::max(1, static_cast<int>(std::thread::hardware_concurrency())); }
+
+EngineRun TimeEngineAlone(store::PriorStore& store, const std::vector<scene::Room>& rooms,
+                          int cores) {
+  const store::CachingPriorSource cached(&store);
+  tbb::task_arena arena(cores);
+  std::atomic<int64_t> engine_us{0};
+  const auto start = std::chrono::steady_clock::now();
+  const double cpu0 = ProcessCpuSeconds();
+  arena.execute([&] {
+    base::ParallelFor(size_t{0}, rooms.size(), [&](size_t i) {
+      absl::StatusOr<scene::RoomLayout> layout = layout::LayoutRoomInProcess(
+          rooms[i], cached, &store, {}, {}, base::SeedFor(kSeed, rooms[i].id, 0));
+      if (layout.ok()) engine_us += layout->stats.total_us;
+    });
+  });
+  const double s = Seconds(start);
+  EngineRun run;
+  run.rooms_per_s = static_cast<double>(rooms.size()) / s;
+  run.cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
+  run.ms_per_room =
+      static_cast<double>(engine_us.load()) * 1e-3 / static_cast<double>(rooms.size());
+  return run;
 }
 
 }  // namespace hl::cli

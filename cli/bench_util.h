@@ -16,6 +16,12 @@
 
 namespace hl::cli {
 
+// The job seed of every benchmark run.
+inline constexpr uint64_t kSeed = 1;
+
+// The cores this process may use (at least 1).
+int Cores();
+
 // User + system CPU time of this process [s].
 double ProcessCpuSeconds();
 double Seconds(std::chrono::steady_clock::time_point start);
@@ -34,5 +40,15 @@ struct BenchCorpus {
   std::vector<scene::Room> rooms;
 };
 [[nodiscard]] absl::StatusOr<BenchCorpus> MakeBenchCorpus(const std::string& dir, int rooms);
+
+// One pass of the engine alone over `rooms` on `cores` TBB threads, priors cached in this process
+// from `store` (hyper-relations it lacks are generated into it).
+struct EngineRun {
+  double rooms_per_s = 0;
+  double cpu_per_wall = 0;  // busy cores
+  double ms_per_room = 0;   // the engine's own time per room (LayoutStats.total_us), mean
+};
+EngineRun TimeEngineAlone(store::PriorStore& store, const std::vector<scene::Room>& rooms,
+                          int cores);
 
 }  // namespace hl::cli

@@ -26,6 +26,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
+#include "cli/bench_layout.h"
 #include "cli/bench_scale.h"
 #include "cli/bench_util.h"
 #include "cli/command.h"
@@ -60,6 +61,7 @@ struct BenchFlags {
   std::string tls_dir;  // scripts/dev-certs.sh's files: also time a secured 2-worker cluster
   bool json = false;    // the figures as one JSON object on stdout, the text on stderr
   int64_t scale = 0;    // > 0: only `bench --scale` (cli/bench_scale.h) with this many rooms
+  int layout = 0;       // > 0: only `bench --layout` (cli/bench_layout.h) with this many rooms
 };
 
 double Median(std::vector<double> values) {
@@ -154,37 +156,7 @@ std::string WriteBenchJson(const BenchJson& b) {
   return buffer.GetString();
 }
 
-constexpr uint64_t kSeed = 1;
-
-// 1. The engine alone: every core, priors cached in this process.
-struct EngineRun {
-  double rooms_per_s = 0;
-  double cpu_per_wall = 0;  // busy cores
-  double ms_per_room = 0;   // the engine's own time per room (LayoutStats.total_us), mean
-};
-EngineRun TimeEngineAlone(store::PriorStore& prior_store, const std::vector<scene::Room>& rooms,
-                          int cores) {
-  const store::CachingPriorSource cached(&prior_store);
-  const layout::LayoutOptions layout_options;
-  tbb::task_arena arena(cores);
-  std::atomic<int64_t> engine_us{0};
-  const auto start = std::chrono::steady_clock::now();
-  const double cpu0 = ProcessCpuSeconds();
-  arena.execute([&] {
-    hl::base::ParallelFor(size_t{0}, rooms.size(), [&](size_t i) {
-      absl::StatusOr<scene::RoomLayout> layout = layout::LayoutRoomInProcess(
-          rooms[i], cached, &prior_store, layout_options, {}, base::SeedFor(kSeed, rooms[i].id, 0));
-      if (layout.ok()) engine_us += layout->stats.total_us;
-    });
-  });
-  const double s = Seconds(start);
-  EngineRun run;
-  run.rooms_per_s = static_cast<double>(rooms.size()) / s;
-  run.cpu_per_wall = (ProcessCpuSeconds() - cpu0) / s;
-  run.ms_per_room =
-      static_cast<double>(engine_us.load()) * 1e-3 / static_cast<double>(rooms.size());
-  return run;
-}
+// 1. The engine alone: TimeEngineAlone (cli/bench_util.h).
 
 // 2. The embedded cluster: one worker per core over in-process channels, the client's stream of
 // rooms included.
@@ -438,7 +410,7 @@ int RunBench(const BenchFlags& flags) {
     return 1;
   };
   BenchJson json;
-  json.cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  json.cores = Cores();
 
   // Corpus and priors.
   const auto t0 = std::chrono::steady_clock::now();
@@ -515,8 +487,18 @@ HL_REGISTER_COMMAND("bench", 90, [](CLI::App& app, int& exit_code) {
                   "Instead: one job of this many rooms through loopback clusters, printing "
                   "rooms/s, the coordinator's peak memory and the journal's size")
       ->check(CLI::Range(int64_t{1}, int64_t{100'000'000}));
+  sub->add_option("--layout", flags->layout,
+                  "Instead: `layout` end to end on this many corpus rooms beside the engine alone "
+                  "(--rounds runs of each)")
+      ->check(CLI::Range(1, 10'000'000));
   sub->callback([flags, &exit_code] {
-    exit_code = flags->scale > 0 ? RunScaleBench(flags->scale, flags->dir) : RunBench(*flags);
+    if (flags->scale > 0) {
+      exit_code = RunScaleBench(flags->scale, flags->dir);
+    } else if (flags->layout > 0) {
+      exit_code = RunLayoutBench(flags->layout, flags->rounds, flags->dir);
+    } else {
+      exit_code = RunBench(*flags);
+    }
   });
 });
 

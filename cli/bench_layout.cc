@@ -1,0 +1,113 @@
+#include "cli/bench_layout.h"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "cli/bench_util.h"
+#include "core/base/env.h"
+#include "spdlog/spdlog.h"
+#include "store/rocksdb_store.h"
+
+namespace hl::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The 5,000 rooms/s and 0.7 x engine that `layout` is held to (issue 11).
+constexpr double kLayoutRoomsPerSecond = 5000;
+constexpr double kLayoutShareOfEngine = 0.7;
+
+double MedianOf(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+// User + system CPU time of the reaped children [s].
+double ChildrenCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_CHILDREN, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
+}
+
+}  // namespace
+
+int RunLayoutBench(int rooms, int rounds, const std::string& dir_flag) {
+  spdlog::set_level(spdlog::level::warn);
+  const std::string dir =
+      dir_flag.empty()
+          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-layout-bench-", getpid()))
+                .string()
+          : dir_flag;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  absl::StatusOr<BenchCorpus> corpus = MakeBenchCorpus(dir, rooms);
+  if (!corpus.ok()) {
+    absl::FPrintF(stderr, "bench: %s\n", corpus.status().ToString());
+    return 1;
+  }
+  const int cores = Cores();
+  // A first pass generates the hyper-relations the rooms wait for, so that every run below reads
+  // the same store.
+  (void)TimeEngineAlone(*corpus->store, corpus->rooms, cores);
+  std::vector<double> engine_runs;
+  for (int r = 0; r < rounds; ++r) {
+    engine_runs.push_back(TimeEngineAlone(*corpus->store, corpus->rooms, cores).rooms_per_s);
+  }
+  corpus->store.reset();  // `layout` opens it
+
+  const std::string in = corpus->corpus_dir + "/rooms";
+  const size_t files =
+      base::Env::Default()->ListJsonFiles(in).value_or(std::vector<std::string>{}).size();
+  std::vector<double> layout_runs, busy;
+  for (int r = 0; r < rounds; ++r) {
+    const std::string out = absl::StrCat(dir, "/out-", r);
+    const std::string log = absl::StrCat(dir, "/layout-", r, ".log");
+    const double cpu0 = ChildrenCpuSeconds();
+    const auto start = std::chrono::steady_clock::now();
+    const std::unique_ptr<process::ChildProcess> layout = StartSelf(
+        {"layout", "--store", corpus->store_dir, "--in", in, "--out", out, "--no-previews"}, log);
+    const int code = layout->Wait(absl::Minutes(30));
+    const double s = Seconds(start);
+    const size_t written = base::Env::Default()
+                               ->ListJsonFiles(out + "/layouts")
+                               .value_or(std::vector<std::string>{})
+                               .size();
+    if (code != 0 || written != files) {
+      absl::FPrintF(stderr, "bench: layout exited with %d and wrote %d of %d files (see %s)\n",
+                    code, written, files, log);
+      return 1;
+    }
+    layout_runs.push_back(static_cast<double>(corpus->rooms.size()) / s);
+    busy.push_back((ChildrenCpuSeconds() - cpu0) / s);
+  }
+
+  const double engine = MedianOf(engine_runs);
+  const double end_to_end = MedianOf(layout_runs);
+  const double share = end_to_end / engine;
+  absl::PrintF("bench --layout: %d rooms in %d files, %d cores, medians of %d runs\n",
+               corpus->rooms.size(), files, cores, rounds);
+  absl::PrintF("%-64s %10s %8s\n", "", "rooms/s", "ratio");
+  absl::PrintF("%-64s %10.0f %8.2f\n", "engine alone (in this process, priors cached)", engine,
+               1.0);
+  absl::PrintF("%-64s %10.0f %8.2f\n",
+               "layout end to end (process, read, lay out, write; no previews)", end_to_end, share);
+  absl::PrintF("busy cores of layout: %.2f of %d\n", MedianOf(busy), cores);
+  absl::PrintF("budgets: layout >= %.0f rooms/s: %s; layout >= %.2f x engine: %s\n",
+               kLayoutRoomsPerSecond, end_to_end >= kLayoutRoomsPerSecond ? "PASS" : "FAIL",
+               kLayoutShareOfEngine, share >= kLayoutShareOfEngine ? "PASS" : "FAIL");
+  if (dir_flag.empty()) fs::remove_all(dir, ec);
+  return 0;
+}
+
+}  // namespace hl::cli
