@@ -1,5 +1,5 @@
 // `hyperlayout corpus`: generates the default synthetic designer corpus (design 8) and writes it
-// as SK-format room files plus models.json.
+// as SK-format room files (or one JSON-lines file) plus models.json.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <map>
@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "cli/rooms_format.h"
 #include "core/corpus/corpus.h"
 
 namespace hl::cli {
@@ -17,6 +18,7 @@ struct CorpusFlags {
   int rooms = 1000;
   uint64_t seed = 1;
   std::string out = "corpus";
+  formats::SkRoomsFormat format = formats::SkRoomsFormat::kFiles;
 };
 
 int RunCorpus(const CorpusFlags& flags) {
@@ -26,7 +28,9 @@ int RunCorpus(const CorpusFlags& flags) {
   options.seed = flags.seed;
   const corpus::Corpus generated = corpus::GenerateCorpus(options);
   const auto generated_at = std::chrono::steady_clock::now();
-  if (absl::Status s = corpus::WriteCorpus(generated, flags.out); !s.ok()) {
+  if (absl::Status s =
+          corpus::WriteCorpus(generated, flags.out, base::Env::Default(), flags.format);
+      !s.ok()) {
     absl::FPrintF(stderr, "corpus: %s\n", s.ToString());
     return 1;
   }
@@ -48,8 +52,8 @@ int RunCorpus(const CorpusFlags& flags) {
   }
   const double gen_s = std::chrono::duration<double>(generated_at - start).count();
   const double write_s = std::chrono::duration<double>(written_at - generated_at).count();
-  absl::PrintF("corpus: %d rooms (seed %d) -> %s/rooms/*.json, %s/models.json\n",
-               generated.rooms.size(), flags.seed, flags.out, flags.out);
+  absl::PrintF("corpus: %d rooms (seed %d) -> %s/%s, %s/models.json\n", generated.rooms.size(),
+               flags.seed, flags.out, RoomsTarget(flags.format), flags.out);
   for (const auto& [type, count] : per_type) absl::PrintF("  %-12s %6d rooms\n", type, count);
   absl::PrintF("  L-shaped     %6d rooms\n", l_shaped);
   absl::PrintF(
@@ -70,6 +74,7 @@ HL_REGISTER_COMMAND("corpus", 10, [](CLI::App& app, int& exit_code) {
   sub->add_option("--rooms", flags->rooms, "Number of rooms")->check(CLI::Range(1, 10000000));
   sub->add_option("--seed", flags->seed, "Random seed (same seed, same bytes)");
   sub->add_option("--out", flags->out, "Output folder")->capture_default_str();
+  AddRoomsFormatOption(sub, &flags->format);
   sub->callback([flags, &exit_code] { exit_code = RunCorpus(*flags); });
 });
 

@@ -1,10 +1,11 @@
 // `hyperlayout import-front`: converts 3D-FRONT house JSON files into a corpus folder of the form
 // `hyperlayout corpus` writes (DIR/rooms/<house file name> in SK-format, one file per house with
-// its usable rooms, and DIR/models.json), so real data goes through `learn --corpus DIR` and
-// `layout --in DIR/rooms`. Room and object ids are the dataset's (room instanceid, child
-// instanceid), unique within a house.
+// its usable rooms, or with --format jsonl DIR/rooms.jsonl with one such document per line, and
+// DIR/models.json), so real data goes through `learn --corpus DIR` and `layout --in DIR/rooms`.
+// Room and object ids are the dataset's (room instanceid, child instanceid), unique within a house.
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -13,9 +14,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
+#include "cli/rooms_format.h"
 #include "core/formats/catalog_json.h"
 #include "core/formats/front_house.h"
 #include "core/formats/sk_format.h"
+#include "core/formats/sk_lines.h"
 
 namespace hl::cli {
 namespace {
@@ -27,6 +30,7 @@ struct ImportFlags {
   std::string model_info;
   std::string out;
   formats::FrontOptions options;
+  formats::SkRoomsFormat format = formats::SkRoomsFormat::kFiles;
 };
 
 // Exit codes: 0 every house and room converted (rooms the filters skip are not errors), 2 some
@@ -50,10 +54,22 @@ int RunImportFront(const ImportFlags& flags) {
     absl::FPrintF(stderr, "import-front: %s\n", files.status().ToString());
     return 1;
   }
+  const bool jsonl = flags.format == formats::SkRoomsFormat::kJsonLines;
   const fs::path rooms_dir = fs::path(flags.out) / "rooms";
-  if (absl::Status s = env.CreateDirectories(rooms_dir.string()); !s.ok()) {
+  const fs::path rooms_jsonl = fs::path(flags.out) / formats::kRoomsJsonLinesFile;
+  if (absl::Status s = env.CreateDirectories(jsonl ? flags.out : rooms_dir.string()); !s.ok()) {
     absl::FPrintF(stderr, "import-front: %s\n", s.message());
     return 1;
+  }
+  std::unique_ptr<formats::SkLinesWriter> lines;  // with --format jsonl: one line per house
+  if (jsonl) {
+    absl::StatusOr<std::unique_ptr<formats::SkLinesWriter>> opened =
+        formats::SkLinesWriter::Open(rooms_jsonl.string());
+    if (!opened.ok()) {
+      absl::FPrintF(stderr, "import-front: %s\n", opened.status().message());
+      return 1;
+    }
+    lines = *std::move(opened);
   }
 
   scene::ModelCatalog catalog;  // every house's models; the first house to define one wins
@@ -93,19 +109,30 @@ int RunImportFront(const ImportFlags& flags) {
       absl::PrintF("import-front: file '%s': no room to write\n", file.filename().string());
       continue;
     }
-    // Named after the input file, so `layout` output names follow the dataset's file names.
-    const fs::path target = rooms_dir / file.filename();
-    if (absl::Status s = env.WriteFileAtomically(
-            target.string(), formats::WriteSkDocument(rooms, house->catalog, house->house_id));
+    // Named after the input file, so `layout` output names follow the dataset's file names (a
+    // line of rooms.jsonl is named after its number: formats::SkLineName).
+    std::string document = formats::WriteSkDocument(rooms, house->catalog, house->house_id);
+    if (absl::Status s =
+            jsonl ? lines->Add(document)
+                  : env.WriteFileAtomically((rooms_dir / file.filename()).string(), document);
         !s.ok()) {
       absl::FPrintF(stderr, "import-front: %s\n", s.message());
       return 1;
     }
     ++houses_written;
-    written.insert(file.filename().string());
+    if (!jsonl) written.insert(file.filename().string());
     for (const std::string& id : house->catalog.SortedIds()) {
       if (catalog.Find(id) == nullptr) catalog.Add(*house->catalog.Find(id));
     }
+  }
+  if (lines != nullptr) {
+    if (absl::Status s = lines->Close(); !s.ok()) {
+      absl::FPrintF(stderr, "import-front: %s\n", s.message());
+      return 1;
+    }
+  } else {
+    std::error_code ec;
+    fs::remove(rooms_jsonl, ec);
   }
   // Room files of an earlier import into the same folder that this one did not write would be
   // learnt from and laid out with the new catalog: remove them, as `corpus` does.
@@ -125,9 +152,10 @@ int RunImportFront(const ImportFlags& flags) {
   }
   absl::PrintF(
       "import-front: %d house files, %d written (%d failed): %d rooms (%d rejected, %d skipped), "
-      "%d objects, %d openings, %d models (%d rejected) -> %s/rooms/*.json, %s\n",
+      "%d objects, %d openings, %d models (%d rejected) -> %s/%s, %s\n",
       files->size(), houses_written, files_failed, rooms_ok, rooms_failed, rooms_skipped, objects,
-      openings, catalog.size(), models_failed, flags.out, models.string());
+      openings, catalog.size(), models_failed, flags.out, RoomsTarget(flags.format),
+      models.string());
   return files_failed + rooms_failed + models_failed > 0 ? 2 : 0;
 }
 
@@ -140,7 +168,9 @@ HL_REGISTER_COMMAND("import-front", 15, [](CLI::App& app, int& exit_code) {
       ->required();
   sub->add_option("--model-info", flags->model_info,
                   "3D-FUTURE model_info.json (list or toolbox form): categories, sizes");
-  sub->add_option("--out", flags->out, "Output folder (rooms/, models.json)")->required();
+  sub->add_option("--out", flags->out, "Output folder (rooms/ or rooms.jsonl, models.json)")
+      ->required();
+  AddRoomsFormatOption(sub, &flags->format);
   sub->add_option("--min-furniture", flags->options.min_furniture,
                   "Skip rooms with fewer furniture items")
       ->capture_default_str()

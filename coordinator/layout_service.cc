@@ -37,6 +37,28 @@ T OnExecutor(SerialExecutor* executor, Fn fn) {
   return *std::move(out);
 }
 
+// Appends to *errors the error results of `item` (a dataset's document): the document that
+// cannot be read, or has no room, or each room of it that cannot be parsed; each names the file.
+void AddDatasetErrors(const DatasetItem& item,
+                      std::vector<std::pair<std::string, absl::Status>>* errors) {
+  const std::string& file = item.file;
+  auto named = [&file](const absl::Status& status) {
+    if (absl::StrContains(status.message(), absl::StrCat("'", file, "'"))) return status;
+    return absl::Status(status.code(), absl::StrCat("file '", file, "': ", status.message()));
+  };
+  if (!item.scene.ok()) {
+    errors->emplace_back(file, named(item.scene.status()));
+    return;
+  }
+  if (item.scene->rooms.empty()) {
+    errors->emplace_back(file, absl::InvalidArgumentError(
+                                   absl::StrCat("file '", file, "': rooms: empty room list")));
+  }
+  for (const auto& room : item.scene->rooms) {
+    if (!room.ok()) errors->emplace_back(file, named(room.status()));
+  }
+}
+
 // Bounds the room batches one submission has posted to the executor and that have not run yet:
 // while the window is full the stream reads no further message, so a client faster than the
 // scheduler is held back by the stream's flow control instead of filling the coordinator's memory
@@ -307,38 +329,21 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
                         "SubmitJob: the first message must carry the job's options");
   }
   const v1::JobOptions options = request.options();
-  // A server-side dataset is read before the job exists, so a bad path creates no job.
-  std::vector<v1::SubmitRoom> dataset_rooms;
-  // Files (or rooms of files) of the dataset that cannot be read: one error result each, after
-  // the rooms (so that the rooms' submission indices are those a client reading the same dataset
-  // counts).
-  std::vector<std::pair<std::string, absl::Status>> dataset_errors;
+  // A server-side dataset is opened, and its first document read, before the job exists, so a
+  // bad path (or a dataset without a document) creates no job. The rest is read as the scheduler
+  // takes the rooms.
+  std::unique_ptr<DatasetReader> dataset;
+  std::optional<DatasetItem> first_item;
   if (!options.dataset_path().empty()) {
-    absl::StatusOr<Dataset> dataset =
-        ReadConfinedDataset(options.dataset_path(), options_.datasets);
-    if (!dataset.ok()) return ToGrpc(dataset.status());
-    dataset_rooms = DatasetRooms(*dataset, options.include_sk_json());
-    for (size_t f = 0; f < dataset->scenes.size(); ++f) {
-      const std::string& file = dataset->files[f];
-      auto named = [&file](const absl::Status& status) {
-        if (absl::StrContains(status.message(), absl::StrCat("'", file, "'"))) return status;
-        return absl::Status(status.code(), absl::StrCat("file '", file, "': ", status.message()));
-      };
-      if (!dataset->scenes[f].ok()) {
-        dataset_errors.emplace_back(file, named(dataset->scenes[f].status()));
-        continue;
-      }
-      if (dataset->scenes[f]->rooms.empty()) {
-        dataset_errors.emplace_back(file, absl::InvalidArgumentError(absl::StrCat(
-                                              "file '", file, "': rooms: empty room list")));
-      }
-      for (const auto& room : dataset->scenes[f]->rooms) {
-        if (!room.ok()) dataset_errors.emplace_back(file, named(room.status()));
-      }
-    }
-    if (dataset_rooms.empty() && dataset_errors.empty()) {
-      return ToGrpc(absl::InvalidArgumentError(absl::StrCat(
-          "dataset_path '", options.dataset_path(), "': no SK-format (.json) file, no room")));
+    absl::StatusOr<std::unique_ptr<DatasetReader>> opened =
+        DatasetReader::OpenConfined(options.dataset_path(), options_.datasets);
+    if (!opened.ok()) return ToGrpc(opened.status());
+    dataset = *std::move(opened);
+    first_item = dataset->Next();
+    if (!first_item) {
+      return ToGrpc(absl::InvalidArgumentError(
+          absl::StrCat("dataset_path '", options.dataset_path(),
+                       "': no SK-format (.json or .jsonl) document, no room")));
     }
   }
   // A new job, or (resume) the rest of the submission of one that did not finish.
@@ -420,31 +425,54 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
       }
     });
   };
-  constexpr size_t kDatasetBatch = 64;
-  for (size_t i = 0; i < dataset_rooms.size(); i += kDatasetBatch) {
-    std::vector<v1::SubmitRoom*> batch;
-    for (size_t j = i; j < std::min(dataset_rooms.size(), i + kDatasetBatch); ++j) {
-      batch.push_back(&dataset_rooms[j]);
-    }
-    add(batch);
-  }
-  if (!dataset_errors.empty()) {
-    std::vector<EncodedRoom> rejected;
-    std::vector<absl::Status> validation;
-    for (auto& [file, error] : dataset_errors) {
-      EncodedRoom& room = rejected.emplace_back();
-      room.id = file;  // the file stands for its unreadable rooms
-      room.entry.set_file(file);
-      validation.push_back(std::move(error));
-    }
-    accepted += static_cast<int>(rejected.size());
-    next_index += static_cast<int>(rejected.size());
-    executor_->Post([this, id = *job_id, rejected = std::move(rejected),
-                     validation = std::move(validation)]() mutable {
-      for (size_t i = 0; i < rejected.size(); ++i) {
-        if (!scheduler_->AddRoom(id, std::move(rejected[i]), validation[i]).ok()) break;
+  if (dataset != nullptr) {
+    // Documents (or rooms of documents) of the dataset that cannot be read: one error result
+    // each, after the rooms (so that the rooms' submission indices are those a client reading
+    // the same dataset counts). Only their statuses are kept until then.
+    std::vector<std::pair<std::string, absl::Status>> dataset_errors;
+    // One batch is built here at a time; `window` holds the reader back while the executor has
+    // kPostedBatchesPerSubmission batches of this submission waiting. Reading is the
+    // submission's activity (the client has nothing more to send), so each batch touches the
+    // idle timer.
+    constexpr size_t kDatasetBatch = 64;
+    std::vector<v1::SubmitRoom> batch;
+    auto flush = [&] {
+      slot.Touch();
+      std::vector<v1::SubmitRoom*> rooms;
+      rooms.reserve(batch.size());
+      for (v1::SubmitRoom& room : batch) rooms.push_back(&room);
+      add(rooms);
+      batch.clear();
+    };
+    for (std::optional<DatasetItem> item = std::move(first_item);
+         item && index_error.ok() && !context->IsCancelled(); item = dataset->Next()) {
+      AddDatasetErrors(*item, &dataset_errors);
+      if (!item->scene.ok()) continue;
+      for (const auto& room : item->scene->rooms) {
+        if (!room.ok()) continue;
+        FillSubmitRoom(item->file, *room, options.include_sk_json(), &batch.emplace_back());
+        if (batch.size() == kDatasetBatch) flush();
       }
-    });
+    }
+    if (!batch.empty()) flush();
+    if (!dataset_errors.empty() && index_error.ok()) {
+      std::vector<EncodedRoom> rejected;
+      std::vector<absl::Status> validation;
+      for (auto& [file, error] : dataset_errors) {
+        EncodedRoom& room = rejected.emplace_back();
+        room.id = file;  // the file stands for its unreadable rooms
+        room.entry.set_file(file);
+        validation.push_back(std::move(error));
+      }
+      accepted += static_cast<int>(rejected.size());
+      next_index += static_cast<int>(rejected.size());
+      executor_->Post([this, id = *job_id, rejected = std::move(rejected),
+                       validation = std::move(validation)]() mutable {
+        for (size_t i = 0; i < rejected.size(); ++i) {
+          if (!scheduler_->AddRoom(id, std::move(rejected[i]), validation[i]).ok()) break;
+        }
+      });
+    }
   }
   // A room that does not parse (a string field that is not UTF-8): its own error result, named by
   // its position in the job and what can be read of its id and file.
@@ -483,7 +511,9 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
   bool half_closed = false;
   google::protobuf::Arena arena;
   grpc::ByteBuffer buffer;
-  while (true) {
+  // A dataset past max_rooms_per_job: the submission stops, as a stream's would.
+  if (!index_error.ok()) stream_status = ToGrpc(index_error);
+  while (stream_status.ok()) {
     arena.Reset();
     auto* message = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
     if (!reader->Read(&buffer)) {

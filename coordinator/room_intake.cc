@@ -1,8 +1,8 @@
 #include "coordinator/room_intake.h"
 
-#include <algorithm>
-#include <filesystem>
-#include <system_error>
+#include <memory>
+#include <optional>
+#include <utility>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -64,69 +64,12 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, const RoomLimits& limits) {
 }
 
 absl::StatusOr<Dataset> ReadDataset(const std::string& path) {
-  absl::StatusOr<std::vector<std::string>> paths =
-      base::ListJsonInputs(*base::Env::Default(), path);
-  if (!paths.ok()) return paths.status();
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(path);
+  if (!reader.ok()) return reader.status();
   Dataset dataset;
-  for (const auto& file : *paths) {
-    dataset.files.push_back(std::filesystem::path(file).filename().string());
-    dataset.scenes.push_back(formats::ReadSkFile(file));
-  }
-  return dataset;
-}
-
-absl::StatusOr<Dataset> ReadConfinedDataset(const std::string& path,
-                                            const DatasetConfinement& confinement) {
-  namespace fs = std::filesystem;
-  if (confinement.root.empty()) {
-    return absl::PermissionDeniedError(
-        absl::StrCat("dataset_path '", path,
-                     "': server-side datasets are off on this coordinator (no --data-root)"));
-  }
-  std::error_code ec;
-  const fs::path root = fs::canonical(confinement.root, ec);
-  if (ec) {
-    return absl::FailedPreconditionError(
-        absl::StrCat("--data-root '", confinement.root, "': ", ec.message()));
-  }
-  // Relative paths are relative to the root. The same message for a path that does not exist
-  // and one outside the root: a client learns nothing about files it may not read.
-  auto refused = [&path] {
-    return absl::PermissionDeniedError(
-        absl::StrCat("dataset_path '", path, "': not a dataset under the data root"));
-  };
-  auto inside = [&root](const fs::path& p) {
-    auto [r, q] = std::mismatch(root.begin(), root.end(), p.begin(), p.end());
-    return r == root.end();
-  };
-  const fs::path given(path);
-  const fs::path resolved = fs::canonical(given.is_absolute() ? given : root / given, ec);
-  if (ec || !inside(resolved)) return refused();
-  absl::StatusOr<std::vector<std::string>> listed =
-      base::ListJsonInputs(*base::Env::Default(), resolved.string(), confinement.max_files);
-  if (absl::IsResourceExhausted(listed.status())) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("dataset_path '", path, "': more than ", confinement.max_files, " files"));
-  }
-  if (!listed.ok()) return refused();
-  Dataset dataset;
-  for (const fs::path file : *listed) {
-    dataset.files.push_back(file.filename().string());
-    // Each file again: a link inside a folder may point out of the root.
-    const fs::path real = fs::canonical(file, ec);
-    if (ec || !inside(real) || !fs::is_regular_file(real, ec)) {
-      dataset.scenes.push_back(absl::PermissionDeniedError(absl::StrCat(
-          "file '", file.filename().string(), "': not a regular file under the data root")));
-      continue;
-    }
-    const uintmax_t size = fs::file_size(real, ec);
-    if (ec || size > confinement.max_file_bytes) {
-      dataset.scenes.push_back(absl::ResourceExhaustedError(
-          absl::StrCat("file '", file.filename().string(), "': larger than ",
-                       confinement.max_file_bytes, " bytes")));
-      continue;
-    }
-    dataset.scenes.push_back(formats::ReadSkFile(real.string()));
+  while (std::optional<DatasetItem> item = (*reader)->Next()) {
+    dataset.files.push_back(std::move(item->file));
+    dataset.scenes.push_back(std::move(item->scene));
   }
   return dataset;
 }

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "coordinator/dataset_reader.h"
 #include "core/formats/sk_format.h"
 #include "hyperlayout/v1/cluster.pb.h"
 
@@ -28,25 +29,16 @@ struct RoomLimits {
 // room (and file) and the field otherwise (also above a count limit). Thread-safe (pure).
 [[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, const RoomLimits& limits);
 
-// The SK-format inputs of `path` as `hyperlayout layout` reads them (layout::ListSkInputs: the
-// file, or a folder's *.json files by name). A file that cannot be read stays as its error, a room
-// that cannot be parsed as its error inside the scene, so that their results say why.
+// The SK-format inputs of `path` (the file or a folder's *.json files by name, as `hyperlayout
+// layout` reads them, or a .jsonl file's lines: DatasetReader::Open), all at once, for a client
+// that sends them; a server-side dataset is read a document at a time (DatasetReader). A file that
+// cannot be read stays as its error, a room that cannot be parsed as its error inside the scene, so
+// that their results say why.
 struct Dataset {
   std::vector<std::string> files;                        // file names (no folder)
   std::vector<absl::StatusOr<formats::SkScene>> scenes;  // scenes[i] read from files[i]
 };
 [[nodiscard]] absl::StatusOr<Dataset> ReadDataset(const std::string& path);
-
-// Where a server-side dataset (JobOptions.dataset_path) may come from.
-struct DatasetConfinement {
-  std::string root;                           // empty: server-side datasets are refused
-  size_t max_file_bytes = size_t{256} << 20;  // per file. [bytes]
-  size_t max_files = 100000;
-};
-// ReadDataset for a path a client sent: PermissionDenied unless `path` and every file read,
-// symbolic links and `..` resolved, are under the root; only regular files; sizes capped.
-[[nodiscard]] absl::StatusOr<Dataset> ReadConfinedDataset(const std::string& path,
-                                                          const DatasetConfinement& confinement);
 
 // The parseable rooms of `dataset` as submissions (file and structured fields set, and sk_json
 // when `with_sk_json`: only results that carry SK text need it), in file order then room order.

@@ -40,7 +40,7 @@ hl_add_test(hl_pipeline_test pipeline hl_pipeline hl_layout hl_eval hl_formats h
 hl_add_test(hl_eval_test core/eval hl_eval hl_formats hl_testing)
 hl_add_test(hl_render_test core/render hl_render hl_testing)
 hl_add_test(hl_store_test store hl_store hl_formats hl_corpus hl_testing)
-hl_add_test(hl_coordinator_test coordinator hl_coordinator hl_worker)
+hl_add_test(hl_coordinator_test coordinator hl_coordinator hl_worker hl_testing)
 hl_add_test(hl_worker_test worker hl_worker hl_coordinator hl_testing)
 hl_add_test(hl_cli_test cli hl_process hl_formats hl_store hl_corpus hl_testing)
 if(TARGET hl_cli_test)

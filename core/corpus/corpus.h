@@ -27,6 +27,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/base/env.h"
+#include "core/formats/sk_lines.h"
 #include "core/scene/scene.h"
 
 namespace hl::corpus {
@@ -55,14 +56,17 @@ scene::ModelCatalog CorpusCatalog();
 Corpus GenerateCorpus(const CorpusOptions& options);
 
 // Writes DIR/models.json (formats::WriteModelCatalog) and DIR/rooms/<room id>.json (one SK-format
-// document per room, formats::WriteSkDocument). Creates the folders; removes *.json files in
-// DIR/rooms that are not rooms of `corpus`, so a rewritten corpus is exactly this one.
-[[nodiscard]] absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir,
-                                       base::Env* env = base::Env::Default());
+// document per room, formats::WriteSkDocument), or with kJsonLines DIR/rooms.jsonl (the same
+// documents, one per line, in room order). Creates the folders; removes *.json files in DIR/rooms
+// that are not rooms of `corpus` (all of them with kJsonLines) and, with kFiles, DIR/rooms.jsonl,
+// so a rewritten corpus is exactly this one. InvalidArgument for two rooms of one id.
+[[nodiscard]] absl::Status WriteCorpus(
+    const Corpus& corpus, const std::string& dir, base::Env* env = base::Env::Default(),
+    formats::SkRoomsFormat format = formats::SkRoomsFormat::kFiles);
 
-// Reads DIR/models.json and DIR/rooms/*.json (sorted by file name). Errors: NotFound when either
-// is missing, InvalidArgument when models.json is not JSON. Bad rooms and models are skipped and
-// listed in Corpus::errors.
+// Reads DIR/models.json and DIR/rooms.jsonl (in line order) when it exists, else DIR/rooms/*.json
+// (sorted by file name). Errors: NotFound when either is missing, InvalidArgument
+// when models.json is not JSON. Bad rooms and models are skipped and listed in Corpus::errors.
 [[nodiscard]] absl::StatusOr<Corpus> ReadCorpus(const std::string& dir,
                                                 base::Env* env = base::Env::Default());
 

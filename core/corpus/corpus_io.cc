@@ -1,4 +1,5 @@
-// Writing and reading a corpus folder: DIR/models.json and DIR/rooms/<room id>.json.
+// Writing and reading a corpus folder: DIR/models.json and DIR/rooms/<room id>.json (or
+// DIR/rooms.jsonl).
 #include <filesystem>
 #include <system_error>
 
@@ -9,6 +10,7 @@
 #include "core/corpus/corpus.h"
 #include "core/formats/catalog_json.h"
 #include "core/formats/sk_format.h"
+#include "core/formats/sk_lines.h"
 
 namespace hl::corpus {
 namespace {
@@ -16,28 +18,45 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kOrigin[] = "hyperlayout-corpus";
+constexpr size_t kMaxLineBytes = size_t{256} << 20;  // one room document. [bytes]
 
 }  // namespace
 
-absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir, base::Env* env) {
+absl::Status WriteCorpus(const Corpus& corpus, const std::string& dir, base::Env* env,
+                         formats::SkRoomsFormat format) {
   const std::string rooms_dir = dir + "/rooms";
-  HL_RETURN_IF_ERROR(env->CreateDirectories(rooms_dir));
+  const std::string jsonl = absl::StrCat(dir, "/", formats::kRoomsJsonLinesFile);
   absl::flat_hash_set<std::string> names;
   for (const scene::Room& room : corpus.rooms) {
-    const std::string name = absl::StrCat(room.id, ".json");
-    if (!names.insert(name).second) {
+    if (!names.insert(absl::StrCat(room.id, ".json")).second) {
       return absl::InvalidArgumentError(absl::StrCat("two rooms with id '", room.id, "'"));
     }
-    HL_RETURN_IF_ERROR(
-        env->WriteFileAtomically(absl::StrCat(rooms_dir, "/", name),
-                                 formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
+  }
+  std::error_code ec;
+  if (format == formats::SkRoomsFormat::kJsonLines) {
+    HL_RETURN_IF_ERROR(env->CreateDirectories(dir));
+    HL_ASSIGN_OR_RETURN(std::unique_ptr<formats::SkLinesWriter> writer,
+                        formats::SkLinesWriter::Open(jsonl));
+    for (const scene::Room& room : corpus.rooms) {
+      HL_RETURN_IF_ERROR(
+          writer->Add(formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
+    }
+    HL_RETURN_IF_ERROR(writer->Close());
+    names.clear();  // every room file of an earlier corpus goes
+  } else {
+    HL_RETURN_IF_ERROR(env->CreateDirectories(rooms_dir));
+    for (const scene::Room& room : corpus.rooms) {
+      HL_RETURN_IF_ERROR(
+          env->WriteFileAtomically(absl::StrCat(rooms_dir, "/", room.id, ".json"),
+                                   formats::WriteSkDocument({&room, 1}, corpus.catalog, kOrigin)));
+    }
+    fs::remove(jsonl, ec);
   }
   // Remove room files of an earlier, different corpus in the same folder.
-  HL_ASSIGN_OR_RETURN(const std::vector<std::string> files, env->ListJsonFiles(rooms_dir));
-  for (const std::string& file : files) {
-    if (!names.contains(fs::path(file).filename().string())) {
-      std::error_code ec;
-      fs::remove(file, ec);
+  if (fs::is_directory(rooms_dir, ec)) {
+    HL_ASSIGN_OR_RETURN(const std::vector<std::string> files, env->ListJsonFiles(rooms_dir));
+    for (const std::string& file : files) {
+      if (!names.contains(fs::path(file).filename().string())) fs::remove(file, ec);
     }
   }
   return env->WriteFileAtomically(dir + "/models.json", formats::WriteModelCatalog(corpus.catalog));
@@ -49,12 +68,10 @@ absl::StatusOr<Corpus> ReadCorpus(const std::string& dir, base::Env* env) {
                       formats::ReadModelCatalog(dir + "/models.json", env));
   corpus.catalog = std::move(catalog.catalog);
   corpus.errors = std::move(catalog.errors);
-  HL_ASSIGN_OR_RETURN(const std::vector<std::string> files, env->ListJsonFiles(dir + "/rooms"));
-  for (const std::string& file : files) {
-    absl::StatusOr<formats::SkScene> scene = formats::ReadSkFile(file, env);
+  auto add = [&corpus](absl::StatusOr<formats::SkScene> scene) {
     if (!scene.ok()) {
       corpus.errors.push_back(scene.status());
-      continue;
+      return;
     }
     for (auto& room : scene->rooms) {
       if (room.ok()) {
@@ -63,7 +80,28 @@ absl::StatusOr<Corpus> ReadCorpus(const std::string& dir, base::Env* env) {
         corpus.errors.push_back(room.status());
       }
     }
+  };
+  const std::string jsonl = absl::StrCat(dir, "/", formats::kRoomsJsonLinesFile);
+  std::error_code ec;
+  if (fs::is_regular_file(jsonl, ec)) {
+    HL_ASSIGN_OR_RETURN(std::unique_ptr<formats::SkLineReader> lines,
+                        formats::SkLineReader::Open(jsonl, kMaxLineBytes));
+    std::string text;
+    int64_t line = 0;
+    absl::Status status;
+    while (lines->Next(&text, &line, &status)) {
+      const std::string name = formats::SkLineName(formats::kRoomsJsonLinesFile, line);
+      if (!status.ok()) {
+        corpus.errors.push_back(
+            absl::Status(status.code(), absl::StrCat("file '", name, "': ", status.message())));
+        continue;
+      }
+      add(formats::ParseSkScene(text, name));
+    }
+    return corpus;
   }
+  HL_ASSIGN_OR_RETURN(const std::vector<std::string> files, env->ListJsonFiles(dir + "/rooms"));
+  for (const std::string& file : files) add(formats::ReadSkFile(file, env));
   return corpus;
 }
 

@@ -111,6 +111,36 @@ TEST_F(ImportFrontCliTest, ConvertedFolderGoesThroughLearnAndLayout) {
   EXPECT_THAT(laid_out->source_json, HasSubstr("\"layoutStats\""));
 }
 
+// --format jsonl: one line of OUT/rooms.jsonl per written house, in house file order, each the
+// document --format files writes for it; the room files of an earlier import go, and `learn
+// --corpus` reads the lines.
+TEST_F(ImportFrontCliTest, JsonLinesHoldOneHousePerLine) {
+  const std::string model_info = " --model-info " + (dir_ / "model_info.json").string();
+  const fs::path files = dir_ / "files";
+  ASSERT_EQ(
+      Run("import-front --house " + houses_.string() + model_info + " --out " + files.string())
+          .exit_code,
+      2);  // house_l has a rejected room
+  const fs::path out = dir_ / "front";
+  fs::create_directories(out / "rooms");
+  WriteFile(out / "rooms/stale.json", house_rect_);
+  const RunResult run = Run("import-front --house " + houses_.string() + model_info + " --out " +
+                            out.string() + " --format jsonl");
+  EXPECT_EQ(run.exit_code, 2) << run.out << run.err;
+  EXPECT_THAT(run.out, HasSubstr("2 written"));
+  EXPECT_THAT(run.out, HasSubstr("rooms.jsonl"));
+  EXPECT_FALSE(fs::exists(out / "rooms/stale.json"));
+  EXPECT_EQ(ReadFile(out / "rooms.jsonl"),
+            ReadFile(files / "rooms/a-house.json") + ReadFile(files / "rooms/b-house.json"));
+  const RunResult learn =
+      Run("learn --corpus " + out.string() + " --store " + (dir_ / "store").string());
+  EXPECT_EQ(learn.exit_code, 0) << learn.out << learn.err;
+  const RunResult xml =
+      Run("import-front --house " + houses_.string() + " --out " + out.string() + " --format xml");
+  EXPECT_EQ(xml.exit_code, 2);  // a usage error
+  EXPECT_THAT(xml.err, HasSubstr("--format"));
+}
+
 TEST_F(ImportFrontCliTest, MissingInputFails) {
   const RunResult run = Run("import-front --house " + (dir_ / "nothing").string() + " --out " +
                             (dir_ / "front").string());

@@ -213,4 +213,17 @@ std::string DamageLargestFile(const std::string& dir, const std::string& suffix,
   return largest;
 }
 
+grpc::Status SubmitServerSide(hyperlayout::v1::LayoutService::Stub* stub, const std::string& job,
+                              const std::string& path) {
+  grpc::ClientContext context;
+  hyperlayout::v1::SubmitJobResponse response;
+  auto writer = stub->SubmitJob(&context, &response);
+  hyperlayout::v1::SubmitJobRequest options;
+  options.mutable_options()->set_job_id(job);
+  options.mutable_options()->set_dataset_path(path);
+  writer->Write(options);
+  writer->WritesDone();
+  return writer->Finish();
+}
+
 }  // namespace hl::cluster_test

@@ -2,6 +2,7 @@
 // a learnt prior store per test, and reading what a client received.
 #pragma once
 
+#include <grpcpp/grpcpp.h>
 #include <sys/types.h>
 
 #include <map>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "absl/time/time.h"
+#include "hyperlayout/v1/cluster.grpc.pb.h"
 #include "process/child_process.h"
 
 namespace hl::cluster_test {
@@ -79,5 +81,10 @@ std::string DamageLargestFile(const std::string& dir, const std::string& suffix,
 // generated API (explicit presence), not the wire format, so the stubs are generated from copies
 // of the protos without it.
 std::string GeneratePythonStubs(const std::string& dir);
+
+// Submits job `job` (job_id) whose rooms the coordinator reads from `path`
+// (JobOptions.dataset_path) and returns the call's status.
+grpc::Status SubmitServerSide(hyperlayout::v1::LayoutService::Stub* stub, const std::string& job,
+                              const std::string& path);
 
 }  // namespace hl::cluster_test

@@ -18,6 +18,7 @@
 #include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
 #include "coordinator/room_intake.h"
+#include "core/corpus/corpus.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
@@ -844,15 +845,7 @@ TEST_F(ClusterTest, ServerSideDatasetReportsEachBadFileAndNoRoomsIsAnError) {
   auto stub = v1::LayoutService::NewStub(
       grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
   auto submit = [&](const std::string& job, const std::string& path) {
-    grpc::ClientContext context;
-    v1::SubmitJobResponse response;
-    auto writer = stub->SubmitJob(&context, &response);
-    v1::SubmitJobRequest options;
-    options.mutable_options()->set_job_id(job);
-    options.mutable_options()->set_dataset_path(path);
-    writer->Write(options);
-    writer->WritesDone();
-    return writer->Finish();
+    return SubmitServerSide(stub.get(), job, path);
   };
   grpc::Status s = submit("dataset", in_);
   ASSERT_TRUE(s.ok()) << s.error_message();
@@ -878,6 +871,49 @@ TEST_F(ClusterTest, ServerSideDatasetReportsEachBadFileAndNoRoomsIsAnError) {
   fs::create_directories(none);
   s = submit("nothing", none);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  StopCluster();
+}
+
+// `corpus --format jsonl` then a server-side submission of its rooms.jsonl (with an empty and a
+// broken line appended): every room's layout arrives exactly once, in line order, named by its
+// line; the broken line is one error result naming its line.
+TEST_F(ClusterTest, ServerSideJsonLinesDatasetLaysOutEveryRoomOnce) {
+  Prepare(300, 1);
+  const std::string corpus_dir = dir_ + "/jsonl";
+  Child corpus(
+      {"corpus", "--rooms", "150", "--seed", "9", "--format", "jsonl", "--out", corpus_dir},
+      dir_ + "/corpus");
+  ASSERT_EQ(corpus.Wait(absl::Seconds(60)), 0) << corpus.Stderr();
+  ASSERT_FALSE(fs::exists(corpus_dir + "/rooms"));
+  const std::string jsonl = corpus_dir + "/rooms.jsonl";
+  std::ofstream(jsonl, std::ios::app) << "\n{\"rooms\": [\n";
+  const int port = StartCoordinator(0, {"--data-root", dir_});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  auto stub = v1::LayoutService::NewStub(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  grpc::Status s = SubmitServerSide(stub.get(), "jsonl", "jsonl/rooms.jsonl");
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  const JobResults results = ReadJobResults(stub.get(), "jsonl");
+  EXPECT_TRUE(results.summary);
+  ASSERT_EQ(results.rooms.size(), 151u);  // 150 rooms, 1 broken line
+  std::map<std::string, int> seen;        // room id -> results
+  for (const auto& [index, got] : results.rooms) {
+    ASSERT_EQ(got.size(), 1u) << index;
+    if (index == 150) {
+      EXPECT_EQ(got[0].file(), "rooms.jsonl.line152.json");
+      EXPECT_THAT(got[0].error().message(), HasSubstr("rooms.jsonl.line152.json"));
+      continue;
+    }
+    EXPECT_FALSE(got[0].has_error()) << got[0].error().message();
+    EXPECT_EQ(got[0].file(), absl::StrCat("rooms.jsonl.line", index + 1, ".json"));
+    ++seen[got[0].room_id()];
+  }
+  absl::StatusOr<corpus::Corpus> written = corpus::ReadCorpus(corpus_dir);
+  ASSERT_TRUE(written.ok()) << written.status();
+  ASSERT_EQ(written->rooms.size(), 150u);
+  for (const scene::Room& room : written->rooms) EXPECT_EQ(seen[room.id], 1) << room.id;
+  EXPECT_EQ(seen.size(), 150u);
   StopCluster();
 }
 

@@ -447,15 +447,7 @@ TEST_F(SecurityTest, DatasetPathIsConfinedToTheDataRoot) {
   fs::create_symlink(dir_ + "/outside/secret.json", dir_ + "/data/mixed/zz-secret.json");
   auto stub = v1::LayoutService::NewStub(Channel(port, kAliceToken));
   auto submit = [&](const std::string& job, const std::string& path) {
-    grpc::ClientContext context;
-    v1::SubmitJobResponse response;
-    auto writer = stub->SubmitJob(&context, &response);
-    v1::SubmitJobRequest options;
-    options.mutable_options()->set_job_id(job);
-    options.mutable_options()->set_dataset_path(path);
-    writer->Write(options);
-    writer->WritesDone();
-    return writer->Finish();
+    return SubmitServerSide(stub.get(), job, path);
   };
   for (const std::string& path :
        {dir_ + "/outside", dir_ + "/outside/secret.json", dir_ + "/data/link",

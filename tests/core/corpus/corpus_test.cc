@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -304,6 +305,34 @@ TEST(CorpusIoTest, ReadsBackWhatWasWritten) {
       EXPECT_NEAR(r.objects[k].local_bbox->min.z, w.objects[k].local_bbox->min.z, 1e-6);
     }
   }
+  fs::remove_all(dir);
+}
+
+// --format jsonl: DIR/rooms.jsonl holds the same documents, one per line in room order; writing it
+// over a folder corpus removes the room files, and ReadCorpus reads the same rooms back.
+TEST(CorpusIoTest, JsonLinesHoldTheSameRoomsOnePerLine) {
+  const Corpus written = GenerateCorpus({.rooms = 12, .seed = 5});
+  const fs::path dir = TempDir("jsonl");
+  ASSERT_TRUE(WriteCorpus(written, dir.string()).ok());
+  const std::string first_file =
+      ReadFile((dir / "rooms" / (written.rooms[0].id + ".json")).string());
+  ASSERT_TRUE(
+      WriteCorpus(written, dir.string(), base::Env::Default(), formats::SkRoomsFormat::kJsonLines)
+          .ok());
+  EXPECT_TRUE(fs::is_empty(dir / "rooms"));
+  const std::string lines = ReadFile((dir / "rooms.jsonl").string());
+  EXPECT_EQ(static_cast<size_t>(std::count(lines.begin(), lines.end(), '\n')),
+            written.rooms.size());
+  EXPECT_EQ(lines.substr(0, lines.find('\n') + 1), first_file);
+  absl::StatusOr<Corpus> read = ReadCorpus(dir.string());
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_TRUE(read->errors.empty()) << read->errors.front();
+  ASSERT_EQ(read->rooms.size(), written.rooms.size());
+  for (size_t i = 0; i < written.rooms.size(); ++i)
+    EXPECT_EQ(read->rooms[i].id, written.rooms[i].id);
+  // Back to files: rooms.jsonl goes.
+  ASSERT_TRUE(WriteCorpus(written, dir.string()).ok());
+  EXPECT_FALSE(fs::exists(dir / "rooms.jsonl"));
   fs::remove_all(dir);
 }
 

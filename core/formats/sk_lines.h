@@ -1,0 +1,72 @@
+// SK-format JSON lines: one whole SK document (as WriteSkDocument writes it, with its rooms) per
+// line, lines independent, empty lines skipped. A dataset of millions of rooms is one file that
+// is read a line at a time.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace hl::formats {
+
+// The name that stands for line `line` (1-based) of the JSON-lines file `jsonl_name` (a base name,
+// e.g. "rooms.jsonl"): "rooms.jsonl.line7.json". Stable (the line number, not its content), unique
+// within the file, a safe file name (results are written as layouts/<name>) that names the line in
+// error messages, and the name ParseSkScene gives rooms without an id.
+std::string SkLineName(absl::string_view jsonl_name, int64_t line);
+
+// How a command writes a dataset's rooms: DIR/rooms/<name>.json, one SK document per file, or
+// DIR/rooms.jsonl, one per line (kRoomsJsonLinesFile).
+enum class SkRoomsFormat { kFiles, kJsonLines };
+inline constexpr char kRoomsJsonLinesFile[] = "rooms.jsonl";
+
+// Writes a JSON-lines file: to `path`.tmp, renamed to `path` by Close, so a reader never sees a
+// half-written file. Confined to one thread.
+class SkLinesWriter {
+ public:
+  // NotFound/PermissionDenied/Unavailable naming the file when it cannot be created.
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<SkLinesWriter>> Open(const std::string& path);
+
+  // Appends one SK document (its trailing newline, if any, dropped). InvalidArgument when the
+  // document holds another newline (it would not be one line).
+  [[nodiscard]] absl::Status Add(absl::string_view document);
+  // Flushes and renames; the writer takes no more documents.
+  [[nodiscard]] absl::Status Close();
+
+ private:
+  explicit SkLinesWriter(std::string path) : path_(std::move(path)) {}
+  std::string path_;
+  std::ofstream out_;
+  int64_t lines_ = 0;
+};
+
+// Reads a JSON-lines file one line at a time with a buffer of at most `max_line_bytes`: memory is
+// one line, never the file. Confined to one thread.
+class SkLineReader {
+ public:
+  // NotFound (or the errno's code) naming the file when it cannot be opened.
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<SkLineReader>> Open(const std::string& path,
+                                                                          size_t max_line_bytes);
+
+  // The next non-empty line into *text and its number (1-based) into *line; false at the end of
+  // the file (or at a read error). A line longer than max_line_bytes is skipped to its end and
+  // returned as a ResourceExhausted *status (*text empty).
+  bool Next(std::string* text, int64_t* line, absl::Status* status);
+
+ private:
+  SkLineReader(std::string path, size_t max_line_bytes)
+      : path_(std::move(path)), max_line_bytes_(max_line_bytes) {}
+  std::string path_;
+  size_t max_line_bytes_;
+  std::ifstream in_;
+  int64_t line_ = 0;  // lines read so far
+};
+
+}  // namespace hl::formats

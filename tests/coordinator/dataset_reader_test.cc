@@ -1,0 +1,176 @@
+#include "coordinator/dataset_reader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/formats/sk_format.h"
+#include "core/scene/scene.h"
+#include "tests/testing/scene_builders.h"
+#include "tests/testing/test_data.h"
+
+namespace hl::coordinator {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("hl_dataset_reader_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// One SK document (a line of its own, newline included) holding the rooms `ids`.
+std::string Document(const std::vector<std::string>& ids) {
+  std::vector<scene::Room> rooms;
+  for (const std::string& id : ids) rooms.push_back(::hl::testing::RectRoom(id, 3, 4));
+  return formats::WriteSkDocument(rooms, scene::ModelCatalog(), "test");
+}
+
+struct Read {
+  std::string file;
+  std::vector<std::string> room_ids;  // empty when the document failed
+  std::string error;                  // the document's error, if any
+};
+
+Read ReadOne(const DatasetItem& item) {
+  Read out{item.file, {}, ""};
+  if (!item.scene.ok()) {
+    out.error = std::string(item.scene.status().message());
+    return out;
+  }
+  for (const auto& room : item.scene->rooms) {
+    if (room.ok()) out.room_ids.push_back(room->room.id);
+  }
+  return out;
+}
+
+TEST(DatasetReaderTest, FolderYieldsFilesByNameAndParsesEachOnlyWhenAsked) {
+  const fs::path dir = TempDir("folder");
+  ::hl::testing::WriteFile(dir / "b.json", "{\"rooms\": [");
+  ::hl::testing::WriteFile(dir / "a.json", Document({"ra"}));
+  ::hl::testing::WriteFile(dir / "c.json", Document({"rc1", "rc2"}));
+  ::hl::testing::WriteFile(dir / "notes.txt", "not a room");
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(dir.string());
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  EXPECT_EQ((*reader)->parsed(), 0);
+  std::optional<DatasetItem> item = (*reader)->Next();
+  ASSERT_TRUE(item.has_value());
+  EXPECT_EQ((*reader)->parsed(), 1);
+  EXPECT_EQ(item->file, "a.json");
+  EXPECT_EQ(ReadOne(*item).room_ids, std::vector<std::string>{"ra"});
+  item = (*reader)->Next();
+  ASSERT_TRUE(item.has_value());
+  EXPECT_EQ(item->file, "b.json");
+  EXPECT_THAT(ReadOne(*item).error, HasSubstr("b.json"));
+  item = (*reader)->Next();
+  ASSERT_TRUE(item.has_value());
+  EXPECT_EQ(ReadOne(*item).room_ids, (std::vector<std::string>{"rc1", "rc2"}));
+  EXPECT_FALSE((*reader)->Next().has_value());
+  EXPECT_EQ((*reader)->parsed(), 3);
+  fs::remove_all(dir);
+}
+
+TEST(DatasetReaderTest, JsonLinesSkipEmptyLinesAndReportABadLineByNumberWhileTheRestGoesOn) {
+  const fs::path dir = TempDir("jsonl");
+  const fs::path file = dir / "rooms.jsonl";
+  ::hl::testing::WriteFile(
+      file, Document({"r1"}) + "\n  \n" + "{\"rooms\": [\n" + Document({"r4a", "r4b"}));
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(file.string());
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  std::vector<Read> got;
+  while (std::optional<DatasetItem> item = (*reader)->Next()) got.push_back(ReadOne(*item));
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].file, "rooms.jsonl.line1.json");
+  EXPECT_EQ(got[0].room_ids, std::vector<std::string>{"r1"});
+  EXPECT_EQ(got[1].file, "rooms.jsonl.line4.json");
+  EXPECT_THAT(got[1].error, HasSubstr("rooms.jsonl.line4.json"));
+  EXPECT_EQ(got[2].file, "rooms.jsonl.line5.json");
+  EXPECT_EQ(got[2].room_ids, (std::vector<std::string>{"r4a", "r4b"}));
+  fs::remove_all(dir);
+}
+
+// The reader takes nothing past the line it returns: lines appended after the first was read are
+// read too, so the file is never read ahead (let alone whole).
+TEST(DatasetReaderTest, JsonLinesAreReadOneLineAtATime) {
+  const fs::path dir = TempDir("lazy");
+  const fs::path file = dir / "rooms.jsonl";
+  ::hl::testing::WriteFile(file, Document({"first"}));
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(file.string());
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  std::optional<DatasetItem> item = (*reader)->Next();
+  ASSERT_TRUE(item.has_value());
+  EXPECT_EQ(ReadOne(*item).room_ids, std::vector<std::string>{"first"});
+  EXPECT_EQ((*reader)->parsed(), 1);
+  std::ofstream(file, std::ios::app) << Document({"second"}) << Document({"third"});
+  std::vector<std::string> later;
+  while ((item = (*reader)->Next())) {
+    for (const std::string& id : ReadOne(*item).room_ids) later.push_back(id);
+  }
+  EXPECT_EQ(later, (std::vector<std::string>{"second", "third"}));
+  EXPECT_EQ((*reader)->parsed(), 3);
+  fs::remove_all(dir);
+}
+
+TEST(DatasetReaderTest, SingleFileIsOneDocument) {
+  const fs::path dir = TempDir("single");
+  ::hl::testing::WriteFile(dir / "one.json", Document({"x", "y"}));
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader =
+      DatasetReader::Open((dir / "one.json").string());
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  std::optional<DatasetItem> item = (*reader)->Next();
+  ASSERT_TRUE(item.has_value());
+  EXPECT_EQ(item->file, "one.json");
+  EXPECT_EQ(ReadOne(*item).room_ids, (std::vector<std::string>{"x", "y"}));
+  EXPECT_FALSE((*reader)->Next().has_value());
+  EXPECT_EQ(DatasetReader::Open((dir / "missing.json").string()).status().code(),
+            absl::StatusCode::kNotFound);
+  fs::remove_all(dir);
+}
+
+// Under confinement a .jsonl file must be a regular file under the root (a link out of it is
+// refused like a missing file), and max_file_bytes caps each line, not the file.
+TEST(DatasetReaderTest, ConfinedJsonLinesCapEachLineAndStayUnderTheRoot) {
+  const fs::path dir = TempDir("confined");
+  const fs::path root = dir / "root";
+  fs::create_directories(root);
+  const std::string small = Document({"small"});
+  const std::string big = Document({"big_room_with_a_long_id_" + std::string(200, 'b')});
+  ::hl::testing::WriteFile(root / "rooms.jsonl", small + big + small);
+  ::hl::testing::WriteFile(dir / "outside.jsonl", small);
+  fs::create_symlink(dir / "outside.jsonl", root / "link.jsonl");
+  DatasetConfinement confinement;
+  confinement.root = root.string();
+  confinement.max_file_bytes = big.size() - 10;
+  ASSERT_LT(small.size(), confinement.max_file_bytes);
+  absl::StatusOr<std::unique_ptr<DatasetReader>> reader =
+      DatasetReader::OpenConfined("rooms.jsonl", confinement);
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  std::vector<DatasetItem> items;
+  while (std::optional<DatasetItem> item = (*reader)->Next()) items.push_back(*std::move(item));
+  ASSERT_EQ(items.size(), 3u);
+  EXPECT_TRUE(items[0].scene.ok());
+  EXPECT_EQ(items[1].scene.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(items[1].scene.status().message(), HasSubstr("rooms.jsonl.line2.json"));
+  EXPECT_EQ(ReadOne(items[2]).room_ids, std::vector<std::string>{"small"});
+  absl::StatusOr<std::unique_ptr<DatasetReader>> link =
+      DatasetReader::OpenConfined("link.jsonl", confinement);
+  absl::StatusOr<std::unique_ptr<DatasetReader>> missing =
+      DatasetReader::OpenConfined("missing.jsonl", confinement);
+  EXPECT_EQ(link.status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(link.status().message().substr(link.status().message().find(':')),
+            missing.status().message().substr(missing.status().message().find(':')));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace hl::coordinator
