@@ -1,7 +1,9 @@
 #include "core/layout/grouping.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <tuple>
 
 #include "absl/strings/ascii.h"
@@ -22,37 +24,55 @@ bool RanksAbove(absl::Span<const GroupingNode> nodes, const std::vector<int>& de
 }  // namespace
 
 double PriorCoherence(const priors::PairwisePriors& priors) {
-  const size_t k = std::min<size_t>(priors.poses.size(), 256);
+  constexpr size_t kMaxPoses = 256;
+  const size_t k = std::min(priors.poses.size(), kMaxPoses);
   if (k == 0) return 0;
-  using Cell = std::tuple<int64_t, int64_t, int64_t>;  // (x, z, theta) bins
-  std::vector<Cell> cells(k);
+  // Each pose's cell (x bin, z bin, heading) packed into one integer that orders as the tuple
+  // does: the bins offset by 2^27 in 28 bits each, the heading in the low 3. Bins are clamped to
+  // +-2^26 (16,000 km), so that a neighbour's bin never carries into the next field.
+  constexpr double kBinLimit = static_cast<double>(int64_t{1} << 26);
+  constexpr int64_t kOffset = int64_t{1} << 27;
+  constexpr int kXShift = 31, kZShift = 3;
+  const auto bin = [&](double v) {
+    double b = std::floor(v / 0.25);
+    if (!(b >= -kBinLimit)) b = -kBinLimit;  // NaN too
+    if (b > kBinLimit) b = kBinLimit;
+    return static_cast<int64_t>(b) + kOffset;
+  };
+  std::array<int64_t, kMaxPoses> cells;
   for (size_t i = 0; i < k; ++i) {
     const priors::RelativePose& p = priors.poses[i];
-    const int64_t turn = std::lround(p.theta / (geometry::kPi / 4));
-    cells[i] = {static_cast<int64_t>(std::floor(p.x / 0.25)),
-                static_cast<int64_t>(std::floor(p.z / 0.25)), ((turn % 8) + 8) % 8};
+    const int64_t turn = ((std::lround(p.theta / (geometry::kPi / 4)) % 8) + 8) % 8;
+    cells[i] = (bin(p.x) << kXShift) | (bin(p.z) << kZShift) | turn;
   }
-  std::sort(cells.begin(), cells.end());
+  std::sort(cells.begin(), cells.begin() + static_cast<ptrdiff_t>(k));
   // Distinct cells with their counts: learnt priors cluster, so there are far fewer than poses.
-  std::vector<std::pair<Cell, size_t>> counts;
-  for (const Cell& c : cells) {
-    if (counts.empty() || counts.back().first != c) counts.push_back({c, 0});
-    ++counts.back().second;
+  std::array<int64_t, kMaxPoses> keys;
+  std::array<size_t, kMaxPoses> counts;
+  size_t distinct = 0;
+  for (size_t i = 0; i < k; ++i) {
+    if (distinct == 0 || keys[distinct - 1] != cells[i]) {
+      keys[distinct] = cells[i];
+      counts[distinct] = 0;
+      ++distinct;
+    }
+    ++counts[distinct - 1];
   }
+  const auto count_of = [&](int64_t key) -> size_t {
+    const auto end = keys.begin() + static_cast<ptrdiff_t>(distinct);
+    const auto it = std::lower_bound(keys.begin(), end, key);
+    return it != end && *it == key ? counts[static_cast<size_t>(it - keys.begin())] : 0;
+  };
   // A pose is in a dense spot when its cell and the 8 around it (same heading) hold >= 3 poses.
   size_t dense = 0;
-  for (const auto& [c, count] : counts) {
+  for (size_t c = 0; c < distinct; ++c) {
     size_t around = 0;
     for (int64_t dx = -1; dx <= 1; ++dx) {
       for (int64_t dz = -1; dz <= 1; ++dz) {
-        const Cell n{std::get<0>(c) + dx, std::get<1>(c) + dz, std::get<2>(c)};
-        const auto it = std::lower_bound(
-            counts.begin(), counts.end(), n,
-            [](const std::pair<Cell, size_t>& e, const Cell& key) { return e.first < key; });
-        if (it != counts.end() && it->first == n) around += it->second;
+        around += count_of(keys[c] + dx * (int64_t{1} << kXShift) + dz * (int64_t{1} << kZShift));
       }
     }
-    if (around >= 3) dense += count;
+    if (around >= 3) dense += counts[c];
   }
   return static_cast<double>(dense) / static_cast<double>(k);
 }

@@ -47,7 +47,7 @@ struct Grouping {
 // in its 0.25 m cell and the 8 around it, with the same heading to pi/4. Relations a designer
 // repeats (nightstands by the bed, chairs at the table, a TV stand across the coffee table) are
 // near 1; two objects that merely share rooms (a wardrobe and a bed) are near 0. At most the first
-// 256 poses are used. O(K log K).
+// 256 poses are used. O(K log K), no allocation.
 double PriorCoherence(const priors::PairwisePriors& priors);
 
 // Assigns each secondary exactly one dominant, chosen with `rng` among the candidates with spare

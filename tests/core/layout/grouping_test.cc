@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <tuple>
+
 namespace hl::layout {
 namespace {
 
@@ -117,6 +122,48 @@ TEST(PriorCoherenceTest, RepeatedSpotsAreCoherentScatteredPosesAreNot) {
     scattered.poses.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
   EXPECT_LT(PriorCoherence(scattered), 0.2);
   EXPECT_EQ(PriorCoherence(priors::PairwisePriors{}), 0.0);
+}
+
+// The definition PriorCoherence implements, written plainly: cells as tuples.
+double CoherenceByDefinition(const priors::PairwisePriors& priors) {
+  const size_t k = std::min<size_t>(priors.poses.size(), 256);
+  if (k == 0) return 0;
+  using Cell = std::tuple<int64_t, int64_t, int64_t>;
+  std::map<Cell, size_t> counts;
+  for (size_t i = 0; i < k; ++i) {
+    const priors::RelativePose& p = priors.poses[i];
+    const int64_t turn = std::lround(p.theta / (geometry::kPi / 4));
+    ++counts[{static_cast<int64_t>(std::floor(p.x / 0.25)),
+              static_cast<int64_t>(std::floor(p.z / 0.25)), ((turn % 8) + 8) % 8}];
+  }
+  size_t dense = 0;
+  for (const auto& [c, count] : counts) {
+    size_t around = 0;
+    for (int64_t dx = -1; dx <= 1; ++dx) {
+      for (int64_t dz = -1; dz <= 1; ++dz) {
+        auto it = counts.find({std::get<0>(c) + dx, std::get<1>(c) + dz, std::get<2>(c)});
+        if (it != counts.end()) around += it->second;
+      }
+    }
+    if (around >= 3) dense += count;
+  }
+  return static_cast<double>(dense) / static_cast<double>(k);
+}
+
+TEST(PriorCoherenceTest, EqualsItsDefinitionOnRandomPriors) {
+  base::Rng rng(11);
+  for (int trial = 0; trial < 2000; ++trial) {
+    priors::PairwisePriors p;
+    const int n = static_cast<int>(rng.Uniform(0, 300));
+    // Clustered, spread, negative and far poses, headings past +-pi.
+    const double spread = trial % 4 == 0 ? 50.0 : (trial % 4 == 1 ? 3.0 : 0.4);
+    const double cx = rng.Uniform(-5, 5), cz = rng.Uniform(-5, 5);
+    for (int i = 0; i < n; ++i) {
+      p.poses.push_back({cx + rng.Uniform(-spread, spread), 0, cz + rng.Uniform(-spread, spread),
+                         rng.Uniform(-7, 7)});
+    }
+    ASSERT_EQ(PriorCoherence(p), CoherenceByDefinition(p)) << "trial " << trial;
+  }
 }
 
 }  // namespace
