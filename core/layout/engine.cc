@@ -123,7 +123,9 @@ absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::
         if (pairwise == nullptr || pairwise->poses.empty()) continue;
         HL_ASSIGN_OR_RETURN(std::shared_ptr<const priors::PatternChains> chains,
                             priors.GetChains(am, bm));
-        const bool coherent = PriorCoherence(*pairwise) >= options.min_coherence;
+        const priors::PairwisePriors& p = *pairwise;
+        const bool coherent =
+            p.coherence.Get([&p] { return PriorCoherence(p); }) >= options.min_coherence;
         edge_priors.push_back({am, bm, std::move(pairwise), std::move(chains), coherent});
         e = static_cast<int>(edge_priors.size()) - 1;
       }

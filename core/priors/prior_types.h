@@ -2,6 +2,7 @@
 // layout engine. Immutable once built; shared as std::shared_ptr<const T>.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -14,6 +15,32 @@ namespace hl::priors {
 // dominant's scale per axis (design 3.1).
 using RelativePose = scene::Transform;
 
+// A number derived from an entry's immutable content, computed once by the first reader that needs
+// it (the layout engine's coherence of a pairwise prior, which every room would otherwise compute
+// again). Copies and assignments start empty, so a copy whose content is changed afterwards never
+// carries a stale value. Thread-safe: readers racing to compute it store the same value.
+class DerivedValue {
+ public:
+  DerivedValue() = default;
+  DerivedValue(const DerivedValue&) {}
+  DerivedValue& operator=(const DerivedValue&) { return *this; }
+  ~DerivedValue() = default;
+
+  // The value, from `compute` (which returns >= 0) the first time.
+  template <typename Compute>
+  double Get(Compute&& compute) const {
+    double v = value_.load(std::memory_order_relaxed);
+    if (v < 0) {
+      v = compute();
+      value_.store(v, std::memory_order_relaxed);
+    }
+    return v;
+  }
+
+ private:
+  mutable std::atomic<double> value_{-1};  // < 0: not computed yet
+};
+
 // P_ab: the denoised relative poses of secondary model b around dominant model a.
 struct PairwisePriors {
   std::string dominant;   // model id
@@ -21,6 +48,7 @@ struct PairwisePriors {
   std::vector<RelativePose> poses;
   uint32_t samples_kept = 0;     // == poses.size()
   uint32_t samples_removed = 0;  // noise removed by DPC
+  DerivedValue coherence;        // layout::PriorCoherence of the poses, once computed
 };
 
 // Pattern chains for copies of one secondary around one dominant (design 3.3). Each chain lists

@@ -53,8 +53,8 @@ class BatchTest : public ::testing::Test {
       catalog_.Add(m);
       batch.models.push_back(m);
     }
-    priors::PairwisePriors chair{"desk", "chair", {}, 0, 0};
-    priors::PairwisePriors lamp{"desk", "lamp", {}, 0, 0};
+    priors::PairwisePriors chair{"desk", "chair", {}, 0, 0, {}};
+    priors::PairwisePriors lamp{"desk", "lamp", {}, 0, 0, {}};
     for (int i = 0; i < 6; ++i) {
       chair.poses.push_back({0.01 * i, 0, 0.5, kPi});
       lamp.poses.push_back({-0.4 + 0.01 * i, 0.75, -0.1, 0});
