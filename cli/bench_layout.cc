@@ -61,6 +61,7 @@ int RunLayoutBench(int rooms, int rounds, const std::string& dir_flag) {
   // the same store.
   (void)TimeEngineAlone(*corpus->store, corpus->rooms, cores);
   std::vector<double> engine_runs;
+  engine_runs.reserve(static_cast<size_t>(rounds));
   for (int r = 0; r < rounds; ++r) {
     engine_runs.push_back(TimeEngineAlone(*corpus->store, corpus->rooms, cores).rooms_per_s);
   }
