@@ -1,9 +1,5 @@
 #include "cli/bench_layout.h"
 
-#include <sys/resource.h>
-#include <unistd.h>
-
-#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -25,32 +21,11 @@ namespace fs = std::filesystem;
 constexpr double kLayoutRoomsPerSecond = 5000;
 constexpr double kLayoutShareOfEngine = 0.7;
 
-double MedianOf(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-// User + system CPU time of the reaped children [s].
-double ChildrenCpuSeconds() {
-  rusage usage{};
-  getrusage(RUSAGE_CHILDREN, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-         static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
-}
-
 }  // namespace
 
 int RunLayoutBench(int rooms, int rounds, const std::string& dir_flag) {
   spdlog::set_level(spdlog::level::warn);
-  const std::string dir =
-      dir_flag.empty()
-          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-layout-bench-", getpid()))
-                .string()
-          : dir_flag;
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::create_directories(dir, ec);
+  const std::string dir = FreshBenchDir(dir_flag, "layout-bench");
   absl::StatusOr<BenchCorpus> corpus = MakeBenchCorpus(dir, rooms);
   if (!corpus.ok()) {
     absl::FPrintF(stderr, "bench: %s\n", corpus.status().ToString());
@@ -93,8 +68,8 @@ int RunLayoutBench(int rooms, int rounds, const std::string& dir_flag) {
     busy.push_back((ChildrenCpuSeconds() - cpu0) / s);
   }
 
-  const double engine = MedianOf(engine_runs);
-  const double end_to_end = MedianOf(layout_runs);
+  const double engine = Median(engine_runs);
+  const double end_to_end = Median(layout_runs);
   const double share = end_to_end / engine;
   absl::PrintF("bench --layout: %d rooms in %d files, %d cores, medians of %d runs\n",
                corpus->rooms.size(), files, cores, rounds);
@@ -103,10 +78,11 @@ int RunLayoutBench(int rooms, int rounds, const std::string& dir_flag) {
                1.0);
   absl::PrintF("%-64s %10.0f %8.2f\n",
                "layout end to end (process, read, lay out, write; no previews)", end_to_end, share);
-  absl::PrintF("busy cores of layout: %.2f of %d\n", MedianOf(busy), cores);
+  absl::PrintF("busy cores of layout: %.2f of %d\n", Median(busy), cores);
   absl::PrintF("budgets: layout >= %.0f rooms/s: %s; layout >= %.2f x engine: %s\n",
                kLayoutRoomsPerSecond, end_to_end >= kLayoutRoomsPerSecond ? "PASS" : "FAIL",
                kLayoutShareOfEngine, share >= kLayoutShareOfEngine ? "PASS" : "FAIL");
+  std::error_code ec;
   if (dir_flag.empty()) fs::remove_all(dir, ec);
   return 0;
 }

@@ -108,13 +108,7 @@ absl::Status RunJob(const std::shared_ptr<grpc::Channel>& channel, const std::st
 
 int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
   spdlog::set_level(spdlog::level::warn);
-  const std::string dir =
-      dir_flag.empty()
-          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-scale-", getpid())).string()
-          : dir_flag;
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::create_directories(dir, ec);
+  const std::string dir = FreshBenchDir(dir_flag, "scale");
   absl::StatusOr<BenchCorpus> corpus = MakeBenchCorpus(dir, kCorpusRooms);
   if (!corpus.ok()) {
     absl::FPrintF(stderr, "bench: %s\n", corpus.status().ToString());
@@ -179,6 +173,7 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
       return 1;
     }
   }
+  std::error_code ec;
   if (dir_flag.empty()) fs::remove_all(dir, ec);
   return 0;
 }

@@ -2,10 +2,12 @@
 
 #include <sys/resource.h>
 #include <tbb/task_arena.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <thread>
 #include <utility>
 
@@ -21,15 +23,40 @@
 
 namespace hl::cli {
 
-double ProcessCpuSeconds() {
+namespace {
+
+double CpuSeconds(int who) {
   rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
+  getrusage(who, &usage);
   return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
          static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) * 1e-6;
 }
 
+}  // namespace
+
+double ProcessCpuSeconds() { return CpuSeconds(RUSAGE_SELF); }
+double ChildrenCpuSeconds() { return CpuSeconds(RUSAGE_CHILDREN); }
+
 double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double Median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+std::string FreshBenchDir(const std::string& dir_flag, const std::string& name) {
+  namespace fs = std::filesystem;
+  std::string dir =
+      dir_flag.empty()
+          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-", name, "-", getpid())).string()
+          : dir_flag;
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  fs::create_directories(dir, ec);
+  return dir;
 }
 
 std::unique_ptr<process::ChildProcess> StartSelf(std::vector<std::string> args,

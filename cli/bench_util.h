@@ -22,9 +22,16 @@ inline constexpr uint64_t kSeed = 1;
 // The cores this process may use (at least 1).
 int Cores();
 
-// User + system CPU time of this process [s].
+// User + system CPU time of this process, and of its reaped children [s].
 double ProcessCpuSeconds();
+double ChildrenCpuSeconds();
 double Seconds(std::chrono::steady_clock::time_point start);
+// The median of `values` (not empty); the mean of the middle two for an even count.
+double Median(std::vector<double> values);
+
+// The work folder of a benchmark: `dir_flag`, or <temp>/hyperlayout-<name>-<pid> when it is
+// empty; emptied and created.
+std::string FreshBenchDir(const std::string& dir_flag, const std::string& name);
 
 // This binary with `args` as a child process, stdout and stderr to `log`; stopped with SIGTERM (5 s
 // grace, then SIGKILL) and reaped on destruction.

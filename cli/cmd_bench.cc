@@ -64,12 +64,6 @@ struct BenchFlags {
   int layout = 0;       // > 0: only `bench --layout` (cli/bench_layout.h) with this many rooms
 };
 
-double Median(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 struct Figure {
   std::string name;
   double rooms_per_s = 0;
@@ -398,13 +392,7 @@ void PrintReport(const BenchJson& b, int noop_tasks, std::FILE* text) {
 int RunBench(const BenchFlags& flags) {
   std::FILE* text = flags.json ? stderr : stdout;
   spdlog::set_level(spdlog::level::warn);  // one process: the component logs are noise here
-  const std::string dir =
-      flags.dir.empty()
-          ? (fs::temp_directory_path() / absl::StrCat("hyperlayout-bench-", getpid())).string()
-          : flags.dir;
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::create_directories(dir, ec);
+  const std::string dir = FreshBenchDir(flags.dir, "bench");
   auto fail = [](const absl::Status& s) {
     absl::FPrintF(stderr, "bench: %s\n", s.ToString());
     return 1;
@@ -464,6 +452,7 @@ int RunBench(const BenchFlags& flags) {
 
   PrintReport(json, flags.noop_tasks, text);
   if (flags.json) absl::PrintF("%s\n", WriteBenchJson(json));
+  std::error_code ec;
   if (flags.dir.empty()) fs::remove_all(dir, ec);
   return 0;
 }
