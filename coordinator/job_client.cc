@@ -324,18 +324,21 @@ absl::StatusOr<bool> ResumeIfCut(v1::LayoutService::Stub& stub, const std::strin
                                  const std::function<void(absl::string_view)>& notice) {
   absl::StatusOr<v1::JobStatus> status = GetJob(stub, job_id);
   if (!status.ok()) return status.status();
-  // A server-side dataset is read by the coordinator: nothing to send.
-  if (status->sealed() || !status->options().dataset_path().empty() ||
+  if (status->sealed() ||
       (status->state() != v1::JOB_RECEIVING && status->state() != v1::JOB_RUNNING)) {
     return false;
   }
+  // A server-side dataset is read again by the coordinator, which skips the rooms it has.
+  const std::string& dataset_path = status->options().dataset_path();
   if (notice) {
-    notice(absl::StrFormat("job '%s': %s; sending the rooms from %d on", job_id, status->message(),
+    notice(absl::StrFormat("job '%s': %s; %s the rooms from %d on", job_id, status->message(),
+                           dataset_path.empty() ? "sending" : "the coordinator reads",
                            status->rooms_received()));
   }
   v1::JobOptions resume;
   resume.set_job_id(job_id);
   resume.set_resume(true);
+  resume.set_dataset_path(dataset_path);
   v1::SubmitJobResponse response;
   HL_RETURN_IF_ERROR(submit(resume, status->rooms_received(), &response));
   return true;

@@ -349,14 +349,27 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
   // A new job, or (resume) the rest of the submission of one that did not finish.
   int next_index = 0;  // the job's position of the next room
   absl::StatusOr<std::string> job_id = absl::UnknownError("no job");
+  bool include_sk_json = options.include_sk_json();
   if (options.resume()) {
-    if (!options.dataset_path().empty()) {
-      return ToGrpc(absl::InvalidArgumentError("SubmitJob: resume takes no dataset_path"));
-    }
+    // A job reads its rooms from the stream or from its dataset, on resume as at first: the
+    // dataset is read again from the start and the rooms the job has are skipped.
     absl::StatusOr<int> have = OnExecutor<absl::StatusOr<int>>(executor_, [&] {
       if (absl::Status s = CheckAccess(*principal, options.job_id()); !s.ok()) {
         return absl::StatusOr<int>(s);
       }
+      absl::StatusOr<v1::JobStatus> job = scheduler_->GetJob(options.job_id());
+      if (!job.ok()) return absl::StatusOr<int>(job.status());
+      const std::string& dataset_path = job->options().dataset_path();
+      if (dataset_path != options.dataset_path()) {
+        return absl::StatusOr<int>(absl::InvalidArgumentError(
+            dataset_path.empty()
+                ? absl::StrCat("SubmitJob: job '", options.job_id(),
+                               "' takes its rooms from the stream; resume it without a "
+                               "dataset_path")
+                : absl::StrCat("SubmitJob: job '", options.job_id(), "' reads the dataset '",
+                               dataset_path, "'; resume it with that dataset_path")));
+      }
+      include_sk_json = job->options().include_sk_json();
       return scheduler_->ResumeSubmission(options.job_id());
     });
     if (!have.ok()) return ToGrpc(have.status());
@@ -430,6 +443,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     // each, after the rooms (so that the rooms' submission indices are those a client reading
     // the same dataset counts). Only their statuses are kept until then.
     std::vector<std::pair<std::string, absl::Status>> dataset_errors;
+    int dataset_rooms = 0;  // rooms read; the errors' indices follow theirs
     // One batch is built here at a time; `window` holds the reader back while the executor has
     // kPostedBatchesPerSubmission batches of this submission waiting. Reading is the
     // submission's activity (the client has nothing more to send), so each batch touches the
@@ -450,15 +464,20 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
       if (!item->scene.ok()) continue;
       for (const auto& room : item->scene->rooms) {
         if (!room.ok()) continue;
-        FillSubmitRoom(item->file, *room, options.include_sk_json(), &batch.emplace_back());
+        v1::SubmitRoom& submit_room = batch.emplace_back();
+        FillSubmitRoom(item->file, *room, include_sk_json, &submit_room);
+        submit_room.set_index(dataset_rooms++);  // the rooms a resumed job has are skipped
         if (batch.size() == kDatasetBatch) flush();
       }
     }
     if (!batch.empty()) flush();
-    if (!dataset_errors.empty() && index_error.ok()) {
+    if (!dataset_errors.empty() && index_error.ok() && !context->IsCancelled()) {
       std::vector<EncodedRoom> rejected;
       std::vector<absl::Status> validation;
-      for (auto& [file, error] : dataset_errors) {
+      for (size_t e = 0; e < dataset_errors.size(); ++e) {
+        // Posted before a cut (the job has them): counted once.
+        if (dataset_rooms + static_cast<int64_t>(e) < next_index) continue;
+        auto& [file, error] = dataset_errors[e];
         EncodedRoom& room = rejected.emplace_back();
         room.id = file;  // the file stands for its unreadable rooms
         room.entry.set_file(file);

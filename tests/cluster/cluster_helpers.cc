@@ -207,13 +207,15 @@ std::string DamageLargestFile(const std::string& dir, const std::string& suffix,
 }
 
 grpc::Status SubmitServerSide(hyperlayout::v1::LayoutService::Stub* stub, const std::string& job,
-                              const std::string& path) {
+                              const std::string& path, bool resume,
+                              hyperlayout::v1::SubmitJobResponse* response) {
   grpc::ClientContext context;
-  hyperlayout::v1::SubmitJobResponse response;
-  auto writer = stub->SubmitJob(&context, &response);
+  hyperlayout::v1::SubmitJobResponse ignored;
+  auto writer = stub->SubmitJob(&context, response != nullptr ? response : &ignored);
   hyperlayout::v1::SubmitJobRequest options;
   options.mutable_options()->set_job_id(job);
   options.mutable_options()->set_dataset_path(path);
+  options.mutable_options()->set_resume(resume);
   writer->Write(options);
   writer->WritesDone();
   return writer->Finish();

@@ -84,8 +84,10 @@ std::string DamageLargestFile(const std::string& dir, const std::string& suffix,
 std::string GeneratePythonStubs(const std::string& dir);
 
 // Submits job `job` (job_id) whose rooms the coordinator reads from `path`
-// (JobOptions.dataset_path) and returns the call's status.
+// (JobOptions.dataset_path), or with `resume` the rest of its cut submission, and returns the
+// call's status (its response in `*response` when given).
 grpc::Status SubmitServerSide(hyperlayout::v1::LayoutService::Stub* stub, const std::string& job,
-                              const std::string& path);
+                              const std::string& path, bool resume = false,
+                              hyperlayout::v1::SubmitJobResponse* response = nullptr);
 
 }  // namespace hl::cluster_test

@@ -11,6 +11,7 @@
 #include <memory>
 #include <regex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/numbers.h"
@@ -914,6 +915,143 @@ TEST_F(ClusterTest, ServerSideJsonLinesDatasetLaysOutEveryRoomOnce) {
   ASSERT_EQ(written->rooms.size(), 150u);
   for (const scene::Room& room : written->rooms) EXPECT_EQ(seen[room.id], 1) << room.id;
   EXPECT_EQ(seen.size(), 150u);
+  StopCluster();
+}
+
+// A server-side dataset whose reading a coordinator restart cuts: the job keeps the rooms it has
+// and stays unsealed; resumed with its own dataset_path (and only with it), the dataset is read
+// again from the start and the rooms the job has are skipped, so every room and the one broken
+// line arrive exactly once, in line order.
+TEST_F(ClusterTest, ServerSideDatasetCutByRestartIsResumedWithEveryRoomOnce) {
+  Prepare(300, 1);
+  const std::string corpus_dir = dir_ + "/jsonl";
+  Child corpus(
+      {"corpus", "--rooms", "150", "--seed", "9", "--format", "jsonl", "--out", corpus_dir},
+      dir_ + "/corpus");
+  ASSERT_EQ(corpus.Wait(absl::Seconds(60)), 0) << corpus.Stderr();
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(corpus_dir + "/rooms.jsonl");
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  ASSERT_EQ(lines.size(), 150u);
+  // 30 copies of the corpus (the room ids repeat across lines, which a job allows), and a broken
+  // document as line 100.
+  constexpr int kRooms = 150 * 30;
+  constexpr int kBrokenLine = 100;
+  {
+    std::ofstream out(dir_ + "/big.jsonl", std::ios::binary | std::ios::trunc);
+    for (int i = 0; i < kRooms; ++i) {
+      if (i + 1 == kBrokenLine) out << "{\"rooms\": [\n";
+      out << lines[static_cast<size_t>(i) % lines.size()] << "\n";
+    }
+  }
+  // No worker yet: the rooms only pile up in the journal while the coordinator reads them.
+  const int port = StartCoordinator(0, {"--data-root", dir_});
+  ASSERT_GT(port, 0);
+  const std::string target = absl::StrCat("127.0.0.1:", port);
+  auto stub =
+      v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+  grpc::Status first;
+  std::thread submitting([&] { first = SubmitServerSide(stub.get(), "cut", "big.jsonl"); });
+  int seen = -1;
+  for (int tries = 0; tries < 4000 && seen < 256; ++tries) {
+    seen = RoomsReceived(stub.get(), "cut");
+    absl::SleepFor(absl::Milliseconds(2));
+  }
+  ASSERT_GE(seen, 256);
+  coordinator_->Signal(SIGKILL);
+  coordinator_->Wait();
+  submitting.join();
+  EXPECT_FALSE(first.ok());
+
+  ASSERT_EQ(StartCoordinator(port, {"--data-root", dir_}), port);
+  stub =
+      v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+  const v1::JobStatus cut = GetJobStatus(stub.get(), "cut");
+  EXPECT_FALSE(cut.sealed());
+  EXPECT_NE(cut.state(), v1::JOB_DONE);
+  EXPECT_GE(cut.rooms_received(), 256);
+  ASSERT_LT(cut.rooms_received(), kRooms) << "the read finished before the restart";
+  EXPECT_THAT(cut.message(), HasSubstr("resume"));
+
+  // Resumed with another dataset, or as a stream of its own rooms: refused, nothing read.
+  grpc::Status s = SubmitServerSide(stub.get(), "cut", "jsonl/rooms.jsonl", true);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_THAT(s.error_message(), HasSubstr("big.jsonl"));
+  s = SubmitServerSide(stub.get(), "cut", "", true);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_EQ(GetJobStatus(stub.get(), "cut").rooms_received(), cut.rooms_received());
+
+  v1::SubmitJobResponse response;
+  s = SubmitServerSide(stub.get(), "cut", "big.jsonl", true, &response);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(response.rooms_accepted(), kRooms + 1 - cut.rooms_received());
+  StartWorkers(2, port);
+  const JobResults results = ReadJobResults(stub.get(), "cut");
+  EXPECT_TRUE(results.summary);
+  ASSERT_EQ(results.rooms.size(), static_cast<size_t>(kRooms + 1));
+  for (const auto& [index, got] : results.rooms) {
+    ASSERT_EQ(got.size(), 1u) << index;
+    if (index == kRooms) {  // the broken line's error follows the rooms
+      EXPECT_EQ(got[0].file(), absl::StrCat("big.jsonl.line", kBrokenLine, ".json"));
+      EXPECT_TRUE(got[0].has_error());
+      continue;
+    }
+    const int line = index + 1 < kBrokenLine ? index + 1 : index + 2;
+    EXPECT_FALSE(got[0].has_error()) << got[0].error().message();
+    ASSERT_EQ(got[0].file(), absl::StrCat("big.jsonl.line", line, ".json")) << index;
+  }
+  EXPECT_EQ(GetJobStatus(stub.get(), "cut").state(), v1::JOB_DONE);
+  StopCluster();
+}
+
+// The same cut under `hyperlayout submit --server-side`: the client sees the submission did not
+// finish, resumes it with the dataset's path, and receives every room once.
+TEST_F(ClusterTest, SubmitServerSideResumesADatasetCutByARestart) {
+  Prepare(300, 300);
+  // 3,000 files: ten copies of each room under new ids.
+  const std::string in = dir_ + "/big";
+  fs::create_directories(in);
+  for (const fs::directory_entry& entry : fs::directory_iterator(in_)) {
+    const std::string text = ReadFile(entry.path().string());
+    const std::string id = entry.path().stem().string();
+    for (int copy = 0; copy < 10; ++copy) {
+      const std::string new_id = absl::StrCat(id, "-c", copy);
+      WriteFileText(absl::StrCat(in, "/", new_id, ".json"),
+                    absl::StrReplaceAll(
+                        text, {{absl::StrCat("\"", id, "\""), absl::StrCat("\"", new_id, "\"")}}));
+    }
+  }
+  const int port = StartCoordinator(0, {"--data-root", dir_});
+  ASSERT_GT(port, 0);
+  const std::string target = absl::StrCat("127.0.0.1:", port);
+  auto submit = std::make_unique<Child>(
+      std::vector<std::string>{"submit", "--coordinator", target, "--in", in, "--out",
+                               dir_ + "/out", "--server-side", "--job-id", "cutcli", "--seed", "7",
+                               "--print-events", "--no-previews"},
+      dir_ + "/submit");
+  auto stub =
+      v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+  int seen = -1;
+  for (int tries = 0; tries < 4000 && seen < 128; ++tries) {
+    seen = RoomsReceived(stub.get(), "cutcli");
+    absl::SleepFor(absl::Milliseconds(2));
+  }
+  ASSERT_GE(seen, 128) << submit->Stderr();
+  coordinator_->Signal(SIGKILL);
+  coordinator_->Wait();
+  ASSERT_EQ(StartCoordinator(port, {"--data-root", dir_}), port);
+  StartWorkers(2, port);
+  ASSERT_EQ(submit->Wait(absl::Seconds(120)), 0) << submit->Stderr();
+  EXPECT_THAT(submit->Stderr(), HasSubstr("the coordinator reads the rooms from"));
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : ParseReceived(submit->Stdout())) {
+    ++counts[key];
+    EXPECT_TRUE(r.ok) << key.first;
+  }
+  EXPECT_EQ(counts.size(), 3000u);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first;
   StopCluster();
 }
 
