@@ -18,6 +18,7 @@
 #include "core/base/status_macros.h"
 #include "rocksdb/cache.h"
 #include "rocksdb/db.h"
+#include "rocksdb/filter_policy.h"
 #include "rocksdb/options.h"
 #include "rocksdb/table.h"
 #include "rocksdb/write_batch.h"
@@ -141,6 +142,15 @@ class RocksDbJournal final : public KeyValueJournal {
       }
     }
     return WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_);
+  }
+
+  // A point read: the tables' bloom filters skip those without the key, which an iterator over
+  // every table cannot.
+  absl::Status Get(absl::string_view key, std::string* value) const override {
+    const rocksdb::Status s =
+        db_->Get(rocksdb::ReadOptions(), rocksdb::Slice(key.data(), key.size()), value);
+    if (s.IsNotFound()) return absl::NotFoundError(absl::StrCat("journal: no entry '", key, "'"));
+    return WithSalvageHint(FromRocks(s, "journal: read"), dir_);
   }
 
  protected:
@@ -294,22 +304,29 @@ absl::Status Journal::ReplayJob(absl::string_view job_id, const Visitor& visitor
   return absl::OkStatus();
 }
 
-absl::StatusOr<v1::JournalRoom> Journal::GetRoom(absl::string_view job_id, int room_index) const {
-  const std::string key = RoomKey(job_id, room_index);
-  std::optional<v1::JournalRoom> found;
-  bool parsed = true;
+absl::Status Journal::Get(absl::string_view key, std::string* value) const {
+  bool found = false;
   HL_RETURN_IF_ERROR(Scan(key, absl::StrCat(key, std::string(1, '\0')),
-                          [&](absl::string_view, absl::string_view value) {
-                            parsed = found.emplace().ParseFromArray(value.data(),
-                                                                    static_cast<int>(value.size()));
+                          [&](absl::string_view, absl::string_view stored) {
+                            value->assign(stored.data(), stored.size());
+                            found = true;
                             return false;
                           }));
-  if (!found) {
+  if (!found) return absl::NotFoundError(absl::StrCat("journal: no entry '", key, "'"));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<v1::JournalRoom> Journal::GetRoom(absl::string_view job_id, int room_index) const {
+  const std::string key = RoomKey(job_id, room_index);
+  std::string value;
+  if (absl::Status read = Get(key, &value); !read.ok()) {
+    if (!absl::IsNotFound(read)) return read;
     return absl::NotFoundError(
         absl::StrCat("journal: job '", job_id, "' has no room ", room_index));
   }
-  if (!parsed) return Corrupt(key);
-  return *std::move(found);
+  v1::JournalRoom room;
+  if (!room.ParseFromString(value)) return Corrupt(key);
+  return room;
 }
 
 absl::StatusOr<std::vector<v1::JobEvent>> Journal::ReadEvents(absl::string_view job_id,
@@ -425,10 +442,19 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   options.max_background_jobs = 1;
   options.write_buffer_size = kMemtableBytes;
   // The journal's memory is bounded whatever its size on disk: index and filter blocks live in a
-  // small block cache instead of staying with every open table.
+  // small block cache instead of staying with every open table. They are partitioned (4 KB
+  // partitions under a small pinned top level), so a read loads the partition it needs: a whole
+  // table's index, hundreds of KB in a journal of millions of rooms, would be read again and
+  // again from disk once the tables' indexes outgrow the cache.
   rocksdb::BlockBasedTableOptions table;
   table.block_cache = rocksdb::NewLRUCache(kBlockCacheBytes);
   table.cache_index_and_filter_blocks = true;
+  table.cache_index_and_filter_blocks_with_high_priority = true;
+  table.index_type = rocksdb::BlockBasedTableOptions::kTwoLevelIndexSearch;
+  table.partition_filters = true;
+  table.metadata_block_size = 4096;
+  table.pin_top_level_index_and_filter = true;
+  table.filter_policy.reset(rocksdb::NewBloomFilterPolicy(10));
   options.table_factory.reset(rocksdb::NewBlockBasedTableFactory(table));
   options.paranoid_checks = true;
   // A record cut by a crash at the end of the log is dropped (it was never acknowledged); damage

@@ -35,7 +35,7 @@ namespace v1 = ::hyperlayout::v1;
 // The journal is the source of truth of the coordinator's jobs: the scheduler keeps in memory only
 // what is in flight, and reads a job's rooms when they are dispatched and its events when a client
 // re-attaches (GetRoom, ReadEvents). Every read is built on one primitive, Scan, so a journal is
-// its writes and Scan.
+// its writes and Scan (Get, a point read, is Scan unless a journal has a faster way).
 class Journal {
  public:
   virtual ~Journal() = default;
@@ -61,6 +61,8 @@ class Journal {
   using EntryFn = std::function<bool(absl::string_view key, absl::string_view value)>;
   [[nodiscard]] virtual absl::Status Scan(absl::string_view begin, absl::string_view end,
                                           const EntryFn& entry) const = 0;
+  // The value of `key` into `*value`; NotFound when there is none.
+  [[nodiscard]] virtual absl::Status Get(absl::string_view key, std::string* value) const;
 
   // What an entry decodes to (DecodeJournalEntry).
   struct Visitor {

@@ -39,10 +39,15 @@ std::string Quote(absl::string_view s) {
 
 std::string Num(double v) { return std::isfinite(v) ? absl::StrFormat("%.6g", v) : "null"; }
 
+// The nearest rank of quantile `q` among `n` values, as a 0-based position of the sorted values.
+size_t NearestRank(size_t n, double q) {
+  const double rank = std::ceil(q * static_cast<double>(n));
+  return static_cast<size_t>(std::clamp(rank, 1.0, static_cast<double>(n))) - 1;
+}
+
 double PercentileOfSorted(const std::vector<double>& sorted, double q) {
   if (sorted.empty()) return 0;
-  const double rank = std::ceil(q * static_cast<double>(sorted.size()));
-  return sorted[static_cast<size_t>(std::clamp(rank, 1.0, static_cast<double>(sorted.size()))) - 1];
+  return sorted[NearestRank(sorted.size(), q)];
 }
 
 }  // namespace
@@ -64,11 +69,19 @@ CrowdingBucket MakeCrowdingBucket(int index, double width, int rooms, int rooms_
   b.rooms = rooms;
   b.rooms_ok = rooms_ok;
   b.objects_discarded = objects_discarded;
-  std::sort(ms.begin(), ms.end());
-  b.p50_ms = PercentileOfSorted(ms, 0.5);
-  b.p90_ms = PercentileOfSorted(ms, 0.9);
-  b.p99_ms = PercentileOfSorted(ms, 0.99);
-  b.max_ms = PercentileOfSorted(ms, 1.0);
+  if (ms.empty()) return b;
+  // The values at the four ranks, as sorting would place them, in linear time (a running job's
+  // stats are made every second from every room's time): each selection partitions the values
+  // after the previous rank.
+  double* out[] = {&b.p50_ms, &b.p90_ms, &b.p99_ms, &b.max_ms};
+  const double quantiles[] = {0.5, 0.9, 0.99, 1.0};
+  auto from = ms.begin();
+  for (size_t i = 0; i < 4; ++i) {
+    const auto at = ms.begin() + static_cast<std::ptrdiff_t>(NearestRank(ms.size(), quantiles[i]));
+    std::nth_element(from, at, ms.end());
+    *out[i] = *at;
+    from = at;
+  }
   return b;
 }
 
