@@ -441,6 +441,12 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   options.create_if_missing = true;
   options.max_background_jobs = 1;
   options.write_buffer_size = kMemtableBytes;
+  // Every flush's keys span the rooms, events and attempts of the running jobs, so compactions
+  // into the upper levels rewrite much of them: those levels stay uncompressed (compressing them
+  // was a quarter of the coordinator's time in a 1,000,000-room job), the last, which holds most
+  // of the journal, is compressed with LZ4.
+  options.compression = rocksdb::kNoCompression;
+  options.bottommost_compression = rocksdb::kLZ4Compression;
   // The journal's memory is bounded whatever its size on disk: index and filter blocks live in a
   // small block cache instead of staying with every open table. They are partitioned (4 KB
   // partitions under a small pinned top level), so a read loads the partition it needs: a whole
