@@ -18,7 +18,7 @@
 #include "cli/embedded.h"
 #include "cli/job_console.h"
 #include "coordinator/job_client.h"
-#include "coordinator/room_intake.h"
+#include "coordinator/job_input.h"
 #include "core/base/env.h"
 #include "core/base/status_macros.h"
 #include "core/corpus/corpus.h"
@@ -123,10 +123,11 @@ int RunEmbedded(const RunFlags& flags) {
     absl::FPrintF(stderr, "run: priors: %s\n", s.ToString());
     return 1;
   }
-  absl::StatusOr<coordinator::Dataset> dataset =
-      coordinator::ReadDataset((fs::path(corpus_dir) / "rooms").string());
-  if (!dataset.ok()) {
-    absl::FPrintF(stderr, "run: %s\n", dataset.status().ToString());
+  // The corpus's rooms are read a document at a time as the job goes.
+  absl::StatusOr<std::unique_ptr<coordinator::JobInput>> input =
+      coordinator::OpenPathInput((fs::path(corpus_dir) / "rooms").string());
+  if (!input.ok()) {
+    absl::FPrintF(stderr, "run: %s\n", input.status().ToString());
     return 1;
   }
 
@@ -138,8 +139,8 @@ int RunEmbedded(const RunFlags& flags) {
     absl::FPrintF(stderr, "run: %s\n", cluster.status().ToString());
     return 1;
   }
-  absl::PrintF("run: embedded cluster with %d workers, laying out %d files\n",
-               (*cluster)->workers(), dataset->files.size());
+  absl::PrintF("run: embedded cluster with %d workers, laying out %d rooms\n",
+               (*cluster)->workers(), flags.rooms);
   std::fflush(stdout);
 
   const store::CachingPriorSource previews(&prior_store);
@@ -152,7 +153,7 @@ int RunEmbedded(const RunFlags& flags) {
   JobConsole console("run", isatty(STDERR_FILENO) != 0, /*print_events=*/false);
   console.Attach(client);
   absl::StatusOr<coordinator::JobClientReport> report =
-      coordinator::RunJobClient((*cluster)->channel(), *dataset, &previews, client);
+      coordinator::RunJobClient((*cluster)->channel(), **input, &previews, client);
   console.Finish();
   const int workers = (*cluster)->workers();
   cluster->reset();

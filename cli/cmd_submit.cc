@@ -14,7 +14,7 @@
 #include "cli/job_console.h"
 #include "cli/transport_flags.h"
 #include "coordinator/job_client.h"
-#include "coordinator/room_intake.h"
+#include "coordinator/job_input.h"
 #include "rapidjson/stringbuffer.h"
 #include "rapidjson/writer.h"
 #include "report/report_writer.h"
@@ -34,6 +34,7 @@ struct SubmitFlags {
   std::string job_id;
   double reconnect_s = 300;
   uint64_t from = 0;
+  int64_t window_rooms = coordinator::JobClientOptions().window_rooms;
   int layouts_per_room = 1;
   std::string hyper = "wait";
   bool server_side = false;
@@ -70,6 +71,8 @@ std::string SummaryJson(const coordinator::JobClientReport& report,
   w.Int64(report.summary.rooms_waited_for_hyper());
   w.Key("reassignments");
   w.Int64(report.summary.progress().reassignments());
+  w.Key("max_rooms_held");
+  w.Int64(report.max_rooms_held);
   w.Key("seconds");
   w.Double(report.seconds);
   w.Key("out");
@@ -86,9 +89,11 @@ int RunSubmit(const SubmitFlags& flags) {
       return 1;
     }
   }
-  absl::StatusOr<coordinator::Dataset> dataset = coordinator::ReadDataset(flags.in);
-  if (!dataset.ok()) {
-    absl::FPrintF(stderr, "submit: %s\n", dataset.status().ToString());
+  // Read a document at a time as the job goes (the client holds at most --window-rooms rooms).
+  absl::StatusOr<std::unique_ptr<coordinator::JobInput>> input =
+      coordinator::OpenPathInput(flags.in);
+  if (!input.ok()) {
+    absl::FPrintF(stderr, "submit: %s\n", input.status().ToString());
     return 1;
   }
   grpc::ChannelArguments args;
@@ -139,6 +144,7 @@ int RunSubmit(const SubmitFlags& flags) {
   options.reconnect_for = absl::Seconds(flags.reconnect_s);
   options.from_sequence = flags.from;
   options.out_dir = flags.out;
+  options.window_rooms = flags.window_rooms;
   options.previews = !flags.no_previews && cached != nullptr;
   JobConsole console("submit", isatty(STDERR_FILENO) != 0, flags.print_events);
   console.Attach(options);
@@ -149,7 +155,7 @@ int RunSubmit(const SubmitFlags& flags) {
     std::fflush(text);
   };
   absl::StatusOr<coordinator::JobClientReport> report =
-      coordinator::RunJobClient(channel, *dataset, cached.get(), options);
+      coordinator::RunJobClient(channel, **input, cached.get(), options);
   console.Finish();
   if (!report.ok()) {
     absl::FPrintF(stderr, "submit: %s\n", report.status().ToString());
@@ -212,7 +218,10 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
   sub->add_option("--coordinator", flags->coordinator, "Coordinator host:port");
   sub->add_option("--store-addr", flags->store_addr,
                   "Prior store for preview labels (default: the coordinator)");
-  sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
+  sub->add_option("--in", flags->in,
+                  "SK-format file, folder of files, or JSON-lines file (.jsonl: a document a "
+                  "line), read a document at a time")
+      ->required();
   sub->add_option("--out", flags->out,
                   "Output directory (index.html, layouts/, previews/, scenes/, stats.json)");
   sub->add_option("--seed", flags->seed, "Job seed");
@@ -226,6 +235,10 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--from", flags->from,
                   "Re-attach from this event sequence number (default: after the last saved)");
+  sub->add_option("--window-rooms", flags->window_rooms,
+                  "Rooms the client holds at once (read, output not yet written); the submission "
+                  "waits while they are out")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
       ->check(CLI::PositiveNumber);
   sub->add_option("--hyper", flags->hyper,

@@ -8,13 +8,18 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <random>
+#include <thread>
 #include <utility>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "codec/codec.h"
 #include "coordinator/scheduler.h"
@@ -89,132 +94,198 @@ class EventsFile {
   std::ofstream out_;
 };
 
-// Where each submission index of the dataset sits, and what is known of each (file, layout).
+// The documents of the input in the order the submission reads them, and what is known of each
+// (file, layout). A document's scene and its rooms' layouts are held from its registration until
+// its files are written (every result of its rooms arrived); after that only its records (every
+// (room, layout), as the report lists them) and its place (first submission index, rooms) stay.
+// Thread-safe: the submission registers documents while the event loop adds results.
 class OutputAssembler {
  public:
-  OutputAssembler(const Dataset& dataset, int per_room, const priors::PriorSource* source,
+  OutputAssembler(int per_room, const priors::PriorSource* source,
                   const layout::LayoutOptions& options, std::string out_dir, bool previews,
-                  std::function<void(absl::string_view)> notice)
-      : dataset_(dataset),
-        per_room_(per_room),
+                  std::function<void(absl::string_view)> notice, RoomWindow* window)
+      : per_room_(per_room),
         options_(options),
         out_dir_(std::move(out_dir)),
         previews_(previews && source != nullptr),
-        notice_(std::move(notice)) {
+        notice_(std::move(notice)),
+        window_(window) {
     static const auto* empty = store::NewMemoryStore().release();
     source_ = source ? source : empty;
-    for (size_t f = 0; f < dataset.scenes.size(); ++f) {
-      if (!dataset.scenes[f].ok()) continue;
-      int parseable = 0;
-      first_[f] = static_cast<int>(positions_.size());
-      for (size_t r = 0; r < dataset.scenes[f]->rooms.size(); ++r) {
-        if (!dataset.scenes[f]->rooms[r].ok()) continue;
-        positions_.push_back({f, r});
-        ++parseable;
-      }
-      expected_[f] = parseable;
-    }
   }
 
-  size_t submissions() const { return positions_.size(); }
-
-  // Files with no room to wait for are written at once, as `hyperlayout layout` does.
-  absl::Status WriteEmptyFiles() {
-    if (out_dir_.empty()) return absl::OkStatus();
-    for (const auto& [f, n] : expected_) {
-      if (n != 0) continue;
-      for (int k = 0; k < per_room_; ++k) HL_RETURN_IF_ERROR(WriteFile(f, k));
-    }
-    return absl::OkStatus();
+  // Documents registered: a pass registers the documents from this one on.
+  size_t documents() const {
+    absl::MutexLock lock(&mu_);
+    return documents_.size();
+  }
+  // Submission indices given so far (the parseable rooms of the registered documents).
+  int64_t rooms() const {
+    absl::MutexLock lock(&mu_);
+    return rooms_;
+  }
+  size_t received() const {
+    absl::MutexLock lock(&mu_);
+    return received_;
   }
 
-  // Takes one room result; writes the file once all its rooms have results for that layout. Only
-  // the record is kept after that.
-  absl::Status Add(const v1::RoomResult& result) {
-    const int index = result.room_index();
-    const int layout_index = result.layout_index();
-    if (index < 0 || index >= static_cast<int>(positions_.size())) return absl::OkStatus();
-    const auto key = std::make_pair(index, layout_index);
-    const auto [f, r] = positions_[index];
-    const int objects = static_cast<int>((*dataset_.scenes[f]).rooms[r]->room.objects.size());
-    if (!records_.emplace(key, RecordOf(result, objects)).second) return absl::OkStatus();
-    if (out_dir_.empty()) return absl::OkStatus();
-    if (!result.has_error()) {
-      scene::RoomLayout& layout = pending_[key];
-      layout = codec::RoomLayoutFromProto(result.layout());
-      layout.layout_index = layout_index;
+  // Takes the next document of the input (`scene`, or why it cannot be read): its parseable rooms
+  // get the submission indices from rooms() on and must have been admitted to the window; they
+  // are released when its files are written. A document without a parseable room is written at
+  // once, as `hyperlayout layout` does; results that arrived before it (a re-attached client) are
+  // applied. Errors: I/O errors writing outputs.
+  absl::Status Register(const std::string& file, std::shared_ptr<const formats::SkScene> scene,
+                        const absl::Status& error) {
+    absl::MutexLock lock(&mu_);
+    firsts_.push_back(static_cast<int>(rooms_));
+    Document& d = documents_.emplace_back();
+    d.file = file;
+    d.first = static_cast<int>(rooms_);
+    if (scene == nullptr) {
+      d.records.push_back({file, "", 0, false, std::string(error.message()), 0, {}});
+      return absl::OkStatus();
     }
-    int& count = counts_[{f, layout_index}];
-    ++count;
-    if (count == expected_[f]) return WriteFile(f, layout_index);
-    return absl::OkStatus();
-  }
-
-  size_t received() const { return records_.size(); }
-
-  // Every (room, layout) of the dataset in input order, as pipeline::LayoutInputs lists them.
-  std::vector<layout::RoomRecord> Records() const {
-    std::vector<layout::RoomRecord> records;
-    int index = 0;
-    for (size_t f = 0; f < dataset_.scenes.size(); ++f) {
-      const std::string& file = dataset_.files[f];
-      if (!dataset_.scenes[f].ok()) {
-        records.push_back(
-            {file, "", 0, false, std::string(dataset_.scenes[f].status().message()), 0, {}});
-        continue;
-      }
-      const formats::SkScene& scene = *dataset_.scenes[f];
-      if (scene.rooms.empty()) {
-        records.push_back({file,
-                           "",
-                           0,
-                           false,
-                           absl::StrFormat("file '%s': rooms: empty room list", file),
-                           0,
-                           {}});
-      }
-      for (const auto& room : scene.rooms) {
-        for (int k = 0; k < per_room_; ++k) {
-          layout::RoomRecord record;
-          record.file = file;
-          record.layout_index = k;
-          if (!room.ok()) {
-            record.error = std::string(room.status().message());
-          } else {
-            auto it = records_.find({index, k});
-            if (it != records_.end()) {
-              record = it->second;
-              record.file = file;
-            } else {
-              record.room_id = room->room.id;
-              record.objects = static_cast<int>(room->room.objects.size());
-              record.error = "no result";
-            }
-          }
-          records.push_back(std::move(record));
+    if (scene->rooms.empty()) {
+      d.records.push_back(
+          {file, "", 0, false, absl::StrFormat("file '%s': rooms: empty room list", file), 0, {}});
+    }
+    for (const auto& room : scene->rooms) {
+      if (room.ok()) d.slots.push_back(static_cast<int>(d.records.size()));
+      for (int k = 0; k < per_room_; ++k) {
+        layout::RoomRecord& record = d.records.emplace_back();
+        record.file = file;
+        record.layout_index = k;
+        if (!room.ok()) {
+          record.error = std::string(room.status().message());
+        } else {
+          record.room_id = room->room.id;
+          record.objects = static_cast<int>(room->room.objects.size());
+          record.error = "no result";
         }
-        if (room.ok()) ++index;
       }
-      if (auto it = file_errors_.find(f); it != file_errors_.end()) {
-        std::vector<layout::RoomRecord> errors = it->second;
-        std::sort(errors.begin(), errors.end(),
-                  [](const auto& a, const auto& b) { return a.layout_index < b.layout_index; });
-        records.insert(records.end(), errors.begin(), errors.end());
-      }
+    }
+    d.rooms = static_cast<int>(d.slots.size());
+    rooms_ += d.rooms;
+    if (d.rooms == 0) {
+      if (out_dir_.empty()) return absl::OkStatus();
+      for (int k = 0; k < per_room_; ++k) HL_RETURN_IF_ERROR(WriteFile(d, *scene, k));
+      return absl::OkStatus();
+    }
+    d.received.assign(static_cast<size_t>(d.rooms) * static_cast<size_t>(per_room_), false);
+    d.counts.assign(static_cast<size_t>(per_room_), 0);
+    d.layouts_left = per_room_;
+    if (!out_dir_.empty()) d.scene = std::move(scene);
+    // Results that arrived first, in the document's range of indices.
+    auto begin = early_.lower_bound({d.first, 0});
+    auto end = early_.lower_bound({d.first + d.rooms, 0});
+    std::vector<v1::RoomResult> results;
+    for (auto it = begin; it != end; ++it) results.push_back(std::move(it->second));
+    early_.erase(begin, end);
+    for (const v1::RoomResult& result : results) HL_RETURN_IF_ERROR(AddLocked(result));
+    if (no_more_results_) Drop(documents_.back());
+    return absl::OkStatus();
+  }
+
+  // Takes one room result; writes the document's file for that layout once all its rooms have
+  // results. A result for a room not registered yet waits for it.
+  absl::Status Add(const v1::RoomResult& result) {
+    absl::MutexLock lock(&mu_);
+    return AddLocked(result);
+  }
+
+  // No result comes any more (the summary arrived): documents still waiting for one drop what they
+  // hold, and so will those registered from now on. Their records say "no result".
+  void NoMoreResults() {
+    absl::MutexLock lock(&mu_);
+    no_more_results_ = true;
+    for (Document& d : documents_) Drop(d);
+    early_.clear();
+  }
+
+  // Every (room, layout) of the registered documents in input order, as pipeline::LayoutInputs
+  // lists them.
+  std::vector<layout::RoomRecord> Records() const {
+    absl::MutexLock lock(&mu_);
+    std::vector<layout::RoomRecord> records;
+    for (const Document& d : documents_) {
+      records.insert(records.end(), d.records.begin(), d.records.end());
+      std::vector<layout::RoomRecord> errors = d.write_errors;
+      std::sort(errors.begin(), errors.end(),
+                [](const auto& a, const auto& b) { return a.layout_index < b.layout_index; });
+      records.insert(records.end(), errors.begin(), errors.end());
     }
     return records;
   }
 
  private:
-  absl::Status WriteFile(size_t f, int k) {
-    const formats::SkScene& scene = *dataset_.scenes[f];
+  struct Document {
+    std::string file;
+    int first = 0;                            // the submission index of its first parseable room
+    int rooms = 0;                            // parseable rooms
+    std::vector<layout::RoomRecord> records;  // as Records lists them (write errors aside)
+    std::vector<int> slots;                   // parseable room -> its first record
+    std::vector<bool> received;               // (room j, layout k) at j * per_room + k
+    std::vector<layout::RoomRecord> write_errors;  // layouts whose file could not be written back
+    // Held until every file of the document is written (the scene only when there is an out_dir).
+    int layouts_left = 0;     // layouts whose file is not written yet
+    std::vector<int> counts;  // layout -> results received
+    std::shared_ptr<const formats::SkScene> scene;
+    std::map<std::pair<int, int>, scene::RoomLayout> layouts;  // (room j, layout k) -> layout
+  };
+
+  absl::Status AddLocked(const v1::RoomResult& result) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    const int index = result.room_index();
+    const int k = result.layout_index();
+    if (index < 0 || k < 0 || k >= per_room_) return absl::OkStatus();
+    if (index >= rooms_) {
+      if (!no_more_results_) early_.emplace(std::make_pair(index, k), result);
+      return absl::OkStatus();
+    }
+    // The last document starting at or before `index` (those without a room start where the next
+    // one does).
+    const size_t f = static_cast<size_t>(std::upper_bound(firsts_.begin(), firsts_.end(), index) -
+                                         firsts_.begin() - 1);
+    Document& d = documents_[f];
+    const int j = index - d.first;
+    const size_t at =
+        static_cast<size_t>(j) * static_cast<size_t>(per_room_) + static_cast<size_t>(k);
+    if (d.received[at]) return absl::OkStatus();
+    d.received[at] = true;
+    ++received_;
+    layout::RoomRecord& record =
+        d.records[static_cast<size_t>(d.slots[static_cast<size_t>(j)]) + static_cast<size_t>(k)];
+    record = RecordOf(result, record.objects);
+    record.file = d.file;
+    if (d.layouts_left == 0) return absl::OkStatus();  // dropped: no file is written any more
+    if (d.scene != nullptr && !result.has_error()) {
+      scene::RoomLayout& layout = d.layouts[{j, k}];
+      layout = codec::RoomLayoutFromProto(result.layout());
+      layout.layout_index = k;
+    }
+    if (++d.counts[static_cast<size_t>(k)] < d.rooms) return absl::OkStatus();
+    if (d.scene != nullptr) HL_RETURN_IF_ERROR(WriteFile(d, *d.scene, k));
+    if (--d.layouts_left == 0) Drop(d);
+    return absl::OkStatus();
+  }
+
+  // The document holds nothing any more: its rooms leave the window.
+  void Drop(Document& d) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (d.rooms == 0 || d.counts.empty()) return;
+    d.layouts_left = 0;
+    d.scene.reset();
+    d.layouts.clear();
+    d.counts = {};
+    window_->Release(d.rooms);
+  }
+
+  absl::Status WriteFile(Document& d, const formats::SkScene& scene, int k)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     std::vector<scene::RoomLayout> layouts;
-    for (int i = first_[f]; i < static_cast<int>(positions_.size()) && positions_[i].first == f;
-         ++i) {
-      auto it = pending_.find({i, k});
-      if (it == pending_.end()) continue;  // the room failed
+    for (int j = 0; j < d.rooms; ++j) {
+      auto it = d.layouts.find({j, k});
+      if (it == d.layouts.end()) continue;  // the room failed
       layouts.push_back(std::move(it->second));
-      pending_.erase(it);
+      d.layouts.erase(it);
     }
     absl::Status written = pipeline::WriteFileOutputs(scene, layouts, k, per_room_, *source_,
                                                       options_, out_dir_, previews_);
@@ -222,27 +293,27 @@ class OutputAssembler {
       // The document cannot be written back (e.g. two rooms of one id): a per-file result, as
       // `hyperlayout layout` reports it; the other files go on.
       if (notice_) notice_(written.message());
-      file_errors_[f].push_back(
-          {dataset_.files[f], "", k, false, std::string(written.message()), 0, {}});
+      d.write_errors.push_back({d.file, "", k, false, std::string(written.message()), 0, {}});
       return absl::OkStatus();
     }
     return written;
   }
 
-  const Dataset& dataset_;
   const int per_room_;
   const priors::PriorSource* source_ = nullptr;
   const layout::LayoutOptions options_;
   const std::string out_dir_;
   const bool previews_;
   const std::function<void(absl::string_view)> notice_;
-  std::vector<std::pair<size_t, size_t>> positions_;           // submission index -> (file, room)
-  std::map<size_t, int> expected_;                             // file -> parseable rooms
-  std::map<size_t, int> first_;                                // file -> its first submission index
-  std::map<std::pair<size_t, int>, int> counts_;               // (file, layout) -> results
-  std::map<std::pair<int, int>, layout::RoomRecord> records_;  // (submission, layout) -> record
-  std::map<std::pair<int, int>, scene::RoomLayout> pending_;   // layouts of unwritten files
-  std::map<size_t, std::vector<layout::RoomRecord>> file_errors_;  // file -> files not written
+  RoomWindow* const window_;
+  mutable absl::Mutex mu_;
+  std::vector<Document> documents_ ABSL_GUARDED_BY(mu_);
+  std::vector<int> firsts_ ABSL_GUARDED_BY(mu_);  // document -> its first submission index
+  int64_t rooms_ ABSL_GUARDED_BY(mu_) = 0;
+  size_t received_ ABSL_GUARDED_BY(mu_) = 0;
+  bool no_more_results_ ABSL_GUARDED_BY(mu_) = false;
+  // (submission, layout) -> a result for a room not registered yet
+  std::map<std::pair<int, int>, v1::RoomResult> early_ ABSL_GUARDED_BY(mu_);
 };
 
 // A job id chosen by the client: unique enough that two clients never pick the same one.
@@ -344,62 +415,87 @@ absl::StatusOr<bool> ResumeIfCut(v1::LayoutService::Stub& stub, const std::strin
   return true;
 }
 
+// What the submission's thread and the event loop tell each other, and the calls each may have
+// to cancel. Thread-safe.
+class RunControl {
+ public:
+  // The submission's thread ended; a failure ends the event loop's stream.
+  void SubmissionEnded(const absl::Status& status) {
+    absl::MutexLock lock(&mu_);
+    ended_ = status;
+    if (!status.ok() && events_ != nullptr) events_->TryCancel();
+  }
+  // How the submission's thread ended; nullopt while it runs.
+  std::optional<absl::Status> submission() const {
+    absl::MutexLock lock(&mu_);
+    return ended_;
+  }
+  // The run needs no more of the submission: the summary arrived, or the run fails. Its call in
+  // progress is cancelled (never half-closed: that would seal the job with part of its rooms), and
+  // it starts no other.
+  void Stop() {
+    absl::MutexLock lock(&mu_);
+    stopped_ = true;
+    if (submit_ != nullptr) submit_->TryCancel();
+  }
+  bool stopped() const {
+    absl::MutexLock lock(&mu_);
+    return stopped_;
+  }
+  // The call each side has in progress (null: none). False when the call must not start.
+  bool SetSubmitCall(grpc::ClientContext* context) {
+    absl::MutexLock lock(&mu_);
+    submit_ = stopped_ ? nullptr : context;
+    return !stopped_;
+  }
+  bool SetEventsCall(grpc::ClientContext* context) {
+    absl::MutexLock lock(&mu_);
+    const bool failed = ended_.has_value() && !ended_->ok();
+    events_ = failed ? nullptr : context;
+    return !failed;
+  }
+
+ private:
+  mutable absl::Mutex mu_;
+  std::optional<absl::Status> ended_ ABSL_GUARDED_BY(mu_);
+  bool stopped_ ABSL_GUARDED_BY(mu_) = false;
+  grpc::ClientContext* submit_ ABSL_GUARDED_BY(mu_) = nullptr;
+  grpc::ClientContext* events_ ABSL_GUARDED_BY(mu_) = nullptr;
+};
+
+// While the window is full the submission sends nothing; an empty batch this often keeps the
+// coordinator from cutting it as idle (ServiceOptions.submission_idle_timeout, 2 min by default).
+constexpr absl::Duration kSubmissionKeepalive = absl::Seconds(15);
+
 }  // namespace
 
 absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel>& channel,
                                              const Dataset& dataset,
                                              const priors::PriorSource* previews_source,
                                              const JobClientOptions& options) {
+  std::unique_ptr<JobInput> input = MemoryInput(dataset);
+  return RunJobClient(channel, *input, previews_source, options);
+}
+
+absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel>& channel,
+                                             JobInput& input,
+                                             const priors::PriorSource* previews_source,
+                                             const JobClientOptions& options) {
   const absl::Time start = absl::Now();
   auto stub = v1::LayoutService::NewStub(channel);
   JobClientReport report;
   v1::JobOptions job_options = options.job;
+  // The submission's thread reports too: the callbacks are called one at a time.
+  absl::Mutex callbacks_mu;
+  std::function<void(absl::string_view)> notice;
+  if (options.on_notice) {
+    notice = [&](absl::string_view message) {
+      absl::MutexLock lock(&callbacks_mu);
+      options.on_notice(message);
+    };
+  }
 
-  // Sends the options, then every parseable room from submission index `from` on (each with its
-  // index, so that rooms the coordinator already has count once), and half-closes.
-  auto submit = [&](const v1::JobOptions& opening, int from,
-                    v1::SubmitJobResponse* response) -> absl::Status {
-    grpc::ClientContext context;
-    auto writer = stub->SubmitJob(&context, response);
-    v1::SubmitJobRequest request;
-    *request.mutable_options() = opening;
-    bool ok = writer->Write(request);
-    if (job_options.dataset_path().empty()) {
-      // Rooms go in batches of up to kSubmitBatchRooms rooms or kSubmitBatchBytes bytes. The SK
-      // text travels only when results are to carry it: this client writes files from its own.
-      // Each batch is built in an arena, dropped at once when it has been written.
-      const bool with_sk = job_options.include_sk_json();
-      google::protobuf::Arena arena;
-      auto* batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
-      size_t bytes = 0;
-      auto flush = [&] {
-        if (ok && batch->rooms().rooms_size() > 0) ok = writer->Write(*batch);
-        arena.Reset();
-        batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
-        bytes = 0;
-      };
-      int index = 0;
-      for (size_t f = 0; f < dataset.scenes.size() && ok; ++f) {
-        if (!dataset.scenes[f].ok()) continue;
-        for (const auto& room : dataset.scenes[f]->rooms) {
-          if (!ok) break;
-          if (!room.ok()) continue;
-          if (index++ < from) continue;
-          v1::SubmitRoom* submit_room = batch->mutable_rooms()->add_rooms();
-          FillSubmitRoom(dataset.files[f], *room, with_sk, submit_room);
-          submit_room->set_index(index - 1);
-          bytes += submit_room->ByteSizeLong();
-          if (batch->rooms().rooms_size() >= kSubmitBatchRooms || bytes >= kSubmitBatchBytes) {
-            flush();
-          }
-        }
-      }
-      flush();
-    }
-    writer->WritesDone();
-    return FromGrpc(writer->Finish());
-  };
-  Reconnector reconnect(options.reconnect_for, options.on_notice);
+  Reconnector reconnect(options.reconnect_for, notice);
   if (options.job_id.empty()) {
     // The id is chosen here, before the first room goes out, so that a submission cut by a
     // coordinator restart can be found again and resumed.
@@ -420,54 +516,33 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
       return probe.status();
     }
     reconnect.Reached();
-    if (options.on_job_id) options.on_job_id(report.job_id);
-    bool created = false;  // the coordinator may have the job (an earlier attempt reached it)
-    int lookups = 0;       // ALREADY_EXISTS taken as "created by the attempt that was cut"
-    while (true) {
-      v1::SubmitJobResponse response;
-      absl::Status s;
-      if (!created) {
-        s = submit(job_options, 0, &response);
-        // (A job of that id this principal cannot see exists too, but only with a chosen id.)
-        if (absl::IsAlreadyExists(s) && reconnect.retried() && ++lookups <= 3) {
-          created = true;  // the attempt that was cut had created it
-          continue;
-        }
-      } else {
-        absl::StatusOr<bool> resumed = ResumeIfCut(*stub, report.job_id, submit, options.on_notice);
-        if (!resumed.ok() && absl::IsNotFound(resumed.status())) {
-          created = false;  // the coordinator died before it journalled the job
-          continue;
-        }
-        s = resumed.status();
-      }
-      if (s.ok()) break;
-      if (!reconnect.Wait(s, "submitting")) return s;
-      created = true;
-    }
   } else {
     report.job_id = options.job_id;
     while (true) {
       absl::StatusOr<v1::JobStatus> status = GetJob(*stub, report.job_id);
-      absl::Status s = status.status();
       if (status.ok()) {
         reconnect.Reached();
         job_options = status->options();
-        s = ResumeIfCut(*stub, report.job_id, submit, options.on_notice).status();
+        break;
       }
-      if (s.ok()) break;
-      if (!reconnect.Wait(s, "re-attaching")) return s;
+      if (!reconnect.Wait(status.status(), "re-attaching")) return status.status();
     }
-    if (options.on_job_id) options.on_job_id(report.job_id);
   }
+  if (options.on_job_id) options.on_job_id(report.job_id);
 
   const int per_room = std::max(1, job_options.layouts_per_room());
-  OutputAssembler outputs(dataset, per_room, previews_source,
+  // The coordinator holds a job's last partial shard until more rooms come (or the submission
+  // ends): the window holds more than a shard, so that rooms it waits for can always be sent.
+  const int shard =
+      job_options.shard_size() > 0 ? job_options.shard_size() : SchedulerOptions().shard_size;
+  RoomWindow window(options.window_rooms > 0
+                        ? std::max<int64_t>(options.window_rooms, int64_t{2} * shard)
+                        : std::numeric_limits<int64_t>::max());
+  OutputAssembler outputs(per_room, previews_source,
                           codec::LayoutOptionsFromProto(job_options.layout()), options.out_dir,
-                          options.previews, options.on_notice);
-  HL_RETURN_IF_ERROR(outputs.WriteEmptyFiles());
+                          options.previews, notice, &window);
 
-  // What earlier runs of this client received for the job.
+  // What earlier runs of this client received for the job (held until their documents are read).
   EventsFile events_file;
   uint64_t from = options.from_sequence;
   if (!options.out_dir.empty() && options.save_events) {
@@ -486,11 +561,167 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
   }
   if (from == 0) from = 1;
 
+  RunControl control;
+  bool input_read = false;  // a pass registered every document of the input
+  int64_t batches_sent = 0;
+  // One pass over the input from its first document: registers the documents not registered yet,
+  // each once the window has room for it, and, with `write`, sends the parseable rooms from
+  // submission index `from` on (each with its index, so that rooms the coordinator already has
+  // count once) in batches of up to kSubmitBatchRooms rooms or kSubmitBatchBytes bytes. The SK text
+  // travels only when results are to carry it: this client writes files from its own. False when
+  // it stopped before the end (a write failed, or the run stops).
+  auto pass =
+      [&](int from_room,
+          const std::function<bool(const v1::SubmitJobRequest&)>& write) -> absl::StatusOr<bool> {
+    HL_RETURN_IF_ERROR(input.Rewind());
+    const bool with_sk = job_options.include_sk_json();
+    // Each batch is built in an arena, dropped at once when it has been written.
+    google::protobuf::Arena arena;
+    auto* batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
+    size_t bytes = 0;
+    bool ok = true;
+    auto flush = [&] {
+      if (ok && batch->rooms().rooms_size() > 0) {
+        ok = write(*batch);
+        if (ok) ++batches_sent;
+      }
+      arena.Reset();
+      batch = google::protobuf::Arena::CreateMessage<v1::SubmitJobRequest>(&arena);
+      bytes = 0;
+    };
+    int index = 0;
+    for (size_t document = 0; ok; ++document) {
+      std::optional<DatasetItem> item = input.Next();
+      if (!item) break;
+      const absl::Status error = item->scene.status();
+      std::shared_ptr<const formats::SkScene> scene;
+      if (error.ok()) scene = std::make_shared<const formats::SkScene>(*std::move(item->scene));
+      if (document >= outputs.documents()) {
+        const int64_t rooms = scene == nullptr
+                                  ? 0
+                                  : std::count_if(scene->rooms.begin(), scene->rooms.end(),
+                                                  [](const auto& room) { return room.ok(); });
+        if (rooms > 0) {
+          if (write) flush();  // what waits to be sent goes before waiting for results
+          RoomWindow::Admitted admitted;
+          while ((admitted = window.Admit(rooms, kSubmissionKeepalive)) ==
+                 RoomWindow::Admitted::kTimedOut) {
+            if (!write || !ok) continue;
+            v1::SubmitJobRequest keepalive;
+            keepalive.mutable_rooms();  // an empty batch
+            ok = write(keepalive);
+          }
+          if (admitted == RoomWindow::Admitted::kStopped) return false;
+        }
+        HL_RETURN_IF_ERROR(outputs.Register(item->file, scene, error));
+      }
+      if (scene == nullptr) continue;
+      for (const auto& room : scene->rooms) {
+        if (!room.ok()) continue;
+        if (index++ < from_room || !write) continue;
+        if (!ok) break;
+        v1::SubmitRoom* submit_room = batch->mutable_rooms()->add_rooms();
+        FillSubmitRoom(item->file, *room, with_sk, submit_room);
+        submit_room->set_index(index - 1);
+        bytes += submit_room->ByteSizeLong();
+        if (batch->rooms().rooms_size() >= kSubmitBatchRooms || bytes >= kSubmitBatchBytes) {
+          flush();
+        }
+      }
+    }
+    if (write) flush();
+    if (ok) input_read = true;
+    return ok;
+  };
+
+  // Sends the options, then (unless the coordinator reads a dataset of its own) a pass from
+  // submission index `from_room` on, and half-closes.
+  auto submit = [&](const v1::JobOptions& opening, int from_room,
+                    v1::SubmitJobResponse* response) -> absl::Status {
+    grpc::ClientContext context;
+    if (!control.SetSubmitCall(&context)) return absl::CancelledError("the run stopped");
+    absl::Cleanup forget = [&] { control.SetSubmitCall(nullptr); };
+    auto writer = stub->SubmitJob(&context, response);
+    v1::SubmitJobRequest request;
+    *request.mutable_options() = opening;
+    bool ok = writer->Write(request);
+    if (ok && job_options.dataset_path().empty()) {
+      absl::StatusOr<bool> sent =
+          pass(from_room, [&](const v1::SubmitJobRequest& m) { return writer->Write(m); });
+      if (!sent.ok() || control.stopped()) {
+        context.TryCancel();
+        (void)writer->Finish();
+        return sent.ok() ? absl::CancelledError("the run stopped") : sent.status();
+      }
+      ok = *sent;
+    }
+    writer->WritesDone();
+    return FromGrpc(writer->Finish());
+  };
+
+  // The submission's own thread: it waits for the window while the event loop below receives
+  // the results that make room.
+  auto submission = [&]() -> absl::Status {
+    Reconnector resubmit(options.reconnect_for, notice);
+    resubmit.Reached();
+    int64_t batches_seen = 0;
+    // Progress since the last fault: the next fault gets a whole window again.
+    auto progressed = [&] {
+      if (batches_sent != batches_seen) resubmit.Reset();
+      batches_seen = batches_sent;
+    };
+    if (options.job_id.empty()) {
+      bool created = false;  // the coordinator may have the job (an earlier attempt reached it)
+      int lookups = 0;       // ALREADY_EXISTS taken as "created by the attempt that was cut"
+      while (!control.stopped()) {
+        v1::SubmitJobResponse response;
+        absl::Status s;
+        if (!created) {
+          s = submit(job_options, 0, &response);
+          // (A job of that id this principal cannot see exists too, but only with a chosen id.)
+          if (absl::IsAlreadyExists(s) && resubmit.retried() && ++lookups <= 3) {
+            created = true;  // the attempt that was cut had created it
+            continue;
+          }
+        } else {
+          absl::StatusOr<bool> resumed = ResumeIfCut(*stub, report.job_id, submit, notice);
+          if (!resumed.ok() && absl::IsNotFound(resumed.status())) {
+            created = false;  // the coordinator died before it journalled the job
+            continue;
+          }
+          s = resumed.status();
+        }
+        if (s.ok()) break;
+        progressed();
+        if (control.stopped() || !resubmit.Wait(s, "submitting")) return s;
+        created = true;
+      }
+    } else {
+      while (!control.stopped()) {
+        absl::Status s = ResumeIfCut(*stub, report.job_id, submit, notice).status();
+        if (s.ok()) break;
+        progressed();
+        if (control.stopped() || !resubmit.Wait(s, "re-attaching")) return s;
+      }
+    }
+    // Nothing (more) to send: the documents the submission did not read are registered still,
+    // for their output files and records.
+    if (!input_read && !control.stopped()) return pass(0, nullptr).status();
+    return absl::OkStatus();
+  };
+  std::thread submitter([&] { control.SubmissionEnded(submission()); });
+  // Whatever ends the run stops the submission and waits for its thread.
+  absl::Cleanup join = [&] {
+    control.Stop();
+    window.Stop();
+    if (submitter.joinable()) submitter.join();
+  };
+
   // Each batch is parsed into an arena, dropped at once when it has been handled.
   google::protobuf::Arena arena;
-  const int64_t total = static_cast<int64_t>(outputs.submissions()) * per_room;
   while (!report.finished) {
     grpc::ClientContext context;
+    if (!control.SetEventsCall(&context)) break;  // the submission failed
     v1::StreamJobEventsRequest request;
     request.set_job_id(report.job_id);
     request.set_from_sequence(from);
@@ -507,7 +738,10 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
           ++report.received;
           report.last_sequence = event.sequence();
           events_file.Append(event);
-          if (options.on_room) options.on_room(event);
+          if (options.on_room) {
+            absl::MutexLock lock(&callbacks_mu);
+            options.on_room(event);
+          }
           HL_RETURN_IF_ERROR(outputs.Add(event.room()));
           reconnect.Reset();
         } else if (event.has_summary()) {
@@ -518,13 +752,22 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
       }
       events_file.Flush();
       if (options.on_progress) {
-        options.on_progress(static_cast<int64_t>(outputs.received()), total,
+        absl::MutexLock lock(&callbacks_mu);
+        options.on_progress(static_cast<int64_t>(outputs.received()), outputs.rooms() * per_room,
                             absl::ToDoubleSeconds(absl::Now() - start));
       }
       arena.Reset();
     }
     absl::Status status = FromGrpc(reader->Finish());
+    control.SetEventsCall(nullptr);
     if (report.finished) break;
+    const std::optional<absl::Status> submitted = control.submission();
+    if (submitted.has_value() && !submitted->ok()) break;
+    if (absl::IsNotFound(status) && !submitted.has_value()) {
+      // The submission has not created the job yet.
+      absl::SleepFor(absl::Milliseconds(20));
+      continue;
+    }
     if (status.ok()) {
       // The coordinator closed the stream without the summary (it is shutting down).
       status = absl::UnavailableError(
@@ -532,6 +775,18 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     }
     if (!reconnect.Wait(status, "receiving events")) return status;
   }
+  if (!report.finished) {  // the submission failed
+    const absl::Status failed = control.submission().value_or(absl::OkStatus());
+    return failed.ok() ? absl::UnknownError("the event stream ended without the summary") : failed;
+  }
+  // No more results come: the window holds nothing from now on, a submission still under way
+  // (only after a cancel) stops, and the documents it did not read are registered for their
+  // records.
+  outputs.NoMoreResults();
+  control.Stop();
+  submitter.join();
+  if (!input_read) HL_RETURN_IF_ERROR(pass(0, nullptr).status());
+  report.max_rooms_held = window.max_held();
   report.records = outputs.Records();
   if (!options.out_dir.empty()) {
     HL_RETURN_IF_ERROR(pipeline::WriteRecordFiles(options.out_dir, report.records));

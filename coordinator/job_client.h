@@ -3,6 +3,12 @@
 // previews/ and stats.json (core/layout/batch.h pieces, so the files are the same, timing aside).
 // Used by `hyperlayout submit` and `hyperlayout run`.
 //
+// The client reads its input a document at a time (coordinator/job_input.h) while it receives
+// results: it holds the documents whose files are not written yet, at most
+// JobClientOptions.window_rooms rooms of them, and the submission waits while the window is full.
+// A submission resumed after a cut reads the input again from the start, skipping the rooms the
+// coordinator has.
+//
 // The client keeps what it received in <out>/.submit/<job>.events (length-delimited JobEvent
 // protos), so a client re-attached after a coordinator restart resumes from the next sequence
 // number and still writes files whose rooms arrived in two runs.
@@ -18,6 +24,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "coordinator/job_input.h"
 #include "coordinator/room_intake.h"
 #include "core/layout/crowding_stats.h"
 #include "core/priors/prior_source.h"
@@ -34,12 +41,19 @@ struct JobClientOptions {
   // saved. Off for a job that cannot outlive this process (embedded mode).
   bool save_events = true;
   bool previews = true;
-  // What the run reports as it goes, all on the calling thread; each may be empty. The client
+  // Rooms of the input held at once: read (and sent) but with files not yet written, because a
+  // result of theirs has not arrived. A document is held whole (its file is written from it); one
+  // larger than the window is held alone. At least twice the job's shard size (the coordinator
+  // holds a partial shard until more rooms come); <= 0: no bound.
+  int64_t window_rooms = 4096;
+  // What the run reports as it goes, one callback at a time; each may be empty. on_room and
+  // on_progress come on the calling thread, on_notice on it or on the submission's. The client
   // prints nothing itself (cli/job_console shows these to a user).
   std::function<void(const std::string& job_id)> on_job_id;  // as soon as the id is known
   // Each room result once, as it arrives (a re-sent event is not passed again).
   std::function<void(const hyperlayout::v1::JobEvent& event)> on_room;
-  // After each batch of events: results received so far, of `total`, in `seconds`.
+  // After each batch of events: results received so far, of `total` (of the rooms read so far:
+  // the whole input once it is read), in `seconds`.
   std::function<void(int64_t done, int64_t total, double seconds)> on_progress;
   // Something the run goes on after: a retry while the coordinator is away, a submission resumed,
   // a file whose layouts cannot be written back (a record in errors.jsonl too).
@@ -59,6 +73,9 @@ struct JobClientReport {
   int64_t received = 0;  // room results received by this run (not loaded from out_dir)
   uint64_t last_sequence = 0;
   double seconds = 0;
+  // The peak of rooms held (JobClientOptions.window_rooms): at most the window, unless one
+  // document held more.
+  int64_t max_rooms_held = 0;
 };
 
 // Runs the job to its summary. A new job gets a client-chosen id (JobOptions.job_id when set),
@@ -66,6 +83,11 @@ struct JobClientReport {
 // categories); null writes no previews. Errors: the RPCs' statuses (UNAVAILABLE when the
 // coordinator stayed away longer than reconnect_for: re-attach with job_id), I/O errors writing
 // outputs.
+// `input` is read on a thread of the run's (one pass at a time), then on the calling thread.
+[[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(
+    const std::shared_ptr<grpc::Channel>& channel, JobInput& input,
+    const priors::PriorSource* previews_source, const JobClientOptions& options);
+// The same over a dataset already in memory (MemoryInput).
 [[nodiscard]] absl::StatusOr<JobClientReport> RunJobClient(
     const std::shared_ptr<grpc::Channel>& channel, const Dataset& dataset,
     const priors::PriorSource* previews_source, const JobClientOptions& options);

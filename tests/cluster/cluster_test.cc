@@ -2,9 +2,9 @@
 // loopback ports chosen by the OS. Workers and the coordinator are killed mid-job; the client must
 // still receive every room exactly once, with the layouts `hyperlayout layout` writes.
 #include <grpcpp/grpcpp.h>
-#include <signal.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,14 +18,17 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
+#include "coordinator/job_client.h"
 #include "coordinator/room_intake.h"
 #include "core/corpus/corpus.h"
+#include "core/formats/sk_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
 #include "rapidjson/document.h"
 #include "store/rocksdb_store.h"
 #include "tests/cluster/cluster_helpers.h"
+#include "tests/testing/scene_builders.h"
 
 namespace hl::cluster_test {
 namespace {
@@ -115,7 +118,7 @@ class ClusterTest : public ::testing::Test {
 
   // `hyperlayout layout` on the same input, priors and seed (the store must not be open elsewhere).
   std::string SingleProcessLayouts(std::vector<std::string> extra) {
-    const std::string out = dir_ + "/single";
+    std::string out = dir_ + "/single";
     std::vector<std::string> args = {"layout", "--store", store_,   "--in", in_,
                                      "--out",  out,       "--seed", "7",    "--no-previews"};
     args.insert(args.end(), extra.begin(), extra.end());
@@ -1095,6 +1098,93 @@ TEST_F(ClusterTest, SubmitGoesOnPastDuplicateAndLongRoomIds) {
   EXPECT_EQ(written.size(), 5u);  // 4 corpus files and long.json; not dup.json
   EXPECT_EQ(written.count("long.json"), 1u);
   EXPECT_TRUE(fs::exists(out + "/stats.json"));
+  StopCluster();
+}
+
+// A client reads a JSON-lines input of 5,000 tiny rooms a line at a time while their results
+// arrive: every room's result comes once, the broken line is its own error naming the line, every
+// room's file is written, and the client never holds more rooms than its window.
+TEST_F(ClusterTest, SubmitStreamsAJsonLinesInputThroughAWindowOfRooms) {
+  Prepare(300, 1);
+  constexpr int kRooms = 5000;
+  constexpr int kBadLine = 2501;
+  constexpr int kWindow = 100;
+  const std::string jsonl = dir_ + "/tiny.jsonl";
+  {
+    std::ofstream out(jsonl, std::ios::binary | std::ios::trunc);
+    for (int line = 1, room = 0; line <= kRooms + 1; ++line) {
+      if (line == kBadLine) {
+        out << "{\"rooms\": [\n";
+        continue;
+      }
+      out << formats::WriteSkDocument({::hl::testing::RectRoom(absl::StrCat("tiny", room++), 3, 4)},
+                                      scene::ModelCatalog(), "test");
+    }
+  }
+  const int port = StartCoordinator();
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  absl::StatusOr<std::unique_ptr<coordinator::JobInput>> input = coordinator::OpenPathInput(jsonl);
+  ASSERT_TRUE(input.ok()) << input.status();
+  coordinator::JobClientOptions options;
+  options.job.set_seed(7);
+  options.window_rooms = kWindow;
+  options.out_dir = dir_ + "/out";
+  options.previews = false;
+  std::map<int, int> results;  // submission index -> results received
+  options.on_room = [&results](const v1::JobEvent& event) { ++results[event.room().room_index()]; };
+  absl::StatusOr<coordinator::JobClientReport> report = coordinator::RunJobClient(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()),
+      **input, nullptr, options);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->summary.state(), v1::JOB_DONE);
+  EXPECT_EQ(report->received, kRooms);
+  ASSERT_EQ(results.size(), static_cast<size_t>(kRooms));
+  for (const auto& [index, n] : results) EXPECT_EQ(n, 1) << index;
+  EXPECT_EQ(results.begin()->first, 0);
+  EXPECT_EQ(results.rbegin()->first, kRooms - 1);
+  EXPECT_GT(report->max_rooms_held, 0);
+  EXPECT_LE(report->max_rooms_held, kWindow);
+  EXPECT_LT(report->max_rooms_held, kRooms);
+  ASSERT_EQ(report->records.size(), static_cast<size_t>(kRooms + 1));
+  const layout::RoomRecord& bad = report->records[kBadLine - 1];
+  EXPECT_FALSE(bad.ok);
+  EXPECT_EQ(bad.file, "tiny.jsonl.line2501.json");
+  EXPECT_THAT(bad.error, HasSubstr("tiny.jsonl.line2501.json"));
+  int ok = 0;
+  for (const layout::RoomRecord& r : report->records) ok += r.ok ? 1 : 0;
+  EXPECT_EQ(ok, kRooms);
+  EXPECT_EQ(report->records[kBadLine].room_id, absl::StrCat("tiny", kBadLine - 1));
+  EXPECT_EQ(LayoutsWithoutTiming(options.out_dir).size(), static_cast<size_t>(kRooms));
+  StopCluster();
+}
+
+// `submit` with a small window through a coordinator restart: the submission is held back by the
+// window when the coordinator goes, and the client resumes it by reading its input again from the
+// start; every unit comes once, and the client held at most its window.
+TEST_F(ClusterTest, WindowedSubmitResumesThroughACoordinatorRestart) {
+  Prepare(300, 150);
+  const int port = StartCoordinator(0, {"--shard-size", "2"});
+  ASSERT_GT(port, 0);
+  StartWorkers(2, port);
+  const std::string out = dir_ + "/cluster";
+  auto submit =
+      Submit(port, out, {"--layouts-per-room", "2", "--window-rooms", "32", "--json"}, "submit");
+  ASSERT_TRUE(WaitForResults(submit->stdout_path(), 30)) << submit->Stderr();
+  coordinator_->Signal(SIGKILL);
+  coordinator_->Wait();
+  ASSERT_EQ(StartCoordinator(port, {"--shard-size", "2"}), port);
+  ASSERT_EQ(submit->Wait(absl::Seconds(120)), 0) << submit->Stderr();
+  EXPECT_THAT(submit->Stderr(), HasSubstr("sending the rooms from"));
+  const auto received = ParseReceived(submit->Stdout());
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : received) ++counts[key];
+  EXPECT_EQ(counts.size(), 300u);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  const int64_t held = NumberAfter(submit->Stdout(), "\"max_rooms_held\":(\\d+)");
+  EXPECT_GT(held, 0);
+  EXPECT_LE(held, 32);
+  EXPECT_EQ(LayoutsWithoutTiming(out).size(), 300u);
   StopCluster();
 }
 

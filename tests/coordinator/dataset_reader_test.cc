@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "coordinator/job_input.h"
 #include "core/formats/sk_format.h"
 #include "core/scene/scene.h"
 #include "tests/testing/scene_builders.h"
@@ -18,11 +20,12 @@ namespace hl::coordinator {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("hl_dataset_reader_test_" + name + "_" + std::to_string(::getpid()));
+  fs::path dir = fs::temp_directory_path() /
+                 ("hl_dataset_reader_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -31,6 +34,7 @@ fs::path TempDir(const std::string& name) {
 // One SK document (a line of its own, newline included) holding the rooms `ids`.
 std::string Document(const std::vector<std::string>& ids) {
   std::vector<scene::Room> rooms;
+  rooms.reserve(ids.size());
   for (const std::string& id : ids) rooms.push_back(::hl::testing::RectRoom(id, 3, 4));
   return formats::WriteSkDocument(rooms, scene::ModelCatalog(), "test");
 }
@@ -170,6 +174,103 @@ TEST(DatasetReaderTest, ConfinedJsonLinesCapEachLineAndStayUnderTheRoot) {
   EXPECT_EQ(link.status().message().substr(link.status().message().find(':')),
             missing.status().message().substr(missing.status().message().find(':')));
   fs::remove_all(dir);
+}
+
+// RoomWindow and JobInput (coordinator/job_input.h): how a job client reads a dataset.
+
+// One pass of `input`: per document, its name and its room ids, or "error: <message>".
+std::vector<std::string> Pass(JobInput& input) {
+  std::vector<std::string> out;
+  EXPECT_TRUE(input.Rewind().ok());
+  while (std::optional<DatasetItem> item = input.Next()) {
+    std::string line = item->file + ":";
+    if (!item->scene.ok()) {
+      line += " error: " + std::string(item->scene.status().message());
+    } else {
+      for (const auto& room : item->scene->rooms) line += " " + (room.ok() ? room->room.id : "?");
+    }
+    out.push_back(line);
+  }
+  return out;
+}
+
+TEST(RoomWindowTest, AdmitsWhatFitsBesideTheRoomsHeldAndALargerDocumentOnlyAlone) {
+  RoomWindow window(10);
+  EXPECT_TRUE(window.TryAdmit(6));
+  EXPECT_TRUE(window.TryAdmit(4));
+  EXPECT_FALSE(window.TryAdmit(1));
+  EXPECT_EQ(window.held(), 10);
+  window.Release(4);
+  EXPECT_FALSE(window.TryAdmit(5));  // 6 + 5 > 10
+  EXPECT_TRUE(window.TryAdmit(3));
+  window.Release(9);
+  EXPECT_EQ(window.held(), 0);
+  EXPECT_TRUE(window.TryAdmit(25));  // larger than the window, and nothing else held
+  EXPECT_FALSE(window.TryAdmit(1));
+  EXPECT_EQ(window.max_held(), 25);
+}
+
+TEST(RoomWindowTest, AdmitTimesOutWhileFullAndWaitsForARelease) {
+  RoomWindow window(4);
+  ASSERT_TRUE(window.TryAdmit(4));
+  EXPECT_EQ(window.Admit(1, absl::Milliseconds(1)), RoomWindow::Admitted::kTimedOut);
+  EXPECT_EQ(window.held(), 4);
+  // Another thread releases: the waiting Admit is admitted, and never beside all four rooms.
+  std::thread releaser([&window] { window.Release(2); });
+  EXPECT_EQ(window.Admit(2), RoomWindow::Admitted::kYes);
+  releaser.join();
+  EXPECT_EQ(window.held(), 4);
+  EXPECT_EQ(window.max_held(), 4);
+}
+
+TEST(RoomWindowTest, StopEndsAWaitingAdmitWithNothingAdmitted) {
+  RoomWindow window(2);
+  ASSERT_TRUE(window.TryAdmit(2));
+  std::thread stopper([&window] { window.Stop(); });
+  EXPECT_EQ(window.Admit(1), RoomWindow::Admitted::kStopped);
+  stopper.join();
+  EXPECT_EQ(window.held(), 2);
+  EXPECT_FALSE(window.TryAdmit(0));
+}
+
+// Each pass of a .jsonl input reads the same documents from the first line again, the broken
+// line as its own error naming the line.
+TEST(JobInputTest, JsonLinesPassesYieldTheSameDocumentsWithABadLineAsItsError) {
+  const fs::path dir = TempDir("input_jsonl");
+  const fs::path file = dir / "rooms.jsonl";
+  ::hl::testing::WriteFile(file, Document({"a"}) + "{\"rooms\": [\n" + Document({"c1", "c2"}));
+  absl::StatusOr<std::unique_ptr<JobInput>> input = OpenPathInput(file.string());
+  ASSERT_TRUE(input.ok()) << input.status();
+  const std::vector<std::string> first = Pass(**input);
+  ASSERT_EQ(first.size(), 3u);
+  EXPECT_EQ(first[0], "rooms.jsonl.line1.json: a");
+  EXPECT_THAT(first[1], HasSubstr("rooms.jsonl.line2.json: error: "));
+  EXPECT_THAT(first[1], HasSubstr("file 'rooms.jsonl.line2.json'"));
+  EXPECT_EQ(first[2], "rooms.jsonl.line3.json: c1 c2");
+  EXPECT_EQ(Pass(**input), first);
+  fs::remove_all(dir);
+}
+
+TEST(JobInputTest, FolderPassesYieldFilesByNameAndMissingPathIsNotFound) {
+  const fs::path dir = TempDir("input_folder");
+  ::hl::testing::WriteFile(dir / "b.json", Document({"rb"}));
+  ::hl::testing::WriteFile(dir / "a.json", Document({"ra"}));
+  absl::StatusOr<std::unique_ptr<JobInput>> input = OpenPathInput(dir.string());
+  ASSERT_TRUE(input.ok()) << input.status();
+  EXPECT_THAT(Pass(**input), ElementsAre("a.json: ra", "b.json: rb"));
+  EXPECT_THAT(Pass(**input), ElementsAre("a.json: ra", "b.json: rb"));
+  EXPECT_EQ(OpenPathInput((dir / "missing").string()).status().code(), absl::StatusCode::kNotFound);
+  fs::remove_all(dir);
+}
+
+TEST(JobInputTest, MemoryInputPassesCopyTheDatasetFromTheStart) {
+  Dataset dataset;
+  dataset.files = {"x.json", "y.json"};
+  dataset.scenes.push_back(formats::ParseSkScene(Document({"rx"}), "x.json"));
+  dataset.scenes.push_back(absl::NotFoundError("file 'y.json': gone"));
+  std::unique_ptr<JobInput> input = MemoryInput(dataset);
+  EXPECT_THAT(Pass(*input), ElementsAre("x.json: rx", "y.json: error: file 'y.json': gone"));
+  EXPECT_THAT(Pass(*input), ElementsAre("x.json: rx", "y.json: error: file 'y.json': gone"));
 }
 
 }  // namespace
