@@ -236,8 +236,8 @@ HL_REGISTER_COMMAND("submit", 63, [](CLI::App& app, int& exit_code) {
   sub->add_option("--from", flags->from,
                   "Re-attach from this event sequence number (default: after the last saved)");
   sub->add_option("--window-rooms", flags->window_rooms,
-                  "Rooms the client holds at once (read, output not yet written); the submission "
-                  "waits while they are out")
+                  "Rooms the client holds at once: read, their output files not yet written "
+                  "(default 4096); the submission waits while the window is full")
       ->check(CLI::PositiveNumber);
   sub->add_option("--layouts-per-room", flags->layouts_per_room, "Layouts per room")
       ->check(CLI::PositiveNumber);

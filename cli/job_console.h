@@ -9,7 +9,8 @@
 
 namespace hl::cli {
 
-// Confined to the thread that runs the job client.
+// Called one callback at a time (the job client serialises them; a notice may come from the
+// submission's thread), so it needs no lock of its own.
 class JobConsole {
  public:
   // `command` prefixes the notices ("submit: ..."). `bar`: redraw a progress bar on stderr;

@@ -194,12 +194,12 @@ class OutputAssembler {
   }
 
   // No result comes any more (the summary arrived): documents still waiting for one drop what they
-  // hold, and so will those registered from now on. Their records say "no result".
+  // hold, and so will those registered from now on once they took the results that arrived
+  // before them. Rooms without a result keep the record "no result".
   void NoMoreResults() {
     absl::MutexLock lock(&mu_);
     no_more_results_ = true;
     for (Document& d : documents_) Drop(d);
-    early_.clear();
   }
 
   // Every (room, layout) of the registered documents in input order, as pipeline::LayoutInputs
@@ -238,7 +238,7 @@ class OutputAssembler {
     const int k = result.layout_index();
     if (index < 0 || k < 0 || k >= per_room_) return absl::OkStatus();
     if (index >= rooms_) {
-      if (!no_more_results_) early_.emplace(std::make_pair(index, k), result);
+      early_.emplace(std::make_pair(index, k), result);
       return absl::OkStatus();
     }
     // The last document starting at or before `index` (those without a room start where the next
