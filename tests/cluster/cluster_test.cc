@@ -1156,6 +1156,23 @@ TEST_F(ClusterTest, SubmitStreamsAJsonLinesInputThroughAWindowOfRooms) {
   EXPECT_EQ(ok, kRooms);
   EXPECT_EQ(report->records[kBadLine].room_id, absl::StrCat("tiny", kBadLine - 1));
   EXPECT_EQ(LayoutsWithoutTiming(options.out_dir).size(), static_cast<size_t>(kRooms));
+
+  // Re-attached to the finished job, a client gets every result at once, before it has read most
+  // documents: each waits for its document, and every file is written again.
+  coordinator::JobClientOptions again = options;
+  again.job_id = report->job_id;
+  again.out_dir = dir_ + "/again";
+  results.clear();
+  absl::StatusOr<coordinator::JobClientReport> reattached = coordinator::RunJobClient(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()),
+      **input, nullptr, again);
+  ASSERT_TRUE(reattached.ok()) << reattached.status();
+  EXPECT_EQ(reattached->received, kRooms);
+  EXPECT_EQ(results.size(), static_cast<size_t>(kRooms));
+  int ok_again = 0;
+  for (const layout::RoomRecord& r : reattached->records) ok_again += r.ok ? 1 : 0;
+  EXPECT_EQ(ok_again, kRooms);
+  EXPECT_EQ(LayoutsWithoutTiming(again.out_dir), LayoutsWithoutTiming(options.out_dir));
   StopCluster();
 }
 
