@@ -463,10 +463,6 @@ class RunControl {
   grpc::ClientContext* events_ ABSL_GUARDED_BY(mu_) = nullptr;
 };
 
-// While the window is full the submission sends nothing; an empty batch this often keeps the
-// coordinator from cutting it as idle (ServiceOptions.submission_idle_timeout, 2 min by default).
-constexpr absl::Duration kSubmissionKeepalive = absl::Seconds(15);
-
 }  // namespace
 
 absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel>& channel,
@@ -604,9 +600,11 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
         if (rooms > 0) {
           if (write) flush();  // what waits to be sent goes before waiting for results
           RoomWindow::Admitted admitted;
-          while ((admitted = window.Admit(rooms, kSubmissionKeepalive)) ==
+          while ((admitted = window.Admit(rooms, options.submission_keepalive)) ==
                  RoomWindow::Admitted::kTimedOut) {
             if (!write || !ok) continue;
+            // The submission sends nothing while the window is full: an empty batch keeps the
+            // coordinator from cutting it as idle.
             v1::SubmitJobRequest keepalive;
             keepalive.mutable_rooms();  // an empty batch
             ok = write(keepalive);

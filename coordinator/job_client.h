@@ -46,6 +46,10 @@ struct JobClientOptions {
   // larger than the window is held alone. At least twice the job's shard size (the coordinator
   // holds a partial shard until more rooms come); <= 0: no bound.
   int64_t window_rooms = 4096;
+  // While the window is full, an empty batch this often keeps the submission from being cut as
+  // idle (the coordinator's ServiceOptions.submission_idle_timeout, 2 min by default, must be
+  // longer).
+  absl::Duration submission_keepalive = absl::Seconds(15);
   // What the run reports as it goes, one callback at a time; each may be empty. on_room and
   // on_progress come on the calling thread, on_notice on it or on the submission's. The client
   // prints nothing itself (cli/job_console shows these to a user).

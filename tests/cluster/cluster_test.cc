@@ -1205,5 +1205,45 @@ TEST_F(ClusterTest, WindowedSubmitResumesThroughACoordinatorRestart) {
   StopCluster();
 }
 
+// A submission waiting on a full window sends nothing for longer than the coordinator's idle
+// timeout (there is no worker yet): its empty batches keep it open, and once workers come every
+// room is laid out once.
+TEST_F(ClusterTest, SubmissionWaitingOnAFullWindowIsNotCutAsIdle) {
+  Prepare(300, 40);
+  const int port = StartCoordinator(0, {"--submission-idle-timeout-s", "1"});
+  ASSERT_GT(port, 0);
+  absl::StatusOr<std::unique_ptr<coordinator::JobInput>> input = coordinator::OpenPathInput(in_);
+  ASSERT_TRUE(input.ok()) << input.status();
+  coordinator::JobClientOptions options;
+  options.job.set_job_id("idle");
+  options.job.set_seed(7);
+  options.window_rooms = 32;
+  options.submission_keepalive = absl::Milliseconds(100);
+  const std::string target = absl::StrCat("127.0.0.1:", port);
+  absl::StatusOr<coordinator::JobClientReport> report = absl::UnknownError("not run");
+  std::thread client([&] {
+    report = coordinator::RunJobClient(
+        grpc::CreateChannel(target, grpc::InsecureChannelCredentials()), **input, nullptr, options);
+  });
+  auto stub =
+      v1::LayoutService::NewStub(grpc::CreateChannel(target, grpc::InsecureChannelCredentials()));
+  for (int tries = 0; tries < 200 && RoomsReceived(stub.get(), "idle") < 32; ++tries) {
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  EXPECT_EQ(RoomsReceived(stub.get(), "idle"), 32);  // the window holds the rest back
+  absl::SleepFor(absl::Seconds(3));                  // three idle timeouts
+  EXPECT_EQ(GetJobStatus(stub.get(), "idle").message(), "");
+  StartWorkers(2, port);
+  client.join();
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_EQ(report->summary.state(), v1::JOB_DONE);
+  EXPECT_EQ(report->received, 40);
+  EXPECT_LE(report->max_rooms_held, 32);
+  int ok = 0;
+  for (const layout::RoomRecord& r : report->records) ok += r.ok ? 1 : 0;
+  EXPECT_EQ(ok, 40);
+  StopCluster();
+}
+
 }  // namespace
 }  // namespace hl::cluster_test
