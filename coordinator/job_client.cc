@@ -719,6 +719,8 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
   google::protobuf::Arena arena;
   while (!report.finished) {
     grpc::ClientContext context;
+    // NOT_FOUND from a stream opened before the submission ended may be a job not created yet.
+    const bool submission_ended = control.submission().has_value();
     if (!control.SetEventsCall(&context)) break;  // the submission failed
     v1::StreamJobEventsRequest request;
     request.set_job_id(report.job_id);
@@ -761,8 +763,8 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     if (report.finished) break;
     const std::optional<absl::Status> submitted = control.submission();
     if (submitted.has_value() && !submitted->ok()) break;
-    if (absl::IsNotFound(status) && !submitted.has_value()) {
-      // The submission has not created the job yet.
+    if (absl::IsNotFound(status) && !submission_ended) {
+      // The submission had not created the job yet.
       absl::SleepFor(absl::Milliseconds(20));
       continue;
     }
