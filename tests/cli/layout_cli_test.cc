@@ -184,7 +184,7 @@ TEST_F(LayoutCliTest, TheReportPageHasEveryRoomsPreviewAndThreeDimensionalScene)
 // report and leaves other files alone.
 TEST_F(LayoutCliTest, ANonEmptyOutputFolderIsRefusedUnlessOverwrite) {
   const fs::path& r = *root_;
-  const fs::path out = r / "O_again";
+  const fs::path out = r / "O_overwrite";
   const std::string args = "layout --store " + (r / "S").string() + " --in " +
                            (r / "B/rooms").string() + " --out " + out.string() + " --no-previews";
   ASSERT_EQ(RunHyperlayout(args, r).exit_code, 0);
