@@ -1,26 +1,16 @@
 #include "coordinator/scheduler.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <map>
-#include <set>
 #include <utility>
 
-#include "absl/strings/ascii.h"
-#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
-#include "absl/strings/str_split.h"
 #include "codec/codec.h"
 #include "core/base/random.h"
 #include "core/layout/in_process.h"
 #include "spdlog/spdlog.h"
-
-// gperftools' allocator, when the process runs on it (the hyperlayout binary links it; tests need
-// not): a finished job's memory goes back to the system instead of staying in its page heap.
-extern "C" void MallocExtension_ReleaseFreeMemory() __attribute__((weak));
 
 namespace hl::coordinator {
 
@@ -28,57 +18,8 @@ namespace v1 = ::hyperlayout::v1;
 
 namespace {
 
-// Limits on what clients and workers send.
-constexpr int kMaxAttempts = 100;
-constexpr int kMaxShardSize = 100000;
-// Rejected results (CheckLayout) of one unit before it fails, and of one worker before it is
-// disconnected.
+// Rejected results (CheckLayout) of one unit before it fails.
 constexpr int kMaxRejections = 5;
-constexpr int kMaxWorkerRejections = 3;
-constexpr int kMaxCredits = 1 << 20;
-constexpr int kMaxDensityLevel = 16;  // 2^16 poses per metre of wall
-constexpr double kMaxDistanceM = 100;
-
-// The layout options a client sets: finite distances of sane size and a density level whose
-// 2^level poses per metre stay countable (a large one would overflow the pose count).
-absl::Status CheckLayoutOptions(const std::string& id, const v1::LayoutOptions& layout) {
-  const std::pair<bool, double> distances[] = {
-      {layout.has_door_clearance_m(), layout.door_clearance_m()},
-      {layout.has_window_clearance_m(), layout.window_clearance_m()},
-      {layout.has_wall_gap_m(), layout.wall_gap_m()},
-      {layout.has_group_gap_m(), layout.group_gap_m()}};
-  const char* const names[] = {"door_clearance_m", "window_clearance_m", "wall_gap_m",
-                               "group_gap_m"};
-  for (size_t i = 0; i < 4; ++i) {
-    const auto [has, value] = distances[i];
-    if (has && !(std::isfinite(value) && std::abs(value) <= kMaxDistanceM)) {
-      return absl::InvalidArgumentError(absl::StrCat("job '", id, "': options.layout.", names[i],
-                                                     ": ", value, " must be finite and within ",
-                                                     kMaxDistanceM, " m"));
-    }
-  }
-  if (layout.has_max_density_level() &&
-      (layout.max_density_level() < 0 || layout.max_density_level() > kMaxDensityLevel)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "job '", id, "': options.layout.max_density_level: ", layout.max_density_level(),
-        " must be in [0, ", kMaxDensityLevel, "]"));
-  }
-  return absl::OkStatus();
-}
-
-// A job id names the job's journal keys ("r/<job>/<n>"): letters, digits, '.', '_', '-' and ':'
-// only, so that no id is a prefix of another's keys.
-absl::Status CheckJobId(const std::string& id) {
-  constexpr size_t kMaxJobIdBytes = 128;
-  const bool valid = id.size() <= kMaxJobIdBytes && std::all_of(id.begin(), id.end(), [](char c) {
-                       return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '.' ||
-                              c == '_' || c == '-' || c == ':';
-                     });
-  if (valid) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat("options.job_id: '", absl::CHexEscape(id.substr(0, kMaxJobIdBytes)),
-                   "' must be at most ", kMaxJobIdBytes, " letters, digits, '.', '_', '-' or ':'"));
-}
 
 // The room behind a unit: room_index = unit / layouts, layout_index = unit % layouts.
 struct UnitRef {
@@ -89,122 +30,13 @@ UnitRef RefOf(int unit, int layouts) { return {unit / layouts, unit % layouts}; 
 
 }  // namespace
 
-layout::RoomRecord RecordOf(const v1::RoomResult& result, int objects) {
-  layout::RoomRecord record;
-  record.file = result.file();
-  record.room_id = result.room_id();
-  record.layout_index = result.layout_index();
-  record.ok = !result.has_error();
-  record.error = result.error().message();
-  record.objects = objects;
-  if (record.ok) record.stats = codec::LayoutStatsFromProto(result.layout().stats());
-  return record;
-}
-
-RoomShapeCheck ShapeCheckOf(const v1::Room& room) {
-  RoomShapeCheck check;
-  for (const v1::Object& o : room.objects()) {
-    check.object_ids_digest += base::HashString(o.id());
-  }
-  if (room.shape_size() > 0) {
-    check.min_x = check.max_x = room.shape(0).x();
-    check.min_z = check.max_z = room.shape(0).z();
-  }
-  for (const v1::Point2& p : room.shape()) {
-    check.min_x = std::min(check.min_x, p.x());
-    check.max_x = std::max(check.max_x, p.x());
-    check.min_z = std::min(check.min_z, p.z());
-    check.max_z = std::max(check.max_z, p.z());
-  }
-  return check;
-}
-
-absl::Status CheckLayout(const EncodedRoom& room, const v1::RoomLayout& layout, double margin_m) {
-  auto reject = [&room](absl::string_view why) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("room '", room.id, "': the worker's layout is not one of this room: ", why));
-  };
-  if (layout.room_id() != room.id) return reject(absl::StrCat("room_id '", layout.room_id(), "'"));
-  if (layout.objects_size() != room.objects) {
-    return reject(absl::StrCat(layout.objects_size(), " objects for ", room.objects));
-  }
-  uint64_t digest = 0;
-  for (const v1::ObjectLayout& o : layout.objects()) {
-    digest += base::HashString(o.object_id());
-    const v1::Transform& t = o.transform();
-    if (!std::isfinite(t.x()) || !std::isfinite(t.y()) || !std::isfinite(t.z()) ||
-        !std::isfinite(t.theta())) {
-      return reject(absl::StrCat("object '", o.object_id(), "': a coordinate is not finite"));
-    }
-    const v1::Box3& b = o.local_bbox();
-    for (double v :
-         {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()}) {
-      if (!std::isfinite(v)) {
-        return reject(absl::StrCat("object '", o.object_id(), "': its bbox is not finite"));
-      }
-    }
-    if (o.placed() &&
-        (t.x() < room.check.min_x - margin_m || t.x() > room.check.max_x + margin_m ||
-         t.z() < room.check.min_z - margin_m || t.z() > room.check.max_z + margin_m)) {
-      return reject(absl::StrCat("object '", o.object_id(), "' is placed outside the room"));
-    }
-  }
-  if (digest != room.check.object_ids_digest) return reject("its object ids are not the room's");
-  if (!std::isfinite(layout.stats().crowding())) return reject("stats.crowding is not finite");
-  return absl::OkStatus();
-}
-
-EncodedRoom EncodeRoom(v1::SubmitRoom* room) {
-  // Tasks carry the structured room only; the SK text stays with the job for rendering results.
-  EncodedRoom encoded;
-  v1::Room* structured = room->mutable_room();
-  encoded.id = structured->id();
-  encoded.objects = structured->objects_size();
-  encoded.check = ShapeCheckOf(*structured);
-  encoded.entry.set_file(room->file());
-  encoded.entry.set_sk_json(std::move(*structured->mutable_sk_json()));
-  structured->clear_sk_json();
-  structured->SerializeToString(encoded.entry.mutable_room());
-  v1::JournalRoom& e = encoded.entry;
-  e.set_has_check(true);
-  e.set_room_id(encoded.id);
-  e.set_objects(encoded.objects);
-  e.set_object_ids_digest(encoded.check.object_ids_digest);
-  e.set_min_x(encoded.check.min_x);
-  e.set_min_z(encoded.check.min_z);
-  e.set_max_x(encoded.check.max_x);
-  e.set_max_z(encoded.check.max_z);
-  return encoded;
-}
-
-absl::StatusOr<EncodedRoom> DecodeRoom(const std::string& job_id, int room_index,
-                                       v1::JournalRoom entry) {
-  EncodedRoom room;
-  if (entry.has_check()) {
-    room.id = entry.room_id();
-    room.objects = entry.objects();
-    room.check = {entry.object_ids_digest(), entry.min_x(), entry.min_z(), entry.max_x(),
-                  entry.max_z()};
-  } else {
-    v1::Room structured;
-    if (!structured.ParseFromString(entry.room())) {
-      return absl::DataLossError(absl::StrCat("journal: job '", job_id, "' room ", room_index,
-                                              ": the room cannot be parsed"));
-    }
-    room.id = structured.id();
-    room.objects = structured.objects_size();
-    room.check = ShapeCheckOf(structured);
-  }
-  room.entry = std::move(entry);
-  return room;
-}
-
 Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal,
                      SkRenderer render_sk)
     : options_(std::move(options)),
       clock_(clock),
       journal_(journal),
-      render_sk_(std::move(render_sk)) {}
+      render_sk_(std::move(render_sk)),
+      workers_({.lease = options_.lease, .heartbeat_timeout = options_.heartbeat_timeout}, clock) {}
 
 // ---------------------------------------------------------------------------------------------
 // Jobs
@@ -214,7 +46,7 @@ absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options,
   if (journal_failed()) return JournalUnavailable();
   absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/false);
   if (id.ok() && !owner.empty()) {
-    Job& job = *jobs_[*id];
+    Job& job = *jobs_.Find(*id);
     job.owner = owner;
     JournalJob(job);
   }
@@ -224,41 +56,19 @@ absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options,
 absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
     const v1::JobOptions& options, std::function<void(const v1::RoomResult&)> on_result) {
   absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/true);
-  if (id.ok()) jobs_[*id]->on_result = std::move(on_result);
+  if (id.ok()) jobs_.Find(*id)->on_result = std::move(on_result);
   return id;
 }
 
 absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& options,
                                                          bool ephemeral) {
-  std::string id = options.job_id();
-  if (id.empty()) {
-    do {
-      id = absl::StrFormat("%s-%d", ephemeral ? "unary" : "job", next_job_number_++);
-    } while (jobs_.contains(id));
-  } else if (jobs_.contains(id)) {
-    return absl::AlreadyExistsError(absl::StrCat("job '", id, "' already exists"));
-  } else if (absl::Status valid = CheckJobId(id); !valid.ok()) {
-    return valid;
-  }
-  if (options.layouts_per_room() < 0 || options.layouts_per_room() > 1000) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("job '", id, "': options.layouts_per_room: must be in [0, 1000]"));
-  }
-  if (options.max_attempts() < 0 || options.max_attempts() > kMaxAttempts) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("job '", id, "': options.max_attempts: ", options.max_attempts(),
-                     " must be in [0, ", kMaxAttempts, "]"));
-  }
-  if (options.shard_size() < 0 || options.shard_size() > kMaxShardSize) {
-    return absl::InvalidArgumentError(absl::StrCat("job '", id,
-                                                   "': options.shard_size: ", options.shard_size(),
-                                                   " must be in [0, ", kMaxShardSize, "]"));
-  }
-  if (absl::Status s = CheckLayoutOptions(id, options.layout()); !s.ok()) return s;
+  absl::StatusOr<std::string> id = jobs_.NewId(options.job_id(), ephemeral);
+  if (!id.ok()) return id;
+  if (absl::Status valid = CheckJobOptions(*id, options); !valid.ok()) return valid;
   auto job = std::make_unique<Job>();
-  job->id = id;
+  job->id = *id;
   job->options = options;
-  job->options.set_job_id(id);
+  job->options.set_job_id(*id);
   job->ephemeral = ephemeral;
   job->layouts = std::max(1, options.layouts_per_room());
   job->max_attempts = options.max_attempts() > 0 ? options.max_attempts() : options_.max_attempts;
@@ -267,26 +77,14 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
   job->created_unix_ms = absl::ToUnixMillis(absl::Now());
   job->log = NewEventLog(*job);
   job->submitting = true;
-  jobs_[id] = std::move(job);
-  if (!ephemeral) {
-    job_order_.push_back(id);
-    JournalJob(*jobs_[id]);
-  }
+  Job& added = jobs_.Add(std::move(job), /*listed=*/!ephemeral);
+  if (!ephemeral) JournalJob(added);
   return id;
-}
-
-Scheduler::Job* Scheduler::FindJob(const std::string& id) {
-  auto it = jobs_.find(id);
-  return it == jobs_.end() ? nullptr : it->second.get();
-}
-const Scheduler::Job* Scheduler::FindJob(const std::string& id) const {
-  auto it = jobs_.find(id);
-  return it == jobs_.end() ? nullptr : it->second.get();
 }
 
 absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
                                 const absl::Status& validation) {
-  Job* job = FindJob(job_id);
+  Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) {
     return absl::FailedPreconditionError(absl::StrCat("job '", job_id, "' takes no more rooms"));
@@ -331,7 +129,7 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
 }
 
 absl::Status Scheduler::SealJob(const std::string& job_id) {
-  Job* job = FindJob(job_id);
+  Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) return absl::OkStatus();
   if (!job->ephemeral && journal_failed()) return JournalUnavailable();
@@ -352,7 +150,7 @@ absl::Status Scheduler::SealJob(const std::string& job_id) {
 }
 
 void Scheduler::SubmissionBroken(const std::string& job_id, const std::string& why) {
-  Job* job = FindJob(job_id);
+  Job* job = jobs_.Find(job_id);
   if (!job || job->sealed) return;
   job->submitting = false;
   job->message = why;
@@ -360,7 +158,7 @@ void Scheduler::SubmissionBroken(const std::string& job_id, const std::string& w
 }
 
 absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
-  Job* job = FindJob(job_id);
+  Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) {
     return absl::FailedPreconditionError(
@@ -377,35 +175,18 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
 }
 
 absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
-  Job* job = FindJob(job_id);
+  Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  if (job->state == v1::JOB_DONE || job->state == v1::JOB_CANCELLED ||
-      job->state == v1::JOB_FAILED) {
-    return StatusOf(*job);
-  }
+  if (job->finished()) return job->Status();
   if (journal_failed() && !job->ephemeral) return JournalUnavailable();
   job->state = v1::JOB_CANCELLED;
   job->sealed = true;
-  job->open_shard.clear();
-  std::vector<uint64_t> live(job->tasks.begin(), job->tasks.end());
-  std::sort(live.begin(), live.end());
-  for (uint64_t id : live) {
-    auto it = tasks_.find(id);
-    if (it == tasks_.end()) continue;
-    if (it->second.worker != 0) {
-      auto w = workers_.find(it->second.worker);
-      if (w != workers_.end()) {
-        v1::CoordinatorMessage message;
-        message.add_cancels()->set_task_id(id);
-        w->second.link->Send(std::move(message));
-      }
-    }
-    RemoveTask(id);
-  }
+  tasks_.DropOpenShard(job->id);
+  CancelTasks(*job);
   v1::JobEvent event;
   auto* summary = event.mutable_summary();
   summary->set_state(v1::JOB_CANCELLED);
-  *summary->mutable_progress() = ProgressOf(*job);
+  *summary->mutable_progress() = job->Progress();
   *summary->mutable_stats() = job->stats.Snapshot();
   summary->set_hyper_generated(job->hyper_generated);
   summary->set_rooms_waited_for_hyper(job->rooms_waited);
@@ -415,9 +196,9 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   MarkFinished(*job);
   if (!job->ephemeral) (void)Persisted(journal_->PutEvent(job->id, event));
   job->log->Append(std::move(event));
-  v1::JobStatus status = StatusOf(*job);
+  v1::JobStatus status = job->Status();
   if (job->ephemeral) {
-    jobs_.erase(job_id);
+    jobs_.Erase(job_id);
     return status;
   }
   JournalJob(*job);
@@ -425,44 +206,17 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   return status;
 }
 
-v1::Progress Scheduler::ProgressOf(const Job& job) const {
-  v1::Progress p;
-  p.set_units_total(static_cast<int64_t>(job.units.size()));
-  p.set_units_done(job.done);
-  p.set_units_failed(job.failed);
-  p.set_hyper_tasks(job.hyper_generated);
-  p.set_reassignments(job.reassignments);
-  return p;
-}
-
-v1::JobStatus Scheduler::StatusOf(const Job& job) const {
-  if (job.released) return job.final_status;
-  v1::JobStatus s;
-  s.set_job_id(job.id);
-  s.set_owner(job.owner);
-  s.set_state(job.state);
-  *s.mutable_options() = job.options;
-  *s.mutable_progress() = ProgressOf(job);
-  s.set_last_sequence(job.log->last_sequence());
-  s.set_sealed(job.sealed);
-  s.set_rooms_received(job.rooms);
-  s.set_message(job.message);
-  s.set_hyper_generated(job.hyper_generated);
-  s.set_rooms_waited_for_hyper(job.rooms_waited);
-  return s;
-}
-
 absl::StatusOr<v1::JobStatus> Scheduler::GetJob(const std::string& job_id) const {
-  const Job* job = FindJob(job_id);
+  const Job* job = jobs_.Find(job_id);
   if (!job || job->ephemeral)
     return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  return StatusOf(*job);
+  return job->Status();
 }
 
 std::vector<v1::JobStatus> Scheduler::ListJobs() const {
   std::vector<v1::JobStatus> out;
-  for (const auto& id : job_order_) {
-    if (const Job* job = FindJob(id)) out.push_back(StatusOf(*job));
+  for (const auto& id : jobs_.order()) {
+    if (const Job* job = jobs_.Find(id)) out.push_back(job->Status());
   }
   return out;
 }
@@ -470,60 +224,24 @@ std::vector<v1::JobStatus> Scheduler::ListJobs() const {
 std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, size_t start,
                                                size_t page_size, size_t* next) const {
   std::vector<v1::JobStatus> out;
-  *next = 0;
-  for (size_t i = start; i < job_order_.size(); ++i) {
-    const Job* job = FindJob(job_order_[i]);
-    if (!job || (!owner.empty() && job->owner != owner)) continue;
-    if (out.size() == page_size) {
-      *next = i;
-      break;
-    }
-    out.push_back(StatusOf(*job));
-  }
+  for (const Job* job : jobs_.Page(owner, start, page_size, next)) out.push_back(job->Status());
   return out;
 }
 
 absl::StatusOr<std::string> Scheduler::JobOwner(const std::string& job_id) const {
-  const Job* job = FindJob(job_id);
+  const Job* job = jobs_.Find(job_id);
   if (!job || job->ephemeral) {
     return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   }
   return job->owner;
 }
 
-int Scheduler::ActiveJobs(const std::string& owner) const {
-  int active = 0;
-  for (const auto& [id, job] : jobs_) {
-    if (job->owner == owner && !job->ephemeral &&
-        (job->state == v1::JOB_RECEIVING || job->state == v1::JOB_RUNNING)) {
-      ++active;
-    }
-  }
-  return active;
-}
+int Scheduler::ActiveJobs(const std::string& owner) const { return jobs_.ActiveJobs(owner); }
 
 absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::string& job_id) const {
-  const Job* job = FindJob(job_id);
+  const Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   return job->log;
-}
-
-v1::JobRecord Scheduler::JobRecordOf(const Job& job) const {
-  v1::JobRecord record;
-  record.set_job_id(job.id);
-  record.set_owner(job.owner);
-  *record.mutable_options() = job.options;
-  record.set_state(job.state);
-  record.set_sealed(job.sealed);
-  record.set_rooms(job.rooms);
-  record.set_created_unix_ms(job.created_unix_ms);
-  record.set_finished_unix_ms(job.finished_unix_ms);
-  record.set_hyper_generated(job.hyper_generated);
-  record.set_rooms_waited_for_hyper(job.rooms_waited);
-  record.set_prior_version(prior_version_);
-  record.set_message(job.message);
-  if (job.finished_unix_ms > 0) *record.mutable_final_status() = StatusOf(job);
-  return record;
 }
 
 std::shared_ptr<JobEventLog> Scheduler::NewEventLog(const Job& job) const {
@@ -534,34 +252,26 @@ std::shared_ptr<JobEventLog> Scheduler::NewEventLog(const Job& job) const {
       });
 }
 
-void Scheduler::ReleaseFinishedJob(Job& job) {
-  if (job.released) return;
+void Scheduler::CancelTasks(Job& job) {
   std::vector<uint64_t> live(job.tasks.begin(), job.tasks.end());
   std::sort(live.begin(), live.end());
   for (uint64_t id : live) {
-    auto it = tasks_.find(id);
-    if (it == tasks_.end()) continue;
-    if (it->second.worker != 0) {
-      if (auto w = workers_.find(it->second.worker); w != workers_.end()) {
-        v1::CoordinatorMessage message;
-        message.add_cancels()->set_task_id(id);
-        w->second.link->Send(std::move(message));
-      }
+    const Task* task = tasks_.Find(id);
+    if (task == nullptr) continue;
+    if (task->worker != 0) {
+      v1::CoordinatorMessage message;
+      message.add_cancels()->set_task_id(id);
+      workers_.Send(task->worker, std::move(message));
     }
     RemoveTask(id);
   }
-  job.final_status = StatusOf(job);
-  job.released = true;
-  job.held_rooms = {};
-  job.units = {};
-  job.open_shard = {};
-  job.tasks = {};
-  job.stats = CrowdingStats();
-  job.on_result = nullptr;
-  job.log->ReleaseTail();
-  if (!job.ephemeral && MallocExtension_ReleaseFreeMemory != nullptr) {
-    MallocExtension_ReleaseFreeMemory();
-  }
+}
+
+void Scheduler::ReleaseFinishedJob(Job& job) {
+  if (job.released) return;
+  CancelTasks(job);
+  tasks_.DropOpenShard(job.id);
+  JobTable::Release(job);
 }
 
 absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(const Job& job,
@@ -602,54 +312,41 @@ void Scheduler::FailUnit(Job& job, int unit, const absl::Status& error) {
   FinishUnit(job, unit, **room, nullptr, error);
 }
 
-void Scheduler::JournalJob(const Job& job) { (void)Persisted(journal_->PutJob(JobRecordOf(job))); }
+void Scheduler::JournalJob(const Job& job) {
+  (void)Persisted(journal_->PutJob(job.Record(prior_version_)));
+}
 
 // ---------------------------------------------------------------------------------------------
 // Tasks and dispatch
 
 void Scheduler::EnqueueUnits(Job& job, const std::vector<int>& units, bool flush) {
-  for (int unit : units) {
-    job.units[unit].state = UnitState::kOpen;
-    job.open_shard.push_back(unit);
-  }
-  FlushOpenShard(job, flush);
+  for (int unit : units) job.units[unit].state = UnitState::kOpen;
+  QueueShards(job, tasks_.AddUnits(job.id, units, job.shard_size, flush));
 }
 
 void Scheduler::FlushOpenShard(Job& job, bool all) {
-  const size_t shard = static_cast<size_t>(job.shard_size);
-  size_t begin = 0;
-  while (job.open_shard.size() - begin >= shard || (all && begin < job.open_shard.size())) {
-    size_t end = std::min(job.open_shard.size(), begin + shard);
-    std::vector<int> units(job.open_shard.begin() + begin, job.open_shard.begin() + end);
-    for (int u : units) job.units[u].state = UnitState::kQueued;
-    NewTask(TaskKind::kShard, job.id, std::move(units), /*front=*/false);
-    begin = end;
-  }
-  job.open_shard.erase(job.open_shard.begin(), job.open_shard.begin() + begin);
+  QueueShards(job, tasks_.FlushOpenShard(job.id, job.shard_size, all));
 }
 
-uint64_t Scheduler::NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units,
-                            bool front) {
-  Task task;
-  task.id = next_task_id_++;
-  task.kind = kind;
-  task.job_id = job_id;
-  task.units = std::move(units);
-  if (kind == TaskKind::kShard) {
-    Job* job = FindJob(job_id);
-    int attempts = 0;
-    for (int u : task.units) attempts = std::max(attempts, job->units[u].attempts);
-    task.attempt = attempts + 1;
-    job->tasks.insert(task.id);
+void Scheduler::QueueShards(Job& job, const std::vector<uint64_t>& ids) {
+  for (uint64_t id : ids) {
+    for (int u : tasks_.Find(id)->units) job.units[u].state = UnitState::kQueued;
+    AdoptShardTask(job, id);
   }
-  const uint64_t id = task.id;
-  tasks_[id] = std::move(task);
-  if (front) {
-    ready_.push_front(id);
-  } else {
-    ready_.push_back(id);
-  }
-  return id;
+}
+
+void Scheduler::AdoptShardTask(Job& job, uint64_t id) {
+  Task& task = *tasks_.Find(id);
+  int attempts = 0;
+  for (int u : task.units) attempts = std::max(attempts, job.units[u].attempts);
+  task.attempt = attempts + 1;
+  job.tasks.insert(id);
+}
+
+void Scheduler::NewHyperTask(const std::string& entry_key, int attempt) {
+  Task& task = tasks_.Add(TaskKind::kHyper, "", {}, /*front=*/true);
+  task.hyper_key = entry_key;
+  task.attempt = attempt;
 }
 
 bool Scheduler::FillTask(Task& task, v1::Task* out) {
@@ -660,16 +357,16 @@ bool Scheduler::FillTask(Task& task, v1::Task* out) {
       out->mutable_noop();
       return true;
     case TaskKind::kHyper: {
-      auto it = hyper_.find(task.hyper_key);
-      if (it == hyper_.end()) return false;
+      const HyperTask* generation = hyper_.Find(task.hyper_key);
+      if (generation == nullptr) return false;
       auto* hyper = out->mutable_hyper();
-      codec::HyperKeyToProto(it->second.key, hyper->mutable_key());
+      codec::HyperKeyToProto(generation->key, hyper->mutable_key());
       hyper->set_prior_version(prior_version_);
-      hyper->set_seed(layout::HyperSeed(it->second.key, prior_version_));
+      hyper->set_seed(layout::HyperSeed(generation->key, prior_version_));
       return true;
     }
     case TaskKind::kShard: {
-      Job* job = FindJob(task.job_id);
+      Job* job = jobs_.Find(task.job_id);
       if (!job || job->released) return false;
       // The rooms come from the journal now and stay with the task until its result.
       std::vector<int> units;
@@ -713,115 +410,80 @@ bool Scheduler::FillTask(Task& task, v1::Task* out) {
 }
 
 void Scheduler::Dispatch() {
-  if (ready_.empty() || worker_order_.empty()) return;
+  if (tasks_.ready_empty() || workers_.empty()) return;
   std::map<WorkerId, v1::CoordinatorMessage> batches;  // ordered: deterministic send order
   const absl::Time now = clock_->Now();
-  while (!ready_.empty()) {
-    // The next worker with a credit, round robin from where the last dispatch stopped.
-    Worker* chosen = nullptr;
-    for (size_t i = 0; i < worker_order_.size(); ++i) {
-      size_t k = (next_worker_ + i) % worker_order_.size();
-      Worker& w = workers_[worker_order_[k]];
-      if (w.credits > 0) {
-        chosen = &w;
-        next_worker_ = k + 1;
-        break;
-      }
-    }
+  while (!tasks_.ready_empty()) {
+    Worker* chosen = workers_.NextWithCredit();
     if (!chosen) break;
-    uint64_t id = ready_.front();
-    ready_.pop_front();
-    auto it = tasks_.find(id);
-    if (it == tasks_.end() || it->second.worker != 0) continue;  // stale entry
-    SplitAtJobEnd(it->second);
-    it = tasks_.find(id);  // SplitAtJobEnd may add a task
-    Task& task = it->second;
+    Task* ready = tasks_.PopReady();
+    if (ready == nullptr) continue;  // stale entry
+    const uint64_t id = ready->id;
+    // A job's last shards are halved as they go out, while fewer tasks are ready than there are
+    // workers: the last rooms spread over every worker instead of queueing behind one of them.
+    Job* owner = ready->kind == TaskKind::kShard ? jobs_.Find(ready->job_id) : nullptr;
+    if (const uint64_t rest =
+            tasks_.SplitAtJobEnd(id, owner != nullptr && owner->sealed, workers_.order().size());
+        rest != 0) {
+      AdoptShardTask(*owner, rest);
+    }
+    Task& task = *tasks_.Find(id);  // SplitAtJobEnd may add a task
     v1::Task* out = batches[chosen->id].add_tasks();
     if (!FillTask(task, out)) {
       batches[chosen->id].mutable_tasks()->RemoveLast();
       const std::string job_id = task.job_id;
       RemoveTask(id);
       // Its units may all have failed on rooms the journal could not give back.
-      if (Job* job = FindJob(job_id); job && !job->released) MaybeFinishJob(*job);
+      if (Job* job = jobs_.Find(job_id); job && !job->released) MaybeFinishJob(*job);
       continue;
     }
     task.worker = chosen->id;
-    task.lease_deadline = now + options_.lease;
-    chosen->tasks.insert(id);
-    --chosen->credits;
+    workers_.Lease(*chosen, id, now);
     ++tasks_dispatched_;
   }
   for (auto& [worker_id, message] : batches) {
     if (message.tasks_size() == 0) continue;
-    workers_[worker_id].link->Send(std::move(message));
+    workers_.Send(worker_id, std::move(message));
   }
-}
-
-void Scheduler::SplitAtJobEnd(Task& task) {
-  // A job's last shards are halved as they go out, while fewer tasks are ready than there are
-  // workers: the last rooms spread over every worker instead of queueing behind one of them.
-  // Re-assigned units (attempt > 1) keep their shards.
-  if (task.kind != TaskKind::kShard || task.units.size() < 2 || task.attempt > 1) return;
-  if (ready_.size() >= worker_order_.size()) return;
-  const Job* job = FindJob(task.job_id);
-  if (!job || !job->sealed) return;
-  std::vector<int> rest(task.units.begin() + task.units.size() / 2, task.units.end());
-  task.units.resize(task.units.size() / 2);
-  const std::string job_id = task.job_id;  // NewTask may move `task` (tasks_ rehashes)
-  NewTask(TaskKind::kShard, job_id, std::move(rest), /*front=*/true);
 }
 
 void Scheduler::RemoveTask(uint64_t task_id) {
-  auto it = tasks_.find(task_id);
-  if (it == tasks_.end()) return;
-  if (it->second.worker != 0) {
-    auto w = workers_.find(it->second.worker);
-    if (w != workers_.end()) w->second.tasks.erase(task_id);
-  }
-  if (Job* job = FindJob(it->second.job_id)) job->tasks.erase(task_id);
-  tasks_.erase(it);
+  const Task* task = tasks_.Find(task_id);
+  if (task == nullptr) return;
+  if (task->worker != 0) workers_.EndLease(task->worker, task_id);
+  if (Job* job = jobs_.Find(task->job_id)) job->tasks.erase(task_id);
+  tasks_.Erase(task_id);
 }
 
 void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
-  auto it = tasks_.find(task_id);
-  if (it == tasks_.end()) return;
-  Task task = it->second;
+  const Task* found = tasks_.Find(task_id);
+  if (found == nullptr) return;
+  Task task = *found;
   RemoveTask(task_id);
   ++reassignments_;
   switch (task.kind) {
     case TaskKind::kNoop:
-      NewTask(TaskKind::kNoop, "", {}, /*front=*/true);
+      tasks_.Add(TaskKind::kNoop, "", {}, /*front=*/true);
       return;
     case TaskKind::kHyper: {
-      auto h = hyper_.find(task.hyper_key);
-      if (h == hyper_.end()) return;
-      HyperEntry& entry = h->second;
+      HyperTask* hyper = hyper_.Find(task.hyper_key);
+      if (hyper == nullptr) return;
       // The jobs waiting for this key count the re-assignment as theirs.
-      std::vector<std::string> waiting_jobs;
-      for (const auto& [job_id, unit] : entry.waiters) waiting_jobs.push_back(job_id);
-      std::sort(waiting_jobs.begin(), waiting_jobs.end());
-      waiting_jobs.erase(std::unique(waiting_jobs.begin(), waiting_jobs.end()), waiting_jobs.end());
-      for (const auto& job_id : waiting_jobs) {
-        if (Job* job = FindJob(job_id)) {
+      for (const auto& job_id : hyper->WaitingJobs()) {
+        if (Job* job = jobs_.Find(job_id)) {
           ++job->reassignments;
           job->live_dirty = true;
         }
       }
-      if (++entry.attempts >= options_.max_attempts) {
-        entry.state = HyperState::kFailed;
-        entry.error = absl::UnavailableError(absl::StrCat("hyper-relation '", entry.key.Encode(),
-                                                          "': generation gave up after ",
-                                                          entry.attempts, " attempts (", why, ")"));
-        ReleaseHyperWaiters(entry);
+      if (hyper->AssignmentFailed(options_.max_attempts, why)) {
+        ReleaseHyperWaiters(*hyper);
         return;
       }
-      uint64_t id = NewTask(TaskKind::kHyper, "", {}, /*front=*/true);
-      tasks_[id].hyper_key = task.hyper_key;
-      tasks_[id].attempt = entry.attempts + 1;
+      NewHyperTask(task.hyper_key, hyper->attempts + 1);
       return;
     }
     case TaskKind::kShard: {
-      Job* job = FindJob(task.job_id);
+      Job* job = jobs_.Find(task.job_id);
       if (!job || job->released) return;
       ++job->reassignments;
       RetryUnits(*job, task, task.units, why);
@@ -844,7 +506,7 @@ void Scheduler::RetryUnits(Job& job, const Task& task, const std::vector<int>& u
   job.live_dirty = true;
   std::vector<int> retry;
   for (int unit : units) {
-    Unit& u = job.units[unit];
+    JobUnit& u = job.units[unit];
     if (u.state == UnitState::kDone) continue;
     ++u.attempts;
     if (!job.ephemeral) (void)Persisted(journal_->PutAttempts(job.id, unit, u.attempts));
@@ -863,13 +525,7 @@ void Scheduler::RetryUnits(Job& job, const Task& task, const std::vector<int>& u
 
 void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int credits,
                                 std::shared_ptr<WorkerLink> link) {
-  Worker& w = workers_[id];
-  w.id = id;
-  w.name = hello.worker_id();
-  w.credits = std::clamp(credits, 0, kMaxCredits);
-  w.last_seen = clock_->Now();
-  w.link = std::move(link);
-  worker_order_.push_back(id);
+  Worker& w = workers_.Connect(id, hello.worker_id(), credits, std::move(link));
   v1::CoordinatorMessage welcome;
   welcome.mutable_welcome()->set_worker_id(hello.worker_id());
   welcome.mutable_welcome()->set_store_address(options_.store_address);
@@ -881,52 +537,27 @@ void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int c
 }
 
 void Scheduler::WorkerCredits(WorkerId id, int credits) {
-  auto it = workers_.find(id);
-  if (it == workers_.end()) return;
-  // Credits come from the network: their sum is capped, never overflows.
-  it->second.credits = static_cast<int>(
-      std::min<int64_t>(kMaxCredits, int64_t{it->second.credits} + std::max(0, credits)));
-  it->second.last_seen = clock_->Now();
+  if (!workers_.AddCredits(id, credits)) return;
   Dispatch();
 }
 
 void Scheduler::WorkerHeartbeat(WorkerId id, const v1::Heartbeat& heartbeat) {
-  auto it = workers_.find(id);
-  if (it == workers_.end()) return;
-  it->second.last_seen = clock_->Now();
-  if (heartbeat.has_cache()) it->second.cache = heartbeat.cache();
-}
-
-int Scheduler::TasksHeldBy(WorkerId id) const {
-  auto it = workers_.find(id);
-  return it == workers_.end() ? -1 : static_cast<int>(it->second.tasks.size());
+  workers_.Heartbeat(id, heartbeat);
 }
 
 void Scheduler::WorkerDisconnected(WorkerId id) {
-  auto it = workers_.find(id);
-  if (it == workers_.end()) return;
-  const v1::CacheCounters& cache = it->second.cache;
-  const int64_t lookups = cache.hits() + cache.misses();
-  spdlog::info(
-      "coordinator: worker {} left; its prior cache: {} hits, {} misses ({:.1f}% hits), {} bytes",
-      it->second.name, cache.hits(), cache.misses(),
-      lookups > 0 ? 100.0 * static_cast<double>(cache.hits()) / static_cast<double>(lookups) : 0.0,
-      cache.bytes());
-  std::vector<uint64_t> held(it->second.tasks.begin(), it->second.tasks.end());
-  std::sort(held.begin(), held.end());
-  workers_.erase(it);
-  worker_order_.erase(std::remove(worker_order_.begin(), worker_order_.end(), id),
-                      worker_order_.end());
+  std::vector<uint64_t> held;
+  if (!workers_.Disconnect(id, &held)) return;
   for (uint64_t task_id : held) FailAssignment(task_id, "worker lost");
   Dispatch();
 }
 
 void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
-  if (auto w = workers_.find(id); w != workers_.end()) w->second.last_seen = clock_->Now();
-  auto it = tasks_.find(result.task_id());
+  workers_.Seen(id);
+  const Task* found = tasks_.Find(result.task_id());
   // Unknown: the task's lease expired and it was re-queued under a new id (or its job went).
-  if (it == tasks_.end() || it->second.worker != id) return;
-  Task task = it->second;
+  if (found == nullptr || found->worker != id) return;
+  Task task = *found;
   RemoveTask(task.id);
   bool disconnect = false;
   switch (task.kind) {
@@ -936,87 +567,86 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
     case TaskKind::kHyper:
       HandleHyperResult(task, result);
       break;
-    case TaskKind::kShard: {
-      Job* job = FindJob(task.job_id);
-      if (!job || job->released) break;
-      absl::flat_hash_map<int, size_t> in_task;  // unit -> its index in the task
-      for (size_t i = 0; i < task.units.size(); ++i) in_task[task.units[i]] = i;
-      absl::flat_hash_set<int> answered;
-      std::vector<int> rejected;
-      for (auto& outcome : *result.mutable_units()) {
-        auto at = in_task.find(outcome.unit());
-        if (at == in_task.end() || !answered.insert(outcome.unit()).second) continue;
-        const EncodedRoom& room = *task.rooms[at->second];
-        if (outcome.has_layout()) {
-          if (absl::Status checked = CheckLayout(room, outcome.layout()); !checked.ok()) {
-            spdlog::warn("coordinator: worker {}: {}",
-                         workers_.contains(id) ? workers_[id].name : "?",
-                         std::string(checked.message()));
-            if (++job->units[outcome.unit()].rejections > kMaxRejections) {
-              FinishUnit(*job, outcome.unit(), room, nullptr, checked);
-            } else if (job->units[outcome.unit()].state == UnitState::kQueued) {
-              rejected.push_back(outcome.unit());
-            }
-            continue;
-          }
-        }
-        HandleUnitOutcome(*job, room, outcome);
-      }
-      // Rejected results are the worker's fault, not the room's: the units go back to the queue
-      // uncharged, and a worker that keeps sending them is disconnected.
-      if (!rejected.empty()) {
-        EnqueueUnits(*job, rejected, /*flush=*/true);
-        if (auto w = workers_.find(id); w != workers_.end()) {
-          w->second.rejected += static_cast<int>(rejected.size());
-          if (w->second.rejected >= kMaxWorkerRejections) disconnect = true;
-        }
-      }
-      // Units the worker did not answer (it stopped early): back to the queue.
-      std::vector<int> missing;
-      for (int unit : task.units) {
-        if (!answered.contains(unit) && job->units[unit].state == UnitState::kQueued) {
-          missing.push_back(unit);
-        }
-      }
-      if (!missing.empty()) {
-        const absl::Status error = codec::ErrorInfoToStatus(result.error());
-        if (!result.has_error() || result.infrastructure()) {
-          // Stopped early, or on an infrastructure error (the store unreachable): not the rooms'
-          // fault, so no attempt is charged to them.
-          if (result.infrastructure()) {
-            ++infrastructure_retries_;
-            spdlog::warn(
-                "coordinator: worker {}: task {} stopped on an infrastructure error ({}); "
-                "{} rooms re-queued",
-                workers_.contains(id) ? workers_[id].name : "?", task.id,
-                std::string(error.message()), missing.size());
-          }
-          EnqueueUnits(*job, missing, /*flush=*/true);
-        } else if (IsRetriable(error)) {
-          RetryUnits(*job, task, missing, std::string(error.message()));
-        } else {
-          for (int unit : missing) {
-            FinishUnit(*job, unit, *task.rooms[in_task[unit]], nullptr, error);
-          }
-        }
-      }
-      FlushOpenShard(*job, /*all=*/true);
-      MaybeFinishJob(*job);
+    case TaskKind::kShard:
+      HandleShardResult(id, task, result, &disconnect);
       break;
-    }
   }
   if (disconnect) {
-    spdlog::error("coordinator: worker {}: {} results rejected; disconnected", workers_[id].name,
-                  workers_[id].rejected);
-    workers_[id].link->Close();
+    const Worker& w = *workers_.Find(id);
+    spdlog::error("coordinator: worker {}: {} results rejected; disconnected", w.name, w.rejected);
+    w.link->Close();
     WorkerDisconnected(id);
   }
   Dispatch();
 }
 
+void Scheduler::HandleShardResult(WorkerId id, const Task& task, v1::TaskResult& result,
+                                  bool* disconnect) {
+  Job* job = jobs_.Find(task.job_id);
+  if (!job || job->released) return;
+  absl::flat_hash_map<int, size_t> in_task;  // unit -> its index in the task
+  for (size_t i = 0; i < task.units.size(); ++i) in_task[task.units[i]] = i;
+  absl::flat_hash_set<int> answered;
+  std::vector<int> rejected;
+  for (auto& outcome : *result.mutable_units()) {
+    auto at = in_task.find(outcome.unit());
+    if (at == in_task.end() || !answered.insert(outcome.unit()).second) continue;
+    const EncodedRoom& room = *task.rooms[at->second];
+    if (outcome.has_layout()) {
+      if (absl::Status checked = CheckLayout(room, outcome.layout()); !checked.ok()) {
+        spdlog::warn("coordinator: worker {}: {}", workers_.NameOf(id),
+                     std::string(checked.message()));
+        if (++job->units[outcome.unit()].rejections > kMaxRejections) {
+          FinishUnit(*job, outcome.unit(), room, nullptr, checked);
+        } else if (job->units[outcome.unit()].state == UnitState::kQueued) {
+          rejected.push_back(outcome.unit());
+        }
+        continue;
+      }
+    }
+    HandleUnitOutcome(*job, room, outcome);
+  }
+  // Rejected results are the worker's fault, not the room's: the units go back to the queue
+  // uncharged, and a worker that keeps sending them is disconnected.
+  if (!rejected.empty()) {
+    EnqueueUnits(*job, rejected, /*flush=*/true);
+    if (workers_.Rejected(id, static_cast<int>(rejected.size()))) *disconnect = true;
+  }
+  // Units the worker did not answer (it stopped early): back to the queue.
+  std::vector<int> missing;
+  for (int unit : task.units) {
+    if (!answered.contains(unit) && job->units[unit].state == UnitState::kQueued) {
+      missing.push_back(unit);
+    }
+  }
+  if (!missing.empty()) {
+    const absl::Status error = codec::ErrorInfoToStatus(result.error());
+    if (!result.has_error() || result.infrastructure()) {
+      // Stopped early, or on an infrastructure error (the store unreachable): not the rooms'
+      // fault, so no attempt is charged to them.
+      if (result.infrastructure()) {
+        ++infrastructure_retries_;
+        spdlog::warn(
+            "coordinator: worker {}: task {} stopped on an infrastructure error ({}); "
+            "{} rooms re-queued",
+            workers_.NameOf(id), task.id, std::string(error.message()), missing.size());
+      }
+      EnqueueUnits(*job, missing, /*flush=*/true);
+    } else if (IsRetriable(error)) {
+      RetryUnits(*job, task, missing, std::string(error.message()));
+    } else {
+      for (int unit : missing) {
+        FinishUnit(*job, unit, *task.rooms[in_task[unit]], nullptr, error);
+      }
+    }
+  }
+  FlushOpenShard(*job, /*all=*/true);
+  MaybeFinishJob(*job);
+}
+
 void Scheduler::HandleUnitOutcome(Job& job, const EncodedRoom& room, v1::UnitOutcome& outcome) {
   const int unit = outcome.unit();
-  Unit& u = job.units[unit];
+  JobUnit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;  // dedupe by (room, layout index)
   if (outcome.has_layout() && outcome.missing_hyper_size() == 0) {
     FinishUnit(job, unit, room, outcome.mutable_layout(), absl::OkStatus());
@@ -1045,24 +675,21 @@ void Scheduler::HandleUnitOutcome(Job& job, const EncodedRoom& room, v1::UnitOut
   u.state = UnitState::kWaitingHyper;
   u.pending_keys = 0;
   for (const auto& key_proto : outcome.missing_hyper()) {
-    priors::HyperKey key = codec::HyperKeyFromProto(key_proto);
-    std::string entry_key = HyperEntryKey(key.Encode());
-    auto [it, inserted] = hyper_.try_emplace(entry_key);
-    HyperEntry& entry = it->second;
-    if (inserted) {
-      entry.key = key;
-      uint64_t id = NewTask(TaskKind::kHyper, "", {}, /*front=*/true);
-      tasks_[id].hyper_key = entry_key;
+    const priors::HyperKey key = codec::HyperKeyFromProto(key_proto);
+    bool created = false;
+    HyperTask& hyper = hyper_.Need(key, prior_version_, &created);
+    if (created) {
+      NewHyperTask(HyperTaskRegistry::EntryKey(prior_version_, key.Encode()), /*attempt=*/1);
       ++hyper_tasks_created_;
       ++job.hyper_generated;
     }
-    switch (entry.state) {
+    switch (hyper.state) {
       case HyperState::kPending:
-        entry.waiters.emplace_back(job.id, unit);
+        hyper.Wait(job.id, unit);
         ++u.pending_keys;
         break;
       case HyperState::kFailed:
-        FinishUnit(job, unit, room, nullptr, entry.error);
+        FinishUnit(job, unit, room, nullptr, hyper.error);
         return;
       case HyperState::kDone:
         break;  // generated meanwhile: the retry below will find it
@@ -1072,44 +699,37 @@ void Scheduler::HandleUnitOutcome(Job& job, const EncodedRoom& room, v1::UnitOut
 }
 
 void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result) {
-  auto it = hyper_.find(task.hyper_key);
-  if (it == hyper_.end()) return;
-  HyperEntry& entry = it->second;
-  if (entry.state != HyperState::kPending) return;
+  HyperTask* hyper = hyper_.Find(task.hyper_key);
+  if (hyper == nullptr || hyper->state != HyperState::kPending) return;
   if (result.infrastructure()) {
     // The store was unreachable: generate again, charged to nobody.
     ++infrastructure_retries_;
-    uint64_t id = NewTask(TaskKind::kHyper, "", {}, /*front=*/true);
-    tasks_[id].hyper_key = task.hyper_key;
-    tasks_[id].attempt = entry.attempts + 1;
+    NewHyperTask(task.hyper_key, hyper->attempts + 1);
     return;
   }
   if (result.has_error()) {
-    entry.state = HyperState::kFailed;
-    entry.error = codec::ErrorInfoToStatus(result.error());
+    hyper->End(/*ok=*/false, codec::ErrorInfoToStatus(result.error()));
   } else {
-    entry.state = HyperState::kDone;
+    hyper->End(/*ok=*/true, absl::OkStatus());
   }
   v1::HyperDoneRecord record;
   record.set_prior_version(prior_version_);
-  record.set_key(entry.key.Encode());
-  record.set_ok(entry.state == HyperState::kDone);
-  record.set_error(std::string(entry.error.message()));
+  record.set_key(hyper->key.Encode());
+  record.set_ok(hyper->state == HyperState::kDone);
+  record.set_error(std::string(hyper->error.message()));
   (void)Persisted(journal_->PutHyperDone(record));
-  ReleaseHyperWaiters(entry);
+  ReleaseHyperWaiters(*hyper);
 }
 
-void Scheduler::ReleaseHyperWaiters(HyperEntry& entry) {
-  std::vector<std::pair<std::string, int>> waiters;
-  waiters.swap(entry.waiters);
+void Scheduler::ReleaseHyperWaiters(HyperTask& hyper) {
   std::vector<Job*> touched;
-  for (const auto& [job_id, unit] : waiters) {
-    Job* job = FindJob(job_id);
+  for (const auto& [job_id, unit] : hyper.TakeWaiters()) {
+    Job* job = jobs_.Find(job_id);
     if (!job || job->state != v1::JOB_RUNNING) continue;
-    Unit& u = job->units[unit];
+    JobUnit& u = job->units[unit];
     if (u.state != UnitState::kWaitingHyper) continue;
-    if (entry.state == HyperState::kFailed) {
-      FailUnit(*job, unit, entry.error);
+    if (hyper.state == HyperState::kFailed) {
+      FailUnit(*job, unit, hyper.error);
     } else if (--u.pending_keys == 0) {
       EnqueueUnits(*job, {unit}, /*flush=*/false);
     }
@@ -1121,16 +741,12 @@ void Scheduler::ReleaseHyperWaiters(HyperEntry& entry) {
   }
 }
 
-std::string Scheduler::HyperEntryKey(const std::string& encoded) const {
-  return absl::StrCat(prior_version_, "/", encoded);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Results
 
 void Scheduler::FinishUnit(Job& job, int unit, const EncodedRoom& room, v1::RoomLayout* layout,
                            const absl::Status& error) {
-  Unit& u = job.units[unit];
+  JobUnit& u = job.units[unit];
   if (u.state == UnitState::kDone) return;
   u.state = UnitState::kDone;
   UnitRef ref = RefOf(unit, job.layouts);
@@ -1186,13 +802,13 @@ void Scheduler::MaybeFinishJob(Job& job) {
   if (job.done + job.failed < static_cast<int64_t>(job.units.size())) return;
   job.state = v1::JOB_DONE;
   if (job.ephemeral) {
-    jobs_.erase(job.id);
+    jobs_.Erase(job.id);
     return;
   }
   v1::JobEvent event;
   auto* summary = event.mutable_summary();
   summary->set_state(v1::JOB_DONE);
-  *summary->mutable_progress() = ProgressOf(job);
+  *summary->mutable_progress() = job.Progress();
   *summary->mutable_stats() = job.stats.Snapshot();
   summary->set_hyper_generated(job.hyper_generated);
   summary->set_rooms_waited_for_hyper(job.rooms_waited);
@@ -1215,26 +831,15 @@ void Scheduler::MarkFinished(Job& job) const {
 }
 
 void Scheduler::ExpireFinishedJobs(absl::Time now) {
-  if (options_.retain <= absl::ZeroDuration() || now < next_expiry_ || journal_failed()) return;
-  next_expiry_ = now + absl::Seconds(1);
-  const int64_t cutoff = absl::ToUnixMillis(now - options_.retain);
-  std::vector<std::string> expired;
-  for (const std::string& id : job_order_) {
-    const Job* job = FindJob(id);
-    // A job a client is still reading (its event stream holds the log) waits for the reader.
-    if (job != nullptr && job->finished_unix_ms > 0 && job->finished_unix_ms <= cutoff &&
-        job->log.use_count() == 1) {
-      expired.push_back(id);
-    }
-  }
+  if (journal_failed()) return;
+  const std::vector<std::string> expired = jobs_.DueForExpiry(now, options_.retain);
   if (expired.empty()) return;
   absl::flat_hash_set<std::string> gone;
   for (const std::string& id : expired) {
     if (!Persisted(journal_->DeleteJob(id))) break;  // tried again once the journal is back
-    jobs_.erase(id);
     gone.insert(id);
   }
-  std::erase_if(job_order_, [&](const std::string& id) { return gone.contains(id); });
+  jobs_.Forget(gone);
   spdlog::info("coordinator: {} finished job(s) older than {} deleted (retention)", gone.size(),
                absl::FormatDuration(options_.retain));
 }
@@ -1263,10 +868,10 @@ void Scheduler::RetryJournal() {
   if (!journal_->Resume().ok()) return;
   // Every job record again (states and room counts written while it failed), then the probe
   // has passed.
-  for (const std::string& id : job_order_) {
-    const Job* job = FindJob(id);
+  for (const std::string& id : jobs_.order()) {
+    const Job* job = jobs_.Find(id);
     if (!job) continue;
-    if (!journal_->PutJob(JobRecordOf(*job)).ok()) return;
+    if (!journal_->PutJob(job->Record(prior_version_)).ok()) return;
   }
   spdlog::info("coordinator journal: writable again ({} results to redo)", parked_.size());
   journal_status_ = absl::OkStatus();
@@ -1276,7 +881,7 @@ void Scheduler::RetryJournal() {
   absl::flat_hash_map<std::string, std::vector<int>> by_job;
   for (auto& [job_id, unit] : parked) by_job[job_id].push_back(unit);
   for (auto& [job_id, units] : by_job) {
-    Job* job = FindJob(job_id);
+    Job* job = jobs_.Find(job_id);
     if (!job || job->state != v1::JOB_RUNNING) continue;
     std::sort(units.begin(), units.end());
     EnqueueUnits(*job, units, /*flush=*/true);
@@ -1284,7 +889,7 @@ void Scheduler::RetryJournal() {
   std::vector<std::string> summaries;
   summaries.swap(unfinished_summaries_);
   for (const std::string& id : summaries) {
-    if (Job* job = FindJob(id)) MaybeFinishJob(*job);
+    if (Job* job = jobs_.Find(id)) MaybeFinishJob(*job);
   }
   Dispatch();
 }
@@ -1295,45 +900,38 @@ void Scheduler::RetryJournal() {
 void Scheduler::Tick() {
   RetryJournal();
   const absl::Time now = clock_->Now();
-  std::vector<WorkerId> silent;
-  for (WorkerId id : worker_order_) {
-    if (now - workers_[id].last_seen > options_.heartbeat_timeout) silent.push_back(id);
-  }
-  for (WorkerId id : silent) {
-    spdlog::warn("coordinator: worker {} missed its heartbeats; re-assigning its tasks",
-                 workers_[id].name);
-    workers_[id].link->Close();
+  for (WorkerId id : workers_.Silent(now)) {
+    const Worker* w = workers_.Find(id);
+    if (w == nullptr) continue;
+    spdlog::warn("coordinator: worker {} missed its heartbeats; re-assigning its tasks", w->name);
+    w->link->Close();
     WorkerDisconnected(id);
   }
-  std::vector<uint64_t> expired;
-  for (const auto& [id, task] : tasks_) {
-    if (task.worker != 0 && task.lease_deadline < now) expired.push_back(id);
-  }
-  std::sort(expired.begin(), expired.end());
+  const std::vector<uint64_t> expired = workers_.ExpiredLeases(now);
   ExpireFinishedJobs(now);
   for (uint64_t id : expired) {
-    WorkerId holder = tasks_[id].worker;
-    if (auto w = workers_.find(holder); w != workers_.end()) {
-      v1::CoordinatorMessage message;
-      message.add_cancels()->set_task_id(id);
-      w->second.link->Send(std::move(message));
-    }
+    // Gone meanwhile: a lease expiring before it ended its job (which took its tasks with it).
+    const Task* task = tasks_.Find(id);
+    if (task == nullptr) continue;
+    v1::CoordinatorMessage message;
+    message.add_cancels()->set_task_id(id);
+    workers_.Send(task->worker, std::move(message));
     FailAssignment(id, "lease expired");
   }
   Dispatch();
 }
 
 void Scheduler::PublishLive() {
-  for (const auto& id : job_order_) {
-    Job* job = FindJob(id);
+  for (const auto& id : jobs_.order()) {
+    Job* job = jobs_.Find(id);
     if (!job || !job->live_dirty || job->state != v1::JOB_RUNNING) continue;
     job->live_dirty = false;
-    job->log->SetLive(ProgressOf(*job), job->stats.Snapshot());
+    job->log->SetLive(job->Progress(), job->stats.Snapshot());
   }
 }
 
 void Scheduler::AddNoopTasks(int count) {
-  for (int i = 0; i < count; ++i) NewTask(TaskKind::kNoop, "", {}, /*front=*/false);
+  for (int i = 0; i < count; ++i) tasks_.Add(TaskKind::kNoop, "", {}, /*front=*/false);
   Dispatch();
 }
 
@@ -1372,18 +970,7 @@ absl::Status Scheduler::Recover() {
     r.set_sealed(true);
   }
 
-  for (const auto& r : hyper) {
-    if (r.prior_version() != prior_version_) continue;
-    HyperEntry& entry = hyper_[HyperEntryKey(r.key())];
-    size_t bar = r.key().find('|');
-    std::vector<std::string> secondaries;
-    if (bar != std::string::npos && bar + 1 < r.key().size()) {
-      secondaries = absl::StrSplit(r.key().substr(bar + 1), ',');
-    }
-    entry.key = priors::HyperKey::Make(r.key().substr(0, bar), std::move(secondaries));
-    entry.state = r.ok() ? HyperState::kDone : HyperState::kFailed;
-    if (!r.ok()) entry.error = absl::UnavailableError(r.error());
-  }
+  for (const auto& r : hyper) hyper_.Restore(r, prior_version_);
 
   // Jobs resume in creation order.
   std::vector<const v1::JobRecord*> ordered;
@@ -1394,13 +981,9 @@ absl::Status Scheduler::Recover() {
   });
   int finished_read = 0, resumed = 0;
   for (const v1::JobRecord* record : ordered) {
-    std::unique_ptr<Job> job = JobOfRecord(*record, &corrupt);
-    const std::string id = job->id;
-    job_order_.push_back(id);
-    Job& ref = *job;
-    jobs_[id] = std::move(job);
-    const bool finished =
-        ref.state == v1::JOB_DONE || ref.state == v1::JOB_FAILED || ref.state == v1::JOB_CANCELLED;
+    Job& ref = jobs_.Add(JobOfRecord(*record, &corrupt), /*listed=*/true);
+    const std::string id = ref.id;
+    const bool finished = ref.finished();
     if (finished && record->has_final_status() && !corrupt.contains(id)) {
       ref.rooms = record->rooms();
       ref.final_status = record->final_status();
@@ -1424,8 +1007,8 @@ absl::Status Scheduler::Recover() {
   return absl::OkStatus();
 }
 
-std::unique_ptr<Scheduler::Job> Scheduler::JobOfRecord(
-    const v1::JobRecord& record, std::map<std::string, std::string>* corrupt) {
+std::unique_ptr<Job> Scheduler::JobOfRecord(const v1::JobRecord& record,
+                                            std::map<std::string, std::string>* corrupt) {
   auto job = std::make_unique<Job>();
   job->id = record.job_id();
   job->owner = record.owner();
@@ -1437,7 +1020,7 @@ std::unique_ptr<Scheduler::Job> Scheduler::JobOfRecord(
                 job->state == v1::JOB_FAILED;
   job->message = record.message();
   // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
-  if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > 1000) {
+  if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > kMaxLayoutsPerRoom) {
     corrupt->emplace(job->id, absl::StrCat("journal: job '", job->id,
                                            "': options.layouts_per_room out of range: ",
                                            job->options.layouts_per_room()));
@@ -1547,7 +1130,7 @@ void Scheduler::RecoverJobEntries(Job& job, const v1::JobRecord& record,
     v1::JobEvent event;
     auto* failed = event.mutable_summary();
     failed->set_state(v1::JOB_FAILED);
-    *failed->mutable_progress() = ProgressOf(job);
+    *failed->mutable_progress() = job.Progress();
     failed->set_message(job.message);
     job.log->AppendUnjournalled(std::move(event));  // recomputed at every start
   }

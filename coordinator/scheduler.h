@@ -3,6 +3,12 @@
 // re-assignment, max_attempts, dedupe of results by (room, layout index), one generation task per
 // missing hyper-relation key and prior version, stats by crowding degree, and the journal.
 //
+// The state is kept by four managers on the one executor, each a class of its own: the jobs
+// (JobTable), the tasks with the ready queue and the shard policy (TaskQueue), the workers with
+// their credits, heartbeats and leases (WorkerRegistry), and the hyper-relation generations with
+// their waiters (HyperTaskRegistry). The Scheduler composes them: what spans several of them
+// (dispatch, results, re-assignment, the journal, recovery) is here, and calls them.
+//
 // A room unit is one (room, layout index) of a job: unit = room_index * layouts_per_room +
 // layout_index. Every unit ends with exactly one RoomResult event (a layout or an error), whatever
 // happens to workers; results arriving for a unit that already has one are dropped.
@@ -24,8 +30,13 @@
 #include "absl/time/time.h"
 #include "coordinator/clock.h"
 #include "coordinator/crowding_stats.h"
+#include "coordinator/encoded_room.h"
+#include "coordinator/hyper_registry.h"
 #include "coordinator/job_event_log.h"
+#include "coordinator/job_table.h"
 #include "coordinator/journal.h"
+#include "coordinator/task_queue.h"
+#include "coordinator/worker_registry.h"
 #include "core/priors/prior_types.h"
 #include "hyperlayout/v1/cluster.pb.h"
 #include "hyperlayout/v1/worker.pb.h"
@@ -44,52 +55,9 @@ struct SchedulerOptions {
   absl::Duration retain = absl::Hours(24 * 7);
 };
 
-// A worker connection as the scheduler sees it. Implementations are thread-safe and must not
-// block (the scheduler calls them on its executor).
-class WorkerLink {
- public:
-  virtual ~WorkerLink() = default;
-  virtual void Send(hyperlayout::v1::CoordinatorMessage message) = 0;
-  // Ends the connection (the worker was declared dead).
-  virtual void Close() = 0;
-};
-
 // Renders the SK-format JSON of a laid-out room from the room's submitted SK text.
 using SkRenderer = std::function<absl::StatusOr<std::string>(
     const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout)>;
-
-using WorkerId = uint64_t;
-
-// The stats record of one result (`objects`: the room's object count).
-layout::RoomRecord RecordOf(const hyperlayout::v1::RoomResult& result, int objects);
-
-// A room as a job keeps it: encoded once (on the thread that received it), sent to workers as it
-// is.
-// What a worker's layout of a room must agree with (CheckLayout): a digest of the room's object
-// ids and the bounds of its floor.
-struct RoomShapeCheck {
-  uint64_t object_ids_digest = 0;  // order-independent (a sum of per-id stable hashes)
-  double min_x = 0, min_z = 0, max_x = 0, max_z = 0;
-};
-RoomShapeCheck ShapeCheckOf(const hyperlayout::v1::Room& room);
-
-struct EncodedRoom {
-  std::string id;
-  int objects = 0;
-  RoomShapeCheck check;
-  hyperlayout::v1::JournalRoom entry;  // room (serialized, without sk_json), file, sk_json, check
-};
-// `*room` encoded: its sk_json (moved out of `*room`) apart, the rest of the room serialized.
-EncodedRoom EncodeRoom(hyperlayout::v1::SubmitRoom* room);
-// A room as the journal gave it back. DataLoss naming job and room when its bytes are no room.
-[[nodiscard]] absl::StatusOr<EncodedRoom> DecodeRoom(const std::string& job_id, int room_index,
-                                                     hyperlayout::v1::JournalRoom entry);
-
-// InvalidArgument unless `layout` is a layout of `room`: its id, each of its objects exactly once,
-// finite numbers, and every placed object within `margin_m` of the floor's bounds.
-[[nodiscard]] absl::Status CheckLayout(const EncodedRoom& room,
-                                       const hyperlayout::v1::RoomLayout& layout,
-                                       double margin_m = 1.0);
 
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 //
@@ -179,90 +147,14 @@ class Scheduler {
   int64_t infrastructure_retries() const { return infrastructure_retries_; }
   size_t workers() const { return workers_.size(); }
   // Tasks currently held by worker `id` (assigned and not finished), -1 when unknown.
-  int TasksHeldBy(WorkerId id) const;
+  int TasksHeldBy(WorkerId id) const { return workers_.TasksHeldBy(id); }
 
  private:
-  // kParked: its result could not be journalled; it runs again once the journal can take it.
-  enum class UnitState { kOpen, kQueued, kWaitingHyper, kParked, kDone };
-  struct Unit {
-    UnitState state = UnitState::kOpen;
-    int attempts = 0;     // failed assignments (worker lost, lease expired)
-    int hyper_waits = 0;  // times this unit was sent back for missing hyper-relations
-    int rejections = 0;   // results of it rejected by CheckLayout
-    int pending_keys = 0;
-  };
-  struct Job {
-    std::string id;
-    std::string owner;
-    hyperlayout::v1::JobOptions options;
-    hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
-    bool sealed = false;
-    bool submitting = false;  // a submission stream is open
-    std::string message;      // why the submission is not finished
-    bool ephemeral = false;
-    int layouts = 1;
-    int max_attempts = 3;
-    int shard_size = 16;
-    int rooms = 0;  // received
-    // Ephemeral jobs only (they are not journalled): their rooms.
-    std::vector<std::shared_ptr<const EncodedRoom>> held_rooms;
-    std::vector<Unit> units;
-    std::vector<int> open_shard;  // units not yet in a task
-    int64_t done = 0;
-    int64_t failed = 0;
-    int64_t hyper_generated = 0;
-    int64_t rooms_waited = 0;
-    int64_t reassignments = 0;
-    int64_t created_unix_ms = 0;
-    int64_t finished_unix_ms = 0;  // 0 while unfinished
-    absl::Time started;
-    CrowdingStats stats;
-    std::shared_ptr<JobEventLog> log;
-    absl::flat_hash_set<uint64_t> tasks;  // its live task ids
-    std::function<void(const hyperlayout::v1::RoomResult&)> on_result;
-    bool live_dirty = true;
-    // Finished: units, stats and tasks are gone; StatusOf answers final_status.
-    bool released = false;
-    hyperlayout::v1::JobStatus final_status;
-  };
-  enum class TaskKind { kShard, kHyper, kNoop };
-  struct Task {
-    uint64_t id = 0;
-    TaskKind kind = TaskKind::kShard;
-    std::string job_id;
-    std::vector<int> units;
-    // rooms[i] is the room of units[i], read from the journal when the task is dispatched.
-    std::vector<std::shared_ptr<const EncodedRoom>> rooms;
-    std::string hyper_key;  // HyperKey::Encode()
-    int attempt = 1;        // which assignment this is
-    WorkerId worker = 0;    // 0: queued
-    absl::Time lease_deadline;
-  };
-  enum class HyperState { kPending, kDone, kFailed };
-  struct HyperEntry {
-    priors::HyperKey key;
-    HyperState state = HyperState::kPending;
-    int attempts = 0;
-    absl::Status error;
-    std::vector<std::pair<std::string, int>> waiters;  // (job id, unit)
-  };
-  struct Worker {
-    WorkerId id = 0;
-    std::string name;
-    int credits = 0;
-    absl::flat_hash_set<uint64_t> tasks;
-    absl::Time last_seen;
-    hyperlayout::v1::CacheCounters cache;  // as of its last heartbeat
-    std::shared_ptr<WorkerLink> link;
-    int rejected = 0;  // its results that were not layouts of their rooms
-  };
-
   absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options,
                                                 bool ephemeral);
-  Job* FindJob(const std::string& id);
-  const Job* FindJob(const std::string& id) const;
-  hyperlayout::v1::JobStatus StatusOf(const Job& job) const;
   std::shared_ptr<JobEventLog> NewEventLog(const Job& job) const;
+  // Sends a cancel for each of the job's tasks out on a worker and forgets all its tasks.
+  void CancelTasks(Job& job);
   // The job finished and its summary is published: everything but its status leaves memory (its
   // tasks still out are cancelled).
   void ReleaseFinishedJob(Job& job);
@@ -273,7 +165,6 @@ class Scheduler {
   void RoomUnreadable(Job& job, int unit, const absl::Status& error);
   // Finishes `unit` with `error`, reading its room from the journal.
   void FailUnit(Job& job, int unit, const absl::Status& error);
-  hyperlayout::v1::Progress ProgressOf(const Job& job) const;
   void JournalJob(const Job& job);
   // The job reached DONE, FAILED or CANCELLED now.
   void MarkFinished(Job& job) const;
@@ -283,27 +174,33 @@ class Scheduler {
   // Moves units into the job's open shard; full shards (all when `flush`) become queued tasks.
   void EnqueueUnits(Job& job, const std::vector<int>& units, bool flush);
   void FlushOpenShard(Job& job, bool all);
-  uint64_t NewTask(TaskKind kind, const std::string& job_id, std::vector<int> units, bool front);
+  // The shard tasks `ids` of `job`, just made from its open shard: their units are queued and the
+  // job adopts them.
+  void QueueShards(Job& job, const std::vector<uint64_t>& ids);
+  // The new shard task `id` is the job's: its attempt is one more than its units' most.
+  void AdoptShardTask(Job& job, uint64_t id);
+  // Queues (at the front) the generation of hyper-relation `entry_key` as its `attempt`-th.
+  void NewHyperTask(const std::string& entry_key, int attempt);
   void Dispatch();
   // Fills `out` from `task`, reading its rooms (into task.rooms); false when nothing is left to
   // send (its job went, or no room of it could be read).
   bool FillTask(Task& task, hyperlayout::v1::Task* out);
   // The assignment of `task_id` failed (worker lost, lease expired): units retry or fail.
   void FailAssignment(uint64_t task_id, const char* why);
+  // Forgets the task, and its lease and its job's hold on it.
   void RemoveTask(uint64_t task_id);
   // Counts a failed assignment for each unit not done: re-queued, or an error after max_attempts.
   void RetryUnits(Job& job, const Task& task, const std::vector<int>& units, absl::string_view why);
   static bool IsRetriable(const absl::Status& status);
 
-  void SplitAtJobEnd(Task& task);
+  void HandleShardResult(WorkerId id, const Task& task, hyperlayout::v1::TaskResult& result,
+                         bool* disconnect);
   void HandleUnitOutcome(Job& job, const EncodedRoom& room, hyperlayout::v1::UnitOutcome& outcome);
   void FinishUnit(Job& job, int unit, const EncodedRoom& room, hyperlayout::v1::RoomLayout* layout,
                   const absl::Status& error);
   void HandleHyperResult(const Task& task, const hyperlayout::v1::TaskResult& result);
-  void ReleaseHyperWaiters(HyperEntry& entry);
+  void ReleaseHyperWaiters(HyperTask& hyper);
   void MaybeFinishJob(Job& job);
-  std::string HyperEntryKey(const std::string& encoded) const;
-  hyperlayout::v1::JobRecord JobRecordOf(const Job& job) const;
   // Records a failed journal write; true when `write` is OK.
   bool Persisted(const absl::Status& write);
   // UNAVAILABLE naming the journal's failure (for requests refused while it lasts).
@@ -327,17 +224,11 @@ class Scheduler {
   SkRenderer render_sk_;
   uint64_t prior_version_ = 0;
 
-  absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
-  std::vector<std::string> job_order_;             // creation order, for ListJobs
-  absl::Time next_expiry_ = absl::InfinitePast();  // retention runs at most once a second
-  absl::flat_hash_map<uint64_t, Task> tasks_;
-  std::deque<uint64_t> ready_;                          // queued task ids (stale ids are skipped)
-  absl::flat_hash_map<std::string, HyperEntry> hyper_;  // by HyperEntryKey
-  absl::flat_hash_map<WorkerId, Worker> workers_;
-  std::vector<WorkerId> worker_order_;  // connection order: deterministic dispatch
-  size_t next_worker_ = 0;
-  uint64_t next_task_id_ = 1;
-  uint64_t next_job_number_ = 1;
+  // The managers.
+  JobTable jobs_;
+  TaskQueue tasks_;
+  WorkerRegistry workers_;
+  HyperTaskRegistry hyper_;
 
   int64_t tasks_dispatched_ = 0;
   int64_t hyper_tasks_created_ = 0;

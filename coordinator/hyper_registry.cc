@@ -1,0 +1,70 @@
+#include "coordinator/hyper_registry.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+
+namespace hl::coordinator {
+
+std::vector<std::string> HyperTask::WaitingJobs() const {
+  std::vector<std::string> jobs;
+  for (const auto& [job_id, unit] : waiters) jobs.push_back(job_id);
+  std::sort(jobs.begin(), jobs.end());
+  jobs.erase(std::unique(jobs.begin(), jobs.end()), jobs.end());
+  return jobs;
+}
+
+bool HyperTask::AssignmentFailed(int max_attempts, const char* why) {
+  if (++attempts < max_attempts) return false;
+  state = HyperState::kFailed;
+  error = absl::UnavailableError(absl::StrCat("hyper-relation '", key.Encode(),
+                                              "': generation gave up after ", attempts,
+                                              " attempts (", why, ")"));
+  return true;
+}
+
+void HyperTask::End(bool ok, absl::Status why) {
+  state = ok ? HyperState::kDone : HyperState::kFailed;
+  error = std::move(why);
+}
+
+std::vector<std::pair<std::string, int>> HyperTask::TakeWaiters() {
+  std::vector<std::pair<std::string, int>> taken;
+  taken.swap(waiters);
+  return taken;
+}
+
+std::string HyperTaskRegistry::EntryKey(uint64_t prior_version, const std::string& encoded_key) {
+  return absl::StrCat(prior_version, "/", encoded_key);
+}
+
+HyperTask& HyperTaskRegistry::Need(const priors::HyperKey& key, uint64_t prior_version,
+                                   bool* created) {
+  auto [it, inserted] = tasks_.try_emplace(EntryKey(prior_version, key.Encode()));
+  if (inserted) it->second.key = key;
+  *created = inserted;
+  return it->second;
+}
+
+HyperTask* HyperTaskRegistry::Find(const std::string& entry_key) {
+  auto it = tasks_.find(entry_key);
+  return it == tasks_.end() ? nullptr : &it->second;
+}
+
+void HyperTaskRegistry::Restore(const hyperlayout::v1::HyperDoneRecord& record,
+                                uint64_t prior_version) {
+  if (record.prior_version() != prior_version) return;
+  HyperTask& task = tasks_[EntryKey(prior_version, record.key())];
+  const std::string& encoded = record.key();
+  const size_t bar = encoded.find('|');
+  std::vector<std::string> secondaries;
+  if (bar != std::string::npos && bar + 1 < encoded.size()) {
+    secondaries = absl::StrSplit(encoded.substr(bar + 1), ',');
+  }
+  task.key = priors::HyperKey::Make(encoded.substr(0, bar), std::move(secondaries));
+  task.state = record.ok() ? HyperState::kDone : HyperState::kFailed;
+  if (!record.ok()) task.error = absl::UnavailableError(record.error());
+}
+
+}  // namespace hl::coordinator

@@ -1,0 +1,226 @@
+#include "coordinator/job_table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+// gperftools' allocator, when the process runs on it (the hyperlayout binary links it; tests need
+// not): a finished job's memory goes back to the system instead of staying in its page heap.
+extern "C" void MallocExtension_ReleaseFreeMemory() __attribute__((weak));
+
+namespace hl::coordinator {
+
+namespace {
+
+constexpr int kMaxDensityLevel = 16;  // 2^16 poses per metre of wall
+constexpr double kMaxDistanceM = 100;
+
+// The layout options a client sets: finite distances of sane size and a density level whose
+// 2^level poses per metre stay countable (a large one would overflow the pose count).
+absl::Status CheckLayoutOptions(const std::string& id, const v1::LayoutOptions& layout) {
+  const std::pair<bool, double> distances[] = {
+      {layout.has_door_clearance_m(), layout.door_clearance_m()},
+      {layout.has_window_clearance_m(), layout.window_clearance_m()},
+      {layout.has_wall_gap_m(), layout.wall_gap_m()},
+      {layout.has_group_gap_m(), layout.group_gap_m()}};
+  const char* const names[] = {"door_clearance_m", "window_clearance_m", "wall_gap_m",
+                               "group_gap_m"};
+  for (size_t i = 0; i < 4; ++i) {
+    const auto [has, value] = distances[i];
+    if (has && !(std::isfinite(value) && std::abs(value) <= kMaxDistanceM)) {
+      return absl::InvalidArgumentError(absl::StrCat("job '", id, "': options.layout.", names[i],
+                                                     ": ", value, " must be finite and within ",
+                                                     kMaxDistanceM, " m"));
+    }
+  }
+  if (layout.has_max_density_level() &&
+      (layout.max_density_level() < 0 || layout.max_density_level() > kMaxDensityLevel)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "job '", id, "': options.layout.max_density_level: ", layout.max_density_level(),
+        " must be in [0, ", kMaxDensityLevel, "]"));
+  }
+  return absl::OkStatus();
+}
+
+// A job id names the job's journal keys ("r/<job>/<n>"): letters, digits, '.', '_', '-' and ':'
+// only, so that no id is a prefix of another's keys.
+absl::Status CheckJobId(const std::string& id) {
+  constexpr size_t kMaxJobIdBytes = 128;
+  const bool valid = id.size() <= kMaxJobIdBytes && std::all_of(id.begin(), id.end(), [](char c) {
+                       return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '.' ||
+                              c == '_' || c == '-' || c == ':';
+                     });
+  if (valid) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("options.job_id: '", absl::CHexEscape(id.substr(0, kMaxJobIdBytes)),
+                   "' must be at most ", kMaxJobIdBytes, " letters, digits, '.', '_', '-' or ':'"));
+}
+
+}  // namespace
+
+absl::Status CheckJobOptions(const std::string& id, const v1::JobOptions& options) {
+  if (options.layouts_per_room() < 0 || options.layouts_per_room() > kMaxLayoutsPerRoom) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "job '", id, "': options.layouts_per_room: must be in [0, ", kMaxLayoutsPerRoom, "]"));
+  }
+  if (options.max_attempts() < 0 || options.max_attempts() > kMaxAttempts) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("job '", id, "': options.max_attempts: ", options.max_attempts(),
+                     " must be in [0, ", kMaxAttempts, "]"));
+  }
+  if (options.shard_size() < 0 || options.shard_size() > kMaxShardSize) {
+    return absl::InvalidArgumentError(absl::StrCat("job '", id,
+                                                   "': options.shard_size: ", options.shard_size(),
+                                                   " must be in [0, ", kMaxShardSize, "]"));
+  }
+  return CheckLayoutOptions(id, options.layout());
+}
+
+v1::Progress Job::Progress() const {
+  v1::Progress p;
+  p.set_units_total(static_cast<int64_t>(units.size()));
+  p.set_units_done(done);
+  p.set_units_failed(failed);
+  p.set_hyper_tasks(hyper_generated);
+  p.set_reassignments(reassignments);
+  return p;
+}
+
+v1::JobStatus Job::Status() const {
+  if (released) return final_status;
+  v1::JobStatus s;
+  s.set_job_id(id);
+  s.set_owner(owner);
+  s.set_state(state);
+  *s.mutable_options() = options;
+  *s.mutable_progress() = Progress();
+  s.set_last_sequence(log->last_sequence());
+  s.set_sealed(sealed);
+  s.set_rooms_received(rooms);
+  s.set_message(message);
+  s.set_hyper_generated(hyper_generated);
+  s.set_rooms_waited_for_hyper(rooms_waited);
+  return s;
+}
+
+v1::JobRecord Job::Record(uint64_t prior_version) const {
+  v1::JobRecord record;
+  record.set_job_id(id);
+  record.set_owner(owner);
+  *record.mutable_options() = options;
+  record.set_state(state);
+  record.set_sealed(sealed);
+  record.set_rooms(rooms);
+  record.set_created_unix_ms(created_unix_ms);
+  record.set_finished_unix_ms(finished_unix_ms);
+  record.set_hyper_generated(hyper_generated);
+  record.set_rooms_waited_for_hyper(rooms_waited);
+  record.set_prior_version(prior_version);
+  record.set_message(message);
+  if (finished_unix_ms > 0) *record.mutable_final_status() = Status();
+  return record;
+}
+
+absl::StatusOr<std::string> JobTable::NewId(const std::string& requested, bool ephemeral) {
+  std::string id = requested;
+  if (id.empty()) {
+    do {
+      id = absl::StrFormat("%s-%d", ephemeral ? "unary" : "job", next_number_++);
+    } while (jobs_.contains(id));
+    return id;
+  }
+  if (jobs_.contains(id)) {
+    return absl::AlreadyExistsError(absl::StrCat("job '", id, "' already exists"));
+  }
+  if (absl::Status valid = CheckJobId(id); !valid.ok()) return valid;
+  return id;
+}
+
+Job& JobTable::Add(std::unique_ptr<Job> job, bool listed) {
+  Job& added = *job;
+  if (listed) order_.push_back(job->id);
+  jobs_[job->id] = std::move(job);
+  return added;
+}
+
+Job* JobTable::Find(const std::string& id) {
+  auto it = jobs_.find(id);
+  return it == jobs_.end() ? nullptr : it->second.get();
+}
+
+const Job* JobTable::Find(const std::string& id) const {
+  auto it = jobs_.find(id);
+  return it == jobs_.end() ? nullptr : it->second.get();
+}
+
+void JobTable::Erase(const std::string& id) { jobs_.erase(id); }
+
+std::vector<const Job*> JobTable::Page(const std::string& owner, size_t start, size_t page_size,
+                                       size_t* next) const {
+  std::vector<const Job*> out;
+  *next = 0;
+  for (size_t i = start; i < order_.size(); ++i) {
+    const Job* job = Find(order_[i]);
+    if (!job || (!owner.empty() && job->owner != owner)) continue;
+    if (out.size() == page_size) {
+      *next = i;
+      break;
+    }
+    out.push_back(job);
+  }
+  return out;
+}
+
+int JobTable::ActiveJobs(const std::string& owner) const {
+  int active = 0;
+  for (const auto& [id, job] : jobs_) {
+    if (job->owner == owner && !job->ephemeral &&
+        (job->state == v1::JOB_RECEIVING || job->state == v1::JOB_RUNNING)) {
+      ++active;
+    }
+  }
+  return active;
+}
+
+void JobTable::Release(Job& job) {
+  if (job.released) return;
+  job.final_status = job.Status();
+  job.released = true;
+  job.held_rooms = {};
+  job.units = {};
+  job.tasks = {};
+  job.stats = CrowdingStats();
+  job.on_result = nullptr;
+  job.log->ReleaseTail();
+  if (!job.ephemeral && MallocExtension_ReleaseFreeMemory != nullptr) {
+    MallocExtension_ReleaseFreeMemory();
+  }
+}
+
+std::vector<std::string> JobTable::DueForExpiry(absl::Time now, absl::Duration retain) {
+  std::vector<std::string> due;
+  if (retain <= absl::ZeroDuration() || now < next_expiry_) return due;
+  next_expiry_ = now + absl::Seconds(1);
+  const int64_t cutoff = absl::ToUnixMillis(now - retain);
+  for (const std::string& id : order_) {
+    const Job* job = Find(id);
+    // A job a client is still reading (its event stream holds the log) waits for the reader.
+    if (job != nullptr && job->finished_unix_ms > 0 && job->finished_unix_ms <= cutoff &&
+        job->log.use_count() == 1) {
+      due.push_back(id);
+    }
+  }
+  return due;
+}
+
+void JobTable::Forget(const absl::flat_hash_set<std::string>& ids) {
+  for (const std::string& id : ids) jobs_.erase(id);
+  std::erase_if(order_, [&](const std::string& id) { return ids.contains(id); });
+}
+
+}  // namespace hl::coordinator

@@ -1,0 +1,137 @@
+// The scheduler's jobs (one of its managers, design 5): each job's state by id, the creation order
+// clients list them in (paged, by owner), job numbering, the release of a finished job's memory,
+// and which finished jobs are due for deletion under the retention period.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
+#include "absl/container/flat_hash_set.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/time/time.h"
+#include "coordinator/crowding_stats.h"
+#include "coordinator/job_event_log.h"
+#include "hyperlayout/v1/cluster.pb.h"
+#include "hyperlayout/v1/journal.pb.h"
+
+namespace hl::coordinator {
+
+struct EncodedRoom;
+
+// A room unit of a job (scheduler.h): one (room, layout index).
+// kParked: its result could not be journalled; it runs again once the journal can take it.
+enum class UnitState { kOpen, kQueued, kWaitingHyper, kParked, kDone };
+struct JobUnit {
+  UnitState state = UnitState::kOpen;
+  int attempts = 0;     // failed assignments (worker lost, lease expired)
+  int hyper_waits = 0;  // times this unit was sent back for missing hyper-relations
+  int rejections = 0;   // results of it rejected by CheckLayout
+  int pending_keys = 0;
+};
+
+struct Job {
+  std::string id;
+  std::string owner;
+  hyperlayout::v1::JobOptions options;
+  hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
+  bool sealed = false;
+  bool submitting = false;  // a submission stream is open
+  std::string message;      // why the submission is not finished
+  bool ephemeral = false;
+  int layouts = 1;
+  int max_attempts = 3;
+  int shard_size = 16;
+  int rooms = 0;  // received
+  // Ephemeral jobs only (they are not journalled): their rooms.
+  std::vector<std::shared_ptr<const EncodedRoom>> held_rooms;
+  std::vector<JobUnit> units;
+  int64_t done = 0;
+  int64_t failed = 0;
+  int64_t hyper_generated = 0;
+  int64_t rooms_waited = 0;
+  int64_t reassignments = 0;
+  int64_t created_unix_ms = 0;
+  int64_t finished_unix_ms = 0;  // 0 while unfinished
+  absl::Time started;
+  CrowdingStats stats;
+  std::shared_ptr<JobEventLog> log;
+  absl::flat_hash_set<uint64_t> tasks;  // its live task ids
+  std::function<void(const hyperlayout::v1::RoomResult&)> on_result;
+  bool live_dirty = true;
+  // Finished: units, stats and tasks are gone; Status() answers final_status.
+  bool released = false;
+  hyperlayout::v1::JobStatus final_status;
+
+  bool finished() const {
+    return state == hyperlayout::v1::JOB_DONE || state == hyperlayout::v1::JOB_FAILED ||
+           state == hyperlayout::v1::JOB_CANCELLED;
+  }
+  hyperlayout::v1::Progress Progress() const;
+  // What clients see of the job (its final status once released).
+  hyperlayout::v1::JobStatus Status() const;
+  // Its journal record, written under the prior version `prior_version`.
+  hyperlayout::v1::JobRecord Record(uint64_t prior_version) const;
+};
+
+// Limits on what clients (and the journal, read as untrusted bytes) set in JobOptions.
+inline constexpr int kMaxAttempts = 100;
+inline constexpr int kMaxShardSize = 100000;
+inline constexpr int kMaxLayoutsPerRoom = 1000;
+
+// InvalidArgument naming job `id` and the field unless `options` (their layouts per room,
+// attempts, shard size and layout options) are within the limits a job takes.
+[[nodiscard]] absl::Status CheckJobOptions(const std::string& id,
+                                           const hyperlayout::v1::JobOptions& options);
+
+// Confined to its owner's thread (the scheduler's executor), like the scheduler.
+class JobTable {
+ public:
+  // The id of a new job: `requested` when it is free and valid, else "job-<n>" (ephemeral:
+  // "unary-<n>") with the next free number when `requested` is empty. AlreadyExists for a used
+  // id, InvalidArgument for one that cannot name journal keys. Numbers are never reused.
+  [[nodiscard]] absl::StatusOr<std::string> NewId(const std::string& requested, bool ephemeral);
+
+  // Takes `job`, replacing one of the same id; a listed job (not ephemeral) is appended to the
+  // creation order.
+  Job& Add(std::unique_ptr<Job> job, bool listed);
+  Job* Find(const std::string& id);
+  const Job* Find(const std::string& id) const;
+  // Forgets an unlisted (ephemeral) job.
+  void Erase(const std::string& id);
+
+  // The listed jobs' ids in creation order (jobs gone under retention are not in it).
+  const std::vector<std::string>& order() const { return order_; }
+  // Up to `page_size` listed jobs from position `start` of the creation order, of `owner` only
+  // unless it is empty; `*next` is the position to go on from (0: no more).
+  std::vector<const Job*> Page(const std::string& owner, size_t start, size_t page_size,
+                               size_t* next) const;
+  // Listed jobs of `owner` not yet finished (receiving or running).
+  int ActiveJobs(const std::string& owner) const;
+
+  // The job finished and its summary is published (its tasks are gone): everything but its
+  // status leaves memory.
+  static void Release(Job& job);
+
+  // The finished listed jobs, in creation order, that finished `retain` or longer before `now`
+  // and that no client is reading (the table holds the only reference to their event log). At
+  // most once a second: an empty answer until a second has passed since the last. None when
+  // `retain` is not positive.
+  std::vector<std::string> DueForExpiry(absl::Time now, absl::Duration retain);
+  // Deletes the jobs `ids` (their journal entries are gone).
+  void Forget(const absl::flat_hash_set<std::string>& ids);
+
+  size_t size() const { return jobs_.size(); }
+
+ private:
+  absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
+  std::vector<std::string> order_;                 // listed jobs, creation order
+  absl::Time next_expiry_ = absl::InfinitePast();  // retention runs at most once a second
+  uint64_t next_number_ = 1;
+};
+
+}  // namespace hl::coordinator
