@@ -43,6 +43,7 @@ class HyperTaskRegistry {
   static std::string EntryKey(uint64_t prior_version, const std::string& encoded_key);
 
   // The generation of `key` under `prior_version`; a new one is pending and sets `*created`.
+  // Pointers and references to generations are valid until the next Need or Restore.
   HyperTask& Need(const priors::HyperKey& key, uint64_t prior_version, bool* created);
   HyperTask* Find(const std::string& entry_key);
   // Recovery: a generation the journal says ended, if it is of `prior_version`.

@@ -55,7 +55,8 @@ class WorkerRegistry {
   WorkerRegistry(WorkerRegistryOptions options, const Clock* clock);
 
   // Worker `id` connected (seen now) with `credits` (clamped to [0, kMaxCredits]); it comes last
-  // in the connection order.
+  // in the connection order. Pointers and references to workers are valid until the next Connect
+  // or Disconnect.
   Worker& Connect(WorkerId id, std::string name, int credits, std::shared_ptr<WorkerLink> link);
   // Forgets worker `id` and logs its cache counters. Returns false for an unknown worker, else
   // the ids of the tasks it held, sorted, in `*held`.

@@ -18,21 +18,13 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rocksdb/db.h"
+#include "tests/coordinator/fake_clock.h"
 
 namespace hl::coordinator {
 namespace {
 
 namespace v1 = ::hyperlayout::v1;
 using ::testing::SizeIs;
-
-class FakeClock final : public Clock {
- public:
-  absl::Time Now() const override { return now_; }
-  void Advance(absl::Duration d) { now_ += d; }
-
- private:
-  absl::Time now_ = absl::FromUnixSeconds(1'000'000);
-};
 
 // Records what the scheduler sends to one worker.
 class FakeLink final : public WorkerLink {
