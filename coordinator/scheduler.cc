@@ -878,7 +878,8 @@ void Scheduler::RetryJournal() {
   journal_failed_.store(false, std::memory_order_release);
   std::vector<std::pair<std::string, int>> parked;
   parked.swap(parked_);
-  absl::flat_hash_map<std::string, std::vector<int>> by_job;
+  // By job id: the units are queued again in the same order in every run.
+  std::map<std::string, std::vector<int>> by_job;
   for (auto& [job_id, unit] : parked) by_job[job_id].push_back(unit);
   for (auto& [job_id, units] : by_job) {
     Job* job = jobs_.Find(job_id);
