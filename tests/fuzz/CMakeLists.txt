@@ -32,6 +32,10 @@ if(HL_FUZZ)
   target_link_libraries(hl_fuzz_codec PUBLIC hl_pipeline hl_layout hl_formats hl_proto)
   add_library(hl_fuzz_cluster STATIC
       ${PROJECT_SOURCE_DIR}/coordinator/room_intake.cc ${PROJECT_SOURCE_DIR}/coordinator/scheduler.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/encoded_room.cc ${PROJECT_SOURCE_DIR}/coordinator/job_table.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/task_queue.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/worker_registry.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/hyper_registry.cc
       ${PROJECT_SOURCE_DIR}/coordinator/journal.cc
       ${PROJECT_SOURCE_DIR}/coordinator/crowding_stats.cc
       ${PROJECT_SOURCE_DIR}/coordinator/job_event_log.cc)
