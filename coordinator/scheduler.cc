@@ -802,6 +802,7 @@ void Scheduler::MaybeFinishJob(Job& job) {
   if (job.done + job.failed < static_cast<int64_t>(job.units.size())) return;
   job.state = v1::JOB_DONE;
   if (job.ephemeral) {
+    tasks_.DropOpenShard(job.id);
     jobs_.Erase(job.id);
     return;
   }
