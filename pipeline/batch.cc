@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "core/base/mutex.h"
 #include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
@@ -129,24 +130,29 @@ std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& 
   return render::SceneScript(input);
 }
 
-absl::Status WriteFileOutputs(const formats::SkScene& scene,
-                              absl::Span<const scene::RoomLayout> layouts, int layout_index,
-                              int layouts_per_room, const priors::PriorSource& source,
-                              const LayoutOptions& options, const std::string& out_dir,
-                              bool previews, base::Env* env) {
-  const std::string layouts_dir = out_dir + "/layouts";
-  const std::string previews_dir = out_dir + "/previews";
-  const std::string scenes_dir = out_dir + "/scenes";
-  HL_RETURN_IF_ERROR(env->CreateDirectories(layouts_dir));
+namespace {
+
+absl::Status CreateOutputFolders(const std::string& out_dir, bool previews, base::Env* env) {
+  HL_RETURN_IF_ERROR(env->CreateDirectories(out_dir + "/layouts"));
   if (previews) {
-    HL_RETURN_IF_ERROR(env->CreateDirectories(previews_dir));
-    HL_RETURN_IF_ERROR(env->CreateDirectories(scenes_dir));
+    HL_RETURN_IF_ERROR(env->CreateDirectories(out_dir + "/previews"));
+    HL_RETURN_IF_ERROR(env->CreateDirectories(out_dir + "/scenes"));
   }
+  return absl::OkStatus();
+}
+
+// WriteFileOutputs into folders that exist.
+absl::Status WriteFileOutputsInFolders(const formats::SkScene& scene,
+                                       absl::Span<const scene::RoomLayout> layouts,
+                                       int layout_index, int layouts_per_room,
+                                       const priors::PriorSource& source,
+                                       const LayoutOptions& options, const std::string& out_dir,
+                                       bool previews, base::Env* env) {
   // A file none of whose rooms was laid out has no layout file: its failures are in errors.jsonl.
   if (layouts.empty()) return absl::OkStatus();
   HL_ASSIGN_OR_RETURN(std::string json, formats::WriteSkScene(scene, layouts));
   HL_RETURN_IF_ERROR(env->WriteFileAtomically(
-      absl::StrCat(layouts_dir, "/",
+      absl::StrCat(out_dir, "/layouts/",
                    LayoutFileName(scene.file_name, layout_index, layouts_per_room)),
       json));
   if (!previews) return absl::OkStatus();
@@ -156,15 +162,53 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
       const std::string preview =
           PreviewFileName(scene.file_name, layout.room_id, layout_index, layouts_per_room);
       HL_RETURN_IF_ERROR(
-          env->WriteFileAtomically(absl::StrCat(previews_dir, "/", preview),
+          env->WriteFileAtomically(absl::StrCat(out_dir, "/previews/", preview),
                                    RenderPreview(room->room, layout, source, options)));
       const std::string stem = preview.substr(0, preview.size() - 4);
       HL_RETURN_IF_ERROR(env->WriteFileAtomically(
-          absl::StrCat(scenes_dir, "/", stem, ".js"),
+          absl::StrCat(out_dir, "/scenes/", stem, ".js"),
           RenderSceneScript(room->room, layout, source, scene.file_name, stem)));
     }
   }
   return absl::OkStatus();
+}
+
+// A batch's output folders, created by the first file that gets as far as writing (as
+// WriteFileOutputs creates them for each file), once: not a stat per file. Thread-safe.
+class OutputFolders {
+ public:
+  OutputFolders(const std::string& out_dir, bool previews, base::Env* env)
+      : out_dir_(out_dir), previews_(previews), env_(env) {}
+
+  // The first call's result, whichever thread asks.
+  absl::Status Create() {
+    base::MutexLock lock(&mu_);
+    if (!created_) {
+      status_ = CreateOutputFolders(out_dir_, previews_, env_);
+      created_ = true;
+    }
+    return status_;
+  }
+
+ private:
+  const std::string& out_dir_;
+  const bool previews_;
+  base::Env* const env_;
+  base::Mutex mu_;
+  bool created_ ABSL_GUARDED_BY(mu_) = false;
+  absl::Status status_ ABSL_GUARDED_BY(mu_);
+};
+
+}  // namespace
+
+absl::Status WriteFileOutputs(const formats::SkScene& scene,
+                              absl::Span<const scene::RoomLayout> layouts, int layout_index,
+                              int layouts_per_room, const priors::PriorSource& source,
+                              const LayoutOptions& options, const std::string& out_dir,
+                              bool previews, base::Env* env) {
+  HL_RETURN_IF_ERROR(CreateOutputFolders(out_dir, previews, env));
+  return WriteFileOutputsInFolders(scene, layouts, layout_index, layouts_per_room, source, options,
+                                   out_dir, previews, env);
 }
 
 namespace {
@@ -179,12 +223,14 @@ struct FileResult {
 
 FileResult LayOutFile(const std::string& path, const priors::PriorSource& source,
                       priors::PriorSink* sink, const BatchOptions& options,
-                      const std::string& out_dir) {
+                      const std::string& out_dir, OutputFolders& folders) {
   FileResult result;
   result.done = true;
   const int per_room = std::max(1, options.layouts_per_room);
   const std::string file = fs::path(path).filename().string();
-  absl::StatusOr<formats::SkScene> scene_or = formats::ReadSkFile(path, options.env);
+  // Only written back: parsed once, no source text kept.
+  absl::StatusOr<formats::SkScene> scene_or =
+      formats::ReadSkFile(path, options.env, {.source_json = false, .keep_document = true});
   if (!scene_or.ok()) {
     result.records.push_back({file, "", 0, false, std::string(scene_or.status().message()), 0, {}});
     return result;
@@ -238,9 +284,14 @@ FileResult LayOutFile(const std::string& path, const priors::PriorSource& source
     }
     result.records.push_back(std::move(record));
   }
+  if (absl::Status created = folders.Create(); !created.ok()) {
+    result.fatal = created;
+    return result;
+  }
   for (int k = 0; k < per_room; ++k) {
-    const absl::Status written = WriteFileOutputs(scene, by_index[k], k, per_room, source,
-                                                  options.layout, out_dir, options.previews);
+    const absl::Status written =
+        WriteFileOutputsInFolders(scene, by_index[k], k, per_room, source, options.layout, out_dir,
+                                  options.previews, base::Env::Default());
     if (written.code() == absl::StatusCode::kInvalidArgument) {
       // The document cannot be written back (e.g. a NaN it was read with): a per-file result.
       result.records.push_back({file, "", k, false, std::string(written.message()), 0, {}});
@@ -268,6 +319,7 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   constexpr size_t kChunk = 256;
   BatchProgress progress;
   progress.files = report.files;
+  OutputFolders folders(out_dir, options.previews, base::Env::Default());
   for (size_t begin = 0; begin < paths.size(); begin += kChunk) {
     if (cancelled()) {
       report.interrupted = true;
@@ -278,7 +330,7 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
     arena.execute([&] {
       hl::base::ParallelFor(begin, end, [&](size_t i) {
         if (cancelled()) return;
-        results[i - begin] = LayOutFile(paths[i], source, sink, options, out_dir);
+        results[i - begin] = LayOutFile(paths[i], source, sink, options, out_dir, folders);
       });
     });
     for (FileResult& r : results) {

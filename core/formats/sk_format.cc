@@ -11,6 +11,11 @@
 #include "core/formats/internal/json.h"
 
 namespace hl::formats {
+
+struct SkParsedDocument {
+  rapidjson::Document doc;
+};
+
 namespace {
 
 using internal::FieldError;
@@ -442,9 +447,11 @@ Aabb3 WorldBbox(const Aabb3& local, const Vec3& scale, const scene::Transform& t
                {plan.max.x, transform.y + local.max.y * scale.y, plan.max.z}};
 }
 
-absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text, absl::string_view file_name) {
+absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text, absl::string_view file_name,
+                                     const SkReadOptions& options) {
   const std::string context = FileContext(file_name);
-  rapidjson::Document doc;
+  auto parsed = std::make_shared<SkParsedDocument>();
+  rapidjson::Document& doc = parsed->doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
   if (!doc.IsObject())
     return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
@@ -463,15 +470,18 @@ absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text, absl::string_v
       scene.rooms.push_back(room.status());
       continue;
     }
-    scene.rooms.push_back(SkRoom{*std::move(room), internal::ToJson(rooms[i])});
+    scene.rooms.push_back(
+        SkRoom{*std::move(room), options.source_json ? internal::ToJson(rooms[i]) : ""});
   }
-  scene.source_json = internal::ToJson(doc);
+  if (options.source_json) scene.source_json = internal::ToJson(doc);
+  if (options.keep_document) scene.document = std::move(parsed);
   return scene;
 }
 
-absl::StatusOr<SkScene> ReadSkFile(const std::string& path, base::Env* env) {
+absl::StatusOr<SkScene> ReadSkFile(const std::string& path, base::Env* env,
+                                   const SkReadOptions& options) {
   HL_ASSIGN_OR_RETURN(const std::string text, env->ReadFile(path));
-  return ParseSkScene(text, internal::Basename(path));
+  return ParseSkScene(text, internal::Basename(path), options);
 }
 
 absl::StatusOr<scene::Room> ParseSkRoom(absl::string_view room_json, absl::string_view context) {
@@ -491,9 +501,15 @@ absl::StatusOr<std::string> WriteSkRoom(absl::string_view room_json,
 absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
                                          absl::Span<const scene::RoomLayout> layouts) {
   const std::string context = FileContext(scene.file_name);
-  rapidjson::Document doc;
-  HL_RETURN_IF_ERROR(internal::ParseJson(scene.source_json, context, doc));
-  if (!doc.IsObject() || !doc.HasMember("rooms") || !doc["rooms"].IsArray()) {
+  // The document is only read: the rooms that change are copied and rewritten, and the output is
+  // written from the copies and the untouched rest.
+  rapidjson::Document parsed_here;
+  const rapidjson::Document* doc = scene.document != nullptr ? &scene.document->doc : &parsed_here;
+  if (scene.document == nullptr) {
+    HL_RETURN_IF_ERROR(internal::ParseJson(scene.source_json, context, parsed_here));
+  }
+  const JsonValue* rooms = FindMember(*doc, "rooms");
+  if (!doc->IsObject() || rooms == nullptr || !rooms->IsArray()) {
     return FieldError(context, "rooms", "missing");
   }
   absl::flat_hash_map<std::string, const scene::RoomLayout*> by_room;
@@ -503,11 +519,26 @@ absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
           absl::StrFormat("%s: two layouts for room '%s'", context, layout.room_id));
     }
   }
-  JsonValue& rooms = doc["rooms"];
+  // rewritten[changed[i]] replaces rooms[i] when changed[i] >= 0: a room given its id or a layout.
+  rapidjson::MemoryPoolAllocator<> alloc;
+  std::vector<JsonValue> rewritten;
+  std::vector<int> changed(rooms->Size(), -1);
+  auto room_at = [&](rapidjson::SizeType i) -> const JsonValue& {
+    return changed[i] >= 0 ? rewritten[changed[i]] : (*rooms)[i];
+  };
+  auto copy_of = [&](rapidjson::SizeType i) -> JsonValue& {
+    if (changed[i] < 0) {
+      changed[i] = static_cast<int>(rewritten.size());
+      rewritten.emplace_back((*rooms)[i], alloc);
+    }
+    return rewritten[changed[i]];
+  };
   size_t used = 0;
-  for (rapidjson::SizeType i = 0; i < rooms.Size(); ++i) {
-    FillRoomId(rooms[i], scene.file_name, i, doc.GetAllocator());
-    absl::StatusOr<std::string> id = RoomId(rooms[i], context, i);
+  for (rapidjson::SizeType i = 0; i < rooms->Size(); ++i) {
+    if ((*rooms)[i].IsObject() && FindMember((*rooms)[i], "id") == nullptr) {
+      FillRoomId(copy_of(i), scene.file_name, i, alloc);
+    }
+    absl::StatusOr<std::string> id = RoomId(room_at(i), context, i);
     if (!id.ok()) continue;
     auto it = by_room.find(*id);
     if (it == by_room.end()) continue;
@@ -517,15 +548,15 @@ absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
                           scene.rooms[i].status().message()));
     }
     ++used;
-    if (absl::Status s = RewriteRoom(rooms[i], *it->second, i, doc.GetAllocator()); !s.ok()) {
+    if (absl::Status s = RewriteRoom(copy_of(i), *it->second, i, alloc); !s.ok()) {
       return absl::InvalidArgumentError(absl::StrCat(context, ": ", s.message()));
     }
   }
   if (used != by_room.size()) {
     for (const scene::RoomLayout& layout : layouts) {
       bool found = false;
-      for (rapidjson::SizeType i = 0; i < rooms.Size() && !found; ++i) {
-        absl::StatusOr<std::string> id = RoomId(rooms[i], context, i);
+      for (rapidjson::SizeType i = 0; i < rooms->Size() && !found; ++i) {
+        absl::StatusOr<std::string> id = RoomId(room_at(i), context, i);
         found = id.ok() && *id == layout.room_id;
       }
       if (!found) {
@@ -534,7 +565,22 @@ absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
       }
     }
   }
-  return internal::ToJson(doc);
+  // As ToJson(document with the rooms replaced) writes it.
+  rapidjson::StringBuffer buffer;
+  internal::JsonWriter writer(buffer);
+  writer.StartObject();
+  for (auto m = doc->MemberBegin(); m != doc->MemberEnd(); ++m) {
+    writer.Key(m->name.GetString(), m->name.GetStringLength());
+    if (&m->value != rooms) {
+      m->value.Accept(writer);
+      continue;
+    }
+    writer.StartArray();
+    for (rapidjson::SizeType i = 0; i < rooms->Size(); ++i) room_at(i).Accept(writer);
+    writer.EndArray(rooms->Size());
+  }
+  writer.EndObject(doc->MemberCount());
+  return std::string(buffer.GetString(), buffer.GetSize());
 }
 
 }  // namespace hl::formats

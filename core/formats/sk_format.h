@@ -32,6 +32,7 @@
 // All functions are pure and thread-safe.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -46,23 +47,41 @@ namespace hl::formats {
 
 struct SkRoom {
   scene::Room room;
-  std::string source_json;  // the room's JSON object, compact: what WriteSkRoom takes
+  // The room's JSON object, compact: what WriteSkRoom takes (empty without
+  // SkReadOptions::source_json).
+  std::string source_json;
+};
+
+// A document as ParseSkScene read it (ids filled in), kept for WriteSkScene. Immutable: scenes
+// copied from one another share it.
+struct SkParsedDocument;
+
+// What ParseSkScene keeps besides the rooms. A batch that only writes the scene back wants the
+// document and no source text: it is then parsed once and serialised once.
+struct SkReadOptions {
+  bool source_json = true;     // fill SkScene::source_json and SkRoom::source_json
+  bool keep_document = false;  // fill SkScene::document
 };
 
 struct SkScene {
   std::string file_name;
-  std::string source_json;  // the whole document, compact
+  // The whole document, compact (empty without SkReadOptions::source_json).
+  std::string source_json;
   // rooms[i] is the document's rooms[i]: the parsed room or why it was rejected.
   std::vector<absl::StatusOr<SkRoom>> rooms;
+  // With SkReadOptions::keep_document: what WriteSkScene writes from instead of source_json.
+  std::shared_ptr<const SkParsedDocument> document;
 };
 
 // Parses a whole SK document. InvalidArgument naming the file for text that is not JSON (e.g.
 // truncated), a document that is not an object or has no rooms array.
 [[nodiscard]] absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text,
-                                                   absl::string_view file_name);
+                                                   absl::string_view file_name,
+                                                   const SkReadOptions& options = {});
 // Reads `path`; the file name is its basename.
 [[nodiscard]] absl::StatusOr<SkScene> ReadSkFile(const std::string& path,
-                                                 base::Env* env = base::Env::Default());
+                                                 base::Env* env = base::Env::Default(),
+                                                 const SkReadOptions& options = {});
 
 // Parses one room object (as in SkRoom::source_json; its "id" is required here). `context`
 // prefixes errors, e.g. "file 'x.json'" or "request 7"; it may be empty. The height defaults to
@@ -78,7 +97,8 @@ struct SkScene {
                                                       const scene::RoomLayout& layout);
 
 // The whole document with each room that has a layout (matched by room id) rewritten as
-// WriteSkRoom does; rooms without one (or that failed to parse) are written unchanged.
+// WriteSkRoom does; rooms without one (or that failed to parse) are written unchanged. Written
+// from scene.document when it is set, else from scene.source_json: the same bytes either way.
 // InvalidArgument for a layout whose room is not in the scene or two layouts for one room.
 [[nodiscard]] absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
                                                        absl::Span<const scene::RoomLayout> layouts);

@@ -10,8 +10,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "rapidjson/error/en.h"
-#include "rapidjson/stringbuffer.h"
-#include "rapidjson/writer.h"
 
 namespace hl::formats::internal {
 
@@ -150,11 +148,7 @@ absl::Status ParseJson(absl::string_view text, absl::string_view context,
 
 std::string ToJson(const JsonValue& value) {
   rapidjson::StringBuffer buffer;
-  // NaN/Infinity are written as the literals kParseFlags reads: a rejected room keeps its bad
-  // number and the rest of the document is still written (the default writer stops at it).
-  rapidjson::Writer<rapidjson::StringBuffer, rapidjson::UTF8<>, rapidjson::UTF8<>,
-                    rapidjson::CrtAllocator, rapidjson::kWriteNanAndInfFlag>
-      writer(buffer);
+  JsonWriter writer(buffer);
   value.Accept(writer);
   return std::string(buffer.GetString(), buffer.GetSize());
 }

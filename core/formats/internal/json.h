@@ -14,6 +14,8 @@
 #include "absl/strings/string_view.h"
 #include "core/scene/scene.h"
 #include "rapidjson/document.h"
+#include "rapidjson/stringbuffer.h"
+#include "rapidjson/writer.h"
 
 namespace hl::formats::internal {
 
@@ -41,6 +43,11 @@ absl::Status ParseJson(absl::string_view text, absl::string_view context, rapidj
 // Compact, deterministic serialisation (member order as stored, shortest round-trip doubles).
 // Non-finite numbers become NaN / Infinity / -Infinity, which ParseJson reads back.
 std::string ToJson(const JsonValue& value);
+// The writer ToJson uses, for documents written piece by piece: NaN/Infinity are written as the
+// literals kParseFlags reads (a rejected room keeps its bad number and the rest of the document
+// is still written; the default writer stops at it).
+using JsonWriter = rapidjson::Writer<rapidjson::StringBuffer, rapidjson::UTF8<>, rapidjson::UTF8<>,
+                                     rapidjson::CrtAllocator, rapidjson::kWriteNanAndInfFlag>;
 
 // Field errors. `prefix` names the file/room ("file 'x.json': room 'r'"), `field` the JSON path
 // ("objList[3].translate"). The result is InvalidArgument "<prefix>: <field>: <what>".
