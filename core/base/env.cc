@@ -101,21 +101,37 @@ class PosixEnv final : public Env {
 
   absl::Status WriteFileAtomically(const std::string& path, absl::string_view contents) override {
     const size_t slash = path.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-    const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-    // Hidden (ListJsonFiles skips it) and unique among the writers of this process and others.
-    const std::string temp =
-        absl::StrCat(dir, ".", name, ".tmp.", ::getpid(), ".", next_temp_.fetch_add(1));
-    FileDescriptor fd(::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
-    if (fd.get() < 0) return FileError(errno, "write", path);
-    int error = WriteAll(fd.get(), contents);
-    const int closed = fd.Close();
-    if (error == 0) error = closed;
-    if (error == 0 && ::rename(temp.c_str(), path.c_str()) != 0) error = errno;
-    if (error != 0) {
-      ::unlink(temp.c_str());
+    const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+    // An unnamed file in the folder (O_TMPFILE) is given its name once it is whole: one directory
+    // entry added per file, and nothing left behind by a crash. A file system without unnamed
+    // files, or a process without /proc, takes the named temporary file.
+    FileDescriptor fd(::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644));
+    if (fd.get() < 0) {
+      if (errno == EOPNOTSUPP || errno == EISDIR || errno == EINVAL) {
+        return WriteThroughTemporaryName(path, contents);
+      }
+      return FileError(errno, "write", path);
+    }
+    if (const int error = WriteAll(fd.get(), contents); error != 0) {
       return FileError(error, "write", path);
     }
+    const std::string self = absl::StrCat("/proc/self/fd/", fd.get());
+    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, path.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+      if (errno == ENOENT) return WriteThroughTemporaryName(path, contents);
+      if (errno != EEXIST) return FileError(errno, "write", path);
+      // Replacing a file: named beside it, then renamed over it.
+      const std::string temp = TemporaryName(path);
+      if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, temp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+        return FileError(errno, "write", path);
+      }
+      if (::rename(temp.c_str(), path.c_str()) != 0) {
+        const int error = errno;
+        ::unlink(temp.c_str());
+        return FileError(error, "write", path);
+      }
+    }
+    // Local file systems (the ones with unnamed files) report write errors at write, not close.
+    if (const int error = fd.Close(); error != 0) return FileError(error, "write", path);
     return absl::OkStatus();
   }
 
@@ -176,6 +192,30 @@ class PosixEnv final : public Env {
   }
 
  private:
+  // Hidden (ListJsonFiles skips it) and unique among the writers of this process and others.
+  std::string TemporaryName(const std::string& path) {
+    const size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+    return absl::StrCat(dir, ".", name, ".tmp.", ::getpid(), ".", next_temp_.fetch_add(1));
+  }
+
+  // WriteFileAtomically through a named temporary file renamed over `path`.
+  absl::Status WriteThroughTemporaryName(const std::string& path, absl::string_view contents) {
+    const std::string temp = TemporaryName(path);
+    FileDescriptor fd(::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
+    if (fd.get() < 0) return FileError(errno, "write", path);
+    int error = WriteAll(fd.get(), contents);
+    const int closed = fd.Close();
+    if (error == 0) error = closed;
+    if (error == 0 && ::rename(temp.c_str(), path.c_str()) != 0) error = errno;
+    if (error != 0) {
+      ::unlink(temp.c_str());
+      return FileError(error, "write", path);
+    }
+    return absl::OkStatus();
+  }
+
   std::atomic<uint64_t> next_temp_{0};
 };
 

@@ -32,9 +32,11 @@ class Env {
   // The whole content of the file at `path`.
   [[nodiscard]] virtual absl::StatusOr<std::string> ReadFile(const std::string& path) = 0;
 
-  // Replaces the file at `path` with `contents` as one step: they are written to a temporary file
-  // beside it, which is then renamed over it. A reader sees the old file or the new one, never
-  // part of either; after a failure `path` is as it was and no temporary file is left.
+  // Replaces the file at `path` with `contents` as one step: they are written to an unnamed file
+  // in its folder that is then given the name (where the file system has unnamed files; else to a
+  // temporary file beside it), renamed over an existing file. A reader sees the old file or the
+  // new one, never part of either; after a failure `path` is as it was and no temporary file is
+  // left.
   [[nodiscard]] virtual absl::Status WriteFileAtomically(const std::string& path,
                                                          absl::string_view contents) = 0;
 

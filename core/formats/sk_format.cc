@@ -14,6 +14,7 @@ namespace hl::formats {
 
 struct SkParsedDocument {
   rapidjson::Document doc;
+  size_t text_size = 0;  // of the text it was parsed from [bytes]
 };
 
 namespace {
@@ -453,6 +454,7 @@ absl::StatusOr<SkScene> ParseSkScene(absl::string_view json_text, absl::string_v
   auto parsed = std::make_shared<SkParsedDocument>();
   rapidjson::Document& doc = parsed->doc;
   HL_RETURN_IF_ERROR(internal::ParseJson(json_text, context, doc));
+  parsed->text_size = json_text.size();
   if (!doc.IsObject())
     return absl::InvalidArgumentError(absl::StrCat(context, ": not a JSON object"));
   auto rooms_it = doc.FindMember("rooms");
@@ -565,8 +567,11 @@ absl::StatusOr<std::string> WriteSkScene(const SkScene& scene,
       }
     }
   }
-  // As ToJson(document with the rooms replaced) writes it.
-  rapidjson::StringBuffer buffer;
+  // As ToJson(document with the rooms replaced) writes it, into a buffer that mostly needs no
+  // growing: about the text read plus the layout fields.
+  const size_t read_size =
+      scene.document != nullptr ? scene.document->text_size : scene.source_json.size();
+  rapidjson::StringBuffer buffer(nullptr, read_size + read_size / 2 + 1024);
   internal::JsonWriter writer(buffer);
   writer.StartObject();
   for (auto m = doc->MemberBegin(); m != doc->MemberEnd(); ++m) {

@@ -53,6 +53,28 @@ TEST_F(PosixEnvTest, ReadsBackWhatWasWrittenAtomicallyAndLeavesNoTemporaryFile) 
   EXPECT_THAT(Names(), ElementsAre("a.json"));
 }
 
+TEST_F(PosixEnvTest, AReaderOfTheReplacedFileKeepsItsOldContentsWhole) {
+  const std::string path = dir_ + "/a.json";
+  ASSERT_TRUE(env_.WriteFileAtomically(path, "old contents").ok());
+  std::ifstream old_reader(path);  // opened before the file is replaced
+  ASSERT_TRUE(env_.WriteFileAtomically(path, "new").ok());
+  std::string seen;
+  std::getline(old_reader, seen);
+  EXPECT_EQ(seen, "old contents");  // the old file, not overwritten in place
+  EXPECT_EQ(env_.ReadFile(path).value_or(""), "new");
+  EXPECT_THAT(Names(), ElementsAre("a.json"));
+}
+
+TEST_F(PosixEnvTest, WritesAFileInTheWorkingFolder) {
+  const fs::path before = fs::current_path();
+  fs::current_path(dir_);
+  const absl::Status s = env_.WriteFileAtomically("here.json", "x");
+  fs::current_path(before);
+  ASSERT_TRUE(s.ok()) << s;
+  EXPECT_EQ(env_.ReadFile(dir_ + "/here.json").value_or(""), "x");
+  EXPECT_THAT(Names(), ElementsAre("here.json"));
+}
+
 TEST_F(PosixEnvTest, AFailedWriteLeavesTheFolderAsItWas) {
   const absl::Status s = env_.WriteFileAtomically(dir_ + "/missing/a.json", "x");
   EXPECT_EQ(s.code(), absl::StatusCode::kNotFound) << s;
