@@ -43,6 +43,21 @@ void WriteFileText(const std::string& path, const std::string& text) {
   out << text;
 }
 
+// Each (room id, layout index) of `received` arrived exactly once, and there are `units` of them;
+// with `all_ok`, each is a layout.
+using Received = std::multimap<std::pair<std::string, int>, ReceivedRoom>;
+void ExpectEveryUnitOnce(const Received& received, size_t units, bool all_ok) {
+  std::map<std::pair<std::string, int>, int> counts;
+  for (const auto& [key, r] : received) {
+    ++counts[key];
+    if (all_ok) {
+      EXPECT_TRUE(r.ok) << key.first;
+    }
+  }
+  EXPECT_EQ(counts.size(), units);
+  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+}
+
 class ClusterTest : public ::testing::Test {
  protected:
   // A corpus of `corpus_rooms` rooms with its priors, and the first `input_rooms` as the job.
@@ -155,13 +170,7 @@ TEST_F(ClusterTest, KilledWorkerLosesNoRoomAndLayoutsEqualSingleProcess) {
   // Every (room, layout index) exactly once.
   auto received = ParseReceived(printed);
   EXPECT_EQ(received.size(), 1000u);
-  std::map<std::pair<std::string, int>, int> counts;
-  for (const auto& [key, r] : received) {
-    ++counts[key];
-    EXPECT_TRUE(r.ok) << key.first;
-  }
-  EXPECT_EQ(counts.size(), 1000u);
-  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  ExpectEveryUnitOnce(received, 1000, true);
   // The killed worker held tasks: they were re-assigned.
   EXPECT_GE(NumberAfter(printed, "([0-9]+) reassignments"), 1) << printed;
   StopCluster();
@@ -235,10 +244,7 @@ TEST_F(ClusterTest, ClientReconnectsThroughCoordinatorRestartsAndGetsEveryRoomOn
   ASSERT_EQ(submit->Wait(absl::Seconds(120)), 0) << submit->Stderr();
   EXPECT_THAT(submit->Stderr(), HasSubstr("trying again"));
   const auto received = ParseReceived(submit->Stdout());
-  std::map<std::pair<std::string, int>, int> counts;
-  for (const auto& [key, r] : received) ++counts[key];
-  EXPECT_EQ(counts.size(), 600u);
-  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  ExpectEveryUnitOnce(received, 600, false);
   StopCluster();
   const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
   const std::map<std::string, std::string> single =
@@ -823,13 +829,7 @@ TEST_F(ClusterTest, SubmitWithJobFinishesACutSubmission) {
   ASSERT_EQ(submit->Wait(absl::Seconds(60)), 0) << submit->Stderr();
   EXPECT_THAT(submit->Stderr(), HasSubstr("sending the rooms from 9"));
   auto received = ParseReceived(submit->Stdout());
-  std::map<std::pair<std::string, int>, int> counts;
-  for (const auto& [key, r] : received) {
-    ++counts[key];
-    EXPECT_TRUE(r.ok) << key.first;
-  }
-  EXPECT_EQ(counts.size(), 24u);
-  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first;
+  ExpectEveryUnitOnce(received, 24, true);
   StopCluster();
   const std::map<std::string, std::string> cluster = LayoutsWithoutTiming(out);
   const std::map<std::string, std::string> single = LayoutsWithoutTiming(SingleProcessLayouts({}));
@@ -1048,13 +1048,7 @@ TEST_F(ClusterTest, SubmitServerSideResumesADatasetCutByARestart) {
   StartWorkers(2, port);
   ASSERT_EQ(submit->Wait(absl::Seconds(120)), 0) << submit->Stderr();
   EXPECT_THAT(submit->Stderr(), HasSubstr("the coordinator reads the rooms from"));
-  std::map<std::pair<std::string, int>, int> counts;
-  for (const auto& [key, r] : ParseReceived(submit->Stdout())) {
-    ++counts[key];
-    EXPECT_TRUE(r.ok) << key.first;
-  }
-  EXPECT_EQ(counts.size(), 3000u);
-  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first;
+  ExpectEveryUnitOnce(ParseReceived(submit->Stdout()), 3000, true);
   StopCluster();
 }
 
@@ -1194,10 +1188,7 @@ TEST_F(ClusterTest, WindowedSubmitResumesThroughACoordinatorRestart) {
   ASSERT_EQ(submit->Wait(absl::Seconds(120)), 0) << submit->Stderr();
   EXPECT_THAT(submit->Stderr(), HasSubstr("sending the rooms from"));
   const auto received = ParseReceived(submit->Stdout());
-  std::map<std::pair<std::string, int>, int> counts;
-  for (const auto& [key, r] : received) ++counts[key];
-  EXPECT_EQ(counts.size(), 300u);
-  for (const auto& [key, n] : counts) EXPECT_EQ(n, 1) << key.first << "#" << key.second;
+  ExpectEveryUnitOnce(received, 300, false);
   const int64_t held = NumberAfter(submit->Stdout(), "\"max_rooms_held\":(\\d+)");
   EXPECT_GT(held, 0);
   EXPECT_LE(held, 32);
