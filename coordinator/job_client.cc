@@ -597,8 +597,10 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
                                   ? 0
                                   : std::count_if(scene->rooms.begin(), scene->rooms.end(),
                                                   [](const auto& room) { return room.ok(); });
-        if (rooms > 0) {
-          if (write) flush();  // what waits to be sent goes before waiting for results
+        // Rooms that fit go into the batch being built; before waiting for the window, what
+        // waits to be sent goes (its results are what frees the window).
+        if (rooms > 0 && !window.TryAdmit(rooms)) {
+          if (write) flush();
           RoomWindow::Admitted admitted;
           while ((admitted = window.Admit(rooms, options.submission_keepalive)) ==
                  RoomWindow::Admitted::kTimedOut) {
