@@ -601,10 +601,16 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
         // waits to be sent goes (its results are what frees the window).
         if (rooms > 0 && !window.TryAdmit(rooms)) {
           if (write) flush();
+          if (!ok) return false;  // see below
           RoomWindow::Admitted admitted;
-          while ((admitted = window.Admit(rooms, options.submission_keepalive)) ==
+          // Once full, the window is refilled a batch at a time (a quarter of it at most).
+          const int64_t refill = std::min<int64_t>(kSubmitBatchRooms, window.limit() / 4);
+          while ((admitted = window.Admit(rooms, options.submission_keepalive, refill)) ==
                  RoomWindow::Admitted::kTimedOut) {
-            if (!write || !ok) continue;
+            if (!write) continue;
+            // The call broke: the rooms it carried may be lost, so the results that would free
+            // the window may never come until the submission is resumed. The pass stops here.
+            if (!ok) return false;
             // The submission sends nothing while the window is full: an empty batch keeps the
             // coordinator from cutting it as idle.
             v1::SubmitJobRequest keepalive;
@@ -789,6 +795,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
   submitter.join();
   if (!input_read) HL_RETURN_IF_ERROR(pass(0, nullptr).status());
   report.max_rooms_held = window.max_held();
+  report.room_batches_sent = batches_sent;
   report.records = outputs.Records();
   if (!options.out_dir.empty()) {
     HL_RETURN_IF_ERROR(pipeline::WriteRecordFiles(options.out_dir, report.records));

@@ -80,6 +80,8 @@ struct JobClientReport {
   // The peak of rooms held (JobClientOptions.window_rooms): at most the window, unless one
   // document held more.
   int64_t max_rooms_held = 0;
+  // Messages of rooms the submission sent (rooms go up to 64 a message).
+  int64_t room_batches_sent = 0;
 };
 
 // Runs the job to its summary. A new job gets a client-chosen id (JobOptions.job_id when set),

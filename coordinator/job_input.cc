@@ -76,10 +76,12 @@ bool RoomWindow::TryAdmit(int64_t rooms) {
   return true;
 }
 
-RoomWindow::Admitted RoomWindow::Admit(int64_t rooms, absl::Duration timeout) {
+RoomWindow::Admitted RoomWindow::Admit(int64_t rooms, absl::Duration timeout,
+                                       int64_t free_at_least) {
   absl::MutexLock lock(&mu_);
-  auto ready = [this, rooms]()
-                   ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopped_ || FitsLocked(rooms); };
+  const int64_t wanted = std::max(rooms, free_at_least);
+  auto ready = [this, wanted]()
+                   ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopped_ || FitsLocked(wanted); };
   if (!mu_.AwaitWithTimeout(absl::Condition(&ready), timeout)) return Admitted::kTimedOut;
   if (stopped_) return Admitted::kStopped;
   held_ += rooms;

@@ -50,9 +50,12 @@ class RoomWindow {
   // Admits `rooms` when they fit beside those held (or nothing is held). True when admitted.
   bool TryAdmit(int64_t rooms);
   enum class Admitted { kYes, kTimedOut, kStopped };
-  // Waits up to `timeout` for TryAdmit to succeed. kStopped (nothing admitted) once Stop was
-  // called.
-  Admitted Admit(int64_t rooms, absl::Duration timeout = absl::InfiniteDuration());
+  // Waits up to `timeout` until `rooms`, and at least `free_at_least` rooms, fit (or nothing is
+  // held), then admits `rooms`. kStopped (nothing admitted) once Stop was called. A submitter
+  // that waits for more than it needs sends its rooms in batches, not one message per result
+  // that frees a room.
+  Admitted Admit(int64_t rooms, absl::Duration timeout = absl::InfiniteDuration(),
+                 int64_t free_at_least = 0);
   void Release(int64_t rooms);
   // Every waiting and later Admit returns kStopped.
   void Stop();

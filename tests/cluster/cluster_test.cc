@@ -1140,6 +1140,10 @@ TEST_F(ClusterTest, SubmitStreamsAJsonLinesInputThroughAWindowOfRooms) {
   EXPECT_GT(report->max_rooms_held, 0);
   EXPECT_LE(report->max_rooms_held, kWindow);
   EXPECT_LT(report->max_rooms_held, kRooms);
+  // Rooms go in batches, also while the window is full (it is refilled a quarter at a time), not
+  // one message per result that frees a room.
+  EXPECT_GT(report->room_batches_sent, 0);
+  EXPECT_LE(report->room_batches_sent, kRooms / 10);
   ASSERT_EQ(report->records.size(), static_cast<size_t>(kRooms + 1));
   const layout::RoomRecord& bad = report->records[kBadLine - 1];
   EXPECT_FALSE(bad.ok);

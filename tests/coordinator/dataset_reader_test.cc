@@ -223,6 +223,23 @@ TEST(RoomWindowTest, AdmitTimesOutWhileFullAndWaitsForARelease) {
   EXPECT_EQ(window.max_held(), 4);
 }
 
+// An Admit that asks for more free room than it takes waits until that much is free: one room
+// released of a full window is not enough.
+TEST(RoomWindowTest, AdmitWithFreeAtLeastWaitsForThatMuchRoom) {
+  RoomWindow window(8);
+  ASSERT_TRUE(window.TryAdmit(8));
+  window.Release(1);
+  EXPECT_EQ(window.Admit(1, absl::Milliseconds(1), 4), RoomWindow::Admitted::kTimedOut);
+  EXPECT_EQ(window.held(), 7);
+  window.Release(3);
+  EXPECT_EQ(window.Admit(1, absl::Milliseconds(1), 4), RoomWindow::Admitted::kYes);
+  EXPECT_EQ(window.held(), 5);
+  // More than the window can ever free: admitted once nothing is held, as a large document is.
+  window.Release(5);
+  EXPECT_EQ(window.Admit(1, absl::Milliseconds(1), 100), RoomWindow::Admitted::kYes);
+  EXPECT_EQ(window.held(), 1);
+}
+
 TEST(RoomWindowTest, StopEndsAWaitingAdmitWithNothingAdmitted) {
   RoomWindow window(2);
   ASSERT_TRUE(window.TryAdmit(2));
