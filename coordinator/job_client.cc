@@ -19,10 +19,10 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "codec/codec.h"
 #include "coordinator/scheduler.h"
+#include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "hyperlayout/v1/cluster.grpc.pb.h"
 #include "pipeline/batch.h"
@@ -116,16 +116,16 @@ class OutputAssembler {
 
   // Documents registered: a pass registers the documents from this one on.
   size_t documents() const {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     return documents_.size();
   }
   // Submission indices given so far (the parseable rooms of the registered documents).
   int64_t rooms() const {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     return rooms_;
   }
   size_t received() const {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     return received_;
   }
 
@@ -136,7 +136,7 @@ class OutputAssembler {
   // applied. Errors: I/O errors writing outputs.
   absl::Status Register(const std::string& file, std::shared_ptr<const formats::SkScene> scene,
                         const absl::Status& error) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     firsts_.push_back(static_cast<int>(rooms_));
     Document& d = documents_.emplace_back();
     d.file = file;
@@ -189,7 +189,7 @@ class OutputAssembler {
   // Takes one room result; writes the document's file for that layout once all its rooms have
   // results. A result for a room not registered yet waits for it.
   absl::Status Add(const v1::RoomResult& result) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     return AddLocked(result);
   }
 
@@ -197,7 +197,7 @@ class OutputAssembler {
   // hold, and so will those registered from now on once they took the results that arrived
   // before them. Rooms without a result keep the record "no result".
   void NoMoreResults() {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     no_more_results_ = true;
     for (Document& d : documents_) Drop(d);
   }
@@ -205,7 +205,7 @@ class OutputAssembler {
   // Every (room, layout) of the registered documents in input order, as pipeline::LayoutInputs
   // lists them.
   std::vector<layout::RoomRecord> Records() const {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     std::vector<layout::RoomRecord> records;
     for (const Document& d : documents_) {
       records.insert(records.end(), d.records.begin(), d.records.end());
@@ -306,7 +306,7 @@ class OutputAssembler {
   const bool previews_;
   const std::function<void(absl::string_view)> notice_;
   RoomWindow* const window_;
-  mutable absl::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   std::vector<Document> documents_ ABSL_GUARDED_BY(mu_);
   std::vector<int> firsts_ ABSL_GUARDED_BY(mu_);  // document -> its first submission index
   int64_t rooms_ ABSL_GUARDED_BY(mu_) = 0;
@@ -421,42 +421,42 @@ class RunControl {
  public:
   // The submission's thread ended; a failure ends the event loop's stream.
   void SubmissionEnded(const absl::Status& status) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     ended_ = status;
     if (!status.ok() && events_ != nullptr) events_->TryCancel();
   }
   // How the submission's thread ended; nullopt while it runs.
   std::optional<absl::Status> submission() const {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     return ended_;
   }
   // The run needs no more of the submission: the summary arrived, or the run fails. Its call in
   // progress is cancelled (never half-closed: that would seal the job with part of its rooms), and
   // it starts no other.
   void Stop() {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     stopped_ = true;
     if (submit_ != nullptr) submit_->TryCancel();
   }
   bool stopped() const {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     return stopped_;
   }
   // The call each side has in progress (null: none). False when the call must not start.
   bool SetSubmitCall(grpc::ClientContext* context) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     submit_ = stopped_ ? nullptr : context;
     return !stopped_;
   }
   bool SetEventsCall(grpc::ClientContext* context) {
-    absl::MutexLock lock(&mu_);
+    hl::base::MutexLock lock(&mu_);
     const bool failed = ended_.has_value() && !ended_->ok();
     events_ = failed ? nullptr : context;
     return !failed;
   }
 
  private:
-  mutable absl::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   std::optional<absl::Status> ended_ ABSL_GUARDED_BY(mu_);
   bool stopped_ ABSL_GUARDED_BY(mu_) = false;
   grpc::ClientContext* submit_ ABSL_GUARDED_BY(mu_) = nullptr;
@@ -482,11 +482,11 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
   JobClientReport report;
   v1::JobOptions job_options = options.job;
   // The submission's thread reports too: the callbacks are called one at a time.
-  absl::Mutex callbacks_mu;
+  hl::base::Mutex callbacks_mu;
   std::function<void(absl::string_view)> notice;
   if (options.on_notice) {
     notice = [&](absl::string_view message) {
-      absl::MutexLock lock(&callbacks_mu);
+      hl::base::MutexLock lock(&callbacks_mu);
       options.on_notice(message);
     };
   }
@@ -747,7 +747,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
           report.last_sequence = event.sequence();
           events_file.Append(event);
           if (options.on_room) {
-            absl::MutexLock lock(&callbacks_mu);
+            hl::base::MutexLock lock(&callbacks_mu);
             options.on_room(event);
           }
           HL_RETURN_IF_ERROR(outputs.Add(event.room()));
@@ -760,7 +760,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
       }
       events_file.Flush();
       if (options.on_progress) {
-        absl::MutexLock lock(&callbacks_mu);
+        hl::base::MutexLock lock(&callbacks_mu);
         options.on_progress(static_cast<int64_t>(outputs.received()), outputs.rooms() * per_room,
                             absl::ToDoubleSeconds(absl::Now() - start));
       }

@@ -69,7 +69,7 @@ std::unique_ptr<JobInput> MemoryInput(const Dataset& dataset) {
 bool RoomWindow::FitsLocked(int64_t rooms) const { return held_ == 0 || held_ + rooms <= limit_; }
 
 bool RoomWindow::TryAdmit(int64_t rooms) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   if (stopped_ || !FitsLocked(rooms)) return false;
   held_ += rooms;
   max_held_ = std::max(max_held_, held_);
@@ -78,7 +78,7 @@ bool RoomWindow::TryAdmit(int64_t rooms) {
 
 RoomWindow::Admitted RoomWindow::Admit(int64_t rooms, absl::Duration timeout,
                                        int64_t free_at_least) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   const int64_t wanted = std::max(rooms, free_at_least);
   auto ready = [this, wanted]()
                    ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopped_ || FitsLocked(wanted); };
@@ -90,22 +90,22 @@ RoomWindow::Admitted RoomWindow::Admit(int64_t rooms, absl::Duration timeout,
 }
 
 void RoomWindow::Release(int64_t rooms) {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   held_ -= rooms;
 }
 
 void RoomWindow::Stop() {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   stopped_ = true;
 }
 
 int64_t RoomWindow::held() const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   return held_;
 }
 
 int64_t RoomWindow::max_held() const {
-  absl::MutexLock lock(&mu_);
+  hl::base::MutexLock lock(&mu_);
   return max_held_;
 }
 

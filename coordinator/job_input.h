@@ -10,10 +10,10 @@
 #include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "coordinator/dataset_reader.h"
 #include "coordinator/room_intake.h"
+#include "core/base/mutex.h"
 
 namespace hl::coordinator {
 
@@ -68,7 +68,7 @@ class RoomWindow {
   bool FitsLocked(int64_t rooms) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const int64_t limit_;
-  mutable absl::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   int64_t held_ ABSL_GUARDED_BY(mu_) = 0;
   int64_t max_held_ ABSL_GUARDED_BY(mu_) = 0;
   bool stopped_ ABSL_GUARDED_BY(mu_) = false;
