@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "core/base/map_util.h"
 
 namespace hl::coordinator {
 
@@ -48,8 +49,7 @@ HyperTask& HyperTaskRegistry::Need(const priors::HyperKey& key, uint64_t prior_v
 }
 
 HyperTask* HyperTaskRegistry::Find(const std::string& entry_key) {
-  auto it = tasks_.find(entry_key);
-  return it == tasks_.end() ? nullptr : &it->second;
+  return base::FindOrNull(tasks_, entry_key);
 }
 
 void HyperTaskRegistry::Restore(const hyperlayout::v1::HyperDoneRecord& record,

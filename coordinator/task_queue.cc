@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <utility>
 
+#include "core/base/map_util.h"
+
 namespace hl::coordinator {
 
 Task& TaskQueue::Add(TaskKind kind, std::string job_id, std::vector<int> units, bool front) {
@@ -20,15 +22,9 @@ Task& TaskQueue::Add(TaskKind kind, std::string job_id, std::vector<int> units, 
   return task;
 }
 
-Task* TaskQueue::Find(uint64_t id) {
-  auto it = tasks_.find(id);
-  return it == tasks_.end() ? nullptr : &it->second;
-}
+Task* TaskQueue::Find(uint64_t id) { return base::FindOrNull(tasks_, id); }
 
-const Task* TaskQueue::Find(uint64_t id) const {
-  auto it = tasks_.find(id);
-  return it == tasks_.end() ? nullptr : &it->second;
-}
+const Task* TaskQueue::Find(uint64_t id) const { return base::FindOrNull(tasks_, id); }
 
 void TaskQueue::Erase(uint64_t id) { tasks_.erase(id); }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "core/base/map_util.h"
 #include "spdlog/spdlog.h"
 
 namespace hl::coordinator {
@@ -42,15 +43,9 @@ bool WorkerRegistry::Disconnect(WorkerId id, std::vector<uint64_t>* held) {
   return true;
 }
 
-Worker* WorkerRegistry::Find(WorkerId id) {
-  auto it = workers_.find(id);
-  return it == workers_.end() ? nullptr : &it->second;
-}
+Worker* WorkerRegistry::Find(WorkerId id) { return base::FindOrNull(workers_, id); }
 
-const Worker* WorkerRegistry::Find(WorkerId id) const {
-  auto it = workers_.find(id);
-  return it == workers_.end() ? nullptr : &it->second;
-}
+const Worker* WorkerRegistry::Find(WorkerId id) const { return base::FindOrNull(workers_, id); }
 
 std::string WorkerRegistry::NameOf(WorkerId id) const {
   const Worker* w = Find(id);

@@ -8,6 +8,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "core/base/map_util.h"
 
 namespace hl::scene {
 namespace {
@@ -231,8 +232,7 @@ void ModelCatalog::Add(Model model) {
 }
 
 const Model* ModelCatalog::Find(absl::string_view id) const {
-  auto it = models_.find(id);
-  return it == models_.end() ? nullptr : &it->second;
+  return base::FindOrNull(models_, id);
 }
 
 std::vector<std::string> ModelCatalog::SortedIds() const {
