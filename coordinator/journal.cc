@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "coordinator/journal_families.h"
 #include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "rocksdb/cache.h"
@@ -55,6 +56,7 @@ constexpr absl::string_view kProbeKey = "p/probe";
 constexpr uint64_t kReserveBytes = uint64_t{16} << 20;
 constexpr size_t kMemtableBytes = size_t{4} << 20;
 constexpr size_t kBlockCacheBytes = size_t{4} << 20;
+constexpr uint64_t kMaxLogBytes = uint64_t{32} << 20;
 constexpr uint64_t kSpaceCheckBytes = uint64_t{256} << 10;  // written between two checks
 
 std::string JobKey(absl::string_view job_id) { return absl::StrCat("j/", job_id); }
@@ -111,8 +113,8 @@ class KeyValueJournal : public Journal {
 // go to RocksDB directly, which is thread-safe.
 class RocksDbJournal final : public KeyValueJournal {
  public:
-  RocksDbJournal(std::string dir, std::unique_ptr<rocksdb::DB> db)
-      : dir_(std::move(dir)), db_(std::move(db)) {}
+  RocksDbJournal(std::string dir, JournalDb db)
+      : dir_(std::move(dir)), journal_(std::move(db)), db_(journal_.db()) {}
 
   absl::Status Resume() override {
     {
@@ -130,25 +132,29 @@ class RocksDbJournal final : public KeyValueJournal {
 
   absl::Status Scan(absl::string_view begin, absl::string_view end,
                     const EntryFn& entry) const override {
-    rocksdb::ReadOptions read;
-    const rocksdb::Slice upper(end.data(), end.size());
-    if (!end.empty()) read.iterate_upper_bound = &upper;
-    std::unique_ptr<rocksdb::Iterator> it(db_->NewIterator(read));
-    for (it->Seek(rocksdb::Slice(begin.data(), begin.size())); it->Valid(); it->Next()) {
-      const rocksdb::Slice key = it->key(), value = it->value();
-      if (!entry(absl::string_view(key.data(), key.size()),
-                 absl::string_view(value.data(), value.size()))) {
-        break;
+    for (const JournalSegment& segment : JournalSegments(begin, end)) {
+      rocksdb::ReadOptions read;
+      const rocksdb::Slice upper(segment.end);
+      if (!segment.end.empty()) read.iterate_upper_bound = &upper;
+      std::unique_ptr<rocksdb::Iterator> it(
+          db_->NewIterator(read, journal_.handle(segment.family)));
+      for (it->Seek(segment.begin); it->Valid(); it->Next()) {
+        const rocksdb::Slice key = it->key(), value = it->value();
+        if (!entry(absl::string_view(key.data(), key.size()),
+                   absl::string_view(value.data(), value.size()))) {
+          return WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_);
+        }
       }
+      HL_RETURN_IF_ERROR(WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_));
     }
-    return WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_);
+    return absl::OkStatus();
   }
 
   // A point read: the tables' bloom filters skip those without the key, which an iterator over
   // every table cannot.
   absl::Status Get(absl::string_view key, std::string* value) const override {
-    const rocksdb::Status s =
-        db_->Get(rocksdb::ReadOptions(), rocksdb::Slice(key.data(), key.size()), value);
+    const rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), journal_.handle_of(key),
+                                       rocksdb::Slice(key.data(), key.size()), value);
     if (s.IsNotFound()) return absl::NotFoundError(absl::StrCat("journal: no entry '", key, "'"));
     return WithSalvageHint(FromRocks(s, "journal: read"), dir_);
   }
@@ -168,8 +174,8 @@ class RocksDbJournal final : public KeyValueJournal {
     bytes_since_check_ += key.size() + value.size();
     rocksdb::WriteOptions options;
     options.sync = false;
-    absl::Status written =
-        FromRocks(db_->Put(options, key, value), absl::StrCat("journal: put ", key));
+    absl::Status written = FromRocks(db_->Put(options, journal_.handle_of(key), key, value),
+                                     absl::StrCat("journal: put ", key));
     if (!written.ok()) failed_ = written;
     return written;
   }
@@ -180,8 +186,9 @@ class RocksDbJournal final : public KeyValueJournal {
     hl::base::MutexLock lock(&mu_);
     if (!failed_.ok()) return failed_;
     rocksdb::WriteBatch batch;
-    for (const auto& [begin, end] : ranges) batch.DeleteRange(begin, end);
-    for (const std::string& key : keys) batch.Delete(key);
+    for (const auto& [begin, end] : ranges)
+      batch.DeleteRange(journal_.handle_of(begin), begin, end);
+    for (const std::string& key : keys) batch.Delete(journal_.handle_of(key), key);
     const std::string what = absl::StrCat("journal: delete job ", job_id);
     absl::Status deleted = FromRocks(db_->Write(rocksdb::WriteOptions(), &batch), what);
     if (!deleted.ok()) {
@@ -190,8 +197,9 @@ class RocksDbJournal final : public KeyValueJournal {
     }
     for (const auto& [begin, end] : ranges) {
       const rocksdb::Slice from(begin), to(end);
-      HL_RETURN_IF_ERROR(
-          FromRocks(db_->CompactRange(rocksdb::CompactRangeOptions(), &from, &to), what));
+      HL_RETURN_IF_ERROR(FromRocks(
+          db_->CompactRange(rocksdb::CompactRangeOptions(), journal_.handle_of(begin), &from, &to),
+          what));
     }
     return absl::OkStatus();
   }
@@ -211,7 +219,8 @@ class RocksDbJournal final : public KeyValueJournal {
 
   const std::string dir_;
   mutable hl::base::Mutex mu_;
-  std::unique_ptr<rocksdb::DB> db_;
+  JournalDb journal_;
+  rocksdb::DB* const db_;
   absl::Status failed_ ABSL_GUARDED_BY(mu_);
   bool refused_for_space_ ABSL_GUARDED_BY(mu_) = false;
   uint64_t bytes_since_check_ ABSL_GUARDED_BY(mu_) = kSpaceCheckBytes;  // check the first write
@@ -441,12 +450,12 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   options.create_if_missing = true;
   options.max_background_jobs = 1;
   options.write_buffer_size = kMemtableBytes;
-  // Every flush's keys span the rooms, events and attempts of the running jobs, so compactions
-  // into the upper levels rewrite much of them: those levels stay uncompressed (compressing them
-  // was a quarter of the coordinator's time in a 1,000,000-room job), the last, which holds most
-  // of the journal, is compressed with LZ4.
-  options.compression = rocksdb::kNoCompression;
-  options.bottommost_compression = rocksdb::kLZ4Compression;
+  // Rooms and events have families of their own (coordinator/journal_families.h), whose tables
+  // move down the levels without being rewritten: a table is compressed once, when it is flushed.
+  options.compression = rocksdb::kLZ4Compression;
+  // The write-ahead log is kept until every family has flushed what it logged: the default
+  // family, written rarely, is flushed once the log reaches this, which bounds a restart's replay.
+  options.max_total_wal_size = kMaxLogBytes;
   // The journal's memory is bounded whatever its size on disk: index and filter blocks live in a
   // small block cache instead of staying with every open table. They are partitioned (4 KB
   // partitions under a small pinned top level), so a read loads the partition it needs: a whole
@@ -466,10 +475,9 @@ absl::StatusOr<std::unique_ptr<Journal>> OpenRocksDbJournal(const std::string& d
   // A record cut by a crash at the end of the log is dropped (it was never acknowledged); damage
   // anywhere else stops the open instead of silently dropping what follows it.
   options.wal_recovery_mode = rocksdb::WALRecoveryMode::kTolerateCorruptedTailRecords;
-  rocksdb::DB* raw = nullptr;
-  rocksdb::Status s = rocksdb::DB::Open(options, dir, &raw);
-  if (!s.ok()) return WithSalvageHint(FromRocks(s, absl::StrCat("journal: open '", dir, "'")), dir);
-  return std::unique_ptr<Journal>(new RocksDbJournal(dir, std::unique_ptr<rocksdb::DB>(raw)));
+  absl::StatusOr<JournalDb> db = JournalDb::Open(dir, options, /*read_only=*/false);
+  if (!db.ok()) return WithSalvageHint(db.status(), dir);
+  return std::unique_ptr<Journal>(new RocksDbJournal(dir, *std::move(db)));
 }
 
 std::unique_ptr<Journal> NewMemoryJournal() { return std::make_unique<MemoryJournal>(); }

@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "coordinator/journal.h"
+#include "coordinator/journal_families.h"
 #include "rocksdb/db.h"
 #include "rocksdb/env.h"
 #include "rocksdb/options.h"
@@ -59,8 +60,8 @@ struct Scan {
 };
 
 // Opens `dir` read-only; a log damaged before its last record is reported and read past.
-absl::StatusOr<std::unique_ptr<rocksdb::DB>> OpenForInspection(const std::string& dir,
-                                                               std::vector<std::string>* damage) {
+absl::StatusOr<JournalDb> OpenForInspection(const std::string& dir,
+                                            std::vector<std::string>* damage) {
   std::error_code ec;
   if (!fs::exists(fs::path(dir) / "CURRENT", ec)) {
     return absl::NotFoundError(absl::StrCat("journal: no journal in '", dir, "'"));
@@ -68,21 +69,19 @@ absl::StatusOr<std::unique_ptr<rocksdb::DB>> OpenForInspection(const std::string
   rocksdb::Options options;
   options.paranoid_checks = true;
   options.wal_recovery_mode = rocksdb::WALRecoveryMode::kTolerateCorruptedTailRecords;
-  rocksdb::DB* raw = nullptr;
-  rocksdb::Status s = rocksdb::DB::OpenForReadOnly(options, dir, &raw);
-  if (s.IsCorruption()) {
-    damage->push_back(absl::StrCat("write-ahead log or manifest: ", s.ToString()));
+  absl::StatusOr<JournalDb> db = JournalDb::Open(dir, options, /*read_only=*/true);
+  if (absl::IsDataLoss(db.status())) {
+    damage->push_back(absl::StrCat("write-ahead log or manifest: ", db.status().message()));
     options.paranoid_checks = false;
     options.wal_recovery_mode = rocksdb::WALRecoveryMode::kSkipAnyCorruptedRecords;
-    s = rocksdb::DB::OpenForReadOnly(options, dir, &raw);
+    db = JournalDb::Open(dir, options, /*read_only=*/true);
   }
-  if (!s.ok()) return FromRocks(s, absl::StrCat("journal: open '", dir, "'"));
-  return std::unique_ptr<rocksdb::DB>(raw);
+  return db;
 }
 
 // Reads every entry it can in key order into `scan`, handing each decodable one to `keep`
 // (may be empty); a damaged part of a table is skipped past and named.
-void ScanReadable(rocksdb::DB* db, Scan* scan,
+void ScanReadable(const JournalDb& db, Scan* scan,
                   const std::function<void(const rocksdb::Slice&, const rocksdb::Slice&)>& keep) {
   Journal::Visitor visitor;
   visitor.job = [&](const v1::JobRecord& r) { scan->records[r.job_id()] = r; };
@@ -98,40 +97,47 @@ void ScanReadable(rocksdb::DB* db, Scan* scan,
   auto damage_job = [&](const std::string& job, const std::string& why) {
     if (!job.empty()) scan->damaged.emplace(job, why);
   };
-  rocksdb::ReadOptions read;
-  read.verify_checksums = true;
-  read.fill_cache = false;
-  std::unique_ptr<rocksdb::Iterator> it(db->NewIterator(read));
-  it->SeekToFirst();
   std::string last;  // the last entry read
   int level = 0;     // how far the current damage has been skipped
-  while (true) {
-    for (; it->Valid(); it->Next()) {
-      const std::string key = it->key().ToString();
-      level = 0;
-      last = key;
-      ++scan->check.entries;
-      const absl::Status decoded = DecodeJournalEntry(
-          key, absl::string_view(it->value().data(), it->value().size()), visitor);
-      if (!decoded.ok()) {
-        damage_job(JobOfJournalKey(key), std::string(decoded.message()));
-        scan->check.damage.push_back(std::string(decoded.message()));
-        continue;
+  // Each family's part of the key space in turn, in key order.
+  for (const JournalSegment& segment : JournalSegments("", "")) {
+    rocksdb::ReadOptions read;
+    read.verify_checksums = true;
+    read.fill_cache = false;
+    const rocksdb::Slice upper(segment.end);
+    if (!segment.end.empty()) read.iterate_upper_bound = &upper;
+    rocksdb::ColumnFamilyHandle* family = db.handle(segment.family);
+    std::unique_ptr<rocksdb::Iterator> it(db.db()->NewIterator(read, family));
+    it->Seek(segment.begin);
+    while (true) {
+      for (; it->Valid(); it->Next()) {
+        const std::string key = it->key().ToString();
+        level = 0;
+        last = key;
+        ++scan->check.entries;
+        const absl::Status decoded = DecodeJournalEntry(
+            key, absl::string_view(it->value().data(), it->value().size()), visitor);
+        if (!decoded.ok()) {
+          damage_job(JobOfJournalKey(key), std::string(decoded.message()));
+          scan->check.damage.push_back(std::string(decoded.message()));
+          continue;
+        }
+        if (keep) keep(it->key(), it->value());
       }
-      if (keep) keep(it->key(), it->value());
+      if (it->status().ok()) break;
+      const std::string target = SkipTarget(last, level++);
+      scan->check.damage.push_back(absl::StrCat(
+          "entries after '", last.empty() ? "(the first)" : last, "' up to '",
+          target.empty() ? "(the end)" : target, "' cannot be read: ", it->status().ToString()));
+      // The job the damage starts in may have lost its last entries, which nothing else shows;
+      // the jobs after it lost their first ones, which CheckJobEntries finds.
+      damage_job(JobOfJournalKey(last), absl::StrCat("journal: entries after '", last,
+                                                     "' are in a damaged part of a table"));
+      // Past this family's part (or the last kind): the next part is read from its start.
+      if (target.empty() || (!segment.end.empty() && target >= segment.end)) break;
+      it.reset(db.db()->NewIterator(read, family));
+      it->Seek(std::max(target, segment.begin));
     }
-    if (it->status().ok()) break;
-    const std::string target = SkipTarget(last, level++);
-    scan->check.damage.push_back(absl::StrCat(
-        "entries after '", last.empty() ? "(the first)" : last, "' up to '",
-        target.empty() ? "(the end)" : target, "' cannot be read: ", it->status().ToString()));
-    // The job the damage starts in may have lost its last entries, which nothing else shows;
-    // the jobs after it lost their first ones, which CheckJobEntries finds.
-    damage_job(JobOfJournalKey(last), absl::StrCat("journal: entries after '", last,
-                                                   "' are in a damaged part of a table"));
-    if (target.empty()) break;
-    it.reset(db->NewIterator(read));
-    it->Seek(target);
   }
 }
 
@@ -185,12 +191,12 @@ int JournalCheck::damaged_jobs() const {
 
 absl::StatusOr<JournalCheck> VerifyJournal(const std::string& dir) {
   Scan scan;
-  absl::StatusOr<std::unique_ptr<rocksdb::DB>> db = OpenForInspection(dir, &scan.check.damage);
+  absl::StatusOr<JournalDb> db = OpenForInspection(dir, &scan.check.damage);
   if (!db.ok()) return db.status();
-  if (rocksdb::Status s = (*db)->VerifyChecksum(); !s.ok()) {
+  if (rocksdb::Status s = db->db()->VerifyChecksum(); !s.ok()) {
     scan.check.damage.push_back(absl::StrCat("tables: ", s.ToString()));
   }
-  ScanReadable(db->get(), &scan, nullptr);
+  ScanReadable(*db, &scan, nullptr);
   CheckJobs(&scan);
   return scan.check;
 }
@@ -217,9 +223,9 @@ absl::StatusOr<SalvageReport> SalvageJournal(const std::string& dir) {
 
   SalvageReport report;
   Scan scan;
-  absl::StatusOr<std::unique_ptr<rocksdb::DB>> source = OpenForInspection(dir, &scan.check.damage);
+  absl::StatusOr<JournalDb> source = OpenForInspection(dir, &scan.check.damage);
   if (!source.ok()) return source.status();
-  if (rocksdb::Status s = (*source)->VerifyChecksum(); !s.ok()) {
+  if (rocksdb::Status s = source->db()->VerifyChecksum(); !s.ok()) {
     scan.check.damage.push_back(absl::StrCat("tables: ", s.ToString()));
   }
 
@@ -228,35 +234,38 @@ absl::StatusOr<SalvageReport> SalvageJournal(const std::string& dir) {
   rocksdb::Options options;
   options.create_if_missing = true;
   options.error_if_exists = true;
-  rocksdb::DB* raw = nullptr;
-  if (rocksdb::Status s = rocksdb::DB::Open(options, fresh, &raw); !s.ok()) {
-    return FromRocks(s, absl::StrCat("journal salvage: create '", fresh, "'"));
+  absl::StatusOr<JournalDb> target = JournalDb::Open(fresh, options, /*read_only=*/false);
+  if (!target.ok()) {
+    return absl::Status(target.status().code(), absl::StrCat("journal salvage: create '", fresh,
+                                                             "': ", target.status().message()));
   }
-  std::unique_ptr<rocksdb::DB> target(raw);
   rocksdb::WriteBatch batch;
   absl::Status written = absl::OkStatus();
-  ScanReadable(source->get(), &scan, [&](const rocksdb::Slice& key, const rocksdb::Slice& value) {
+  auto put = [&](const rocksdb::Slice& key, const rocksdb::Slice& value) {
+    const absl::string_view k(key.data(), key.size());
+    if (!batch.Put(target->handle_of(k), key, value).ok()) {
+      written = absl::InternalError("journal salvage: batch");
+    }
+  };
+  ScanReadable(*source, &scan, [&](const rocksdb::Slice& key, const rocksdb::Slice& value) {
     if (!written.ok()) return;
-    if (!batch.Put(key, value).ok()) written = absl::InternalError("journal salvage: batch");
+    put(key, value);
     ++report.kept;
-    if (batch.GetDataSize() >= (size_t{4} << 20)) written = WriteBatch(target.get(), &batch, fresh);
+    if (batch.GetDataSize() >= (size_t{4} << 20)) written = WriteBatch(target->db(), &batch, fresh);
   });
   CheckJobs(&scan);
-  for (const auto& [job, why] : scan.damaged) {
-    if (!batch.Put(absl::StrCat("d/", job), why).ok()) written = absl::InternalError("batch");
-  }
-  if (written.ok()) written = WriteBatch(target.get(), &batch, fresh);
+  for (const auto& [job, why] : scan.damaged) put(absl::StrCat("d/", job), why);
+  if (written.ok()) written = WriteBatch(target->db(), &batch, fresh);
   if (!written.ok()) return written;
-  rocksdb::FlushOptions flush;
-  flush.wait = true;
-  if (rocksdb::Status s = target->Flush(flush); !s.ok()) {
-    return FromRocks(s, absl::StrCat("journal salvage: flush '", fresh, "'"));
+  if (absl::Status flushed = target->FlushAll(); !flushed.ok()) {
+    return absl::Status(flushed.code(),
+                        absl::StrCat("journal salvage: '", fresh, "': ", flushed.message()));
   }
-  if (rocksdb::Status s = target->Close(); !s.ok()) {
-    return FromRocks(s, absl::StrCat("journal salvage: close '", fresh, "'"));
+  if (absl::Status closed = target->Close(); !closed.ok()) {
+    return absl::Status(closed.code(),
+                        absl::StrCat("journal salvage: close '", fresh, "': ", closed.message()));
   }
-  target.reset();
-  source->reset();
+  (void)source->Close();
 
   report.damaged_copy = absl::StrCat(dir, ".damaged-", std::time(nullptr));
   (void)env->UnlockFile(lock);

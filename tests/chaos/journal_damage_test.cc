@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "coordinator/journal_families.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rocksdb/db.h"
@@ -86,12 +87,13 @@ TEST_F(JournalDamageTest, DamagedJobFailsWithDataLossAndTheWholeOneIsServedAfter
   ASSERT_EQ(coordinator_->Wait(), 0) << coordinator_->Stderr();
 
   // The journal's entries go into a table (as they do once its memtable fills), and a block of
-  // it is overwritten: keys are ordered by kind then job, and "big" holds most of each kind.
+  // the largest is overwritten: rooms and events each have their tables, ordered by job, and
+  // "big" holds most of each.
   {
-    rocksdb::DB* raw = nullptr;
-    ASSERT_TRUE(rocksdb::DB::Open(rocksdb::Options(), state_, &raw).ok());
-    std::unique_ptr<rocksdb::DB> db(raw);
-    ASSERT_TRUE(db->Flush(rocksdb::FlushOptions()).ok());
+    absl::StatusOr<coordinator::JournalDb> db =
+        coordinator::JournalDb::Open(state_, rocksdb::Options(), /*read_only=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    ASSERT_TRUE(db->FlushAll().ok());
   }
   ASSERT_NE(DamageLargestFile(state_, ".sst", 0.3), "");
 

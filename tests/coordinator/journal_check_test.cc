@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "coordinator/journal.h"
+#include "coordinator/journal_families.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rocksdb/db.h"
@@ -94,10 +95,9 @@ class JournalCheckTest : public ::testing::Test {
 
   // Moves the journal's log into a table, as RocksDB does once its memtable fills.
   void Flush() {
-    rocksdb::DB* raw = nullptr;
-    ASSERT_TRUE(rocksdb::DB::Open(rocksdb::Options(), dir_, &raw).ok());
-    std::unique_ptr<rocksdb::DB> db(raw);
-    ASSERT_TRUE(db->Flush(rocksdb::FlushOptions()).ok());
+    absl::StatusOr<JournalDb> db = JournalDb::Open(dir_, rocksdb::Options(), /*read_only=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    ASSERT_TRUE(db->FlushAll().ok());
   }
 
   // What the journal replays, after a salvage: rooms and events per job, and damaged jobs.

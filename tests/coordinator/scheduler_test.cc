@@ -15,6 +15,7 @@
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "coordinator/journal_families.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rocksdb/db.h"
@@ -803,12 +804,14 @@ TEST_F(SchedulerTest, CorruptJournalEntryFailsItsJobAndTheOthersRecover) {
   scheduler_.reset();
   journal_.reset();
   {
-    rocksdb::DB* raw = nullptr;
-    ASSERT_TRUE(rocksdb::DB::Open(rocksdb::Options(), dir, &raw).ok());
-    std::unique_ptr<rocksdb::DB> db(raw);
+    absl::StatusOr<JournalDb> db = JournalDb::Open(dir, rocksdb::Options(), /*read_only=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    const std::string room = "r/" + bad + "/0000000001";
+    ASSERT_TRUE(db->db()
+                    ->Put(rocksdb::WriteOptions(), db->handle_of(room), room, "\xff\xff not a room")
+                    .ok());
     ASSERT_TRUE(
-        db->Put(rocksdb::WriteOptions(), "r/" + bad + "/0000000001", "\xff\xff not a room").ok());
-    ASSERT_TRUE(db->Put(rocksdb::WriteOptions(), "x/garbage", "?").ok());
+        db->db()->Put(rocksdb::WriteOptions(), db->handle_of("x/garbage"), "x/garbage", "?").ok());
   }
   journal = OpenRocksDbJournal(dir);
   ASSERT_TRUE(journal.ok()) << journal.status();

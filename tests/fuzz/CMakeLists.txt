@@ -37,6 +37,7 @@ if(HL_FUZZ)
       ${PROJECT_SOURCE_DIR}/coordinator/worker_registry.cc
       ${PROJECT_SOURCE_DIR}/coordinator/hyper_registry.cc
       ${PROJECT_SOURCE_DIR}/coordinator/journal.cc
+      ${PROJECT_SOURCE_DIR}/coordinator/journal_families.cc
       ${PROJECT_SOURCE_DIR}/coordinator/crowding_stats.cc
       ${PROJECT_SOURCE_DIR}/coordinator/job_event_log.cc)
   target_include_directories(hl_fuzz_cluster PUBLIC ${PROJECT_SOURCE_DIR})
