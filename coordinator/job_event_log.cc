@@ -15,6 +15,12 @@ uint64_t JobEventLog::Append(v1::JobEvent event) {
   return Add(std::move(event), /*journalled=*/journal_ != nullptr);
 }
 
+void JobEventLog::AppendAll(std::vector<v1::JobEvent> events) {
+  hl::base::MutexLock lock(&mu_);
+  for (v1::JobEvent& event : events)
+    (void)Add(std::move(event), /*journalled=*/journal_ != nullptr);
+}
+
 uint64_t JobEventLog::AppendUnjournalled(v1::JobEvent event) {
   hl::base::MutexLock lock(&mu_);
   return Add(std::move(event), /*journalled=*/false);

@@ -34,6 +34,8 @@ class JobEventLog {
   // the log has a journal). After an event carrying a summary the log is closed (nothing else is
   // appended).
   uint64_t Append(v1::JobEvent event);
+  // Append of each of `events` in order, under one lock: a waiting stream wakes once for them.
+  void AppendAll(std::vector<v1::JobEvent> events);
   // Like Append, for an event the journal does not hold (a summary recovery computes): it stays
   // in memory for as long as the log lives.
   uint64_t AppendUnjournalled(v1::JobEvent event);

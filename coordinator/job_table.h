@@ -49,6 +49,10 @@ struct Job {
   int rooms = 0;  // received
   // Ephemeral jobs only (they are not journalled): their rooms.
   std::vector<std::shared_ptr<const EncodedRoom>> held_rooms;
+  // Journalled jobs: rooms received and not yet dispatched, kept while the scheduler's room
+  // window has space (room index -> room), and their bytes.
+  absl::flat_hash_map<int, std::shared_ptr<const EncodedRoom>> window_rooms;
+  size_t window_bytes = 0;
   std::vector<JobUnit> units;
   int64_t done = 0;
   int64_t failed = 0;

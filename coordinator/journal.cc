@@ -88,6 +88,25 @@ class KeyValueJournal : public Journal {
   absl::Status PutEvent(absl::string_view job_id, const v1::JobEvent& event) override {
     return Put(EventKey(job_id, event.sequence()), event.SerializeAsString());
   }
+  absl::Status PutRooms(absl::string_view job_id, int first_index,
+                        const std::vector<const v1::JournalRoom*>& rooms) override {
+    std::vector<std::pair<std::string, std::string>> entries;
+    entries.reserve(rooms.size());
+    for (size_t i = 0; i < rooms.size(); ++i) {
+      entries.emplace_back(RoomKey(job_id, first_index + static_cast<int>(i)),
+                           rooms[i]->SerializeAsString());
+    }
+    return PutAll(entries);
+  }
+  absl::Status PutEvents(absl::string_view job_id,
+                         const std::vector<const v1::JobEvent*>& events) override {
+    std::vector<std::pair<std::string, std::string>> entries;
+    entries.reserve(events.size());
+    for (const v1::JobEvent* event : events) {
+      entries.emplace_back(EventKey(job_id, event->sequence()), event->SerializeAsString());
+    }
+    return PutAll(entries);
+  }
   absl::Status PutAttempts(absl::string_view job_id, int unit, int attempts) override {
     return Put(absl::StrFormat("a/%s/%010d", job_id, unit), absl::StrCat(attempts));
   }
@@ -103,6 +122,8 @@ class KeyValueJournal : public Journal {
 
  protected:
   virtual absl::Status Put(const std::string& key, const std::string& value) = 0;
+  // The entries in one write (a no-op when empty).
+  virtual absl::Status PutAll(const std::vector<std::pair<std::string, std::string>>& entries) = 0;
   // Deletes the keys and the key ranges [first, second) of job `job_id`.
   virtual absl::Status Erase(absl::string_view job_id,
                              const std::vector<std::pair<std::string, std::string>>& ranges,
@@ -161,21 +182,36 @@ class RocksDbJournal final : public KeyValueJournal {
 
  protected:
   absl::Status Put(const std::string& key, const std::string& value) override {
+    return PutAll({{key, value}});
+  }
+
+  absl::Status PutAll(const std::vector<std::pair<std::string, std::string>>& entries) override {
+    if (entries.empty()) return absl::OkStatus();
     hl::base::MutexLock lock(&mu_);
     if (!failed_.ok()) return failed_;
-    if (bytes_since_check_ + value.size() >= kSpaceCheckBytes) {
+    size_t bytes = 0;
+    for (const auto& [key, value] : entries) bytes += key.size() + value.size();
+    if (bytes_since_check_ + bytes >= kSpaceCheckBytes) {
       bytes_since_check_ = 0;
-      if (absl::Status space = CheckSpace(value.size()); !space.ok()) {
+      if (absl::Status space = CheckSpace(bytes); !space.ok()) {
         failed_ = space;
         refused_for_space_ = true;
         return failed_;
       }
     }
-    bytes_since_check_ += key.size() + value.size();
+    bytes_since_check_ += bytes;
+    rocksdb::WriteBatch batch;
+    for (const auto& [key, value] : entries) {
+      if (rocksdb::Status s = batch.Put(journal_.handle_of(key), key, value); !s.ok()) {
+        return FromRocks(s, absl::StrCat("journal: put ", key));
+      }
+    }
     rocksdb::WriteOptions options;
     options.sync = false;
-    absl::Status written = FromRocks(db_->Put(options, journal_.handle_of(key), key, value),
-                                     absl::StrCat("journal: put ", key));
+    const std::string what = entries.size() == 1 ? absl::StrCat("journal: put ", entries[0].first)
+                                                 : absl::StrCat("journal: put ", entries.size(),
+                                                                " entries from ", entries[0].first);
+    absl::Status written = FromRocks(db_->Write(options, &batch), what);
     if (!written.ok()) failed_ = written;
     return written;
   }
@@ -244,6 +280,11 @@ class MemoryJournal final : public KeyValueJournal {
     entries_[key] = value;
     return absl::OkStatus();
   }
+  absl::Status PutAll(const std::vector<std::pair<std::string, std::string>>& entries) override {
+    hl::base::MutexLock lock(&mu_);
+    for (const auto& [key, value] : entries) entries_[key] = value;
+    return absl::OkStatus();
+  }
   absl::Status Erase(absl::string_view,
                      const std::vector<std::pair<std::string, std::string>>& ranges,
                      const std::vector<std::string>& keys) override {
@@ -310,6 +351,20 @@ absl::Status Journal::ReplayJob(absl::string_view job_id, const Visitor& visitor
     const auto [begin, end] = NumberedRange(kind, job_id);
     HL_RETURN_IF_ERROR(ReplayRange(begin, end, own));
   }
+  return absl::OkStatus();
+}
+
+absl::Status Journal::PutRooms(absl::string_view job_id, int first_index,
+                               const std::vector<const v1::JournalRoom*>& rooms) {
+  for (size_t i = 0; i < rooms.size(); ++i) {
+    HL_RETURN_IF_ERROR(PutRoom(job_id, first_index + static_cast<int>(i), *rooms[i]));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Journal::PutEvents(absl::string_view job_id,
+                                const std::vector<const v1::JobEvent*>& events) {
+  for (const v1::JobEvent* event : events) HL_RETURN_IF_ERROR(PutEvent(job_id, *event));
   return absl::OkStatus();
 }
 

@@ -45,6 +45,13 @@ class Journal {
                                              const v1::JournalRoom& room) = 0;
   [[nodiscard]] virtual absl::Status PutEvent(absl::string_view job_id,
                                               const v1::JobEvent& event) = 0;
+  // Several rooms (indices first_index, first_index + 1, ...) or events of one job in one write:
+  // one log append instead of one each. On an error some may have been written, none is to be
+  // published. The defaults write them one by one.
+  [[nodiscard]] virtual absl::Status PutRooms(absl::string_view job_id, int first_index,
+                                              const std::vector<const v1::JournalRoom*>& rooms);
+  [[nodiscard]] virtual absl::Status PutEvents(absl::string_view job_id,
+                                               const std::vector<const v1::JobEvent*>& events);
   [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit,
                                                  int attempts) = 0;
   [[nodiscard]] virtual absl::Status PutHyperDone(const v1::HyperDoneRecord& record) = 0;

@@ -432,10 +432,8 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     accepted += static_cast<int>(rooms.size());
     window.Post(executor_, [this, id = *job_id, encoded = std::move(encoded),
                             validation = std::move(validation)]() mutable {
-      for (size_t i = 0; i < encoded.size(); ++i) {
-        // NotFound/FailedPrecondition only after a cancel: the rooms are dropped with the job.
-        if (!scheduler_->AddRoom(id, std::move(encoded[i]), validation[i]).ok()) break;
-      }
+      // NotFound/FailedPrecondition only after a cancel: the rooms are dropped with the job.
+      (void)scheduler_->AddRooms(id, std::move(encoded), validation);
     });
   };
   if (dataset != nullptr) {
@@ -487,9 +485,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
       next_index += static_cast<int>(rejected.size());
       executor_->Post([this, id = *job_id, rejected = std::move(rejected),
                        validation = std::move(validation)]() mutable {
-        for (size_t i = 0; i < rejected.size(); ++i) {
-          if (!scheduler_->AddRoom(id, std::move(rejected[i]), validation[i]).ok()) break;
-        }
+        (void)scheduler_->AddRooms(id, std::move(rejected), validation);
       });
     }
   }

@@ -21,6 +21,12 @@ namespace {
 // Rejected results (CheckLayout) of one unit before it fails.
 constexpr int kMaxRejections = 5;
 
+// What a room costs the room window: its encoded bytes and the struct around them.
+size_t WindowBytesOf(const EncodedRoom& room) {
+  return sizeof(EncodedRoom) + room.id.size() + room.entry.room().size() +
+         room.entry.sk_json().size() + room.entry.file().size();
+}
+
 // The room behind a unit: room_index = unit / layouts, layout_index = unit % layouts.
 struct UnitRef {
   int room_index;
@@ -84,6 +90,13 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
 
 absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
                                 const absl::Status& validation) {
+  std::vector<EncodedRoom> rooms;
+  rooms.push_back(std::move(room));
+  return AddRooms(job_id, std::move(rooms), {validation});
+}
+
+absl::Status Scheduler::AddRooms(const std::string& job_id, std::vector<EncodedRoom> rooms,
+                                 const std::vector<absl::Status>& validation) {
   Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) {
@@ -91,41 +104,61 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
   }
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
   // Unit indices (room index x layouts + layout index) are ints: a job holds at most that many.
-  if (job->rooms >= std::numeric_limits<int>::max() / job->layouts) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("job '", job_id, "': more rooms than a job holds (",
-                     std::numeric_limits<int>::max() / job->layouts, ")"));
-  }
-  const int room_index = job->rooms;
-  if (!job->ephemeral) {
+  const int most = std::numeric_limits<int>::max() / job->layouts;
+  const size_t fit = std::min(rooms.size(), static_cast<size_t>(std::max(0, most - job->rooms)));
+  const int first_index = job->rooms;
+  if (!job->ephemeral && fit > 0) {
     // A room the journal lacks is not the job's: the submission stops, to be resumed from the
     // rooms the job has (JobStatus.rooms_received) once the journal is writable.
-    if (journal_failed() || !Persisted(journal_->PutRoom(job_id, room_index, room.entry))) {
+    std::vector<const v1::JournalRoom*> entries;
+    entries.reserve(fit);
+    for (size_t i = 0; i < fit; ++i) entries.push_back(&rooms[i].entry);
+    if (journal_failed() || !Persisted(journal_->PutRooms(job_id, first_index, entries))) {
       if (job->submitting) {
         job->submitting = false;
-        job->message = absl::StrCat("the journal could not store room ", room_index,
+        job->message = absl::StrCat("the journal could not store room ", first_index,
                                     "; resume the submission from there");
       }
       return JournalUnavailable();
     }
   }
-  ++job->rooms;
-  std::shared_ptr<const EncodedRoom> held = std::make_shared<const EncodedRoom>(std::move(room));
-  if (job->ephemeral) job->held_rooms.push_back(held);
-  std::vector<int> units;
-  for (int l = 0; l < job->layouts; ++l) {
-    job->units.emplace_back();
-    units.push_back(room_index * job->layouts + l);
+  {
+    ResultBatch batch(this, *job);  // the rooms that failed validation: their results at once
+    for (size_t i = 0; i < fit; ++i) AcceptRoom(*job, std::move(rooms[i]), validation[i]);
   }
-  job->live_dirty = true;
-  if (!validation.ok()) {
-    for (int unit : units) FinishUnit(*job, unit, *held, nullptr, validation);
-    return absl::OkStatus();
-  }
-  if (job->state == v1::JOB_RECEIVING) job->state = v1::JOB_RUNNING;
-  EnqueueUnits(*job, units, /*flush=*/false);
   Dispatch();
+  if (fit < rooms.size()) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("job '", job_id, "': more rooms than a job holds (", most, ")"));
+  }
   return absl::OkStatus();
+}
+
+void Scheduler::AcceptRoom(Job& job, EncodedRoom room, const absl::Status& validation) {
+  const int room_index = job.rooms++;
+  std::shared_ptr<const EncodedRoom> held = std::make_shared<const EncodedRoom>(std::move(room));
+  if (job.ephemeral) {
+    job.held_rooms.push_back(held);
+  } else if (validation.ok()) {
+    const size_t bytes = WindowBytesOf(*held);
+    if (window_bytes_ + bytes <= options_.room_window_bytes) {
+      job.window_rooms.emplace(room_index, held);
+      job.window_bytes += bytes;
+      window_bytes_ += bytes;
+    }
+  }
+  std::vector<int> units;
+  for (int l = 0; l < job.layouts; ++l) {
+    job.units.emplace_back();
+    units.push_back(room_index * job.layouts + l);
+  }
+  job.live_dirty = true;
+  if (!validation.ok()) {
+    for (int unit : units) FinishUnit(job, unit, *held, nullptr, validation);
+    return;
+  }
+  if (job.state == v1::JOB_RECEIVING) job.state = v1::JOB_RUNNING;
+  EnqueueUnits(job, units, /*flush=*/false);
 }
 
 absl::Status Scheduler::SealJob(const std::string& job_id) {
@@ -267,15 +300,32 @@ void Scheduler::CancelTasks(Job& job) {
   }
 }
 
+void Scheduler::DropWindowRooms(Job& job) {
+  window_bytes_ -= job.window_bytes;
+  job.window_bytes = 0;
+  job.window_rooms = {};
+}
+
 void Scheduler::ReleaseFinishedJob(Job& job) {
   if (job.released) return;
+  DropWindowRooms(job);
   CancelTasks(job);
   tasks_.DropOpenShard(job.id);
   JobTable::Release(job);
 }
 
-absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(const Job& job,
-                                                                       int room_index) const {
+absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(Job& job, int room_index,
+                                                                       bool take) {
+  if (auto held = job.window_rooms.find(room_index); held != job.window_rooms.end()) {
+    std::shared_ptr<const EncodedRoom> room = held->second;
+    if (take) {
+      const size_t bytes = WindowBytesOf(*room);
+      job.window_bytes -= bytes;
+      window_bytes_ -= bytes;
+      job.window_rooms.erase(held);
+    }
+    return room;
+  }
   if (job.ephemeral) {
     if (room_index < 0 || room_index >= static_cast<int>(job.held_rooms.size())) {
       return absl::NotFoundError(absl::StrCat("job '", job.id, "' has no room ", room_index));
@@ -368,7 +418,8 @@ bool Scheduler::FillTask(Task& task, v1::Task* out) {
     case TaskKind::kShard: {
       Job* job = jobs_.Find(task.job_id);
       if (!job || job->released) return false;
-      // The rooms come from the journal now and stay with the task until its result.
+      // The rooms come from the room window or the journal now, and stay with the task until its
+      // result.
       std::vector<int> units;
       task.rooms.clear();
       std::shared_ptr<const EncodedRoom> last;  // the layouts of one room are adjacent units
@@ -376,7 +427,8 @@ bool Scheduler::FillTask(Task& task, v1::Task* out) {
       for (int unit : task.units) {
         const int room_index = RefOf(unit, job->layouts).room_index;
         if (room_index != last_index) {
-          absl::StatusOr<std::shared_ptr<const EncodedRoom>> room = LoadRoom(*job, room_index);
+          absl::StatusOr<std::shared_ptr<const EncodedRoom>> room =
+              LoadRoom(*job, room_index, /*take=*/true);
           if (!room.ok()) {
             last_index = -1;
             RoomUnreadable(*job, unit, room.status());
@@ -584,6 +636,16 @@ void Scheduler::HandleShardResult(WorkerId id, const Task& task, v1::TaskResult&
                                   bool* disconnect) {
   Job* job = jobs_.Find(task.job_id);
   if (!job || job->released) return;
+  {
+    ResultBatch batch(this, *job);  // the shard's results: one journal write, one publication
+    HandleShardOutcomes(id, job, task, result, disconnect);
+  }
+  FlushOpenShard(*job, /*all=*/true);
+  MaybeFinishJob(*job);
+}
+
+void Scheduler::HandleShardOutcomes(WorkerId id, Job* job, const Task& task, v1::TaskResult& result,
+                                    bool* disconnect) {
   absl::flat_hash_map<int, size_t> in_task;  // unit -> its index in the task
   for (size_t i = 0; i < task.units.size(); ++i) in_task[task.units[i]] = i;
   absl::flat_hash_set<int> answered;
@@ -640,8 +702,6 @@ void Scheduler::HandleShardResult(WorkerId id, const Task& task, v1::TaskResult&
       }
     }
   }
-  FlushOpenShard(*job, /*all=*/true);
-  MaybeFinishJob(*job);
 }
 
 void Scheduler::HandleUnitOutcome(Job& job, const EncodedRoom& room, v1::UnitOutcome& outcome) {
@@ -773,28 +833,69 @@ void Scheduler::FinishUnit(Job& job, int unit, const EncodedRoom& room, v1::Room
     }
   }
   if (!status.ok()) codec::StatusToErrorInfo(status, result->mutable_error());
+  PendingResult pending;
+  pending.unit = unit;
+  pending.ok = status.ok();
+  pending.record = RecordOf(*result, room.objects);
+  pending.event = std::move(event);
+  if (result_batch_ != nullptr && &result_batch_->job_ == &job) {
+    result_batch_->results_.push_back(std::move(pending));
+    return;
+  }
+  std::vector<PendingResult> one;
+  one.push_back(std::move(pending));
+  PublishResults(job, std::move(one));
+}
+
+Scheduler::ResultBatch::ResultBatch(Scheduler* scheduler, Job& job)
+    : scheduler_(scheduler), job_(job), outer_(scheduler->result_batch_) {
+  scheduler_->result_batch_ = this;
+}
+
+Scheduler::ResultBatch::~ResultBatch() {
+  scheduler_->result_batch_ = outer_;
+  scheduler_->PublishResults(job_, std::move(results_));
+}
+
+void Scheduler::PublishResults(Job& job, std::vector<PendingResult> results) {
+  if (results.empty()) return;
   if (!job.ephemeral) {
     // Journal first, then publish: a client never sees a sequence number the journal lacks. A
     // result the journal cannot take is dropped, and its unit runs again once it can.
-    event.set_sequence(job.log->last_sequence() + 1);
-    if (journal_failed() || !Persisted(journal_->PutEvent(job.id, event))) {
-      u.state = UnitState::kParked;
-      parked_.emplace_back(job.id, unit);
+    std::vector<const v1::JobEvent*> events;
+    events.reserve(results.size());
+    uint64_t sequence = job.log->last_sequence();
+    for (PendingResult& r : results) {
+      r.event.set_sequence(++sequence);
+      events.push_back(&r.event);
+    }
+    if (journal_failed() || !Persisted(journal_->PutEvents(job.id, events))) {
+      for (const PendingResult& r : results) {
+        job.units[r.unit].state = UnitState::kParked;
+        parked_.emplace_back(job.id, r.unit);
+      }
       return;
     }
   }
-  if (!status.ok()) {
-    ++job.failed;
-  } else {
-    ++job.done;
+  for (const PendingResult& r : results) {
+    if (r.ok) {
+      ++job.done;
+    } else {
+      ++job.failed;
+    }
+    job.stats.Add(r.record);
   }
-  job.stats.Add(RecordOf(*result, room.objects));
   job.live_dirty = true;
   if (job.ephemeral) {
-    if (job.on_result) job.on_result(*result);
+    if (job.on_result) {
+      for (const PendingResult& r : results) job.on_result(r.event.room());
+    }
     return;
   }
-  job.log->Append(std::move(event));
+  std::vector<v1::JobEvent> events;
+  events.reserve(results.size());
+  for (PendingResult& r : results) events.push_back(std::move(r.event));
+  job.log->AppendAll(std::move(events));
 }
 
 void Scheduler::MaybeFinishJob(Job& job) {

@@ -53,6 +53,10 @@ struct SchedulerOptions {
   // A finished job (DONE, FAILED, CANCELLED) is deleted from memory and the journal this long
   // after it finished, once no client is reading its events; zero keeps every job.
   absl::Duration retain = absl::Hours(24 * 7);
+  // Rooms received and not yet dispatched are also kept in memory up to this many bytes (over
+  // all jobs), so that dispatch need not read them back from the journal; past it, or once
+  // dispatched, they are read from the journal. [Units: bytes]
+  size_t room_window_bytes = size_t{16} << 20;
 };
 
 // Renders the SK-format JSON of a laid-out room from the room's submitted SK text.
@@ -62,7 +66,8 @@ using SkRenderer = std::function<absl::StatusOr<std::string>(
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 //
 // Memory holds what is in flight, the journal the rest: a job's rooms are read from the journal
-// when their shard is dispatched and held by the task until its result, its events are served from
+// when their shard is dispatched (unless still in the bounded room window of rooms received and
+// not yet dispatched) and held by the task until its result, its events are served from
 // the journal past a bounded tail (JobEventLog), and a finished job keeps only its final status.
 class Scheduler {
  public:
@@ -87,6 +92,10 @@ class Scheduler {
   // Adds a room; when `validation` is not OK every unit of the room gets that error as its result.
   [[nodiscard]] absl::Status AddRoom(const std::string& job_id, EncodedRoom room,
                                      const absl::Status& validation);
+  // AddRoom of each room (validation[i] is rooms[i]'s), journalled in one write: all of them are
+  // the job's, or (on an error) none.
+  [[nodiscard]] absl::Status AddRooms(const std::string& job_id, std::vector<EncodedRoom> rooms,
+                                      const std::vector<absl::Status>& validation);
   // No more rooms: the last partial shard is queued.
   [[nodiscard]] absl::Status SealJob(const std::string& job_id);
   // The job's submission stream ended without a half-close (client gone, stream broken, a
@@ -158,8 +167,12 @@ class Scheduler {
   // The job finished and its summary is published: everything but its status leaves memory (its
   // tasks still out are cancelled).
   void ReleaseFinishedJob(Job& job);
-  // Room `room_index` of `job`: held (ephemeral jobs) or read from the journal.
-  absl::StatusOr<std::shared_ptr<const EncodedRoom>> LoadRoom(const Job& job, int room_index) const;
+  // Room `room_index` of `job`: held (ephemeral jobs), in the room window, or read from the
+  // journal. `take`: it leaves the window (it is being dispatched).
+  absl::StatusOr<std::shared_ptr<const EncodedRoom>> LoadRoom(Job& job, int room_index,
+                                                              bool take = false);
+  // Empties the job's part of the room window.
+  void DropWindowRooms(Job& job);
   // Finishes `unit` with `error` when its room cannot be read, or parks it when the journal is
   // unavailable (it runs again once the journal is back).
   void RoomUnreadable(Job& job, int unit, const absl::Status& error);
@@ -195,9 +208,41 @@ class Scheduler {
 
   void HandleShardResult(WorkerId id, const Task& task, hyperlayout::v1::TaskResult& result,
                          bool* disconnect);
+  // Each unit's outcome in `result`, and the units it did not answer.
+  void HandleShardOutcomes(WorkerId id, Job* job, const Task& task,
+                           hyperlayout::v1::TaskResult& result, bool* disconnect);
   void HandleUnitOutcome(Job& job, const EncodedRoom& room, hyperlayout::v1::UnitOutcome& outcome);
   void FinishUnit(Job& job, int unit, const EncodedRoom& room, hyperlayout::v1::RoomLayout* layout,
                   const absl::Status& error);
+  // A room's result, made but not yet journalled and published.
+  struct PendingResult {
+    int unit = 0;
+    hyperlayout::v1::JobEvent event;
+    bool ok = false;
+    layout::RoomRecord record;
+  };
+  // While one is open, the results FinishUnit makes for its job wait in it, and are journalled
+  // in one write and published together when it closes (a shard's results: one log append, and
+  // one wake-up of the job's streams, instead of one per room).
+  class ResultBatch {
+   public:
+    ResultBatch(Scheduler* scheduler, Job& job);
+    ~ResultBatch();
+    ResultBatch(const ResultBatch&) = delete;
+    ResultBatch& operator=(const ResultBatch&) = delete;
+
+   private:
+    friend class Scheduler;
+    Scheduler* scheduler_;
+    Job& job_;
+    ResultBatch* outer_;
+    std::vector<PendingResult> results_;
+  };
+  // Journals `results` (numbered after the job's last event) and publishes them; when the
+  // journal cannot take them, their units are parked and run again once it can.
+  void PublishResults(Job& job, std::vector<PendingResult> results);
+  // Adds a room the journal holds (or, ephemeral, needs not) to the job.
+  void AcceptRoom(Job& job, EncodedRoom room, const absl::Status& validation);
   void HandleHyperResult(const Task& task, const hyperlayout::v1::TaskResult& result);
   void ReleaseHyperWaiters(HyperTask& hyper);
   void MaybeFinishJob(Job& job);
@@ -240,6 +285,8 @@ class Scheduler {
   std::atomic<bool> journal_failed_{false};
   std::vector<std::pair<std::string, int>> parked_;  // (job, unit): results not persisted
   std::vector<std::string> unfinished_summaries_;    // jobs whose DONE summary was not persisted
+  ResultBatch* result_batch_ = nullptr;              // the innermost open one
+  size_t window_bytes_ = 0;                          // held in the jobs' room windows
 };
 
 }  // namespace hl::coordinator

@@ -833,11 +833,12 @@ TEST_F(SchedulerTest, CorruptJournalEntryFailsItsJobAndTheOthersRecover) {
   EXPECT_EQ(scheduler_->GetJob(good)->state(), v1::JOB_DONE);
 }
 
-// The journal is the source of truth: a job's rooms are read from it when their shard goes out,
-// not before (a queued job holds none of them in memory).
+// The journal is the source of truth: past the room window, a job's rooms are read from it when
+// their shard goes out, not before (a queued job holds none of them in memory).
 TEST_F(SchedulerTest, RoomsAreReadFromTheJournalWhenTheirShardIsDispatched) {
   auto owned = std::make_unique<ReadRecordingJournal>(NewMemoryJournal());
   ReadRecordingJournal* journal = owned.get();
+  options_.room_window_bytes = 0;
   Make(std::move(owned));
   const std::string job = Submit(10);  // 5 shards of 2 rooms
   EXPECT_EQ(journal->ReadsOf("r/"), 0);
@@ -845,6 +846,27 @@ TEST_F(SchedulerTest, RoomsAreReadFromTheJournalWhenTheirShardIsDispatched) {
   EXPECT_EQ(journal->ReadsOf("r/"), 4);  // two shards dispatched
   CompleteAll(1);
   EXPECT_EQ(journal->ReadsOf("r/"), 10);  // each room once
+  EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+  absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
+  EXPECT_EQ(counts.size(), 10u);
+  for (const auto& [unit, n] : counts) EXPECT_EQ(n, 1) << unit;
+}
+
+// Rooms received and not yet dispatched stay in the room window while it has space: they go
+// out without a journal read; a room sent again (its worker lost) is read from the journal.
+TEST_F(SchedulerTest, RoomsInTheWindowGoOutWithoutAJournalRead) {
+  auto owned = std::make_unique<ReadRecordingJournal>(NewMemoryJournal());
+  ReadRecordingJournal* journal = owned.get();
+  Make(std::move(owned));
+  const std::string job = Submit(10);  // 5 shards of 2 rooms
+  Connect(1, 2);
+  EXPECT_EQ(journal->ReadsOf("r/"), 0);
+  // The worker is lost with its two shards: their 4 rooms go out again, from the journal.
+  scheduler_->WorkerDisconnected(1);
+  Connect(2, 10);
+  EXPECT_EQ(journal->ReadsOf("r/"), 4);
+  CompleteAll(2);
+  EXPECT_EQ(journal->ReadsOf("r/"), 4);
   EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
   absl::flat_hash_map<std::string, int> counts = ResultCounts(job);
   EXPECT_EQ(counts.size(), 10u);
