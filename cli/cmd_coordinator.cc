@@ -13,6 +13,7 @@
 #include "coordinator/coordinator.h"
 #include "process/signals.h"
 #include "rpc/health_server.h"
+#include "rpc/health_service.h"
 #include "rpc/reflection_v1.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
@@ -177,9 +178,11 @@ int RunStoreServer(const StoreFlags& flags) {
     return 1;
   }
   store::StoreServiceImpl service(opened->get(), transport->auth);
-  rpc::EnableHealthAndReflection();
+  rpc::EnableReflection();
+  rpc::HealthService health_service;  // outlives the server
   grpc::ServerBuilder builder;
   rpc::AddReflectionV1(builder);
+  rpc::ServeHealth(builder, &health_service);
   int port = 0;
   builder.AddListeningPort(flags.listen, transport->credentials, &port);
   builder.SetMaxReceiveMessageSize(64 << 20);

@@ -1,6 +1,5 @@
 #include "coordinator/coordinator.h"
 
-#include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/resource_quota.h>
 
 #include <utility>
@@ -50,9 +49,11 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   c->layout_service_->set_recovered(&c->recovered_);
   c->worker_service_->set_recovered(&c->recovered_);
 
-  rpc::EnableHealthAndReflection();
+  rpc::EnableReflection();
   grpc::ServerBuilder builder;
   rpc::AddReflectionV1(builder);
+  c->health_service_.SetServingStatus(false);  // from the first call: SERVING once recovered
+  rpc::ServeHealth(builder, &c->health_service_);
   if (!c->options_.listen.empty()) {
     builder.AddListeningPort(c->options_.listen, transport.credentials, &c->port_);
   }
@@ -61,8 +62,10 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   builder.SetResourceQuota(quota);
   builder.SetMaxReceiveMessageSize(c->options_.max_message_bytes);
   builder.SetMaxSendMessageSize(c->options_.max_message_bytes);
-  // Keep sync-server threads for the long-lived streams (one per worker and per event stream).
-  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 4);
+  // One idle poller: each is woken by every event of the server, and the long-lived streams
+  // (one per worker and per event stream) hold threads of their own anyway. With four, the idle
+  // pollers' wake-ups cost a sixth of the coordinator's CPU in a 200,000-room job.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 1);
   builder.RegisterService(c->layout_service_.get());
   builder.RegisterService(c->worker_service_.get());
   for (grpc::Service* s : c->options_.extra_services) builder.RegisterService(s);
@@ -81,9 +84,6 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
     if (!health.ok()) return health.status();
     c->health_ = *std::move(health);
   }
-  if (grpc::HealthCheckServiceInterface* health = c->server_->GetHealthCheckService()) {
-    health->SetServingStatus(false);
-  }
   c->executor_->Post([raw = c.get()] { raw->Recover(); });
   c->timer_ = std::thread([raw = c.get()] { raw->TimerLoop(); });
   return c;
@@ -95,9 +95,7 @@ void Coordinator::Recover() {
   if (recovery_.ok()) {
     recovered_.store(true, std::memory_order_release);
     const bool serving = !scheduler_->journal_failed();
-    if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
-      health->SetServingStatus(serving);
-    }
+    health_service_.SetServingStatus(serving);
     if (health_) health_->SetServing(serving);
     if (!options_.state_dir.empty()) {
       spdlog::info("coordinator: journal recovered in {:.2f} s; serving",
@@ -138,9 +136,7 @@ void Coordinator::TimerLoop() {
     if (!recovered_.load(std::memory_order_acquire)) continue;
     if (const bool writable = !scheduler_->journal_failed(); writable != serving) {
       serving = writable;
-      if (grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService()) {
-        health->SetServingStatus(serving);
-      }
+      health_service_.SetServingStatus(serving);
       if (health_) health_->SetServing(serving);
     }
     if (absl::Now() >= next_live) {
@@ -153,7 +149,9 @@ void Coordinator::TimerLoop() {
 void Coordinator::Shutdown() {
   if (!stop_.HasBeenNotified()) stop_.Notify();
   if (timer_.joinable()) timer_.join();
-  if (health_) health_->Shutdown();  // probes see NOT_SERVING while the server stops
+  // Probes see NOT_SERVING while the server stops; open health watches end.
+  health_service_.Shutdown();
+  if (health_) health_->Shutdown();
   if (server_) {
     server_->Shutdown(absl::ToChronoTime(absl::Now() + absl::Milliseconds(500)));
   }

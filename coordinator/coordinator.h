@@ -22,6 +22,7 @@
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
 #include "rpc/health_server.h"
+#include "rpc/health_service.h"
 #include "rpc/transport.h"
 
 namespace hl::coordinator {
@@ -85,6 +86,7 @@ class Coordinator {
   std::unique_ptr<SerialExecutor> executor_;
   std::unique_ptr<LayoutServiceImpl> layout_service_;
   std::unique_ptr<WorkerServiceImpl> worker_service_;
+  rpc::HealthService health_service_;  // the main server's; outlives it
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::atomic<bool> recovered_{false};

@@ -1,6 +1,7 @@
 # hl_proto: generated protobuf and gRPC code only.
 file(GLOB HL_PROTOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hyperlayout/v1/*.proto
-                                      ${CMAKE_CURRENT_SOURCE_DIR}/grpc/reflection/v1/*.proto)
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/grpc/reflection/v1/*.proto
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/*.proto)
 set(HL_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${HL_PROTO_OUT})
 set(HL_PROTO_SRCS)

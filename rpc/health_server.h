@@ -14,9 +14,9 @@
 #include <atomic>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "absl/status/statusor.h"
+#include "rpc/health_service.h"
 
 namespace hl::rpc {
 
@@ -42,10 +42,9 @@ class HealthServer {
  private:
   HealthServer() = default;
 
+  HealthService service_;  // outlives server_
   // Set once by Start.
-  std::unique_ptr<grpc::ServerCompletionQueue> cq_;
   std::unique_ptr<grpc::Server> server_;
-  std::thread poller_;
   int port_ = 0;
   std::atomic<bool> shut_down_{false};
 };

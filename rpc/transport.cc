@@ -1,7 +1,6 @@
 #include "rpc/transport.h"
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
-#include <grpcpp/health_check_service_interface.h>
 #include <grpcpp/security/tls_certificate_provider.h>
 #include <grpcpp/security/tls_credentials_options.h>
 #include <grpcpp/support/client_interceptor.h>
@@ -217,9 +216,6 @@ absl::StatusOr<std::string> ReadClientToken(const std::string& token_file) {
   return token;
 }
 
-void EnableHealthAndReflection() {
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-}
+void EnableReflection() { grpc::reflection::InitProtoReflectionServerBuilderPlugin(); }
 
 }  // namespace hl::rpc

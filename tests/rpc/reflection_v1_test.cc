@@ -12,6 +12,7 @@
 #include "grpc/reflection/v1/reflection.grpc.pb.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.pb.h"
+#include "rpc/health_service.h"
 #include "rpc/transport.h"
 #include "store/prior_store.h"
 #include "store/store_service.h"
@@ -50,11 +51,13 @@ TEST(ReflectionV1Test, MessagesMatchV1AlphaFieldForField) {
 }
 
 TEST(ReflectionV1Test, ListsTheServersServicesAndServesFilesWithTheirImports) {
-  EnableHealthAndReflection();
+  EnableReflection();
   std::unique_ptr<store::PriorStore> prior_store = store::NewMemoryStore();
   store::StoreServiceImpl store_service(prior_store.get());
+  HealthService health;
   grpc::ServerBuilder builder;
   AddReflectionV1(builder);
+  ServeHealth(builder, &health);
   builder.RegisterService(&store_service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   ASSERT_NE(server, nullptr);

@@ -6,6 +6,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "rpc/health_service.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "store/caching_prior_source.h"
@@ -38,8 +39,9 @@ class StoreServiceTest : public ::testing::Test {
     ASSERT_TRUE(store_->Write(batch).ok());
     ASSERT_TRUE(store_->PutMeta({4, "params", "digest"}).ok());
 
-    rpc::EnableHealthAndReflection();
+    rpc::EnableReflection();
     grpc::ServerBuilder builder;
+    rpc::ServeHealth(builder, &health_);
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
     builder.RegisterService(&service_);
     server_ = builder.BuildAndStart();
@@ -58,6 +60,7 @@ class StoreServiceTest : public ::testing::Test {
 
   std::unique_ptr<PriorStore> store_ = NewMemoryStore();
   StoreServiceImpl service_{store_.get()};
+  rpc::HealthService health_;  // outlives server_
   int port_ = 0;
   std::unique_ptr<grpc::Server> server_;
   std::shared_ptr<grpc::Channel> channel_;
