@@ -41,6 +41,7 @@ struct ScaleRun {
   int64_t failed = 0;
   int64_t coordinator_peak_bytes = 0;
   int64_t journal_bytes = 0;
+  double coordinator_cpu_s = 0, workers_cpu_s = 0;  // over the job
 };
 
 // The engine alone over `rooms`, every core, priors cached: rooms/s (after a warm-up pass that
@@ -120,10 +121,11 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
   std::vector<v1::Room> base;
   for (const scene::Room& r : corpus->rooms) codec::RoomToProto(r, &base.emplace_back());
   absl::PrintF(
-      "bench --scale: %d rooms per job (a %d-room corpus cycled), engine alone %.0f rooms/s\n",
-      rooms, base.size(), engine);
-  absl::PrintF("%-28s %10s %8s %8s %16s %12s %8s\n", "cluster", "rooms/s", "ratio", "seconds",
-               "coordinator peak", "journal", "failed");
+      "bench --scale: %d rooms per job (a %d-room corpus cycled), engine alone %.0f rooms/s "
+      "(%.1f us of CPU per room)\n",
+      rooms, base.size(), engine, 1e6 * Cores() / engine);
+  absl::PrintF("%-28s %10s %8s %8s %16s %12s %8s %21s\n", "cluster", "rooms/s", "ratio", "seconds",
+               "coordinator peak", "journal", "failed", "CPU us/room coord+wkr");
   struct Shape {
     int workers, slots;
   };
@@ -153,19 +155,30 @@ int RunScaleBench(int64_t rooms, const std::string& dir_flag) {
     auto channel = grpc::CreateCustomChannel(absl::StrCat("127.0.0.1:", port),
                                              grpc::InsecureChannelCredentials(), args);
     ScaleRun run;
+    auto workers_cpu = [&] {
+      double cpu = 0;
+      for (const auto& child : children) cpu += process::CpuSeconds(child->pid());
+      return cpu;
+    };
+    const double coordinator_cpu_before = process::CpuSeconds(coordinator->pid());
+    const double workers_cpu_before = workers_cpu();
     if (absl::Status s = RunJob(channel, "scale", base, rooms, &run); !s.ok()) {
       absl::FPrintF(stderr, "bench: %s cluster: %s\n", name, s.ToString());
       return 1;
     }
+    run.coordinator_cpu_s = process::CpuSeconds(coordinator->pid()) - coordinator_cpu_before;
+    run.workers_cpu_s = workers_cpu() - workers_cpu_before;
     run.coordinator_peak_bytes = process::PeakResidentBytes(coordinator->pid());
     run.journal_bytes = process::DirectoryBytes(state);
     const double per_s = static_cast<double>(run.results) / run.seconds;
-    absl::PrintF("%-28s %10.0f %8.2f %8.1f %13.1f MB %9.1f MB %8d\n",
+    const double per_room_us = 1e6 / static_cast<double>(std::max<int64_t>(1, run.results));
+    absl::PrintF("%-28s %10.0f %8.2f %8.1f %13.1f MB %9.1f MB %8d %14.1f+%.1f\n",
                  absl::StrFormat("%d worker%s x %d slot%s", workers, workers > 1 ? "s" : "", slots,
                                  slots > 1 ? "s" : ""),
                  per_s, per_s / engine, run.seconds,
                  static_cast<double>(run.coordinator_peak_bytes) / 1e6,
-                 static_cast<double>(run.journal_bytes) / 1e6, run.failed);
+                 static_cast<double>(run.journal_bytes) / 1e6, run.failed,
+                 run.coordinator_cpu_s * per_room_us, run.workers_cpu_s * per_room_us);
     std::fflush(stdout);
     if (run.results != rooms) {
       absl::FPrintF(stderr, "bench: %s cluster: %d results for %d rooms\n", name, run.results,

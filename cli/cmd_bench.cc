@@ -284,16 +284,18 @@ absl::StatusOr<double> TimeDispatch(int cores, int tasks) {
   return static_cast<double>(done) / s;
 }
 
-// 4. A multi-process cluster on loopback: a coordinator (serving the store) and `n` workers of
-// one slot, secured with the files of `tls_dir` when `secure`. Two jobs: the first finds the
-// workers connecting and their caches cold; the second, timed like the embedded cluster's, is the
-// steady state.
+// 4. A multi-process cluster on loopback: a coordinator (serving the store) and `n` workers
+// sharing the machine's `cores` slots (1 worker x 2 slots, 2 workers x 1 slot on 2 cores), secured
+// with the files of `tls_dir` when `secure`. Two jobs: the first finds the workers connecting and
+// their caches cold; the second, timed like the embedded cluster's, is the steady state.
 struct LoopbackRun {
   Figure figure;
   std::string cold_job;  // "<n> workers <seconds>" of the first job
 };
 absl::StatusOr<LoopbackRun> TimeLoopbackCluster(const std::string& dir, const BenchCorpus& corpus,
-                                                int n, bool secure, const std::string& tls_dir) {
+                                                int n, int cores, bool secure,
+                                                const std::string& tls_dir) {
+  const int slots = std::max(1, cores / n);
   const std::string name = absl::StrCat(n, secure ? "-secure" : "");
   const std::string port_file = absl::StrCat(dir, "/port-", name);
   const std::string& t = tls_dir;
@@ -327,7 +329,8 @@ absl::StatusOr<LoopbackRun> TimeLoopbackCluster(const std::string& dir, const Be
   workers.reserve(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
     std::vector<std::string> worker_args = {"worker", "--coordinator",
-                                            absl::StrCat("127.0.0.1:", port), "--slots", "1"};
+                                            absl::StrCat("127.0.0.1:", port), "--slots",
+                                            absl::StrCat(slots)};
     worker_args.insert(worker_args.end(), worker_tls.begin(), worker_tls.end());
     workers.push_back(
         StartSelf(std::move(worker_args), absl::StrCat(dir, "/worker-", name, "-", i, ".log")));
@@ -352,8 +355,8 @@ absl::StatusOr<LoopbackRun> TimeLoopbackCluster(const std::string& dir, const Be
   }
   const double rooms = static_cast<double>(corpus.rooms.size());
   LoopbackRun run;
-  run.figure = {absl::StrFormat("loopback cluster, %d worker%s x 1 slot%s", n, n > 1 ? "s" : "",
-                                secure ? ", TLS+mTLS+tokens" : ""),
+  run.figure = {absl::StrFormat("loopback cluster, %d worker%s x %d slot%s%s", n, n > 1 ? "s" : "",
+                                slots, slots > 1 ? "s" : "", secure ? ", TLS+mTLS+tokens" : ""),
                 rooms / s, s};
   run.cold_job = absl::StrFormat("%d worker%s%s %.3f s", n, n > 1 ? "s" : "",
                                  secure ? " secured" : "", first_s);
@@ -441,7 +444,8 @@ int RunBench(const BenchFlags& flags) {
     std::vector<std::pair<int, bool>> clusters = {{1, false}, {2, false}};
     if (!flags.tls_dir.empty()) clusters.push_back({2, true});
     for (const auto& [n, secure] : clusters) {
-      absl::StatusOr<LoopbackRun> run = TimeLoopbackCluster(dir, *corpus, n, secure, flags.tls_dir);
+      absl::StatusOr<LoopbackRun> run =
+          TimeLoopbackCluster(dir, *corpus, n, json.cores, secure, flags.tls_dir);
       if (!run.ok()) return fail(run.status());
       json.figures.push_back(run->figure);
       json.cold_jobs.push_back(run->cold_job);

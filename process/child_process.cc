@@ -6,11 +6,14 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
 #include "core/base/env.h"
 
@@ -118,6 +121,23 @@ int WaitForPortFile(const std::string& path, absl::Duration timeout) {
 
 int64_t ResidentBytes(pid_t pid) { return StatusBytes(pid, "VmRSS:"); }
 int64_t PeakResidentBytes(pid_t pid) { return StatusBytes(pid, "VmHWM:"); }
+
+double CpuSeconds(pid_t pid) {
+  const std::string stat =
+      base::Env::Default()->ReadFile(absl::StrCat("/proc/", pid, "/stat")).value_or("");
+  // Fields after the command name (which may hold spaces, and ends at the last ')'): state is
+  // field 3, utime and stime are fields 14 and 15.
+  const size_t end = stat.rfind(')');
+  if (end == std::string::npos) return 0;
+  const std::vector<absl::string_view> fields =
+      absl::StrSplit(absl::string_view(stat).substr(end + 2), ' ', absl::SkipEmpty());
+  int64_t user = 0, system = 0;
+  if (fields.size() < 13 || !absl::SimpleAtoi(fields[11], &user) ||
+      !absl::SimpleAtoi(fields[12], &system)) {
+    return 0;
+  }
+  return static_cast<double>(user + system) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
 
 int64_t DirectoryBytes(const std::string& dir) {
   int64_t bytes = 0;

@@ -63,6 +63,9 @@ int WaitForPortFile(const std::string& path, absl::Duration timeout = absl::Seco
 int64_t ResidentBytes(pid_t pid);
 int64_t PeakResidentBytes(pid_t pid);
 
+// The CPU time (user + system) a process has used so far, in seconds; 0 when unknown.
+double CpuSeconds(pid_t pid);
+
 // The bytes of the regular files under `dir` (a server's state folder), 0 when it is missing.
 int64_t DirectoryBytes(const std::string& dir);
 
