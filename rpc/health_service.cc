@@ -3,6 +3,7 @@
 #include <grpcpp/ext/health_check_service_server_builder_option.h>
 
 #include <memory>
+#include <string>
 #include <utility>
 
 namespace hl::rpc {
@@ -62,8 +63,20 @@ HealthService::Status HealthService::StatusOf(const std::string& service) const 
                                    : HealthCheckResponse::NOT_SERVING;
 }
 
+namespace {
+
+grpc::Status NameTooLong(const HealthCheckRequest& request) {
+  return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                      "health: a service name is at most " +
+                          std::to_string(HealthService::kMaxNameBytes) + " bytes, not " +
+                          std::to_string(request.service().size()));
+}
+
+}  // namespace
+
 grpc::Status HealthService::Check(grpc::ServerContext*, const HealthCheckRequest* request,
                                   HealthCheckResponse* response) {
+  if (request->service().size() > kMaxNameBytes) return NameTooLong(*request);
   hl::base::MutexLock lock(&mu_);
   const Status status = StatusOf(request->service());
   if (status == HealthCheckResponse::SERVICE_UNKNOWN) {
@@ -81,6 +94,23 @@ grpc::Status HealthService::Watch(grpc::ServerContext* context, const HealthChec
     uint64_t seen;
   };
   auto changed = [](Seen* s) { return *s->version != s->seen; };
+  if (request->service().size() > kMaxNameBytes) return NameTooLong(*request);
+  {
+    hl::base::MutexLock lock(&mu_);
+    if (watches_ >= kMaxWatches) {
+      return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                          "health: " + std::to_string(kMaxWatches) +
+                              " watches are open already; call Check instead");
+    }
+    ++watches_;
+  }
+  struct Closed {
+    HealthService* self;
+    ~Closed() {
+      hl::base::MutexLock lock(&self->mu_);
+      --self->watches_;
+    }
+  } closed{this};
   bool sent = false;
   Status last_sent = HealthCheckResponse::UNKNOWN;
   while (true) {

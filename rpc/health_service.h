@@ -6,6 +6,10 @@
 // Service names: "" is the server as a whole (SERVING when created); others are added by
 // SetServingStatus. Check answers NOT_FOUND for a name never set; Watch answers SERVICE_UNKNOWN
 // for one and stays open, sending each change.
+//
+// The service needs no credentials, so what a caller can make it hold is bounded: a name longer
+// than kMaxNameBytes is INVALID_ARGUMENT, and each Watch holds a server thread, so at most
+// kMaxWatches are open at once (RESOURCE_EXHAUSTED past them; probes call Check).
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -24,6 +28,9 @@ namespace hl::rpc {
 // Thread-safe.
 class HealthService final : public grpc::health::v1::Health::Service {
  public:
+  static constexpr size_t kMaxNameBytes = 256;
+  static constexpr int kMaxWatches = 4;
+
   HealthService();
 
   void SetServingStatus(const std::string& service, bool serving);
@@ -47,6 +54,7 @@ class HealthService final : public grpc::health::v1::Health::Service {
   std::map<std::string, bool> serving_ ABSL_GUARDED_BY(mu_);
   uint64_t version_ ABSL_GUARDED_BY(mu_) = 0;  // bumped by every change
   bool shut_down_ ABSL_GUARDED_BY(mu_) = false;
+  int watches_ ABSL_GUARDED_BY(mu_) = 0;  // open Watch calls
 };
 
 // Serves `health` on the server `builder` builds, as that server's GetHealthCheckService()

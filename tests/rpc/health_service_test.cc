@@ -119,6 +119,54 @@ TEST_F(HealthServiceTest, WatchOfAnUnknownNameSaysSoAndSeesItAppear) {
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
 }
 
+// No credentials are needed, so what a caller can make the service hold is bounded: a name
+// past kMaxNameBytes is refused, and Watches past kMaxWatches (each holds a thread) too.
+TEST_F(HealthServiceTest, LongNamesAndWatchesPastTheLimitAreRefused) {
+  grpc::StatusCode code = grpc::StatusCode::OK;
+  EXPECT_EQ(Check(std::string(HealthService::kMaxNameBytes + 1, 'x'), &code), -1);
+  EXPECT_EQ(code, grpc::StatusCode::INVALID_ARGUMENT);
+
+  std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
+  std::vector<std::unique_ptr<grpc::ClientReader<HealthCheckResponse>>> watches;
+  HealthCheckRequest request;
+  HealthCheckResponse response;
+  for (int i = 0; i < HealthService::kMaxWatches; ++i) {
+    contexts.push_back(std::make_unique<grpc::ClientContext>());
+    watches.push_back(stub_->Watch(contexts.back().get(), request));
+    ASSERT_TRUE(watches.back()->Read(&response)) << i;  // open: it sent the status
+  }
+  {
+    grpc::ClientContext context;
+    auto refused = stub_->Watch(&context, request);
+    EXPECT_FALSE(refused->Read(&response));
+    EXPECT_EQ(refused->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  }
+  EXPECT_EQ(Check(""), HealthCheckResponse::SERVING);  // Check still answers
+  // One watch ends: another may open.
+  contexts[0]->TryCancel();
+  while (watches[0]->Read(&response)) {
+  }
+  (void)watches[0]->Finish();
+  bool opened = false;
+  for (int attempt = 0; attempt < 50 && !opened; ++attempt) {  // its handler ends within 200 ms
+    grpc::ClientContext context;
+    auto again = stub_->Watch(&context, request);
+    opened = again->Read(&response);
+    context.TryCancel();
+    while (again->Read(&response)) {
+    }
+    (void)again->Finish();
+    if (!opened) absl::SleepFor(absl::Milliseconds(20));
+  }
+  EXPECT_TRUE(opened);
+  for (size_t i = 1; i < contexts.size(); ++i) contexts[i]->TryCancel();
+  for (size_t i = 1; i < watches.size(); ++i) {
+    while (watches[i]->Read(&response)) {
+    }
+    (void)watches[i]->Finish();
+  }
+}
+
 // gRPC's default health service runs on the callback API, whose "nexting_thread"s wake at every
 // event of the process; a server with this service has none.
 TEST_F(HealthServiceTest, NoCallbackThreadsRun) {
