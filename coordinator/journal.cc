@@ -27,14 +27,6 @@
 namespace hl::coordinator {
 namespace {
 
-absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
-  if (s.ok()) return absl::OkStatus();
-  if (s.IsNotFound()) return absl::NotFoundError(absl::StrCat(what, ": ", s.ToString()));
-  if (s.IsCorruption()) return absl::DataLossError(absl::StrCat(what, ": ", s.ToString()));
-  if (s.IsIOError()) return absl::UnavailableError(absl::StrCat(what, ": ", s.ToString()));
-  return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
-}
-
 // What an operator does about a damaged journal.
 absl::Status WithSalvageHint(const absl::Status& s, absl::string_view dir) {
   if (!absl::IsDataLoss(s)) return s;
@@ -163,10 +155,10 @@ class RocksDbJournal final : public KeyValueJournal {
         const rocksdb::Slice key = it->key(), value = it->value();
         if (!entry(absl::string_view(key.data(), key.size()),
                    absl::string_view(value.data(), value.size()))) {
-          return WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_);
+          return WithSalvageHint(JournalRocksStatus(it->status(), "journal: read"), dir_);
         }
       }
-      HL_RETURN_IF_ERROR(WithSalvageHint(FromRocks(it->status(), "journal: read"), dir_));
+      HL_RETURN_IF_ERROR(WithSalvageHint(JournalRocksStatus(it->status(), "journal: read"), dir_));
     }
     return absl::OkStatus();
   }
@@ -177,7 +169,7 @@ class RocksDbJournal final : public KeyValueJournal {
     const rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), journal_.handle_of(key),
                                        rocksdb::Slice(key.data(), key.size()), value);
     if (s.IsNotFound()) return absl::NotFoundError(absl::StrCat("journal: no entry '", key, "'"));
-    return WithSalvageHint(FromRocks(s, "journal: read"), dir_);
+    return WithSalvageHint(JournalRocksStatus(s, "journal: read"), dir_);
   }
 
  protected:
@@ -203,7 +195,7 @@ class RocksDbJournal final : public KeyValueJournal {
     rocksdb::WriteBatch batch;
     for (const auto& [key, value] : entries) {
       if (rocksdb::Status s = batch.Put(journal_.handle_of(key), key, value); !s.ok()) {
-        return FromRocks(s, absl::StrCat("journal: put ", key));
+        return JournalRocksStatus(s, absl::StrCat("journal: put ", key));
       }
     }
     rocksdb::WriteOptions options;
@@ -211,7 +203,7 @@ class RocksDbJournal final : public KeyValueJournal {
     const std::string what = entries.size() == 1 ? absl::StrCat("journal: put ", entries[0].first)
                                                  : absl::StrCat("journal: put ", entries.size(),
                                                                 " entries from ", entries[0].first);
-    absl::Status written = FromRocks(db_->Write(options, &batch), what);
+    absl::Status written = JournalRocksStatus(db_->Write(options, &batch), what);
     if (!written.ok()) failed_ = written;
     return written;
   }
@@ -226,14 +218,14 @@ class RocksDbJournal final : public KeyValueJournal {
       batch.DeleteRange(journal_.handle_of(begin), begin, end);
     for (const std::string& key : keys) batch.Delete(journal_.handle_of(key), key);
     const std::string what = absl::StrCat("journal: delete job ", job_id);
-    absl::Status deleted = FromRocks(db_->Write(rocksdb::WriteOptions(), &batch), what);
+    absl::Status deleted = JournalRocksStatus(db_->Write(rocksdb::WriteOptions(), &batch), what);
     if (!deleted.ok()) {
       failed_ = deleted;
       return deleted;
     }
     for (const auto& [begin, end] : ranges) {
       const rocksdb::Slice from(begin), to(end);
-      HL_RETURN_IF_ERROR(FromRocks(
+      HL_RETURN_IF_ERROR(JournalRocksStatus(
           db_->CompactRange(rocksdb::CompactRangeOptions(), journal_.handle_of(begin), &from, &to),
           what));
     }

@@ -24,13 +24,6 @@ constexpr std::array<Span, 5> kSpans = {{{JournalFamily::kDefault, "", "e"},
                                          {JournalFamily::kRooms, "r", "s"},
                                          {JournalFamily::kDefault, "s", ""}}};
 
-absl::Status FromRocks(const rocksdb::Status& s, absl::string_view what) {
-  if (s.ok()) return absl::OkStatus();
-  if (s.IsCorruption()) return absl::DataLossError(absl::StrCat(what, ": ", s.ToString()));
-  if (s.IsIOError()) return absl::UnavailableError(absl::StrCat(what, ": ", s.ToString()));
-  return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
-}
-
 // Moves the rooms and events a journal without families holds in its default one to their
 // families. Copied first, then deleted: a move cut by a crash is done again on the next open.
 absl::Status MoveToFamilies(const JournalDb& journal, const std::string& dir) {
@@ -45,7 +38,7 @@ absl::Status MoveToFamilies(const JournalDb& journal, const std::string& dir) {
     std::unique_ptr<rocksdb::Iterator> it(db->NewIterator(read, from));
     it->Seek(span.begin);
     if (!it->Valid()) {
-      if (!it->status().ok()) return FromRocks(it->status(), what);
+      if (!it->status().ok()) return JournalRocksStatus(it->status(), what);
       continue;
     }
     rocksdb::WriteBatch batch;
@@ -54,20 +47,22 @@ absl::Status MoveToFamilies(const JournalDb& journal, const std::string& dir) {
         return absl::InternalError(what);
       }
       if (batch.GetDataSize() >= (size_t{4} << 20)) {
-        if (absl::Status s = FromRocks(db->Write(rocksdb::WriteOptions(), &batch), what); !s.ok()) {
+        if (absl::Status s = JournalRocksStatus(db->Write(rocksdb::WriteOptions(), &batch), what);
+            !s.ok()) {
           return s;
         }
         batch.Clear();
       }
     }
-    if (!it->status().ok()) return FromRocks(it->status(), what);
+    if (!it->status().ok()) return JournalRocksStatus(it->status(), what);
     if (!batch.DeleteRange(from, span.begin, span.end).ok()) return absl::InternalError(what);
-    if (absl::Status s = FromRocks(db->Write(rocksdb::WriteOptions(), &batch), what); !s.ok()) {
+    if (absl::Status s = JournalRocksStatus(db->Write(rocksdb::WriteOptions(), &batch), what);
+        !s.ok()) {
       return s;
     }
     const rocksdb::Slice begin(span.begin), end(span.end);
-    if (absl::Status s =
-            FromRocks(db->CompactRange(rocksdb::CompactRangeOptions(), from, &begin, &end), what);
+    if (absl::Status s = JournalRocksStatus(
+            db->CompactRange(rocksdb::CompactRangeOptions(), from, &begin, &end), what);
         !s.ok()) {
       return s;
     }
@@ -76,6 +71,14 @@ absl::Status MoveToFamilies(const JournalDb& journal, const std::string& dir) {
 }
 
 }  // namespace
+
+absl::Status JournalRocksStatus(const rocksdb::Status& s, absl::string_view what) {
+  if (s.ok()) return absl::OkStatus();
+  if (s.IsNotFound()) return absl::NotFoundError(absl::StrCat(what, ": ", s.ToString()));
+  if (s.IsCorruption()) return absl::DataLossError(absl::StrCat(what, ": ", s.ToString()));
+  if (s.IsIOError()) return absl::UnavailableError(absl::StrCat(what, ": ", s.ToString()));
+  return absl::InternalError(absl::StrCat(what, ": ", s.ToString()));
+}
 
 JournalFamily JournalFamilyOf(absl::string_view key) {
   if (key.empty()) return JournalFamily::kDefault;
@@ -115,7 +118,8 @@ absl::Status JournalDb::FlushAll() {
   rocksdb::FlushOptions flush;
   flush.wait = true;
   for (rocksdb::ColumnFamilyHandle* h : owned_) {
-    if (rocksdb::Status s = db_->Flush(flush, h); !s.ok()) return FromRocks(s, "journal: flush");
+    if (rocksdb::Status s = db_->Flush(flush, h); !s.ok())
+      return JournalRocksStatus(s, "journal: flush");
   }
   return absl::OkStatus();
 }
@@ -127,7 +131,7 @@ absl::Status JournalDb::Close() {
   handles_.clear();
   const rocksdb::Status closed = db_->Close();
   db_.reset();
-  return FromRocks(closed, "journal: close");
+  return JournalRocksStatus(closed, "journal: close");
 }
 
 absl::StatusOr<JournalDb> JournalDb::Open(const std::string& dir, const rocksdb::Options& options,
@@ -161,7 +165,7 @@ absl::StatusOr<JournalDb> JournalDb::Open(const std::string& dir, const rocksdb:
   const rocksdb::Status s =
       read_only ? rocksdb::DB::OpenForReadOnly(db_options, dir, descriptors, &handles, &raw)
                 : rocksdb::DB::Open(db_options, dir, descriptors, &handles, &raw);
-  if (!s.ok()) return FromRocks(s, what);
+  if (!s.ok()) return JournalRocksStatus(s, what);
   JournalDb journal;
   journal.db_.reset(raw);
   journal.owned_ = handles;

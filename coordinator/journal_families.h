@@ -21,6 +21,10 @@
 
 namespace hl::coordinator {
 
+// A RocksDB status as the journal's: NotFound, DataLoss (corruption), Unavailable (I/O) or
+// Internal, each prefixed with `what`.
+absl::Status JournalRocksStatus(const rocksdb::Status& s, absl::string_view what);
+
 enum class JournalFamily { kDefault = 0, kRooms = 1, kEvents = 2 };
 
 // The family that holds `key`.
