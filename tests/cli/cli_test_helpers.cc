@@ -6,18 +6,13 @@
 #include <cstdlib>
 
 #include "gtest/gtest.h"
+#include "tests/testing/scratch_dirs.h"
 
 namespace hl::cli_test {
 
 namespace fs = std::filesystem;
 
-fs::path FreshDir(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("hl_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path FreshDir(const std::string& name) { return hl::testing::ScratchDir("hl_cli_" + name); }
 
 RunResult RunHyperlayout(const std::string& args, const fs::path& scratch) {
   const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";

@@ -19,7 +19,8 @@ using ::hl::testing::ReadFile;
 using ::hl::testing::ReadTestData;
 using ::hl::testing::WriteFile;
 
-// A fresh, empty folder under the test temp dir named after `name` and the process id.
+// A fresh, empty folder under the test temp dir named after `name` and the process id, removed
+// when the test passes (testing::ScratchDir).
 std::filesystem::path FreshDir(const std::string& name);
 
 // Runs `HL_BINARY args` through the shell; stdout and stderr go to files in `scratch` and are

@@ -26,6 +26,7 @@
 #include "gtest/gtest.h"
 #include "store/publish.h"
 #include "store/rocksdb_store.h"
+#include "tests/testing/scratch_dirs.h"
 
 namespace hl::cluster_test {
 
@@ -54,11 +55,7 @@ std::string Child::Stdout() const { return ReadFile(stdout_path()); }
 std::string Child::Stderr() const { return ReadFile(stderr_path()); }
 
 std::string TestDir(const std::string& name) {
-  std::string dir = ::testing::TempDir() + "/hl_cluster_" + name + "_" + std::to_string(getpid());
-  std::error_code ec;
-  fs::remove_all(dir, ec);
-  fs::create_directories(dir, ec);
-  return dir;
+  return hl::testing::ScratchDir("hl_cluster_" + name);
 }
 
 void MakeCorpusAndStore(int rooms, const std::string& dir, const std::string& store_dir) {

@@ -29,7 +29,8 @@ class Child : public process::ChildProcess {
   std::string Stderr() const;
 };
 
-// A fresh directory for one test (removed first when present).
+// A fresh directory for one test (removed first when present), removed when the test passes
+// (testing::ScratchDir).
 std::string TestDir(const std::string& name);
 
 // Writes a corpus of `rooms` rooms (seed 1) to `dir` (models.json, rooms/*.json) and learns its

@@ -71,7 +71,7 @@ class SecurityTest : public ::testing::Test {
   static void SetUpTestSuite() {
     certs_ = TestDir("security_certs");
     Child make({"/bin/bash", std::string(HL_SOURCE_DIR) + "/scripts/dev-certs.sh", certs_},
-               certs_ + "-make");
+               TestDir("security_certs_make") + "/make");
     ASSERT_EQ(make.Wait(absl::Seconds(60)), 0) << make.Stderr();
     // Alice's token is given hashed, as an operator who keeps no secrets on the server would.
     WriteText(certs_ + "/test-tokens",
