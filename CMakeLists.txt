@@ -124,7 +124,7 @@ add_subdirectory(proto)
 # `bench` and the cluster tests).
 hl_add_library(hl_process process hl_base)
 find_package(OpenSSL REQUIRED)          # SHA-256 of bearer tokens (rpc/auth.cc)
-hl_add_library(hl_rpc rpc hl_base hl_proto gRPC::grpc++ gRPC::grpc++_reflection OpenSSL::Crypto
+hl_add_library(hl_rpc rpc hl_base hl_proto gRPC::grpc++ OpenSSL::Crypto
                spdlog::spdlog)
 hl_add_library(hl_store store hl_priors hl_proto hl_rpc ${HL_ROCKSDB})
 # pipeline/: file-to-file batch runs (SK files in, layouts, previews and stats out), shared by

@@ -1,6 +1,7 @@
 // `hyperlayout coordinator` (the cluster's job manager, hosting the prior store service unless
 // pointed at a standalone one) and `hyperlayout store` (a standalone prior store server).
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/resource_quota.h>
 
 #include <CLI/CLI.hpp>
 #include <memory>
@@ -14,7 +15,7 @@
 #include "process/signals.h"
 #include "rpc/health_server.h"
 #include "rpc/health_service.h"
-#include "rpc/reflection_v1.h"
+#include "rpc/reflection.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "spdlog/spdlog.h"
@@ -24,6 +25,9 @@
 
 namespace hl::cli {
 namespace {
+
+// The store server's thread bound: workers read in batches, so a few per worker slot suffice.
+constexpr int kStoreServerThreads = 256;
 
 struct CoordinatorFlags {
   std::string listen = "127.0.0.1:7070";
@@ -178,15 +182,19 @@ int RunStoreServer(const StoreFlags& flags) {
     return 1;
   }
   store::StoreServiceImpl service(opened->get(), transport->auth);
-  rpc::EnableReflection();
   rpc::HealthService health_service;  // outlives the server
   grpc::ServerBuilder builder;
-  rpc::AddReflectionV1(builder);
+  rpc::AddReflection(builder);
   rpc::ServeHealth(builder, &health_service);
   int port = 0;
   builder.AddListeningPort(flags.listen, transport->credentials, &port);
   builder.SetMaxReceiveMessageSize(64 << 20);
   builder.SetMaxSendMessageSize(64 << 20);
+  // A bound on the threads callers can make the server hold (gRPC's default has none); calls past
+  // it are refused with RESOURCE_EXHAUSTED.
+  grpc::ResourceQuota quota("store");
+  quota.SetMaxThreads(kStoreServerThreads);
+  builder.SetResourceQuota(quota);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {

@@ -7,7 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "codec/codec.h"
 #include "core/formats/sk_format.h"
-#include "rpc/reflection_v1.h"
+#include "rpc/reflection.h"
 #include "spdlog/spdlog.h"
 
 namespace hl::coordinator {
@@ -49,9 +49,8 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   c->layout_service_->set_recovered(&c->recovered_);
   c->worker_service_->set_recovered(&c->recovered_);
 
-  rpc::EnableReflection();
   grpc::ServerBuilder builder;
-  rpc::AddReflectionV1(builder);
+  rpc::AddReflection(builder);
   c->health_service_.SetServingStatus(false);  // from the first call: SERVING once recovered
   rpc::ServeHealth(builder, &c->health_service_);
   if (!c->options_.listen.empty()) {

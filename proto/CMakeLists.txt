@@ -1,6 +1,7 @@
 # hl_proto: generated protobuf and gRPC code only.
 file(GLOB HL_PROTOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hyperlayout/v1/*.proto
                                       ${CMAKE_CURRENT_SOURCE_DIR}/grpc/reflection/v1/*.proto
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/grpc/reflection/v1alpha/*.proto
                                       ${CMAKE_CURRENT_SOURCE_DIR}/grpc/health/v1/*.proto)
 set(HL_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/gen)
 file(MAKE_DIRECTORY ${HL_PROTO_OUT})
@@ -23,5 +24,5 @@ foreach(proto ${HL_PROTOS})
 endforeach()
 add_library(hl_proto STATIC ${HL_PROTO_SRCS})
 target_include_directories(hl_proto PUBLIC ${HL_PROTO_OUT})
-target_link_libraries(hl_proto PUBLIC protobuf::libprotobuf gRPC::grpc++ gRPC::grpc++_reflection)
+target_link_libraries(hl_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_compile_options(hl_proto PRIVATE -w)

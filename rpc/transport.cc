@@ -1,6 +1,5 @@
 #include "rpc/transport.h"
 
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/security/tls_certificate_provider.h>
 #include <grpcpp/security/tls_credentials_options.h>
 #include <grpcpp/support/client_interceptor.h>
@@ -215,7 +214,5 @@ absl::StatusOr<std::string> ReadClientToken(const std::string& token_file) {
   }
   return token;
 }
-
-void EnableReflection() { grpc::reflection::InitProtoReflectionServerBuilderPlugin(); }
 
 }  // namespace hl::rpc

@@ -62,8 +62,4 @@ struct ServerTransport {
 // (empty when neither is set).
 [[nodiscard]] absl::StatusOr<std::string> ReadClientToken(const std::string& token_file);
 
-// Turns on server reflection (v1alpha) for every ServerBuilder created afterwards (health is
-// served per server: rpc/health_service.h). Idempotent.
-void EnableReflection();
-
 }  // namespace hl::rpc

@@ -7,6 +7,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "rpc/health_service.h"
+#include "rpc/reflection.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "store/caching_prior_source.h"
@@ -39,8 +40,8 @@ class StoreServiceTest : public ::testing::Test {
     ASSERT_TRUE(store_->Write(batch).ok());
     ASSERT_TRUE(store_->PutMeta({4, "params", "digest"}).ok());
 
-    rpc::EnableReflection();
     grpc::ServerBuilder builder;
+    rpc::AddReflection(builder);
     rpc::ServeHealth(builder, &health_);
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
     builder.RegisterService(&service_);

@@ -1,4 +1,4 @@
-#include "rpc/reflection_v1.h"
+#include "rpc/reflection.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/descriptor.pb.h>
@@ -11,46 +11,79 @@
 #include <string>
 #include <vector>
 
+#include "core/base/mutex.h"
 #include "grpc/reflection/v1/reflection.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 
 namespace hl::rpc {
 namespace {
 
 namespace pb = ::google::protobuf;
 namespace v1 = ::grpc::reflection::v1;
+namespace v1alpha = ::grpc::reflection::v1alpha;
 
-class ReflectionV1Service final : public v1::ServerReflection::Service {
+// What the two versions of one server share: its service names, and the count of open streams.
+class ReflectionState {
  public:
   // Set once, when the server is built, before any call.
   void set_services(const std::vector<std::string>* services) { services_ = services; }
+  const std::vector<std::string>* services() const { return services_; }
 
-  grpc::Status ServerReflectionInfo(
-      grpc::ServerContext* context,
-      grpc::ServerReaderWriter<v1::ServerReflectionResponse, v1::ServerReflectionRequest>* stream)
-      override {
+  // A stream slot, false when kMaxReflectionStreams are taken.
+  bool TakeStream() {
+    base::MutexLock lock(&mu_);
+    if (open_streams_ >= kMaxReflectionStreams) return false;
+    ++open_streams_;
+    return true;
+  }
+  void ReturnStream() {
+    base::MutexLock lock(&mu_);
+    --open_streams_;
+  }
+
+ private:
+  const std::vector<std::string>* services_ = nullptr;
+  base::Mutex mu_;
+  int open_streams_ ABSL_GUARDED_BY(mu_) = 0;
+};
+
+// One version of the service: `Api` is its generated service class, `Request` and `Response` its
+// stream's messages (the same fields in both versions).
+template <typename Api, typename Request, typename Response>
+class ReflectionService final : public Api::Service {
+ public:
+  explicit ReflectionService(std::shared_ptr<ReflectionState> state) : state_(std::move(state)) {}
+
+  grpc::Status ServerReflectionInfo(grpc::ServerContext* context,
+                                    grpc::ServerReaderWriter<Response, Request>* stream) override {
+    if (!state_->TakeStream()) {
+      return {grpc::StatusCode::RESOURCE_EXHAUSTED,
+              "too many reflection streams are open on this server; try again later"};
+    }
     std::set<std::string> sent;  // files this stream has sent
-    v1::ServerReflectionRequest request;
+    Request request;
     while (stream->Read(&request)) {
-      v1::ServerReflectionResponse response;
+      Response response;
       response.set_valid_host(request.host());
       *response.mutable_original_request() = request;
       Answer(request, sent, response);
       if (!stream->Write(response)) break;
     }
+    state_->ReturnStream();
     return grpc::Status::OK;
   }
 
  private:
-  static void Error(grpc::StatusCode code, const std::string& message,
-                    v1::ServerReflectionResponse& response) {
+  static void Error(grpc::StatusCode code, const std::string& message, Response& response) {
     response.mutable_error_response()->set_error_code(static_cast<int>(code));
     response.mutable_error_response()->set_error_message(message);
   }
 
   // `file` (always: the client asked for it) and, depth first, the files it imports that `sent`
   // does not hold yet.
+  template <typename FileResponse>
   static void AddFile(const pb::FileDescriptor* file, std::set<std::string>& sent,
-                      v1::FileDescriptorResponse& out, bool asked = true) {
+                      FileResponse& out, bool asked = true) {
     if (!sent.insert(file->name()).second && !asked) return;
     pb::FileDescriptorProto proto;
     file->CopyTo(&proto);
@@ -60,25 +93,24 @@ class ReflectionV1Service final : public v1::ServerReflection::Service {
     }
   }
 
-  void Answer(const v1::ServerReflectionRequest& request, std::set<std::string>& sent,
-              v1::ServerReflectionResponse& response) const {
+  void Answer(const Request& request, std::set<std::string>& sent, Response& response) const {
     const pb::DescriptorPool* pool = pb::DescriptorPool::generated_pool();
     const pb::FileDescriptor* file = nullptr;
     switch (request.message_request_case()) {
-      case v1::ServerReflectionRequest::kListServices:
-        if (services_ != nullptr) {
-          for (const std::string& name : *services_) {
+      case Request::kListServices:
+        if (const std::vector<std::string>* services = state_->services(); services != nullptr) {
+          for (const std::string& name : *services) {
             response.mutable_list_services_response()->add_service()->set_name(name);
           }
         }
         return;
-      case v1::ServerReflectionRequest::kFileByFilename:
+      case Request::kFileByFilename:
         file = pool->FindFileByName(request.file_by_filename());
         break;
-      case v1::ServerReflectionRequest::kFileContainingSymbol:
+      case Request::kFileContainingSymbol:
         file = pool->FindFileContainingSymbol(request.file_containing_symbol());
         break;
-      case v1::ServerReflectionRequest::kFileContainingExtension: {
+      case Request::kFileContainingExtension: {
         const pb::Descriptor* type =
             pool->FindMessageTypeByName(request.file_containing_extension().containing_type());
         const pb::FieldDescriptor* extension =
@@ -88,7 +120,7 @@ class ReflectionV1Service final : public v1::ServerReflection::Service {
         if (extension != nullptr) file = extension->file();
         break;
       }
-      case v1::ServerReflectionRequest::kAllExtensionNumbersOfType: {
+      case Request::kAllExtensionNumbersOfType: {
         const pb::Descriptor* type =
             pool->FindMessageTypeByName(request.all_extension_numbers_of_type());
         if (type == nullptr) {
@@ -98,7 +130,7 @@ class ReflectionV1Service final : public v1::ServerReflection::Service {
         }
         std::vector<const pb::FieldDescriptor*> extensions;
         pool->FindAllExtensions(type, &extensions);
-        v1::ExtensionNumberResponse* out = response.mutable_all_extension_numbers_response();
+        auto* out = response.mutable_all_extension_numbers_response();
         out->set_base_type_name(type->full_name());
         for (const pb::FieldDescriptor* e : extensions) out->add_extension_number(e->number());
         return;
@@ -114,37 +146,46 @@ class ReflectionV1Service final : public v1::ServerReflection::Service {
     AddFile(file, sent, *response.mutable_file_descriptor_response());
   }
 
-  const std::vector<std::string>* services_ = nullptr;
+  const std::shared_ptr<ReflectionState> state_;
 };
 
-// Registers the service with the server being built (which keeps it, the builder may go) and
-// hands it the server's service names once they are all known.
-class ReflectionV1Plugin final : public grpc::ServerBuilderPlugin {
+using ReflectionV1 = ReflectionService<v1::ServerReflection, v1::ServerReflectionRequest,
+                                       v1::ServerReflectionResponse>;
+using ReflectionV1Alpha =
+    ReflectionService<v1alpha::ServerReflection, v1alpha::ServerReflectionRequest,
+                      v1alpha::ServerReflectionResponse>;
+
+// Registers both versions with the server being built (which keeps them, the builder may go) and
+// hands them the server's service names once they are all known.
+class ReflectionPlugin final : public grpc::ServerBuilderPlugin {
  public:
-  std::string name() override { return "hl_reflection_v1"; }
-  void InitServer(grpc::ServerInitializer* si) override { si->RegisterService(service_); }
-  void Finish(grpc::ServerInitializer* si) override {
-    service_->set_services(si->GetServiceList());
+  std::string name() override { return "hl_reflection"; }
+  void InitServer(grpc::ServerInitializer* si) override {
+    si->RegisterService(v1_);
+    si->RegisterService(v1alpha_);
   }
+  void Finish(grpc::ServerInitializer* si) override { state_->set_services(si->GetServiceList()); }
   void ChangeArguments(const std::string&, void*) override {}
   bool has_sync_methods() const override { return true; }
 
  private:
-  const std::shared_ptr<ReflectionV1Service> service_ = std::make_shared<ReflectionV1Service>();
+  const std::shared_ptr<ReflectionState> state_ = std::make_shared<ReflectionState>();
+  const std::shared_ptr<ReflectionV1> v1_ = std::make_shared<ReflectionV1>(state_);
+  const std::shared_ptr<ReflectionV1Alpha> v1alpha_ = std::make_shared<ReflectionV1Alpha>(state_);
 };
 
-class ReflectionV1Option final : public grpc::ServerBuilderOption {
+class ReflectionOption final : public grpc::ServerBuilderOption {
  public:
   void UpdateArguments(grpc::ChannelArguments*) override {}
   void UpdatePlugins(std::vector<std::unique_ptr<grpc::ServerBuilderPlugin>>* plugins) override {
-    plugins->push_back(std::make_unique<ReflectionV1Plugin>());
+    plugins->push_back(std::make_unique<ReflectionPlugin>());
   }
 };
 
 }  // namespace
 
-void AddReflectionV1(grpc::ServerBuilder& builder) {
-  builder.SetOption(std::make_unique<ReflectionV1Option>());
+void AddReflection(grpc::ServerBuilder& builder) {
+  builder.SetOption(std::make_unique<ReflectionOption>());
 }
 
 }  // namespace hl::rpc

@@ -1,6 +1,6 @@
-// Server reflection v1 beside v1alpha: the same messages on the wire, the server's own services
-// listed, and files served with their imports.
-#include "rpc/reflection_v1.h"
+// Server reflection v1 and v1alpha: the same messages on the wire, the server's own services
+// listed, files served with their imports, and a bound on the open streams.
+#include "rpc/reflection.h"
 
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/descriptor.pb.h>
@@ -10,6 +10,7 @@
 
 #include "gmock/gmock.h"
 #include "grpc/reflection/v1/reflection.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "gtest/gtest.h"
 #include "hyperlayout/v1/cluster.pb.h"
 #include "rpc/health_service.h"
@@ -22,10 +23,11 @@ namespace {
 
 namespace pb = ::google::protobuf;
 namespace v1 = ::grpc::reflection::v1;
+namespace v1alpha = ::grpc::reflection::v1alpha;
 using ::testing::Contains;
 
 // v1's messages are v1alpha's, field for field: a client of either reads the other's bytes.
-TEST(ReflectionV1Test, MessagesMatchV1AlphaFieldForField) {
+TEST(ReflectionTest, MessagesMatchV1AlphaFieldForField) {
   const pb::DescriptorPool* pool = pb::DescriptorPool::generated_pool();
   for (const char* name :
        {"ServerReflectionRequest", "ExtensionRequest", "ServerReflectionResponse",
@@ -50,13 +52,12 @@ TEST(ReflectionV1Test, MessagesMatchV1AlphaFieldForField) {
   }
 }
 
-TEST(ReflectionV1Test, ListsTheServersServicesAndServesFilesWithTheirImports) {
-  EnableReflection();
+TEST(ReflectionTest, ListsTheServersServicesAndServesFilesWithTheirImports) {
   std::unique_ptr<store::PriorStore> prior_store = store::NewMemoryStore();
   store::StoreServiceImpl store_service(prior_store.get());
   HealthService health;
   grpc::ServerBuilder builder;
-  AddReflectionV1(builder);
+  AddReflection(builder);
   ServeHealth(builder, &health);
   builder.RegisterService(&store_service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
@@ -110,6 +111,67 @@ TEST(ReflectionV1Test, ListsTheServersServicesAndServesFilesWithTheirImports) {
 
   stream->WritesDone();
   EXPECT_TRUE(stream->Finish().ok());
+  server->Shutdown();
+}
+
+// Open reflection streams are bounded over both versions: each holds a server thread, and no
+// credentials are asked. Past the bound a stream is refused, and one opens again once one ends.
+TEST(ReflectionTest, OpenStreamsAreBoundedOverBothVersions) {
+  grpc::ServerBuilder builder;
+  AddReflection(builder);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  ASSERT_NE(server, nullptr);
+  const std::shared_ptr<grpc::Channel> channel = server->InProcessChannel(grpc::ChannelArguments());
+  auto v1_stub = v1::ServerReflection::NewStub(channel);
+  auto alpha_stub = v1alpha::ServerReflection::NewStub(channel);
+
+  // A v1 stream that answers a listing (so the server holds it open), or is refused.
+  struct V1Stream {
+    grpc::ClientContext context;
+    std::unique_ptr<
+        grpc::ClientReaderWriter<v1::ServerReflectionRequest, v1::ServerReflectionResponse>>
+        stream;
+  };
+  auto open_v1 = [&](V1Stream& s) {
+    s.stream = v1_stub->ServerReflectionInfo(&s.context);
+    v1::ServerReflectionRequest list;
+    list.set_list_services("");
+    v1::ServerReflectionResponse response;
+    return s.stream->Write(list) && s.stream->Read(&response);
+  };
+  std::vector<std::unique_ptr<V1Stream>> held;
+  for (int i = 0; i + 1 < kMaxReflectionStreams; ++i) {
+    held.push_back(std::make_unique<V1Stream>());
+    ASSERT_TRUE(open_v1(*held.back())) << "stream " << i;
+  }
+  // The last slot goes to v1alpha, which lists the same services.
+  grpc::ClientContext alpha_context;
+  auto alpha = alpha_stub->ServerReflectionInfo(&alpha_context);
+  v1alpha::ServerReflectionRequest alpha_list;
+  alpha_list.set_list_services("");
+  v1alpha::ServerReflectionResponse alpha_response;
+  ASSERT_TRUE(alpha->Write(alpha_list));
+  ASSERT_TRUE(alpha->Read(&alpha_response));
+  std::set<std::string> services;
+  for (const auto& s : alpha_response.list_services_response().service()) {
+    services.insert(s.name());
+  }
+  EXPECT_THAT(services, Contains("grpc.reflection.v1.ServerReflection"));
+  EXPECT_THAT(services, Contains("grpc.reflection.v1alpha.ServerReflection"));
+
+  V1Stream refused;
+  EXPECT_FALSE(open_v1(refused));
+  EXPECT_EQ(refused.stream->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+
+  ASSERT_TRUE(alpha->WritesDone());
+  EXPECT_TRUE(alpha->Finish().ok());
+  V1Stream again;
+  EXPECT_TRUE(open_v1(again));
+  held.push_back(std::make_unique<V1Stream>());
+  EXPECT_FALSE(open_v1(*held.back()));  // full again
+
+  for (auto& s : held) s->context.TryCancel();
+  again.context.TryCancel();
   server->Shutdown();
 }
 
