@@ -47,8 +47,10 @@ struct CoordinatorFlags {
   int max_room_vertices = coordinator::RoomLimits{}.max_vertices;
   int max_room_objects = coordinator::RoomLimits{}.max_objects;
   int max_rooms_per_job = coordinator::ServiceOptions{}.max_rooms_per_job;
+  int64_t max_layouts_per_job = coordinator::ServiceOptions{}.max_layouts_per_job;
   int max_active_jobs = coordinator::ServiceOptions{}.max_active_jobs;
   int max_open_submissions = coordinator::ServiceOptions{}.max_open_submissions;
+  int max_waiting_calls = coordinator::ServiceOptions{}.max_waiting_calls;
   double submission_idle_timeout_s =
       absl::ToDoubleSeconds(coordinator::ServiceOptions{}.submission_idle_timeout);
 };
@@ -68,8 +70,10 @@ int RunCoordinator(const CoordinatorFlags& flags) {
   options.service.room.max_vertices = flags.max_room_vertices;
   options.service.room.max_objects = flags.max_room_objects;
   options.service.max_rooms_per_job = flags.max_rooms_per_job;
+  options.service.max_layouts_per_job = flags.max_layouts_per_job;
   options.service.max_active_jobs = flags.max_active_jobs;
   options.service.max_open_submissions = flags.max_open_submissions;
+  options.service.max_waiting_calls = flags.max_waiting_calls;
   options.service.submission_idle_timeout = absl::Seconds(flags.submission_idle_timeout_s);
   options.service.datasets.root = flags.data_root;
   absl::StatusOr<rpc::ServerTransport> transport =
@@ -268,11 +272,17 @@ HL_REGISTER_COMMAND("coordinator", 60, [](CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-rooms-per-job", flags->max_rooms_per_job, "Rooms of a job, at most")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--max-layouts-per-job", flags->max_layouts_per_job,
+                  "Room layouts (rooms x layouts_per_room) of a job, at most")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--max-active-jobs", flags->max_active_jobs,
                   "Jobs receiving or running per principal, at most")
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-open-submissions", flags->max_open_submissions,
                   "Submission streams open at once per principal, at most")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-waiting-calls", flags->max_waiting_calls,
+                  "StreamJobEvents streams and LayoutRoom calls open at once per principal")
       ->check(CLI::PositiveNumber);
   sub->add_option("--submission-idle-timeout-s", flags->submission_idle_timeout_s,
                   "A submission stream silent this long is cancelled [s]")

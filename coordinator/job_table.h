@@ -41,7 +41,10 @@ struct Job {
   hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
   bool sealed = false;
   bool submitting = false;  // a submission stream is open
-  std::string message;      // why the submission is not finished
+  // Counts the job's submissions (its creation, then each resume): rooms are taken only from the
+  // newest one, while it is open (SubmissionMark).
+  uint64_t submission = 0;
+  std::string message;  // why the submission is not finished
   bool ephemeral = false;
   int layouts = 1;
   int max_attempts = 3;

@@ -235,6 +235,41 @@ class LayoutServiceImpl::SubmissionSlot {
   absl::Status status_;
 };
 
+// Holds one of a principal's waiting calls (StreamJobEvents, LayoutRoom) while the call runs.
+class LayoutServiceImpl::WaitingCallSlot {
+ public:
+  WaitingCallSlot(LayoutServiceImpl* service, std::string principal)
+      : service_(service), principal_(std::move(principal)) {
+    hl::base::MutexLock lock(&service_->submissions_mu_);
+    int& open = service_->waiting_calls_per_principal_[principal_];
+    if (open >= service_->options_.max_waiting_calls) {
+      status_ = absl::ResourceExhaustedError(absl::StrCat(
+          "principal '", principal_, "' has ", open,
+          " event streams and LayoutRoom calls open already (the limit); end one first"));
+      return;
+    }
+    ++open;
+    held_ = true;
+  }
+  ~WaitingCallSlot() {
+    if (!held_) return;
+    hl::base::MutexLock lock(&service_->submissions_mu_);
+    if (--service_->waiting_calls_per_principal_[principal_] == 0) {
+      service_->waiting_calls_per_principal_.erase(principal_);
+    }
+  }
+  WaitingCallSlot(const WaitingCallSlot&) = delete;
+  WaitingCallSlot& operator=(const WaitingCallSlot&) = delete;
+
+  const absl::Status& status() const { return status_; }
+
+ private:
+  LayoutServiceImpl* const service_;
+  const std::string principal_;
+  bool held_ = false;
+  absl::Status status_;
+};
+
 void LayoutServiceImpl::CancelIdleSubmissions() {
   const absl::Time now = absl::Now();
   hl::base::MutexLock lock(&submissions_mu_);
@@ -347,9 +382,11 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     }
   }
   // A new job, or (resume) the rest of the submission of one that did not finish.
-  int next_index = 0;  // the job's position of the next room
+  int next_index = 0;       // the job's position of the next room
+  uint64_t submission = 0;  // which of the job's submissions this stream is
   absl::StatusOr<std::string> job_id = absl::UnknownError("no job");
   bool include_sk_json = options.include_sk_json();
+  int job_layouts = std::max(1, options.layouts_per_room());
   if (options.resume()) {
     // A job reads its rooms from the stream or from its dataset, on resume as at first: the
     // dataset is read again from the start and the rooms the job has are skipped.
@@ -370,7 +407,10 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
                                dataset_path, "'; resume it with that dataset_path")));
       }
       include_sk_json = job->options().include_sk_json();
-      return scheduler_->ResumeSubmission(options.job_id());
+      job_layouts = std::max(1, job->options().layouts_per_room());
+      absl::StatusOr<int> resumed = scheduler_->ResumeSubmission(options.job_id());
+      if (resumed.ok()) submission = scheduler_->Submission(options.job_id()).value_or(0);
+      return resumed;
     });
     if (!have.ok()) return ToGrpc(have.status());
     next_index = *have;
@@ -383,7 +423,9 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
             absl::StrCat("principal '", principal->name, "' has ", active,
                          " jobs receiving or running (the limit); wait for one or cancel it")));
       }
-      return scheduler_->CreateJob(options, principal->name);
+      absl::StatusOr<std::string> created = scheduler_->CreateJob(options, principal->name);
+      if (created.ok()) submission = scheduler_->Submission(*created).value_or(0);
+      return created;
     });
   }
   if (!job_id.ok()) return ToGrpc(job_id.status());
@@ -392,25 +434,35 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
   // message at a time (a batch costs one trip through the executor).
   int accepted = 0;
   absl::Status index_error;  // a room past the next index: the submission stops
+  // RESOURCE_EXHAUSTED when one more room would take the job past its rooms or room layouts.
+  auto past_job_limits = [&]() -> absl::Status {
+    if (next_index >= options_.max_rooms_per_job) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("job '", *job_id, "': more than ", options_.max_rooms_per_job,
+                       " rooms (the limit per job); the submission stopped"));
+    }
+    if ((next_index + int64_t{1}) * job_layouts > options_.max_layouts_per_job) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "job '", *job_id, "': more than ", options_.max_layouts_per_job,
+          " room layouts (rooms x layouts_per_room, the limit per job); the submission stopped"));
+    }
+    return absl::OkStatus();
+  };
   PostWindow window(kPostedBatchesPerSubmission);
   auto add = [&](absl::Span<v1::SubmitRoom* const> given) {
     // Rooms the job already has (resent after a resume) count once; a gap stops the submission.
+    const SubmissionMark mark{submission, next_index};
     std::vector<v1::SubmitRoom*> rooms;
     for (v1::SubmitRoom* room : given) {
       if (!index_error.ok()) break;
       if (room->has_index() && room->index() < next_index) continue;
       if (room->has_index() && room->index() > next_index) {
-        index_error = absl::InvalidArgumentError(
-            absl::StrCat("job '", *job_id, "': room '", room->room().id(), "' has index ",
-                         room->index(), " but the next room of the job is ", next_index));
+        index_error = absl::InvalidArgumentError(absl::StrCat(
+            "job '", *job_id, "': room '", ClipForMessage(room->room().id()), "' has index ",
+            room->index(), " but the next room of the job is ", next_index));
         break;
       }
-      if (next_index >= options_.max_rooms_per_job) {
-        index_error = absl::ResourceExhaustedError(
-            absl::StrCat("job '", *job_id, "': more than ", options_.max_rooms_per_job,
-                         " rooms (the limit per job); the submission stopped"));
-        break;
-      }
+      if (index_error = past_job_limits(); !index_error.ok()) break;
       rooms.push_back(room);
       ++next_index;
     }
@@ -425,15 +477,16 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
         encoded.push_back(EncodeRoom(room));
       } else {  // only its error result is ever made: the (maybe huge) payload is not kept
         EncodedRoom& rejected = encoded.emplace_back();
-        rejected.id = room->room().id();
-        rejected.entry.set_file(room->file());
+        rejected.id = ClipForMessage(room->room().id());
+        rejected.entry.set_file(ClipForMessage(room->file()));
       }
     }
     accepted += static_cast<int>(rooms.size());
     window.Post(executor_, [this, id = *job_id, encoded = std::move(encoded),
-                            validation = std::move(validation)]() mutable {
-      // NotFound/FailedPrecondition only after a cancel: the rooms are dropped with the job.
-      (void)scheduler_->AddRooms(id, std::move(encoded), validation);
+                            validation = std::move(validation), mark]() mutable {
+      // Dropped (an error) after a cancel, or behind a batch the journal refused: the client
+      // resumes from the rooms the job has.
+      (void)scheduler_->AddRooms(id, std::move(encoded), validation, &mark);
     });
   };
   if (dataset != nullptr) {
@@ -481,11 +534,12 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
         room.entry.set_file(file);
         validation.push_back(std::move(error));
       }
+      const SubmissionMark mark{submission, next_index};
       accepted += static_cast<int>(rejected.size());
       next_index += static_cast<int>(rejected.size());
-      executor_->Post([this, id = *job_id, rejected = std::move(rejected),
-                       validation = std::move(validation)]() mutable {
-        (void)scheduler_->AddRooms(id, std::move(rejected), validation);
+      window.Post(executor_, [this, id = *job_id, rejected = std::move(rejected),
+                              validation = std::move(validation), mark]() mutable {
+        (void)scheduler_->AddRooms(id, std::move(rejected), validation, &mark);
       });
     }
   }
@@ -501,8 +555,10 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
                        " but the next room of the job is ", next_index));
       return;
     }
-    const std::string& room_id = wire.room().id();
-    const std::string& file = wire.file();
+    if (index_error = past_job_limits(); !index_error.ok()) return;  // counted as any room is
+    // Clipped first: a message of any size may be one unparseable room.
+    const std::string room_id = ClipForMessage(wire.room().id());
+    const std::string file = ClipForMessage(wire.file());
     const bool id_ok = IsUtf8(room_id);
     const bool file_ok = IsUtf8(file);
     const std::string field = !id_ok ? "room.id" : !file_ok ? "file" : "a string field of the room";
@@ -514,11 +570,12 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
                      rejected[0].entry.file().empty() ? "" : ", file '", rejected[0].entry.file(),
                      rejected[0].entry.file().empty() ? "" : "'", "): cannot be parsed: ", field,
                      " is not valid UTF-8 (or not a SubmitRoom)"))};
+    const SubmissionMark mark{submission, next_index};
     ++accepted;
     ++next_index;
-    executor_->Post([this, id = *job_id, rejected = std::move(rejected),
-                     validation = std::move(validation)]() mutable {
-      (void)scheduler_->AddRoom(id, std::move(rejected[0]), validation[0]);
+    window.Post(executor_, [this, id = *job_id, rejected = std::move(rejected),
+                            validation = std::move(validation), mark]() mutable {
+      (void)scheduler_->AddRooms(id, std::move(rejected), validation, &mark);
     });
   };
   // Each message is parsed into an arena, dropped at once when its rooms are encoded.
@@ -627,6 +684,8 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
   if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
+  WaitingCallSlot slot(this, principal->name);
+  if (!slot.status().ok()) return ToGrpc(slot.status());
   absl::StatusOr<std::shared_ptr<JobEventLog>> log =
       OnExecutor<absl::StatusOr<std::shared_ptr<JobEventLog>>>(executor_, [&] {
         if (absl::Status s = CheckAccess(*principal, request->job_id()); !s.ok()) {
@@ -738,6 +797,8 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   if (grpc::Status closed = gate_.Check(); !closed.ok()) return closed;
   absl::StatusOr<rpc::Principal> principal = auth_->Authorize(*context, rpc::kClientCalls);
   if (!principal.ok()) return ToGrpc(principal.status());
+  WaitingCallSlot slot(this, principal->name);
+  if (!slot.status().ok()) return ToGrpc(slot.status());
   v1::SubmitRoom room;
   *room.mutable_room() = request->room();
   absl::Status valid = NormalizeRoom(&room, options_.room);

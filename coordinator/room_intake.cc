@@ -13,11 +13,29 @@ namespace hl::coordinator {
 
 namespace {
 
+// "file 'F': room 'R': ", both clipped.
+std::string Where(const v1::SubmitRoom& submit) {
+  return absl::StrCat(
+      submit.file().empty() ? "" : absl::StrCat("file '", ClipForMessage(submit.file()), "': "),
+      "room '", ClipForMessage(submit.room().id()), "': ");
+}
+
+absl::Status CheckNames(const v1::SubmitRoom& submit, const RoomLimits& limits) {
+  for (const auto& [field, value] :
+       {std::pair<const char*, const std::string&>{"room.id", submit.room().id()},
+        {"file", submit.file()}}) {
+    if (value.size() > limits.max_name_bytes) {
+      return absl::InvalidArgumentError(absl::StrCat(Where(submit), field, ": ", value.size(),
+                                                     " bytes exceeds the limit of ",
+                                                     limits.max_name_bytes));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckCounts(const v1::SubmitRoom& submit, const RoomLimits& limits) {
   const v1::Room& room = submit.room();
-  const std::string where =
-      absl::StrCat(submit.file().empty() ? "" : absl::StrCat("file '", submit.file(), "': "),
-                   "room '", room.id(), "': ");
+  const std::string where = Where(submit);
   if (room.shape_size() > limits.max_vertices) {
     return absl::InvalidArgumentError(absl::StrCat(where, "roomShape: ", room.shape_size(),
                                                    " vertices exceeds the limit of ",
@@ -33,8 +51,17 @@ absl::Status CheckCounts(const v1::SubmitRoom& submit, const RoomLimits& limits)
 
 }  // namespace
 
+std::string ClipForMessage(absl::string_view text, size_t max_bytes) {
+  if (text.size() <= max_bytes) return std::string(text);
+  size_t cut = max_bytes;
+  // Back to the first byte of a character (continuation bytes are 10xxxxxx).
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return absl::StrCat(text.substr(0, cut), "... (", text.size(), " bytes)");
+}
+
 absl::Status NormalizeRoom(v1::SubmitRoom* submit, const RoomLimits& limits) {
   v1::Room* room = submit->mutable_room();
+  if (absl::Status s = CheckNames(*submit, limits); !s.ok()) return s;
   const size_t bytes = submit->ByteSizeLong();
   if (bytes > limits.max_room_bytes) {
     return absl::ResourceExhaustedError(absl::StrCat("room '", room->id(), "': ", bytes,

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "coordinator/dataset_reader.h"
 #include "core/formats/sk_format.h"
 #include "hyperlayout/v1/cluster.pb.h"
@@ -21,12 +22,21 @@ struct RoomLimits {
   size_t max_room_bytes = size_t{4} << 20;  // its encoding. [bytes]
   int max_vertices = 1000;                  // of the floor polygon
   int max_objects = 500;                    // furniture, doors and windows
+  // Of the room's id and of its file name: they are copied into every result of the room (one per
+  // layout). A refused room's results carry them clipped (ClipForMessage). [bytes]
+  size_t max_name_bytes = 8192;
 };
+
+// `text` for quoting in a message: whole when at most `max_bytes`, else its first bytes (cut at a
+// UTF-8 character) and "... (N bytes)", so that what a client sent cannot make a message, or the
+// results that carry it, any larger.
+std::string ClipForMessage(absl::string_view text, size_t max_bytes = 256);
 
 // Checks one submitted room. A room with structured fields (a shape) is validated as given; one
 // with sk_json only is parsed and its structured fields filled.
 // ResourceExhausted when the room's encoding exceeds max_room_bytes; InvalidArgument naming the
-// room (and file) and the field otherwise (also above a count limit). Thread-safe (pure).
+// room (and file) and the field otherwise (also above a count or name limit). Messages quote the
+// id and file clipped (ClipForMessage). Thread-safe (pure).
 [[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, const RoomLimits& limits);
 
 // The SK-format inputs of `path` (the file or a folder's *.json files by name, as `hyperlayout

@@ -8,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "codec/codec.h"
+#include "coordinator/room_intake.h"
 #include "core/base/random.h"
 #include "core/layout/in_process.h"
 #include "spdlog/spdlog.h"
@@ -20,6 +21,9 @@ namespace {
 
 // Rejected results (CheckLayout) of one unit before it fails.
 constexpr int kMaxRejections = 5;
+
+// The longest error message a result carries (longer ones are clipped). [bytes]
+constexpr size_t kMaxResultErrorBytes = 4096;
 
 // What a room costs the room window: its encoded bytes and the struct around them.
 size_t WindowBytesOf(const EncodedRoom& room) {
@@ -83,6 +87,7 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
   job->created_unix_ms = absl::ToUnixMillis(absl::Now());
   job->log = NewEventLog(*job);
   job->submitting = true;
+  job->submission = 1;
   Job& added = jobs_.Add(std::move(job), /*listed=*/!ephemeral);
   if (!ephemeral) JournalJob(added);
   return id;
@@ -95,14 +100,27 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
   return AddRooms(job_id, std::move(rooms), {validation});
 }
 
+absl::StatusOr<uint64_t> Scheduler::Submission(const std::string& job_id) const {
+  const Job* job = jobs_.Find(job_id);
+  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  return job->submission;
+}
+
 absl::Status Scheduler::AddRooms(const std::string& job_id, std::vector<EncodedRoom> rooms,
-                                 const std::vector<absl::Status>& validation) {
+                                 const std::vector<absl::Status>& validation,
+                                 const SubmissionMark* from) {
   Job* job = jobs_.Find(job_id);
   if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
   if (job->sealed) {
     return absl::FailedPreconditionError(absl::StrCat("job '", job_id, "' takes no more rooms"));
   }
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
+  if (from != nullptr && (!job->submitting || from->submission != job->submission ||
+                          from->first_index != job->rooms)) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "job '", job_id, "': ", rooms.size(), " rooms from position ", from->first_index,
+        " of a submission that stopped are dropped (the job has ", job->rooms, ")"));
+  }
   // Unit indices (room index x layouts + layout index) are ints: a job holds at most that many.
   const int most = std::numeric_limits<int>::max() / job->layouts;
   const size_t fit = std::min(rooms.size(), static_cast<size_t>(std::max(0, most - job->rooms)));
@@ -203,6 +221,7 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
   }
   if (journal_failed()) return JournalUnavailable();
   job->submitting = true;
+  ++job->submission;
   job->message.clear();
   return job->rooms;
 }
@@ -832,7 +851,14 @@ void Scheduler::FinishUnit(Job& job, int unit, const EncodedRoom& room, v1::Room
       }
     }
   }
-  if (!status.ok()) codec::StatusToErrorInfo(status, result->mutable_error());
+  if (!status.ok()) {
+    // Journalled and sent once per layout of the room: whatever a client or a worker put in it
+    // (an id, a field), it stays small.
+    if (status.message().size() > kMaxResultErrorBytes) {
+      status = absl::Status(status.code(), ClipForMessage(status.message(), kMaxResultErrorBytes));
+    }
+    codec::StatusToErrorInfo(status, result->mutable_error());
+  }
   PendingResult pending;
   pending.unit = unit;
   pending.ok = status.ok();

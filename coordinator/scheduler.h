@@ -63,6 +63,13 @@ struct SchedulerOptions {
 using SkRenderer = std::function<absl::StatusOr<std::string>(
     const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout)>;
 
+// Where a batch of rooms comes from: the job's submission (Scheduler::Submission) that numbered
+// them, and the job position of its first room.
+struct SubmissionMark {
+  uint64_t submission = 0;
+  int first_index = 0;
+};
+
 // Confined to one thread (the coordinator's SerialExecutor): no method may be called concurrently.
 //
 // Memory holds what is in flight, the journal the rest: a job's rooms are read from the journal
@@ -94,8 +101,17 @@ class Scheduler {
                                      const absl::Status& validation);
   // AddRoom of each room (validation[i] is rooms[i]'s), journalled in one write: all of them are
   // the job's, or (on an error) none.
+  //
+  // With `from` (a submission stream's rooms), they are taken only if that submission is the
+  // job's newest, still open, and the job has exactly `from->first_index` rooms; otherwise they
+  // are dropped with FailedPrecondition. So the batches a stream had posted behind one the
+  // journal refused, or behind the stream's end, never land in another room's place: the client
+  // resumes from JobStatus.rooms_received and sends them again.
   [[nodiscard]] absl::Status AddRooms(const std::string& job_id, std::vector<EncodedRoom> rooms,
-                                      const std::vector<absl::Status>& validation);
+                                      const std::vector<absl::Status>& validation,
+                                      const SubmissionMark* from = nullptr);
+  // The job's newest submission (see SubmissionMark); NotFound for an unknown job.
+  [[nodiscard]] absl::StatusOr<uint64_t> Submission(const std::string& job_id) const;
   // No more rooms: the last partial shard is queued.
   [[nodiscard]] absl::Status SealJob(const std::string& job_id);
   // The job's submission stream ended without a half-close (client gone, stream broken, a

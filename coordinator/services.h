@@ -27,8 +27,14 @@ struct ServiceOptions {
                                                     // RESOURCE_EXHAUSTED above them)
   absl::Duration live_interval = absl::Seconds(1);  // progress/stats events on event streams
   int max_rooms_per_job = 1000000;                  // RESOURCE_EXHAUSTED beyond
+  // Room layouts (rooms x layouts_per_room) of a job, RESOURCE_EXHAUSTED beyond: each is a unit
+  // the coordinator tracks, and a room refused at once has that many results at once.
+  int64_t max_layouts_per_job = 10000000;
   int max_active_jobs = 64;       // receiving or running jobs per principal (RESOURCE_EXHAUSTED)
   int max_open_submissions = 32;  // SubmitJob streams open at once per principal
+  // StreamJobEvents streams and LayoutRoom calls open at once per principal: each holds a server
+  // thread while it waits (RESOURCE_EXHAUSTED past them).
+  int max_waiting_calls = 64;
   // A submission stream that sends nothing for this long is cancelled (its job stays resumable).
   absl::Duration submission_idle_timeout = absl::Minutes(2);
   DatasetConfinement datasets;  // where JobOptions.dataset_path may point
@@ -92,6 +98,7 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
     bool cancelled_idle = false;
   };
   class SubmissionSlot;
+  class WaitingCallSlot;
   // The job `job_id` as `principal` may see it: NotFound for another principal's job.
   absl::Status CheckAccess(const rpc::Principal& principal, const std::string& job_id) const;
 
@@ -104,6 +111,8 @@ class LayoutServiceImpl final : public v1::LayoutService::Service {
   uint64_t next_submission_ ABSL_GUARDED_BY(submissions_mu_) = 1;
   absl::flat_hash_map<uint64_t, OpenSubmission> submissions_ ABSL_GUARDED_BY(submissions_mu_);
   absl::flat_hash_map<std::string, int> submissions_per_principal_ ABSL_GUARDED_BY(submissions_mu_);
+  absl::flat_hash_map<std::string, int> waiting_calls_per_principal_
+      ABSL_GUARDED_BY(submissions_mu_);
 };
 
 // The worker protocol (worker.proto WorkerService). Thread-safe.

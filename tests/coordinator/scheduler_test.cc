@@ -785,6 +785,52 @@ TEST_F(SchedulerTest, RoomTheJournalCannotStoreStopsTheSubmissionForAResume) {
   EXPECT_EQ(scheduler_->GetJob(*job)->rooms_received(), 2);
 }
 
+// The batches a submission stream had posted behind one the journal refused (or behind its end)
+// are dropped, not stored in the refused rooms' places: only the newest submission's rooms, in
+// order, are taken, and a resume takes them from the rooms the job has.
+TEST_F(SchedulerTest, BatchesBehindARefusedOneAreDroppedNotShiftedIntoItsPlace) {
+  auto owned = std::make_unique<FullDiskJournal>();
+  FullDiskJournal* journal = owned.get();
+  Make(std::move(owned));
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(v1::JobOptions());
+  ASSERT_TRUE(job.ok());
+  absl::StatusOr<uint64_t> first = scheduler_->Submission(*job);
+  ASSERT_TRUE(first.ok());
+  auto batch = [&](std::initializer_list<const char*> ids, uint64_t submission, int at) {
+    std::vector<EncodedRoom> rooms;
+    for (const char* id : ids) rooms.push_back(Encoded(MakeRoom(id)));
+    const std::vector<absl::Status> ok(rooms.size(), absl::OkStatus());
+    const SubmissionMark mark{submission, at};
+    return scheduler_->AddRooms(*job, std::move(rooms), ok, &mark);
+  };
+  ASSERT_TRUE(batch({"r0", "r1"}, *first, 0).ok());
+  journal->full = true;
+  EXPECT_EQ(batch({"r2", "r3"}, *first, 2).code(), absl::StatusCode::kUnavailable);
+  journal->full = false;
+  scheduler_->Tick();
+  scheduler_->Tick();  // the journal is writable again
+  // The next batch the stream had posted: the job has 2 rooms, not 4, so it is not r2's place.
+  EXPECT_EQ(batch({"r4", "r5"}, *first, 4).code(), absl::StatusCode::kFailedPrecondition);
+  // Nor is the stopped submission's batch taken at the right place.
+  EXPECT_EQ(batch({"r2", "r3"}, *first, 2).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(scheduler_->GetJob(*job)->rooms_received(), 2);
+
+  absl::StatusOr<int> have = scheduler_->ResumeSubmission(*job);
+  ASSERT_TRUE(have.ok()) << have.status();
+  EXPECT_EQ(*have, 2);
+  absl::StatusOr<uint64_t> second = scheduler_->Submission(*job);
+  ASSERT_TRUE(second.ok());
+  EXPECT_NE(*second, *first);
+  EXPECT_EQ(batch({"r2", "r3"}, *first, 2).code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(batch({"r2", "r3"}, *second, 2).ok());
+  EXPECT_EQ(batch({"r3"}, *second, 3).code(), absl::StatusCode::kFailedPrecondition);  // overlap
+  ASSERT_TRUE(batch({"r4", "r5"}, *second, 4).ok());
+  ASSERT_TRUE(scheduler_->SealJob(*job).ok());
+  EXPECT_EQ(scheduler_->GetJob(*job)->rooms_received(), 6);
+  // A submission that ended (here: sealed) takes nothing more.
+  EXPECT_EQ(batch({"r6"}, *second, 6).code(), absl::StatusCode::kFailedPrecondition);
+}
+
 }  // namespace
 }  // namespace hl::coordinator
 

@@ -609,6 +609,104 @@ TEST_F(SecurityTest, LimitsAnswerAndTheCoordinatorStaysResponsive) {
   }
 }
 
+// What one message can make the coordinator hold stays bounded by the limits, whatever its rooms
+// are: rooms that do not parse count toward the rooms per job like any other, and a huge room id
+// (copied into each of a thousand results) is refused and quoted clipped.
+TEST_F(SecurityTest, HostileRoomsStayWithinTheLimits) {
+  const int port = StartCoordinator(
+      {"--max-rooms-per-job", "3", "--max-layouts-per-job", "2500", "--max-waiting-calls", "2"});
+  auto stub = v1::LayoutService::NewStub(Channel(port, kAliceToken));
+  auto rooms_received = [&](const std::string& job) {
+    grpc::ClientContext context;
+    v1::GetJobRequest get;
+    get.set_job_id(job);
+    v1::JobStatus status;
+    EXPECT_TRUE(stub->GetJob(&context, get, &status).ok());
+    return status.rooms_received();
+  };
+  // One job of `layouts` per room whose rooms are `batch`, in one message.
+  auto submit = [&](const std::string& job, int layouts, const v1::SubmitJobRequest& batch) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::SubmitJobResponse response;
+    auto writer = stub->SubmitJob(&context, &response);
+    v1::SubmitJobRequest options;
+    options.mutable_options()->set_job_id(job);
+    options.mutable_options()->set_layouts_per_room(layouts);
+    writer->Write(options);
+    writer->Write(batch);
+    writer->WritesDone();
+    return writer->Finish();
+  };
+  {  // 1,000 rooms that do not parse (an id that is not UTF-8), in one message.
+    v1::SubmitJobRequest batch;
+    for (int i = 0; i < 1000; ++i) {
+      batch.mutable_rooms()->add_rooms()->mutable_room()->set_id(absl::StrCat("bad-", i, "\xff"));
+    }
+    const grpc::Status s = submit("unparsed", 1, batch);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    EXPECT_EQ(rooms_received("unparsed"), 3);
+  }
+  {  // Three rooms of 1,000 layouts each: the third would pass 2,500 room layouts.
+    v1::SubmitJobRequest batch;
+    for (int i = 0; i < 3; ++i) batch.mutable_rooms()->add_rooms()->mutable_room()->set_id("r");
+    const grpc::Status s = submit("many-layouts", 1000, batch);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+    EXPECT_THAT(s.error_message(), HasSubstr("room layouts"));
+    EXPECT_EQ(rooms_received("many-layouts"), 2);
+  }
+  {  // A 200,000-byte id, laid out 1,000 times.
+    v1::SubmitJobRequest room;
+    room.mutable_room()->mutable_room()->set_id(std::string(200000, 'x'));
+    ASSERT_TRUE(submit("long-id", 1000, room).ok());
+    const auto results = ReadResults(stub.get(), "long-id");
+    ASSERT_EQ(results.size(), 1u);
+    const std::vector<v1::RoomResult>& layouts = results.begin()->second;
+    ASSERT_EQ(layouts.size(), 1000u);
+    for (const v1::RoomResult& r : layouts) {
+      ASSERT_EQ(r.error().code(), static_cast<int>(grpc::StatusCode::INVALID_ARGUMENT));
+      EXPECT_THAT(r.error().message(), HasSubstr("room.id: 200000 bytes exceeds the limit"));
+      EXPECT_LT(r.error().message().size(), 1000u);
+      EXPECT_LT(r.room_id().size(), 1100u);
+    }
+  }
+  // Event streams of a job that never ends (its submission stopped) each hold a thread: a third
+  // is refused, and one opens again when one ends.
+  struct Watch {
+    grpc::ClientContext context;
+    std::unique_ptr<grpc::ClientReader<v1::JobEventBatch>> reader;
+  };
+  auto watch = [&](Watch& w) {
+    v1::StreamJobEventsRequest request;
+    request.set_job_id("unparsed");
+    w.reader = stub->StreamJobEvents(&w.context, request);
+    v1::JobEventBatch batch;
+    return w.reader->Read(&batch);
+  };
+  Watch first, second, third;
+  ASSERT_TRUE(watch(first));
+  ASSERT_TRUE(watch(second));
+  EXPECT_FALSE(watch(third));
+  EXPECT_EQ(third.reader->Finish().error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  first.context.TryCancel();
+  EXPECT_EQ(first.reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // The server sees the cancel on its next wake-up: a fourth stream opens within seconds.
+  bool opened = false;
+  for (int i = 0; i < 50 && !opened; ++i) {
+    Watch w;
+    opened = watch(w);
+    if (!opened) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    } else {
+      w.context.TryCancel();
+    }
+  }
+  EXPECT_TRUE(opened);
+  second.context.TryCancel();
+  // The coordinator still answers.
+  EXPECT_EQ(GetJobCode(stub.get(), "long-id"), grpc::StatusCode::OK);
+}
+
 TEST_F(SecurityTest, ServersRefuseNonLoopbackAddressesWithoutTlsAndTokens) {
   Child plain({"coordinator", "--listen", "0.0.0.0:0", "--store", store_}, dir_ + "/plain");
   EXPECT_EQ(plain.Wait(absl::Seconds(20)), 1);

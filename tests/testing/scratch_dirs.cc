@@ -83,7 +83,9 @@ ScratchDirRemover& Remover() {
 }  // namespace
 
 std::string ScratchDir(const std::string& name) {
-  std::string dir = ::testing::TempDir() + "/" + name + "_" + std::to_string(::getpid());
+  std::string dir = (fs::path(::testing::TempDir()) / (name + "_" + std::to_string(::getpid())))
+                        .lexically_normal()
+                        .string();
   std::error_code ec;
   fs::remove_all(dir, ec);
   fs::create_directories(dir, ec);
