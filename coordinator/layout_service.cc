@@ -455,6 +455,12 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
     std::vector<v1::SubmitRoom*> rooms;
     for (v1::SubmitRoom* room : given) {
       if (!index_error.ok()) break;
+      if (room->has_index() && room->index() < 0) {
+        index_error = absl::InvalidArgumentError(
+            absl::StrCat("job '", *job_id, "': room '", ClipForMessage(room->room().id()),
+                         "' has index ", room->index(), " (negative)"));
+        break;
+      }
       if (room->has_index() && room->index() < next_index) continue;
       if (room->has_index() && room->index() > next_index) {
         index_error = absl::InvalidArgumentError(absl::StrCat(

@@ -95,30 +95,54 @@ grpc::Status StoreServiceImpl::GetInfo(grpc::ServerContext* context,
   if (auto p = auth_->Authorize(*context, rpc::kAnyRole); !p.ok()) {
     return rpc::ToGrpcStatus(p.status());
   }
-  auto stats = store_->Stats();
+  absl::StatusOr<std::optional<hyperlayout::v1::StoreInfo>> counts = CountsForInfo();
+  if (!counts.ok()) return rpc::ToGrpcStatus(counts.status());
+  if (counts->has_value()) *out = **counts;
+  // The version is read each time (a point read): it is what a client needs to read the rest.
+  absl::StatusOr<StoreMeta> meta = store_->GetMeta();
+  if (!meta.ok()) return rpc::ToGrpcStatus(meta.status());
+  out->set_version(meta->version);
+  out->set_learn_params(meta->learn_params);
+  out->set_corpus_digest(meta->corpus_digest);
+  return grpc::Status::OK;
+}
+
+absl::StatusOr<std::optional<hyperlayout::v1::StoreInfo>> StoreServiceImpl::CountsForInfo() {
+  // A scan decodes every entry of the store: any caller may ask, and workers ask while they wait
+  // for the store, so it is shared and rate-limited.
+  {
+    hl::base::MutexLock lock(&counts_mu_);
+    const bool fresh = counts_.have && absl::Now() - counts_.at < kCountsMaxAge;
+    if (fresh || counts_.scanning) {
+      return counts_.have ? std::optional(counts_.info) : std::nullopt;
+    }
+    counts_.scanning = true;
+  }
+  absl::StatusOr<StoreStats> stats = store_->Stats();
+  hl::base::MutexLock lock(&counts_mu_);
+  counts_.scanning = false;
   if (absl::IsDataLoss(stats.status())) {
     // Damaged entries fail the rooms that need them (DATA_LOSS naming the key), not the store:
-    // the version is all a client needs to read the rest; the counts stay 0.
+    // the version is served without counts (0), and the scan tried again after kCountsMaxAge.
     spdlog::error("store: GetInfo: {}; serving the version without counts",
                   std::string(stats.status().message()));
-    absl::StatusOr<StoreMeta> meta = store_->GetMeta();
-    if (!meta.ok()) return rpc::ToGrpcStatus(meta.status());
-    out->set_version(meta->version);
-    out->set_learn_params(meta->learn_params);
-    out->set_corpus_digest(meta->corpus_digest);
-    return grpc::Status::OK;
+    counts_.have = true;
+    counts_.at = absl::Now();
+    counts_.info.Clear();
+    return std::nullopt;
   }
-  if (!stats.ok()) return rpc::ToGrpcStatus(stats.status());
-  out->set_version(stats->meta.version);
-  out->set_learn_params(stats->meta.learn_params);
-  out->set_corpus_digest(stats->meta.corpus_digest);
-  out->set_models(stats->models);
-  out->set_pairwise(stats->pairwise);
-  out->set_chains(stats->chains);
-  out->set_hyper(stats->hyper);
-  out->set_wall(stats->wall);
-  out->set_pairwise_samples(stats->pairwise_samples);
-  return grpc::Status::OK;
+  if (!stats.ok()) return stats.status();
+  hyperlayout::v1::StoreInfo& info = counts_.info;
+  info.Clear();
+  info.set_models(stats->models);
+  info.set_pairwise(stats->pairwise);
+  info.set_chains(stats->chains);
+  info.set_hyper(stats->hyper);
+  info.set_wall(stats->wall);
+  info.set_pairwise_samples(stats->pairwise_samples);
+  counts_.have = true;
+  counts_.at = absl::Now();
+  return std::optional(info);
 }
 
 grpc::Status StoreServiceImpl::GetEntries(grpc::ServerContext* context,

@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "absl/types/span.h"
+#include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "core/priors/prior_source.h"
 #include "hyperlayout/v1/store.grpc.pb.h"
@@ -61,8 +62,23 @@ class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Servic
   grpc::Status GetOne(grpc::ServerContext* context, uint64_t version, const typename Kind::Key& key,
                       Response* out, typename Kind::Record* (Response::*record)());
 
+  // The entry counts of GetInfo: `info` with its counts set, from a scan of the whole store at
+  // most every kCountsMaxAge; one scan at a time (callers meanwhile get the last counts).
+  static constexpr absl::Duration kCountsMaxAge = absl::Seconds(30);
+  struct Counts {
+    bool have = false;
+    bool scanning = false;
+    absl::Time at;
+    hyperlayout::v1::StoreInfo info;
+  };
+  // The last counts, after a scan if they are older than kCountsMaxAge and none is running;
+  // nullopt while the first scan runs, or when it failed with DATA_LOSS.
+  absl::StatusOr<std::optional<hyperlayout::v1::StoreInfo>> CountsForInfo();
+
   PriorStore* const store_;
   const std::shared_ptr<const rpc::Authenticator> auth_;
+  hl::base::Mutex counts_mu_;
+  Counts counts_ ABSL_GUARDED_BY(counts_mu_);
 };
 
 struct RemoteOptions {

@@ -655,6 +655,15 @@ TEST_F(SecurityTest, HostileRoomsStayWithinTheLimits) {
     EXPECT_THAT(s.error_message(), HasSubstr("room layouts"));
     EXPECT_EQ(rooms_received("many-layouts"), 2);
   }
+  {  // A negative submission index is an error, not a room skipped.
+    v1::SubmitJobRequest batch;
+    v1::SubmitRoom* room = batch.mutable_rooms()->add_rooms();
+    room->mutable_room()->set_id("r");
+    room->set_index(-1);
+    const grpc::Status s = submit("negative", 1, batch);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+    EXPECT_THAT(s.error_message(), HasSubstr("negative"));
+  }
   {  // A 200,000-byte id, laid out 1,000 times.
     v1::SubmitJobRequest room;
     room.mutable_room()->mutable_room()->set_id(std::string(200000, 'x'));

@@ -102,6 +102,27 @@ TEST_F(StoreServiceTest, RemoteReadsEveryKind) {
   EXPECT_EQ(info->hyper, 1u);
 }
 
+// GetInfo's counts come from a scan of the whole store, which any caller could ask for in a loop:
+// they are rescanned at most every 30 s, while the version and its metadata are read each time.
+TEST_F(StoreServiceTest, InfoCountsAreRescannedAtMostEvery30sAndTheVersionEachTime) {
+  auto first = remote_->GetInfo();
+  ASSERT_TRUE(first.ok());
+  EXPECT_EQ(first->hyper, 1u);
+  priors::HyperRelation h;
+  h.key = priors::HyperKey::Make("desk", {"bin", "chair"});
+  h.priors = {{0, 1}};
+  WriteBatch more;
+  more.version = 4;
+  more.hyper = {h};
+  ASSERT_TRUE(store_->Write(more).ok());
+  ASSERT_TRUE(store_->PutMeta({4, "params", "digest-2"}).ok());
+  auto second = remote_->GetInfo();
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(second->meta.corpus_digest, "digest-2");
+  EXPECT_EQ(second->hyper, 1u);  // the scan of a moment ago
+  EXPECT_EQ(second->pairwise, first->pairwise);
+}
+
 TEST_F(StoreServiceTest, AbsentEntriesComeBackAsNullptr) {
   auto model = remote_->GetModel("nope");
   auto pair = remote_->GetPairwise("chair", "desk");
