@@ -176,10 +176,14 @@ std::vector<const Job*> JobTable::Page(const std::string& owner, size_t start, s
   return out;
 }
 
-int JobTable::ActiveJobs(const std::string& owner) const {
+int JobTable::ActiveJobs(const std::string& owner) const { return CountActive(&owner); }
+
+int JobTable::ActiveJobs() const { return CountActive(nullptr); }
+
+int JobTable::CountActive(const std::string* owner) const {
   int active = 0;
   for (const auto& [id, job] : jobs_) {
-    if (job->owner == owner && !job->ephemeral &&
+    if ((owner == nullptr || job->owner == *owner) && !job->ephemeral &&
         (job->state == v1::JOB_RECEIVING || job->state == v1::JOB_RUNNING)) {
       ++active;
     }

@@ -119,6 +119,8 @@ class JobTable {
                                size_t* next) const;
   // Listed jobs of `owner` not yet finished (receiving or running).
   int ActiveJobs(const std::string& owner) const;
+  // Of every owner.
+  int ActiveJobs() const;
 
   // The job finished and its summary is published (its tasks are gone): everything but its
   // status leaves memory.
@@ -135,6 +137,9 @@ class JobTable {
   size_t size() const { return jobs_.size(); }
 
  private:
+  // Listed jobs receiving or running, of `owner` (every owner when null).
+  int CountActive(const std::string* owner) const;
+
   absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
   std::vector<std::string> order_;                 // listed jobs, creation order
   absl::Time next_expiry_ = absl::InfinitePast();  // retention runs at most once a second

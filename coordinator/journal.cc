@@ -129,6 +129,8 @@ class RocksDbJournal final : public KeyValueJournal {
   RocksDbJournal(std::string dir, JournalDb db)
       : dir_(std::move(dir)), journal_(std::move(db)), db_(journal_.db()) {}
 
+  absl::Status Flush() override { return journal_.FlushAll(); }
+
   absl::Status Resume() override {
     {
       hl::base::MutexLock lock(&mu_);

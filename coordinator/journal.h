@@ -61,6 +61,10 @@ class Journal {
   // After a failed write (a full disk): makes the journal writable again if it can be (RocksDB
   // stays read-only after such an error until resumed). OK when writes may be retried.
   [[nodiscard]] virtual absl::Status Resume() { return absl::OkStatus(); }
+  // Moves what the journal buffers in memory to disk (RocksDB: its memtables), so that the memory
+  // goes back to the allocator: for a coordinator that has gone idle. Durability does not depend
+  // on it (every write is in the log first).
+  [[nodiscard]] virtual absl::Status Flush() { return absl::OkStatus(); }
 
   // Calls `entry` with every stored entry whose key is in [begin, end) (`end` empty: to the last
   // key), in bytewise key order, until it returns false. An entry that cannot be read ends the

@@ -951,6 +951,13 @@ void Scheduler::MaybeFinishJob(Job& job) {
   MarkFinished(job);
   job.log->Append(std::move(event));
   JournalJob(job);  // with its final status: recovery reads nothing else of a finished job
+  if (jobs_.ActiveJobs() == 0) {
+    // Idle: the journal's memtables go to disk, so the memory the release below hands back
+    // includes them, and an idle coordinator holds about the same after any job.
+    if (absl::Status flushed = journal_->Flush(); !flushed.ok()) {
+      spdlog::warn("coordinator: journal flush when idle: {}", std::string(flushed.message()));
+    }
+  }
   ReleaseFinishedJob(job);
 }
 

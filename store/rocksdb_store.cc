@@ -317,7 +317,10 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
   plain.table_factory = table_factory;
   rocksdb::ColumnFamilyOptions by_dominant = plain;
   by_dominant.prefix_extractor = prefix;
-  by_dominant.memtable_prefix_bloom_size_ratio = 0.05;
+  // A memtable filter of 1% of the write buffer (640 KB): the memtables hold what was written
+  // since the last flush (generated hyper-relations, mostly), and the filter is allocated and
+  // zeroed for every family at each open, which a `layout` run pays before its first room.
+  by_dominant.memtable_prefix_bloom_size_ratio = 0.01;
 
   rocksdb::DBOptions db_options;
   db_options.create_if_missing = options.create_if_missing;
