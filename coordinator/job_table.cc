@@ -8,6 +8,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/layout/engine.h"
 
 // gperftools' allocator, when the process runs on it (the hyperlayout binary links it; tests need
 // not): a finished job's memory goes back to the system instead of staying in its page heap.
@@ -17,8 +18,8 @@ namespace hl::coordinator {
 
 namespace {
 
-constexpr int kMaxDensityLevel = 16;  // 2^16 poses per metre of wall
-constexpr double kMaxDistanceM = 100;
+using layout::kMaxDensityLevel;
+constexpr double kMaxDistanceM = layout::kMaxLayoutDistanceM;
 
 // The layout options a client sets: finite distances of sane size and a density level whose
 // 2^level poses per metre stay countable (a large one would overflow the pose count).

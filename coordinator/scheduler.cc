@@ -418,7 +418,7 @@ void Scheduler::NewHyperTask(const std::string& entry_key, int attempt) {
   task.attempt = attempt;
 }
 
-bool Scheduler::FillTask(Task& task, v1::Task* out) {
+bool Scheduler::FillTask(Task& task, v1::Task* out, std::vector<int>* overflow) {
   out->set_task_id(task.id);
   out->set_attempt(task.attempt);
   switch (task.kind) {
@@ -461,6 +461,16 @@ bool Scheduler::FillTask(Task& task, v1::Task* out) {
       }
       task.units = std::move(units);
       if (task.units.empty()) return false;
+      size_t bytes = 0, keep = 0;
+      for (; keep < task.units.size(); ++keep) {
+        bytes += task.rooms[keep]->entry.room().size();
+        if (keep > 0 && bytes > kMaxTaskBytes) break;
+      }
+      if (keep < task.units.size()) {
+        overflow->assign(task.units.begin() + static_cast<ptrdiff_t>(keep), task.units.end());
+        task.units.resize(keep);
+        task.rooms.resize(keep);
+      }
       auto* shard = out->mutable_shard();
       shard->set_job_id(job->id);
       *shard->mutable_layout() = job->options.layout();
@@ -483,6 +493,7 @@ bool Scheduler::FillTask(Task& task, v1::Task* out) {
 void Scheduler::Dispatch() {
   if (tasks_.ready_empty() || workers_.empty()) return;
   std::map<WorkerId, v1::CoordinatorMessage> batches;  // ordered: deterministic send order
+  std::map<WorkerId, size_t> batch_bytes;
   const absl::Time now = clock_->Now();
   while (!tasks_.ready_empty()) {
     Worker* chosen = workers_.NextWithCredit();
@@ -499,9 +510,11 @@ void Scheduler::Dispatch() {
       AdoptShardTask(*owner, rest);
     }
     Task& task = *tasks_.Find(id);  // SplitAtJobEnd may add a task
-    v1::Task* out = batches[chosen->id].add_tasks();
-    if (!FillTask(task, out)) {
-      batches[chosen->id].mutable_tasks()->RemoveLast();
+    v1::CoordinatorMessage& batch = batches[chosen->id];
+    v1::Task* out = batch.add_tasks();
+    std::vector<int> overflow;
+    if (!FillTask(task, out, &overflow)) {
+      batch.mutable_tasks()->RemoveLast();
       const std::string job_id = task.job_id;
       RemoveTask(id);
       // Its units may all have failed on rooms the journal could not give back.
@@ -511,6 +524,24 @@ void Scheduler::Dispatch() {
     task.worker = chosen->id;
     workers_.Lease(*chosen, id, now);
     ++tasks_dispatched_;
+    // A message goes out before it would pass its bound; the task starts the next one.
+    const size_t task_bytes = out->ByteSizeLong();
+    size_t& bytes = batch_bytes[chosen->id];
+    if (bytes > 0 && bytes + task_bytes > kMaxWorkerMessageBytes) {
+      v1::Task last = std::move(*batch.mutable_tasks(batch.tasks_size() - 1));
+      batch.mutable_tasks()->RemoveLast();
+      workers_.Send(chosen->id, std::move(batch));
+      batch.Clear();
+      *batch.add_tasks() = std::move(last);
+      bytes = 0;
+    }
+    bytes += task_bytes;
+    if (!overflow.empty()) {  // after the last use of `task`: Add may move it
+      const std::string job_id = task.job_id;
+      const uint64_t more =
+          tasks_.Add(TaskKind::kShard, job_id, std::move(overflow), /*front=*/true).id;
+      if (Job* job = jobs_.Find(job_id)) AdoptShardTask(*job, more);
+    }
   }
   for (auto& [worker_id, message] : batches) {
     if (message.tasks_size() == 0) continue;

@@ -63,6 +63,12 @@ struct SchedulerOptions {
 using SkRenderer = std::function<absl::StatusOr<std::string>(
     const std::string& sk_json, const hyperlayout::v1::RoomLayout& layout)>;
 
+// Room bytes of one shard task, at most (its first room always goes: one is at most 4 MB), and of
+// one message to a worker, at most: well under gRPC's 64 MB message limit, which a shard of
+// large rooms laid out many times (each unit carries its room) would otherwise pass.
+inline constexpr size_t kMaxTaskBytes = size_t{16} << 20;
+inline constexpr size_t kMaxWorkerMessageBytes = size_t{32} << 20;
+
 // Where a batch of rooms comes from: the job's submission (Scheduler::Submission) that numbered
 // them, and the job position of its first room.
 struct SubmissionMark {
@@ -212,8 +218,9 @@ class Scheduler {
   void NewHyperTask(const std::string& entry_key, int attempt);
   void Dispatch();
   // Fills `out` from `task`, reading its rooms (into task.rooms); false when nothing is left to
-  // send (its job went, or no room of it could be read).
-  bool FillTask(Task& task, hyperlayout::v1::Task* out);
+  // send (its job went, or no room of it could be read). A shard whose rooms pass kMaxTaskBytes
+  // keeps its first units up to there; the others go into `*overflow` (for a task of their own).
+  bool FillTask(Task& task, hyperlayout::v1::Task* out, std::vector<int>* overflow);
   // The assignment of `task_id` failed (worker lost, lease expired): units retry or fail.
   void FailAssignment(uint64_t task_id, const char* why);
   // Forgets the task, and its lease and its job's hold on it.

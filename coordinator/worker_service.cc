@@ -49,16 +49,20 @@ class StreamLink final : public WorkerLink {
         if (stopped_) return;
         batch.swap(queue_);
       }
-      // Several queued dispatches travel as one message.
+      // Several queued dispatches travel as one message, up to kMaxWorkerMessageBytes.
       v1::CoordinatorMessage merged;
+      size_t merged_bytes = 0;
       for (auto& m : batch) {
-        if (m.has_welcome()) {
-          if (merged.has_welcome() || merged.tasks_size() || merged.cancels_size()) {
-            if (!stream_->Write(merged)) return Fail();
-            merged.Clear();
-          }
-          *merged.mutable_welcome() = m.welcome();
+        const size_t bytes = m.ByteSizeLong();
+        const bool merged_empty =
+            !merged.has_welcome() && merged.tasks_size() == 0 && merged.cancels_size() == 0;
+        if (!merged_empty && (m.has_welcome() || merged_bytes + bytes > kMaxWorkerMessageBytes)) {
+          if (!stream_->Write(merged)) return Fail();
+          merged.Clear();
+          merged_bytes = 0;
         }
+        merged_bytes += bytes;
+        if (m.has_welcome()) *merged.mutable_welcome() = m.welcome();
         for (auto& t : *m.mutable_tasks()) *merged.add_tasks() = std::move(t);
         for (auto& c : *m.mutable_cancels()) *merged.add_cancels() = std::move(c);
       }

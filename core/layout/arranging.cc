@@ -60,6 +60,28 @@ struct HungOnWall {
 constexpr double kRunGap = 0.03;      // [m] between hung cabinets of a run
 constexpr int kMaxRunSteps = 64;      // pieces of a run a new piece is tried beside, at most
 constexpr double kCornerReach = 0.1;  // [m] a piece this close to a wall's end stands in its corner
+// Random poses made at one density level of a floor group's placement, and tried for one wall
+// object over all levels, at most: 2^level poses per metre of wall stay countable in any room
+// (a room of realistic size never reaches these, so its poses are as without them).
+constexpr int64_t kMaxRandomPosesMade = 65536;
+
+// Poses per span for `wanted` poses each (0: none): all of them when their sum is within
+// `budget`, else shares of `budget` in proportion (at least one each while the budget lasts).
+std::vector<int64_t> Apportion(const std::vector<double>& wanted, int64_t budget) {
+  double total = 0;
+  for (double w : wanted) total += w;
+  std::vector<int64_t> out(wanted.size(), 0);
+  const double scale =
+      total <= static_cast<double>(budget) ? 1.0 : static_cast<double>(budget) / total;
+  int64_t left = budget;
+  for (size_t i = 0; i < wanted.size() && left > 0; ++i) {
+    if (wanted[i] <= 0) continue;
+    const double share = std::min(std::ceil(wanted[i] * scale), static_cast<double>(left));
+    out[i] = std::max<int64_t>(1, static_cast<int64_t>(share));
+    left -= out[i];
+  }
+  return out;
+}
 
 struct Block {
   Obb box;
@@ -202,11 +224,16 @@ class Arranger {
     for (int level = 0; level <= options_.max_density_level; ++level) {
       candidates_.clear();
       const double per_metre = std::ldexp(1.0, level);
+      std::vector<double> wanted;
       for (const Span& s : spans_) {
         const double slack = s.hi - s.lo - s.width;
-        if (slack <= 1e-3) continue;
-        const int count = std::max(1, static_cast<int>(std::ceil(per_metre * slack)));
-        for (int k = 0; k < count; ++k) {
+        wanted.push_back(slack <= 1e-3 ? 0.0 : std::max(1.0, std::ceil(per_metre * slack)));
+      }
+      const std::vector<int64_t> counts = Apportion(wanted, kMaxRandomPosesMade);
+      for (size_t i = 0; i < spans_.size(); ++i) {
+        const Span& s = spans_[i];
+        const double slack = s.hi - s.lo - s.width;
+        for (int64_t k = 0; wanted[i] > 0 && k < counts[i]; ++k) {
           candidates_.push_back({s.wall, Candidate::kStartFlush, s.lo + rng_.Uniform() * slack});
         }
       }
@@ -273,17 +300,23 @@ class Arranger {
       return std::nullopt;
     };
     if (auto pose = try_candidates()) return pose;
-    for (int level = 0; level <= options_.max_density_level; ++level) {
+    int64_t random_left = kMaxRandomPosesMade;
+    for (int level = 0; level <= options_.max_density_level && random_left > 0; ++level) {
       candidates_.clear();
       const double per_metre = std::ldexp(1.0, level);
+      std::vector<double> wanted;
+      for (const Wall& wall : walls_) {
+        wanted.push_back(wall.length < s.width ? 0.0
+                                               : std::max(1.0, std::ceil(per_metre * wall.length)));
+      }
+      const std::vector<int64_t> counts = Apportion(wanted, random_left);
       for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
-        if (walls_[w].length < s.width) continue;
-        const int count = std::max(1, static_cast<int>(std::ceil(per_metre * walls_[w].length)));
-        for (int k = 0; k < count; ++k) {
+        for (int64_t k = 0; wanted[w] > 0 && k < counts[w]; ++k) {
           candidates_.push_back(
               {w, Candidate::kCentre, s.width / 2 + rng_.Uniform() * (walls_[w].length - s.width)});
         }
       }
+      random_left -= static_cast<int64_t>(candidates_.size());
       rng_.Shuffle(candidates_);
       if (auto pose = try_candidates()) return pose;
     }

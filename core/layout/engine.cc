@@ -1,10 +1,13 @@
 #include "core/layout/engine.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
+#include <utility>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
@@ -82,11 +85,44 @@ bool Groupable(scene::Tier tier) {
 
 }  // namespace
 
+absl::Status ValidateLayoutOptions(const LayoutOptions& options) {
+  const std::pair<const char*, double> distances[] = {
+      {"door_clearance_m", options.door_clearance_m},
+      {"window_clearance_m", options.window_clearance_m},
+      {"wall_gap_m", options.wall_gap_m},
+      {"group_gap_m", options.group_gap_m},
+      {"passage_m", options.passage_m}};
+  for (const auto& [name, value] : distances) {
+    if (!std::isfinite(value) || std::abs(value) > kMaxLayoutDistanceM) {
+      return absl::InvalidArgumentError(absl::StrCat("layout options: ", name, ": ", value,
+                                                     " must be finite and within ",
+                                                     kMaxLayoutDistanceM, " m"));
+    }
+  }
+  if (options.max_density_level < 0 || options.max_density_level > kMaxDensityLevel) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("layout options: max_density_level: ", options.max_density_level,
+                     " must be in [0, ", kMaxDensityLevel, "]"));
+  }
+  const std::pair<const char*, int> counts[] = {
+      {"max_random_poses", options.max_random_poses},
+      {"max_passage_random_poses", options.max_passage_random_poses},
+      {"max_resamples", options.max_resamples}};
+  for (const auto& [name, value] : counts) {
+    if (value < 0 || value > kMaxPosesPerAttempt) {
+      return absl::InvalidArgumentError(absl::StrCat("layout options: ", name, ": ", value,
+                                                     " must be in [0, ", kMaxPosesPerAttempt, "]"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<LayoutOutcome> LayoutRoom(const scene::Room& room, const priors::PriorSource& priors,
                                          const LayoutOptions& options, uint64_t seed) {
   base::Env& env = *options.env;
   const int64_t start = env.NowMicros();
   HL_RETURN_IF_ERROR(scene::ValidateRoom(room));
+  HL_RETURN_IF_ERROR(ValidateLayoutOptions(options));
   LayoutOutcome outcome;
   scene::RoomLayout& layout = outcome.layout;
   scene::LayoutStats& stats = layout.stats;

@@ -46,6 +46,17 @@ struct LayoutOptions {
   base::Env* env = base::Env::Default();
 };
 
+// The bounds ValidateLayoutOptions holds options to: 2^level poses per metre of wall stay
+// countable, and distances are of a room's size.
+inline constexpr int kMaxDensityLevel = 16;
+inline constexpr double kMaxLayoutDistanceM = 100;  // [m]
+inline constexpr int kMaxPosesPerAttempt = 1 << 20;
+
+// InvalidArgument naming the field when `options` are outside those bounds (non-finite or too
+// large distances, negative counts, a density level past kMaxDensityLevel). LayoutRoom checks
+// them, so options from a peer (a worker's task) cannot make it loop or allocate without bound.
+[[nodiscard]] absl::Status ValidateLayoutOptions(const LayoutOptions& options);
+
 struct LayoutOutcome {
   // Valid when missing_hyper is empty (or mode is not kWait).
   scene::RoomLayout layout;

@@ -262,6 +262,12 @@ absl::Status ValidateRoom(const Room& room) {
   }
   if (absl::Status s = room.shape.Validate(); !s.ok()) return error("roomShape", s.message());
   if (room.shape.SignedArea() < 0) return error("roomShape", "polygon is clockwise");
+  if (const geometry::Aabb2 b = room.shape.Bounds();
+      b.max.x - b.min.x > kMaxRoomExtentM || b.max.z - b.min.z > kMaxRoomExtentM) {
+    return error("roomShape",
+                 absl::StrFormat("%.0f m x %.0f m exceeds the limit of %.0f m a side",
+                                 b.max.x - b.min.x, b.max.z - b.min.z, kMaxRoomExtentM));
+  }
   if (!std::isfinite(room.height) || room.height <= 0) return error("height", "must be positive");
   for (size_t i = 0; i < room.openings.size(); ++i) {
     const Opening& o = room.openings[i];

@@ -118,6 +118,9 @@ absl::Status ValidateRoom(const Room& room);
 inline constexpr size_t kMaxRoomVertices = 10000;
 inline constexpr size_t kMaxRoomObjects = 5000;
 inline constexpr size_t kMaxRoomOpenings = 1000;
+// The floor's extent along either axis, at most: the engine's work grows with wall length (poses
+// per metre of wall), and no room is a kilometre across. [m]
+inline constexpr double kMaxRoomExtentM = 1000;
 
 // World footprint of `object` using model-space box `bbox`: centre of the scaled box rotated and
 // translated, half extents scaled.

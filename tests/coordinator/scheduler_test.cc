@@ -31,6 +31,7 @@ using ::testing::SizeIs;
 class FakeLink final : public WorkerLink {
  public:
   void Send(v1::CoordinatorMessage message) override {
+    message_bytes.push_back(message.ByteSizeLong());
     for (const auto& t : message.tasks()) tasks.push_back(t);
     for (const auto& c : message.cancels()) cancels.push_back(c.task_id());
   }
@@ -45,6 +46,7 @@ class FakeLink final : public WorkerLink {
 
   std::vector<v1::Task> tasks;
   std::vector<uint64_t> cancels;
+  std::vector<size_t> message_bytes;  // of each message sent
   bool closed = false;
 };
 
@@ -282,6 +284,43 @@ TEST_F(SchedulerTest, ShardsJobIntoTasksOfShardSizeUnits) {
   v1::Room first;
   ASSERT_TRUE(first.ParseFromString(tasks[0].shard().units(0).room()));
   EXPECT_EQ(first.id(), "room0");
+}
+
+// Each unit carries its room: a shard of a 3 MB room laid out 16 times would be a 48 MB task, past
+// what one gRPC message takes (64 MB with the rest of the message). Tasks stop at kMaxTaskBytes
+// (the rest of the shard is a task of its own) and messages at kMaxWorkerMessageBytes; every
+// unit goes out once.
+TEST_F(SchedulerTest, ShardsOfLargeRoomsAreCutToBoundedTasksAndMessages) {
+  FakeLink* link = Connect(1, 100);
+  v1::JobOptions options;
+  options.set_shard_size(16);
+  options.set_layouts_per_room(16);
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(options);
+  ASSERT_TRUE(job.ok());
+  v1::SubmitRoom big = MakeRoom("big");
+  for (int i = 0; i < 300; ++i) {
+    v1::Object* o = big.mutable_room()->add_objects();
+    o->set_id(absl::StrCat(i, "-", std::string(10000, 'x')));
+    o->set_model_id("m");
+  }
+  const size_t room_bytes = big.room().ByteSizeLong();
+  ASSERT_GT(room_bytes, size_t{3000000});
+  ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(big), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->SealJob(*job).ok());
+  std::vector<v1::Task> tasks = link->Take();
+  std::multiset<int> units;
+  for (const v1::Task& t : tasks) {
+    size_t bytes = 0;
+    for (const auto& u : t.shard().units()) {
+      bytes += u.room().size();
+      units.insert(u.unit());
+    }
+    EXPECT_LE(bytes, kMaxTaskBytes + room_bytes);
+  }
+  EXPECT_GT(tasks.size(), 1u);
+  ASSERT_EQ(units.size(), 16u);
+  for (int u = 0; u < 16; ++u) EXPECT_EQ(units.count(u), 1u) << u;
+  for (size_t bytes : link->message_bytes) EXPECT_LE(bytes, kMaxWorkerMessageBytes);
 }
 
 TEST_F(SchedulerTest, LastShardsOfASealedJobAreHalvedSoEveryWorkerGetsSome) {

@@ -220,6 +220,7 @@ TEST_F(EngineTest, TwoCopiesOfASelfRelatedModelAreTwoGroups) {
 TEST_F(EngineTest, IncoherentPriorsDoNotGroup) {
   // Desk -> chair with poses scattered over the room: no coherent relation, two groups.
   std::vector<scene::Transform> scattered;
+  scattered.reserve(20);
   for (int i = 0; i < 20; ++i)
     scattered.push_back({-2.0 + 0.37 * i, 0, 1.0 + 0.29 * (i % 7), 0.4 * i});
   priors_.AddPairwise("desk", "chair", scattered);
@@ -238,6 +239,73 @@ TEST_F(EngineTest, CrowdingIsFootprintOverFloorArea) {
   auto out = LayoutRoom(room, priors_, options_, 4);
   ASSERT_TRUE(out.ok()) << out.status();
   EXPECT_NEAR(out->layout.stats.crowding, 1.6 * 0.9 / 12, 1e-12);
+}
+
+}  // namespace
+}  // namespace hl::layout
+
+namespace hl::layout {
+namespace {
+
+// Options from a peer (a worker's task) are checked by the engine itself: a density level whose
+// 2^level poses per metre cannot be counted, or a distance that is not a number, is an error, not
+// a loop without end.
+TEST(EngineBoundsTest, OptionsOutsideTheirBoundsAreRefused) {
+  testing::FakePriors priors;
+  priors.AddModel(testing::MakeModel("desk", "desk", {1.2, 0.75, 0.6}));
+  scene::Room room = testing::RectRoom("r", 4, 4);
+  room.objects = {testing::MakeObject("d", "desk")};
+  LayoutOptions ok;
+  EXPECT_TRUE(ValidateLayoutOptions(ok).ok());
+  auto refused = [&](LayoutOptions options, const std::string& field) {
+    SCOPED_TRACE(field);
+    EXPECT_THAT(std::string(ValidateLayoutOptions(options).message()), ::testing::HasSubstr(field));
+    absl::StatusOr<LayoutOutcome> out = LayoutRoom(room, priors, options, 1);
+    EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
+  };
+  LayoutOptions dense;
+  dense.max_density_level = kMaxDensityLevel + 1;
+  refused(dense, "max_density_level");
+  dense.max_density_level = -1;
+  refused(dense, "max_density_level");
+  LayoutOptions nan_gap;
+  nan_gap.group_gap_m = std::nan("");
+  refused(nan_gap, "group_gap_m");
+  LayoutOptions far_door;
+  far_door.door_clearance_m = 1e9;
+  refused(far_door, "door_clearance_m");
+  LayoutOptions poses;
+  poses.max_random_poses = -5;
+  refused(poses, "max_random_poses");
+}
+
+// A room a kilometre across is refused by validation, naming the field.
+TEST(EngineBoundsTest, RoomsPastTheExtentLimitAreRefused) {
+  testing::FakePriors priors;
+  scene::Room room = testing::RectRoom("long", 2 * scene::kMaxRoomExtentM, 0.5);
+  absl::StatusOr<LayoutOutcome> out = LayoutRoom(room, priors, LayoutOptions(), 1);
+  EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(out.status().message()), ::testing::HasSubstr("roomShape"));
+  EXPECT_THAT(std::string(out.status().message()), ::testing::HasSubstr("exceeds the limit"));
+}
+
+// The poses tried for objects that fit nowhere stay bounded in the largest room allowed at the
+// densest level: a long corridor too narrow for its picture and its desk. Without the bounds the
+// densest level alone would make 2^16 poses per metre of 2 km of wall (over 10^8).
+TEST(EngineBoundsTest, PosesTriedStayBoundedInTheLargestRoomAtTheDensestLevel) {
+  testing::FakePriors priors;
+  priors.AddModel(testing::MakeModel("picture", "picture", {1.0, 0.6, 0.04}, scene::Tier::kWall));
+  priors.AddModel(testing::MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor));
+  // 2 cm deep: the picture (4 cm) and the desk (60 cm) fit on no wall and nowhere on the floor.
+  scene::Room room = testing::RectRoom("corridor", scene::kMaxRoomExtentM - 1, 0.02);
+  room.objects = {testing::MakeObject("p", "picture"), testing::MakeObject("d", "desk")};
+  LayoutOptions options;
+  options.max_density_level = kMaxDensityLevel;
+  absl::StatusOr<LayoutOutcome> out = LayoutRoom(room, priors, options, 1);
+  ASSERT_TRUE(out.ok()) << out.status();
+  std::printf("poses tried: %lld\n", static_cast<long long>(out->layout.stats.poses_tried));
+  EXPECT_LT(out->layout.stats.poses_tried, int64_t{2} << 20);
+  for (const scene::ObjectLayout& o : out->layout.objects) EXPECT_FALSE(o.placed) << o.object_id;
 }
 
 }  // namespace
