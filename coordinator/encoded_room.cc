@@ -4,8 +4,10 @@
 #include <cmath>
 #include <utility>
 
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 #include "codec/codec.h"
+#include "coordinator/room_intake.h"
 #include "core/base/random.h"
 
 namespace hl::coordinator {
@@ -120,6 +122,36 @@ absl::StatusOr<EncodedRoom> DecodeRoom(const std::string& job_id, int room_index
   }
   room.entry = std::move(entry);
   return room;
+}
+
+absl::Status CheckMissingHyper(const EncodedRoom& room, const v1::UnitOutcome& outcome) {
+  auto reject = [&room](absl::string_view why) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "room '", room.id, "': the worker's missing hyper-relations are not of this room: ", why));
+  };
+  v1::Room parsed;
+  if (!parsed.ParseFromString(room.entry.room())) return reject("the room does not parse");
+  absl::flat_hash_map<std::string, int> models;  // model id -> objects of it
+  for (const v1::Object& o : parsed.objects()) ++models[o.model_id()];
+  if (outcome.missing_hyper_size() > parsed.objects_size()) {
+    return reject(absl::StrCat(outcome.missing_hyper_size(), " keys for ", parsed.objects_size(),
+                               " objects"));
+  }
+  for (const v1::HyperRelationKey& key : outcome.missing_hyper()) {
+    if (!models.contains(key.dominant()) || key.secondaries_size() == 0) {
+      return reject(absl::StrCat("a key of dominant '", ClipForMessage(key.dominant()), "' and ",
+                                 key.secondaries_size(), " secondaries"));
+    }
+    absl::flat_hash_map<std::string_view, int> used;
+    for (const std::string& s : key.secondaries()) {
+      auto it = models.find(s);
+      if (it == models.end() || ++used[s] > it->second) {
+        return reject(absl::StrCat("secondary '", ClipForMessage(s), "' of dominant '",
+                                   ClipForMessage(key.dominant()), "'"));
+      }
+    }
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace hl::coordinator

@@ -10,6 +10,7 @@
 #include "core/layout/crowding_stats.h"
 #include "hyperlayout/v1/cluster.pb.h"
 #include "hyperlayout/v1/journal.pb.h"
+#include "hyperlayout/v1/worker.pb.h"
 
 namespace hl::coordinator {
 
@@ -43,5 +44,12 @@ EncodedRoom EncodeRoom(hyperlayout::v1::SubmitRoom* room);
 [[nodiscard]] absl::Status CheckLayout(const EncodedRoom& room,
                                        const hyperlayout::v1::RoomLayout& layout,
                                        double margin_m = 1.0);
+
+// InvalidArgument unless every hyper-relation key `outcome` says the room waits for could be one
+// of the room's: a dominant and secondaries that are models of its objects (each secondary at
+// most as often as the room has it), and no more keys than the room has objects. The keys start
+// generation tasks cluster-wide, whose work grows with their secondaries.
+[[nodiscard]] absl::Status CheckMissingHyper(const EncodedRoom& room,
+                                             const hyperlayout::v1::UnitOutcome& outcome);
 
 }  // namespace hl::coordinator

@@ -704,8 +704,11 @@ void Scheduler::HandleShardOutcomes(WorkerId id, Job* job, const Task& task, v1:
     auto at = in_task.find(outcome.unit());
     if (at == in_task.end() || !answered.insert(outcome.unit()).second) continue;
     const EncodedRoom& room = *task.rooms[at->second];
-    if (outcome.has_layout()) {
-      if (absl::Status checked = CheckLayout(room, outcome.layout()); !checked.ok()) {
+    if (outcome.has_layout() || outcome.missing_hyper_size() > 0) {
+      const absl::Status checked = outcome.missing_hyper_size() > 0
+                                       ? CheckMissingHyper(room, outcome)
+                                       : CheckLayout(room, outcome.layout());
+      if (!checked.ok()) {
         spdlog::warn("coordinator: worker {}: {}", workers_.NameOf(id),
                      std::string(checked.message()));
         if (++job->units[outcome.unit()].rejections > kMaxRejections) {

@@ -20,10 +20,19 @@ struct MemberPriors {
   const PairwisePriors* pairwise = nullptr;
 };
 
+// Secondaries of one hyper-relation, at most: a generation's work grows with their count times
+// their poses, and no group of a room holds more (a key naming more comes from a broken peer).
+constexpr size_t kMaxHyperSecondaries = 256;
+
 absl::Status ValidateKey(const HyperKey& key, const HyperOptions& options) {
   if (key.secondaries.empty()) {
     return absl::InvalidArgumentError(
         absl::StrFormat("hyper-relation '%s': secondaries: empty", key.Encode()));
+  }
+  if (key.secondaries.size() > kMaxHyperSecondaries) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("hyper-relation of dominant '%s': secondaries: %d exceeds the limit of %d",
+                        key.dominant.substr(0, 256), key.secondaries.size(), kMaxHyperSecondaries));
   }
   if (!std::is_sorted(key.secondaries.begin(), key.secondaries.end())) {
     return absl::InvalidArgumentError(

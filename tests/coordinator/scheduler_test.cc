@@ -50,9 +50,15 @@ class FakeLink final : public WorkerLink {
   bool closed = false;
 };
 
-v1::SubmitRoom MakeRoom(const std::string& id) {
+// A 4 m square room with one object of each of `models`.
+v1::SubmitRoom MakeRoom(const std::string& id, const std::vector<std::string>& models = {}) {
   v1::SubmitRoom room;
   room.mutable_room()->set_id(id);
+  for (size_t i = 0; i < models.size(); ++i) {
+    v1::Object* o = room.mutable_room()->add_objects();
+    o->set_id(absl::StrCat("o", i));
+    o->set_model_id(models[i]);
+  }
   for (auto [x, z] : {std::pair{0.0, 0.0}, {4.0, 0.0}, {4.0, 4.0}, {0.0, 4.0}}) {
     auto* p = room.mutable_room()->add_shape();
     p->set_x(x);
@@ -73,6 +79,9 @@ v1::TaskResult LayoutAll(const v1::Task& task, double crowding = 0.25) {
     v1::Room room;
     EXPECT_TRUE(room.ParseFromString(unit.room()));
     out->mutable_layout()->set_room_id(room.id());
+    for (const v1::Object& o : room.objects()) {
+      out->mutable_layout()->add_objects()->set_object_id(o.id());  // not placed
+    }
     out->mutable_layout()->set_layout_index(unit.layout_index());
     out->mutable_layout()->set_seed(unit.seed());
     out->mutable_layout()->mutable_stats()->set_crowding(crowding);
@@ -217,7 +226,8 @@ class SchedulerTest : public ::testing::Test {
     return link.get();
   }
 
-  std::string Submit(int rooms, int layouts = 1) {
+  // A sealed job of `rooms` rooms (MakeRoom, with `models`).
+  std::string Submit(int rooms, int layouts = 1, const std::vector<std::string>& models = {}) {
     v1::JobOptions options;
     options.set_seed(5);
     options.set_layouts_per_room(layouts);
@@ -225,7 +235,8 @@ class SchedulerTest : public ::testing::Test {
     EXPECT_TRUE(id.ok()) << id.status();
     for (int i = 0; i < rooms; ++i) {
       EXPECT_TRUE(
-          scheduler_->AddRoom(*id, Encoded(MakeRoom(absl::StrCat("room", i))), absl::OkStatus())
+          scheduler_
+              ->AddRoom(*id, Encoded(MakeRoom(absl::StrCat("room", i), models)), absl::OkStatus())
               .ok());
     }
     EXPECT_TRUE(scheduler_->SealJob(*id).ok());
@@ -541,9 +552,12 @@ TEST_F(SchedulerTest, ClientAndWorkerCountsAreRangeChecked) {
   EXPECT_EQ(scheduler_->GetJob(id)->state(), v1::JOB_DONE);
 }
 
+// The models of the rooms of the hyper-relation tests: a worker's missing keys must be of them.
+const std::vector<std::string> kBedroom = {"bed", "lamp", "stand", "desk", "chair"};
+
 TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
   FakeLink* link = Connect(1, 100);
-  const std::string job = Submit(8);  // 4 shards, all need the same key
+  const std::string job = Submit(8, 1, kBedroom);  // 4 shards, all need the same key
   std::vector<v1::Task> shards = link->Take();
   ASSERT_THAT(shards, SizeIs(4));
   for (const auto& t : shards)
@@ -555,7 +569,7 @@ TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
   EXPECT_EQ(hyper[0].hyper().prior_version(), 7u);
   EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
   // A second job needing the key while it is generated waits for the same task.
-  const std::string job2 = Submit(2);
+  const std::string job2 = Submit(2, 1, kBedroom);
   for (const auto& t : link->Take())
     scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
   EXPECT_THAT(link->Take(), SizeIs(0));
@@ -579,15 +593,43 @@ TEST_F(SchedulerTest, OneGenerationTaskPerMissingKeyAndWaitersRequeued) {
   EXPECT_EQ(status->rooms_waited_for_hyper(), 8);
   EXPECT_EQ(status->state(), v1::JOB_DONE);
   // A later job that misses the key again (a stale cache) does not generate it twice.
-  const std::string job3 = Submit(2);
+  const std::string job3 = Submit(2, 1, kBedroom);
   for (const auto& t : link->Take())
     scheduler_->WorkerResult(1, MissingHyper(t, "bed", {"lamp", "stand"}));
   EXPECT_EQ(scheduler_->hyper_tasks_created(), 1);
 }
 
+// Missing keys that cannot be the room's (a model it lacks, a secondary more often than the room
+// has it, more keys than objects) are a rejected result: no generation task starts, and the unit
+// goes back to the queue for another worker.
+TEST_F(SchedulerTest, MissingKeysThatAreNotTheRoomsAreRejected) {
+  // Each forged answer comes from a worker of its own (a worker is disconnected after 3
+  // rejected results), which is then given no more credit.
+  Submit(1, 1, kBedroom);
+  const std::vector<std::string> many_lamps(100, "lamp");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> answers = {
+      {"sofa", {"lamp"}},
+      {"bed", {"lamp", "tv"}},
+      {"bed", many_lamps},
+      {"bed", {}},
+      {"bed", {"lamp", "stand"}}};
+  for (size_t i = 0; i < answers.size(); ++i) {
+    SCOPED_TRACE(answers[i].first);
+    const WorkerId id = static_cast<WorkerId>(i + 1);
+    FakeLink* link = Connect(id, 1);
+    std::vector<v1::Task> tasks = link->Take();
+    ASSERT_THAT(tasks, SizeIs(1));  // the room's unit, re-queued uncharged after each rejection
+    ASSERT_TRUE(tasks[0].has_shard());
+    scheduler_->WorkerResult(id, MissingHyper(tasks[0], answers[i].first, answers[i].second));
+    const bool last = i + 1 == answers.size();
+    EXPECT_EQ(scheduler_->hyper_tasks_created(), last ? 1 : 0);
+    if (!last) scheduler_->WorkerDisconnected(id);
+  }
+}
+
 TEST_F(SchedulerTest, FailedGenerationFailsItsWaiters) {
   FakeLink* link = Connect(1, 100);
-  const std::string job = Submit(2);
+  const std::string job = Submit(2, 1, kBedroom);
   for (const auto& t : link->Take())
     scheduler_->WorkerResult(1, MissingHyper(t, "desk", {"chair", "lamp"}));
   std::vector<v1::Task> hyper = link->Take();
