@@ -25,6 +25,10 @@ using internal::JsonValue;
 using scene::Vec3;
 
 constexpr double kDefaultHeight = 2.8;  // [m] when the room has no wall or ceiling mesh
+// Floor triangles of one room, over all its floor meshes and their references, at most: the
+// outline's union takes time quadratic in them (a 3D-FRONT floor has tens), and a small file can
+// reference one mesh many times over.
+constexpr size_t kMaxFloorTriangles = 10000;
 
 std::string Stem(absl::string_view name) {
   std::string s(name);
@@ -236,6 +240,11 @@ absl::StatusOr<scene::Room> ParseRoom(const JsonValue& r, const std::string& roo
             tri[j] = {p.x, p.z};
           }
           floor.push_back(tri);
+        }
+        if (floor.size() > kMaxFloorTriangles) {
+          return FieldError(prefix, mesh_field + ".faces",
+                            absl::StrFormat("the room's floor meshes have more than %d triangles",
+                                            kMaxFloorTriangles));
         }
         break;
       }

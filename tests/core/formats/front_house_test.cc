@@ -130,5 +130,22 @@ TEST_F(FrontHouseTest, BadInputNamesFileRoomAndField) {
   EXPECT_EQ(house->skipped.size(), 1u);
 }
 
+// One floor mesh referenced thousands of times (a small file): the room is refused once its floor
+// passes the triangle limit, before the outline's union (quadratic in triangles) is tried.
+TEST_F(FrontHouseTest, AFloorOfTooManyTrianglesIsTheRoomsError) {
+  const std::string child =
+      "{\"ref\": \"floor-a\", \"instanceid\": \"mesh/0\", \"pos\": [0,0,0], \"rot\": "
+      "[0,0,0,1], \"scale\": [1,1,1]},";
+  std::string repeated;
+  for (int i = 0; i < 5000; ++i) repeated += child;
+  const std::string many = absl::StrReplaceAll(house_, {{child, repeated}});
+  ASSERT_GT(many.size(), house_.size() + 100000);
+  absl::StatusOr<FrontHouse> house = ParseFrontHouse(many, "h.json");
+  ASSERT_TRUE(house.ok()) << house.status();
+  EXPECT_THAT(std::string(house->rooms[0].status().message()),
+              HasSubstr("more than 10000 triangles"));
+  EXPECT_THAT(std::string(house->rooms[0].status().message()), HasSubstr("Bedroom-1"));
+}
+
 }  // namespace
 }  // namespace hl::formats
