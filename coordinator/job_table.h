@@ -47,6 +47,9 @@ struct Job {
   std::string message;  // why the submission is not finished
   bool ephemeral = false;
   int layouts = 1;
+  // The layout index of the job's first layout of each room: 0, except for the one-layout
+  // ephemeral job of a LayoutRoom call asking for layout k, which lays out that one alone.
+  int first_layout = 0;
   int max_attempts = 3;
   int shard_size = 16;
   int rooms = 0;  // received

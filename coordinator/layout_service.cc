@@ -809,7 +809,7 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   *room.mutable_room() = request->room();
   absl::Status valid = NormalizeRoom(&room, options_.room);
   if (!valid.ok()) return ToGrpc(valid);
-  // layouts_per_room = layout_index + 1 must be a valid job option (and must not overflow).
+  // The indices a job of at most 1,000 layouts per room has.
   if (request->layout_index() < 0 || request->layout_index() >= 1000) {
     return ToGrpc(absl::InvalidArgumentError(
         absl::StrCat("layout_index: ", request->layout_index(), " must be in [0, 1000)")));
@@ -822,16 +822,17 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
   auto waiter = std::make_shared<Waiter>();
   v1::JobOptions options;
   options.set_seed(request->seed());
-  options.set_layouts_per_room(request->layout_index() + 1);
   *options.mutable_layout() = request->layout();
+  // Layout k alone: its seed is the k-th layout's of a job, without laying out the k before it.
   const int wanted = request->layout_index();
   absl::StatusOr<std::string> job_id = OnExecutor<absl::StatusOr<std::string>>(executor_, [&] {
-    absl::StatusOr<std::string> id =
-        scheduler_->CreateEphemeralJob(options, [waiter, wanted](const v1::RoomResult& r) {
-          if (r.layout_index() != wanted) return;
+    absl::StatusOr<std::string> id = scheduler_->CreateEphemeralJob(
+        options,
+        [waiter](const v1::RoomResult& r) {
           hl::base::MutexLock lock(&waiter->mu);
           waiter->result = r;
-        });
+        },
+        wanted);
     if (!id.ok()) return id;
     absl::Status added = scheduler_->AddRoom(*id, EncodeRoom(&room), absl::OkStatus());
     if (added.ok()) added = scheduler_->SealJob(*id);
@@ -866,8 +867,6 @@ grpc::Status LayoutServiceImpl::LayoutRoom(grpc::ServerContext* context,
     }
   }
   if (result->has_error()) return ToGrpc(codec::ErrorInfoToStatus(result->error()));
-  // Units of lower layout indices of this ephemeral job are not needed: cancel the remainder.
-  if (wanted > 0) executor_->Post([this, id = *job_id] { (void)scheduler_->CancelJob(id); });
   *response->mutable_layout() = result->layout();
   response->set_sk_json(result->sk_json());
   return grpc::Status::OK;

@@ -64,9 +64,13 @@ absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options,
 }
 
 absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
-    const v1::JobOptions& options, std::function<void(const v1::RoomResult&)> on_result) {
+    const v1::JobOptions& options, std::function<void(const v1::RoomResult&)> on_result,
+    int first_layout) {
   absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/true);
-  if (id.ok()) jobs_.Find(*id)->on_result = std::move(on_result);
+  if (!id.ok()) return id;
+  Job& job = *jobs_.Find(*id);
+  job.on_result = std::move(on_result);
+  job.first_layout = first_layout;
   return id;
 }
 
@@ -480,8 +484,9 @@ bool Scheduler::FillTask(Task& task, v1::Task* out, std::vector<int>* overflow) 
         const EncodedRoom& room = *task.rooms[i];
         auto* u = shard->add_units();
         u->set_unit(task.units[i]);
-        u->set_layout_index(ref.layout_index);
-        u->set_seed(base::SeedFor(job->options.seed(), room.id, ref.layout_index));
+        const int layout_index = job->first_layout + ref.layout_index;
+        u->set_layout_index(layout_index);
+        u->set_seed(base::SeedFor(job->options.seed(), room.id, layout_index));
         u->set_room(room.entry.room());
       }
       return true;
@@ -866,7 +871,7 @@ void Scheduler::FinishUnit(Job& job, int unit, const EncodedRoom& room, v1::Room
   v1::JobEvent event;
   v1::RoomResult* result = event.mutable_room();
   result->set_room_id(room.id);
-  result->set_layout_index(ref.layout_index);
+  result->set_layout_index(job.first_layout + ref.layout_index);
   result->set_file(room.entry.file());
   result->set_room_index(ref.room_index);
   result->set_attempts(u.attempts + 1);

@@ -99,9 +99,11 @@ class Scheduler {
   [[nodiscard]] absl::StatusOr<std::string> CreateJob(const hyperlayout::v1::JobOptions& options,
                                                       const std::string& owner = "");
   // Ephemeral jobs are neither journalled nor listed; `on_result` sees each result (unary calls).
+  // With `first_layout` k, the job's layouts are those of indices k, k+1, ... of a job that laid
+  // out every index (the same seeds), and its results are numbered so.
   [[nodiscard]] absl::StatusOr<std::string> CreateEphemeralJob(
       const hyperlayout::v1::JobOptions& options,
-      std::function<void(const hyperlayout::v1::RoomResult&)> on_result);
+      std::function<void(const hyperlayout::v1::RoomResult&)> on_result, int first_layout = 0);
   // Adds a room; when `validation` is not OK every unit of the room gets that error as its result.
   [[nodiscard]] absl::Status AddRoom(const std::string& job_id, EncodedRoom room,
                                      const absl::Status& validation);

@@ -334,6 +334,45 @@ TEST_F(SchedulerTest, ShardsOfLargeRoomsAreCutToBoundedTasksAndMessages) {
   for (size_t bytes : link->message_bytes) EXPECT_LE(bytes, kMaxWorkerMessageBytes);
 }
 
+// LayoutRoom's layout k is laid out alone: one unit, with the seed and index the k-th layout of a
+// job of the room has, and its result numbered k (before, the k layouts before it ran too).
+TEST_F(SchedulerTest, AnEphemeralJobFromLayoutKLaysOutThatOneAlone) {
+  FakeLink* link = Connect(1, 100);
+  v1::JobOptions four;
+  four.set_seed(9);
+  four.set_layouts_per_room(4);
+  four.set_shard_size(8);
+  absl::StatusOr<std::string> job = scheduler_->CreateJob(four);
+  ASSERT_TRUE(job.ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*job, Encoded(MakeRoom("r")), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->SealJob(*job).ok());
+  uint64_t third_seed = 0;
+  for (const v1::Task& t : link->Take()) {
+    for (const auto& u : t.shard().units()) {
+      if (u.layout_index() == 3) third_seed = u.seed();
+    }
+  }
+  ASSERT_NE(third_seed, 0u);
+
+  v1::JobOptions one;
+  one.set_seed(9);
+  std::vector<v1::RoomResult> results;
+  absl::StatusOr<std::string> ephemeral = scheduler_->CreateEphemeralJob(
+      one, [&](const v1::RoomResult& r) { results.push_back(r); }, /*first_layout=*/3);
+  ASSERT_TRUE(ephemeral.ok());
+  ASSERT_TRUE(scheduler_->AddRoom(*ephemeral, Encoded(MakeRoom("r")), absl::OkStatus()).ok());
+  ASSERT_TRUE(scheduler_->SealJob(*ephemeral).ok());
+  std::vector<v1::Task> tasks = link->Take();
+  ASSERT_THAT(tasks, SizeIs(1));
+  ASSERT_EQ(tasks[0].shard().units_size(), 1);
+  EXPECT_EQ(tasks[0].shard().units(0).layout_index(), 3);
+  EXPECT_EQ(tasks[0].shard().units(0).seed(), third_seed);
+  scheduler_->WorkerResult(1, LayoutAll(tasks[0]));
+  ASSERT_THAT(results, SizeIs(1));
+  EXPECT_EQ(results[0].layout_index(), 3);
+  EXPECT_FALSE(results[0].has_error()) << results[0].error().message();
+}
+
 TEST_F(SchedulerTest, LastShardsOfASealedJobAreHalvedSoEveryWorkerGetsSome) {
   v1::JobOptions options;
   options.set_shard_size(8);
