@@ -1,7 +1,6 @@
 // `hyperlayout coordinator` (the cluster's job manager, hosting the prior store service unless
 // pointed at a standalone one) and `hyperlayout store` (a standalone prior store server).
 #include <grpcpp/grpcpp.h>
-#include <grpcpp/resource_quota.h>
 
 #include <CLI/CLI.hpp>
 #include <memory>
@@ -16,6 +15,7 @@
 #include "rpc/health_server.h"
 #include "rpc/health_service.h"
 #include "rpc/reflection.h"
+#include "rpc/server_limits.h"
 #include "rpc/status.h"
 #include "rpc/transport.h"
 #include "spdlog/spdlog.h"
@@ -192,13 +192,9 @@ int RunStoreServer(const StoreFlags& flags) {
   rpc::ServeHealth(builder, &health_service);
   int port = 0;
   builder.AddListeningPort(flags.listen, transport->credentials, &port);
-  builder.SetMaxReceiveMessageSize(64 << 20);
-  builder.SetMaxSendMessageSize(64 << 20);
-  // A bound on the threads callers can make the server hold (gRPC's default has none); calls past
-  // it are refused with RESOURCE_EXHAUSTED.
-  grpc::ResourceQuota quota("store");
-  quota.SetMaxThreads(kStoreServerThreads);
-  builder.SetResourceQuota(quota);
+  rpc::ServerLimits limits;
+  limits.max_threads = kStoreServerThreads;
+  rpc::ApplyServerLimits(builder, "store", limits);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {

@@ -1,6 +1,5 @@
 #include "coordinator/coordinator.h"
 
-#include <grpcpp/resource_quota.h>
 
 #include <utility>
 
@@ -8,6 +7,7 @@
 #include "codec/codec.h"
 #include "core/formats/sk_format.h"
 #include "rpc/reflection.h"
+#include "rpc/server_limits.h"
 #include "spdlog/spdlog.h"
 
 namespace hl::coordinator {
@@ -56,11 +56,10 @@ absl::StatusOr<std::unique_ptr<Coordinator>> Coordinator::Start(CoordinatorOptio
   if (!c->options_.listen.empty()) {
     builder.AddListeningPort(c->options_.listen, transport.credentials, &c->port_);
   }
-  grpc::ResourceQuota quota("coordinator");
-  quota.SetMaxThreads(c->options_.max_threads);
-  builder.SetResourceQuota(quota);
-  builder.SetMaxReceiveMessageSize(c->options_.max_message_bytes);
-  builder.SetMaxSendMessageSize(c->options_.max_message_bytes);
+  rpc::ServerLimits limits;
+  limits.max_threads = c->options_.max_threads;
+  limits.max_message_bytes = c->options_.max_message_bytes;
+  rpc::ApplyServerLimits(builder, "coordinator", limits);
   // One idle poller: each is woken by every event of the server, and the long-lived streams
   // (one per worker and per event stream) hold threads of their own anyway. With four, the idle
   // pollers' wake-ups cost a sixth of the coordinator's CPU in a 200,000-room job.

@@ -632,7 +632,8 @@ void Scheduler::RetryUnits(Job& job, const Task& task, const std::vector<int>& u
 
 void Scheduler::WorkerConnected(WorkerId id, const v1::WorkerHello& hello, int credits,
                                 std::shared_ptr<WorkerLink> link) {
-  Worker& w = workers_.Connect(id, hello.worker_id(), credits, std::move(link));
+  Worker& w = workers_.Connect(id, hello.worker_id(), hello.slots() + hello.prefetch(), credits,
+                               std::move(link));
   v1::CoordinatorMessage welcome;
   welcome.mutable_welcome()->set_worker_id(hello.worker_id());
   welcome.mutable_welcome()->set_store_address(options_.store_address);

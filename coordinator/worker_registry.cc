@@ -13,12 +13,13 @@ namespace v1 = ::hyperlayout::v1;
 WorkerRegistry::WorkerRegistry(WorkerRegistryOptions options, const Clock* clock)
     : options_(options), clock_(clock) {}
 
-Worker& WorkerRegistry::Connect(WorkerId id, std::string name, int credits,
+Worker& WorkerRegistry::Connect(WorkerId id, std::string name, int window, int credits,
                                 std::shared_ptr<WorkerLink> link) {
   Worker& w = workers_[id];
   w.id = id;
   w.name = std::move(name);
-  w.credits = std::clamp(credits, 0, kMaxCredits);
+  w.window = std::clamp(window, 1, kMaxCredits);
+  w.credits = std::clamp(credits, 0, w.window);
   w.last_seen = clock_->Now();
   w.link = std::move(link);
   order_.push_back(id);
@@ -55,8 +56,8 @@ std::string WorkerRegistry::NameOf(WorkerId id) const {
 bool WorkerRegistry::AddCredits(WorkerId id, int credits) {
   Worker* w = Find(id);
   if (w == nullptr) return false;
-  w->credits =
-      static_cast<int>(std::min<int64_t>(kMaxCredits, int64_t{w->credits} + std::max(0, credits)));
+  const int64_t room = std::max<int64_t>(0, w->window - static_cast<int64_t>(w->leases.size()));
+  w->credits = static_cast<int>(std::min(room, int64_t{w->credits} + std::max(0, credits)));
   w->last_seen = clock_->Now();
   return true;
 }

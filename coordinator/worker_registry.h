@@ -32,6 +32,10 @@ struct Worker {
   WorkerId id = 0;
   std::string name;
   int credits = 0;
+  // The most tasks it may hold plus credits it has: its hello's slots + prefetch. Credits past
+  // it (a worker that grants more than it declared) are dropped, so that one worker cannot take
+  // every task of the queue and let their leases run out.
+  int window = 0;
   absl::flat_hash_map<uint64_t, absl::Time> leases;  // task id -> its lease deadline
   absl::Time last_seen;
   hyperlayout::v1::CacheCounters cache;  // as of its last heartbeat
@@ -54,10 +58,11 @@ class WorkerRegistry {
 
   WorkerRegistry(WorkerRegistryOptions options, const Clock* clock);
 
-  // Worker `id` connected (seen now) with `credits` (clamped to [0, kMaxCredits]); it comes last
-  // in the connection order. Pointers and references to workers are valid until the next Connect
-  // or Disconnect.
-  Worker& Connect(WorkerId id, std::string name, int credits, std::shared_ptr<WorkerLink> link);
+  // Worker `id` connected (seen now) with a `window` (clamped to [1, kMaxCredits]) and `credits`
+  // (clamped to [0, window]); it comes last in the connection order. Pointers and references to
+  // workers are valid until the next Connect or Disconnect.
+  Worker& Connect(WorkerId id, std::string name, int window, int credits,
+                  std::shared_ptr<WorkerLink> link);
   // Forgets worker `id` and logs its cache counters. Returns false for an unknown worker, else
   // the ids of the tasks it held, sorted, in `*held`.
   bool Disconnect(WorkerId id, std::vector<uint64_t>* held);
@@ -66,8 +71,8 @@ class WorkerRegistry {
   // Its name, "?" when unknown.
   std::string NameOf(WorkerId id) const;
 
-  // The worker sent `credits` more (their sum is capped at kMaxCredits, never overflows); it is
-  // seen now. False for an unknown worker.
+  // The worker sent `credits` more (with the tasks it holds, capped at its window; never
+  // overflows); it is seen now. False for an unknown worker.
   bool AddCredits(WorkerId id, int credits);
   // A heartbeat: the worker is seen now; its cache counters when the heartbeat has them.
   void Heartbeat(WorkerId id, const hyperlayout::v1::Heartbeat& heartbeat);

@@ -1,12 +1,11 @@
 #include "rpc/health_server.h"
 
-#include <grpcpp/resource_quota.h>
-
 #include <chrono>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "rpc/server_limits.h"
 
 namespace hl::rpc {
 
@@ -17,10 +16,11 @@ absl::StatusOr<std::unique_ptr<HealthServer>> HealthServer::Start(const std::str
   builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &health->port_);
   ServeHealth(builder, &health->service_);
   // Probes are small and rare: a few threads, and messages of a few bytes.
-  grpc::ResourceQuota quota("health");
-  quota.SetMaxThreads(8);
-  builder.SetResourceQuota(quota);
-  builder.SetMaxReceiveMessageSize(4096);
+  ServerLimits limits;
+  limits.max_threads = 8;
+  limits.max_message_bytes = 4096;
+  limits.max_streams_per_connection = 8;
+  ApplyServerLimits(builder, "health", limits);
   health->service_.SetServingStatus(kLivenessService, true);
   health->service_.SetServingStatus("", serving);
   health->server_ = builder.BuildAndStart();

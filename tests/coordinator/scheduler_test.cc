@@ -25,6 +25,7 @@ namespace hl::coordinator {
 namespace {
 
 namespace v1 = ::hyperlayout::v1;
+using ::testing::IsEmpty;
 using ::testing::SizeIs;
 
 // Records what the scheduler sends to one worker.
@@ -216,12 +217,13 @@ class SchedulerTest : public ::testing::Test {
     Make(*std::move(journal));
   }
 
-  FakeLink* Connect(WorkerId id, int credits) {
+  // Worker `id`, whose hello declares `slots` (and no prefetch), granting `credits`.
+  FakeLink* Connect(WorkerId id, int credits, int slots = 64) {
     auto link = std::make_shared<FakeLink>();
     links_[id] = link;
     v1::WorkerHello hello;
     hello.set_worker_id(absl::StrCat("w", id));
-    hello.set_slots(credits);
+    hello.set_slots(slots);
     scheduler_->WorkerConnected(id, hello, credits, link);
     return link.get();
   }
@@ -461,6 +463,22 @@ TEST_F(SchedulerTest, SilentWorkerTasksAreReassigned) {
   for (const auto& t : moved) scheduler_->WorkerResult(2, LayoutAll(t));
   EXPECT_EQ(ResultCounts(job).size(), 4u);
   EXPECT_EQ(scheduler_->reassignments(), 2);
+}
+
+TEST_F(SchedulerTest, AWorkerGrantingMoreThanItsSlotsGetsNoMoreTasksThanThem) {
+  FakeLink* greedy = Connect(1, 1000, /*slots=*/2);
+  const std::string job = Submit(20);
+  std::vector<v1::Task> held = greedy->Take();
+  ASSERT_THAT(held, SizeIs(2));
+  scheduler_->WorkerCredits(1, 1 << 20);
+  EXPECT_THAT(greedy->Take(), IsEmpty());
+  // The rest stays queued for a worker that runs it.
+  FakeLink* other = Connect(2, 4, /*slots=*/4);
+  EXPECT_THAT(other->Take(), SizeIs(4));
+  // A finished task frees one place of the greedy worker's window, whatever it grants.
+  scheduler_->WorkerResult(1, LayoutAll(held[0]));
+  scheduler_->WorkerCredits(1, 1000);
+  EXPECT_THAT(greedy->Take(), SizeIs(1));
 }
 
 TEST_F(SchedulerTest, ExpiredLeaseIsReassignedAndTheLateResultIsDropped) {

@@ -30,8 +30,9 @@ class WorkerRegistryTest : public ::testing::Test {
   WorkerRegistryTest()
       : registry_({.lease = absl::Seconds(10), .heartbeat_timeout = absl::Seconds(2)}, &clock_) {}
 
-  Worker& Connect(WorkerId id, int credits) {
-    return registry_.Connect(id, absl::StrCat("w", id), credits, std::make_shared<CountingLink>());
+  Worker& Connect(WorkerId id, int credits, int window = WorkerRegistry::kMaxCredits) {
+    return registry_.Connect(id, absl::StrCat("w", id), window, credits,
+                             std::make_shared<CountingLink>());
   }
 
   // The ids NextWithCredit picks, one credit each, until no worker has one.
@@ -71,6 +72,20 @@ TEST_F(WorkerRegistryTest, CreditsAreClampedAndCapped) {
   ASSERT_TRUE(registry_.AddCredits(1, -3));
   EXPECT_EQ(registry_.Find(1)->credits, 0);
   EXPECT_FALSE(registry_.AddCredits(7, 1)) << "unknown worker";
+}
+
+TEST_F(WorkerRegistryTest, AWorkerNeverHasMoreTasksAndCreditsThanItsWindow) {
+  EXPECT_EQ(Connect(1, 9, /*window=*/3).credits, 3) << "a hello granting more than it declared";
+  EXPECT_EQ(Connect(2, 1, /*window=*/0).window, 1);
+  registry_.Lease(*registry_.Find(1), 10, clock_.Now());
+  registry_.Lease(*registry_.Find(1), 11, clock_.Now());
+  // Holding 2 of its 3, it may have 1 credit, whatever it sends.
+  ASSERT_TRUE(registry_.AddCredits(1, 1000));
+  EXPECT_EQ(registry_.Find(1)->credits, 1);
+  registry_.EndLease(1, 10);
+  ASSERT_TRUE(registry_.AddCredits(1, 1));  // the credit its result returns
+  EXPECT_EQ(registry_.Find(1)->credits, 2);
+  EXPECT_EQ(registry_.TasksHeldBy(1), 1);
 }
 
 TEST_F(WorkerRegistryTest, AWorkerIsSilentPastTheHeartbeatTimeout) {
@@ -134,7 +149,7 @@ TEST_F(WorkerRegistryTest, RejectedResultsReachTheLimitOnce) {
 
 TEST_F(WorkerRegistryTest, SendsOnlyToConnectedWorkers) {
   auto link = std::make_shared<CountingLink>();
-  registry_.Connect(1, "w1", 1, link);
+  registry_.Connect(1, "w1", 1, 1, link);
   registry_.Send(1, v1::CoordinatorMessage());
   registry_.Send(2, v1::CoordinatorMessage());
   EXPECT_EQ(link->sent.size(), 1u);
