@@ -11,6 +11,7 @@
 #include "cli/command.h"
 #include "cli/transport_flags.h"
 #include "coordinator/coordinator.h"
+#include "core/base/allocator.h"
 #include "process/signals.h"
 #include "rpc/health_server.h"
 #include "rpc/health_service.h"
@@ -28,6 +29,10 @@ namespace {
 
 // The store server's thread bound: workers read in batches, so a few per worker slot suffice.
 constexpr int kStoreServerThreads = 256;
+// The free memory the coordinator's threads may cache together: it holds what is in flight, and
+// an idle coordinator should hold about the same after any job (tcmalloc's 32 MB default left 15-20
+// MB of free memory in the caches of its many gRPC threads, growing from job to job).
+constexpr size_t kCoordinatorThreadCacheBytes = size_t{4} << 20;
 
 struct CoordinatorFlags {
   std::string listen = "127.0.0.1:7070";
@@ -57,6 +62,7 @@ struct CoordinatorFlags {
 
 int RunCoordinator(const CoordinatorFlags& flags) {
   process::BlockTerminationSignals();
+  base::LimitThreadCaches(kCoordinatorThreadCacheBytes);
   coordinator::CoordinatorOptions options;
   options.listen = flags.listen;
   options.health_listen = flags.health.listen;

@@ -8,11 +8,8 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/base/allocator.h"
 #include "core/layout/engine.h"
-
-// gperftools' allocator, when the process runs on it (the hyperlayout binary links it; tests need
-// not): a finished job's memory goes back to the system instead of staying in its page heap.
-extern "C" void MallocExtension_ReleaseFreeMemory() __attribute__((weak));
 
 namespace hl::coordinator {
 
@@ -202,9 +199,8 @@ void JobTable::Release(Job& job) {
   job.stats = CrowdingStats();
   job.on_result = nullptr;
   job.log->ReleaseTail();
-  if (!job.ephemeral && MallocExtension_ReleaseFreeMemory != nullptr) {
-    MallocExtension_ReleaseFreeMemory();
-  }
+  // A finished job's memory goes back to the system instead of staying in the allocator.
+  if (!job.ephemeral) base::ReleaseFreeMemory();
 }
 
 std::vector<std::string> JobTable::DueForExpiry(absl::Time now, absl::Duration retain) {

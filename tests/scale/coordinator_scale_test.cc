@@ -91,9 +91,8 @@ TEST_F(CoordinatorScaleTest, MemoryFollowsWhatIsInFlightAndRestartServesAtOnce) 
   std::printf("coordinator resident set after the first job: %.1f MB, after the second: %.1f MB\n",
               static_cast<double>(rss["first"]) / 1e6, static_cast<double>(rss["second"]) / 1e6);
   // A coordinator that kept its jobs' rooms and events would hold ~5 KB more per room (100 MB
-  // per job here); what it keeps of a finished job is its status. The heap settles over the
-  // first jobs, hence the allowance.
-  EXPECT_LT(rss["second"], rss["first"] + (int64_t{40} << 20));
+  // per job here); what it keeps of a finished job is its status.
+  EXPECT_LT(rss["second"], rss["first"] + rss["first"] / 10);
   EXPECT_LT(rss["second"], int64_t{256} << 20);
   EXPECT_GT(journal["second"], journal["first"]);  // --retain 0 keeps both
 
