@@ -138,13 +138,20 @@ void CachingPriorSource::Insert(const RoomPriors& bundle) {
     have_chains.insert(EntryKey<ChainsKind>(v, {c->dominant, c->secondary}));
     Put(EntryKey<ChainsKind>(v, {c->dominant, c->secondary}), c, ApproximateBytes(*c));
   }
-  // The secondaries lists are complete, so every other ordered pair of the bundle's models is
-  // known to have no pairwise prior, and a pair with one but no chains has no chains.
+  // The bundle holds the priors of every pair of its models that a secondaries list names, so
+  // such a pair missing from it has none. Pairs no list names get no entry: the engine reads a
+  // pair's priors only when the dominant's list names it, and an entry per pair of models would be
+  // quadratic in them (a room of 500 models made 250,000 entries and filled the cache).
+  absl::flat_hash_set<std::string> have_pairwise;
+  for (const auto& p : bundle.pairwise) {
+    have_pairwise.insert(EntryKey<PairwiseKind>(v, {p->dominant, p->secondary}));
+  }
   for (const auto& [dominant, secondaries] : bundle.secondaries) {
     Put(EntryKey(kSecondaries, v, dominant), secondaries, ApproximateBytes(*secondaries));
-    for (const auto& other : bundle.model_ids) {
-      const bool paired = std::binary_search(secondaries->begin(), secondaries->end(), other);
-      if (!paired) Put(EntryKey<PairwiseKind>(v, {dominant, other}), nullptr, 0);
+    for (const auto& other : *secondaries) {
+      if (!std::binary_search(bundle.model_ids.begin(), bundle.model_ids.end(), other)) continue;
+      std::string pairwise_key = EntryKey<PairwiseKind>(v, {dominant, other});
+      if (!have_pairwise.contains(pairwise_key)) Put(pairwise_key, nullptr, 0);
       std::string chains_key = EntryKey<ChainsKind>(v, {dominant, other});
       if (!have_chains.contains(chains_key)) Put(chains_key, nullptr, 0);
     }

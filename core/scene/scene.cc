@@ -282,6 +282,13 @@ absl::Status ValidateRoom(const Room& room) {
     const Object& o = room.objects[i];
     const std::string prefix = absl::StrFormat("objects[%d]", i);
     if (o.id.empty()) return error(prefix + ".id", "empty");
+    for (const auto& [field, value] :
+         {std::pair<const char*, const std::string&>{".id", o.id}, {".modelId", o.model_id}}) {
+      if (value.size() > kMaxIdBytes) {
+        return error(prefix + field, absl::StrFormat("%d bytes exceeds the limit of %d",
+                                                     value.size(), kMaxIdBytes));
+      }
+    }
     if (!ids.insert(o.id).second)
       return error(prefix + ".id", absl::StrFormat("duplicate id '%s'", o.id));
     if (o.model_id.empty()) return error(prefix + ".modelId", "empty");

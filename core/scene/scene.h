@@ -121,6 +121,10 @@ inline constexpr size_t kMaxRoomOpenings = 1000;
 // The floor's extent along either axis, at most: the engine's work grows with wall length (poses
 // per metre of wall), and no room is a kilometre across. [m]
 inline constexpr double kMaxRoomExtentM = 1000;
+// An object's id and model id, at most: the engine builds keys of model-id pairs for each pair
+// of objects (the prior lookups), so their cost grows with the square of the objects times this.
+// 3D-FRONT's ids are UUIDs of 36 characters. [bytes]
+inline constexpr size_t kMaxIdBytes = 256;
 
 // World footprint of `object` using model-space box `bbox`: centre of the scaled box rotated and
 // translated, half extents scaled.

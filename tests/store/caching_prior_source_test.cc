@@ -1,8 +1,10 @@
 #include "store/caching_prior_source.h"
 
+#include <algorithm>
 #include <atomic>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "store/prior_store.h"
@@ -195,11 +197,17 @@ TEST_F(CachingPriorSourceTest, RoomBundleFillsTheCacheIncludingAbsentEntries) {
   CachingPriorSource cache(&counting_);
   cache.Insert(*bundle);
   const int before = counting_.calls();
+  // What the engine reads: each model, and the priors of each pair its dominant's list names.
   for (const auto& a : bundle->model_ids) {
     ASSERT_TRUE(cache.GetModel(a).ok());
     ASSERT_TRUE(cache.GetWall(a).ok());
-    ASSERT_TRUE(cache.GetSecondaries(a).ok());
+    auto secondaries = cache.GetSecondaries(a);
+    ASSERT_TRUE(secondaries.ok());
     for (const auto& b : bundle->model_ids) {
+      if (*secondaries == nullptr ||
+          !std::binary_search((*secondaries)->begin(), (*secondaries)->end(), b)) {
+        continue;
+      }
       ASSERT_TRUE(cache.GetPairwise(a, b).ok());
       ASSERT_TRUE(cache.GetChains(a, b).ok());
     }
@@ -210,6 +218,23 @@ TEST_F(CachingPriorSourceTest, RoomBundleFillsTheCacheIncludingAbsentEntries) {
   auto none = cache.GetChains("desk", "lamp");
   ASSERT_TRUE(none.ok());
   EXPECT_EQ(*none, nullptr);
+}
+
+// A room of many models none of whose lists names the others makes entries linear in them, not
+// one per pair: 500 such models made 250,000 entries and filled a worker's cache.
+TEST_F(CachingPriorSourceTest, ARoomBundleMakesEntriesLinearInItsModels) {
+  std::vector<std::string> room = {"desk", "chair", "lamp"};
+  for (int i = 0; i < 300; ++i) room.push_back(absl::StrCat("unknown-", i));
+  auto bundle = FetchRoomPriors(counting_, room, {});
+  ASSERT_TRUE(bundle.ok()) << bundle.status();
+  CachingPriorSource cache(&counting_);
+  cache.Insert(*bundle);
+  // A model, a wall and a secondaries entry per model, and the few pairs the lists name.
+  EXPECT_LE(cache.counters().entries, 3 * room.size() + 10);
+  const int before = counting_.calls();
+  auto desk_lamp = cache.GetPairwise("desk", "lamp");
+  ASSERT_TRUE(desk_lamp.ok() && *desk_lamp);
+  EXPECT_EQ(counting_.calls(), before);
 }
 
 TEST_F(CachingPriorSourceTest, ConcurrentReadersAgreeWithTheBase) {

@@ -289,6 +289,26 @@ TEST(EngineBoundsTest, RoomsPastTheExtentLimitAreRefused) {
   EXPECT_THAT(std::string(out.status().message()), ::testing::HasSubstr("exceeds the limit"));
 }
 
+// Object ids and model ids past kMaxIdBytes are refused, naming the object and field: the prior
+// lookups build a key of two model ids for each pair of objects.
+TEST(EngineBoundsTest, IdsPastTheLimitAreRefused) {
+  testing::FakePriors priors;
+  const std::string longest(scene::kMaxIdBytes, 'm');
+  scene::Room room = testing::RectRoom("ids", 4, 4);
+  room.objects.push_back(testing::MakeObject("a", longest, 1, 1));
+  room.objects.push_back(testing::MakeObject(longest, "chair", 2, 2));
+  EXPECT_TRUE(scene::ValidateRoom(room).ok()) << "ids of exactly the limit pass";
+  for (const bool model : {true, false}) {
+    scene::Room bad = room;
+    (model ? bad.objects[0].model_id : bad.objects[1].id) += "x";
+    absl::StatusOr<LayoutOutcome> out = LayoutRoom(bad, priors, LayoutOptions(), 1);
+    EXPECT_EQ(out.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(out.status().message()),
+                ::testing::HasSubstr(model ? "objects[0].modelId: 257 bytes exceeds the limit"
+                                           : "objects[1].id: 257 bytes exceeds the limit"));
+  }
+}
+
 // The poses tried for objects that fit nowhere stay bounded in the largest room allowed at the
 // densest level: a long corridor too narrow for its picture and its desk. Without the bounds the
 // densest level alone would make 2^16 poses per metre of 2 km of wall (over 10^8).
