@@ -50,7 +50,19 @@ absl::Status PriorStore::PutWall(const priors::WallPriors& wall) {
 }
 
 absl::Status PriorStore::PutHyper(const priors::HyperRelation& relation) {
-  return Put<HyperKind>(absl::MakeConstSpan(&relation, 1), relation.prior_version);
+  const uint64_t current = version();
+  if (relation.prior_version > current) {
+    // A version being learned, not yet published: it is written by learning alone, complete.
+    return absl::FailedPreconditionError(
+        absl::StrCat("hyper-relation: prior version ", relation.prior_version,
+                     " is not published (the store serves ", current, ")"));
+  }
+  if (relation.prior_version != 0 && relation.prior_version < current) {
+    // Generated against a version no longer served (and deleted once the new one is): the rooms
+    // that wait for it find it missing under the current version and have it generated again.
+    return absl::OkStatus();
+  }
+  return Put<HyperKind>(absl::MakeConstSpan(&relation, 1), current);
 }
 
 absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> PriorStore::GetSecondaries(

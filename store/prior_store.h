@@ -133,8 +133,10 @@ class PriorStore : public PriorSourceByKind<PriorStore>, public priors::PriorSin
   [[nodiscard]] absl::Status PutPairwise(const priors::PairwisePriors& pairwise);
   [[nodiscard]] absl::Status PutChains(const priors::PatternChains& chains);
   [[nodiscard]] absl::Status PutWall(const priors::WallPriors& wall);
-  // PriorSink: written under relation.prior_version, or the current version when that is 0. The
-  // key is canonicalised (secondaries sorted, each hyper-prior's indices permuted alongside).
+  // PriorSink: written under the current version when relation.prior_version is it or 0; one of
+  // an older version is dropped (OK: that version is no longer served), one of a newer version is
+  // FailedPrecondition (it is not published: learning writes it whole). The key is canonicalised
+  // (secondaries sorted, each hyper-prior's indices permuted alongside).
   [[nodiscard]] absl::Status PutHyper(const priors::HyperRelation& relation) override;
 
   // Secondary ids that have pairwise priors with `dominant`, sorted ascending.

@@ -127,6 +127,31 @@ TEST_P(PriorStoreTest, HyperRoundTripUnderCurrentVersion) {
   EXPECT_EQ((*got)->priors, h.priors);
 }
 
+// A hyper write names the version it was generated against: the current one is written, an older
+// one (no longer served) is dropped, and one not yet published is refused, so that no writer puts
+// entries into a version that learning is still writing.
+TEST_P(PriorStoreTest, HyperWritesGoToTheCurrentVersionOnly) {
+  ASSERT_TRUE(store_->PutMeta({7, "p", "d"}).ok());
+  priors::HyperRelation h;
+  h.key = priors::HyperKey::Make("desk", {"chair", "lamp"});
+  h.priors = {{0, 1}};
+  h.prior_version = 8;
+  const absl::Status ahead = store_->PutHyper(h);
+  EXPECT_EQ(ahead.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(ahead.message()),
+              ::testing::HasSubstr("prior version 8 is not published"));
+  h.prior_version = 6;
+  ASSERT_TRUE(store_->PutHyper(h).ok());
+  auto got = store_->GetHyper(h.key);
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(*got, nullptr) << "a relation of version 6 is not written under 7";
+  h.prior_version = 7;
+  ASSERT_TRUE(store_->PutHyper(h).ok());
+  got = store_->GetHyper(h.key);
+  ASSERT_TRUE(got.ok() && *got);
+  EXPECT_EQ((*got)->prior_version, 7u);
+}
+
 TEST_P(PriorStoreTest, HyperKeyIsCanonicalSortedMultiset) {
   priors::HyperRelation h;
   h.key.dominant = "desk";
