@@ -29,6 +29,11 @@ void SerialExecutor::RunSync(std::function<void()> fn) {
   done.WaitForNotification();
 }
 
+size_t SerialExecutor::queued() const {
+  hl::base::MutexLock lock(&mu_);
+  return queue_.size();
+}
+
 void SerialExecutor::Shutdown() {
   {
     hl::base::MutexLock lock(&mu_);

@@ -25,13 +25,15 @@ class SerialExecutor {
   // Posts `fn` and waits until it has run. Must not be called from the executor's thread.
   void RunSync(std::function<void()> fn);
   bool InExecutorThread() const { return std::this_thread::get_id() == thread_.get_id(); }
+  // Closures posted and not yet started.
+  size_t queued() const;
   void Shutdown();
 
  private:
   void Loop();
   bool HasWork() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return stopping_ || !queue_.empty(); }
 
-  hl::base::Mutex mu_;
+  mutable hl::base::Mutex mu_;
   std::deque<std::function<void()>> queue_ ABSL_GUARDED_BY(mu_);
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;

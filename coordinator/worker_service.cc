@@ -81,6 +81,37 @@ class StreamLink final : public WorkerLink {
   std::thread writer_;
 };
 
+// A worker stream's messages posted to the executor and not yet handled. The stream reads no
+// further message while kMaxPending are, so a worker that sends faster than the scheduler handles
+// is held back by gRPC's flow control instead of queueing closures (each with its message) without
+// bound. Thread-safe.
+class PendingMessages {
+ public:
+  static constexpr int kMaxPending = 16;
+
+  // Waits for a place; false when `context` was cancelled meanwhile.
+  bool Acquire(const grpc::ServerContext& context) {
+    hl::base::MutexLock lock(&mu_);
+    while (!mu_.AwaitWithTimeout(absl::Condition(this, &PendingMessages::HasRoom),
+                                 absl::Milliseconds(100))) {
+      if (context.IsCancelled()) return false;
+    }
+    ++pending_;
+    return true;
+  }
+
+  void Release() {
+    hl::base::MutexLock lock(&mu_);
+    --pending_;
+  }
+
+ private:
+  bool HasRoom() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return pending_ < kMaxPending; }
+
+  hl::base::Mutex mu_;
+  int pending_ ABSL_GUARDED_BY(mu_) = 0;
+};
+
 }  // namespace
 
 grpc::Status WorkerServiceImpl::Connect(
@@ -108,13 +139,15 @@ grpc::Status WorkerServiceImpl::Connect(
   executor_->Post([this, id, hello = message.hello(), credits = message.credits(), link] {
     scheduler_->WorkerConnected(id, hello, credits, link);
   });
-  while (stream->Read(&message)) {
+  auto pending = std::make_shared<PendingMessages>();
+  while (pending->Acquire(*context) && stream->Read(&message)) {
     // One closure per message, whatever it carries: results first, then the credits they return.
-    executor_->Post([this, id, message = std::move(message)]() mutable {
+    executor_->Post([this, id, pending, message = std::move(message)]() mutable {
       if (message.has_heartbeat()) scheduler_->WorkerHeartbeat(id, message.heartbeat());
       for (auto& result : *message.mutable_results())
         scheduler_->WorkerResult(id, std::move(result));
       scheduler_->WorkerCredits(id, message.credits());
+      pending->Release();
     });
     message = v1::WorkerMessage();
   }
