@@ -163,6 +163,21 @@ Loop SplitAndRotate(const GridPolygon::ring_type& ring, const Welder& welder, do
 
 absl::StatusOr<Polygon> UnionOutline(absl::Span<const std::array<Vec2, 3>> triangles,
                                      double weld_m) {
+  if (!std::isfinite(weld_m) || weld_m <= 0) {
+    return absl::InvalidArgumentError(absl::StrCat("weld distance ", weld_m, " is not positive"));
+  }
+  // Grid cells stay within 2^30 of the origin, so that rounding to them and GridCross (products of
+  // differences of two cells) cannot overflow.
+  const double reach = std::ldexp(weld_m, 30);
+  for (size_t i = 0; i < triangles.size(); ++i) {
+    for (const Vec2& p : triangles[i]) {
+      if (!(std::abs(p.x) <= reach && std::abs(p.z) <= reach)) {
+        return absl::InvalidArgumentError(absl::StrCat("triangle ", i, ": vertex (", p.x, ", ", p.z,
+                                                       ") is not finite or beyond ", reach,
+                                                       " m of the origin"));
+      }
+    }
+  }
   Welder welder(weld_m);
   for (const auto& t : triangles) {
     for (const Vec2& p : t) welder.Add(p);

@@ -23,8 +23,9 @@ namespace hl::geometry {
 //   It starts where the mesh's own vertex order starts: at the boundary edge whose two endpoints
 //   were listed first (edges split at vertices lying on them, endpoints compared by the order of
 //   first listing, the lower of the two first), or the first kept vertex after its start.
-// InvalidArgument when no triangle has area, no piece has area or the outline is not a valid
-// Polygon (Polygon::Validate's message).
+// InvalidArgument when a vertex is not finite or lies beyond 2^30 weld_m of the origin (about
+// 107 km for the default), when no triangle has area, no piece has area or the outline is not a
+// valid Polygon (Polygon::Validate's message).
 [[nodiscard]] absl::StatusOr<Polygon> UnionOutline(absl::Span<const std::array<Vec2, 3>> triangles,
                                                    double weld_m = 1e-4);
 

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -56,6 +58,22 @@ TEST(UnionOutlineTest, NoTriangleWithAreaIsAnError) {
               HasSubstr("no non-degenerate triangle"));
   const std::vector<std::array<Vec2, 3>> sliver = {{Vec2{0, 0}, Vec2{1, 0}, Vec2{2, 1e-9}}};
   EXPECT_EQ(UnionOutline(sliver).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Coordinates whose grid cells would overflow 64-bit arithmetic, and ones not finite, are an
+// error naming the triangle, not undefined behaviour; the largest allowed still works.
+TEST(UnionOutlineTest, VerticesTooFarOrNotFiniteAreAnError) {
+  const double reach = std::ldexp(1e-4, 30);  // the default weld's
+  EXPECT_TRUE(UnionOutline(Square({reach - 2, reach - 2}, 1)).ok());
+  for (const double far : {reach * 1.01, 1e20, 1e300, std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN()}) {
+    std::vector<std::array<Vec2, 3>> tris = Square({0, 0}, 1);
+    tris.push_back({Vec2{0, 0}, Vec2{far, 0}, Vec2{0, 1}});
+    const absl::StatusOr<Polygon> p = UnionOutline(tris);
+    EXPECT_EQ(p.status().code(), absl::StatusCode::kInvalidArgument) << far;
+    EXPECT_THAT(std::string(p.status().message()), HasSubstr("triangle 2: vertex")) << far;
+  }
+  EXPECT_EQ(UnionOutline(Square({0, 0}, 1), 0).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(UnionOutlineTest, DisconnectedPiecesGiveTheLargest) {
