@@ -1,6 +1,5 @@
 #include "coordinator/coordinator.h"
 
-
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -124,7 +123,7 @@ void Coordinator::WithScheduler(const std::function<void(Scheduler&)>& fn) {
 }
 
 void Coordinator::TimerLoop() {
-  absl::Time next_live = absl::Now() + absl::Seconds(1);
+  absl::Time next_live = SteadyNow() + absl::Seconds(1);
   bool serving = true;
   while (!stop_.WaitForNotificationWithTimeout(options_.tick)) {
     executor_->Post([this] { scheduler_->Tick(); });
@@ -137,8 +136,8 @@ void Coordinator::TimerLoop() {
       health_service_.SetServingStatus(serving);
       if (health_) health_->SetServing(serving);
     }
-    if (absl::Now() >= next_live) {
-      next_live = absl::Now() + absl::Seconds(1);
+    if (SteadyNow() >= next_live) {
+      next_live = SteadyNow() + absl::Seconds(1);
       executor_->Post([this] { scheduler_->PublishLive(); });
     }
   }

@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/types/span.h"
 #include "codec/codec.h"
+#include "coordinator/clock.h"
 #include "coordinator/room_intake.h"
 #include "coordinator/services.h"
 #include "core/base/mutex.h"
@@ -204,7 +205,7 @@ class LayoutServiceImpl::SubmissionSlot {
     }
     ++open;
     id_ = service_->next_submission_++;
-    service_->submissions_.emplace(id_, OpenSubmission{context, std::move(principal), absl::Now()});
+    service_->submissions_.emplace(id_, OpenSubmission{context, std::move(principal), SteadyNow()});
   }
   ~SubmissionSlot() {
     if (id_ == 0) return;
@@ -222,7 +223,7 @@ class LayoutServiceImpl::SubmissionSlot {
   // The stream received something.
   void Touch() {
     hl::base::MutexLock lock(&service_->submissions_mu_);
-    service_->submissions_[id_].last_activity = absl::Now();
+    service_->submissions_[id_].last_activity = SteadyNow();
   }
   bool cancelled_idle() {
     hl::base::MutexLock lock(&service_->submissions_mu_);
@@ -271,7 +272,7 @@ class LayoutServiceImpl::WaitingCallSlot {
 };
 
 void LayoutServiceImpl::CancelIdleSubmissions() {
-  const absl::Time now = absl::Now();
+  const absl::Time now = SteadyNow();
   hl::base::MutexLock lock(&submissions_mu_);
   for (auto& [id, open] : submissions_) {
     if (!open.cancelled_idle && now - open.last_activity > options_.submission_idle_timeout) {
@@ -716,7 +717,7 @@ grpc::Status LayoutServiceImpl::StreamJobEvents(grpc::ServerContext* context,
       return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
     if (more) continue;
     if (closed) return grpc::Status::OK;
-    const absl::Time now = absl::Now();
+    const absl::Time now = SteadyNow();
     v1::Progress progress;
     v1::StatsSnapshot stats;
     uint64_t live = (*log)->Live(&progress, &stats);
