@@ -39,6 +39,17 @@ absl::StatusCode CodeOf(int error_number) {
   }
 }
 
+// Gives unnamed file `fd` (O_TMPFILE) the name `path`: through the descriptor itself where the
+// process may (AT_EMPTY_PATH needs CAP_DAC_READ_SEARCH; it saves resolving a /proc path), else
+// through /proc/self/fd. 0 or linkat's errno.
+int LinkUnnamed(int fd, const std::string& path) {
+  if (::linkat(fd, "", AT_FDCWD, path.c_str(), AT_EMPTY_PATH) == 0) return 0;
+  if (errno != ENOENT && errno != EPERM) return errno;
+  const std::string self = absl::StrCat("/proc/self/fd/", fd);
+  return ::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, path.c_str(), AT_SYMLINK_FOLLOW) == 0 ? 0
+                                                                                          : errno;
+}
+
 // Closes `fd` on every path out of a scope.
 class FileDescriptor {
  public:
@@ -115,14 +126,13 @@ class PosixEnv final : public Env {
     if (const int error = WriteAll(fd.get(), contents); error != 0) {
       return FileError(error, "write", path);
     }
-    const std::string self = absl::StrCat("/proc/self/fd/", fd.get());
-    if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, path.c_str(), AT_SYMLINK_FOLLOW) != 0) {
-      if (errno == ENOENT) return WriteThroughTemporaryName(path, contents);
-      if (errno != EEXIST) return FileError(errno, "write", path);
+    if (const int linked = LinkUnnamed(fd.get(), path); linked != 0) {
+      if (linked == ENOENT) return WriteThroughTemporaryName(path, contents);
+      if (linked != EEXIST) return FileError(linked, "write", path);
       // Replacing a file: named beside it, then renamed over it.
       const std::string temp = TemporaryName(path);
-      if (::linkat(AT_FDCWD, self.c_str(), AT_FDCWD, temp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
-        return FileError(errno, "write", path);
+      if (const int error = LinkUnnamed(fd.get(), temp); error != 0) {
+        return FileError(error, "write", path);
       }
       if (::rename(temp.c_str(), path.c_str()) != 0) {
         const int error = errno;
