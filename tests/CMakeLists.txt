@@ -53,7 +53,7 @@ hl_add_test(hl_scale_test scale hl_process hl_testing hl_coordinator hl_worker h
 if(TARGET hl_scale_test)
   target_sources(hl_scale_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)
 endif()
-hl_add_test(hl_rpc_test rpc hl_rpc hl_store)
+hl_add_test(hl_rpc_test rpc hl_rpc hl_store hl_testing)
 # The security suite runs the cluster's processes too (their helpers are the cluster suite's).
 hl_add_test(hl_security_test security hl_process hl_testing hl_rpc hl_coordinator hl_formats hl_corpus hl_store hl_priors)
 target_sources(hl_security_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cluster/cluster_helpers.cc)

@@ -19,6 +19,7 @@
 #include "gtest/gtest.h"
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
+#include "tests/testing/scratch_dirs.h"
 
 namespace hl::coordinator {
 namespace {
@@ -81,11 +82,8 @@ class JournalCheckTest : public ::testing::Test {
   void SetUp() override {
     const std::string name = absl::StrCat(
         "hl_journal_check_", ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    dir_ = (fs::path(::testing::TempDir()) / name).string();
-    // The journal, and what earlier runs' salvages left beside it.
-    for (const auto& entry : fs::directory_iterator(::testing::TempDir())) {
-      if (entry.path().filename().string().rfind(name, 0) == 0) fs::remove_all(entry.path());
-    }
+    // The journal in the test's scratch folder, with what a salvage moves aside beside it.
+    dir_ = testing::ScratchDir(name) + "/journal";
     std::mt19937 random(7);
     absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir_);
     ASSERT_TRUE(journal.ok()) << journal.status();

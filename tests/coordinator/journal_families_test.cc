@@ -18,6 +18,7 @@
 #include "rocksdb/db.h"
 #include "rocksdb/options.h"
 #include "rocksdb/statistics.h"
+#include "tests/testing/scratch_dirs.h"
 
 namespace hl::coordinator {
 namespace {
@@ -25,11 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 
-std::string FreshDir(const std::string& name) {
-  const std::string dir = (fs::path(::testing::TempDir()) / name).string();
-  fs::remove_all(dir);
-  return dir;
-}
+// A journal folder in the running test's scratch folder (removed when the test passes).
+std::string FreshDir(const std::string& name) { return testing::ScratchDir(name) + "/journal"; }
 
 TEST(JournalFamiliesTest, KeysGoToTheFamilyOfTheirKind) {
   EXPECT_EQ(JournalFamilyOf("r/job/0000000001"), JournalFamily::kRooms);

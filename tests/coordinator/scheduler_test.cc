@@ -20,6 +20,7 @@
 #include "gtest/gtest.h"
 #include "rocksdb/db.h"
 #include "tests/coordinator/fake_clock.h"
+#include "tests/testing/scratch_dirs.h"
 
 namespace hl::coordinator {
 namespace {
@@ -199,12 +200,12 @@ class SchedulerTest : public ::testing::Test {
     scheduler_->set_prior_version(7);
   }
 
-  // This test's journal folder, emptied.
+  // This test's journal folder, in its scratch folder (removed when the test passes).
   static std::string FreshJournalDir() {
-    std::string dir = ::testing::TempDir() + "/scheduler_journal_" +
-                      ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::filesystem::remove_all(dir);
-    return dir;
+    return testing::ScratchDir(
+               absl::StrCat("scheduler_journal_",
+                            ::testing::UnitTest::GetInstance()->current_test_info()->name())) +
+           "/journal";
   }
 
   // A fresh scheduler on the RocksDB journal in `dir`: a restart when one ran on it before.
@@ -978,8 +979,7 @@ namespace {
 // A corrupt journal entry fails its own job with DATA_LOSS naming it; the other job recovers and
 // finishes.
 TEST_F(SchedulerTest, CorruptJournalEntryFailsItsJobAndTheOthersRecover) {
-  const std::string dir = ::testing::TempDir() + "/scheduler_journal_corrupt";
-  std::filesystem::remove_all(dir);
+  const std::string dir = FreshJournalDir();
   absl::StatusOr<std::unique_ptr<Journal>> journal = OpenRocksDbJournal(dir);
   ASSERT_TRUE(journal.ok()) << journal.status();
   Make(*std::move(journal));

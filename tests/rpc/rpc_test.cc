@@ -18,6 +18,7 @@
 #include "rpc/transport.h"
 #include "store/prior_store.h"
 #include "store/store_service.h"
+#include "tests/testing/scratch_dirs.h"
 
 namespace hl::rpc {
 namespace {
@@ -25,9 +26,10 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// A file in the running test's scratch folder, removed with it when the test passes.
 std::string TempFile(const std::string& name, const std::string& text) {
   const std::string path =
-      (fs::temp_directory_path() / absl::StrCat("hl_rpc_", getpid(), "_", name)).string();
+      (fs::path(testing::ScratchDir(absl::StrCat("rpc_", name))) / name).string();
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
   return path;
 }
