@@ -1,7 +1,5 @@
 #include "coordinator/journal.h"
 
-#include <sys/statvfs.h>
-
 #include <cstdint>
 #include <cstdlib>
 #include <map>
@@ -15,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "coordinator/journal_families.h"
+#include "core/base/env.h"
 #include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "rocksdb/cache.h"
@@ -238,9 +237,9 @@ class RocksDbJournal final : public KeyValueJournal {
   // ResourceExhausted when the journal's file system has less than the reserve (and `bytes`)
   // free.
   absl::Status CheckSpace(size_t bytes) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    struct statvfs fs {};
-    if (statvfs(dir_.c_str(), &fs) != 0) return absl::OkStatus();  // unknown: let RocksDB try
-    const uint64_t free_bytes = uint64_t{fs.f_bavail} * fs.f_frsize;
+    const std::optional<uint64_t> free = base::FreeBytes(dir_);
+    if (!free.has_value()) return absl::OkStatus();  // unknown: let RocksDB try
+    const uint64_t free_bytes = *free;
     if (free_bytes >= kReserveBytes + bytes + kSpaceCheckBytes) return absl::OkStatus();
     return absl::ResourceExhaustedError(absl::StrCat("journal '", dir_, "': ", free_bytes,
                                                      " bytes free, below the reserve of ",

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <filesystem>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "rocksdb/write_batch.h"
+#include "store/rocksdb_logger.h"
 
 namespace hl::coordinator {
 namespace {
@@ -137,6 +139,11 @@ absl::Status JournalDb::Close() {
 absl::StatusOr<JournalDb> JournalDb::Open(const std::string& dir, const rocksdb::Options& options,
                                           bool read_only) {
   const std::string what = absl::StrCat("journal: open '", dir, "'");
+  // RocksDB logs an error for a database folder that does not exist yet; a new journal is none.
+  if (!read_only && options.create_if_missing) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+  }
   std::vector<std::string> existing;
   if (!rocksdb::DB::ListColumnFamilies(options, dir, &existing).ok()) existing.clear();  // new
   std::vector<rocksdb::ColumnFamilyDescriptor> descriptors;
@@ -160,6 +167,7 @@ absl::StatusOr<JournalDb> JournalDb::Open(const std::string& dir, const rocksdb:
   }
   rocksdb::DBOptions db_options(options);
   db_options.create_missing_column_families = !read_only;
+  if (db_options.info_log == nullptr) db_options.info_log = store::RocksDbLogger(what);
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
   rocksdb::DB* raw = nullptr;
   const rocksdb::Status s =

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <atomic>
 #include <filesystem>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/base/env.h"
 #include "core/base/mutex.h"
 #include "core/base/status_macros.h"
 #include "rocksdb/cache.h"
@@ -21,6 +23,7 @@
 #include "store/internal/keys.h"
 #include "store/prior_kind.h"
 #include "store/record_convert.h"
+#include "store/rocksdb_logger.h"
 
 namespace hl::store {
 namespace {
@@ -29,6 +32,9 @@ constexpr char kMetaFamily[] = "meta";
 constexpr char kCurrentVersionKey[] = "current_version";
 constexpr char kAllocatedVersionKey[] = "allocated_version";
 constexpr char kMetaSuffix[] = "meta";
+
+// The free space kept beside what a write and a flush of the memtables take (see CheckSpace).
+constexpr uint64_t kSpaceReserveBytes = uint64_t{16} << 20;
 
 absl::Status FromRocks(const rocksdb::Status& s, absl::string_view context) {
   if (s.ok()) return absl::OkStatus();
@@ -137,6 +143,7 @@ class RocksDbStore final : public PriorStore {
 
   absl::Status PutMeta(const StoreMeta& meta) override {
     HL_RETURN_IF_ERROR(CheckWritable());
+    HL_RETURN_IF_ERROR(CheckSpace(0));
     if (meta.version == 0) return absl::InvalidArgumentError("meta: version must be non-zero");
     rocksdb::WriteBatch batch;
     const std::string key = absl::StrCat(internal::VersionPrefix(meta.version), kMetaSuffix);
@@ -154,6 +161,7 @@ class RocksDbStore final : public PriorStore {
 
   absl::StatusOr<uint64_t> AllocateVersion() override {
     HL_RETURN_IF_ERROR(CheckWritable());
+    HL_RETURN_IF_ERROR(CheckSpace(0));
     hl::base::MutexLock lock(&allocate_mu_);
     std::string value;
     rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), meta_, kAllocatedVersionKey, &value);
@@ -175,6 +183,7 @@ class RocksDbStore final : public PriorStore {
       return absl::FailedPreconditionError(
           absl::StrCat(path_, ": DropVersionsBelow: would drop the current version"));
     }
+    HL_RETURN_IF_ERROR(CheckSpace(0));
     // Every versioned key starts with its 8-byte big-endian version, so [0, v) is one key range
     // per family. The meta family's unversioned keys ("current_version", ...) start with a letter
     // and lie above any version prefix in use.
@@ -214,6 +223,9 @@ class RocksDbStore final : public PriorStore {
  protected:
   absl::Status WriteRaw(absl::Span<const RawEntry> entries) override {
     HL_RETURN_IF_ERROR(CheckWritable());
+    size_t bytes = 0;
+    for (const auto& e : entries) bytes += e.key.size() + e.value.size();
+    HL_RETURN_IF_ERROR(CheckSpace(bytes));
     rocksdb::WriteBatch wb;
     for (const auto& e : entries) {
       HL_ASSIGN_OR_RETURN(rocksdb::ColumnFamilyHandle * family, FamilyForWrite(e.table));
@@ -230,6 +242,25 @@ class RocksDbStore final : public PriorStore {
   }
 
  private:
+  // RocksDB must never see a full disk: a write-ahead-log append that fails leaves its writer in a
+  // state where the next write aborts the process (an assertion in Debian's RocksDB 7.8), and a
+  // flush that fails stops every write until RocksDB finds 64 MB free. So a write goes ahead only
+  // while the disk has room for it, for flushing every memtable, and a reserve; otherwise it is
+  // UNAVAILABLE, as for a store that cannot be reached: a waiting hyper-relation is generated
+  // again once there is room, and `learn` fails naming the store.
+  absl::Status CheckSpace(size_t bytes) const {
+    const std::optional<uint64_t> free = base::FreeBytes(path_);
+    if (!free.has_value()) return absl::OkStatus();  // unknown: let RocksDB try
+    uint64_t memtables = 0;
+    if (!db_->GetAggregatedIntProperty(rocksdb::DB::Properties::kCurSizeAllMemTables, &memtables))
+      memtables = 0;
+    const uint64_t needed = kSpaceReserveBytes + memtables + bytes;
+    if (*free >= needed) return absl::OkStatus();
+    return absl::UnavailableError(absl::StrCat("prior store '", path_, "': ", *free,
+                                               " bytes free, fewer than the ", needed,
+                                               " a write needs with the reserve (disk full?)"));
+  }
+
   // The family of `table`; nullptr when it was never created (it holds nothing).
   rocksdb::ColumnFamilyHandle* Family(absl::string_view table) const {
     if (auto it = families_.find(table); it != families_.end()) return it->second;
@@ -301,6 +332,11 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
           "`hyperlayout priors import`)"));
     }
   }
+  // RocksDB logs an error for a database folder that does not exist yet; a new store is no error.
+  if (!options.read_only && options.create_if_missing) {
+    std::error_code ec;
+    std::filesystem::create_directories(path, ec);
+  }
   rocksdb::BlockBasedTableOptions table;
   table.block_cache = rocksdb::NewLRUCache(options.block_cache_bytes);
   table.filter_policy.reset(rocksdb::NewBloomFilterPolicy(options.bloom_bits_per_key));
@@ -326,6 +362,7 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
   db_options.create_if_missing = options.create_if_missing;
   db_options.create_missing_column_families = options.create_if_missing;
   db_options.max_background_jobs = 2;
+  db_options.info_log = RocksDbLogger(absl::StrCat("prior store ", path));
 
   // Every family on disk must be opened (kinds this build does not know included), and the
   // built-in kinds' families exist from the first open on.

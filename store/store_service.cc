@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
 #include "core/base/status_macros.h"
 #include "rpc/status.h"
 #include "spdlog/spdlog.h"
@@ -257,7 +258,20 @@ grpc::Status StoreServiceImpl::PutHyper(grpc::ServerContext* context,
   }
   auto relation = FromRecord(request->hyper());
   if (!relation.ok()) return rpc::ToGrpcStatus(relation.status());
-  return rpc::ToGrpcStatus(store_->PutHyper(*relation));
+  const absl::Status put = store_->PutHyper(*relation);
+  if (IsInfrastructureError(put)) {
+    // Said here, where the operator looks (at most every 10 s): the writers only retry.
+    const int64_t now_ms = absl::ToUnixMillis(absl::Now());
+    int64_t last = last_write_warning_ms_.load(std::memory_order_relaxed);
+    if (now_ms - last >= 10'000 &&
+        last_write_warning_ms_.compare_exchange_strong(last, now_ms, std::memory_order_relaxed)) {
+      spdlog::warn(
+          "store: a generated hyper-relation cannot be written, and is generated again "
+          "until it can: {}",
+          std::string(put.message()));
+    }
+  }
+  return rpc::ToGrpcStatus(put);
 }
 
 }  // namespace hl::store

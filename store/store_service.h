@@ -2,6 +2,8 @@
 // a thin adapter: convert the proto, call PriorStore, convert back, map absl::Status 1:1.
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -79,6 +81,7 @@ class StoreServiceImpl final : public hyperlayout::v1::PriorStoreService::Servic
   const std::shared_ptr<const rpc::Authenticator> auth_;
   hl::base::Mutex counts_mu_;
   Counts counts_ ABSL_GUARDED_BY(counts_mu_);
+  std::atomic<int64_t> last_write_warning_ms_{0};  // PutHyper's refusals, logged every 10 s
 };
 
 struct RemoteOptions {

@@ -40,6 +40,7 @@ struct ConnectionState {
   // could not be made): the credits of finished tasks are withheld, so the worker takes no tasks,
   // until the store answers again.
   bool store_down ABSL_GUARDED_BY(mu) = false;
+  std::string store_down_why ABSL_GUARDED_BY(mu);  // the error that stopped the last task
   int withheld ABSL_GUARDED_BY(mu) = 0;
 
   bool HasOutput() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
@@ -50,7 +51,10 @@ struct ConnectionState {
   // A task left the worker: its result and its credit go up with the next message (the credit
   // later, when the store is down).
   void Finish(v1::TaskResult result) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu) {
-    if (result.infrastructure()) store_down = true;
+    if (result.infrastructure()) {
+      store_down = true;
+      store_down_why = result.error().message();
+    }
     outbox.push_back(std::move(result));
     if (store_down) {
       withheld += window.Release();
@@ -157,14 +161,17 @@ void Worker::ServeConnection() {
       std::minstd_rand random(std::random_device{}());
       while (true) {
         std::shared_ptr<grpc::Channel> channel_now;
+        std::string why;
         {
           hl::base::MutexLock lock(&state->mu);
           state->mu.Await(absl::Condition(state.get(), &ConnectionState::StoreDownOrDead));
           if (!state->alive) return;
           channel_now = store_channel;
+          why = std::exchange(state->store_down_why, "");
         }
         ReportHealth(false);
-        spdlog::warn("worker {}: prior store unreachable: taking no tasks until it answers", id_);
+        spdlog::warn("worker {}: prior store unreachable{}{}: taking no tasks until it answers",
+                     id_, why.empty() ? "" : ": ", why);
         absl::Duration backoff = options_.backoff_initial;
         absl::Status status;
         while (true) {

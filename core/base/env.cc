@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -247,6 +248,12 @@ absl::StatusOr<std::vector<std::string>> ListJsonInputs(Env& env, const std::str
 absl::Status FileError(int error_number, absl::string_view verb, absl::string_view path) {
   return absl::Status(CodeOf(error_number), absl::StrCat("cannot ", verb, " '", path,
                                                          "': ", std::strerror(error_number)));
+}
+
+std::optional<uint64_t> FreeBytes(const std::string& path) {
+  struct statvfs fs {};
+  if (::statvfs(path.c_str(), &fs) != 0) return std::nullopt;
+  return uint64_t{fs.f_bavail} * fs.f_frsize;
 }
 
 }  // namespace hl::base

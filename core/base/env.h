@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,5 +67,9 @@ class Env {
 // The status for a failed file operation, by the table above: "cannot <verb> '<path>': <reason>".
 [[nodiscard]] absl::Status FileError(int error_number, absl::string_view verb,
                                      absl::string_view path);
+
+// The bytes an unprivileged process may still write on the file system holding `path`
+// (statvfs f_bavail); nullopt when that cannot be told.
+std::optional<uint64_t> FreeBytes(const std::string& path);
 
 }  // namespace hl::base
