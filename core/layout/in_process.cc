@@ -1,5 +1,6 @@
 #include "core/layout/in_process.h"
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -15,20 +16,76 @@ uint64_t HyperSeed(const priors::HyperKey& key, uint64_t prior_version) {
   return base::HashCombine(base::HashString(key.Encode()), prior_version);
 }
 
+namespace {
+
+// `base` with the relations a sink could not store (a store whose disk is full): the room is laid
+// out with them all the same, as it would be once they are stored.
+class WithUnstoredRelations final : public priors::PriorSource {
+ public:
+  WithUnstoredRelations(const priors::PriorSource& base,
+                        std::vector<std::shared_ptr<const priors::HyperRelation>> relations)
+      : base_(base), relations_(std::move(relations)) {}
+
+  uint64_t version() const override { return base_.version(); }
+  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
+      absl::string_view model_id) const override {
+    return base_.GetModel(model_id);
+  }
+  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
+      absl::string_view dominant) const override {
+    return base_.GetSecondaries(dominant);
+  }
+  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
+      absl::string_view dominant, absl::string_view secondary) const override {
+    return base_.GetPairwise(dominant, secondary);
+  }
+  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
+      absl::string_view dominant, absl::string_view secondary) const override {
+    return base_.GetChains(dominant, secondary);
+  }
+  absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
+      const priors::HyperKey& key) const override {
+    for (const auto& relation : relations_) {
+      if (relation->key == key) return relation;
+    }
+    return base_.GetHyper(key);
+  }
+  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
+      absl::string_view dominant) const override {
+    return base_.GetWall(dominant);
+  }
+
+ private:
+  const priors::PriorSource& base_;
+  const std::vector<std::shared_ptr<const priors::HyperRelation>> relations_;
+};
+
+}  // namespace
+
 absl::StatusOr<scene::RoomLayout> LayoutRoomInProcess(
     const scene::Room& room, const priors::PriorSource& source, priors::PriorSink* sink,
     const LayoutOptions& options, const priors::HyperOptions& hyper_options, uint64_t seed) {
   HL_ASSIGN_OR_RETURN(LayoutOutcome outcome, LayoutRoom(room, source, options, seed));
   if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
   if (sink != nullptr) {
+    // A relation the sink cannot take now (UNAVAILABLE, RESOURCE_EXHAUSTED: a store without room
+    // on its disk) is used unstored: the room's layout is the same, and the next run generates the
+    // relation again.
+    std::vector<std::shared_ptr<const priors::HyperRelation>> unstored;
     for (const priors::HyperKey& key : outcome.missing_hyper) {
       HL_ASSIGN_OR_RETURN(priors::HyperRelation relation,
                           priors::GenerateHyperRelation(key, source, hyper_options,
                                                         HyperSeed(key, source.version())));
       relation.prior_version = source.version();
-      HL_RETURN_IF_ERROR(sink->PutHyper(relation));
+      const absl::Status put = sink->PutHyper(relation);
+      if (absl::IsUnavailable(put) || absl::IsResourceExhausted(put)) {
+        unstored.push_back(std::make_shared<const priors::HyperRelation>(std::move(relation)));
+      } else if (!put.ok()) {
+        return put;
+      }
     }
-    HL_ASSIGN_OR_RETURN(outcome, LayoutRoom(room, source, options, seed));
+    const WithUnstoredRelations with_unstored(source, std::move(unstored));
+    HL_ASSIGN_OR_RETURN(outcome, LayoutRoom(room, with_unstored, options, seed));
     if (outcome.missing_hyper.empty()) return std::move(outcome.layout);
   }
   std::vector<std::string> keys;

@@ -64,6 +64,7 @@ struct Golden {
   uint64_t hash = 0;
   int rooms = 0;
   int placed = 0;
+  int hyper_used = 0;  // the priors were read: the set is not laid out without them
 };
 
 Golden LayOutGoldenSet() {
@@ -85,13 +86,14 @@ Golden LayOutGoldenSet() {
     hash.Add(Canonical(*layout));
     ++golden.rooms;
     for (const scene::ObjectLayout& o : layout->objects) golden.placed += o.placed ? 1 : 0;
+    golden.hyper_used += layout->stats.hyper_used;
   }
   golden.hash = hash.value();
   return golden;
 }
 
 // The pinned layouts of the golden set. Update deliberately, see the header comment.
-constexpr uint64_t kGoldenHash = 0xc87c12aa2f1e637full;
+constexpr uint64_t kGoldenHash = 0x3464a5854ff83af0ull;
 
 TEST(GoldenLayoutTest, PinnedHashOfTheGoldenSet) {
   const Golden golden = LayOutGoldenSet();
@@ -99,6 +101,7 @@ TEST(GoldenLayoutTest, PinnedHashOfTheGoldenSet) {
               golden.placed, golden.hash);
   ASSERT_EQ(golden.rooms, 60);
   EXPECT_GT(golden.placed, 0);
+  EXPECT_GT(golden.hyper_used, 0);
   EXPECT_EQ(golden.hash, kGoldenHash)
       << "layouts of the golden set changed: if intended, pin the printed hash";
 }

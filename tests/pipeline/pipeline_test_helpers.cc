@@ -18,6 +18,7 @@ std::unique_ptr<store::PriorStore> StoreOfLearnedPriors(const corpus::Corpus& le
   batch.walls = learned.wall;
   std::unique_ptr<store::PriorStore> s = store::NewMemoryStore();
   EXPECT_TRUE(s->Write(batch).ok());
+  EXPECT_TRUE(s->PutMeta({1, "learned in the test", ""}).ok());  // readers see version 1
   return s;
 }
 

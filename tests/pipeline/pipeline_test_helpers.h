@@ -9,8 +9,8 @@
 
 namespace hl::layout::testing {
 
-// An in-memory store holding `learned` and every model of `learn_corpus`'s catalog under version 1
-// (no meta written). Fails the calling test when the write fails.
+// An in-memory store holding `learned` and every model of `learn_corpus`'s catalog under version 1,
+// published (its meta written), so reads see it. Fails the calling test when a write fails.
 std::unique_ptr<store::PriorStore> StoreOfLearnedPriors(const corpus::Corpus& learn_corpus,
                                                         const priors::LearnedPriors& learned);
 
