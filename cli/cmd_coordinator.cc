@@ -107,6 +107,10 @@ int RunCoordinator(const CoordinatorFlags& flags) {
       absl::FPrintF(stderr, "coordinator: %s\n", opened.status().ToString());
       return 1;
     }
+    if (absl::Status published = store::CheckPublished(**opened, flags.store); !published.ok()) {
+      absl::FPrintF(stderr, "coordinator: %s\n", published.ToString());
+      return 1;
+    }
     prior_store = *std::move(opened);
     store_service = std::make_unique<store::StoreServiceImpl>(prior_store.get(), transport->auth);
     options.extra_services.push_back(store_service.get());
@@ -183,6 +187,10 @@ int RunStoreServer(const StoreFlags& flags) {
       store::OpenRocksDbStore(flags.store, store_options);
   if (!opened.ok()) {
     absl::FPrintF(stderr, "store: %s\n", opened.status().ToString());
+    return 1;
+  }
+  if (absl::Status published = store::CheckPublished(**opened, flags.store); !published.ok()) {
+    absl::FPrintF(stderr, "store: %s\n", published.ToString());
     return 1;
   }
   absl::StatusOr<rpc::ServerTransport> transport =

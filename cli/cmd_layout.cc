@@ -64,6 +64,10 @@ int RunLayout(const LayoutFlags& flags) {
     absl::FPrintF(stderr, "layout: %s\n", opened.status().ToString());
     return 1;
   }
+  if (absl::Status published = store::CheckPublished(**opened, flags.store); !published.ok()) {
+    absl::FPrintF(stderr, "layout: %s\n", published.ToString());
+    return 1;
+  }
   store::PriorStore& prior_store = **opened;
   // Absent hyper-relations are not cached, so a room retried after generating one sees it.
   const store::CachingPriorSource cached(&prior_store);

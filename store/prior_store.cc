@@ -137,4 +137,11 @@ absl::StatusOr<priors::HyperRelation> CanonicalHyperRelation(
   return out;
 }
 
+absl::Status CheckPublished(const PriorStore& store, absl::string_view path) {
+  if (store.version() != 0) return absl::OkStatus();
+  return absl::FailedPreconditionError(absl::StrCat(
+      "prior store '", path, "': no prior version is published (no `hyperlayout learn` or ",
+      "`hyperlayout priors import` into it finished); run one, then start again"));
+}
+
 }  // namespace hl::store

@@ -212,6 +212,11 @@ class PriorStore : public PriorSourceByKind<PriorStore>, public priors::PriorSin
 [[nodiscard]] absl::StatusOr<priors::HyperRelation> CanonicalHyperRelation(
     const priors::HyperRelation& relation);
 
+// OK when `store` serves a published version; else FailedPrecondition naming `path`: a store none
+// of whose learning runs finished holds no priors a reader sees, and layouts read from it would be
+// laid out without any.
+[[nodiscard]] absl::Status CheckPublished(const PriorStore& store, absl::string_view path);
+
 // The in-memory fake: same semantics as the RocksDB store, nothing persisted. Thread-safe.
 std::unique_ptr<PriorStore> NewMemoryStore();
 

@@ -16,6 +16,7 @@
 #include "rapidjson/document.h"
 #include "rapidjson/stringbuffer.h"
 #include "rapidjson/writer.h"
+#include "store/rocksdb_store.h"
 #include "tests/cli/cli_test_helpers.h"
 #include "tests/cluster/cluster_helpers.h"
 
@@ -431,6 +432,19 @@ TEST_F(LayoutCliTest, UsageErrorsExitTwoAndMissingPathsAreNamedErrors) {
     EXPECT_EQ(run.exit_code, 1) << command << run.err;
     EXPECT_THAT(run.err, HasSubstr(typo.string())) << command;
     EXPECT_FALSE(fs::exists(typo)) << command << " created the store";
+  }
+  // A store that no learning run finished in: its layouts would be laid out without priors.
+  const fs::path unpublished = r / "unpublished-store";
+  ASSERT_TRUE(store::OpenRocksDbStore(unpublished.string()).ok());
+  for (const std::string& command : {"layout --in " + (r / "B/rooms").string() + " --out " +
+                                         (r / "O_unpublished").string() + " --store ",
+                                     std::string("store --listen 127.0.0.1:0 --store "),
+                                     std::string("coordinator --listen 127.0.0.1:0 --store ")}) {
+    run = RunHyperlayout(command + unpublished.string(), r);
+    EXPECT_EQ(run.exit_code, 1) << command << run.err;
+    EXPECT_THAT(run.err,
+                AllOf(HasSubstr(unpublished.string()), HasSubstr("no prior version is published")))
+        << command;
   }
 }
 
