@@ -88,24 +88,38 @@ bool Overlaps(const Aabb2& a, const Aabb2& b, double clearance) {
 
 Vec2 Obb::AxisX() const { return Rotate({1, 0}, theta); }
 Vec2 Obb::AxisZ() const { return Rotate({0, 1}, theta); }
+std::array<Vec2, 2> Obb::Axes() const {
+  const double c = std::cos(theta), s = std::sin(theta);
+  return {Rotate({1, 0}, c, s), Rotate({0, 1}, c, s)};
+}
 
-std::array<Vec2, 4> Obb::Corners() const {
-  const Vec2 ax = AxisX() * half.x;
-  const Vec2 az = AxisZ() * half.z;
+std::array<Vec2, 4> Obb::Corners() const { return Corners(Axes()); }
+
+std::array<Vec2, 4> Obb::Corners(const ObbAxes& axes) const {
+  const Vec2 ax = axes[0] * half.x;
+  const Vec2 az = axes[1] * half.z;
   // Counter-clockwise for any theta: Rotate() is a proper rotation (determinant 1).
   return {center - ax - az, center + ax - az, center + ax + az, center - ax + az};
 }
 
-Aabb2 Obb::Bounds() const {
-  const double rx = half.x * std::abs(std::cos(theta)) + half.z * std::abs(std::sin(theta));
-  const double rz = half.x * std::abs(std::sin(theta)) + half.z * std::abs(std::cos(theta));
+Aabb2 Obb::Bounds() const { return Bounds(Axes()); }
+
+Aabb2 Obb::Bounds(const ObbAxes& axes) const {
+  // AxisX() = (cos, -sin) and AxisZ() = (sin, cos), exactly (Rotate of unit vectors).
+  const double c = std::abs(axes[0].x), s = std::abs(axes[1].x);
+  const double rx = half.x * c + half.z * s;
+  const double rz = half.x * s + half.z * c;
   return {{center.x - rx, center.z - rz}, {center.x + rx, center.z + rz}};
 }
 
 bool Overlaps(const Obb& a, const Obb& b, double clearance) {
+  return Overlaps(a, a.Axes(), b, b.Axes(), clearance);
+}
+
+bool Overlaps(const Obb& a, const ObbAxes& a_axes, const Obb& b, const ObbAxes& b_axes,
+              double clearance) {
   const Vec2 d = b.center - a.center;
-  // Each box's axes once (the trigonometry is most of this test's cost).
-  const Vec2 axes[4] = {a.AxisX(), a.AxisZ(), b.AxisX(), b.AxisZ()};
+  const Vec2 axes[4] = {a_axes[0], a_axes[1], b_axes[0], b_axes[1]};
   for (const Vec2& axis : axes) {
     const double ra = ProjectedRadius(a.half, axes[0], axes[1], axis) + clearance;
     const double rb = ProjectedRadius(b.half, axes[2], axes[3], axis);
@@ -131,8 +145,8 @@ double OverlapArea(const Obb& a, const Obb& b) {
 
 bool Contains(const Obb& box, Vec2 p) {
   const Vec2 d = p - box.center;
-  return std::abs(Dot(d, box.AxisX())) <= box.half.x + 1e-12 &&
-         std::abs(Dot(d, box.AxisZ())) <= box.half.z + 1e-12;
+  const auto [ax, az] = box.Axes();
+  return std::abs(Dot(d, ax)) <= box.half.x + 1e-12 && std::abs(Dot(d, az)) <= box.half.z + 1e-12;
 }
 
 Polygon::Polygon(std::vector<Vec2> vertices) : vertices_(std::move(vertices)) {
@@ -243,7 +257,11 @@ bool Contains(const Polygon& polygon, Vec2 p) {
 }
 
 bool Contains(const Polygon& polygon, const Obb& box, double tolerance) {
-  const Aabb2 bb = box.Bounds();
+  return Contains(polygon, box, box.Axes(), tolerance);
+}
+
+bool Contains(const Polygon& polygon, const Obb& box, const ObbAxes& axes, double tolerance) {
+  const Aabb2 bb = box.Bounds(axes);
   const Aabb2 pb = polygon.Bounds();
   if (bb.min.x < pb.min.x - tolerance || bb.max.x > pb.max.x + tolerance ||
       bb.min.z < pb.min.z - tolerance || bb.max.z > pb.max.z + tolerance) {
@@ -254,11 +272,11 @@ bool Contains(const Polygon& polygon, const Obb& box, double tolerance) {
   Obb inner = box;
   inner.half.x = std::max(0.0, box.half.x - tolerance);
   inner.half.z = std::max(0.0, box.half.z - tolerance);
-  for (const Vec2& c : inner.Corners()) {
+  const auto corners = inner.Corners(axes);  // inner turns as box does
+  for (const Vec2& c : corners) {
     if (!Contains(polygon, c)) return false;
   }
-  const Vec2 ax = inner.AxisX();
-  const Vec2 az = inner.AxisZ();
+  const auto [ax, az] = axes;
   for (const Vec2& v : polygon.vertices()) {
     const Vec2 d = v - inner.center;
     if (std::abs(Dot(d, ax)) < inner.half.x - 1e-12 &&
@@ -268,7 +286,6 @@ bool Contains(const Polygon& polygon, const Obb& box, double tolerance) {
   }
   // An edge may still pass through the box between two outside vertices (a thin notch): test edges
   // against the box's sides.
-  const auto corners = inner.Corners();
   const auto& pv = polygon.vertices();
   for (size_t i = 0; i < pv.size(); ++i) {
     const Vec2 a = pv[i];

@@ -86,11 +86,21 @@ struct Obb {
   // Unit local axes in world coordinates.
   Vec2 AxisX() const;
   Vec2 AxisZ() const;
+  // Both axes from one cos and sin of theta: the bits of AxisX() and AxisZ(). The overloads below
+  // take them, for a box tested many times (the trigonometry is most of a test's cost); each gives
+  // the bits of the overload without.
+  std::array<Vec2, 2> Axes() const;
+  std::array<Vec2, 4> Corners(const std::array<Vec2, 2>& axes) const;
+  Aabb2 Bounds(const std::array<Vec2, 2>& axes) const;
 };
+using ObbAxes = std::array<Vec2, 2>;
 
 // Separating-axis test: true when `a` grown by `clearance` [m] on every side intersects `b` with
 // positive area. Touching boxes do not overlap at clearance 0.
 bool Overlaps(const Obb& a, const Obb& b, double clearance = 0);
+// The same with the boxes' Axes() given.
+bool Overlaps(const Obb& a, const ObbAxes& a_axes, const Obb& b, const ObbAxes& b_axes,
+              double clearance = 0);
 // Area of a and b's intersection [m^2].
 double OverlapArea(const Obb& a, const Obb& b);
 bool Contains(const Obb& box, Vec2 p);
@@ -130,6 +140,8 @@ bool Contains(const Polygon& polygon, Vec2 p);
 // True when `box` lies inside `polygon` up to `tolerance` [m]: every corner inside and no polygon
 // edge crossing into the box's interior (catches the reflex corner of an L-shaped room).
 bool Contains(const Polygon& polygon, const Obb& box, double tolerance = 1e-6);
+// The same with the box's Axes() given.
+bool Contains(const Polygon& polygon, const Obb& box, const ObbAxes& axes, double tolerance = 1e-6);
 // Area of box ∩ polygon [m^2] (non-convex polygons allowed).
 double IntersectionArea(const Polygon& polygon, const Obb& box);
 // Area of the box outside the polygon [m^2].

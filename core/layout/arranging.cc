@@ -39,6 +39,7 @@ struct PlacedBox {
   Obb box;
   Aabb2 bounds;
   double top = 0;
+  geometry::ObbAxes axes;  // box.Axes()
 };
 
 // A placed group as the heuristic poses see it: its extent along its wall.
@@ -88,6 +89,7 @@ struct Block {
   Aabb2 bounds;
   bool window = false;
   double mid_height = 0;
+  geometry::ObbAxes axes;  // box.Axes()
 };
 
 Aabb2 Merge(const Aabb2& a, const Aabb2& b) {
@@ -96,12 +98,16 @@ Aabb2 Merge(const Aabb2& a, const Aabb2& b) {
 }
 
 // Projection range of `box` on the unit axis `axis`.
-void ProjectObb(const Obb& box, Vec2 axis, double& lo, double& hi) {
+void ProjectObb(const Obb& box, const std::array<Vec2, 2>& box_axes, Vec2 axis, double& lo,
+                double& hi) {
   const double c = geometry::Dot(box.center, axis);
-  const double r = box.half.x * std::abs(geometry::Dot(box.AxisX(), axis)) +
-                   box.half.z * std::abs(geometry::Dot(box.AxisZ(), axis));
+  const double r = box.half.x * std::abs(geometry::Dot(box_axes[0], axis)) +
+                   box.half.z * std::abs(geometry::Dot(box_axes[1], axis));
   lo = c - r;
   hi = c + r;
+}
+void ProjectObb(const Obb& box, Vec2 axis, double& lo, double& hi) {
+  ProjectObb(box, box.Axes(), axis, lo, hi);
 }
 
 // `local` (group frame) turned by theta (cos_t, sin_t given) about the group origin.
@@ -134,7 +140,8 @@ class Arranger {
          MakeOpeningBlocks(room, options.door_clearance_m, options.window_clearance_m)) {
       Block b;
       b.box = ob.box;
-      b.bounds = ob.box.Bounds();
+      b.axes = ob.box.Axes();
+      b.bounds = ob.box.Bounds(b.axes);
       b.window = ob.kind == scene::OpeningKind::kWindow;
       b.mid_height = (ob.bottom + ob.top) / 2;
       blocks_.push_back(b);
@@ -330,7 +337,8 @@ class Arranger {
     auto add = [&](const Obb& local, double top, std::vector<PlacedBox>& to) {
       Obb box = Turned(local, p.pose.theta, cos_t, sin_t);
       box.center = box.center + origin;
-      to.push_back({box, box.Bounds(), top});
+      const geometry::ObbAxes axes = box.Axes();
+      to.push_back({box, box.Bounds(axes), top, axes});
       if (p.wall >= 0 && (g.floor_layer() ? &to == &floor_ : true)) {
         const Wall& w = walls_[p.wall];
         double lo, hi;
@@ -461,19 +469,24 @@ class Arranger {
     // Members turned about the origin; their projections on the wall and its normal.
     world_.clear();
     world_rugs_.clear();
+    world_axes_.clear();
+    world_rug_axes_.clear();
     double lo_d = 1e300, hi_d = -1e300, lo_n = 1e300, hi_n = -1e300;
-    auto take = [&](const Obb& local, std::vector<Obb>& to) {
+    auto take = [&](const Obb& local, std::vector<Obb>& to,
+                    std::vector<geometry::ObbAxes>& axes_to) {
       to.push_back(Turned(local, theta, cos_t, sin_t));
+      const geometry::ObbAxes axes = to.back().Axes();
+      axes_to.push_back(axes);
       double l, h;
-      ProjectObb(to.back(), w.d, l, h);
+      ProjectObb(to.back(), axes, w.d, l, h);
       lo_d = std::min(lo_d, l);
       hi_d = std::max(hi_d, h);
-      ProjectObb(to.back(), w.n, l, h);
+      ProjectObb(to.back(), axes, w.n, l, h);
       lo_n = std::min(lo_n, l);
       hi_n = std::max(hi_n, h);
     };
-    for (const MemberBox& b : g.boxes) take(b.box, world_);
-    for (const Obb& r : g.rugs) take(r, world_rugs_);
+    for (const MemberBox& b : g.boxes) take(b.box, world_, world_axes_);
+    for (const Obb& r : g.rugs) take(r, world_rugs_, world_rug_axes_);
     double u = 0;  // origin's position along the wall
     switch (c.kind) {
       case Candidate::kCentre:
@@ -491,9 +504,10 @@ class Arranger {
     const Vec2 origin = w.a + w.d * u + w.n * v;
     world_bounds_.clear();
     Aabb2 all{{1e300, 1e300}, {-1e300, -1e300}};
-    for (Obb& b : world_) {
+    for (size_t i = 0; i < world_.size(); ++i) {
+      Obb& b = world_[i];
       b.center = b.center + origin;
-      world_bounds_.push_back(b.Bounds());
+      world_bounds_.push_back(b.Bounds(world_axes_[i]));
       all = Merge(all, world_bounds_.back());
     }
     for (Obb& r : world_rugs_) r.center = r.center + origin;
@@ -504,15 +518,17 @@ class Arranger {
         if (!geometry::Overlaps(all, p.bounds, gap)) continue;
         for (size_t i = 0; i < world_.size(); ++i) {
           if (!geometry::Overlaps(world_bounds_[i], p.bounds, gap)) continue;
-          if (geometry::Overlaps(world_[i], p.box, gap)) return std::nullopt;
+          if (geometry::Overlaps(world_[i], world_axes_[i], p.box, p.axes, gap))
+            return std::nullopt;
         }
       }
     }
-    for (const Obb& r : world_rugs_) {
-      const Aabb2 rb = r.Bounds();
+    for (size_t i = 0; i < world_rugs_.size(); ++i) {
+      const Aabb2 rb = world_rugs_[i].Bounds(world_rug_axes_[i]);
       for (const PlacedBox& p : rugs_) {
         if (!geometry::Overlaps(rb, p.bounds)) continue;
-        if (geometry::Overlaps(r, p.box)) return std::nullopt;
+        if (geometry::Overlaps(world_rugs_[i], world_rug_axes_[i], p.box, p.axes))
+          return std::nullopt;
       }
     }
     if (clearance_ > options_.group_gap_m) {
@@ -567,14 +583,14 @@ class Arranger {
       for (size_t i = 0; i < world_.size(); ++i) {
         if (b.window && g.boxes[i].top <= b.mid_height) continue;
         if (!geometry::Overlaps(world_bounds_[i], b.bounds)) continue;
-        if (geometry::Overlaps(world_[i], b.box)) return std::nullopt;
+        if (geometry::Overlaps(world_[i], world_axes_[i], b.box, b.axes)) return std::nullopt;
       }
     }
-    for (const Obb& b : world_) {
-      if (!geometry::Contains(room_.shape, b)) return std::nullopt;
+    for (size_t i = 0; i < world_.size(); ++i) {
+      if (!geometry::Contains(room_.shape, world_[i], world_axes_[i])) return std::nullopt;
     }
-    for (const Obb& r : world_rugs_) {
-      if (!geometry::Contains(room_.shape, r)) return std::nullopt;
+    for (size_t i = 0; i < world_rugs_.size(); ++i) {
+      if (!geometry::Contains(room_.shape, world_rugs_[i], world_rug_axes_[i])) return std::nullopt;
     }
     PlacedGroup result;
     result.pose = {origin.x, 0, origin.z, theta};
@@ -628,6 +644,7 @@ class Arranger {
   std::vector<Span> spans_;
   std::vector<std::pair<double, double>> blocked_;
   std::vector<Obb> world_, world_rugs_;
+  std::vector<geometry::ObbAxes> world_axes_, world_rug_axes_;  // their Axes()
   std::vector<Aabb2> world_bounds_;
 };
 

@@ -20,6 +20,28 @@ Quaternion AboutAxis(Vec3 axis, double angle) {
   return {axis.x * s, axis.y * s, axis.z * s, std::cos(angle / 2)};
 }
 
+// The overloads that take a box's axes give the bits of those that compute them: layouts do not
+// change with the path a test takes.
+TEST(ObbAxesTest, OverloadsWithAxesGiveTheSameBits) {
+  const Polygon room({{0, 0}, {5, 0}, {5, 3}, {2, 3}, {2, 4}, {0, 4}});
+  for (int i = -40; i <= 40; ++i) {
+    const double theta = i * 0.0837 + (i % 4) * kPi / 2;
+    const Obb a{{1.0 + 0.05 * i, 1.5}, {0.6, 0.3}, theta};
+    const Obb b{{1.4, 1.7 - 0.01 * i}, {0.4, 0.5}, -0.7 * theta};
+    const ObbAxes ax = a.Axes(), bx = b.Axes();
+    EXPECT_EQ(ax[0], a.AxisX());
+    EXPECT_EQ(ax[1], a.AxisZ());
+    const Aabb2 bounds = a.Bounds(), with = a.Bounds(ax);
+    EXPECT_EQ(bounds.min, with.min);
+    EXPECT_EQ(bounds.max, with.max);
+    EXPECT_EQ(a.Corners(), a.Corners(ax));
+    for (double clearance : {0.0, 0.05, 0.32}) {
+      EXPECT_EQ(Overlaps(a, b, clearance), Overlaps(a, ax, b, bx, clearance)) << i;
+    }
+    EXPECT_EQ(Contains(room, a), Contains(room, a, ax)) << i;
+  }
+}
+
 TEST(QuaternionTest, RotationAboutYAgreesWithTheFloorRotation) {
   for (double a : {0.0, 0.4, kPi / 2, -2.0, 3.0}) {
     const Quaternion q = AboutAxis({0, 1, 0}, a);
