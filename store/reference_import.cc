@@ -114,7 +114,7 @@ absl::StatusOr<ImportReport> ImportPriors(PriorStore& store, const scene::ModelC
         continue;
       }
       ImportedPair& pair = it->second;
-      priors::PatternChains chains{raw.dominant, raw.secondary, {}};
+      priors::PatternChains chains{raw.dominant, raw.secondary, {}, {}};
       std::optional<std::string> bad;
       for (size_t c = 0; c < raw.chains.size() && !bad; ++c) {
         std::vector<uint32_t> kept;

@@ -8,9 +8,11 @@
 namespace hl::priors {
 
 uint32_t PatternChains::Capacity() const {
-  size_t best = 0;
-  for (const auto& chain : chains) best = std::max(best, chain.size());
-  return static_cast<uint32_t>(best);
+  return static_cast<uint32_t>(capacity.Get([this] {
+    size_t best = 0;
+    for (const auto& chain : chains) best = std::max(best, chain.size());
+    return static_cast<double>(best);
+  }));
 }
 
 std::string HyperKey::Encode() const {

@@ -57,8 +57,10 @@ struct PatternChains {
   std::string dominant;
   std::string secondary;
   std::vector<std::vector<uint32_t>> chains;
-  // How many copies of the secondary the dominant can take: the longest chain.
+  // How many copies of the secondary the dominant can take: the longest chain (found once: a room
+  // asks for it on every edge).
   uint32_t Capacity() const;
+  DerivedValue capacity;  // Capacity(), once computed
 };
 
 // The key of a hyper-relation: a dominant and a sorted multiset of secondaries (design 3.4).

@@ -237,7 +237,7 @@ void ProtoSeeds(const corpus::Corpus& c) {
     p.samples_kept = 3;
     p.samples_removed = 1;
     record(1, "pairwise.pb", store::ToRecord(p).SerializeAsString());
-    priors::PatternChains chains{"104", "7", {{0}, {1, 2}}};
+    priors::PatternChains chains{"104", "7", {{0}, {1, 2}}, {}};
     record(2, "chains.pb", store::ToRecord(chains).SerializeAsString());
     priors::HyperRelation h;
     h.key = priors::HyperKey::Make("104", {"9", "7", "7"});

@@ -133,8 +133,8 @@ TEST(ImportPriorsTest, BadEntriesAreSkippedNamingFileAndEntry) {
   ImportInput input;
   input.pairwise = {MakePairwise("desk", "chair", 4), MakePairwise("desk", "sofa", 2)};
   input.pairwise_files = {"desk.json", "desk.json"};
-  priors::PatternChains unknown{"desk", "ghost", {{0}}};
-  priors::PatternChains out_of_range{"desk", "chair", {{0, 9}}};
+  priors::PatternChains unknown{"desk", "ghost", {{0}}, {}};
+  priors::PatternChains out_of_range{"desk", "chair", {{0, 9}}, {}};
   input.chains = {unknown, out_of_range};
   input.chains_files = {"desk-ghost.json", "desk-chair.json"};
   auto report = ImportPriors(*store, SmallCatalog(), input, {});
@@ -166,7 +166,7 @@ TEST(ImportPriorsTest, DenoiseRemovesOutliersAndReindexesChains) {
   }
   ImportInput input;
   input.pairwise = {pair};
-  input.chains = {priors::PatternChains{"desk", "chair", {{19, 20, 21}}}};
+  input.chains = {priors::PatternChains{"desk", "chair", {{19, 20, 21}}, {}}};
   ImportOptions options;
   options.denoise = true;
   auto report = ImportPriors(*store, SmallCatalog(), input, options);
