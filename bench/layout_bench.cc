@@ -77,7 +77,8 @@ struct Fixture {
     if (!rocks.ok() || !(*rocks)->Write(batch).ok() || !(*rocks)->PutMeta({1, "bench", ""}).ok())
       std::abort();
   }
-  ~Fixture() {
+  // The store's folder, removed by main at the end (the fixture itself lives until exit).
+  void RemoveStore() const {
     std::error_code ec;
     fs::remove_all(rocks_dir, ec);
   }
@@ -261,5 +262,6 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  f.RemoveStore();
   return 0;
 }
