@@ -8,6 +8,7 @@
 #include <csignal>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "cli/command.h"
 #include "pipeline/batch.h"
@@ -83,8 +84,10 @@ int RunLayout(const LayoutFlags& flags) {
       return;
     last_shown = now;
     const double s = std::chrono::duration<double>(now - start).count();
-    absl::FPrintF(stderr, "\rlayout: %d/%d files, %d room layouts (%d failed), %.0f rooms/s ",
-                  p.files_done, p.files, p.layouts_done, p.layouts_failed,
+    // The lines of a .jsonl file are not counted beforehand.
+    const std::string of = p.files > 0 ? absl::StrCat("/", p.files) : "";
+    absl::FPrintF(stderr, "\rlayout: %d%s files, %d room layouts (%d failed), %.0f rooms/s ",
+                  p.files_done, of, p.layouts_done, p.layouts_failed,
                   s > 0 ? p.layouts_done / s : 0);
   };
   absl::StatusOr<pipeline::BatchReport> report =
@@ -142,7 +145,9 @@ HL_REGISTER_COMMAND("layout", 40, [](CLI::App& app, int& exit_code) {
   CLI::App* sub =
       app.add_subcommand("layout", "Lay out SK-format rooms with the priors of a store");
   sub->add_option("--store", flags->store, "Prior store directory (RocksDB)")->required();
-  sub->add_option("--in", flags->in, "SK-format file or folder of files")->required();
+  sub->add_option("--in", flags->in,
+                  "SK-format file, folder of files, or .jsonl file (one document per line)")
+      ->required();
   sub->add_option("--out", flags->out,
                   "Output directory (index.html, layouts/, previews/, scenes/, stats.json)")
       ->required();

@@ -1,6 +1,7 @@
 #include "pipeline/batch.h"
 
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <filesystem>
 
@@ -12,6 +13,7 @@
 #include "core/base/parallel.h"
 #include "core/base/random.h"
 #include "core/base/status_macros.h"
+#include "core/formats/sk_lines.h"
 #include "core/layout/crowding_stats.h"
 #include "core/layout/openings.h"
 #include "core/render/scene_script.h"
@@ -213,24 +215,95 @@ absl::Status WriteFileOutputs(const formats::SkScene& scene,
 
 namespace {
 
-// One input file laid out and its outputs written: its records (room order, then layout index),
-// or a fatal error (outputs that cannot be written for want of space or rights).
+// One input document of a batch: a file, read when it is laid out, or a line of a JSON-lines
+// file, read in order beforehand.
+struct BatchInput {
+  std::string name;    // the file's name, or formats::SkLineName of the line
+  std::string path;    // a file: read when laid out; empty for a line
+  std::string text;    // a line: its text
+  absl::Status error;  // a line that could not be read (too long): the document's record
+};
+
+// The documents of `input` in order, a chunk at a time: a folder's *.json files by name, the
+// non-empty lines of a .jsonl file, or the one file. Confined to one thread.
+class BatchInputs {
+ public:
+  [[nodiscard]] static absl::StatusOr<std::unique_ptr<BatchInputs>> Open(const std::string& input,
+                                                                         base::Env& env) {
+    auto inputs = std::unique_ptr<BatchInputs>(new BatchInputs());
+    absl::StatusOr<bool> directory = env.IsDirectory(input);
+    if (!directory.ok()) return directory.status();
+    if (!*directory && fs::path(input).extension() == ".jsonl") {
+      HL_ASSIGN_OR_RETURN(inputs->lines_, formats::SkLineReader::Open(input, kMaxLineBytes));
+      inputs->jsonl_name_ = fs::path(input).filename().string();
+      return inputs;
+    }
+    HL_ASSIGN_OR_RETURN(inputs->paths_, base::ListJsonInputs(env, input));
+    return inputs;
+  }
+
+  // Documents in all, when known beforehand (files); 0 for the lines of a .jsonl file.
+  int known_total() const { return lines_ == nullptr ? static_cast<int>(paths_.size()) : 0; }
+
+  // The next at most `n` documents (and, of lines, at most kChunkTextBytes of text but one line);
+  // empty after the last.
+  std::vector<BatchInput> Next(size_t n) {
+    std::vector<BatchInput> chunk;
+    if (lines_ == nullptr) {
+      for (; next_path_ < paths_.size() && chunk.size() < n; ++next_path_) {
+        const std::string& path = paths_[next_path_];
+        chunk.push_back({fs::path(path).filename().string(), path, "", absl::OkStatus()});
+      }
+      return chunk;
+    }
+    size_t bytes = 0;
+    std::string text;
+    int64_t line = 0;
+    absl::Status status;
+    while (chunk.size() < n && bytes < kChunkTextBytes && lines_->Next(&text, &line, &status)) {
+      BatchInput& in = chunk.emplace_back();
+      in.name = formats::SkLineName(jsonl_name_, line);
+      if (!status.ok()) {
+        in.error =
+            absl::Status(status.code(), absl::StrCat("file '", in.name, "': ", status.message()));
+      }
+      bytes += text.size();
+      in.text = std::move(text);
+    }
+    return chunk;
+  }
+
+ private:
+  static constexpr size_t kMaxLineBytes = size_t{256} << 20;   // one document. [bytes]
+  static constexpr size_t kChunkTextBytes = size_t{64} << 20;  // lines held at once. [bytes]
+  BatchInputs() = default;
+  std::vector<std::string> paths_;
+  size_t next_path_ = 0;
+  std::unique_ptr<formats::SkLineReader> lines_;
+  std::string jsonl_name_;
+};
+
+// One input document laid out and its outputs written: its records (room order, then layout
+// index), or a fatal error (outputs that cannot be written for want of space or rights).
 struct FileResult {
   bool done = false;
   std::vector<RoomRecord> records;
   absl::Status fatal;
 };
 
-FileResult LayOutFile(const std::string& path, const priors::PriorSource& source,
+FileResult LayOutFile(const BatchInput& input, const priors::PriorSource& source,
                       priors::PriorSink* sink, const BatchOptions& options,
                       const std::string& out_dir, OutputFolders& folders) {
   FileResult result;
   result.done = true;
   const int per_room = std::max(1, options.layouts_per_room);
-  const std::string file = fs::path(path).filename().string();
+  const std::string& file = input.name;
   // Only written back: parsed once, no source text kept.
+  const formats::SkReadOptions read_options{.source_json = false, .keep_document = true};
   absl::StatusOr<formats::SkScene> scene_or =
-      formats::ReadSkFile(path, options.env, {.source_json = false, .keep_document = true});
+      !input.error.ok()    ? absl::StatusOr<formats::SkScene>(input.error)
+      : input.path.empty() ? formats::ParseSkScene(input.text, file, read_options)
+                           : formats::ReadSkFile(input.path, options.env, read_options);
   if (!scene_or.ok()) {
     result.records.push_back({file, "", 0, false, std::string(scene_or.status().message()), 0, {}});
     return result;
@@ -308,30 +381,34 @@ FileResult LayOutFile(const std::string& path, const priors::PriorSource& source
 absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                          const priors::PriorSource& source, priors::PriorSink* sink,
                                          const BatchOptions& options, const std::string& out_dir) {
-  HL_ASSIGN_OR_RETURN(std::vector<std::string> paths, base::ListJsonInputs(*options.env, input));
+  HL_ASSIGN_OR_RETURN(std::unique_ptr<BatchInputs> inputs, BatchInputs::Open(input, *options.env));
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   BatchReport report;
-  report.files = static_cast<int>(paths.size());
   auto cancelled = [&] { return options.cancelled && options.cancelled(); };
-  // Files go in chunks: each chunk's files are read, laid out and written on all cores, each as
-  // it finishes; between chunks the records are gathered in input order and progress reported.
-  // Memory holds one chunk.
+  // Documents go in chunks: each chunk's documents are read, laid out and written on all cores,
+  // each as it finishes, while the next chunk's lines are read; between chunks the records are
+  // gathered in input order and progress reported. Memory holds two chunks.
   constexpr size_t kChunk = 256;
   BatchProgress progress;
-  progress.files = report.files;
+  progress.files = inputs->known_total();
   OutputFolders folders(out_dir, options.previews, base::Env::Default());
-  for (size_t begin = 0; begin < paths.size(); begin += kChunk) {
+  std::vector<BatchInput> chunk = inputs->Next(kChunk);
+  while (!chunk.empty()) {
     if (cancelled()) {
       report.interrupted = true;
       break;
     }
-    const size_t end = std::min(paths.size(), begin + kChunk);
-    std::vector<FileResult> results(end - begin);
+    report.files += static_cast<int>(chunk.size());
+    std::vector<FileResult> results(chunk.size());
+    std::vector<BatchInput> next;
     arena.execute([&] {
-      hl::base::ParallelFor(begin, end, [&](size_t i) {
+      tbb::task_group reading;
+      reading.run([&] { next = inputs->Next(kChunk); });
+      hl::base::ParallelFor(size_t{0}, chunk.size(), [&](size_t i) {
         if (cancelled()) return;
-        results[i - begin] = LayOutFile(paths[i], source, sink, options, out_dir, folders);
+        results[i] = LayOutFile(chunk[i], source, sink, options, out_dir, folders);
       });
+      reading.wait();
     });
     for (FileResult& r : results) {
       if (!r.done) {
@@ -347,7 +424,9 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
       }
     }
     if (options.progress) options.progress(progress);
+    chunk = std::move(next);
   }
+  if (progress.files > 0) report.files = progress.files;
   HL_RETURN_IF_ERROR(WriteRecordFiles(out_dir, report.records, options.env));
   return report;
 }

@@ -22,8 +22,8 @@ namespace hl::pipeline {
 
 // How far a batch is, after each chunk of files.
 struct BatchProgress {
-  int files = 0;       // input files in all
-  int files_done = 0;  // read, laid out and written
+  int files = 0;       // input documents in all; 0 when not known (the lines of a .jsonl file)
+  int files_done = 0;  // documents read, laid out and written
   int layouts_done = 0;
   int layouts_failed = 0;
 };
@@ -76,15 +76,17 @@ std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& 
 struct BatchReport {
   std::vector<layout::RoomRecord>
       records;  // file order, room order, layout index; unreadable files too
-  int files = 0;
+  int files = 0;  // input documents: all of a folder, the lines read of a .jsonl file
   bool interrupted = false;  // BatchOptions::cancelled stopped it: some files were not laid out
 };
 
-// Lays out every room of `input` (file or folder) on `options.threads` TBB threads, writing each
-// file's outputs as soon as it is laid out (reading, laying out and writing overlap on all cores),
-// then `out_dir`/stats.json and errors.jsonl for the files done. Errors: NotFound for a missing
-// input, I/O errors writing outputs; bad files and rooms are records with ok = false, the others go
-// on.
+// Lays out every room of `input` on `options.threads` TBB threads: a folder's *.json files, the
+// non-empty lines of a .jsonl file (formats::SkLineReader; line N is the document
+// formats::SkLineName, so its outputs are layouts/rooms.jsonl.lineN.json as a cluster writes
+// them), or one SK-format file. Each document's outputs are written as soon as it is laid out
+// (reading, laying out and writing overlap on all cores), then `out_dir`/stats.json and
+// errors.jsonl for the documents done. Errors: NotFound for a missing input, I/O errors writing
+// outputs; bad documents and rooms are records with ok = false, the others go on.
 [[nodiscard]] absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
                                                        const priors::PriorSource& source,
                                                        priors::PriorSink* sink,

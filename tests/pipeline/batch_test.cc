@@ -29,7 +29,7 @@ using ::testing::HasSubstr;
 constexpr double kPi = geometry::kPi;
 
 // The layout file without its timing fields (the only part allowed to differ between runs).
-std::string WithoutTiming(std::string json) {
+std::string WithoutTiming(const std::string& json) {
   static const std::regex timing(
       "\"(groupingUs|priorFetchUs|samplingUs|arrangingUs|totalUs)\":[0-9]+");
   return std::regex_replace(json, timing, "");
@@ -46,10 +46,10 @@ class BatchTest : public ::testing::Test {
     store_ = store::NewMemoryStore();
     store::WriteBatch batch;
     batch.version = 1;
-    for (auto m : {MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true),
-                   MakeModel("chair", "chair", {0.5, 0.9, 0.5}),
-                   MakeModel("lamp", "table lamp", {0.2, 0.4, 0.2}, scene::Tier::kSurface),
-                   MakeModel("shelf", "bookshelf", {1.0, 2.0, 0.4})}) {
+    for (const auto& m : {MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true),
+                          MakeModel("chair", "chair", {0.5, 0.9, 0.5}),
+                          MakeModel("lamp", "table lamp", {0.2, 0.4, 0.2}, scene::Tier::kSurface),
+                          MakeModel("shelf", "bookshelf", {1.0, 2.0, 0.4})}) {
       catalog_.Add(m);
       batch.models.push_back(m);
     }
@@ -195,6 +195,49 @@ TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
               WithoutTiming(ReadFile(dir_ / "all" / "layouts" / r.file)))
         << r.file;
   }
+}
+
+// A .jsonl input is read a line at a time: line N is the document <file>.lineN.json, laid out as
+// the same document in a file is (the same bytes, timing aside); a bad line is its own record and
+// the others go on; empty lines are skipped; progress does not know the total beforehand.
+TEST_F(BatchTest, JsonLinesInputIsLaidOutALineAtATimeAsFilesAre) {
+  std::string doc = ReadFile(dir_ / "in" / "a.json");
+  while (!doc.empty() && doc.back() == '\n') doc.pop_back();
+  ASSERT_EQ(doc.find('\n'), std::string::npos);
+  scene::Room other = RectRoom("other", 4, 3);
+  other.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
+  WriteFile(dir_ / "rooms.jsonl", doc + "\n\n{\"rooms\": [\n" +
+                                      formats::WriteSkDocument({other}, catalog_, "test") + "\n");
+  pipeline::BatchOptions options;
+  options.threads = 2;
+  options.previews = false;
+  std::vector<pipeline::BatchProgress> seen;
+  options.progress = [&](const pipeline::BatchProgress& p) { seen.push_back(p); };
+  absl::StatusOr<pipeline::BatchReport> lines = pipeline::LayoutInputs(
+      (dir_ / "rooms.jsonl").string(), *store_, store_.get(), options, (dir_ / "lines").string());
+  ASSERT_TRUE(lines.ok()) << lines.status();
+  EXPECT_EQ(lines->files, 3);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(seen[0].files, 0);
+  EXPECT_EQ(seen[0].files_done, 3);
+  std::map<std::string, const RoomRecord*> by_key;
+  for (const auto& r : lines->records) by_key[r.file + "/" + r.room_id] = &r;
+  ASSERT_TRUE(by_key.count("rooms.jsonl.line1.json/study"));
+  EXPECT_TRUE(by_key["rooms.jsonl.line1.json/study"]->ok);
+  ASSERT_TRUE(by_key.count("rooms.jsonl.line3.json/"));
+  EXPECT_THAT(by_key["rooms.jsonl.line3.json/"]->error, HasSubstr("'rooms.jsonl.line3.json'"));
+  ASSERT_TRUE(by_key.count("rooms.jsonl.line4.json/other"));
+  EXPECT_TRUE(by_key["rooms.jsonl.line4.json/other"]->ok);
+
+  ASSERT_TRUE(pipeline::LayoutInputs((dir_ / "in" / "a.json").string(), *store_, store_.get(),
+                                     options, (dir_ / "file").string())
+                  .ok());
+  const std::string from_line = ReadFile(dir_ / "lines" / "layouts" / "rooms.jsonl.line1.json");
+  ASSERT_FALSE(from_line.empty());
+  EXPECT_EQ(WithoutTiming(from_line),
+            WithoutTiming(ReadFile(dir_ / "file" / "layouts" / "a.json")));
+  EXPECT_TRUE(fs::exists(dir_ / "lines" / "layouts" / "rooms.jsonl.line4.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "lines" / "layouts" / "rooms.jsonl.line3.json"));
 }
 
 }  // namespace
