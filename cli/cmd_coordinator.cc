@@ -101,14 +101,11 @@ int RunCoordinator(const CoordinatorFlags& flags) {
     }
     store::RocksDbStoreOptions store_options;
     store_options.create_if_missing = false;  // a mistyped path is an error, not an empty store
+    store_options.require_published = true;   // and one with no priors, not an empty job
     absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
         store::OpenRocksDbStore(flags.store, store_options);
     if (!opened.ok()) {
       absl::FPrintF(stderr, "coordinator: %s\n", opened.status().ToString());
-      return 1;
-    }
-    if (absl::Status published = store::CheckPublished(**opened, flags.store); !published.ok()) {
-      absl::FPrintF(stderr, "coordinator: %s\n", published.ToString());
       return 1;
     }
     prior_store = *std::move(opened);
@@ -183,14 +180,11 @@ int RunStoreServer(const StoreFlags& flags) {
   process::BlockTerminationSignals();
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = false;
+  store_options.require_published = true;
   absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
       store::OpenRocksDbStore(flags.store, store_options);
   if (!opened.ok()) {
     absl::FPrintF(stderr, "store: %s\n", opened.status().ToString());
-    return 1;
-  }
-  if (absl::Status published = store::CheckPublished(**opened, flags.store); !published.ok()) {
-    absl::FPrintF(stderr, "store: %s\n", published.ToString());
     return 1;
   }
   absl::StatusOr<rpc::ServerTransport> transport =

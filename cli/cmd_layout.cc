@@ -59,14 +59,11 @@ int RunLayout(const LayoutFlags& flags) {
   }
   store::RocksDbStoreOptions store_options;
   store_options.create_if_missing = false;
+  store_options.require_published = true;
   absl::StatusOr<std::unique_ptr<store::PriorStore>> opened =
       store::OpenRocksDbStore(flags.store, store_options);
   if (!opened.ok()) {
     absl::FPrintF(stderr, "layout: %s\n", opened.status().ToString());
-    return 1;
-  }
-  if (absl::Status published = store::CheckPublished(**opened, flags.store); !published.ok()) {
-    absl::FPrintF(stderr, "layout: %s\n", published.ToString());
     return 1;
   }
   store::PriorStore& prior_store = **opened;

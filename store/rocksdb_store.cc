@@ -33,7 +33,7 @@ constexpr char kCurrentVersionKey[] = "current_version";
 constexpr char kAllocatedVersionKey[] = "allocated_version";
 constexpr char kMetaSuffix[] = "meta";
 
-// The free space kept beside what a write and a flush of the memtables take (see CheckSpace).
+// The free space kept beside what a write and a flush of the memtables take (see CheckWrite).
 constexpr uint64_t kSpaceReserveBytes = uint64_t{16} << 20;
 
 absl::Status FromRocks(const rocksdb::Status& s, absl::string_view context) {
@@ -142,8 +142,7 @@ class RocksDbStore final : public PriorStore {
   }
 
   absl::Status PutMeta(const StoreMeta& meta) override {
-    HL_RETURN_IF_ERROR(CheckWritable());
-    HL_RETURN_IF_ERROR(CheckSpace(0));
+    HL_RETURN_IF_ERROR(CheckWrite(0));
     if (meta.version == 0) return absl::InvalidArgumentError("meta: version must be non-zero");
     rocksdb::WriteBatch batch;
     const std::string key = absl::StrCat(internal::VersionPrefix(meta.version), kMetaSuffix);
@@ -160,8 +159,7 @@ class RocksDbStore final : public PriorStore {
   }
 
   absl::StatusOr<uint64_t> AllocateVersion() override {
-    HL_RETURN_IF_ERROR(CheckWritable());
-    HL_RETURN_IF_ERROR(CheckSpace(0));
+    HL_RETURN_IF_ERROR(CheckWrite(0));
     hl::base::MutexLock lock(&allocate_mu_);
     std::string value;
     rocksdb::Status s = db_->Get(rocksdb::ReadOptions(), meta_, kAllocatedVersionKey, &value);
@@ -178,12 +176,11 @@ class RocksDbStore final : public PriorStore {
   }
 
   absl::Status DropVersionsBelow(uint64_t v) override {
-    HL_RETURN_IF_ERROR(CheckWritable());
+    HL_RETURN_IF_ERROR(CheckWrite(0));
     if (version() < v) {
       return absl::FailedPreconditionError(
           absl::StrCat(path_, ": DropVersionsBelow: would drop the current version"));
     }
-    HL_RETURN_IF_ERROR(CheckSpace(0));
     // Every versioned key starts with its 8-byte big-endian version, so [0, v) is one key range
     // per family. The meta family's unversioned keys ("current_version", ...) start with a letter
     // and lie above any version prefix in use.
@@ -222,10 +219,9 @@ class RocksDbStore final : public PriorStore {
 
  protected:
   absl::Status WriteRaw(absl::Span<const RawEntry> entries) override {
-    HL_RETURN_IF_ERROR(CheckWritable());
     size_t bytes = 0;
     for (const auto& e : entries) bytes += e.key.size() + e.value.size();
-    HL_RETURN_IF_ERROR(CheckSpace(bytes));
+    HL_RETURN_IF_ERROR(CheckWrite(bytes));
     rocksdb::WriteBatch wb;
     for (const auto& e : entries) {
       HL_ASSIGN_OR_RETURN(rocksdb::ColumnFamilyHandle * family, FamilyForWrite(e.table));
@@ -247,8 +243,10 @@ class RocksDbStore final : public PriorStore {
   // flush that fails stops every write until RocksDB finds 64 MB free. So a write goes ahead only
   // while the disk has room for it, for flushing every memtable, and a reserve; otherwise it is
   // UNAVAILABLE, as for a store that cannot be reached: a waiting hyper-relation is generated
-  // again once there is room, and `learn` fails naming the store.
-  absl::Status CheckSpace(size_t bytes) const {
+  // again once there is room, and `learn` fails naming the store. A write of `bytes` first checks
+  // here, after CheckWritable.
+  absl::Status CheckWrite(size_t bytes) const {
+    HL_RETURN_IF_ERROR(CheckWritable());
     const std::optional<uint64_t> free = base::FreeBytes(path_);
     if (!free.has_value()) return absl::OkStatus();  // unknown: let RocksDB try
     uint64_t memtables = 0;
@@ -397,6 +395,7 @@ absl::StatusOr<std::unique_ptr<PriorStore>> OpenRocksDbStore(const std::string& 
   auto store = std::make_unique<RocksDbStore>(path, options.read_only, std::move(db),
                                               std::move(open), plain);
   HL_RETURN_IF_ERROR(store->LoadVersion());
+  if (options.require_published) HL_RETURN_IF_ERROR(CheckPublished(*store, path));
   return std::unique_ptr<PriorStore>(std::move(store));
 }
 

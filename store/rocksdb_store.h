@@ -17,6 +17,10 @@ struct RocksDbStoreOptions {
   // write fails with FailedPrecondition. The served version is the one current at open time.
   bool read_only = false;
   bool create_if_missing = true;  // ignored when read_only
+  // Refuses (FailedPrecondition, CheckPublished) a store that serves version 0: none of its
+  // learning runs finished, so a reader sees no priors, and layouts from it would have none. For
+  // the commands that lay out or serve from an existing store.
+  bool require_published = false;
   // Shared LRU block cache of all column families. [Units: bytes]
   size_t block_cache_bytes = size_t{64} << 20;
   // Bloom filter bits per key (whole keys, and the dominant prefix in pair/hyper families).

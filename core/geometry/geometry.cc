@@ -88,7 +88,7 @@ bool Overlaps(const Aabb2& a, const Aabb2& b, double clearance) {
 
 Vec2 Obb::AxisX() const { return Rotate({1, 0}, theta); }
 Vec2 Obb::AxisZ() const { return Rotate({0, 1}, theta); }
-std::array<Vec2, 2> Obb::Axes() const {
+ObbAxes Obb::Axes() const {
   const double c = std::cos(theta), s = std::sin(theta);
   return {Rotate({1, 0}, c, s), Rotate({0, 1}, c, s)};
 }

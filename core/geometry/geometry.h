@@ -72,6 +72,9 @@ struct Aabb2 {
 };
 bool Overlaps(const Aabb2& a, const Aabb2& b, double clearance = 0);
 
+// An oriented box's unit local x and z axes in world coordinates (Obb::Axes).
+using ObbAxes = std::array<Vec2, 2>;
+
 // Oriented box: a footprint. Local x spans [-half.x, half.x], local z spans [-half.z, half.z];
 // world = Rotate(local, theta) + center. The box's "front" is its local +z.
 struct Obb {
@@ -89,11 +92,10 @@ struct Obb {
   // Both axes from one cos and sin of theta: the bits of AxisX() and AxisZ(). The overloads below
   // take them, for a box tested many times (the trigonometry is most of a test's cost); each gives
   // the bits of the overload without.
-  std::array<Vec2, 2> Axes() const;
-  std::array<Vec2, 4> Corners(const std::array<Vec2, 2>& axes) const;
-  Aabb2 Bounds(const std::array<Vec2, 2>& axes) const;
+  ObbAxes Axes() const;
+  std::array<Vec2, 4> Corners(const ObbAxes& axes) const;
+  Aabb2 Bounds(const ObbAxes& axes) const;
 };
-using ObbAxes = std::array<Vec2, 2>;
 
 // Separating-axis test: true when `a` grown by `clearance` [m] on every side intersects `b` with
 // positive area. Touching boxes do not overlap at clearance 0.

@@ -98,7 +98,7 @@ Aabb2 Merge(const Aabb2& a, const Aabb2& b) {
 }
 
 // Projection range of `box` on the unit axis `axis`.
-void ProjectObb(const Obb& box, const std::array<Vec2, 2>& box_axes, Vec2 axis, double& lo,
+void ProjectObb(const Obb& box, const geometry::ObbAxes& box_axes, Vec2 axis, double& lo,
                 double& hi) {
   const double c = geometry::Dot(box.center, axis);
   const double r = box.half.x * std::abs(geometry::Dot(box_axes[0], axis)) +

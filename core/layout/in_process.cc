@@ -20,43 +20,21 @@ namespace {
 
 // `base` with the relations a sink could not store (a store whose disk is full): the room is laid
 // out with them all the same, as it would be once they are stored.
-class WithUnstoredRelations final : public priors::PriorSource {
+class WithUnstoredRelations final : public priors::ForwardingPriorSource {
  public:
   WithUnstoredRelations(const priors::PriorSource& base,
                         std::vector<std::shared_ptr<const priors::HyperRelation>> relations)
-      : base_(base), relations_(std::move(relations)) {}
+      : ForwardingPriorSource(base), relations_(std::move(relations)) {}
 
-  uint64_t version() const override { return base_.version(); }
-  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
-      absl::string_view model_id) const override {
-    return base_.GetModel(model_id);
-  }
-  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
-      absl::string_view dominant) const override {
-    return base_.GetSecondaries(dominant);
-  }
-  absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
-      absl::string_view dominant, absl::string_view secondary) const override {
-    return base_.GetPairwise(dominant, secondary);
-  }
-  absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
-      absl::string_view dominant, absl::string_view secondary) const override {
-    return base_.GetChains(dominant, secondary);
-  }
   absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
       const priors::HyperKey& key) const override {
     for (const auto& relation : relations_) {
       if (relation->key == key) return relation;
     }
-    return base_.GetHyper(key);
-  }
-  absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
-      absl::string_view dominant) const override {
-    return base_.GetWall(dominant);
+    return base().GetHyper(key);
   }
 
  private:
-  const priors::PriorSource& base_;
   const std::vector<std::shared_ptr<const priors::HyperRelation>> relations_;
 };
 

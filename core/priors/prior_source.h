@@ -37,6 +37,45 @@ class PriorSource {
       absl::string_view dominant) const = 0;
 };
 
+// A source that reads from `base` (which must outlive it): the base of an overlay that answers
+// some reads itself and overrides only those.
+class ForwardingPriorSource : public PriorSource {
+ public:
+  explicit ForwardingPriorSource(const PriorSource& base) : base_(base) {}
+
+  uint64_t version() const override { return base_.version(); }
+  absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
+      absl::string_view model_id) const override {
+    return base_.GetModel(model_id);
+  }
+  absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
+      absl::string_view dominant) const override {
+    return base_.GetSecondaries(dominant);
+  }
+  absl::StatusOr<std::shared_ptr<const PairwisePriors>> GetPairwise(
+      absl::string_view dominant, absl::string_view secondary) const override {
+    return base_.GetPairwise(dominant, secondary);
+  }
+  absl::StatusOr<std::shared_ptr<const PatternChains>> GetChains(
+      absl::string_view dominant, absl::string_view secondary) const override {
+    return base_.GetChains(dominant, secondary);
+  }
+  absl::StatusOr<std::shared_ptr<const HyperRelation>> GetHyper(
+      const HyperKey& key) const override {
+    return base_.GetHyper(key);
+  }
+  absl::StatusOr<std::shared_ptr<const WallPriors>> GetWall(
+      absl::string_view dominant) const override {
+    return base_.GetWall(dominant);
+  }
+
+ protected:
+  const PriorSource& base() const { return base_; }
+
+ private:
+  const PriorSource& base_;
+};
+
 // Write side used by learning, import and hyper-relation generation. Thread-safe.
 class PriorSink {
  public:

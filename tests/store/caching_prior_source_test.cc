@@ -20,44 +20,42 @@ using ::hl::store::testing::MakePairwise;
 using ::hl::store::testing::MakeWall;
 
 // Counts the calls that reach the wrapped source.
-class CountingSource final : public priors::PriorSource {
+class CountingSource final : public priors::ForwardingPriorSource {
  public:
-  explicit CountingSource(const priors::PriorSource* base) : base_(base) {}
+  explicit CountingSource(const priors::PriorSource* base) : ForwardingPriorSource(*base) {}
   int calls() const { return calls_.load(); }
-  uint64_t version() const override { return base_->version(); }
   absl::StatusOr<std::shared_ptr<const scene::Model>> GetModel(
       absl::string_view id) const override {
     ++calls_;
-    return base_->GetModel(id);
+    return ForwardingPriorSource::GetModel(id);
   }
   absl::StatusOr<std::shared_ptr<const std::vector<std::string>>> GetSecondaries(
       absl::string_view d) const override {
     ++calls_;
-    return base_->GetSecondaries(d);
+    return ForwardingPriorSource::GetSecondaries(d);
   }
   absl::StatusOr<std::shared_ptr<const priors::PairwisePriors>> GetPairwise(
       absl::string_view d, absl::string_view s) const override {
     ++calls_;
-    return base_->GetPairwise(d, s);
+    return ForwardingPriorSource::GetPairwise(d, s);
   }
   absl::StatusOr<std::shared_ptr<const priors::PatternChains>> GetChains(
       absl::string_view d, absl::string_view s) const override {
     ++calls_;
-    return base_->GetChains(d, s);
+    return ForwardingPriorSource::GetChains(d, s);
   }
   absl::StatusOr<std::shared_ptr<const priors::HyperRelation>> GetHyper(
       const priors::HyperKey& k) const override {
     ++calls_;
-    return base_->GetHyper(k);
+    return ForwardingPriorSource::GetHyper(k);
   }
   absl::StatusOr<std::shared_ptr<const priors::WallPriors>> GetWall(
       absl::string_view d) const override {
     ++calls_;
-    return base_->GetWall(d);
+    return ForwardingPriorSource::GetWall(d);
   }
 
  private:
-  const priors::PriorSource* base_;
   mutable std::atomic<int> calls_{0};
 };
 

@@ -506,6 +506,36 @@ TEST_F(RocksDbStoreTest, MissingStoreWithoutCreateIsAnError) {
   EXPECT_FALSE(std::filesystem::exists(dir_));
 }
 
+// require_published refuses a store that serves no version (its learning never finished), naming
+// it, read-only or not; once a version is published the same open succeeds.
+TEST_F(RocksDbStoreTest, RequirePublishedRefusesAStoreWithNoPublishedVersion) {
+  {
+    auto store = OpenRocks(dir_);
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->PutWall(MakeWall("a", 1)).ok());  // written, never published
+  }
+  RocksDbStoreOptions options;
+  options.require_published = true;
+  for (bool read_only : {false, true}) {
+    options.read_only = read_only;
+    auto refused = OpenRocksDbStore(dir_, options);
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition) << read_only;
+    EXPECT_THAT(std::string(refused.status().message()),
+                ::testing::AllOf(::testing::HasSubstr(dir_), ::testing::HasSubstr("published")));
+  }
+  {
+    auto store = OpenRocks(dir_);
+    ASSERT_NE(store, nullptr);
+    ASSERT_TRUE(store->PutMeta({1, "test", ""}).ok());
+  }
+  for (bool read_only : {false, true}) {
+    options.read_only = read_only;
+    auto opened = OpenRocksDbStore(dir_, options);
+    ASSERT_TRUE(opened.ok()) << opened.status();
+    EXPECT_EQ((*opened)->version(), 1u);
+  }
+}
+
 // Overwrites the raw value under `key` in column family `family` of the closed DB at `dir`.
 void WriteRaw(const std::string& dir, const std::string& family, const std::string& key,
               const std::string& value) {
