@@ -75,8 +75,8 @@ std::string RenderSceneScript(const scene::Room& room, const scene::RoomLayout& 
 
 struct BatchReport {
   std::vector<layout::RoomRecord>
-      records;  // file order, room order, layout index; unreadable files too
-  int files = 0;  // input documents: all of a folder, the lines read of a .jsonl file
+      records;               // file order, room order, layout index; unreadable files too
+  int files = 0;             // input documents: all of a folder, the lines read of a .jsonl file
   bool interrupted = false;  // BatchOptions::cancelled stopped it: some files were not laid out
 };
 

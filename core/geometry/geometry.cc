@@ -246,8 +246,15 @@ bool Contains(const Polygon& polygon, Vec2 p) {
   const auto& v = polygon.vertices();
   const size_t n = v.size();
   bool inside = false;
+  // An edge whose bounding box is farther than 1e-6 from `p` along x or z is farther than the
+  // 1e-9 of the boundary test too: its distance need not be taken (the same answers, faster on a
+  // polygon of many vertices).
+  constexpr double kNear = 1e-6;
   for (size_t i = 0, j = n - 1; i < n; j = i++) {
-    if (DistanceToSegment(p, v[j], v[i]) <= 1e-9) return true;
+    const bool near =
+        p.x >= std::min(v[i].x, v[j].x) - kNear && p.x <= std::max(v[i].x, v[j].x) + kNear &&
+        p.z >= std::min(v[i].z, v[j].z) - kNear && p.z <= std::max(v[i].z, v[j].z) + kNear;
+    if (near && DistanceToSegment(p, v[j], v[i]) <= 1e-9) return true;
     if ((v[i].z > p.z) != (v[j].z > p.z)) {
       const double x = v[j].x + (p.z - v[j].z) * (v[i].x - v[j].x) / (v[i].z - v[j].z);
       if (p.x < x) inside = !inside;
@@ -286,10 +293,16 @@ bool Contains(const Polygon& polygon, const Obb& box, const ObbAxes& axes, doubl
   }
   // An edge may still pass through the box between two outside vertices (a thin notch): test edges
   // against the box's sides.
+  // Only an edge whose bounding box meets the box's can cross it or have its midpoint inside.
+  constexpr double kMargin = 1e-6;
   const auto& pv = polygon.vertices();
   for (size_t i = 0; i < pv.size(); ++i) {
     const Vec2 a = pv[i];
     const Vec2 b = pv[(i + 1) % pv.size()];
+    if (std::max(a.x, b.x) < bb.min.x - kMargin || std::min(a.x, b.x) > bb.max.x + kMargin ||
+        std::max(a.z, b.z) < bb.min.z - kMargin || std::min(a.z, b.z) > bb.max.z + kMargin) {
+      continue;
+    }
     const Vec2 mid = (a + b) * 0.5;
     const Vec2 dm = mid - inner.center;
     if (std::abs(Dot(dm, ax)) < inner.half.x - 1e-9 &&

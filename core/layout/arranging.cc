@@ -156,8 +156,11 @@ class Arranger {
   }
 
   // `keep_passage`: try first with options_.passage_m between groups (a group's first attempt).
+  // Whether the room's poses (options_.max_poses_per_room) are spent: nothing more is placed.
+  bool Spent(int64_t tried) const { return tried >= options_.max_poses_per_room; }
+
   std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, bool keep_passage, int64_t& tried) {
-    if (g.boxes.empty() && g.rugs.empty()) return std::nullopt;
+    if ((g.boxes.empty() && g.rugs.empty()) || Spent(tried)) return std::nullopt;
     // A run goes on beside one of its pieces, the latest first: along that piece's wall either
     // way, then round the corner at the wall's end or start (clear of the piece's depth).
     candidates_.clear();
@@ -271,6 +274,7 @@ class Arranger {
   std::optional<scene::Transform> PlaceWallObject(const WallObjectShape& s, int index,
                                                   int64_t& tried) {
     if (hung_by_index_.size() <= static_cast<size_t>(index)) hung_by_index_.resize(index + 1);
+    if (Spent(tried)) return std::nullopt;
     // A run of hung cabinets: beside one of its pieces, the latest first, or round the corner
     // (see PlaceGroup).
     candidates_.clear();
@@ -298,6 +302,7 @@ class Arranger {
     }
     auto try_candidates = [&]() -> std::optional<scene::Transform> {
       for (const Candidate& c : candidates_) {
+        if (Spent(tried)) return std::nullopt;
         ++tried;
         if (auto pose = TryWallObject(s, c)) {
           hung_by_index_[index] = HungOnWall{c.wall, c.along, s.width, s.depth, s.follows};
@@ -450,6 +455,7 @@ class Arranger {
 
   std::optional<PlacedGroup> TryAll(const GroupShape& g, int64_t& tried) {
     for (const Candidate& c : candidates_) {
+      if (Spent(tried)) return std::nullopt;
       ++tried;
       if (auto pose = TryGroup(g, c)) return pose;
     }
@@ -728,6 +734,7 @@ ArrangeResult ArrangeGroups(const scene::Room& room, std::vector<GroupShape>& gr
         result.groups[i] = *placed;
         break;
       }
+      if (arranger.Spent(result.poses_tried)) break;  // the rest stay unplaced
       if (!degraded && resamples < options.max_resamples && resample && resample(i, groups[i])) {
         ++resamples;
         continue;

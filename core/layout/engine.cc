@@ -107,7 +107,8 @@ absl::Status ValidateLayoutOptions(const LayoutOptions& options) {
   const std::pair<const char*, int> counts[] = {
       {"max_random_poses", options.max_random_poses},
       {"max_passage_random_poses", options.max_passage_random_poses},
-      {"max_resamples", options.max_resamples}};
+      {"max_resamples", options.max_resamples},
+      {"max_poses_per_room", options.max_poses_per_room}};
   for (const auto& [name, value] : counts) {
     if (value < 0 || value > kMaxPosesPerAttempt) {
       return absl::InvalidArgumentError(absl::StrCat("layout options: ", name, ": ", value,

@@ -26,8 +26,14 @@ struct LayoutOptions {
   double window_clearance_m = 0.5;
   int max_density_level = 5;   // random poses in free wall spans at 2^n per metre, n = 0..this
   int max_random_poses = 256;  // random poses per placement attempt, at most (bounds failing rooms)
-  double wall_gap_m = 0.0;     // extra gap between a group's back and its wall. [m]
-  double group_gap_m = 0.02;   // clearance between groups. [m]
+  // Poses tried per room, at most (LayoutStats::poses_tried): the groups and wall objects still
+  // to place when it is spent stay unplaced. Real rooms try at most about a hundred (83 on the
+  // furnished reference frames, 345 on the default corpus); the bound holds a room of hundreds of
+  // objects in a polygon of a thousand short walls (2 million poses, seconds, otherwise) to about
+  // 0.1 s of one core, whatever a client submits.
+  int max_poses_per_room = 20000;
+  double wall_gap_m = 0.0;    // extra gap between a group's back and its wall. [m]
+  double group_gap_m = 0.02;  // clearance between groups. [m]
   // Free width a group first tries to keep from the others, so that groups standing side by side
   // or back to front leave a way between them (PhyScene's walkable area grows footprints by 0.15 m:
   // a gap under 0.3 m closes). Where no such pose exists, groups stand group_gap_m apart. 0: off.

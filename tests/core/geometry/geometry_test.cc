@@ -119,6 +119,45 @@ TEST(ContainmentTest, RotatedBoxNearWall) {
   EXPECT_FALSE(Contains(room, Obb{{0.6, 2}, {0.5, 0.5}, kPi / 4}));
 }
 
+// On a polygon of many short edges (where Contains skips the edges far from the point or box):
+// points on an edge or within 1e-9 of it are inside, points 1e-3 past it are not, and a box is
+// contained exactly when it keeps clear of every edge, whichever edge it nears.
+TEST(ContainmentTest, ManyShortEdgesAnswerAsEachEdgeSays) {
+  std::vector<Vec2> zigzag;
+  constexpr int kVertices = 400;
+  for (int i = 0; i < kVertices; ++i) {
+    const double a = 2 * kPi * i / kVertices, r = i % 2 == 0 ? 4.0 : 3.9;
+    zigzag.push_back({r * std::cos(a), r * std::sin(a)});
+  }
+  const Polygon room(zigzag);
+  ASSERT_TRUE(room.Validate().ok());
+  int contained = 0, boxes = 0;
+  for (size_t i = 0; i < room.size(); i += 7) {
+    const Vec2 a = room.EdgeStart(i), b = room.EdgeEnd(i);
+    const Vec2 mid = (a + b) * 0.5;
+    const Vec2 out = room.InwardNormal(i) * -1.0;
+    EXPECT_TRUE(Contains(room, a)) << i;
+    EXPECT_TRUE(Contains(room, mid)) << i;
+    EXPECT_TRUE(Contains(room, mid + out * 5e-10)) << i;
+    EXPECT_FALSE(Contains(room, mid + out * 1e-3)) << i;
+    // A box 0.1 m square from 1 mm to 15 cm inside the edge's midpoint, turned along it: inside
+    // the polygon only where the zigzag leaves it room, as the area test (which clips against
+    // every edge) says.
+    const Vec2 in = room.InwardNormal(i);
+    const double theta = std::atan2(in.x, in.z);
+    for (double depth : {0.051, 0.1, 0.12, 0.2}) {
+      const Obb box{mid + in * depth, {0.05, 0.05}, theta};
+      EXPECT_EQ(Contains(room, box), AreaOutside(room, box) < 1e-12) << i << " " << depth;
+      contained += Contains(room, box) ? 1 : 0;
+      ++boxes;
+    }
+  }
+  EXPECT_GT(contained, 0);
+  EXPECT_LT(contained, boxes);
+  EXPECT_TRUE(Contains(room, Obb{{0, 0}, {2.5, 2.5}, 0.3}));
+  EXPECT_FALSE(Contains(room, Obb{{0, 0}, {2.9, 2.9}, 0}));  // its corners reach 4.1 m out
+}
+
 TEST(OverlapTest, RotatedBoxesSeparatingAxis) {
   const Obb a{{0, 0}, {1, 0.1}, 0};
   const Obb b{{0.95, 0}, {1, 0.1}, kPi / 2};  // vertical bar crossing a's right end

@@ -277,6 +277,9 @@ TEST(EngineBoundsTest, OptionsOutsideTheirBoundsAreRefused) {
   LayoutOptions poses;
   poses.max_random_poses = -5;
   refused(poses, "max_random_poses");
+  LayoutOptions room_poses;
+  room_poses.max_poses_per_room = -1;
+  refused(room_poses, "max_poses_per_room");
 }
 
 // A room a kilometre across is refused by validation, naming the field.
@@ -326,6 +329,58 @@ TEST(EngineBoundsTest, PosesTriedStayBoundedInTheLargestRoomAtTheDensestLevel) {
   std::printf("poses tried: %lld\n", static_cast<long long>(out->layout.stats.poses_tried));
   EXPECT_LT(out->layout.stats.poses_tried, int64_t{2} << 20);
   for (const scene::ObjectLayout& o : out->layout.objects) EXPECT_FALSE(o.placed) << o.object_id;
+}
+
+// What a client can make one room cost is bounded: hundreds of objects in a polygon of a thousand
+// walls, each 2.5 cm long (a zigzag round a circle), try about 2 million poses without the bound
+// (seconds of one core). With it the room stops at max_poses_per_room, the objects still to place
+// stay unplaced, and the layout is as deterministic as any.
+TEST(EngineBoundsTest, PosesPerRoomAreBoundedInARoomOfManyShortWallsAndManyObjects) {
+  testing::FakePriors priors;
+  priors.AddModel(testing::MakeModel("desk", "desk", {1.2, 0.75, 0.6}, scene::Tier::kFloor, true));
+  priors.AddModel(testing::MakeModel("chair", "chair", {0.5, 0.9, 0.5}));
+  priors.AddModel(testing::MakeModel("shelf", "shelf", {1.0, 2.0, 0.4}));
+  priors.AddModel(testing::MakeModel("picture", "picture", {0.8, 0.6, 0.04}, scene::Tier::kWall));
+  priors.AddPairwise("desk", "chair", {{0.1, 0, 0.6, geometry::kPi}});
+  std::vector<geometry::Vec2> zigzag;
+  constexpr int kVertices = 1000;  // a submitted room's limit (RoomLimits::max_vertices)
+  for (int i = 0; i < kVertices; ++i) {
+    const double a = 2 * geometry::kPi * i / kVertices, r = i % 2 == 0 ? 4.0 : 3.9;
+    zigzag.push_back({5 + r * std::cos(a), 5 + r * std::sin(a)});
+  }
+  scene::Room room;
+  room.id = "zigzag";
+  room.shape = geometry::Polygon(zigzag);
+  const char* models[] = {"desk", "chair", "shelf", "picture"};
+  for (int i = 0; i < 400; ++i) {
+    room.objects.push_back(testing::MakeObject("o" + std::to_string(i), models[i % 4]));
+  }
+  ASSERT_TRUE(scene::ValidateRoom(room).ok()) << scene::ValidateRoom(room);
+  LayoutOptions options;
+  options.min_coherence = 0;
+  absl::StatusOr<LayoutOutcome> out = LayoutRoom(room, priors, options, 7);
+  ASSERT_TRUE(out.ok()) << out.status();
+  const scene::LayoutStats& stats = out->layout.stats;
+  EXPECT_EQ(stats.poses_tried, options.max_poses_per_room);
+  EXPECT_GT(stats.objects_discarded, 0);
+  absl::StatusOr<LayoutOutcome> again = LayoutRoom(room, priors, options, 7);
+  ASSERT_TRUE(again.ok());
+  ASSERT_EQ(again->layout.objects.size(), out->layout.objects.size());
+  for (size_t i = 0; i < out->layout.objects.size(); ++i) {
+    EXPECT_EQ(again->layout.objects[i].placed, out->layout.objects[i].placed) << i;
+    EXPECT_TRUE(SamePose(again->layout.objects[i].transform, out->layout.objects[i].transform));
+  }
+  // A smaller bound stops earlier; a room that needs fewer poses is not touched by it.
+  options.max_poses_per_room = 500;
+  absl::StatusOr<LayoutOutcome> small = LayoutRoom(room, priors, options, 7);
+  ASSERT_TRUE(small.ok());
+  EXPECT_EQ(small->layout.stats.poses_tried, 500);
+  scene::Room study = testing::RectRoom("study", 4, 4);
+  study.objects = {testing::MakeObject("d", "desk"), testing::MakeObject("c", "chair")};
+  absl::StatusOr<LayoutOutcome> easy = LayoutRoom(study, priors, options, 7);
+  ASSERT_TRUE(easy.ok());
+  EXPECT_LT(easy->layout.stats.poses_tried, 500);
+  for (const scene::ObjectLayout& o : easy->layout.objects) EXPECT_TRUE(o.placed) << o.object_id;
 }
 
 }  // namespace
