@@ -1,9 +1,11 @@
 #include "pipeline/batch.h"
 
+#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
-#include <tbb/task_group.h>
 
+#include <atomic>
 #include <filesystem>
+#include <optional>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -245,37 +247,27 @@ class BatchInputs {
   // Documents in all, when known beforehand (files); 0 for the lines of a .jsonl file.
   int known_total() const { return lines_ == nullptr ? static_cast<int>(paths_.size()) : 0; }
 
-  // The next at most `n` documents (and, of lines, at most kChunkTextBytes of text but one line);
-  // empty after the last.
-  std::vector<BatchInput> Next(size_t n) {
-    std::vector<BatchInput> chunk;
+  // The next document; nullopt after the last.
+  std::optional<BatchInput> Next() {
     if (lines_ == nullptr) {
-      for (; next_path_ < paths_.size() && chunk.size() < n; ++next_path_) {
-        const std::string& path = paths_[next_path_];
-        chunk.push_back({fs::path(path).filename().string(), path, "", absl::OkStatus()});
-      }
-      return chunk;
+      if (next_path_ >= paths_.size()) return std::nullopt;
+      const std::string& path = paths_[next_path_++];
+      return BatchInput{fs::path(path).filename().string(), path, "", absl::OkStatus()};
     }
-    size_t bytes = 0;
-    std::string text;
+    BatchInput in;
     int64_t line = 0;
     absl::Status status;
-    while (chunk.size() < n && bytes < kChunkTextBytes && lines_->Next(&text, &line, &status)) {
-      BatchInput& in = chunk.emplace_back();
-      in.name = formats::SkLineName(jsonl_name_, line);
-      if (!status.ok()) {
-        in.error =
-            absl::Status(status.code(), absl::StrCat("file '", in.name, "': ", status.message()));
-      }
-      bytes += text.size();
-      in.text = std::move(text);
+    if (!lines_->Next(&in.text, &line, &status)) return std::nullopt;
+    in.name = formats::SkLineName(jsonl_name_, line);
+    if (!status.ok()) {
+      in.error =
+          absl::Status(status.code(), absl::StrCat("file '", in.name, "': ", status.message()));
     }
-    return chunk;
+    return in;
   }
 
  private:
-  static constexpr size_t kMaxLineBytes = size_t{256} << 20;   // one document. [bytes]
-  static constexpr size_t kChunkTextBytes = size_t{64} << 20;  // lines held at once. [bytes]
+  static constexpr size_t kMaxLineBytes = size_t{256} << 20;  // one document. [bytes]
   BatchInputs() = default;
   std::vector<std::string> paths_;
   size_t next_path_ = 0;
@@ -385,48 +377,62 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   BatchReport report;
   auto cancelled = [&] { return options.cancelled && options.cancelled(); };
-  // Documents go in chunks: each chunk's documents are read, laid out and written on all cores,
-  // each as it finishes, while the next chunk's lines are read; between chunks the records are
-  // gathered in input order and progress reported. Memory holds two chunks.
-  constexpr size_t kChunk = 256;
+  // A pipeline on all cores: documents are read in order, laid out and written in parallel, each
+  // as it finishes, and their records gathered in input order. Memory holds the documents in
+  // flight (a few per core), whatever the input's size.
+  constexpr int kProgressEvery = 256;  // documents
   BatchProgress progress;
   progress.files = inputs->known_total();
   OutputFolders folders(out_dir, options.previews, base::Env::Default());
-  std::vector<BatchInput> chunk = inputs->Next(kChunk);
-  while (!chunk.empty()) {
-    if (cancelled()) {
-      report.interrupted = true;
-      break;
-    }
-    report.files += static_cast<int>(chunk.size());
-    std::vector<FileResult> results(chunk.size());
-    std::vector<BatchInput> next;
-    arena.execute([&] {
-      tbb::task_group reading;
-      reading.run([&] { next = inputs->Next(kChunk); });
-      hl::base::ParallelFor(size_t{0}, chunk.size(), [&](size_t i) {
-        if (cancelled()) return;
-        results[i] = LayOutFile(chunk[i], source, sink, options, out_dir, folders);
-      });
-      reading.wait();
-    });
-    for (FileResult& r : results) {
-      if (!r.done) {
-        report.interrupted = true;
-        continue;
-      }
-      if (!r.fatal.ok()) return r.fatal;
-      ++progress.files_done;
-      for (RoomRecord& record : r.records) {
-        ++progress.layouts_done;
-        progress.layouts_failed += record.ok ? 0 : 1;
-        report.records.push_back(std::move(record));
-      }
-    }
-    if (options.progress) options.progress(progress);
-    chunk = std::move(next);
-  }
-  if (progress.files > 0) report.files = progress.files;
+  absl::Status fatal;
+  std::atomic<bool> stopping{false};  // a fatal error: read no more
+  int read = 0;
+  arena.execute([&] {
+    const size_t in_flight = 4 * static_cast<size_t>(arena.max_concurrency());
+    tbb::parallel_pipeline(
+        in_flight, tbb::make_filter<void, BatchInput>(tbb::filter_mode::serial_in_order,
+                                                      [&](tbb::flow_control& flow) -> BatchInput {
+                                                        std::optional<BatchInput> in;
+                                                        if (!stopping.load() && !cancelled())
+                                                          in = inputs->Next();
+                                                        if (!in) {
+                                                          flow.stop();
+                                                          return {};
+                                                        }
+                                                        ++read;
+                                                        return *std::move(in);
+                                                      }) &
+                       tbb::make_filter<BatchInput, FileResult>(
+                           tbb::filter_mode::parallel,
+                           [&](const BatchInput& in) {
+                             // Documents read before a cancel are not laid out after it.
+                             if (stopping.load() || cancelled()) return FileResult{};
+                             return LayOutFile(in, source, sink, options, out_dir, folders);
+                           }) &
+                       tbb::make_filter<FileResult, void>(
+                           tbb::filter_mode::serial_in_order, [&](FileResult r) {
+                             if (!fatal.ok()) return;
+                             if (!r.fatal.ok()) {
+                               fatal = r.fatal;
+                               stopping.store(true);
+                               return;
+                             }
+                             if (!r.done) return;
+                             ++progress.files_done;
+                             for (RoomRecord& record : r.records) {
+                               ++progress.layouts_done;
+                               progress.layouts_failed += record.ok ? 0 : 1;
+                               report.records.push_back(std::move(record));
+                             }
+                             if (options.progress && progress.files_done % kProgressEvery == 0) {
+                               options.progress(progress);
+                             }
+                           }));
+  });
+  HL_RETURN_IF_ERROR(fatal);
+  report.interrupted = progress.files_done < read || (cancelled() && inputs->Next().has_value());
+  if (options.progress && progress.files_done % kProgressEvery != 0) options.progress(progress);
+  report.files = progress.files > 0 ? progress.files : read;
   HL_RETURN_IF_ERROR(WriteRecordFiles(out_dir, report.records, options.env));
   return report;
 }

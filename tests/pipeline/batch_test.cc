@@ -146,8 +146,9 @@ TEST_F(BatchTest, OutputsAreByteIdenticalWithOneAndTwoThreadsAndSeveralLayoutsPe
   EXPECT_EQ(StatsJson(two->records, false), StatsJson(two->records, false));
 }
 
-// Progress comes after each chunk of files, in order; a cancel between chunks stops the batch with
-// the files done so far written and reported, and the rest not laid out.
+// Progress comes after every 256 files and at the end, in order; a cancel stops the batch with
+// the files done so far written and reported (every written file has its record), and the rest
+// not laid out.
 TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
   scene::Room study = RectRoom("study", 3.5, 3);
   study.objects = {MakeObject("d", "desk"), MakeObject("c", "chair")};
@@ -175,7 +176,7 @@ TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
   EXPECT_EQ(seen[2].layouts_done, kFiles);
   EXPECT_EQ(seen[2].layouts_failed, 0);
 
-  // Cancelled once the first chunk is reported.
+  // Cancelled once the first 256 files are reported.
   std::atomic<bool> cancel{false};
   options.progress = [&](const pipeline::BatchProgress&) { cancel = true; };
   options.cancelled = [&] { return cancel.load(); };
@@ -184,11 +185,13 @@ TEST_F(BatchTest, ProgressComesPerChunkAndACancelKeepsTheFilesDone) {
   ASSERT_TRUE(cut.ok()) << cut.status();
   EXPECT_TRUE(cut->interrupted);
   EXPECT_EQ(cut->files, kFiles);
-  ASSERT_EQ(cut->records.size(), 256u);
+  // The files in flight when it came are finished; none is begun after it.
+  EXPECT_GE(cut->records.size(), 256u);
+  EXPECT_LT(cut->records.size(), 300u);
   size_t written = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "cut" / "layouts"))
     written += e.is_regular_file();
-  EXPECT_EQ(written, 256u);
+  EXPECT_EQ(written, cut->records.size());
   // What was laid out is what the whole run laid out, byte for byte (timing aside).
   for (const auto& r : cut->records) {
     EXPECT_EQ(WithoutTiming(ReadFile(dir_ / "cut" / "layouts" / r.file)),
