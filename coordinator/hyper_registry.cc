@@ -43,7 +43,10 @@ std::string HyperTaskRegistry::EntryKey(uint64_t prior_version, const std::strin
 HyperTask& HyperTaskRegistry::Need(const priors::HyperKey& key, uint64_t prior_version,
                                    bool* created) {
   auto [it, inserted] = tasks_.try_emplace(EntryKey(prior_version, key.Encode()));
-  if (inserted) it->second.key = key;
+  if (inserted) {
+    it->second.key = key;
+    it->second.prior_version = prior_version;
+  }
   *created = inserted;
   return it->second;
 }
@@ -52,10 +55,28 @@ HyperTask* HyperTaskRegistry::Find(const std::string& entry_key) {
   return base::FindOrNull(tasks_, entry_key);
 }
 
-void HyperTaskRegistry::Restore(const hyperlayout::v1::HyperDoneRecord& record,
-                                uint64_t prior_version) {
-  if (record.prior_version() != prior_version) return;
-  HyperTask& task = tasks_[EntryKey(prior_version, record.key())];
+std::vector<HyperRecordKey> HyperTaskRegistry::Ended(const std::string& entry_key) {
+  std::vector<HyperRecordKey> forgotten;
+  if (!tasks_.contains(entry_key)) return forgotten;
+  ended_.push_back(entry_key);
+  while (ended_.size() > max_ended_) {
+    auto it = tasks_.find(ended_.front());
+    ended_.pop_front();
+    // Needed again after it ended (Need keeps the entry): still ended, or pending again.
+    if (it == tasks_.end() || it->second.state == HyperState::kPending) continue;
+    forgotten.push_back({it->second.prior_version, it->second.key.Encode()});
+    tasks_.erase(it);
+  }
+  return forgotten;
+}
+
+std::vector<HyperRecordKey> HyperTaskRegistry::Restore(
+    const hyperlayout::v1::HyperDoneRecord& record, uint64_t prior_version) {
+  if (record.prior_version() != prior_version) {
+    return {HyperRecordKey{record.prior_version(), record.key()}};
+  }
+  const std::string entry_key = EntryKey(prior_version, record.key());
+  HyperTask& task = tasks_[entry_key];
   const std::string& encoded = record.key();
   const size_t bar = encoded.find('|');
   std::vector<std::string> secondaries;
@@ -63,8 +84,10 @@ void HyperTaskRegistry::Restore(const hyperlayout::v1::HyperDoneRecord& record,
     secondaries = absl::StrSplit(encoded.substr(bar + 1), ',');
   }
   task.key = priors::HyperKey::Make(encoded.substr(0, bar), std::move(secondaries));
+  task.prior_version = prior_version;
   task.state = record.ok() ? HyperState::kDone : HyperState::kFailed;
   if (!record.ok()) task.error = absl::UnavailableError(record.error());
+  return Ended(entry_key);
 }
 
 }  // namespace hl::coordinator

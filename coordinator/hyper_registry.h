@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,7 @@ namespace hl::coordinator {
 enum class HyperState { kPending, kDone, kFailed };
 struct HyperTask {
   priors::HyperKey key;
+  uint64_t prior_version = 0;
   HyperState state = HyperState::kPending;
   int attempts = 0;  // failed assignments
   absl::Status error;
@@ -36,9 +38,26 @@ struct HyperTask {
   std::vector<std::pair<std::string, int>> TakeWaiters();
 };
 
+// A generation's h/ record in the journal: its prior version and encoded key.
+struct HyperRecordKey {
+  uint64_t prior_version = 0;
+  std::string key;  // priors::HyperKey::Encode
+  bool operator==(const HyperRecordKey&) const = default;
+};
+
 // Confined to its owner's thread (the scheduler's executor), like the scheduler.
+//
+// A generation that ended is kept, among the last `max_ended` ended ones, so that a room that
+// reports its key missing from before the relation was stored waits for nothing (or fails with its
+// error) instead of generating it again. Older ones are forgotten: the coordinator's memory and
+// the journal's h/ records stay bounded whatever the history (a dataset of millions of rooms
+// generates about one relation per new group). A room that needs a forgotten key finds its
+// relation in the prior store, or (a failed one) has it generated again.
 class HyperTaskRegistry {
  public:
+  static constexpr size_t kMaxEndedKept = 4096;
+  explicit HyperTaskRegistry(size_t max_ended = kMaxEndedKept) : max_ended_(max_ended) {}
+
   // Identifies the generation of `encoded_key` (priors::HyperKey::Encode) under `prior_version`.
   static std::string EntryKey(uint64_t prior_version, const std::string& encoded_key);
 
@@ -46,13 +65,21 @@ class HyperTaskRegistry {
   // Pointers and references to generations are valid until the next Need or Restore.
   HyperTask& Need(const priors::HyperKey& key, uint64_t prior_version, bool* created);
   HyperTask* Find(const std::string& entry_key);
-  // Recovery: a generation the journal says ended, if it is of `prior_version`.
-  void Restore(const hyperlayout::v1::HyperDoneRecord& record, uint64_t prior_version);
+  // `entry_key` ended and its waiters are released: it joins the ended ones kept. Returns the
+  // records of the generations forgotten to make room (their journal entries are to go).
+  std::vector<HyperRecordKey> Ended(const std::string& entry_key);
+  // Recovery: a generation the journal says ended, kept when it is of `prior_version` (as by
+  // Ended). Returns the records to delete: this one when it is of another version, else those
+  // forgotten to make room.
+  std::vector<HyperRecordKey> Restore(const hyperlayout::v1::HyperDoneRecord& record,
+                                      uint64_t prior_version);
 
   size_t size() const { return tasks_.size(); }
 
  private:
+  const size_t max_ended_;
   absl::flat_hash_map<std::string, HyperTask> tasks_;  // by EntryKey
+  std::deque<std::string> ended_;  // entry keys of the ended generations kept, oldest first
 };
 
 }  // namespace hl::coordinator

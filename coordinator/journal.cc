@@ -52,6 +52,9 @@ constexpr uint64_t kSpaceCheckBytes = uint64_t{256} << 10;  // written between t
 
 std::string JobKey(absl::string_view job_id) { return absl::StrCat("j/", job_id); }
 std::string DamagedKey(absl::string_view job_id) { return absl::StrCat("d/", job_id); }
+std::string HyperDoneKey(uint64_t prior_version, absl::string_view key) {
+  return absl::StrFormat("h/%020d/%s", prior_version, key);
+}
 std::string RoomKey(absl::string_view job_id, int room_index) {
   return absl::StrFormat("r/%s/%010d", job_id, room_index);
 }
@@ -102,21 +105,26 @@ class KeyValueJournal : public Journal {
     return Put(absl::StrFormat("a/%s/%010d", job_id, unit), absl::StrCat(attempts));
   }
   absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
-    return Put(absl::StrFormat("h/%020d/%s", record.prior_version(), record.key()),
-               record.SerializeAsString());
+    return Put(HyperDoneKey(record.prior_version(), record.key()), record.SerializeAsString());
+  }
+  absl::Status DeleteHyperDone(const std::vector<HyperRecordKey>& records) override {
+    std::vector<std::string> keys;
+    keys.reserve(records.size());
+    for (const HyperRecordKey& r : records) keys.push_back(HyperDoneKey(r.prior_version, r.key));
+    return Erase(absl::StrCat(records.size(), " hyper-relation records"), {}, keys);
   }
   absl::Status DeleteJob(absl::string_view job_id) override {
     std::vector<std::pair<std::string, std::string>> ranges;
     for (char kind : {'r', 'e', 'a'}) ranges.push_back(NumberedRange(kind, job_id));
-    return Erase(job_id, ranges, {JobKey(job_id), DamagedKey(job_id)});
+    return Erase(absl::StrCat("job ", job_id), ranges, {JobKey(job_id), DamagedKey(job_id)});
   }
 
  protected:
   virtual absl::Status Put(const std::string& key, const std::string& value) = 0;
   // The entries in one write (a no-op when empty).
   virtual absl::Status PutAll(const std::vector<std::pair<std::string, std::string>>& entries) = 0;
-  // Deletes the keys and the key ranges [first, second) of job `job_id`.
-  virtual absl::Status Erase(absl::string_view job_id,
+  // Deletes the keys and the key ranges [first, second) (`what`, for messages: "job 'x'").
+  virtual absl::Status Erase(absl::string_view what,
                              const std::vector<std::pair<std::string, std::string>>& ranges,
                              const std::vector<std::string>& keys) = 0;
 };
@@ -209,7 +217,7 @@ class RocksDbJournal final : public KeyValueJournal {
     return written;
   }
 
-  absl::Status Erase(absl::string_view job_id,
+  absl::Status Erase(absl::string_view what_deleted,
                      const std::vector<std::pair<std::string, std::string>>& ranges,
                      const std::vector<std::string>& keys) override {
     hl::base::MutexLock lock(&mu_);
@@ -218,7 +226,7 @@ class RocksDbJournal final : public KeyValueJournal {
     for (const auto& [begin, end] : ranges)
       batch.DeleteRange(journal_.handle_of(begin), begin, end);
     for (const std::string& key : keys) batch.Delete(journal_.handle_of(key), key);
-    const std::string what = absl::StrCat("journal: delete job ", job_id);
+    const std::string what = absl::StrCat("journal: delete ", what_deleted);
     absl::Status deleted = JournalRocksStatus(db_->Write(rocksdb::WriteOptions(), &batch), what);
     if (!deleted.ok()) {
       failed_ = deleted;

@@ -22,6 +22,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "coordinator/hyper_registry.h"
 #include "hyperlayout/v1/cluster.pb.h"
 #include "hyperlayout/v1/journal.pb.h"
 
@@ -55,6 +56,9 @@ class Journal {
   [[nodiscard]] virtual absl::Status PutAttempts(absl::string_view job_id, int unit,
                                                  int attempts) = 0;
   [[nodiscard]] virtual absl::Status PutHyperDone(const v1::HyperDoneRecord& record) = 0;
+  // Deletes the h/ records of these generations (HyperTaskRegistry forgot them).
+  [[nodiscard]] virtual absl::Status DeleteHyperDone(
+      const std::vector<HyperRecordKey>& records) = 0;
   // Deletes every entry of job `job_id` (j/, r/, e/, a/ and d/ keys) and compacts their key
   // ranges, so that the space on disk goes too (retention of finished jobs).
   [[nodiscard]] virtual absl::Status DeleteJob(absl::string_view job_id) = 0;

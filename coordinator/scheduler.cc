@@ -46,7 +46,8 @@ Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* jour
       clock_(clock),
       journal_(journal),
       render_sk_(std::move(render_sk)),
-      workers_({.lease = options_.lease, .heartbeat_timeout = options_.heartbeat_timeout}, clock) {}
+      workers_({.lease = options_.lease, .heartbeat_timeout = options_.heartbeat_timeout}, clock),
+      hyper_(options_.max_ended_hyper) {}
 
 // ---------------------------------------------------------------------------------------------
 // Jobs
@@ -574,7 +575,7 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
       return;
     case TaskKind::kHyper: {
       HyperTask* hyper = hyper_.Find(task.hyper_key);
-      if (hyper == nullptr) return;
+      if (hyper == nullptr || hyper->state != HyperState::kPending) return;
       // The jobs waiting for this key count the re-assignment as theirs.
       for (const auto& job_id : hyper->WaitingJobs()) {
         if (Job* job = jobs_.Find(job_id)) {
@@ -583,7 +584,7 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
         }
       }
       if (hyper->AssignmentFailed(options_.max_attempts, why)) {
-        ReleaseHyperWaiters(*hyper);
+        EndHyper(*hyper, task.hyper_key);
         return;
       }
       NewHyperTask(task.hyper_key, hyper->attempts + 1);
@@ -837,7 +838,16 @@ void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result
   record.set_ok(hyper->state == HyperState::kDone);
   record.set_error(std::string(hyper->error.message()));
   (void)Persisted(journal_->PutHyperDone(record));
-  ReleaseHyperWaiters(*hyper);
+  EndHyper(*hyper, task.hyper_key);
+}
+
+void Scheduler::EndHyper(HyperTask& hyper, const std::string& entry_key) {
+  ReleaseHyperWaiters(hyper);
+  DeleteHyperRecords(hyper_.Ended(entry_key));
+}
+
+void Scheduler::DeleteHyperRecords(const std::vector<HyperRecordKey>& records) {
+  if (!records.empty()) (void)Persisted(journal_->DeleteHyperDone(records));
 }
 
 void Scheduler::ReleaseHyperWaiters(HyperTask& hyper) {
@@ -1146,7 +1156,13 @@ absl::Status Scheduler::Recover() {
     r.set_sealed(true);
   }
 
-  for (const auto& r : hyper) hyper_.Restore(r, prior_version_);
+  // The generations of this prior version, the last ended ones (those of other versions and
+  // those past the registry's bound are deleted).
+  std::vector<HyperRecordKey> stale;
+  for (const auto& r : hyper) {
+    for (HyperRecordKey& k : hyper_.Restore(r, prior_version_)) stale.push_back(std::move(k));
+  }
+  DeleteHyperRecords(stale);
 
   // Jobs resume in creation order.
   std::vector<const v1::JobRecord*> ordered;

@@ -57,6 +57,8 @@ struct SchedulerOptions {
   // all jobs), so that dispatch need not read them back from the journal; past it, or once
   // dispatched, they are read from the journal. [Units: bytes]
   size_t room_window_bytes = size_t{16} << 20;
+  // Ended hyper-relation generations kept in memory and the journal (HyperTaskRegistry).
+  size_t max_ended_hyper = HyperTaskRegistry::kMaxEndedKept;
 };
 
 // Renders the SK-format JSON of a laid-out room from the room's submitted SK text.
@@ -269,7 +271,11 @@ class Scheduler {
   // Adds a room the journal holds (or, ephemeral, needs not) to the job.
   void AcceptRoom(Job& job, EncodedRoom room, const absl::Status& validation);
   void HandleHyperResult(const Task& task, const hyperlayout::v1::TaskResult& result);
+  // A generation ended (done or failed): its waiters go on, and the registry keeps it among the
+  // last ended ones (the journal records of those it forgets are deleted).
+  void EndHyper(HyperTask& hyper, const std::string& entry_key);
   void ReleaseHyperWaiters(HyperTask& hyper);
+  void DeleteHyperRecords(const std::vector<HyperRecordKey>& records);
   void MaybeFinishJob(Job& job);
   // Records a failed journal write; true when `write` is OK.
   bool Persisted(const absl::Status& write);

@@ -88,7 +88,10 @@ TEST(HyperTaskRegistryTest, RestoresTheJournalsGenerationsOfThePriorVersion) {
   hyperlayout::v1::HyperDoneRecord stale = done;
   stale.set_prior_version(6);
   stale.set_key("desk|chair");
-  for (const auto& record : {done, failed, stale}) registry.Restore(record, 7);
+  EXPECT_THAT(registry.Restore(done, 7), IsEmpty());
+  EXPECT_THAT(registry.Restore(failed, 7), IsEmpty());
+  EXPECT_THAT(registry.Restore(stale, 7), ElementsAre(HyperRecordKey{6, "desk|chair"}))
+      << "another version's record is to be deleted";
 
   EXPECT_EQ(registry.size(), 2u);
   bool created = true;
@@ -101,6 +104,41 @@ TEST(HyperTaskRegistryTest, RestoresTheJournalsGenerationsOfThePriorVersion) {
   EXPECT_EQ(bed.error, absl::UnavailableError("no prior"));
   registry.Need(priors::HyperKey::Make("desk", {"chair"}), 7, &created);
   EXPECT_TRUE(created) << "another prior version's generation is not this one's";
+}
+
+// Ended generations are kept up to the bound, the oldest forgotten first (their journal records
+// returned for deletion); a pending one is never forgotten, and a forgotten key is new again.
+TEST(HyperTaskRegistryTest, KeepsTheLastEndedGenerationsAndForgetsTheOlder) {
+  HyperTaskRegistry registry(/*max_ended=*/2);
+  bool created = false;
+  const priors::HyperKey pending = priors::HyperKey::Make("tv", {"sofa"});
+  registry.Need(pending, 7, &created);
+  std::vector<HyperRecordKey> forgotten;
+  for (const char* dominant : {"a", "b", "c", "d"}) {
+    const priors::HyperKey key = priors::HyperKey::Make(dominant, {"lamp"});
+    registry.Need(key, 7, &created).End(/*ok=*/true, absl::OkStatus());
+    for (HyperRecordKey& k : registry.Ended(HyperTaskRegistry::EntryKey(7, key.Encode())))
+      forgotten.push_back(std::move(k));
+  }
+  EXPECT_THAT(forgotten, ElementsAre(HyperRecordKey{7, "a|lamp"}, HyperRecordKey{7, "b|lamp"}));
+  EXPECT_EQ(registry.size(), 3u);  // c, d and the pending one
+  ASSERT_NE(registry.Find(HyperTaskRegistry::EntryKey(7, pending.Encode())), nullptr);
+  EXPECT_EQ(registry.Need(priors::HyperKey::Make("d", {"lamp"}), 7, &created).state,
+            HyperState::kDone);
+  EXPECT_FALSE(created);
+  EXPECT_EQ(registry.Need(priors::HyperKey::Make("a", {"lamp"}), 7, &created).state,
+            HyperState::kPending);
+  EXPECT_TRUE(created) << "forgotten: generated again if a room still misses it";
+  // Recovery keeps the bound too.
+  HyperTaskRegistry restored(/*max_ended=*/1);
+  hyperlayout::v1::HyperDoneRecord record;
+  record.set_prior_version(7);
+  record.set_ok(true);
+  record.set_key("a|lamp");
+  EXPECT_THAT(restored.Restore(record, 7), IsEmpty());
+  record.set_key("b|lamp");
+  EXPECT_THAT(restored.Restore(record, 7), ElementsAre(HyperRecordKey{7, "a|lamp"}));
+  EXPECT_EQ(restored.size(), 1u);
 }
 
 }  // namespace

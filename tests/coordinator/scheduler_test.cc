@@ -126,6 +126,9 @@ class FullDiskJournal final : public Journal {
   absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
     return Write([&] { return memory_->PutHyperDone(record); });
   }
+  absl::Status DeleteHyperDone(const std::vector<HyperRecordKey>& records) override {
+    return Write([&] { return memory_->DeleteHyperDone(records); });
+  }
   absl::Status DeleteJob(absl::string_view job) override {
     return Write([&] { return memory_->DeleteJob(job); });
   }
@@ -164,6 +167,9 @@ class ReadRecordingJournal final : public Journal {
   }
   absl::Status PutHyperDone(const v1::HyperDoneRecord& record) override {
     return inner_->PutHyperDone(record);
+  }
+  absl::Status DeleteHyperDone(const std::vector<HyperRecordKey>& records) override {
+    return inner_->DeleteHyperDone(records);
   }
   absl::Status DeleteJob(absl::string_view job) override { return inner_->DeleteJob(job); }
   absl::Status Scan(absl::string_view begin, absl::string_view end,
@@ -1123,6 +1129,71 @@ TEST_F(SchedulerTest, RecoveryReadsNoEntryOfAFinishedJob) {
   Connect(2, 100);
   CompleteAll(2);
   EXPECT_EQ(scheduler_->GetJob(open)->state(), v1::JOB_DONE);
+}
+
+// The generations a long history ends are not all kept: memory and the journal's h/ records hold
+// the last max_ended_hyper ended ones, a restart trims the journal to the bound (and drops other
+// prior versions' records), and a room that misses a forgotten key has it generated again.
+TEST_F(SchedulerTest, EndedGenerationsAreBoundedInMemoryAndTheJournal) {
+  const std::string dir = FreshJournalDir();
+  options_.max_ended_hyper = 2;
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  FakeLink* link = Connect(1, 100);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> keys = {
+      {"bed", {"lamp"}},
+      {"bed", {"stand"}},
+      {"bed", {"lamp", "stand"}},
+      {"desk", {"chair"}},
+      {"desk", {"lamp"}}};
+  auto run_room_missing = [&](const std::pair<std::string, std::vector<std::string>>& key) {
+    const std::string job = Submit(1, 1, kBedroom);
+    std::vector<v1::Task> tasks = link->Take();
+    EXPECT_THAT(tasks, SizeIs(1));
+    scheduler_->WorkerResult(1, MissingHyper(tasks[0], key.first, key.second));
+    for (const v1::Task& t : link->Take()) {
+      if (t.has_hyper()) {
+        v1::TaskResult done;
+        done.set_task_id(t.task_id());
+        scheduler_->WorkerResult(1, done);
+      } else {
+        scheduler_->WorkerResult(1, LayoutAll(t));
+      }
+    }
+    CompleteAll(1);
+    EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
+  };
+  auto h_records = [&] {
+    int n = 0;
+    EXPECT_TRUE(journal_
+                    ->Scan("h/", "h0",
+                           [&](absl::string_view, absl::string_view) {
+                             ++n;
+                             return true;
+                           })
+                    .ok());
+    return n;
+  };
+  for (const auto& key : keys) run_room_missing(key);
+  EXPECT_EQ(scheduler_->hyper_tasks_created(), 5);
+  EXPECT_EQ(h_records(), 2);
+  run_room_missing(keys.back());  // kept: waits for nothing
+  EXPECT_EQ(scheduler_->hyper_tasks_created(), 5);
+  run_room_missing(keys.front());  // forgotten: generated again
+  EXPECT_EQ(scheduler_->hyper_tasks_created(), 6);
+  EXPECT_EQ(h_records(), 2);
+
+  options_.max_ended_hyper = 1;
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  EXPECT_EQ(h_records(), 1);
+  scheduler_.reset();
+  journal_.reset();
+  absl::StatusOr<std::unique_ptr<Journal>> reopened = OpenRocksDbJournal(dir);
+  ASSERT_TRUE(reopened.ok());
+  Make(*std::move(reopened));
+  scheduler_->set_prior_version(8);  // new priors: the old version's generations are not theirs
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  EXPECT_EQ(h_records(), 0);
 }
 
 // Job ids name journal keys: one that could be read as part of another job's keys is refused.

@@ -28,6 +28,9 @@ class InputJournal final : public Journal {
   }
   absl::Status PutAttempts(absl::string_view, int, int) override { return absl::OkStatus(); }
   absl::Status PutHyperDone(const v1::HyperDoneRecord&) override { return absl::OkStatus(); }
+  absl::Status DeleteHyperDone(const std::vector<HyperRecordKey>&) override {
+    return absl::OkStatus();
+  }
   absl::Status DeleteJob(absl::string_view) override { return absl::OkStatus(); }
   absl::Status Scan(absl::string_view begin, absl::string_view end,
                     const EntryFn& entry) const override {
