@@ -22,6 +22,33 @@ absl::StatusOr<std::shared_ptr<const T>> Shared(absl::StatusOr<T> value) {
   return std::make_shared<const T>(std::move(value).value());
 }
 
+// A relation a peer wrote indexes the pairwise poses of its members under the version it is
+// stored in: InvalidArgument naming the relation, the member and the index otherwise, so that a
+// worker (a bug, or a forged one with a worker's certificate) cannot store a relation that fails
+// every room that reads it. Store errors pass through.
+absl::Status CheckPosesIndexed(const PriorStore& store, const priors::HyperRelation& relation) {
+  const priors::HyperKey& key = relation.key;
+  const std::string name = key.Encode();
+  for (size_t m = 0; m < key.secondaries.size(); ++m) {
+    HL_ASSIGN_OR_RETURN(std::shared_ptr<const priors::PairwisePriors> pairwise,
+                        store.GetPairwise(key.dominant, key.secondaries[m]));
+    if (pairwise == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("hyper-relation '", name, "': member '", key.secondaries[m],
+                       "' has no pairwise priors with '", key.dominant, "'"));
+    }
+    for (size_t p = 0; p < relation.priors.size(); ++p) {
+      const std::vector<uint32_t>& prior = relation.priors[p];
+      if (m < prior.size() && prior[m] >= pairwise->poses.size()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "hyper-relation '", name, "': priors[", p, "]: pose ", prior[m], " of member '",
+            key.secondaries[m], "' is past its ", pairwise->poses.size(), " pairwise poses"));
+      }
+    }
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 hyperlayout::v1::RoomPriorsResponse ToProto(const RoomPriors& bundle) {
@@ -258,7 +285,10 @@ grpc::Status StoreServiceImpl::PutHyper(grpc::ServerContext* context,
   }
   auto relation = FromRecord(request->hyper());
   if (!relation.ok()) return rpc::ToGrpcStatus(relation.status());
-  const absl::Status put = store_->PutHyper(*relation);
+  absl::Status put = relation->prior_version == 0 || relation->prior_version == store_->version()
+                         ? CheckPosesIndexed(*store_, *relation)
+                         : absl::OkStatus();  // not stored (PriorStore::PutHyper)
+  if (put.ok()) put = store_->PutHyper(*relation);
   if (IsInfrastructureError(put)) {
     // Said here, where the operator looks (at most every 10 s): the writers only retry.
     const int64_t now_ms = absl::ToUnixMillis(absl::Now());

@@ -221,6 +221,33 @@ TEST_F(StoreServiceTest, PutHyperThroughTheServiceLandsInTheStore) {
   ASSERT_TRUE(remote.ok() && *remote);
 }
 
+// A relation whose poses are not its members' (an index past a member's pairwise poses, a member
+// without pairwise priors) is refused, naming what is wrong, and nothing is stored: the rooms that
+// would read it are not failed by it.
+TEST_F(StoreServiceTest, PutHyperRefusesIndicesPastTheMembersPairwisePoses) {
+  priors::HyperRelation past;
+  past.key = priors::HyperKey::Make("desk", {"bin", "lamp"});
+  past.priors = {{1, 0}, {2, 1}};  // bin has 2 poses: index 2 is past them
+  absl::Status status = remote_->PutHyper(past);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::AllOf(
+                  ::testing::HasSubstr("desk|bin,lamp"), ::testing::HasSubstr("priors[1]"),
+                  ::testing::HasSubstr("member 'bin'"), ::testing::HasSubstr("2 pairwise poses")));
+  priors::HyperRelation stranger;
+  stranger.key = priors::HyperKey::Make("desk", {"ghost"});
+  stranger.priors = {{0}};
+  status = remote_->PutHyper(stranger);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(status.message()),
+              ::testing::HasSubstr("'ghost' has no pairwise priors"));
+  for (const auto& key : {past.key, stranger.key}) {
+    auto stored = store_->GetHyper(key);
+    ASSERT_TRUE(stored.ok());
+    EXPECT_EQ(*stored, nullptr) << key.Encode();
+  }
+}
+
 TEST_F(StoreServiceTest, StoreErrorsKeepTheirCodeOverTheWire) {
   priors::HyperRelation bad;
   bad.key = priors::HyperKey::Make("desk", {"chair", "lamp"});
