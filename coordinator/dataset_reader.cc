@@ -125,7 +125,13 @@ std::optional<DatasetItem> DatasetReader::NextLine() {
   std::string text;
   int64_t line = 0;
   absl::Status status;
-  if (!lines_->Next(&text, &line, &status)) return std::nullopt;
+  if (!lines_->Next(&text, &line, &status)) {
+    if (lines_->status().ok()) return std::nullopt;
+    // A read that failed part way: one last item says so (its rooms never come), then the end.
+    DatasetItem item{jsonl_name_, lines_->status()};
+    lines_.reset();
+    return item;
+  }
   DatasetItem item{formats::SkLineName(jsonl_name_, line), absl::UnknownError("unread")};
   if (!status.ok()) {
     item.scene =

@@ -62,7 +62,7 @@ std::vector<HyperRecordKey> HyperTaskRegistry::Ended(const std::string& entry_ke
   while (ended_.size() > max_ended_) {
     auto it = tasks_.find(ended_.front());
     ended_.pop_front();
-    // Needed again after it ended (Need keeps the entry): still ended, or pending again.
+    // Defensive: an ended generation stays ended (Need keeps its state), so each is here once.
     if (it == tasks_.end() || it->second.state == HyperState::kPending) continue;
     forgotten.push_back({it->second.prior_version, it->second.key.Encode()});
     tasks_.erase(it);

@@ -62,15 +62,15 @@ class HyperTaskRegistry {
   static std::string EntryKey(uint64_t prior_version, const std::string& encoded_key);
 
   // The generation of `key` under `prior_version`; a new one is pending and sets `*created`.
-  // Pointers and references to generations are valid until the next Need or Restore.
+  // Pointers and references to generations are valid until the next Need, Ended or Restore.
   HyperTask& Need(const priors::HyperKey& key, uint64_t prior_version, bool* created);
   HyperTask* Find(const std::string& entry_key);
   // `entry_key` ended and its waiters are released: it joins the ended ones kept. Returns the
   // records of the generations forgotten to make room (their journal entries are to go).
   std::vector<HyperRecordKey> Ended(const std::string& entry_key);
   // Recovery: a generation the journal says ended, kept when it is of `prior_version` (as by
-  // Ended). Returns the records to delete: this one when it is of another version, else those
-  // forgotten to make room.
+  // Ended: restore the records in the order they ended, HyperDoneRecord.end_sequence). Returns the
+  // records to delete: this one when it is of another version, else those forgotten to make room.
   std::vector<HyperRecordKey> Restore(const hyperlayout::v1::HyperDoneRecord& record,
                                       uint64_t prior_version);
 

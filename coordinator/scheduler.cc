@@ -837,6 +837,7 @@ void Scheduler::HandleHyperResult(const Task& task, const v1::TaskResult& result
   record.set_key(hyper->key.Encode());
   record.set_ok(hyper->state == HyperState::kDone);
   record.set_error(std::string(hyper->error.message()));
+  record.set_end_sequence(++hyper_ended_);
   (void)Persisted(journal_->PutHyperDone(record));
   EndHyper(*hyper, task.hyper_key);
 }
@@ -1158,6 +1159,10 @@ absl::Status Scheduler::Recover() {
 
   // The generations of this prior version, the last ended ones (those of other versions and
   // those past the registry's bound are deleted).
+  std::stable_sort(hyper.begin(), hyper.end(), [](const auto& a, const auto& b) {
+    return a.end_sequence() < b.end_sequence();
+  });
+  if (!hyper.empty()) hyper_ended_ = std::max(hyper_ended_, hyper.back().end_sequence());
   std::vector<HyperRecordKey> stale;
   for (const auto& r : hyper) {
     for (HyperRecordKey& k : hyper_.Restore(r, prior_version_)) stale.push_back(std::move(k));

@@ -305,6 +305,7 @@ class Scheduler {
   TaskQueue tasks_;
   WorkerRegistry workers_;
   HyperTaskRegistry hyper_;
+  uint64_t hyper_ended_ = 0;  // generations ended, the last one's HyperDoneRecord.end_sequence
 
   int64_t tasks_dispatched_ = 0;
   int64_t hyper_tasks_created_ = 0;

@@ -1,9 +1,7 @@
 #include "pipeline/batch.h"
 
-#include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
-#include <atomic>
 #include <filesystem>
 #include <optional>
 
@@ -226,7 +224,7 @@ struct BatchInput {
   absl::Status error;  // a line that could not be read (too long): the document's record
 };
 
-// The documents of `input` in order, a chunk at a time: a folder's *.json files by name, the
+// The documents of `input` in order, one at a time: a folder's *.json files by name, the
 // non-empty lines of a .jsonl file, or the one file. Confined to one thread.
 class BatchInputs {
  public:
@@ -246,8 +244,10 @@ class BatchInputs {
 
   // Documents in all, when known beforehand (files); 0 for the lines of a .jsonl file.
   int known_total() const { return lines_ == nullptr ? static_cast<int>(paths_.size()) : 0; }
+  // Why the documents ended early: a .jsonl file whose read failed part way.
+  const absl::Status& read_error() const { return read_error_; }
 
-  // The next document; nullopt after the last.
+  // The next document; nullopt after the last (or a read error: read_error()).
   std::optional<BatchInput> Next() {
     if (lines_ == nullptr) {
       if (next_path_ >= paths_.size()) return std::nullopt;
@@ -257,7 +257,10 @@ class BatchInputs {
     BatchInput in;
     int64_t line = 0;
     absl::Status status;
-    if (!lines_->Next(&in.text, &line, &status)) return std::nullopt;
+    if (!lines_->Next(&in.text, &line, &status)) {
+      read_error_ = lines_->status();
+      return std::nullopt;
+    }
     in.name = formats::SkLineName(jsonl_name_, line);
     if (!status.ok()) {
       in.error =
@@ -273,6 +276,7 @@ class BatchInputs {
   size_t next_path_ = 0;
   std::unique_ptr<formats::SkLineReader> lines_;
   std::string jsonl_name_;
+  absl::Status read_error_;
 };
 
 // One input document laid out and its outputs written: its records (room order, then layout
@@ -377,62 +381,60 @@ absl::StatusOr<BatchReport> LayoutInputs(const std::string& input,
   tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
   BatchReport report;
   auto cancelled = [&] { return options.cancelled && options.cancelled(); };
-  // A pipeline on all cores: documents are read in order, laid out and written in parallel, each
-  // as it finishes, and their records gathered in input order. Memory holds the documents in
-  // flight (a few per core), whatever the input's size.
-  constexpr int kProgressEvery = 256;  // documents
+  // Documents go in chunks: each chunk's documents are read, laid out and written on all cores,
+  // each as it finishes, while one more task reads the next chunk's lines; between chunks the
+  // records are gathered in input order and progress reported. Memory holds two chunks.
+  constexpr size_t kChunk = 256;
+  auto next_chunk = [&inputs] {
+    std::vector<BatchInput> chunk;
+    while (chunk.size() < kChunk) {
+      std::optional<BatchInput> in = inputs->Next();
+      if (!in) break;
+      chunk.push_back(*std::move(in));
+    }
+    return chunk;
+  };
   BatchProgress progress;
   progress.files = inputs->known_total();
   OutputFolders folders(out_dir, options.previews, base::Env::Default());
-  absl::Status fatal;
-  std::atomic<bool> stopping{false};  // a fatal error: read no more
-  int read = 0;
-  arena.execute([&] {
-    const size_t in_flight = 4 * static_cast<size_t>(arena.max_concurrency());
-    tbb::parallel_pipeline(
-        in_flight, tbb::make_filter<void, BatchInput>(tbb::filter_mode::serial_in_order,
-                                                      [&](tbb::flow_control& flow) -> BatchInput {
-                                                        std::optional<BatchInput> in;
-                                                        if (!stopping.load() && !cancelled())
-                                                          in = inputs->Next();
-                                                        if (!in) {
-                                                          flow.stop();
-                                                          return {};
-                                                        }
-                                                        ++read;
-                                                        return *std::move(in);
-                                                      }) &
-                       tbb::make_filter<BatchInput, FileResult>(
-                           tbb::filter_mode::parallel,
-                           [&](const BatchInput& in) {
-                             // Documents read before a cancel are not laid out after it.
-                             if (stopping.load() || cancelled()) return FileResult{};
-                             return LayOutFile(in, source, sink, options, out_dir, folders);
-                           }) &
-                       tbb::make_filter<FileResult, void>(
-                           tbb::filter_mode::serial_in_order, [&](FileResult r) {
-                             if (!fatal.ok()) return;
-                             if (!r.fatal.ok()) {
-                               fatal = r.fatal;
-                               stopping.store(true);
-                               return;
-                             }
-                             if (!r.done) return;
-                             ++progress.files_done;
-                             for (RoomRecord& record : r.records) {
-                               ++progress.layouts_done;
-                               progress.layouts_failed += record.ok ? 0 : 1;
-                               report.records.push_back(std::move(record));
-                             }
-                             if (options.progress && progress.files_done % kProgressEvery == 0) {
-                               options.progress(progress);
-                             }
-                           }));
-  });
-  HL_RETURN_IF_ERROR(fatal);
-  report.interrupted = progress.files_done < read || (cancelled() && inputs->Next().has_value());
-  if (options.progress && progress.files_done % kProgressEvery != 0) options.progress(progress);
-  report.files = progress.files > 0 ? progress.files : read;
+  std::vector<BatchInput> chunk = next_chunk();
+  while (!chunk.empty()) {
+    if (cancelled()) {
+      report.interrupted = true;
+      break;
+    }
+    report.files += static_cast<int>(chunk.size());
+    std::vector<FileResult> results(chunk.size());
+    std::vector<BatchInput> next;
+    arena.execute([&] {
+      // Index chunk.size() reads the next chunk.
+      hl::base::ParallelFor(size_t{0}, chunk.size() + 1, [&](size_t i) {
+        if (i == chunk.size()) {
+          next = next_chunk();
+        } else if (!cancelled()) {
+          results[i] = LayOutFile(chunk[i], source, sink, options, out_dir, folders);
+        }
+      });
+    });
+    for (FileResult& r : results) {
+      if (!r.done) {
+        report.interrupted = true;
+        continue;
+      }
+      if (!r.fatal.ok()) return r.fatal;
+      ++progress.files_done;
+      for (RoomRecord& record : r.records) {
+        ++progress.layouts_done;
+        progress.layouts_failed += record.ok ? 0 : 1;
+        report.records.push_back(std::move(record));
+      }
+    }
+    if (options.progress) options.progress(progress);
+    chunk = std::move(next);
+  }
+  // A .jsonl file whose read failed part way is an I/O error, not a shorter batch.
+  HL_RETURN_IF_ERROR(inputs->read_error());
+  if (progress.files > 0) report.files = progress.files;
   HL_RETURN_IF_ERROR(WriteRecordFiles(out_dir, report.records, options.env));
   return report;
 }

@@ -90,7 +90,17 @@ bool SkLineReader::Next(std::string* text, int64_t* line, absl::Status* status) 
         too_long = true;
       }
     }
-    if (!any) return false;
+    if (!any) {
+      // The stream buffer reports a failed read as the end: the position tells them apart.
+      std::error_code ec;
+      const std::streamoff at = buffer->pubseekoff(0, std::ios::cur, std::ios::in);
+      const uintmax_t size = std::filesystem::file_size(path_, ec);
+      if (!ec && at >= 0 && static_cast<uintmax_t>(at) < size) {
+        error_ = absl::UnavailableError(
+            absl::StrCat("cannot read '", path_, "': the read stopped at byte ", at, " of ", size));
+      }
+      return false;
+    }
     *line = ++line_;
     if (!text->empty() && text->back() == '\r') text->pop_back();
     if (too_long) {

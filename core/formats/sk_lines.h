@@ -59,6 +59,9 @@ class SkLineReader {
   // the file (or at a read error). A line longer than max_line_bytes is skipped to its end and
   // returned as a ResourceExhausted *status (*text empty).
   bool Next(std::string* text, int64_t* line, absl::Status* status);
+  // Once Next returned false: OK at the end of the file; Unavailable naming the file when the
+  // read stopped short of it (an I/O error), so that a cut read is not taken for the whole file.
+  [[nodiscard]] absl::Status status() const { return error_; }
 
  private:
   SkLineReader(std::string path, size_t max_line_bytes)
@@ -67,6 +70,7 @@ class SkLineReader {
   size_t max_line_bytes_;
   std::ifstream in_;
   int64_t line_ = 0;  // lines read so far
+  absl::Status error_;
 };
 
 }  // namespace hl::formats

@@ -155,10 +155,10 @@ class Arranger {
     candidates_.reserve(1024);
   }
 
-  // `keep_passage`: try first with options_.passage_m between groups (a group's first attempt).
   // Whether the room's poses (options_.max_poses_per_room) are spent: nothing more is placed.
   bool Spent(int64_t tried) const { return tried >= options_.max_poses_per_room; }
 
+  // `keep_passage`: try first with options_.passage_m between groups (a group's first attempt).
   std::optional<PlacedGroup> PlaceGroup(const GroupShape& g, bool keep_passage, int64_t& tried) {
     if ((g.boxes.empty() && g.rugs.empty()) || Spent(tried)) return std::nullopt;
     // A run goes on beside one of its pieces, the latest first: along that piece's wall either
@@ -183,13 +183,14 @@ class Arranger {
     }
     if (auto pose = TryAll(g, tried)) return pose;
     // First keeping a passage to the other groups, then as close as group_gap_m.
+    if (Spent(tried)) return std::nullopt;
     if (keep_passage && options_.passage_m > options_.group_gap_m) {
       clearance_ = options_.passage_m;
       random_cap_ = std::min(options_.max_random_poses, options_.max_passage_random_poses);
       std::optional<PlacedGroup> pose = PlaceFromSpans(g, tried);
       clearance_ = options_.group_gap_m;
       random_cap_ = options_.max_random_poses;
-      if (pose) return pose;
+      if (pose || Spent(tried)) return pose;
     }
     return PlaceFromSpans(g, tried);
   }
@@ -231,7 +232,7 @@ class Arranger {
     if (auto pose = TryAll(g, tried)) return pose;
     // Random poses inside the spans with slack, 2^n per metre of slack.
     int64_t random_tried = 0;
-    for (int level = 0; level <= options_.max_density_level; ++level) {
+    for (int level = 0; level <= options_.max_density_level && !Spent(tried); ++level) {
       candidates_.clear();
       const double per_metre = std::ldexp(1.0, level);
       std::vector<double> wanted;
@@ -257,6 +258,7 @@ class Arranger {
     }
     // The corners of each wall and flush beside each placed group: a union footprint may fit
     // where its bounding band does not (a notch, a reflex corner).
+    if (Spent(tried)) return std::nullopt;
     candidates_.clear();
     for (int w = 0; w < static_cast<int>(walls_.size()); ++w) {
       candidates_.push_back({w, Candidate::kStartFlush, 0.0});

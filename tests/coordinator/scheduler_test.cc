@@ -1162,11 +1162,15 @@ TEST_F(SchedulerTest, EndedGenerationsAreBoundedInMemoryAndTheJournal) {
     CompleteAll(1);
     EXPECT_EQ(scheduler_->GetJob(job)->state(), v1::JOB_DONE);
   };
+  std::string last_key;  // of the last h/ record h_records() saw
   auto h_records = [&] {
     int n = 0;
     EXPECT_TRUE(journal_
                     ->Scan("h/", "h0",
-                           [&](absl::string_view, absl::string_view) {
+                           [&](absl::string_view, absl::string_view value) {
+                             v1::HyperDoneRecord record;
+                             EXPECT_TRUE(record.ParseFromString(std::string(value)));
+                             last_key = record.key();
                              ++n;
                              return true;
                            })
@@ -1186,6 +1190,7 @@ TEST_F(SchedulerTest, EndedGenerationsAreBoundedInMemoryAndTheJournal) {
   ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
   ASSERT_TRUE(scheduler_->Recover().ok());
   EXPECT_EQ(h_records(), 1);
+  EXPECT_EQ(last_key, "bed|lamp") << "the generation that ended last, not the last by key";
   scheduler_.reset();
   journal_.reset();
   absl::StatusOr<std::unique_ptr<Journal>> reopened = OpenRocksDbJournal(dir);
