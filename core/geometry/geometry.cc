@@ -294,13 +294,15 @@ bool Contains(const Polygon& polygon, const Obb& box, const ObbAxes& axes, doubl
   // An edge may still pass through the box between two outside vertices (a thin notch): test edges
   // against the box's sides.
   // Only an edge whose bounding box meets the box's can cross it or have its midpoint inside.
-  constexpr double kMargin = 1e-6;
+  // (A negative tolerance grows the inner box past the box, its bounds by up to sqrt(2) times as
+  // much: the margin grows with it.)
+  const double margin = 1e-6 + 2 * std::max(0.0, -tolerance);
   const auto& pv = polygon.vertices();
   for (size_t i = 0; i < pv.size(); ++i) {
     const Vec2 a = pv[i];
     const Vec2 b = pv[(i + 1) % pv.size()];
-    if (std::max(a.x, b.x) < bb.min.x - kMargin || std::min(a.x, b.x) > bb.max.x + kMargin ||
-        std::max(a.z, b.z) < bb.min.z - kMargin || std::min(a.z, b.z) > bb.max.z + kMargin) {
+    if (std::max(a.x, b.x) < bb.min.x - margin || std::min(a.x, b.x) > bb.max.x + margin ||
+        std::max(a.z, b.z) < bb.min.z - margin || std::min(a.z, b.z) > bb.max.z + margin) {
       continue;
     }
     const Vec2 mid = (a + b) * 0.5;

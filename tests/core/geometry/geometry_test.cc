@@ -148,6 +148,10 @@ TEST(ContainmentTest, ManyShortEdgesAnswerAsEachEdgeSays) {
     for (double depth : {0.051, 0.1, 0.12, 0.2}) {
       const Obb box{mid + in * depth, {0.05, 0.05}, theta};
       EXPECT_EQ(Contains(room, box), AreaOutside(room, box) < 1e-12) << i << " " << depth;
+      // A negative tolerance asks for the box grown by as much.
+      Obb grown = box;
+      grown.half = grown.half + Vec2{0.01, 0.01};
+      EXPECT_EQ(Contains(room, box, -0.01), AreaOutside(room, grown) < 1e-12) << i << " " << depth;
       contained += Contains(room, box) ? 1 : 0;
       ++boxes;
     }
