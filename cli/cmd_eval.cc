@@ -49,7 +49,8 @@ int RunEval(const EvalFlags& flags) {
 HL_REGISTER_COMMAND("eval", 45, [](CLI::App& app, int& exit_code) {
   auto flags = NewCommandFlags<EvalFlags>();
   CLI::App* sub = app.add_subcommand("eval", "Quality metrics of layouts (design 7)");
-  sub->add_option("--in", flags->in, "The input rooms: SK-format file or folder")->required();
+  sub->add_option("--in", flags->in, "The input rooms: SK-format file, folder or .jsonl file")
+      ->required();
   sub->add_option("--out", flags->out, "The layout output directory (as written by `layout`)")
       ->required();
   sub->add_option("--models", flags->models, "Model catalog JSON (tiers and categories)");

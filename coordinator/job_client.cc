@@ -587,7 +587,7 @@ absl::StatusOr<JobClientReport> RunJobClient(const std::shared_ptr<grpc::Channel
     };
     int index = 0;
     for (size_t document = 0; ok; ++document) {
-      std::optional<DatasetItem> item = input.Next();
+      std::optional<formats::DatasetItem> item = input.Next();
       if (!item) break;
       const absl::Status error = item->scene.status();
       std::shared_ptr<const formats::SkScene> scene;

@@ -9,7 +9,7 @@ namespace {
 
 class PathInput final : public JobInput {
  public:
-  PathInput(std::string path, std::unique_ptr<DatasetReader> first)
+  PathInput(std::string path, std::unique_ptr<formats::DatasetReader> first)
       : path_(std::move(path)), reader_(std::move(first)) {}
 
   absl::Status Rewind() override {
@@ -17,20 +17,21 @@ class PathInput final : public JobInput {
       fresh_ = false;
       return absl::OkStatus();
     }
-    absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(path_);
+    absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+        formats::DatasetReader::Open(path_);
     if (!reader.ok()) return reader.status();
     reader_ = *std::move(reader);
     return absl::OkStatus();
   }
 
-  std::optional<DatasetItem> Next() override {
+  std::optional<formats::DatasetItem> Next() override {
     fresh_ = false;
     return reader_->Next();
   }
 
  private:
   const std::string path_;
-  std::unique_ptr<DatasetReader> reader_;
+  std::unique_ptr<formats::DatasetReader> reader_;
   bool fresh_ = true;
 };
 
@@ -43,10 +44,10 @@ class MemoryDatasetInput final : public JobInput {
     return absl::OkStatus();
   }
 
-  std::optional<DatasetItem> Next() override {
+  std::optional<formats::DatasetItem> Next() override {
     if (next_ >= dataset_.files.size()) return std::nullopt;
     const size_t f = next_++;
-    return DatasetItem{dataset_.files[f], dataset_.scenes[f]};
+    return formats::DatasetItem{dataset_.files[f], dataset_.scenes[f]};
   }
 
  private:
@@ -57,7 +58,8 @@ class MemoryDatasetInput final : public JobInput {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<JobInput>> OpenPathInput(const std::string& path) {
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(path);
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::Open(path);
   if (!reader.ok()) return reader.status();
   return std::make_unique<PathInput>(path, *std::move(reader));
 }

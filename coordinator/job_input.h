@@ -11,9 +11,9 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
-#include "coordinator/dataset_reader.h"
 #include "coordinator/room_intake.h"
 #include "core/base/mutex.h"
+#include "core/formats/dataset_reader.h"
 
 namespace hl::coordinator {
 
@@ -27,13 +27,13 @@ class JobInput {
   // Starts a pass at the first document. Errors: the input can no longer be opened.
   [[nodiscard]] virtual absl::Status Rewind() = 0;
   // The next document of the pass (a file or line that cannot be read or parsed is its error, as
-  // DatasetReader yields it); nullopt after the last.
-  virtual std::optional<DatasetItem> Next() = 0;
+  // formats::DatasetReader yields it); nullopt after the last.
+  virtual std::optional<formats::DatasetItem> Next() = 0;
 };
 
-// `path` as DatasetReader::Open reads it (a folder of *.json files, a .jsonl file, one file), a
-// document at a time: memory is one document and a folder's file names. Opened here, so that a
-// path with nothing at it is an error before any job exists (NotFound).
+// `path` as formats::DatasetReader::Open reads it (a folder of *.json files, a .jsonl file, one
+// file), a document at a time: memory is one document and a folder's file names. Opened here, so
+// that a path with nothing at it is an error before any job exists (NotFound).
 [[nodiscard]] absl::StatusOr<std::unique_ptr<JobInput>> OpenPathInput(const std::string& path);
 // A dataset already in memory (each document copied as a pass reaches it). `dataset` must outlive
 // the input.

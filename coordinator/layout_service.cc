@@ -40,7 +40,7 @@ T OnExecutor(SerialExecutor* executor, Fn fn) {
 
 // Appends to *errors the error results of `item` (a dataset's document): the document that
 // cannot be read, or has no room, or each room of it that cannot be parsed; each names the file.
-void AddDatasetErrors(const DatasetItem& item,
+void AddDatasetErrors(const formats::DatasetItem& item,
                       std::vector<std::pair<std::string, absl::Status>>* errors) {
   const std::string& file = item.file;
   auto named = [&file](const absl::Status& status) {
@@ -368,11 +368,11 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
   // A server-side dataset is opened, and its first document read, before the job exists, so a
   // bad path (or a dataset without a document) creates no job. The rest is read as the scheduler
   // takes the rooms.
-  std::unique_ptr<DatasetReader> dataset;
-  std::optional<DatasetItem> first_item;
+  std::unique_ptr<formats::DatasetReader> dataset;
+  std::optional<formats::DatasetItem> first_item;
   if (!options.dataset_path().empty()) {
-    absl::StatusOr<std::unique_ptr<DatasetReader>> opened =
-        DatasetReader::OpenConfined(options.dataset_path(), options_.datasets);
+    absl::StatusOr<std::unique_ptr<formats::DatasetReader>> opened =
+        formats::DatasetReader::OpenConfined(options.dataset_path(), options_.datasets);
     if (!opened.ok()) return ToGrpc(opened.status());
     dataset = *std::move(opened);
     first_item = dataset->Next();
@@ -516,7 +516,7 @@ grpc::Status LayoutServiceImpl::SubmitJobStream(
       add(rooms);
       batch.clear();
     };
-    for (std::optional<DatasetItem> item = std::move(first_item);
+    for (std::optional<formats::DatasetItem> item = std::move(first_item);
          item && index_error.ok() && !context->IsCancelled(); item = dataset->Next()) {
       AddDatasetErrors(*item, &dataset_errors);
       if (!item->scene.ok()) continue;

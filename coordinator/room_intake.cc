@@ -91,10 +91,11 @@ absl::Status NormalizeRoom(v1::SubmitRoom* submit, const RoomLimits& limits) {
 }
 
 absl::StatusOr<Dataset> ReadDataset(const std::string& path) {
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(path);
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::Open(path);
   if (!reader.ok()) return reader.status();
   Dataset dataset;
-  while (std::optional<DatasetItem> item = (*reader)->Next()) {
+  while (std::optional<formats::DatasetItem> item = (*reader)->Next()) {
     dataset.files.push_back(std::move(item->file));
     dataset.scenes.push_back(std::move(item->scene));
   }

@@ -9,7 +9,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "coordinator/dataset_reader.h"
+#include "core/formats/dataset_reader.h"
 #include "core/formats/sk_format.h"
 #include "hyperlayout/v1/cluster.pb.h"
 
@@ -40,10 +40,10 @@ std::string ClipForMessage(absl::string_view text, size_t max_bytes = 256);
 [[nodiscard]] absl::Status NormalizeRoom(v1::SubmitRoom* room, const RoomLimits& limits);
 
 // The SK-format inputs of `path` (the file or a folder's *.json files by name, as `hyperlayout
-// layout` reads them, or a .jsonl file's lines: DatasetReader::Open), all at once, for a client
-// that sends them; a server-side dataset is read a document at a time (DatasetReader). A file that
-// cannot be read stays as its error, a room that cannot be parsed as its error inside the scene, so
-// that their results say why.
+// layout` reads them, or a .jsonl file's lines: formats::DatasetReader::Open), all at once, for a
+// client that sends them; a server-side dataset is read a document at a time
+// (formats::DatasetReader). A file that cannot be read stays as its error, a room that cannot be
+// parsed as its error inside the scene, so that their results say why.
 struct Dataset {
   std::vector<std::string> files;                        // file names (no folder)
   std::vector<absl::StatusOr<formats::SkScene>> scenes;  // scenes[i] read from files[i]

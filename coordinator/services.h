@@ -37,7 +37,7 @@ struct ServiceOptions {
   int max_waiting_calls = 64;
   // A submission stream that sends nothing for this long is cancelled (its job stays resumable).
   absl::Duration submission_idle_timeout = absl::Minutes(2);
-  DatasetConfinement datasets;  // where JobOptions.dataset_path may point
+  formats::DatasetConfinement datasets;  // where JobOptions.dataset_path may point
 };
 
 // The coordinator listens before its journal is recovered, so that health answers at once; until

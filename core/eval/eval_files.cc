@@ -6,10 +6,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <memory>
+#include <optional>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/base/status_macros.h"
+#include "core/formats/dataset_reader.h"
 #include "core/formats/sk_format.h"
 #include "rapidjson/document.h"
 #include "rapidjson/stringbuffer.h"
@@ -86,11 +89,12 @@ absl::StatusOr<std::vector<scene::RoomLayout>> ParseSkLayouts(absl::string_view 
 absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input, const std::string& output_dir,
                                          const scene::ModelCatalog* catalog,
                                          const EvalOptions& options, base::Env* env) {
-  HL_ASSIGN_OR_RETURN(const std::vector<std::string> inputs, base::ListJsonInputs(*env, input));
+  HL_ASSIGN_OR_RETURN(std::unique_ptr<formats::DatasetReader> inputs,
+                      formats::DatasetReader::Open(input, env));
   EvalReport report;
-  for (const std::string& path : inputs) {
-    const std::string file = fs::path(path).filename().string();
-    absl::StatusOr<formats::SkScene> in = formats::ReadSkFile(path, env);
+  while (std::optional<formats::DatasetItem> item = inputs->Next()) {
+    const std::string& file = item->file;
+    const absl::StatusOr<formats::SkScene>& in = item->scene;
     if (!in.ok()) {
       report.errors.push_back(std::string(in.status().message()));
       continue;

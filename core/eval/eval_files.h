@@ -29,9 +29,10 @@ struct EvalReport {
   int objects_without_category = 0;
 };
 
-// Evaluates every room of `input` (an SK file or a folder of them) against `output_dir`/layouts/
-// <same file name>. `catalog` may be null. Errors: NotFound for a missing input; per-room problems
-// go to EvalReport::errors.
+// Evaluates every room of `input` (an SK file, a folder of them, or a .jsonl file of them, as
+// formats::DatasetReader reads it) against `output_dir`/layouts/<same file name> (of a .jsonl
+// file's line N: <file>.lineN.json, as `layout` names it). `catalog` may be null. Errors: NotFound
+// for a missing input; per-room problems go to EvalReport::errors.
 [[nodiscard]] absl::StatusOr<EvalReport> EvaluateFiles(const std::string& input,
                                                        const std::string& output_dir,
                                                        const scene::ModelCatalog* catalog,

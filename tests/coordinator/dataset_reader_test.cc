@@ -1,4 +1,4 @@
-#include "coordinator/dataset_reader.h"
+#include "core/formats/dataset_reader.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -45,7 +45,7 @@ struct Read {
   std::string error;                  // the document's error, if any
 };
 
-Read ReadOne(const DatasetItem& item) {
+Read ReadOne(const formats::DatasetItem& item) {
   Read out{item.file, {}, ""};
   if (!item.scene.ok()) {
     out.error = std::string(item.scene.status().message());
@@ -63,10 +63,11 @@ TEST(DatasetReaderTest, FolderYieldsFilesByNameAndParsesEachOnlyWhenAsked) {
   ::hl::testing::WriteFile(dir / "a.json", Document({"ra"}));
   ::hl::testing::WriteFile(dir / "c.json", Document({"rc1", "rc2"}));
   ::hl::testing::WriteFile(dir / "notes.txt", "not a room");
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(dir.string());
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::Open(dir.string());
   ASSERT_TRUE(reader.ok()) << reader.status();
   EXPECT_EQ((*reader)->parsed(), 0);
-  std::optional<DatasetItem> item = (*reader)->Next();
+  std::optional<formats::DatasetItem> item = (*reader)->Next();
   ASSERT_TRUE(item.has_value());
   EXPECT_EQ((*reader)->parsed(), 1);
   EXPECT_EQ(item->file, "a.json");
@@ -88,10 +89,12 @@ TEST(DatasetReaderTest, JsonLinesSkipEmptyLinesAndReportABadLineByNumberWhileThe
   const fs::path file = dir / "rooms.jsonl";
   ::hl::testing::WriteFile(
       file, Document({"r1"}) + "\n  \n" + "{\"rooms\": [\n" + Document({"r4a", "r4b"}));
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(file.string());
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::Open(file.string());
   ASSERT_TRUE(reader.ok()) << reader.status();
   std::vector<Read> got;
-  while (std::optional<DatasetItem> item = (*reader)->Next()) got.push_back(ReadOne(*item));
+  while (std::optional<formats::DatasetItem> item = (*reader)->Next())
+    got.push_back(ReadOne(*item));
   ASSERT_EQ(got.size(), 3u);
   EXPECT_EQ(got[0].file, "rooms.jsonl.line1.json");
   EXPECT_EQ(got[0].room_ids, std::vector<std::string>{"r1"});
@@ -108,9 +111,10 @@ TEST(DatasetReaderTest, JsonLinesAreReadOneLineAtATime) {
   const fs::path dir = TempDir("lazy");
   const fs::path file = dir / "rooms.jsonl";
   ::hl::testing::WriteFile(file, Document({"first"}));
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader = DatasetReader::Open(file.string());
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::Open(file.string());
   ASSERT_TRUE(reader.ok()) << reader.status();
-  std::optional<DatasetItem> item = (*reader)->Next();
+  std::optional<formats::DatasetItem> item = (*reader)->Next();
   ASSERT_TRUE(item.has_value());
   EXPECT_EQ(ReadOne(*item).room_ids, std::vector<std::string>{"first"});
   EXPECT_EQ((*reader)->parsed(), 1);
@@ -127,15 +131,15 @@ TEST(DatasetReaderTest, JsonLinesAreReadOneLineAtATime) {
 TEST(DatasetReaderTest, SingleFileIsOneDocument) {
   const fs::path dir = TempDir("single");
   ::hl::testing::WriteFile(dir / "one.json", Document({"x", "y"}));
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader =
-      DatasetReader::Open((dir / "one.json").string());
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::Open((dir / "one.json").string());
   ASSERT_TRUE(reader.ok()) << reader.status();
-  std::optional<DatasetItem> item = (*reader)->Next();
+  std::optional<formats::DatasetItem> item = (*reader)->Next();
   ASSERT_TRUE(item.has_value());
   EXPECT_EQ(item->file, "one.json");
   EXPECT_EQ(ReadOne(*item).room_ids, (std::vector<std::string>{"x", "y"}));
   EXPECT_FALSE((*reader)->Next().has_value());
-  EXPECT_EQ(DatasetReader::Open((dir / "missing.json").string()).status().code(),
+  EXPECT_EQ(formats::DatasetReader::Open((dir / "missing.json").string()).status().code(),
             absl::StatusCode::kNotFound);
   fs::remove_all(dir);
 }
@@ -151,24 +155,25 @@ TEST(DatasetReaderTest, ConfinedJsonLinesCapEachLineAndStayUnderTheRoot) {
   ::hl::testing::WriteFile(root / "rooms.jsonl", small + big + small);
   ::hl::testing::WriteFile(dir / "outside.jsonl", small);
   fs::create_symlink(dir / "outside.jsonl", root / "link.jsonl");
-  DatasetConfinement confinement;
+  formats::DatasetConfinement confinement;
   confinement.root = root.string();
   confinement.max_file_bytes = big.size() - 10;
   ASSERT_LT(small.size(), confinement.max_file_bytes);
-  absl::StatusOr<std::unique_ptr<DatasetReader>> reader =
-      DatasetReader::OpenConfined("rooms.jsonl", confinement);
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> reader =
+      formats::DatasetReader::OpenConfined("rooms.jsonl", confinement);
   ASSERT_TRUE(reader.ok()) << reader.status();
-  std::vector<DatasetItem> items;
-  while (std::optional<DatasetItem> item = (*reader)->Next()) items.push_back(*std::move(item));
+  std::vector<formats::DatasetItem> items;
+  while (std::optional<formats::DatasetItem> item = (*reader)->Next())
+    items.push_back(*std::move(item));
   ASSERT_EQ(items.size(), 3u);
   EXPECT_TRUE(items[0].scene.ok());
   EXPECT_EQ(items[1].scene.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_THAT(items[1].scene.status().message(), HasSubstr("rooms.jsonl.line2.json"));
   EXPECT_EQ(ReadOne(items[2]).room_ids, std::vector<std::string>{"small"});
-  absl::StatusOr<std::unique_ptr<DatasetReader>> link =
-      DatasetReader::OpenConfined("link.jsonl", confinement);
-  absl::StatusOr<std::unique_ptr<DatasetReader>> missing =
-      DatasetReader::OpenConfined("missing.jsonl", confinement);
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> link =
+      formats::DatasetReader::OpenConfined("link.jsonl", confinement);
+  absl::StatusOr<std::unique_ptr<formats::DatasetReader>> missing =
+      formats::DatasetReader::OpenConfined("missing.jsonl", confinement);
   EXPECT_EQ(link.status().code(), absl::StatusCode::kPermissionDenied);
   EXPECT_EQ(missing.status().code(), absl::StatusCode::kPermissionDenied);
   EXPECT_EQ(link.status().message().substr(link.status().message().find(':')),
@@ -182,7 +187,7 @@ TEST(DatasetReaderTest, ConfinedJsonLinesCapEachLineAndStayUnderTheRoot) {
 std::vector<std::string> Pass(JobInput& input) {
   std::vector<std::string> out;
   EXPECT_TRUE(input.Rewind().ok());
-  while (std::optional<DatasetItem> item = input.Next()) {
+  while (std::optional<formats::DatasetItem> item = input.Next()) {
     std::string line = item->file + ":";
     if (!item->scene.ok()) {
       line += " error: " + std::string(item->scene.status().message());

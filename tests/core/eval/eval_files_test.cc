@@ -63,6 +63,18 @@ TEST(EvalFilesTest, ReadsLayoutFieldsBackAndEvaluatesAgainstTheInput) {
   EXPECT_EQ(report->rooms[0].col_parent_child, 1);
   EXPECT_THAT(ReportJson(*report), HasSubstr("\"col_parent_child\":1"));
   EXPECT_THAT(ReportText(*report), HasSubstr("total: rooms 1"));
+
+  // The same document as line 2 of a .jsonl file (after an empty line), its layout where `layout`
+  // writes a line's: the same metrics.
+  std::string line = input;
+  while (!line.empty() && line.back() == '\n') line.pop_back();
+  { std::ofstream(dir / "rooms.jsonl") << "\n" << line << "\n"; }
+  { std::ofstream(dir / "out" / "layouts" / "rooms.jsonl.line2.json") << *written; }
+  absl::StatusOr<EvalReport> lines =
+      EvaluateFiles((dir / "rooms.jsonl").string(), (dir / "out").string(), &catalog);
+  ASSERT_TRUE(lines.ok()) << lines.status();
+  EXPECT_TRUE(lines->errors.empty()) << lines->errors[0];
+  EXPECT_EQ(ReportJson(*lines), ReportJson(*report));
   fs::remove_all(dir);
 }
 

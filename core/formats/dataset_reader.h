@@ -17,7 +17,7 @@
 #include "core/formats/sk_format.h"
 #include "core/formats/sk_lines.h"
 
-namespace hl::coordinator {
+namespace hl::formats {
 
 // Where a server-side dataset (JobOptions.dataset_path) may come from.
 struct DatasetConfinement {
@@ -30,11 +30,11 @@ struct DatasetConfinement {
 
 // One document of a dataset.
 struct DatasetItem {
-  // A folder's file name (no folder), or formats::SkLineName of a .jsonl file's line.
+  // A folder's file name (no folder), or SkLineName of a .jsonl file's line.
   std::string file;
   // The parsed document (a room that cannot be parsed is its error inside), or why the file or
   // line cannot be read; errors name the file (and the line).
-  absl::StatusOr<formats::SkScene> scene;
+  absl::StatusOr<SkScene> scene;
 };
 
 // Yields the documents of a dataset in order: a folder's *.json files by name, a .jsonl file's
@@ -69,9 +69,9 @@ class DatasetReader {
   std::filesystem::path root_;  // canonical, when confined
   std::vector<std::string> files_;
   size_t next_file_ = 0;
-  std::unique_ptr<formats::SkLineReader> lines_;  // a .jsonl dataset
+  std::unique_ptr<SkLineReader> lines_;  // a .jsonl dataset
   std::string jsonl_name_;
   int64_t parsed_ = 0;
 };
 
-}  // namespace hl::coordinator
+}  // namespace hl::formats

@@ -1,4 +1,4 @@
-#include "coordinator/dataset_reader.h"
+#include "core/formats/dataset_reader.h"
 
 #include <algorithm>
 #include <system_error>
@@ -6,7 +6,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 
-namespace hl::coordinator {
+namespace hl::formats {
 
 namespace {
 
@@ -28,8 +28,8 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::Open(const std::st
   absl::StatusOr<bool> directory = env->IsDirectory(path);
   if (!directory.ok()) return directory.status();
   if (!*directory && IsJsonLines(path)) {
-    absl::StatusOr<std::unique_ptr<formats::SkLineReader>> lines =
-        formats::SkLineReader::Open(path, DatasetConfinement().max_file_bytes);
+    absl::StatusOr<std::unique_ptr<SkLineReader>> lines =
+        SkLineReader::Open(path, DatasetConfinement().max_file_bytes);
     if (!lines.ok()) return lines.status();
     reader->lines_ = *std::move(lines);
     reader->jsonl_name_ = fs::path(path).filename().string();
@@ -71,8 +71,8 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::OpenConfined(
   // line's is (the reader holds one line).
   if (IsJsonLines(given) || IsJsonLines(resolved)) {
     if (!fs::is_regular_file(resolved, ec)) return refused();
-    absl::StatusOr<std::unique_ptr<formats::SkLineReader>> lines =
-        formats::SkLineReader::Open(resolved.string(), confinement.max_file_bytes);
+    absl::StatusOr<std::unique_ptr<SkLineReader>> lines =
+        SkLineReader::Open(resolved.string(), confinement.max_file_bytes);
     if (!lines.ok()) return refused();
     reader->lines_ = *std::move(lines);
     reader->jsonl_name_ = given.filename().string();
@@ -99,7 +99,7 @@ std::optional<DatasetItem> DatasetReader::NextFile() {
   DatasetItem item{file.filename().string(), absl::UnknownError("unread")};
   if (!confinement_) {
     ++parsed_;
-    item.scene = formats::ReadSkFile(file.string(), env_);
+    item.scene = ReadSkFile(file.string(), env_);
     return item;
   }
   // Each file again: a link inside a folder may point out of the root.
@@ -117,7 +117,7 @@ std::optional<DatasetItem> DatasetReader::NextFile() {
     return item;
   }
   ++parsed_;
-  item.scene = formats::ReadSkFile(real.string(), env_);
+  item.scene = ReadSkFile(real.string(), env_);
   return item;
 }
 
@@ -132,15 +132,15 @@ std::optional<DatasetItem> DatasetReader::NextLine() {
     lines_.reset();
     return item;
   }
-  DatasetItem item{formats::SkLineName(jsonl_name_, line), absl::UnknownError("unread")};
+  DatasetItem item{SkLineName(jsonl_name_, line), absl::UnknownError("unread")};
   if (!status.ok()) {
     item.scene =
         absl::Status(status.code(), absl::StrCat("file '", item.file, "': ", status.message()));
     return item;
   }
   ++parsed_;
-  item.scene = formats::ParseSkScene(text, item.file);
+  item.scene = ParseSkScene(text, item.file);
   return item;
 }
 
-}  // namespace hl::coordinator
+}  // namespace hl::formats
