@@ -66,9 +66,30 @@ class JobEventLog {
   const JournalReader journal_;
   const size_t tail_capacity_;
   mutable hl::base::Mutex mu_;
+  // Events in order, in a deque that holds no memory while empty: libstdc++'s deque allocates
+  // about 600 bytes even empty, and every finished job's log is kept (empty) until retention.
+  class EventQueue {
+   public:
+    void push_back(std::shared_ptr<const v1::JobEvent> event) {
+      if (events_ == nullptr) events_ = std::make_unique<Events>();
+      events_->push_back(std::move(event));
+    }
+    void pop_front() {
+      events_->pop_front();
+      if (events_->empty()) events_.reset();
+    }
+    void clear() { events_.reset(); }
+    bool empty() const { return events_ == nullptr; }
+    size_t size() const { return events_ == nullptr ? 0 : events_->size(); }
+    const std::shared_ptr<const v1::JobEvent>& operator[](size_t i) const { return (*events_)[i]; }
+
+   private:
+    using Events = std::deque<std::shared_ptr<const v1::JobEvent>>;
+    std::unique_ptr<Events> events_;
+  };
   // The newest events, tail_[i]->sequence() == first_in_tail_ + i; the events before it are in
   // the journal.
-  std::deque<std::shared_ptr<const v1::JobEvent>> tail_ ABSL_GUARDED_BY(mu_);
+  EventQueue tail_ ABSL_GUARDED_BY(mu_);
   uint64_t first_in_tail_ ABSL_GUARDED_BY(mu_) = 1;
   // Events from this sequence on are not in the journal and never leave the tail.
   uint64_t unjournalled_from_ ABSL_GUARDED_BY(mu_) = UINT64_MAX;
