@@ -123,7 +123,7 @@ class KeyValueJournal : public Journal {
   virtual absl::Status Put(const std::string& key, const std::string& value) = 0;
   // The entries in one write (a no-op when empty).
   virtual absl::Status PutAll(const std::vector<std::pair<std::string, std::string>>& entries) = 0;
-  // Deletes the keys and the key ranges [first, second) (`what`, for messages: "job 'x'").
+  // Deletes the keys and the key ranges [first, second) (`what`, for messages: "job <id>").
   virtual absl::Status Erase(absl::string_view what,
                              const std::vector<std::pair<std::string, std::string>>& ranges,
                              const std::vector<std::string>& keys) = 0;
