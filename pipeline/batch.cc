@@ -233,8 +233,9 @@ class BatchInputs {
     auto inputs = std::unique_ptr<BatchInputs>(new BatchInputs());
     absl::StatusOr<bool> directory = env.IsDirectory(input);
     if (!directory.ok()) return directory.status();
-    if (!*directory && fs::path(input).extension() == ".jsonl") {
-      HL_ASSIGN_OR_RETURN(inputs->lines_, formats::SkLineReader::Open(input, kMaxLineBytes));
+    if (!*directory && formats::IsSkLinesPath(input)) {
+      HL_ASSIGN_OR_RETURN(inputs->lines_,
+                          formats::SkLineReader::Open(input, formats::kMaxSkLineBytes));
       inputs->jsonl_name_ = fs::path(input).filename().string();
       return inputs;
     }
@@ -254,23 +255,17 @@ class BatchInputs {
       const std::string& path = paths_[next_path_++];
       return BatchInput{fs::path(path).filename().string(), path, "", absl::OkStatus()};
     }
-    BatchInput in;
-    int64_t line = 0;
-    absl::Status status;
-    if (!lines_->Next(&in.text, &line, &status)) {
+    std::optional<formats::SkLineDocument> document =
+        formats::NextSkLineDocument(*lines_, jsonl_name_);
+    if (!document) {
       read_error_ = lines_->status();
       return std::nullopt;
     }
-    in.name = formats::SkLineName(jsonl_name_, line);
-    if (!status.ok()) {
-      in.error =
-          absl::Status(status.code(), absl::StrCat("file '", in.name, "': ", status.message()));
-    }
-    return in;
+    return BatchInput{std::move(document->name), "", std::move(document->text),
+                      std::move(document->error)};
   }
 
  private:
-  static constexpr size_t kMaxLineBytes = size_t{256} << 20;  // one document. [bytes]
   BatchInputs() = default;
   std::vector<std::string> paths_;
   size_t next_path_ = 0;

@@ -1,6 +1,7 @@
 // Writing and reading a corpus folder: DIR/models.json and DIR/rooms/<room id>.json (or
 // DIR/rooms.jsonl).
 #include <filesystem>
+#include <optional>
 #include <system_error>
 
 #include "absl/container/flat_hash_set.h"
@@ -18,7 +19,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kOrigin[] = "hyperlayout-corpus";
-constexpr size_t kMaxLineBytes = size_t{256} << 20;  // one room document. [bytes]
 
 }  // namespace
 
@@ -85,18 +85,14 @@ absl::StatusOr<Corpus> ReadCorpus(const std::string& dir, base::Env* env) {
   std::error_code ec;
   if (fs::is_regular_file(jsonl, ec)) {
     HL_ASSIGN_OR_RETURN(std::unique_ptr<formats::SkLineReader> lines,
-                        formats::SkLineReader::Open(jsonl, kMaxLineBytes));
-    std::string text;
-    int64_t line = 0;
-    absl::Status status;
-    while (lines->Next(&text, &line, &status)) {
-      const std::string name = formats::SkLineName(formats::kRoomsJsonLinesFile, line);
-      if (!status.ok()) {
-        corpus.errors.push_back(
-            absl::Status(status.code(), absl::StrCat("file '", name, "': ", status.message())));
+                        formats::SkLineReader::Open(jsonl, formats::kMaxSkLineBytes));
+    while (std::optional<formats::SkLineDocument> document =
+               formats::NextSkLineDocument(*lines, formats::kRoomsJsonLinesFile)) {
+      if (!document->error.ok()) {
+        corpus.errors.push_back(document->error);
         continue;
       }
-      add(formats::ParseSkScene(text, name));
+      add(formats::ParseSkScene(document->text, document->name));
     }
     return corpus;
   }

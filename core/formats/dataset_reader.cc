@@ -12,8 +12,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool IsJsonLines(const fs::path& path) { return path.extension() == ".jsonl"; }
-
 bool Inside(const fs::path& root, const fs::path& p) {
   auto [r, q] = std::mismatch(root.begin(), root.end(), p.begin(), p.end());
   return r == root.end();
@@ -27,7 +25,7 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::Open(const std::st
   reader->env_ = env;
   absl::StatusOr<bool> directory = env->IsDirectory(path);
   if (!directory.ok()) return directory.status();
-  if (!*directory && IsJsonLines(path)) {
+  if (!*directory && IsSkLinesPath(path)) {
     absl::StatusOr<std::unique_ptr<SkLineReader>> lines =
         SkLineReader::Open(path, DatasetConfinement().max_file_bytes);
     if (!lines.ok()) return lines.status();
@@ -69,7 +67,7 @@ absl::StatusOr<std::unique_ptr<DatasetReader>> DatasetReader::OpenConfined(
   reader->root_ = root;
   // A .jsonl dataset is one regular file (its links resolved above); its size is not capped, a
   // line's is (the reader holds one line).
-  if (IsJsonLines(given) || IsJsonLines(resolved)) {
+  if (IsSkLinesPath(given.string()) || IsSkLinesPath(resolved.string())) {
     if (!fs::is_regular_file(resolved, ec)) return refused();
     absl::StatusOr<std::unique_ptr<SkLineReader>> lines =
         SkLineReader::Open(resolved.string(), confinement.max_file_bytes);
@@ -122,24 +120,18 @@ std::optional<DatasetItem> DatasetReader::NextFile() {
 }
 
 std::optional<DatasetItem> DatasetReader::NextLine() {
-  std::string text;
-  int64_t line = 0;
-  absl::Status status;
-  if (!lines_->Next(&text, &line, &status)) {
+  std::optional<SkLineDocument> document = NextSkLineDocument(*lines_, jsonl_name_);
+  if (!document) {
     if (lines_->status().ok()) return std::nullopt;
     // A read that failed part way: one last item says so (its rooms never come), then the end.
     DatasetItem item{jsonl_name_, lines_->status()};
     lines_.reset();
     return item;
   }
-  DatasetItem item{SkLineName(jsonl_name_, line), absl::UnknownError("unread")};
-  if (!status.ok()) {
-    item.scene =
-        absl::Status(status.code(), absl::StrCat("file '", item.file, "': ", status.message()));
-    return item;
-  }
+  if (!document->error.ok()) return DatasetItem{document->name, document->error};
+  DatasetItem item{document->name, absl::UnknownError("unread")};
   ++parsed_;
-  item.scene = ParseSkScene(text, item.file);
+  item.scene = ParseSkScene(document->text, item.file);
   return item;
 }
 

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <system_error>
 
-#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 
@@ -24,6 +23,24 @@ absl::Status FileStatus(absl::string_view verb, const std::string& path) {
 }
 
 }  // namespace
+
+bool IsSkLinesPath(absl::string_view path) {
+  return std::filesystem::path(std::string(path)).extension() == ".jsonl";
+}
+
+std::optional<SkLineDocument> NextSkLineDocument(SkLineReader& reader,
+                                                 absl::string_view jsonl_name) {
+  SkLineDocument document;
+  int64_t line = 0;
+  absl::Status status;
+  if (!reader.Next(&document.text, &line, &status)) return std::nullopt;
+  document.name = SkLineName(jsonl_name, line);
+  if (!status.ok()) {
+    document.error =
+        absl::Status(status.code(), absl::StrCat("file '", document.name, "': ", status.message()));
+  }
+  return document;
+}
 
 std::string SkLineName(absl::string_view jsonl_name, int64_t line) {
   return absl::StrCat(jsonl_name, ".line", line, ".json");

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -21,6 +22,11 @@ namespace hl::formats {
 // within the file, a safe file name (results are written as layouts/<name>) that names the line in
 // error messages, and the name ParseSkScene gives rooms without an id.
 std::string SkLineName(absl::string_view jsonl_name, int64_t line);
+
+// Whether `path` names a JSON-lines file of SK documents (by its extension, ".jsonl").
+bool IsSkLinesPath(absl::string_view path);
+// The longest line the commands read as one document. [bytes]
+inline constexpr size_t kMaxSkLineBytes = size_t{256} << 20;
 
 // How a command writes a dataset's rooms: DIR/rooms/<name>.json, one SK document per file, or
 // DIR/rooms.jsonl, one per line (kRoomsJsonLinesFile).
@@ -72,5 +78,18 @@ class SkLineReader {
   int64_t line_ = 0;  // lines read so far
   absl::Status error_;
 };
+
+// A non-empty line of a JSON-lines file as a document: its name (SkLineName of the file's base
+// name `jsonl_name` and the line number) and text, or, for a line longer than the reader takes,
+// `error` naming it (ResourceExhausted) and no text.
+struct SkLineDocument {
+  std::string name;
+  std::string text;
+  absl::Status error;
+};
+// The next document of `reader`; nullopt at the end of the file (reader.status() then tells a
+// read that stopped short of it).
+std::optional<SkLineDocument> NextSkLineDocument(SkLineReader& reader,
+                                                 absl::string_view jsonl_name);
 
 }  // namespace hl::formats
