@@ -90,7 +90,6 @@ v1::Progress Job::Progress() const {
 }
 
 v1::JobStatus Job::Status() const {
-  if (released) return final_status;
   v1::JobStatus s;
   s.set_job_id(id);
   s.set_owner(owner);
@@ -125,16 +124,17 @@ v1::JobRecord Job::Record(uint64_t prior_version) const {
 }
 
 absl::StatusOr<std::string> JobTable::NewId(const std::string& requested, bool ephemeral) {
+  auto used = [this](const std::string& id) {
+    return jobs_.contains(id) || finished_.contains(id);
+  };
   std::string id = requested;
   if (id.empty()) {
     do {
       id = absl::StrFormat("%s-%d", ephemeral ? "unary" : "job", next_number_++);
-    } while (jobs_.contains(id));
+    } while (used(id));
     return id;
   }
-  if (jobs_.contains(id)) {
-    return absl::AlreadyExistsError(absl::StrCat("job '", id, "' already exists"));
-  }
+  if (used(id)) return absl::AlreadyExistsError(absl::StrCat("job '", id, "' already exists"));
   if (absl::Status valid = CheckJobId(id); !valid.ok()) return valid;
   return id;
 }
@@ -144,6 +144,20 @@ Job& JobTable::Add(std::unique_ptr<Job> job, bool listed) {
   if (listed) order_.push_back(job->id);
   jobs_[job->id] = std::move(job);
   return added;
+}
+
+void JobTable::AddFinished(const std::string& id, const std::string& owner, v1::JobState state,
+                           int64_t finished_unix_ms) {
+  order_.push_back(id);
+  finish_order_.emplace_back(finished_unix_ms, id);
+  finish_order_sorted_ = false;  // recovery adds them in creation order
+  finished_[id] = {.owner = Intern(owner), .state = state, .finished_unix_ms = finished_unix_ms};
+}
+
+uint32_t JobTable::Intern(const std::string& owner) {
+  auto [it, added] = owner_numbers_.try_emplace(owner, static_cast<uint32_t>(owners_.size()));
+  if (added) owners_.push_back(owner);
+  return it->second;
 }
 
 Job* JobTable::Find(const std::string& id) {
@@ -156,20 +170,97 @@ const Job* JobTable::Find(const std::string& id) const {
   return it == jobs_.end() ? nullptr : it->second.get();
 }
 
+FinishedJob* JobTable::FindFinished(const std::string& id) {
+  auto it = finished_.find(id);
+  return it == finished_.end() ? nullptr : &it->second;
+}
+
+const FinishedJob* JobTable::FindFinished(const std::string& id) const {
+  auto it = finished_.find(id);
+  return it == finished_.end() ? nullptr : &it->second;
+}
+
 void JobTable::Erase(const std::string& id) { jobs_.erase(id); }
 
-std::vector<const Job*> JobTable::Page(const std::string& owner, size_t start, size_t page_size,
-                                       size_t* next) const {
-  std::vector<const Job*> out;
+void JobTable::Finish(const Job& job, std::unique_ptr<FinishedJob::Held> held) {
+  const std::string id = job.id;
+  const FinishedJob finished = {
+      .owner = Intern(job.owner), .state = job.state, .finished_unix_ms = job.finished_unix_ms};
+  // A client streaming its events reads on from the same log.
+  if (job.log.use_count() > 1) SetReader(id, job.log);
+  if (held != nullptr) held_[id] = std::move(held);
+  jobs_.erase(id);  // `job` is gone
+  finished_[id] = finished;
+  finish_order_.emplace_back(finished.finished_unix_ms, id);
+  // The clock may have stepped back since the last finish.
+  if (finish_order_.size() > 1 &&
+      finish_order_[finish_order_.size() - 2].first > finished.finished_unix_ms) {
+    finish_order_sorted_ = false;
+  }
+  // A finished job's memory goes back to the system instead of staying in the allocator.
+  base::ReleaseFreeMemory();
+}
+
+FinishedJob::Held* JobTable::HeldOf(const std::string& id) const {
+  auto it = held_.find(id);
+  return it == held_.end() ? nullptr : it->second.get();
+}
+
+std::shared_ptr<JobEventLog> JobTable::LogOf(const std::string& id) const {
+  if (const FinishedJob::Held* held = HeldOf(id); held != nullptr && held->log != nullptr) {
+    return held->log;
+  }
+  auto it = readers_.find(id);
+  return it == readers_.end() ? nullptr : it->second.lock();
+}
+
+void JobTable::SetReader(const std::string& id, const std::shared_ptr<JobEventLog>& log) {
+  readers_[id] = log;
+  if (readers_.size() >= 2 * readers_pruned_at_ + 64) {
+    absl::erase_if(readers_, [](const auto& entry) { return entry.second.expired(); });
+    readers_pruned_at_ = readers_.size();
+  }
+}
+
+bool JobTable::Unread(const std::string& id) const {
+  if (const FinishedJob::Held* held = HeldOf(id);
+      held != nullptr && held->log != nullptr && held->log.use_count() > 1) {
+    return false;
+  }
+  auto it = readers_.find(id);
+  return it == readers_.end() || it->second.expired();
+}
+
+std::vector<std::string> JobTable::Page(const std::string& owner, size_t start, size_t page_size,
+                                        size_t* next) const {
+  std::vector<std::string> out;
   *next = 0;
   for (size_t i = start; i < order_.size(); ++i) {
-    const Job* job = Find(order_[i]);
-    if (!job || (!owner.empty() && job->owner != owner)) continue;
+    const std::string& id = order_[i];
+    const Job* job = Find(id);
+    const FinishedJob* finished = job == nullptr ? FindFinished(id) : nullptr;
+    if (job == nullptr && finished == nullptr) continue;
+    if (!owner.empty() && (job != nullptr ? job->owner : OwnerOf(*finished)) != owner) continue;
     if (out.size() == page_size) {
       *next = i;
       break;
     }
-    out.push_back(job);
+    out.push_back(id);
+  }
+  return out;
+}
+
+std::vector<Job*> JobTable::Unfinished() {
+  std::vector<Job*> out;
+  out.reserve(jobs_.size());
+  for (auto& [id, job] : jobs_) out.push_back(job.get());
+  return out;
+}
+
+std::vector<std::pair<std::string, FinishedJob::Held*>> JobTable::Unwritten() {
+  std::vector<std::pair<std::string, FinishedJob::Held*>> out;
+  for (auto& [id, held] : held_) {
+    if (held->unwritten != nullptr) out.emplace_back(id, held.get());
   }
   return out;
 }
@@ -189,39 +280,46 @@ int JobTable::CountActive(const std::string* owner) const {
   return active;
 }
 
-void JobTable::Release(Job& job) {
-  if (job.released) return;
-  job.final_status = job.Status();
-  job.released = true;
-  job.held_rooms = {};
-  job.units = {};
-  job.tasks = {};
-  job.stats = CrowdingStats();
-  job.on_result = nullptr;
-  job.log->ReleaseTail();
-  // A finished job's memory goes back to the system instead of staying in the allocator.
-  if (!job.ephemeral) base::ReleaseFreeMemory();
-}
-
 std::vector<std::string> JobTable::DueForExpiry(absl::Time now, absl::Duration retain) {
   std::vector<std::string> due;
   if (retain <= absl::ZeroDuration() || now < next_expiry_) return due;
   next_expiry_ = now + absl::Seconds(1);
+  if (!finish_order_sorted_) {
+    std::stable_sort(finish_order_.begin(), finish_order_.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    finish_order_sorted_ = true;
+  }
   const int64_t cutoff = absl::ToUnixMillis(now - retain);
-  for (const std::string& id : order_) {
-    const Job* job = Find(id);
+  // The jobs forgotten since the last call lead the finish order: they go.
+  auto current = [this](const std::pair<int64_t, std::string>& entry) {
+    const FinishedJob* job = FindFinished(entry.second);
+    return job != nullptr && job->finished_unix_ms == entry.first ? job : nullptr;
+  };
+  while (!finish_order_.empty() && current(finish_order_.front()) == nullptr) {
+    finish_order_.pop_front();
+  }
+  for (const auto& entry : finish_order_) {
+    if (entry.first > cutoff) break;
+    const FinishedJob* job = current(entry);
     // A job a client is still reading (its event stream holds the log) waits for the reader.
-    if (job != nullptr && job->finished_unix_ms > 0 && job->finished_unix_ms <= cutoff &&
-        job->log.use_count() == 1) {
-      due.push_back(id);
-    }
+    if (job != nullptr && Unread(entry.second)) due.push_back(entry.second);
   }
   return due;
 }
 
 void JobTable::Forget(const absl::flat_hash_set<std::string>& ids) {
-  for (const std::string& id : ids) jobs_.erase(id);
-  std::erase_if(order_, [&](const std::string& id) { return ids.contains(id); });
+  for (const std::string& id : ids) {
+    forgotten_ += finished_.erase(id);
+    held_.erase(id);
+    readers_.erase(id);
+  }
+  // The creation order drops forgotten ids once they are half of it (Page skips them meanwhile).
+  if (forgotten_ * 2 > order_.size()) {
+    std::erase_if(order_, [&](const std::string& id) {
+      return !jobs_.contains(id) && !finished_.contains(id);
+    });
+    forgotten_ = 0;
+  }
 }
 
 }  // namespace hl::coordinator

@@ -1,12 +1,14 @@
-// The scheduler's jobs (one of its managers, design 5): each job's state by id, the creation order
-// clients list them in (paged, by owner), job numbering, the release of a finished job's memory,
-// and which finished jobs are due for deletion under the retention period.
+// The scheduler's jobs (one of its managers, design 5): each unfinished job's state by id, the
+// little a finished job keeps in memory, the creation order clients list them in (paged, by
+// owner), job numbering, and which finished jobs are due for deletion under the retention period.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
@@ -73,19 +75,37 @@ struct Job {
   absl::flat_hash_set<uint64_t> tasks;  // its live task ids
   std::function<void(const hyperlayout::v1::RoomResult&)> on_result;
   bool live_dirty = true;
-  // Finished: units, stats and tasks are gone; Status() answers final_status.
-  bool released = false;
-  hyperlayout::v1::JobStatus final_status;
 
   bool finished() const {
     return state == hyperlayout::v1::JOB_DONE || state == hyperlayout::v1::JOB_FAILED ||
            state == hyperlayout::v1::JOB_CANCELLED;
   }
   hyperlayout::v1::Progress Progress() const;
-  // What clients see of the job (its final status once released).
+  // What clients see of the job.
   hyperlayout::v1::JobStatus Status() const;
   // Its journal record, written under the prior version `prior_version`.
   hyperlayout::v1::JobRecord Record(uint64_t prior_version) const;
+};
+
+// What a finished listed job keeps in memory: its owner (listing by owner), its state and when it
+// finished (retention); 16 bytes. Its status is the final status in its journal record
+// (JobRecord.final_status), which the scheduler reads when asked.
+struct FinishedJob {
+  // What the journal's record of a finished job lacks, held in memory instead: rare (the write
+  // of its final record failed, or recovery found the job damaged and does not rewrite it).
+  struct Held {
+    hyperlayout::v1::JobStatus status;
+    // The record to write once the journal is writable again; null once written (or not to be
+    // written: a damaged job's).
+    std::unique_ptr<hyperlayout::v1::JobRecord> unwritten;
+    // An event log holding events the journal lacks (a damaged job's summary): kept for as long
+    // as the job.
+    std::shared_ptr<JobEventLog> log;
+  };
+
+  uint32_t owner = 0;  // JobTable::OwnerOf
+  hyperlayout::v1::JobState state = hyperlayout::v1::JOB_DONE;
+  int64_t finished_unix_ms = 0;
 };
 
 // Limits on what clients (and the journal, read as untrusted bytes) set in JobOptions.
@@ -109,42 +129,81 @@ class JobTable {
   // Takes `job`, replacing one of the same id; a listed job (not ephemeral) is appended to the
   // creation order.
   Job& Add(std::unique_ptr<Job> job, bool listed);
+  // A listed job that finished before this start (recovery), appended to the creation order.
+  void AddFinished(const std::string& id, const std::string& owner, hyperlayout::v1::JobState state,
+                   int64_t finished_unix_ms);
+  // A job not finished, or an ephemeral one; null for a finished or unknown one.
   Job* Find(const std::string& id);
   const Job* Find(const std::string& id) const;
+  // A finished listed job; null for an unfinished or unknown one.
+  FinishedJob* FindFinished(const std::string& id);
+  const FinishedJob* FindFinished(const std::string& id) const;
   // Forgets an unlisted (ephemeral) job.
   void Erase(const std::string& id);
 
-  // The listed jobs' ids in creation order (jobs gone under retention are not in it).
+  // The listed job `job` finished and its summary is published (its tasks are gone): it leaves
+  // memory, but for what FinishedJob keeps; `held` when the journal lacks its final status.
+  void Finish(const Job& job, std::unique_ptr<FinishedJob::Held> held);
+  const std::string& OwnerOf(const FinishedJob& job) const { return owners_[job.owner]; }
+  // What finished job `id` holds that the journal lacks; null for most.
+  FinishedJob::Held* HeldOf(const std::string& id) const;
+  // Finished job `id` no longer holds anything (its record is written).
+  void DropHeld(const std::string& id) { held_.erase(id); }
+  // The event log clients of finished job `id` read, if one exists (held, or another client's).
+  std::shared_ptr<JobEventLog> LogOf(const std::string& id) const;
+  // `log` is what clients of finished job `id` read, while one does.
+  void SetReader(const std::string& id, const std::shared_ptr<JobEventLog>& log);
+
+  // The listed jobs' ids in creation order. Ids of jobs gone under retention may stay in it for
+  // a while: Find and FindFinished answer null for them.
   const std::vector<std::string>& order() const { return order_; }
-  // Up to `page_size` listed jobs from position `start` of the creation order, of `owner` only
-  // unless it is empty; `*next` is the position to go on from (0: no more).
-  std::vector<const Job*> Page(const std::string& owner, size_t start, size_t page_size,
-                               size_t* next) const;
+  // Up to `page_size` listed jobs' ids from position `start` of the creation order, of `owner`
+  // only unless it is empty; `*next` is the position to go on from (0: no more).
+  std::vector<std::string> Page(const std::string& owner, size_t start, size_t page_size,
+                                size_t* next) const;
+  // The jobs not finished (and the ephemeral ones), in no particular order.
+  std::vector<Job*> Unfinished();
+  // The finished jobs holding records the journal lacks (FinishedJob::Held::unwritten), by id.
+  std::vector<std::pair<std::string, FinishedJob::Held*>> Unwritten();
   // Listed jobs of `owner` not yet finished (receiving or running).
   int ActiveJobs(const std::string& owner) const;
   // Of every owner.
   int ActiveJobs() const;
 
-  // The job finished and its summary is published (its tasks are gone): everything but its
-  // status leaves memory.
-  static void Release(Job& job);
-
   // The finished listed jobs, in creation order, that finished `retain` or longer before `now`
-  // and that no client is reading (the table holds the only reference to their event log). At
-  // most once a second: an empty answer until a second has passed since the last. None when
-  // `retain` is not positive.
+  // and that no client is reading. At most once a second: an empty answer until a second has
+  // passed since the last. None when `retain` is not positive.
   std::vector<std::string> DueForExpiry(absl::Time now, absl::Duration retain);
-  // Deletes the jobs `ids` (their journal entries are gone).
+  // Deletes the finished jobs `ids` (their journal entries are gone).
   void Forget(const absl::flat_hash_set<std::string>& ids);
 
-  size_t size() const { return jobs_.size(); }
+  // Jobs unfinished (and ephemeral), and finished.
+  size_t size() const { return jobs_.size() + finished_.size(); }
+  size_t unfinished() const { return jobs_.size(); }
 
  private:
   // Listed jobs receiving or running, of `owner` (every owner when null).
   int CountActive(const std::string* owner) const;
+  uint32_t Intern(const std::string& owner);
+  // No client reads finished job `id`.
+  bool Unread(const std::string& id) const;
 
   absl::flat_hash_map<std::string, std::unique_ptr<Job>> jobs_;
-  std::vector<std::string> order_;                 // listed jobs, creation order
+  absl::flat_hash_map<std::string, FinishedJob> finished_;
+  // Owners of finished jobs, each once (a few principals own many jobs); owners_[0] is "".
+  std::vector<std::string> owners_{""};
+  absl::flat_hash_map<std::string, uint32_t> owner_numbers_{{"", 0}};
+  absl::flat_hash_map<std::string, std::unique_ptr<FinishedJob::Held>> held_;
+  // Finished jobs' logs clients read; entries whose log is gone are dropped now and then.
+  absl::flat_hash_map<std::string, std::weak_ptr<JobEventLog>> readers_;
+  size_t readers_pruned_at_ = 0;
+  std::vector<std::string> order_;  // listed jobs, creation order
+  size_t forgotten_ = 0;            // ids in order_ of jobs forgotten
+  // The finished jobs' (finish time, id) in finish order, so that retention looks at the due
+  // ones only; entries of forgotten jobs leave from the front. Unsorted after recovery (and
+  // after the clock stepped back) until the next DueForExpiry.
+  std::deque<std::pair<int64_t, std::string>> finish_order_;
+  bool finish_order_sorted_ = true;
   absl::Time next_expiry_ = absl::InfinitePast();  // retention runs at most once a second
   uint64_t next_number_ = 1;
 };

@@ -381,6 +381,18 @@ absl::Status Journal::Get(absl::string_view key, std::string* value) const {
   return absl::OkStatus();
 }
 
+absl::StatusOr<v1::JobRecord> Journal::GetJob(absl::string_view job_id) const {
+  const std::string key = JobKey(job_id);
+  std::string value;
+  if (absl::Status read = Get(key, &value); !read.ok()) {
+    if (!absl::IsNotFound(read)) return read;
+    return absl::NotFoundError(absl::StrCat("journal: job '", job_id, "' has no record"));
+  }
+  v1::JobRecord record;
+  if (!record.ParseFromString(value)) return Corrupt(key);
+  return record;
+}
+
 absl::StatusOr<v1::JournalRoom> Journal::GetRoom(absl::string_view job_id, int room_index) const {
   const std::string key = RoomKey(job_id, room_index);
   std::string value;

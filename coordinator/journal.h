@@ -100,6 +100,9 @@ class Journal {
   // One job's rooms, events and attempts, in that order, each in key order.
   [[nodiscard]] absl::Status ReplayJob(absl::string_view job_id, const Visitor& visitor) const;
 
+  // The record of job `job_id`: NotFound when the journal lacks it, DataLoss naming the key when
+  // it cannot be parsed.
+  [[nodiscard]] absl::StatusOr<v1::JobRecord> GetJob(absl::string_view job_id) const;
   // Room `room_index` of job `job_id`: NotFound when the journal lacks it, DataLoss naming the key
   // when it cannot be parsed.
   [[nodiscard]] absl::StatusOr<v1::JournalRoom> GetRoom(absl::string_view job_id,

@@ -90,7 +90,7 @@ absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& o
   job->shard_size = options.shard_size() > 0 ? options.shard_size() : options_.shard_size;
   job->started = clock_->Now();
   job->created_unix_ms = absl::ToUnixMillis(absl::Now());
-  job->log = NewEventLog(*job);
+  job->log = NewEventLog(job->id, ephemeral);
   job->submitting = true;
   job->submission = 1;
   Job& added = jobs_.Add(std::move(job), /*listed=*/!ephemeral);
@@ -105,9 +105,21 @@ absl::Status Scheduler::AddRoom(const std::string& job_id, EncodedRoom room,
   return AddRooms(job_id, std::move(rooms), {validation});
 }
 
+namespace {
+
+absl::Status NotFound(const std::string& job_id) {
+  return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+}
+
+absl::Status TakesNoMoreRooms(const std::string& job_id) {
+  return absl::FailedPreconditionError(absl::StrCat("job '", job_id, "' takes no more rooms"));
+}
+
+}  // namespace
+
 absl::StatusOr<uint64_t> Scheduler::Submission(const std::string& job_id) const {
   const Job* job = jobs_.Find(job_id);
-  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (!job) return jobs_.FindFinished(job_id) ? TakesNoMoreRooms(job_id) : NotFound(job_id);
   return job->submission;
 }
 
@@ -115,10 +127,8 @@ absl::Status Scheduler::AddRooms(const std::string& job_id, std::vector<EncodedR
                                  const std::vector<absl::Status>& validation,
                                  const SubmissionMark* from) {
   Job* job = jobs_.Find(job_id);
-  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  if (job->sealed) {
-    return absl::FailedPreconditionError(absl::StrCat("job '", job_id, "' takes no more rooms"));
-  }
+  if (!job) return jobs_.FindFinished(job_id) ? TakesNoMoreRooms(job_id) : NotFound(job_id);
+  if (job->sealed) return TakesNoMoreRooms(job_id);
   if (job->state == v1::JOB_CANCELLED) return absl::OkStatus();
   if (from != nullptr && (!job->submitting || from->submission != job->submission ||
                           from->first_index != job->rooms)) {
@@ -186,7 +196,7 @@ void Scheduler::AcceptRoom(Job& job, EncodedRoom room, const absl::Status& valid
 
 absl::Status Scheduler::SealJob(const std::string& job_id) {
   Job* job = jobs_.Find(job_id);
-  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (!job) return jobs_.FindFinished(job_id) ? absl::OkStatus() : NotFound(job_id);
   if (job->sealed) return absl::OkStatus();
   if (!job->ephemeral && journal_failed()) return JournalUnavailable();
   if (!job->ephemeral && !job->submitting) {
@@ -215,7 +225,13 @@ void Scheduler::SubmissionBroken(const std::string& job_id, const std::string& w
 
 absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
   Job* job = jobs_.Find(job_id);
-  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (const FinishedJob* finished = job ? nullptr : jobs_.FindFinished(job_id)) {
+    absl::StatusOr<v1::JobStatus> status = FinishedStatus(job_id, *finished);
+    return absl::FailedPreconditionError(
+        absl::StrCat("job '", job_id, "': its submission is finished",
+                     status.ok() ? absl::StrCat(" (", status->rooms_received(), " rooms)") : ""));
+  }
+  if (!job) return NotFound(job_id);
   if (job->sealed) {
     return absl::FailedPreconditionError(
         absl::StrCat("job '", job_id, "': its submission is finished (", job->rooms, " rooms)"));
@@ -233,7 +249,10 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
 
 absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   Job* job = jobs_.Find(job_id);
-  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
+  if (const FinishedJob* finished = job ? nullptr : jobs_.FindFinished(job_id)) {
+    return FinishedStatus(job_id, *finished);
+  }
+  if (!job) return NotFound(job_id);
   if (job->finished()) return job->Status();
   if (journal_failed() && !job->ephemeral) return JournalUnavailable();
   job->state = v1::JOB_CANCELLED;
@@ -258,53 +277,94 @@ absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
     jobs_.Erase(job_id);
     return status;
   }
-  JournalJob(*job);
-  ReleaseFinishedJob(*job);
+  ReleaseFinishedJob(*job, JournalJob(*job) ? FinalRecord::kWritten : FinalRecord::kUnwritten);
   return status;
 }
 
 absl::StatusOr<v1::JobStatus> Scheduler::GetJob(const std::string& job_id) const {
-  const Job* job = jobs_.Find(job_id);
-  if (!job || job->ephemeral)
-    return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  return job->Status();
+  return StatusOf(job_id);
+}
+
+absl::StatusOr<v1::JobStatus> Scheduler::StatusOf(const std::string& job_id) const {
+  if (const Job* job = jobs_.Find(job_id)) {
+    if (job->ephemeral) return NotFound(job_id);
+    return job->Status();
+  }
+  if (const FinishedJob* finished = jobs_.FindFinished(job_id)) {
+    return FinishedStatus(job_id, *finished);
+  }
+  return NotFound(job_id);
+}
+
+absl::StatusOr<v1::JobStatus> Scheduler::FinishedStatus(const std::string& job_id,
+                                                        const FinishedJob& job) const {
+  if (const FinishedJob::Held* held = jobs_.HeldOf(job_id)) return held->status;
+  absl::StatusOr<v1::JobRecord> record = journal_->GetJob(job_id);
+  if (!record.ok()) {
+    const absl::Status& error = record.status();
+    if (!absl::IsNotFound(error)) return error;
+    return absl::DataLossError(absl::StrCat("journal: finished job '", job_id, "' has no record"));
+  }
+  if (!record->has_final_status()) {
+    return absl::DataLossError(
+        absl::StrCat("journal: the record of finished job '", job_id, "' has no final status"));
+  }
+  return std::move(*record->mutable_final_status());
 }
 
 std::vector<v1::JobStatus> Scheduler::ListJobs() const {
-  std::vector<v1::JobStatus> out;
-  for (const auto& id : jobs_.order()) {
-    if (const Job* job = jobs_.Find(id)) out.push_back(job->Status());
-  }
-  return out;
+  size_t next = 0;
+  return ListJobs("", 0, jobs_.order().size(), &next);
 }
 
 std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, size_t start,
                                                size_t page_size, size_t* next) const {
   std::vector<v1::JobStatus> out;
-  for (const Job* job : jobs_.Page(owner, start, page_size, next)) out.push_back(job->Status());
+  for (const std::string& id : jobs_.Page(owner, start, page_size, next)) {
+    absl::StatusOr<v1::JobStatus> status = StatusOf(id);
+    if (status.ok()) {
+      out.push_back(*std::move(status));
+      continue;
+    }
+    // A finished job whose record cannot be read is listed with what memory has, and why.
+    const FinishedJob* finished = jobs_.FindFinished(id);
+    v1::JobStatus& partial = out.emplace_back();
+    partial.set_job_id(id);
+    if (finished != nullptr) {
+      partial.set_owner(jobs_.OwnerOf(*finished));
+      partial.set_state(finished->state);
+    }
+    partial.set_message(status.status().ToString());
+  }
   return out;
 }
 
 absl::StatusOr<std::string> Scheduler::JobOwner(const std::string& job_id) const {
-  const Job* job = jobs_.Find(job_id);
-  if (!job || job->ephemeral) {
-    return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  }
-  return job->owner;
+  if (const Job* job = jobs_.Find(job_id); job && !job->ephemeral) return job->owner;
+  if (const FinishedJob* finished = jobs_.FindFinished(job_id)) return jobs_.OwnerOf(*finished);
+  return NotFound(job_id);
 }
 
 int Scheduler::ActiveJobs(const std::string& owner) const { return jobs_.ActiveJobs(owner); }
 
-absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::string& job_id) const {
-  const Job* job = jobs_.Find(job_id);
-  if (!job) return absl::NotFoundError(absl::StrCat("job '", job_id, "' not found"));
-  return job->log;
+absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::string& job_id) {
+  if (const Job* job = jobs_.Find(job_id)) return job->log;
+  const FinishedJob* finished = jobs_.FindFinished(job_id);
+  if (finished == nullptr) return NotFound(job_id);
+  if (std::shared_ptr<JobEventLog> log = jobs_.LogOf(job_id)) return log;
+  absl::StatusOr<v1::JobStatus> status = FinishedStatus(job_id, *finished);
+  if (!status.ok()) return status.status();
+  std::shared_ptr<JobEventLog> log = NewEventLog(job_id, /*ephemeral=*/false);
+  log->ResumeAt(status->last_sequence(), /*closed=*/true);
+  jobs_.SetReader(job_id, log);
+  return log;
 }
 
-std::shared_ptr<JobEventLog> Scheduler::NewEventLog(const Job& job) const {
-  if (job.ephemeral) return std::make_shared<JobEventLog>();
+std::shared_ptr<JobEventLog> Scheduler::NewEventLog(const std::string& job_id,
+                                                    bool ephemeral) const {
+  if (ephemeral) return std::make_shared<JobEventLog>();
   return std::make_shared<JobEventLog>(
-      [journal = journal_, id = job.id](uint64_t from, size_t max) {
+      [journal = journal_, id = job_id](uint64_t from, size_t max) {
         return journal->ReadEvents(id, from, max);
       });
 }
@@ -330,12 +390,22 @@ void Scheduler::DropWindowRooms(Job& job) {
   job.window_rooms = {};
 }
 
-void Scheduler::ReleaseFinishedJob(Job& job) {
-  if (job.released) return;
+void Scheduler::ReleaseFinishedJob(Job& job, FinalRecord record) {
   DropWindowRooms(job);
   CancelTasks(job);
   tasks_.DropOpenShard(job.id);
-  JobTable::Release(job);
+  job.log->ReleaseTail();
+  std::unique_ptr<FinishedJob::Held> held;
+  if (record != FinalRecord::kWritten) {
+    held = std::make_unique<FinishedJob::Held>();
+    held->status = job.Status();
+    if (record == FinalRecord::kUnwritten) {
+      held->unwritten = std::make_unique<v1::JobRecord>(job.Record(prior_version_));
+    } else {
+      held->log = job.log;
+    }
+  }
+  jobs_.Finish(job, std::move(held));
 }
 
 absl::StatusOr<std::shared_ptr<const EncodedRoom>> Scheduler::LoadRoom(Job& job, int room_index,
@@ -386,8 +456,8 @@ void Scheduler::FailUnit(Job& job, int unit, const absl::Status& error) {
   FinishUnit(job, unit, **room, nullptr, error);
 }
 
-void Scheduler::JournalJob(const Job& job) {
-  (void)Persisted(journal_->PutJob(job.Record(prior_version_)));
+bool Scheduler::JournalJob(const Job& job) {
+  return Persisted(journal_->PutJob(job.Record(prior_version_)));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -441,7 +511,7 @@ bool Scheduler::FillTask(Task& task, v1::Task* out, std::vector<int>* overflow) 
     }
     case TaskKind::kShard: {
       Job* job = jobs_.Find(task.job_id);
-      if (!job || job->released) return false;
+      if (!job) return false;
       // The rooms come from the room window or the journal now, and stay with the task until its
       // result.
       std::vector<int> units;
@@ -524,7 +594,7 @@ void Scheduler::Dispatch() {
       const std::string job_id = task.job_id;
       RemoveTask(id);
       // Its units may all have failed on rooms the journal could not give back.
-      if (Job* job = jobs_.Find(job_id); job && !job->released) MaybeFinishJob(*job);
+      if (Job* job = jobs_.Find(job_id)) MaybeFinishJob(*job);
       continue;
     }
     task.worker = chosen->id;
@@ -592,7 +662,7 @@ void Scheduler::FailAssignment(uint64_t task_id, const char* why) {
     }
     case TaskKind::kShard: {
       Job* job = jobs_.Find(task.job_id);
-      if (!job || job->released) return;
+      if (!job) return;
       ++job->reassignments;
       RetryUnits(*job, task, task.units, why);
       MaybeFinishJob(*job);
@@ -692,7 +762,7 @@ void Scheduler::WorkerResult(WorkerId id, v1::TaskResult result) {
 void Scheduler::HandleShardResult(WorkerId id, const Task& task, v1::TaskResult& result,
                                   bool* disconnect) {
   Job* job = jobs_.Find(task.job_id);
-  if (!job || job->released) return;
+  if (!job) return;
   {
     ResultBatch batch(this, *job);  // the shard's results: one journal write, one publication
     HandleShardOutcomes(id, job, task, result, disconnect);
@@ -1001,7 +1071,9 @@ void Scheduler::MaybeFinishJob(Job& job) {
   job.log->SetLive(summary->progress(), summary->stats());
   MarkFinished(job);
   job.log->Append(std::move(event));
-  JournalJob(job);  // with its final status: recovery reads nothing else of a finished job
+  // With its final status: recovery reads nothing else of a finished job, and clients read its
+  // status there.
+  const bool recorded = JournalJob(job);
   if (jobs_.ActiveJobs() == 0) {
     // Idle: the journal's memtables go to disk, so the memory the release below hands back
     // includes them, and an idle coordinator holds about the same after any job.
@@ -1009,7 +1081,7 @@ void Scheduler::MaybeFinishJob(Job& job) {
       spdlog::warn("coordinator: journal flush when idle: {}", std::string(flushed.message()));
     }
   }
-  ReleaseFinishedJob(job);
+  ReleaseFinishedJob(job, recorded ? FinalRecord::kWritten : FinalRecord::kUnwritten);
 }
 
 void Scheduler::MarkFinished(Job& job) const {
@@ -1054,10 +1126,13 @@ void Scheduler::RetryJournal() {
   if (!journal_->Resume().ok()) return;
   // Every job record again (states and room counts written while it failed), then the probe
   // has passed.
-  for (const std::string& id : jobs_.order()) {
-    const Job* job = jobs_.Find(id);
-    if (!job) continue;
+  for (const Job* job : jobs_.Unfinished()) {
+    if (job->ephemeral) continue;
     if (!journal_->PutJob(job->Record(prior_version_)).ok()) return;
+  }
+  for (const auto& [id, held] : jobs_.Unwritten()) {
+    if (!journal_->PutJob(*held->unwritten).ok()) return;
+    jobs_.DropHeld(id);  // clients read its status from the journal again
   }
   spdlog::info("coordinator journal: writable again ({} results to redo)", parked_.size());
   journal_status_ = absl::OkStatus();
@@ -1109,9 +1184,8 @@ void Scheduler::Tick() {
 }
 
 void Scheduler::PublishLive() {
-  for (const auto& id : jobs_.order()) {
-    Job* job = jobs_.Find(id);
-    if (!job || !job->live_dirty || job->state != v1::JOB_RUNNING) continue;
+  for (Job* job : jobs_.Unfinished()) {
+    if (job->ephemeral || !job->live_dirty || job->state != v1::JOB_RUNNING) continue;
     job->live_dirty = false;
     job->log->SetLive(job->Progress(), job->stats.Snapshot());
   }
@@ -1178,25 +1252,31 @@ absl::Status Scheduler::Recover() {
   });
   int finished_read = 0, resumed = 0;
   for (const v1::JobRecord* record : ordered) {
-    Job& ref = jobs_.Add(JobOfRecord(*record, &corrupt), /*listed=*/true);
-    const std::string id = ref.id;
-    const bool finished = ref.finished();
+    std::unique_ptr<Job> job = JobOfRecord(*record, &corrupt);
+    const std::string id = job->id;
+    const bool finished = job->finished();
     if (finished && record->has_final_status() && !corrupt.contains(id)) {
-      ref.rooms = record->rooms();
-      ref.final_status = record->final_status();
-      ref.released = true;
-      ref.log->ResumeAt(ref.final_status.last_sequence(), /*closed=*/true);
+      // Its status stays in the journal, read when a client asks.
+      // A record from before finish times were kept: its retention starts now.
+      jobs_.AddFinished(
+          id, job->owner, job->state,
+          job->finished_unix_ms > 0 ? job->finished_unix_ms : absl::ToUnixMillis(clock_->Now()));
       continue;
     }
+    Job& ref = jobs_.Add(std::move(job), /*listed=*/true);
     if (finished) ++finished_read;
     RecoverJobEntries(ref, *record, &corrupt);
     if (ref.state == v1::JOB_RUNNING) {
       ++resumed;
       ResumeJob(ref);
-    } else if (!ref.released) {
-      // Finished before its final status was journalled: it is, for the next start.
-      if (!corrupt.contains(id)) JournalJob(ref);
-      ReleaseFinishedJob(ref);
+    } else if (ref.finished()) {
+      // Finished before its final status was journalled: it is, for the next start (a damaged
+      // job is not: it is read in full at every start).
+      FinalRecord final_record = FinalRecord::kDamaged;
+      if (!corrupt.contains(id)) {
+        final_record = JournalJob(ref) ? FinalRecord::kWritten : FinalRecord::kUnwritten;
+      }
+      ReleaseFinishedJob(ref, final_record);
     }
   }
   spdlog::info("coordinator: recovered {} job(s) ({} unfinished, {} finished read in full)",
@@ -1239,7 +1319,7 @@ std::unique_ptr<Job> Scheduler::JobOfRecord(const v1::JobRecord& record,
   job->created_unix_ms = record.created_unix_ms();
   job->finished_unix_ms = record.finished_unix_ms();
   job->started = clock_->Now();
-  job->log = NewEventLog(*job);
+  job->log = NewEventLog(job->id, /*ephemeral=*/false);
   return job;
 }
 

@@ -83,7 +83,8 @@ struct SubmissionMark {
 // Memory holds what is in flight, the journal the rest: a job's rooms are read from the journal
 // when their shard is dispatched (unless still in the bounded room window of rooms received and
 // not yet dispatched) and held by the task until its result, its events are served from
-// the journal past a bounded tail (JobEventLog), and a finished job keeps only its final status.
+// the journal past a bounded tail (JobEventLog), and a finished job keeps only its owner, state
+// and finish time (FinishedJob): its status is read from its journal record.
 class Scheduler {
  public:
   Scheduler(SchedulerOptions options, const Clock* clock, Journal* journal, SkRenderer render_sk);
@@ -143,8 +144,9 @@ class Scheduler {
   [[nodiscard]] absl::StatusOr<std::string> JobOwner(const std::string& job_id) const;
   // Jobs of `owner` not yet finished (receiving or running).
   int ActiveJobs(const std::string& owner) const;
-  [[nodiscard]] absl::StatusOr<std::shared_ptr<JobEventLog>> EventLog(
-      const std::string& job_id) const;
+  // The event log of a job, for a client to stream. A finished job's is made when a client asks
+  // (its events are in the journal) and kept while one reads it.
+  [[nodiscard]] absl::StatusOr<std::shared_ptr<JobEventLog>> EventLog(const std::string& job_id);
 
   // --- Workers (worker protocol) ---
   void WorkerConnected(WorkerId id, const hyperlayout::v1::WorkerHello& hello, int credits,
@@ -181,18 +183,30 @@ class Scheduler {
   // Tasks that came back stopped on an infrastructure error (re-queued, charged to no room).
   int64_t infrastructure_retries() const { return infrastructure_retries_; }
   size_t workers() const { return workers_.size(); }
+  // Jobs whose state is in memory: unfinished ones (ephemeral included). A finished job keeps
+  // only its FinishedJob.
+  size_t unfinished_jobs() const { return jobs_.unfinished(); }
   // Tasks currently held by worker `id` (assigned and not finished), -1 when unknown.
   int TasksHeldBy(WorkerId id) const { return workers_.TasksHeldBy(id); }
 
  private:
   absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options,
                                                 bool ephemeral);
-  std::shared_ptr<JobEventLog> NewEventLog(const Job& job) const;
+  std::shared_ptr<JobEventLog> NewEventLog(const std::string& job_id, bool ephemeral) const;
+  // What clients see of listed job `job_id` (unfinished, or finished: its journal record's final
+  // status), NotFound for an unknown one; the journal's error when it cannot be read.
+  absl::StatusOr<hyperlayout::v1::JobStatus> StatusOf(const std::string& job_id) const;
+  absl::StatusOr<hyperlayout::v1::JobStatus> FinishedStatus(const std::string& job_id,
+                                                            const FinishedJob& job) const;
   // Sends a cancel for each of the job's tasks out on a worker and forgets all its tasks.
   void CancelTasks(Job& job);
-  // The job finished and its summary is published: everything but its status leaves memory (its
-  // tasks still out are cancelled).
-  void ReleaseFinishedJob(Job& job);
+  // The job finished and its summary is published: it leaves memory but for its FinishedJob (its
+  // tasks still out are cancelled). `record`: whether the journal has the job's final record
+  // (kWritten), could not take it (kUnwritten: it is held and written once the journal can), or is
+  // not to have it (kDamaged: a damaged job, whose status and event log are held). `job` is gone
+  // after.
+  enum class FinalRecord { kWritten, kUnwritten, kDamaged };
+  void ReleaseFinishedJob(Job& job, FinalRecord record);
   // Room `room_index` of `job`: held (ephemeral jobs), in the room window, or read from the
   // journal. `take`: it leaves the window (it is being dispatched).
   absl::StatusOr<std::shared_ptr<const EncodedRoom>> LoadRoom(Job& job, int room_index,
@@ -204,7 +218,8 @@ class Scheduler {
   void RoomUnreadable(Job& job, int unit, const absl::Status& error);
   // Finishes `unit` with `error`, reading its room from the journal.
   void FailUnit(Job& job, int unit, const absl::Status& error);
-  void JournalJob(const Job& job);
+  // False when the journal did not take it.
+  bool JournalJob(const Job& job);
   // The job reached DONE, FAILED or CANCELLED now.
   void MarkFinished(Job& job) const;
   // Deletes the finished jobs older than options_.retain from memory and the journal.

@@ -1,5 +1,5 @@
 // The scheduler's job table alone: job numbering, paging by owner in creation order, active jobs,
-// the release of a finished job, and which finished jobs are due under the retention period.
+// what a finished job keeps, and which finished jobs are due under the retention period.
 #include "coordinator/job_table.h"
 
 #include <limits>
@@ -28,10 +28,14 @@ std::unique_ptr<Job> MakeJob(const std::string& id, const std::string& owner = "
   return job;
 }
 
-std::vector<std::string> IdsOf(const std::vector<const Job*>& jobs) {
-  std::vector<std::string> ids;
-  for (const Job* job : jobs) ids.push_back(job->id);
-  return ids;
+// Finishes unfinished job `id` of `table` at `finished_ms`.
+const FinishedJob& FinishJob(JobTable& table, const std::string& id, int64_t finished_ms,
+                             v1::JobState state = v1::JOB_DONE) {
+  Job* job = table.Find(id);
+  job->state = state;
+  job->finished_unix_ms = finished_ms;
+  table.Finish(*job, nullptr);
+  return *table.FindFinished(id);
 }
 
 TEST(JobTableTest, NumbersNewJobsSkippingIdsInUse) {
@@ -65,13 +69,13 @@ TEST(JobTableTest, PagesByOwnerInCreationOrder) {
   table.Add(MakeJob("unary", "ann"), /*listed=*/false);  // ephemeral: never listed
 
   size_t next = 99;
-  EXPECT_THAT(IdsOf(table.Page("ann", 0, 2, &next)), ElementsAre("j0", "j2"));
+  EXPECT_THAT((table.Page("ann", 0, 2, &next)), ElementsAre("j0", "j2"));
   EXPECT_EQ(next, 4u);  // where ann's next job stands
-  EXPECT_THAT(IdsOf(table.Page("ann", next, 2, &next)), ElementsAre("j4"));
+  EXPECT_THAT((table.Page("ann", next, 2, &next)), ElementsAre("j4"));
   EXPECT_EQ(next, 0u);
-  EXPECT_THAT(IdsOf(table.Page("bob", 0, 10, &next)), ElementsAre("j1", "j3"));
+  EXPECT_THAT((table.Page("bob", 0, 10, &next)), ElementsAre("j1", "j3"));
   EXPECT_EQ(next, 0u);
-  EXPECT_THAT(IdsOf(table.Page("", 1, 3, &next)), ElementsAre("j1", "j2", "j3"));
+  EXPECT_THAT((table.Page("", 1, 3, &next)), ElementsAre("j1", "j2", "j3"));
   EXPECT_EQ(next, 4u);
   EXPECT_THAT(table.order(), ElementsAre("j0", "j1", "j2", "j3", "j4"));
   EXPECT_NE(table.Find("unary"), nullptr);
@@ -92,56 +96,91 @@ TEST(JobTableTest, ActiveJobsCountsTheOwnersUnfinishedListedJobs) {
   EXPECT_EQ(table.ActiveJobs("cy"), 0);
 }
 
-TEST(JobTableTest, ReleaseKeepsOnlyTheFinalStatus) {
+TEST(JobTableTest, AFinishedJobKeepsItsOwnerStateAndFinishTimeOnly) {
   JobTable table;
-  Job& job = table.Add(MakeJob("a", "ann", v1::JOB_DONE), true);
+  Job& job = table.Add(MakeJob("a", "ann"), true);
+  table.Add(MakeJob("b", "bob"), true);
   job.units.resize(4);
-  job.done = 3;
-  job.failed = 1;
   job.tasks = {7, 8};
-  job.rooms = 4;
-  job.finished_unix_ms = 5;
-  const v1::JobStatus before = job.Status();
-  JobTable::Release(job);
-  EXPECT_TRUE(job.released);
-  EXPECT_THAT(job.units, IsEmpty());
-  EXPECT_THAT(job.tasks, IsEmpty());
-  // What clients see and the journal records did not change, though the units are gone.
-  EXPECT_EQ(job.Status().SerializeAsString(), before.SerializeAsString());
-  EXPECT_EQ(job.Status().progress().units_total(), 4);
-  EXPECT_EQ(job.Record(7).final_status().SerializeAsString(), before.SerializeAsString());
-  EXPECT_EQ(job.Record(7).prior_version(), 7u);
+  std::shared_ptr<JobEventLog> reader = job.log;  // a client streaming its events
+  const FinishedJob& finished = FinishJob(table, "a", 5, v1::JOB_CANCELLED);
+  EXPECT_EQ(table.Find("a"), nullptr) << "the job left memory";
+  EXPECT_EQ(table.FindFinished("b"), nullptr);
+  EXPECT_EQ(table.OwnerOf(finished), "ann");
+  EXPECT_EQ(finished.state, v1::JOB_CANCELLED);
+  EXPECT_EQ(finished.finished_unix_ms, 5);
+  EXPECT_EQ(table.HeldOf("a"), nullptr);
+  EXPECT_EQ(table.LogOf("a"), reader) << "the reader's log is found again while it reads";
+  reader.reset();
+  EXPECT_EQ(table.LogOf("a"), nullptr);
+  EXPECT_EQ(table.size(), 2u);
+  EXPECT_EQ(table.unfinished(), 1u);
+  EXPECT_EQ(table.ActiveJobs("ann"), 0);
+  // Still listed in creation order and its id still taken.
+  size_t next = 0;
+  EXPECT_THAT(table.Page("ann", 0, 10, &next), ElementsAre("a"));
+  EXPECT_THAT(table.Page("", 0, 10, &next), ElementsAre("a", "b"));
+  EXPECT_TRUE(absl::IsAlreadyExists(table.NewId("a", false).status()));
+  // Only a finished job holding a record the journal lacks is to be written again.
+  EXPECT_THAT(table.Unwritten(), IsEmpty());
+  auto held = std::make_unique<FinishedJob::Held>();
+  held->unwritten = std::make_unique<v1::JobRecord>();
+  table.Finish(*table.Find("b"), std::move(held));
+  ASSERT_THAT(table.Unwritten(), ::testing::SizeIs(1));
+  EXPECT_EQ(table.Unwritten()[0].first, "b");
+  EXPECT_EQ(table.Unwritten()[0].second, table.HeldOf("b"));
+  table.DropHeld("b");
+  EXPECT_THAT(table.Unwritten(), IsEmpty());
+  EXPECT_THAT(table.Unfinished(), IsEmpty());
 }
 
-TEST(JobTableTest, DueForExpiryInCreationOrderOnceASecond) {
+TEST(JobTableTest, DueForExpiryInFinishOrderOnceASecond) {
   JobTable table;
   const absl::Time now = absl::FromUnixSeconds(1'000'000);
   const absl::Duration retain = absl::Hours(1);
   const int64_t old_ms = absl::ToUnixMillis(now - absl::Hours(2));
-  auto finished = [&](const std::string& id, int64_t finished_ms) {
-    auto job = MakeJob(id, "", v1::JOB_DONE);
-    job->finished_unix_ms = finished_ms;
-    table.Add(std::move(job), true);
-  };
-  finished("late", old_ms + 1);
-  finished("recent", absl::ToUnixMillis(now - absl::Minutes(10)));
-  table.Add(MakeJob("running"), true);
-  finished("early", old_ms);
-  finished("read", old_ms);
+  for (const char* id : {"late", "recent", "running", "early", "read"})
+    table.Add(MakeJob(id), true);
   // A client streaming this job's events holds its log: it waits for the reader.
   std::shared_ptr<JobEventLog> reader = table.Find("read")->log;
+  FinishJob(table, "late", old_ms + 1);
+  FinishJob(table, "recent", absl::ToUnixMillis(now - absl::Minutes(10)));
+  FinishJob(table, "early", old_ms);  // the clock stepped back
+  FinishJob(table, "read", old_ms);
 
   EXPECT_THAT(table.DueForExpiry(now, absl::ZeroDuration()), IsEmpty()) << "zero keeps every job";
-  EXPECT_THAT(table.DueForExpiry(now, retain), ElementsAre("late", "early"));
+  EXPECT_THAT(table.DueForExpiry(now, retain), ElementsAre("early", "late"));
   EXPECT_THAT(table.DueForExpiry(now + absl::Milliseconds(999), retain), IsEmpty());
   reader.reset();
   EXPECT_THAT(table.DueForExpiry(now + absl::Seconds(1), retain),
-              ElementsAre("late", "early", "read"));
+              ElementsAre("early", "read", "late"));
 
   table.Forget({"late", "read"});
-  EXPECT_EQ(table.Find("late"), nullptr);
-  EXPECT_THAT(table.order(), ElementsAre("recent", "running", "early"));
+  EXPECT_EQ(table.FindFinished("late"), nullptr);
   EXPECT_EQ(table.size(), 3u);
+  size_t next = 0;
+  EXPECT_THAT(table.Page("", 0, 10, &next), ElementsAre("recent", "running", "early"));
+  EXPECT_THAT(table.DueForExpiry(now + absl::Seconds(2), retain), ElementsAre("early"));
+  // The creation order lets go of forgotten ids once they are half of it.
+  table.Forget({"early"});
+  EXPECT_THAT(table.order(), ElementsAre("recent", "running"));
+  // A new job may take a forgotten id; the old one's finish time does not expire it.
+  table.Add(MakeJob("late"), true);
+  FinishJob(table, "late", absl::ToUnixMillis(now));
+  EXPECT_THAT(table.DueForExpiry(now + absl::Seconds(3), retain), IsEmpty());
+}
+
+TEST(JobTableTest, JobsRecoveredFinishedExpireInFinishOrder) {
+  JobTable table;
+  const absl::Time now = absl::FromUnixSeconds(1'000'000);
+  for (const auto& [id, ms] : {std::pair{"b", 30}, {"a", 10}, {"c", 20}}) {
+    table.AddFinished(id, "ann", v1::JOB_DONE, ms);
+  }
+  EXPECT_THAT(table.order(), ElementsAre("b", "a", "c"));
+  EXPECT_THAT(table.DueForExpiry(now, absl::Hours(1)), ElementsAre("a", "c", "b"));
+  EXPECT_EQ(table.Find("a"), nullptr);
+  ASSERT_NE(table.FindFinished("a"), nullptr);
+  EXPECT_EQ(table.OwnerOf(*table.FindFinished("a")), "ann");
 }
 
 TEST(JobTableTest, CheckJobOptionsNamesTheFieldOutOfRange) {

@@ -110,6 +110,7 @@ v1::TaskResult MissingHyper(const v1::Task& task, const std::string& dominant,
 class FullDiskJournal final : public Journal {
  public:
   absl::Status PutJob(const v1::JobRecord& job) override {
+    if (refuse_job_records) return absl::ResourceExhaustedError("journal: put: IO error: refused");
     return Write([&] { return memory_->PutJob(job); });
   }
   absl::Status PutRoom(absl::string_view job, int index, const v1::JournalRoom& room) override {
@@ -141,6 +142,7 @@ class FullDiskJournal final : public Journal {
   }
 
   bool full = false;
+  bool refuse_job_records = false;  // only job records fail
   std::vector<uint64_t> sequences;  // of the events written
 
  private:
@@ -1093,6 +1095,90 @@ TEST_F(SchedulerTest, AFinishedJobKeepsOnlyItsStatusAndItsEventsAreServedFromThe
   }
   EXPECT_EQ(seen.size(), static_cast<size_t>(rooms));
   EXPECT_TRUE(events.back().has_summary());
+}
+
+// A finished job leaves memory: what clients ask of it is read from its journal record, and its
+// events from the journal, by a log made when a client re-attaches.
+TEST_F(SchedulerTest, AFinishedJobLeavesMemoryAndClientsReadItsStatusFromTheJournal) {
+  Connect(1, 4);
+  const std::string job = Submit(3);
+  EXPECT_EQ(scheduler_->unfinished_jobs(), 1u);
+  std::shared_ptr<JobEventLog> live = *scheduler_->EventLog(job);
+  CompleteAll(1);
+  EXPECT_EQ(scheduler_->unfinished_jobs(), 0u);
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_EQ(status->state(), v1::JOB_DONE);
+  EXPECT_EQ(status->progress().units_done(), 3);
+  EXPECT_EQ(status->last_sequence(), 4u);
+  absl::StatusOr<v1::JobRecord> record = journal_->GetJob(job);
+  ASSERT_TRUE(record.ok()) << record.status();
+  EXPECT_EQ(record->final_status().SerializeAsString(), status->SerializeAsString());
+  ASSERT_THAT(scheduler_->ListJobs(), SizeIs(1));
+  EXPECT_EQ(scheduler_->ListJobs()[0].SerializeAsString(), status->SerializeAsString());
+  EXPECT_EQ(*scheduler_->JobOwner(job), "");
+  EXPECT_EQ(scheduler_->CancelJob(job)->SerializeAsString(), status->SerializeAsString());
+  EXPECT_TRUE(absl::IsFailedPrecondition(scheduler_->ResumeSubmission(job).status()));
+  EXPECT_TRUE(absl::IsFailedPrecondition(
+      scheduler_->AddRoom(job, Encoded(MakeRoom("late")), absl::OkStatus())));
+
+  // The log a client streamed from goes on serving it; one re-attaching later gets a log of its
+  // own, closed, with every event from the journal.
+  EXPECT_EQ(*scheduler_->EventLog(job), live);
+  live.reset();
+  std::shared_ptr<JobEventLog> again = *scheduler_->EventLog(job);
+  EXPECT_TRUE(again->closed());
+  EXPECT_EQ(again->last_sequence(), 4u);
+  EXPECT_EQ(again->events_in_memory(), 0u);
+  EXPECT_EQ(*scheduler_->EventLog(job), again) << "readers at once share one log";
+  again.reset();
+  std::vector<v1::JobEvent> events = Events(job);
+  ASSERT_THAT(events, SizeIs(4));
+  EXPECT_TRUE(events.back().has_summary());
+
+  // Its status is the journal's: a record that lost its final status is an error naming the job
+  // (listed with the state memory keeps).
+  v1::JobRecord stripped = *record;
+  stripped.clear_final_status();
+  ASSERT_TRUE(journal_->PutJob(stripped).ok());
+  absl::StatusOr<v1::JobStatus> lost = scheduler_->GetJob(job);
+  EXPECT_TRUE(absl::IsDataLoss(lost.status())) << lost.status();
+  EXPECT_THAT(lost.status().message(), ::testing::HasSubstr(job));
+  EXPECT_TRUE(absl::IsDataLoss(scheduler_->EventLog(job).status()));
+  ASSERT_THAT(scheduler_->ListJobs(), SizeIs(1));
+  EXPECT_EQ(scheduler_->ListJobs()[0].job_id(), job);
+  EXPECT_EQ(scheduler_->ListJobs()[0].state(), v1::JOB_DONE);
+  EXPECT_THAT(scheduler_->ListJobs()[0].message(), ::testing::HasSubstr("final status"));
+}
+
+// A final record the journal refused is held in memory, answered from there, and written once the
+// journal takes writes again.
+TEST_F(SchedulerTest, AFinalRecordTheJournalRefusedIsHeldAndWrittenOnceItCan) {
+  auto owned = std::make_unique<FullDiskJournal>();
+  FullDiskJournal* journal = owned.get();
+  Make(std::move(owned));
+  FakeLink* link = Connect(1, 4);
+  const std::string job = Submit(2);
+  std::vector<v1::Task> tasks = link->Take();
+  ASSERT_THAT(tasks, SizeIs(1));
+  journal->refuse_job_records = true;
+  scheduler_->WorkerResult(1, LayoutAll(tasks[0]));
+  EXPECT_TRUE(scheduler_->journal_failed());
+  EXPECT_EQ(scheduler_->unfinished_jobs(), 0u);
+  absl::StatusOr<v1::JobStatus> status = scheduler_->GetJob(job);
+  ASSERT_TRUE(status.ok()) << status.status();
+  EXPECT_EQ(status->state(), v1::JOB_DONE);
+  EXPECT_FALSE(journal->GetJob(job)->has_final_status());
+  EXPECT_EQ(Events(job).size(), 3u);
+
+  journal->refuse_job_records = false;
+  clock_.Advance(absl::Milliseconds(100));
+  scheduler_->Tick();
+  EXPECT_FALSE(scheduler_->journal_failed());
+  absl::StatusOr<v1::JobRecord> record = journal->GetJob(job);
+  ASSERT_TRUE(record.ok()) << record.status();
+  EXPECT_EQ(record->final_status().SerializeAsString(), status->SerializeAsString());
+  EXPECT_EQ(scheduler_->GetJob(job)->SerializeAsString(), status->SerializeAsString());
 }
 
 // Recovery reads every job's record but no entry of a finished job: its restart time and memory
