@@ -1199,16 +1199,69 @@ void Scheduler::AddNoopTasks(int count) {
 // ---------------------------------------------------------------------------------------------
 // Recovery
 
+namespace {
+
+bool IsFinished(v1::JobState state) {
+  return state == v1::JOB_DONE || state == v1::JOB_FAILED || state == v1::JOB_CANCELLED;
+}
+
+bool LayoutsInRange(const v1::JobOptions& o) {
+  return o.layouts_per_room() >= 0 && o.layouts_per_room() <= kMaxLayoutsPerRoom;
+}
+
+bool AttemptsAndShardInRange(const v1::JobOptions& o) {
+  return o.max_attempts() >= 0 && o.max_attempts() <= kMaxAttempts && o.shard_size() >= 0 &&
+         o.shard_size() <= kMaxShardSize;
+}
+
+// Why a journalled job's options are ones CreateJob would refuse (empty: they are not).
+std::string RecordedOptionsError(const v1::JobRecord& record) {
+  const v1::JobOptions& options = record.options();
+  if (!LayoutsInRange(options)) {
+    return absl::StrCat("journal: job '", record.job_id(),
+                        "': options.layouts_per_room out of range: ", options.layouts_per_room());
+  }
+  if (!AttemptsAndShardInRange(options)) {
+    return absl::StrCat("journal: job '", record.job_id(),
+                        "': options.max_attempts or shard_size out of range");
+  }
+  return "";
+}
+
+}  // namespace
+
 absl::Status Scheduler::Recover() {
   // Every job's record, damage mark and the generated hyper-relation keys: what recovery reads
   // whatever the history. A finished job's record carries its final status; only unfinished
   // jobs (and finished ones from before final statuses were kept) have their entries read.
+  // The records of jobs to read further, and what a job that finished with its final status in
+  // its record keeps (its status stays in the journal): a long history costs its ids, not its
+  // records, at restart too.
   std::map<std::string, v1::JobRecord> records;
+  struct FinishedRecord {
+    int64_t created_unix_ms;
+    std::string id;
+    std::string owner;
+    v1::JobState state;
+    int64_t finished_unix_ms;
+  };
+  std::vector<FinishedRecord> finished_records;
   std::vector<v1::HyperDoneRecord> hyper;
   // A corrupt entry fails its job alone (DATA_LOSS in its status); the other jobs recover.
   std::map<std::string, std::string> corrupt;  // job id -> why
   Journal::Visitor visitor;
-  visitor.job = [&](const v1::JobRecord& r) { records[r.job_id()] = r; };
+  // (Damage marks, d/ keys, are read before job records, j/ keys.)
+  visitor.job = [&](const v1::JobRecord& r) {
+    if (IsFinished(r.state()) && r.has_final_status() && !corrupt.contains(r.job_id()) &&
+        RecordedOptionsError(r).empty()) {
+      // A record from before finish times were kept: its retention starts now.
+      finished_records.push_back(
+          {r.created_unix_ms(), r.job_id(), r.owner(), r.state(),
+           r.finished_unix_ms() > 0 ? r.finished_unix_ms() : absl::ToUnixMillis(clock_->Now())});
+      return;
+    }
+    records[r.job_id()] = r;
+  };
   visitor.hyper = [&](const v1::HyperDoneRecord& r) { hyper.push_back(r); };
   visitor.corrupt = [&](const std::string& key, const absl::Status& error) {
     const std::string job = JobOfJournalKey(key);
@@ -1224,7 +1277,7 @@ absl::Status Scheduler::Recover() {
   if (absl::Status read = journal_->ReplayJobs(visitor); !read.ok()) return read;
   // A job whose own record is lost is still reported, as failed.
   for (const auto& [id, why] : corrupt) {
-    if (records.contains(id)) continue;
+    if (records.contains(id)) continue;  // (a finished record kept is not corrupt)
     v1::JobRecord& r = records[id];
     r.set_job_id(id);
     r.set_state(v1::JOB_FAILED);
@@ -1243,26 +1296,33 @@ absl::Status Scheduler::Recover() {
   }
   DeleteHyperRecords(stale);
 
-  // Jobs resume in creation order.
-  std::vector<const v1::JobRecord*> ordered;
-  ordered.reserve(records.size());
-  for (const auto& [id, r] : records) ordered.push_back(&r);
-  std::stable_sort(ordered.begin(), ordered.end(), [](const auto* a, const auto* b) {
-    return a->created_unix_ms() < b->created_unix_ms();
+  // Jobs are listed, and resume, in creation order (ties in id order).
+  struct Entry {
+    int64_t created_unix_ms;
+    const std::string* id;
+    const v1::JobRecord* record;     // to read further
+    const FinishedRecord* finished;  // or finished
+  };
+  std::vector<Entry> ordered;
+  ordered.reserve(records.size() + finished_records.size());
+  for (const auto& [id, r] : records) ordered.push_back({r.created_unix_ms(), &id, &r, nullptr});
+  for (const FinishedRecord& f : finished_records) {
+    ordered.push_back({f.created_unix_ms, &f.id, nullptr, &f});
+  }
+  std::sort(ordered.begin(), ordered.end(), [](const Entry& a, const Entry& b) {
+    return a.created_unix_ms != b.created_unix_ms ? a.created_unix_ms < b.created_unix_ms
+                                                  : *a.id < *b.id;
   });
   int finished_read = 0, resumed = 0;
-  for (const v1::JobRecord* record : ordered) {
+  for (const Entry& entry : ordered) {
+    if (const FinishedRecord* f = entry.finished) {
+      jobs_.AddFinished(f->id, f->owner, f->state, f->finished_unix_ms);
+      continue;
+    }
+    const v1::JobRecord* record = entry.record;
     std::unique_ptr<Job> job = JobOfRecord(*record, &corrupt);
     const std::string id = job->id;
     const bool finished = job->finished();
-    if (finished && record->has_final_status() && !corrupt.contains(id)) {
-      // Its status stays in the journal, read when a client asks.
-      // A record from before finish times were kept: its retention starts now.
-      jobs_.AddFinished(
-          id, job->owner, job->state,
-          job->finished_unix_ms > 0 ? job->finished_unix_ms : absl::ToUnixMillis(clock_->Now()));
-      continue;
-    }
     Job& ref = jobs_.Add(std::move(job), /*listed=*/true);
     if (finished) ++finished_read;
     RecoverJobEntries(ref, *record, &corrupt);
@@ -1297,18 +1357,13 @@ std::unique_ptr<Job> Scheduler::JobOfRecord(const v1::JobRecord& record,
                 job->state == v1::JOB_FAILED;
   job->message = record.message();
   // The journal is read as untrusted bytes: options CreateJob would refuse make it corrupt.
-  if (job->options.layouts_per_room() < 0 || job->options.layouts_per_room() > kMaxLayoutsPerRoom) {
-    corrupt->emplace(job->id, absl::StrCat("journal: job '", job->id,
-                                           "': options.layouts_per_room out of range: ",
-                                           job->options.layouts_per_room()));
-    job->options.set_layouts_per_room(1);
-  }
-  if (job->options.max_attempts() < 0 || job->options.max_attempts() > kMaxAttempts ||
-      job->options.shard_size() < 0 || job->options.shard_size() > kMaxShardSize) {
-    corrupt->emplace(job->id, absl::StrCat("journal: job '", job->id,
-                                           "': options.max_attempts or shard_size out of range"));
-    job->options.set_max_attempts(0);
-    job->options.set_shard_size(0);
+  if (std::string why = RecordedOptionsError(record); !why.empty()) {
+    corrupt->emplace(job->id, std::move(why));
+    if (!LayoutsInRange(job->options)) job->options.set_layouts_per_room(1);
+    if (!AttemptsAndShardInRange(job->options)) {
+      job->options.set_max_attempts(0);
+      job->options.set_shard_size(0);
+    }
   }
   job->layouts = std::max(1, job->options.layouts_per_room());
   job->max_attempts =

@@ -1217,6 +1217,37 @@ TEST_F(SchedulerTest, RecoveryReadsNoEntryOfAFinishedJob) {
   EXPECT_EQ(scheduler_->GetJob(open)->state(), v1::JOB_DONE);
 }
 
+// After a restart, finished jobs (kept as their ids) and unfinished ones (read further) are
+// listed in creation order, whatever their ids' order.
+TEST_F(SchedulerTest, RecoveryListsFinishedAndUnfinishedJobsInCreationOrder) {
+  const std::string dir = FreshJournalDir();
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  Connect(1, 100);
+  auto create = [&](const std::string& id, bool finish) {
+    absl::SleepFor(absl::Milliseconds(3));  // creation times a millisecond apart
+    v1::JobOptions options;
+    options.set_job_id(id);
+    ASSERT_TRUE(scheduler_->CreateJob(options).ok());
+    ASSERT_TRUE(scheduler_->AddRoom(id, Encoded(MakeRoom(id)), absl::OkStatus()).ok());
+    if (!finish) return;
+    ASSERT_TRUE(scheduler_->SealJob(id).ok());
+    CompleteAll(1);
+    ASSERT_EQ(scheduler_->GetJob(id)->state(), v1::JOB_DONE);
+  };
+  create("d", true);
+  create("c", false);  // a submission the restart cuts
+  create("b", true);
+  create("a", true);
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  std::vector<std::string> listed;
+  for (const v1::JobStatus& status : scheduler_->ListJobs()) listed.push_back(status.job_id());
+  EXPECT_THAT(listed, ::testing::ElementsAre("d", "c", "b", "a"));
+  EXPECT_EQ(scheduler_->unfinished_jobs(), 1u);
+  EXPECT_EQ(scheduler_->GetJob("c")->state(), v1::JOB_RUNNING);
+  EXPECT_EQ(scheduler_->GetJob("b")->progress().units_done(), 1);
+}
+
 // The generations a long history ends are not all kept: memory and the journal's h/ records hold
 // the last max_ended_hyper ended ones, a restart trims the journal to the bound (and drops other
 // prior versions' records), and a room that misses a forgotten key has it generated again.
