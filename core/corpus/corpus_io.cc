@@ -94,6 +94,8 @@ absl::StatusOr<Corpus> ReadCorpus(const std::string& dir, base::Env* env) {
       }
       add(formats::ParseSkScene(document->text, document->name));
     }
+    // A read cut short (an I/O error) is not a smaller corpus: priors learnt from it would be.
+    HL_RETURN_IF_ERROR(lines->status());
     return corpus;
   }
   HL_ASSIGN_OR_RETURN(const std::vector<std::string> files, env->ListJsonFiles(dir + "/rooms"));
