@@ -141,17 +141,40 @@ absl::StatusOr<std::string> JobTable::NewId(const std::string& requested, bool e
 
 Job& JobTable::Add(std::unique_ptr<Job> job, bool listed) {
   Job& added = *job;
-  if (listed) order_.push_back(job->id);
+  if (listed) job->listing = List(job->id, job->owner);
   jobs_[job->id] = std::move(job);
   return added;
 }
 
+uint64_t JobTable::List(const std::string& id, const std::string& owner) {
+  const uint64_t place = next_place_++;
+  places_.push_back(place);
+  order_.push_back(id);
+  if (!owner.empty()) by_owner_[owner].push_back(place);
+  return place;
+}
+
+const std::string* JobTable::IdAt(uint64_t listing) const {
+  auto it = std::lower_bound(places_.begin(), places_.end(), listing);
+  if (it == places_.end() || *it != listing) return nullptr;
+  return &order_[it - places_.begin()];
+}
+
+bool JobTable::Listed(uint64_t listing, const std::string& id) const {
+  if (const Job* job = Find(id)) return job->listing == listing;
+  const FinishedJob* finished = FindFinished(id);
+  return finished != nullptr && finished->listing == listing;
+}
+
 void JobTable::AddFinished(const std::string& id, const std::string& owner, v1::JobState state,
                            int64_t finished_unix_ms) {
-  order_.push_back(id);
+  const uint64_t listing = List(id, owner);
   finish_order_.emplace_back(finished_unix_ms, id);
   finish_order_sorted_ = false;  // recovery adds them in creation order
-  finished_[id] = {.owner = Intern(owner), .state = state, .finished_unix_ms = finished_unix_ms};
+  finished_[id] = {.owner = Intern(owner),
+                   .state = state,
+                   .finished_unix_ms = finished_unix_ms,
+                   .listing = listing};
 }
 
 uint32_t JobTable::Intern(const std::string& owner) {
@@ -184,8 +207,10 @@ void JobTable::Erase(const std::string& id) { jobs_.erase(id); }
 
 void JobTable::Finish(const Job& job, std::unique_ptr<FinishedJob::Held> held) {
   const std::string id = job.id;
-  const FinishedJob finished = {
-      .owner = Intern(job.owner), .state = job.state, .finished_unix_ms = job.finished_unix_ms};
+  const FinishedJob finished = {.owner = Intern(job.owner),
+                                .state = job.state,
+                                .finished_unix_ms = job.finished_unix_ms,
+                                .listing = job.listing};
   // A client streaming its events reads on from the same log.
   if (job.log.use_count() > 1) SetReader(id, job.log);
   if (held != nullptr) held_[id] = std::move(held);
@@ -231,21 +256,33 @@ bool JobTable::Unread(const std::string& id) const {
   return it == readers_.end() || it->second.expired();
 }
 
-std::vector<std::string> JobTable::Page(const std::string& owner, size_t start, size_t page_size,
-                                        size_t* next) const {
+std::vector<std::string> JobTable::Page(const std::string& owner, uint64_t start, size_t page_size,
+                                        uint64_t* next) const {
   std::vector<std::string> out;
   *next = 0;
-  for (size_t i = start; i < order_.size(); ++i) {
-    const std::string& id = order_[i];
-    const Job* job = Find(id);
-    const FinishedJob* finished = job == nullptr ? FindFinished(id) : nullptr;
-    if (job == nullptr && finished == nullptr) continue;
-    if (!owner.empty() && (job != nullptr ? job->owner : OwnerOf(*finished)) != owner) continue;
+  // Adds the job at `place` (`id`) unless it left; false once the page is full.
+  auto take = [&](uint64_t place, const std::string& id) {
+    if (!Listed(place, id)) return true;
     if (out.size() == page_size) {
-      *next = i;
-      break;
+      *next = place;
+      return false;
     }
     out.push_back(id);
+    return true;
+  };
+  if (owner.empty()) {
+    for (size_t i = std::lower_bound(places_.begin(), places_.end(), start) - places_.begin();
+         i < places_.size() && take(places_[i], order_[i]); ++i) {
+    }
+    return out;
+  }
+  auto mine = by_owner_.find(owner);
+  if (mine == by_owner_.end()) return out;
+  const std::vector<uint64_t>& places = mine->second;
+  for (auto place = std::lower_bound(places.begin(), places.end(), start); place != places.end();
+       ++place) {
+    const std::string* id = IdAt(*place);
+    if (id != nullptr && !take(*place, *id)) break;
   }
   return out;
 }
@@ -313,13 +350,26 @@ void JobTable::Forget(const absl::flat_hash_set<std::string>& ids) {
     held_.erase(id);
     readers_.erase(id);
   }
-  // The creation order drops forgotten ids once they are half of it (Page skips them meanwhile).
-  if (forgotten_ * 2 > order_.size()) {
-    std::erase_if(order_, [&](const std::string& id) {
-      return !jobs_.contains(id) && !finished_.contains(id);
-    });
-    forgotten_ = 0;
+  // The creation order drops forgotten jobs once they are half of it (Page skips them meanwhile).
+  if (forgotten_ * 2 <= order_.size()) return;
+  size_t kept = 0;
+  for (size_t i = 0; i < order_.size(); ++i) {
+    if (!Listed(places_[i], order_[i])) continue;
+    places_[kept] = places_[i];
+    order_[kept] = std::move(order_[i]);
+    ++kept;
   }
+  places_.resize(kept);
+  order_.resize(kept);
+  for (auto it = by_owner_.begin(); it != by_owner_.end();) {
+    std::erase_if(it->second, [&](uint64_t place) { return IdAt(place) == nullptr; });
+    if (it->second.empty()) {
+      by_owner_.erase(it++);
+    } else {
+      ++it;
+    }
+  }
+  forgotten_ = 0;
 }
 
 }  // namespace hl::coordinator

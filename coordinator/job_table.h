@@ -39,6 +39,7 @@ struct JobUnit {
 struct Job {
   std::string id;
   std::string owner;
+  uint64_t listing = 0;  // its place in the creation order (JobTable); 0: not listed (ephemeral)
   hyperlayout::v1::JobOptions options;
   hyperlayout::v1::JobState state = hyperlayout::v1::JOB_RECEIVING;
   bool sealed = false;
@@ -88,8 +89,8 @@ struct Job {
 };
 
 // What a finished listed job keeps in memory: its owner (listing by owner), its state and when it
-// finished (retention); 16 bytes. Its status is the final status in its journal record
-// (JobRecord.final_status), which the scheduler reads when asked.
+// finished (retention) and its place in the creation order; 24 bytes. Its status is the final
+// status in its journal record (JobRecord.final_status), which the scheduler reads when asked.
 struct FinishedJob {
   // What the journal's record of a finished job lacks, held in memory instead: rare (the write
   // of its final record failed, or recovery found the job damaged and does not rewrite it).
@@ -106,6 +107,7 @@ struct FinishedJob {
   uint32_t owner = 0;  // JobTable::OwnerOf
   hyperlayout::v1::JobState state = hyperlayout::v1::JOB_DONE;
   int64_t finished_unix_ms = 0;
+  uint64_t listing = 0;  // Job::listing
 };
 
 // Limits on what clients (and the journal, read as untrusted bytes) set in JobOptions.
@@ -127,7 +129,7 @@ class JobTable {
   [[nodiscard]] absl::StatusOr<std::string> NewId(const std::string& requested, bool ephemeral);
 
   // Takes `job`, replacing one of the same id; a listed job (not ephemeral) is appended to the
-  // creation order.
+  // creation order (under its owner, which does not change).
   Job& Add(std::unique_ptr<Job> job, bool listed);
   // A listed job that finished before this start (recovery), appended to the creation order.
   void AddFinished(const std::string& id, const std::string& owner, hyperlayout::v1::JobState state,
@@ -155,12 +157,15 @@ class JobTable {
   void SetReader(const std::string& id, const std::shared_ptr<JobEventLog>& log);
 
   // The listed jobs' ids in creation order. Ids of jobs gone under retention may stay in it for
-  // a while: Find and FindFinished answer null for them.
+  // a while: Find and FindFinished answer null for them (or, for an id taken again, a job at
+  // another place).
   const std::vector<std::string>& order() const { return order_; }
-  // Up to `page_size` listed jobs' ids from position `start` of the creation order, of `owner`
-  // only unless it is empty; `*next` is the position to go on from (0: no more).
-  std::vector<std::string> Page(const std::string& owner, size_t start, size_t page_size,
-                                size_t* next) const;
+  // Up to `page_size` listed jobs' ids in creation order, from the job at place `start` on (0:
+  // the first), of `owner` only unless it is empty; `*next` is the place to go on from (0: no
+  // more). Places are never reused, so a page goes on where the last ended while jobs come and
+  // go; a page of one owner's jobs costs its jobs, not every job.
+  std::vector<std::string> Page(const std::string& owner, uint64_t start, size_t page_size,
+                                uint64_t* next) const;
   // The jobs not finished (and the ephemeral ones), in no particular order.
   std::vector<Job*> Unfinished();
   // The finished jobs holding records the journal lacks (FinishedJob::Held::unwritten), by id.
@@ -185,6 +190,12 @@ class JobTable {
   // Listed jobs receiving or running, of `owner` (every owner when null).
   int CountActive(const std::string* owner) const;
   uint32_t Intern(const std::string& owner);
+  // Appends listed job `id` of `owner` to the creation order: its place.
+  uint64_t List(const std::string& id, const std::string& owner);
+  // The job at place `listing` is `id` and still known.
+  bool Listed(uint64_t listing, const std::string& id) const;
+  // The id at place `listing` of the creation order; null when it has left it.
+  const std::string* IdAt(uint64_t listing) const;
   // No client reads finished job `id`.
   bool Unread(const std::string& id) const;
 
@@ -197,8 +208,14 @@ class JobTable {
   // Finished jobs' logs clients read; entries whose log is gone are dropped now and then.
   absl::flat_hash_map<std::string, std::weak_ptr<JobEventLog>> readers_;
   size_t readers_pruned_at_ = 0;
-  std::vector<std::string> order_;  // listed jobs, creation order
-  size_t forgotten_ = 0;            // ids in order_ of jobs forgotten
+  // Listed jobs in creation order: places (ascending) and ids.
+  std::vector<uint64_t> places_;
+  std::vector<std::string> order_;
+  uint64_t next_place_ = 1;
+  size_t forgotten_ = 0;  // entries of forgotten jobs in order_
+  // The places of each owner's listed jobs, ascending (owner "" has none: its jobs are listed
+  // only among every job).
+  absl::flat_hash_map<std::string, std::vector<uint64_t>> by_owner_;
   // The finished jobs' (finish time, id) in finish order, so that retention looks at the due
   // ones only; entries of forgotten jobs leave from the front. Unsorted after recovery (and
   // after the clock stepped back) until the next DueForExpiry.

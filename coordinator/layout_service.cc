@@ -764,7 +764,7 @@ grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext* context,
     return ToGrpc(absl::InvalidArgumentError(
         absl::StrCat("page_size: ", request->page_size(), " must be in [0, ", kMaxPage, "]")));
   }
-  size_t start = 0;
+  uint64_t start = 0;
   if (!request->page_token().empty() && !absl::SimpleAtoi(request->page_token(), &start)) {
     return ToGrpc(absl::InvalidArgumentError(
         absl::StrCat("page_token: '", request->page_token(), "' is not a token ListJobs gave")));
@@ -772,7 +772,7 @@ grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext* context,
   const size_t page = request->page_size() > 0 ? static_cast<size_t>(request->page_size())
                                                : static_cast<size_t>(kDefaultPage);
   std::vector<v1::JobStatus> jobs;
-  size_t next = 0;
+  uint64_t next = 0;
   executor_->RunSync([&] {
     jobs = scheduler_->ListJobs(principal->admin() ? "" : principal->name, start, page, &next);
   });

@@ -55,13 +55,7 @@ Scheduler::Scheduler(SchedulerOptions options, const Clock* clock, Journal* jour
 absl::StatusOr<std::string> Scheduler::CreateJob(const v1::JobOptions& options,
                                                  const std::string& owner) {
   if (journal_failed()) return JournalUnavailable();
-  absl::StatusOr<std::string> id = CreateJobInternal(options, /*ephemeral=*/false);
-  if (id.ok() && !owner.empty()) {
-    Job& job = *jobs_.Find(*id);
-    job.owner = owner;
-    JournalJob(job);
-  }
-  return id;
+  return CreateJobInternal(options, /*ephemeral=*/false, owner);
 }
 
 absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
@@ -76,12 +70,13 @@ absl::StatusOr<std::string> Scheduler::CreateEphemeralJob(
 }
 
 absl::StatusOr<std::string> Scheduler::CreateJobInternal(const v1::JobOptions& options,
-                                                         bool ephemeral) {
+                                                         bool ephemeral, const std::string& owner) {
   absl::StatusOr<std::string> id = jobs_.NewId(options.job_id(), ephemeral);
   if (!id.ok()) return id;
   if (absl::Status valid = CheckJobOptions(*id, options); !valid.ok()) return valid;
   auto job = std::make_unique<Job>();
   job->id = *id;
+  job->owner = owner;
   job->options = options;
   job->options.set_job_id(*id);
   job->ephemeral = ephemeral;
@@ -313,12 +308,12 @@ absl::StatusOr<v1::JobStatus> Scheduler::FinishedStatus(const std::string& job_i
 }
 
 std::vector<v1::JobStatus> Scheduler::ListJobs() const {
-  size_t next = 0;
+  uint64_t next = 0;
   return ListJobs("", 0, jobs_.order().size(), &next);
 }
 
-std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, size_t start,
-                                               size_t page_size, size_t* next) const {
+std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, uint64_t start,
+                                               size_t page_size, uint64_t* next) const {
   std::vector<v1::JobStatus> out;
   for (const std::string& id : jobs_.Page(owner, start, page_size, next)) {
     absl::StatusOr<v1::JobStatus> status = StatusOf(id);

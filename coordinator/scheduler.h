@@ -136,10 +136,10 @@ class Scheduler {
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> CancelJob(const std::string& job_id);
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> GetJob(const std::string& job_id) const;
   std::vector<hyperlayout::v1::JobStatus> ListJobs() const;
-  // Up to `page_size` jobs from position `start` of the creation order, of `owner` only unless
-  // it is empty; `*next` is the position to go on from (0: no more).
-  std::vector<hyperlayout::v1::JobStatus> ListJobs(const std::string& owner, size_t start,
-                                                   size_t page_size, size_t* next) const;
+  // Up to `page_size` jobs in creation order from place `start` (0: the first), of `owner` only
+  // unless it is empty; `*next` is the place to go on from (0: no more). JobTable::Page.
+  std::vector<hyperlayout::v1::JobStatus> ListJobs(const std::string& owner, uint64_t start,
+                                                   size_t page_size, uint64_t* next) const;
   // The principal that submitted a listed job; NotFound for an unknown or ephemeral job.
   [[nodiscard]] absl::StatusOr<std::string> JobOwner(const std::string& job_id) const;
   // Jobs of `owner` not yet finished (receiving or running).
@@ -191,7 +191,7 @@ class Scheduler {
 
  private:
   absl::StatusOr<std::string> CreateJobInternal(const hyperlayout::v1::JobOptions& options,
-                                                bool ephemeral);
+                                                bool ephemeral, const std::string& owner = "");
   std::shared_ptr<JobEventLog> NewEventLog(const std::string& job_id, bool ephemeral) const;
   // What clients see of listed job `job_id` (unfinished, or finished: its journal record's final
   // status), NotFound for an unknown one; the journal's error when it cannot be read.

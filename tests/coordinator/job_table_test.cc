@@ -67,18 +67,47 @@ TEST(JobTableTest, PagesByOwnerInCreationOrder) {
     table.Add(MakeJob(absl::StrCat("j", i), i % 2 == 0 ? "ann" : "bob"), /*listed=*/true);
   }
   table.Add(MakeJob("unary", "ann"), /*listed=*/false);  // ephemeral: never listed
+  // Places count from 1 in creation order: j0 is at 1, j4 at 5.
+  EXPECT_EQ(table.Find("j4")->listing, 5u);
+  EXPECT_EQ(table.Find("unary")->listing, 0u);
 
-  size_t next = 99;
-  EXPECT_THAT((table.Page("ann", 0, 2, &next)), ElementsAre("j0", "j2"));
-  EXPECT_EQ(next, 4u);  // where ann's next job stands
-  EXPECT_THAT((table.Page("ann", next, 2, &next)), ElementsAre("j4"));
+  uint64_t next = 99;
+  EXPECT_THAT(table.Page("ann", 0, 2, &next), ElementsAre("j0", "j2"));
+  EXPECT_EQ(next, 5u);  // where ann's next job stands
+  EXPECT_THAT(table.Page("ann", next, 2, &next), ElementsAre("j4"));
   EXPECT_EQ(next, 0u);
-  EXPECT_THAT((table.Page("bob", 0, 10, &next)), ElementsAre("j1", "j3"));
+  EXPECT_THAT(table.Page("bob", 0, 10, &next), ElementsAre("j1", "j3"));
   EXPECT_EQ(next, 0u);
-  EXPECT_THAT((table.Page("", 1, 3, &next)), ElementsAre("j1", "j2", "j3"));
-  EXPECT_EQ(next, 4u);
+  EXPECT_THAT(table.Page("", 2, 3, &next), ElementsAre("j1", "j2", "j3"));
+  EXPECT_EQ(next, 5u);
+  EXPECT_THAT(table.Page("cy", 0, 10, &next), IsEmpty());
   EXPECT_THAT(table.order(), ElementsAre("j0", "j1", "j2", "j3", "j4"));
   EXPECT_NE(table.Find("unary"), nullptr);
+}
+
+// A page goes on where the last one ended while jobs leave under retention (and the creation
+// order lets go of them), and an id taken again by a new job is listed once, at its new place.
+TEST(JobTableTest, PagesGoOnWhereTheyEndedWhileJobsLeave) {
+  JobTable table;
+  for (int i = 0; i < 6; ++i) {
+    table.Add(MakeJob(absl::StrCat("j", i), "ann"), true);
+    FinishJob(table, absl::StrCat("j", i), 1);
+  }
+  uint64_t next = 0;
+  EXPECT_THAT(table.Page("ann", 0, 2, &next), ElementsAre("j0", "j1"));
+  const uint64_t token = next;  // j2's place
+  table.Forget({"j1", "j2"});
+  EXPECT_THAT(table.Page("ann", token, 2, &next), ElementsAre("j3", "j4"));
+  table.Add(MakeJob("j2", "ann"), true);  // the id again, a new job
+  EXPECT_THAT(table.Page("ann", 0, 10, &next), ElementsAre("j0", "j3", "j4", "j5", "j2"));
+  EXPECT_THAT(table.Page("", 0, 10, &next), ElementsAre("j0", "j3", "j4", "j5", "j2"));
+  // Forgetting more than half of the order compacts it; places and pages stay as they were.
+  table.Forget({"j0", "j3", "j4"});
+  EXPECT_THAT(table.order(), ElementsAre("j5", "j2"));
+  EXPECT_THAT(table.Page("ann", token, 1, &next), ElementsAre("j5"));
+  EXPECT_EQ(next, table.Find("j2")->listing);
+  EXPECT_THAT(table.Page("ann", next, 1, &next), ElementsAre("j2"));
+  EXPECT_EQ(next, 0u);
 }
 
 TEST(JobTableTest, ActiveJobsCountsTheOwnersUnfinishedListedJobs) {
@@ -117,7 +146,7 @@ TEST(JobTableTest, AFinishedJobKeepsItsOwnerStateAndFinishTimeOnly) {
   EXPECT_EQ(table.unfinished(), 1u);
   EXPECT_EQ(table.ActiveJobs("ann"), 0);
   // Still listed in creation order and its id still taken.
-  size_t next = 0;
+  uint64_t next = 0;
   EXPECT_THAT(table.Page("ann", 0, 10, &next), ElementsAre("a"));
   EXPECT_THAT(table.Page("", 0, 10, &next), ElementsAre("a", "b"));
   EXPECT_TRUE(absl::IsAlreadyExists(table.NewId("a", false).status()));
@@ -158,7 +187,7 @@ TEST(JobTableTest, DueForExpiryInFinishOrderOnceASecond) {
   table.Forget({"late", "read"});
   EXPECT_EQ(table.FindFinished("late"), nullptr);
   EXPECT_EQ(table.size(), 3u);
-  size_t next = 0;
+  uint64_t next = 0;
   EXPECT_THAT(table.Page("", 0, 10, &next), ElementsAre("recent", "running", "early"));
   EXPECT_THAT(table.DueForExpiry(now + absl::Seconds(2), retain), ElementsAre("early"));
   // The creation order lets go of forgotten ids once they are half of it.
