@@ -211,8 +211,8 @@ void JobTable::Finish(const Job& job, std::unique_ptr<FinishedJob::Held> held) {
                                 .state = job.state,
                                 .finished_unix_ms = job.finished_unix_ms,
                                 .listing = job.listing};
-  // A client streaming its events reads on from the same log.
-  if (job.log.use_count() > 1) SetReader(id, job.log);
+  // A client streaming its events reads on from the same log (a held log is found as held).
+  if ((held == nullptr || held->log == nullptr) && job.log.use_count() > 1) SetReader(id, job.log);
   if (held != nullptr) held_[id] = std::move(held);
   jobs_.erase(id);  // `job` is gone
   finished_[id] = finished;
@@ -248,9 +248,8 @@ void JobTable::SetReader(const std::string& id, const std::shared_ptr<JobEventLo
 }
 
 bool JobTable::Unread(const std::string& id) const {
-  if (const FinishedJob::Held* held = HeldOf(id);
-      held != nullptr && held->log != nullptr && held->log.use_count() > 1) {
-    return false;
+  if (const FinishedJob::Held* held = HeldOf(id); held != nullptr && held->log != nullptr) {
+    return held->log.use_count() == 1;  // the table's is the only reference
   }
   auto it = readers_.find(id);
   return it == readers_.end() || it->second.expired();
@@ -327,19 +326,20 @@ std::vector<std::string> JobTable::DueForExpiry(absl::Time now, absl::Duration r
     finish_order_sorted_ = true;
   }
   const int64_t cutoff = absl::ToUnixMillis(now - retain);
-  // The jobs forgotten since the last call lead the finish order: they go.
-  auto current = [this](const std::pair<int64_t, std::string>& entry) {
+  // The due entries lead the finish order; those of jobs forgotten since (an id taken again is
+  // another job, finished at another time) go, so that what is left is the jobs that wait for a
+  // reader and the newly due ones.
+  auto due_end = std::find_if(finish_order_.begin(), finish_order_.end(),
+                              [cutoff](const auto& entry) { return entry.first > cutoff; });
+  auto gone = std::remove_if(finish_order_.begin(), due_end, [this](const auto& entry) {
     const FinishedJob* job = FindFinished(entry.second);
-    return job != nullptr && job->finished_unix_ms == entry.first ? job : nullptr;
-  };
-  while (!finish_order_.empty() && current(finish_order_.front()) == nullptr) {
-    finish_order_.pop_front();
-  }
+    return job == nullptr || job->finished_unix_ms != entry.first;
+  });
+  finish_order_.erase(gone, due_end);
   for (const auto& entry : finish_order_) {
     if (entry.first > cutoff) break;
-    const FinishedJob* job = current(entry);
     // A job a client is still reading (its event stream holds the log) waits for the reader.
-    if (job != nullptr && Unread(entry.second)) due.push_back(entry.second);
+    if (Unread(entry.second)) due.push_back(entry.second);
   }
   return due;
 }

@@ -217,8 +217,8 @@ class JobTable {
   // only among every job).
   absl::flat_hash_map<std::string, std::vector<uint64_t>> by_owner_;
   // The finished jobs' (finish time, id) in finish order, so that retention looks at the due
-  // ones only; entries of forgotten jobs leave from the front. Unsorted after recovery (and
-  // after the clock stepped back) until the next DueForExpiry.
+  // ones only; entries of forgotten jobs leave at the next DueForExpiry. Unsorted after recovery
+  // (and after the clock stepped back) until the next DueForExpiry.
   std::deque<std::pair<int64_t, std::string>> finish_order_;
   bool finish_order_sorted_ = true;
   absl::Time next_expiry_ = absl::InfinitePast();  // retention runs at most once a second

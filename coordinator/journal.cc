@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -432,6 +433,11 @@ absl::Status DecodeJournalEntry(absl::string_view key, absl::string_view value,
   if (absl::StartsWith(key, "j/")) {
     v1::JobRecord job;
     if (!job.ParseFromArray(value.data(), static_cast<int>(value.size()))) return Corrupt(key);
+    // A record is its key's job's: one naming another job is damaged bytes.
+    if (job.job_id() != key.substr(2)) {
+      return absl::DataLossError(absl::StrCat("journal: entry '", key, "' is a record of job '",
+                                              absl::CHexEscape(job.job_id()), "'"));
+    }
     if (visitor.job) visitor.job(job);
     return absl::OkStatus();
   }

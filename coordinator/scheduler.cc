@@ -1246,6 +1246,7 @@ absl::Status Scheduler::Recover() {
   std::map<std::string, std::string> corrupt;  // job id -> why
   Journal::Visitor visitor;
   // (Damage marks, d/ keys, are read before job records, j/ keys.)
+  // (A record is its key's job's: DecodeJournalEntry.)
   visitor.job = [&](const v1::JobRecord& r) {
     if (IsFinished(r.state()) && r.has_final_status() && !corrupt.contains(r.job_id()) &&
         RecordedOptionsError(r).empty()) {
@@ -1326,7 +1327,9 @@ absl::Status Scheduler::Recover() {
       ResumeJob(ref);
     } else if (ref.finished()) {
       // Finished before its final status was journalled: it is, for the next start (a damaged
-      // job is not: it is read in full at every start).
+      // job is not: it is read in full at every start). A record from before finish times were
+      // kept: its retention starts now.
+      if (ref.finished_unix_ms == 0) MarkFinished(ref);
       FinalRecord final_record = FinalRecord::kDamaged;
       if (!corrupt.contains(id)) {
         final_record = JournalJob(ref) ? FinalRecord::kWritten : FinalRecord::kUnwritten;

@@ -1025,6 +1025,60 @@ TEST_F(SchedulerTest, CorruptJournalEntryFailsItsJobAndTheOthersRecover) {
   EXPECT_EQ(scheduler_->GetJob(good)->state(), v1::JOB_DONE);
 }
 
+// Jobs recovery finds damaged, or finished in a record of an older form, answer with their status
+// and expire under retention like any other finished job (a damaged one's status and event log
+// are held in memory).
+TEST_F(SchedulerTest, DamagedAndOldFormFinishedJobsAnswerAndExpireUnderRetention) {
+  const std::string dir = FreshJournalDir();
+  options_.retain = absl::Hours(1);
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  const std::string damaged = Submit(2);
+  scheduler_.reset();
+  journal_.reset();
+  {
+    absl::StatusOr<JournalDb> db = JournalDb::Open(dir, rocksdb::Options(), /*read_only=*/false);
+    ASSERT_TRUE(db.ok()) << db.status();
+    auto put = [&](const std::string& key, const std::string& value) {
+      ASSERT_TRUE(db->db()->Put(rocksdb::WriteOptions(), db->handle_of(key), key, value).ok());
+    };
+    put("r/" + damaged + "/0000000001", "\xff\xff not a room");
+    // A record under another job's key, and a cancelled job's record from before finish times
+    // and final statuses were kept.
+    v1::JobRecord stray;
+    stray.set_job_id("elsewhere");
+    stray.set_state(v1::JOB_RUNNING);
+    put("j/misfiled", stray.SerializeAsString());
+    v1::JobRecord old;
+    old.set_job_id("old");
+    old.set_state(v1::JOB_CANCELLED);
+    old.set_sealed(true);
+    put("j/old", old.SerializeAsString());
+  }
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  EXPECT_EQ(scheduler_->unfinished_jobs(), 0u);
+  EXPECT_EQ(scheduler_->GetJob(damaged)->state(), v1::JOB_FAILED);
+  EXPECT_EQ(Events(damaged).back().summary().state(), v1::JOB_FAILED);
+  absl::StatusOr<v1::JobStatus> misfiled = scheduler_->GetJob("misfiled");
+  ASSERT_TRUE(misfiled.ok()) << misfiled.status();
+  EXPECT_EQ(misfiled->state(), v1::JOB_FAILED);
+  EXPECT_THAT(misfiled->message(), ::testing::HasSubstr("elsewhere"));
+  EXPECT_TRUE(absl::IsNotFound(scheduler_->GetJob("elsewhere").status()));
+  absl::StatusOr<v1::JobStatus> old = scheduler_->GetJob("old");
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_EQ(old->state(), v1::JOB_CANCELLED);
+
+  clock_.Advance(absl::Minutes(59));
+  scheduler_->Tick();
+  EXPECT_TRUE(scheduler_->GetJob(damaged).ok()) << "retention starts at the restart";
+  clock_.Advance(absl::Minutes(2));
+  scheduler_->Tick();
+  for (const std::string& id : {damaged, std::string("misfiled"), std::string("old")}) {
+    EXPECT_TRUE(absl::IsNotFound(scheduler_->GetJob(id).status())) << id;
+  }
+  EXPECT_THAT(scheduler_->ListJobs(), IsEmpty());
+}
+
 // The journal is the source of truth: past the room window, a job's rooms are read from it when
 // their shard goes out, not before (a queued job holds none of them in memory).
 TEST_F(SchedulerTest, RoomsAreReadFromTheJournalWhenTheirShardIsDispatched) {
