@@ -160,6 +160,12 @@ const std::string* JobTable::IdAt(uint64_t listing) const {
   return &order_[it - places_.begin()];
 }
 
+uint64_t JobTable::PlaceOf(const std::string& id) const {
+  if (const Job* job = Find(id)) return job->listing;
+  const FinishedJob* finished = FindFinished(id);
+  return finished == nullptr ? 0 : finished->listing;
+}
+
 bool JobTable::Listed(uint64_t listing, const std::string& id) const {
   if (const Job* job = Find(id)) return job->listing == listing;
   const FinishedJob* finished = FindFinished(id);

@@ -166,6 +166,10 @@ class JobTable {
   // go; a page of one owner's jobs costs its jobs, not every job.
   std::vector<std::string> Page(const std::string& owner, uint64_t start, size_t page_size,
                                 uint64_t* next) const;
+  // The id at place `listing` of the creation order; null when it has left it.
+  const std::string* IdAt(uint64_t listing) const;
+  // The place of listed job `id`; 0 for an unknown (or ephemeral) one.
+  uint64_t PlaceOf(const std::string& id) const;
   // The jobs not finished (and the ephemeral ones), in no particular order.
   std::vector<Job*> Unfinished();
   // The finished jobs holding records the journal lacks (FinishedJob::Held::unwritten), by id.
@@ -194,8 +198,7 @@ class JobTable {
   uint64_t List(const std::string& id, const std::string& owner);
   // The job at place `listing` is `id` and still known.
   bool Listed(uint64_t listing, const std::string& id) const;
-  // The id at place `listing` of the creation order; null when it has left it.
-  const std::string* IdAt(uint64_t listing) const;
+
   // No client reads finished job `id`.
   bool Unread(const std::string& id) const;
 

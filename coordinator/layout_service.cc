@@ -764,20 +764,17 @@ grpc::Status LayoutServiceImpl::ListJobs(grpc::ServerContext* context,
     return ToGrpc(absl::InvalidArgumentError(
         absl::StrCat("page_size: ", request->page_size(), " must be in [0, ", kMaxPage, "]")));
   }
-  uint64_t start = 0;
-  if (!request->page_token().empty() && !absl::SimpleAtoi(request->page_token(), &start)) {
-    return ToGrpc(absl::InvalidArgumentError(
-        absl::StrCat("page_token: '", request->page_token(), "' is not a token ListJobs gave")));
-  }
   const size_t page = request->page_size() > 0 ? static_cast<size_t>(request->page_size())
                                                : static_cast<size_t>(kDefaultPage);
-  std::vector<v1::JobStatus> jobs;
-  uint64_t next = 0;
+  absl::StatusOr<std::vector<v1::JobStatus>> jobs;
+  std::string next;
   executor_->RunSync([&] {
-    jobs = scheduler_->ListJobs(principal->admin() ? "" : principal->name, start, page, &next);
+    jobs = scheduler_->ListJobs(principal->admin() ? "" : principal->name, request->page_token(),
+                                page, &next);
   });
-  for (auto& job : jobs) *response->add_jobs() = std::move(job);
-  if (next > 0) response->set_next_page_token(absl::StrCat(next));
+  if (!jobs.ok()) return ToGrpc(jobs.status());
+  for (auto& job : *jobs) *response->add_jobs() = std::move(job);
+  response->set_next_page_token(std::move(next));
   return grpc::Status::OK;
 }
 

@@ -5,8 +5,11 @@
 #include <map>
 #include <utility>
 
+#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "codec/codec.h"
 #include "coordinator/room_intake.h"
 #include "core/base/random.h"
@@ -308,14 +311,33 @@ absl::StatusOr<v1::JobStatus> Scheduler::FinishedStatus(const std::string& job_i
 }
 
 std::vector<v1::JobStatus> Scheduler::ListJobs() const {
-  uint64_t next = 0;
-  return ListJobs("", 0, jobs_.order().size(), &next);
+  std::string next;
+  return *ListJobs("", "", jobs_.order().size(), &next);
 }
 
-std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, uint64_t start,
-                                               size_t page_size, uint64_t* next) const {
+absl::StatusOr<std::vector<v1::JobStatus>> Scheduler::ListJobs(const std::string& owner,
+                                                               const std::string& token,
+                                                               size_t page_size,
+                                                               std::string* next_token) const {
+  uint64_t start = 0;
+  if (!token.empty()) {
+    const std::pair<std::string, std::string> parts =
+        absl::StrSplit(token, absl::MaxSplits(':', 1));
+    if (!absl::SimpleAtoi(parts.first, &start)) {
+      return absl::InvalidArgumentError(absl::StrCat("page_token: '",
+                                                     absl::CHexEscape(token.substr(0, 64)),
+                                                     "' is not a token ListJobs gave"));
+    }
+    // The place stands unless it is no longer that job's (a restart renumbered the places).
+    const std::string* there = jobs_.IdAt(start);
+    if (const uint64_t place = jobs_.PlaceOf(parts.second);
+        place > 0 && (there == nullptr || *there != parts.second)) {
+      start = place;
+    }
+  }
+  uint64_t next = 0;
   std::vector<v1::JobStatus> out;
-  for (const std::string& id : jobs_.Page(owner, start, page_size, next)) {
+  for (const std::string& id : jobs_.Page(owner, start, page_size, &next)) {
     absl::StatusOr<v1::JobStatus> status = StatusOf(id);
     if (status.ok()) {
       out.push_back(*std::move(status));
@@ -331,6 +353,8 @@ std::vector<v1::JobStatus> Scheduler::ListJobs(const std::string& owner, uint64_
     }
     partial.set_message(status.status().ToString());
   }
+  next_token->clear();
+  if (next > 0) *next_token = absl::StrCat(next, ":", *jobs_.IdAt(next));
   return out;
 }
 

@@ -136,10 +136,14 @@ class Scheduler {
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> CancelJob(const std::string& job_id);
   [[nodiscard]] absl::StatusOr<hyperlayout::v1::JobStatus> GetJob(const std::string& job_id) const;
   std::vector<hyperlayout::v1::JobStatus> ListJobs() const;
-  // Up to `page_size` jobs in creation order from place `start` (0: the first), of `owner` only
-  // unless it is empty; `*next` is the place to go on from (0: no more). JobTable::Page.
-  std::vector<hyperlayout::v1::JobStatus> ListJobs(const std::string& owner, uint64_t start,
-                                                   size_t page_size, uint64_t* next) const;
+  // Up to `page_size` jobs in creation order from the page token `token` (empty: the first), of
+  // `owner` only unless it is empty; `*next_token` is the token of the next page (empty: no
+  // more). A token names the next job's place and id ("<place>:<id>"): the page goes on at that
+  // job also after a restart renumbered the places (JobTable::Page). InvalidArgument for a token
+  // ListJobs did not give.
+  [[nodiscard]] absl::StatusOr<std::vector<hyperlayout::v1::JobStatus>> ListJobs(
+      const std::string& owner, const std::string& token, size_t page_size,
+      std::string* next_token) const;
   // The principal that submitted a listed job; NotFound for an unknown or ephemeral job.
   [[nodiscard]] absl::StatusOr<std::string> JobOwner(const std::string& job_id) const;
   // Jobs of `owner` not yet finished (receiving or running).

@@ -1302,6 +1302,52 @@ TEST_F(SchedulerTest, RecoveryListsFinishedAndUnfinishedJobsInCreationOrder) {
   EXPECT_EQ(scheduler_->GetJob("b")->progress().units_done(), 1);
 }
 
+// A page token goes on at the job it names, also after jobs expired and a restart renumbered
+// the places of the others.
+TEST_F(SchedulerTest, PageTokensGoOnAtTheirJobAfterARestart) {
+  const std::string dir = FreshJournalDir();
+  options_.retain = absl::Hours(1);
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  Connect(1, 100);
+  auto finish = [&](const std::string& id) {
+    absl::SleepFor(absl::Milliseconds(3));  // creation times a millisecond apart
+    v1::JobOptions options;
+    options.set_job_id(id);
+    ASSERT_TRUE(scheduler_->CreateJob(options).ok());
+    ASSERT_TRUE(scheduler_->AddRoom(id, Encoded(MakeRoom(id)), absl::OkStatus()).ok());
+    ASSERT_TRUE(scheduler_->SealJob(id).ok());
+    CompleteAll(1);
+  };
+  auto ids = [](const std::vector<v1::JobStatus>& jobs) {
+    std::vector<std::string> out;
+    for (const auto& job : jobs) out.push_back(job.job_id());
+    return out;
+  };
+  finish("a");
+  clock_.Advance(absl::Minutes(40));
+  for (const char* id : {"b", "c", "d", "e"}) finish(id);
+  std::string token;
+  absl::StatusOr<std::vector<v1::JobStatus>> page = scheduler_->ListJobs("", "", 2, &token);
+  ASSERT_TRUE(page.ok()) << page.status();
+  EXPECT_THAT(ids(*page), ::testing::ElementsAre("a", "b"));
+  EXPECT_EQ(token, "3:c");
+  clock_.Advance(absl::Minutes(25));
+  scheduler_->Tick();  // "a" expires
+  ASSERT_TRUE(absl::IsNotFound(scheduler_->GetJob("a").status()));
+
+  ASSERT_NO_FATAL_FAILURE(OpenJournal(dir));
+  ASSERT_TRUE(scheduler_->Recover().ok());
+  std::string next;
+  page = scheduler_->ListJobs("", token, 2, &next);
+  ASSERT_TRUE(page.ok()) << page.status();
+  EXPECT_THAT(ids(*page), ::testing::ElementsAre("c", "d"));
+  page = scheduler_->ListJobs("", next, 2, &next);
+  ASSERT_TRUE(page.ok()) << page.status();
+  EXPECT_THAT(ids(*page), ::testing::ElementsAre("e"));
+  EXPECT_EQ(next, "");
+  EXPECT_TRUE(absl::IsInvalidArgument(scheduler_->ListJobs("", "x:c", 2, &next).status()));
+}
+
 // The generations a long history ends are not all kept: memory and the journal's h/ records hold
 // the last max_ended_hyper ended ones, a restart trims the journal to the bound (and drops other
 // prior versions' records), and a room that misses a forgotten key has it generated again.
