@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/synchronization/mutex.h"
 #include "cli/command.h"
 #include "spdlog/spdlog.h"
 
@@ -60,6 +61,12 @@ void DisarmCallbacks(CLI::App* app) {
 }  // namespace hl::cli
 
 int main(int argc, char** argv) {
+#ifdef NDEBUG
+  // Debian's Abseil is built with its lock-order checks on: every Mutex lock then records its
+  // place in a process-wide graph (a hash lookup under a global lock). Release builds leave the
+  // checks to the debug builds the tests also run.
+  absl::SetMutexDeadlockDetectionMode(absl::OnDeadlockCycle::kIgnore);
+#endif
   CLI::App app{"hyperlayout: furniture layouts with hyper-relations, as a gRPC batch cluster",
                "hyperlayout"};
   app.footer(
