@@ -167,9 +167,7 @@ uint64_t JobTable::PlaceOf(const std::string& id) const {
 }
 
 bool JobTable::Listed(uint64_t listing, const std::string& id) const {
-  if (const Job* job = Find(id)) return job->listing == listing;
-  const FinishedJob* finished = FindFinished(id);
-  return finished != nullptr && finished->listing == listing;
+  return listing != 0 && PlaceOf(id) == listing;
 }
 
 void JobTable::AddFinished(const std::string& id, const std::string& owner, v1::JobState state,

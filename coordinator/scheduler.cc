@@ -223,8 +223,8 @@ void Scheduler::SubmissionBroken(const std::string& job_id, const std::string& w
 
 absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
   Job* job = jobs_.Find(job_id);
-  if (const FinishedJob* finished = job ? nullptr : jobs_.FindFinished(job_id)) {
-    absl::StatusOr<v1::JobStatus> status = FinishedStatus(job_id, *finished);
+  if (job == nullptr && jobs_.FindFinished(job_id) != nullptr) {
+    absl::StatusOr<v1::JobStatus> status = FinishedStatus(job_id);
     return absl::FailedPreconditionError(
         absl::StrCat("job '", job_id, "': its submission is finished",
                      status.ok() ? absl::StrCat(" (", status->rooms_received(), " rooms)") : ""));
@@ -247,9 +247,7 @@ absl::StatusOr<int> Scheduler::ResumeSubmission(const std::string& job_id) {
 
 absl::StatusOr<v1::JobStatus> Scheduler::CancelJob(const std::string& job_id) {
   Job* job = jobs_.Find(job_id);
-  if (const FinishedJob* finished = job ? nullptr : jobs_.FindFinished(job_id)) {
-    return FinishedStatus(job_id, *finished);
-  }
+  if (job == nullptr && jobs_.FindFinished(job_id) != nullptr) return FinishedStatus(job_id);
   if (!job) return NotFound(job_id);
   if (job->finished()) return job->Status();
   if (journal_failed() && !job->ephemeral) return JournalUnavailable();
@@ -288,14 +286,11 @@ absl::StatusOr<v1::JobStatus> Scheduler::StatusOf(const std::string& job_id) con
     if (job->ephemeral) return NotFound(job_id);
     return job->Status();
   }
-  if (const FinishedJob* finished = jobs_.FindFinished(job_id)) {
-    return FinishedStatus(job_id, *finished);
-  }
+  if (jobs_.FindFinished(job_id) != nullptr) return FinishedStatus(job_id);
   return NotFound(job_id);
 }
 
-absl::StatusOr<v1::JobStatus> Scheduler::FinishedStatus(const std::string& job_id,
-                                                        const FinishedJob& job) const {
+absl::StatusOr<v1::JobStatus> Scheduler::FinishedStatus(const std::string& job_id) const {
   if (const FinishedJob::Held* held = jobs_.HeldOf(job_id)) return held->status;
   absl::StatusOr<v1::JobRecord> record = journal_->GetJob(job_id);
   if (!record.ok()) {
@@ -368,10 +363,9 @@ int Scheduler::ActiveJobs(const std::string& owner) const { return jobs_.ActiveJ
 
 absl::StatusOr<std::shared_ptr<JobEventLog>> Scheduler::EventLog(const std::string& job_id) {
   if (const Job* job = jobs_.Find(job_id)) return job->log;
-  const FinishedJob* finished = jobs_.FindFinished(job_id);
-  if (finished == nullptr) return NotFound(job_id);
+  if (jobs_.FindFinished(job_id) == nullptr) return NotFound(job_id);
   if (std::shared_ptr<JobEventLog> log = jobs_.LogOf(job_id)) return log;
-  absl::StatusOr<v1::JobStatus> status = FinishedStatus(job_id, *finished);
+  absl::StatusOr<v1::JobStatus> status = FinishedStatus(job_id);
   if (!status.ok()) return status.status();
   std::shared_ptr<JobEventLog> log = NewEventLog(job_id, /*ephemeral=*/false);
   log->ResumeAt(status->last_sequence(), /*closed=*/true);

@@ -200,8 +200,8 @@ class Scheduler {
   // What clients see of listed job `job_id` (unfinished, or finished: its journal record's final
   // status), NotFound for an unknown one; the journal's error when it cannot be read.
   absl::StatusOr<hyperlayout::v1::JobStatus> StatusOf(const std::string& job_id) const;
-  absl::StatusOr<hyperlayout::v1::JobStatus> FinishedStatus(const std::string& job_id,
-                                                            const FinishedJob& job) const;
+  // Finished job `job_id`'s status: held, or its journal record's final status.
+  absl::StatusOr<hyperlayout::v1::JobStatus> FinishedStatus(const std::string& job_id) const;
   // Sends a cancel for each of the job's tasks out on a worker and forgets all its tasks.
   void CancelTasks(Job& job);
   // The job finished and its summary is published: it leaves memory but for its FinishedJob (its
